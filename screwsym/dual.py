@@ -1,0 +1,756 @@
+"""Dual numbers, vectors and matrices ``a + ε a0`` (ε² = 0), generic over the coefficient kind.
+
+One class, :class:`Dual`, holds a real part ``re`` and a dual part ``du`` of the same shape.
+A dual number has scalar parts, a dual vector parts of shape ``(..., k)`` and a dual matrix
+parts of shape ``(..., r, c)``; leading axes are batch axes. The parts are of one
+*coefficient kind*:
+
+``"float"``
+    Python/NumPy floats, stored as ``float64`` arrays (batched arithmetic is vectorised).
+``"mpmath"``
+    ``mpmath.mpf`` values (high precision), stored as NumPy object arrays.
+``"sympy"``
+    SymPy expressions (exact), stored as NumPy object arrays.
+
+The same code runs for all three: arithmetic goes through the parts' own operators and
+the few transcendental functions are looked up per kind in one table. Mixing kinds
+promotes to the more exact one (float < mpmath < sympy).
+
+Conventions are those of ``MATH.md``: a function extends as ``f(a + εb) = f(a) + ε b f'(a)``,
+order is lexicographic (real part first), and the inner product of dual vectors is
+``<x, y> = x·y + ε (x·y0 + y·x0)`` (paper eq. 1).
+"""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import mpmath
+import numpy as np
+import sympy
+
+from .errors import DualDivisionError, InputError, KindError, ShapeError
+
+Kind = Literal["float", "mpmath", "sympy"]
+_RANK: dict[str, int] = {"float": 0, "mpmath": 1, "sympy": 2}
+
+__all__ = [
+    "Dual",
+    "Kind",
+    "DualPolynomial",
+    "dual",
+    "dual_vector",
+    "dual_matrix",
+    "eps",
+    "identity",
+    "zeros",
+    "atan2",
+    "trace",
+    "det",
+    "adjugate",
+    "charpoly",
+    "inner",
+    "cross",
+    "norm",
+    "coefficient_kind",
+    "to_kind",
+]
+
+
+# --------------------------------------------------------------------------- coefficients
+
+
+def _scalar_kind(v) -> str:
+    if isinstance(v, sympy.Basic):
+        return "sympy"
+    if isinstance(v, mpmath.mpf):
+        return "mpmath"
+    if isinstance(v, mpmath.mpc) or isinstance(v, complex | np.complexfloating):
+        raise KindError(f"complex coefficients are not supported (got {v!r})")
+    if isinstance(v, numbers.Real):
+        return "float"
+    raise KindError(f"cannot use {type(v).__name__} as a dual coefficient (got {v!r})")
+
+
+def coefficient_kind(x) -> str:
+    """The coefficient kind of a scalar or array: ``"float"``, ``"mpmath"`` or ``"sympy"``."""
+    if isinstance(x, Dual):
+        return x.kind
+    if isinstance(x, np.ndarray):
+        if x.dtype == object:
+            best = "float"
+            for v in x.flat:
+                k = _scalar_kind(v)
+                if _RANK[k] > _RANK[best]:
+                    best = k
+            return best
+        if x.dtype.kind in "fiub":
+            return "float"
+        raise KindError(f"cannot use an array of dtype {x.dtype} as dual coefficients")
+    if isinstance(x, list | tuple):
+        return coefficient_kind(np.asarray(x, dtype=object))
+    return _scalar_kind(x)
+
+
+def _convert_scalar(v, kind: str):
+    if kind == "float":
+        if isinstance(v, sympy.Basic):
+            try:
+                return float(v)
+            except TypeError as exc:
+                raise KindError(f"cannot turn the symbolic value {v} into a float") from exc
+        return float(v)
+    if kind == "mpmath":
+        if isinstance(v, sympy.Basic):
+            try:
+                return mpmath.mpf(sympy.N(v, mpmath.mp.dps + 5))
+            except TypeError as exc:
+                raise KindError(f"cannot turn the symbolic value {v} into an mpf") from exc
+        return mpmath.mpf(v)
+    # sympy: floats become exact binary rationals, so nothing is rounded on the way in.
+    if isinstance(v, sympy.Basic):
+        return v
+    if isinstance(v, mpmath.mpf):
+        man, exp = v.man_exp
+        return sympy.Integer(man) * sympy.Integer(2) ** exp
+    if isinstance(v, numbers.Integral):
+        return sympy.Integer(int(v))
+    return sympy.Rational(float(v))
+
+
+def _convert(x, kind: str):
+    """Coefficients ``x`` (scalar or array) in the representation of ``kind``."""
+    if isinstance(x, np.ndarray):
+        if kind == "float":
+            if x.dtype == object:
+                out = np.empty(x.shape, dtype=float)
+                for idx, v in np.ndenumerate(x):
+                    out[idx] = _convert_scalar(v, "float")
+                return out
+            return x.astype(float, copy=False)
+        out = np.empty(x.shape, dtype=object)
+        for idx, v in np.ndenumerate(x):
+            out[idx] = _convert_scalar(v, kind)
+        return out
+    return _convert_scalar(x, kind)
+
+
+def _coerce(x):
+    """``x`` as coefficients: a scalar of its kind or an array (float64 or object)."""
+    if isinstance(x, list | tuple):
+        x = np.array(x, dtype=object)
+    if isinstance(x, np.ndarray):
+        if x.dtype != object and x.dtype.kind not in "fiub":
+            raise KindError(f"cannot use an array of dtype {x.dtype} as dual coefficients")
+        k = coefficient_kind(x)
+        return _convert(x, k)
+    if isinstance(x, np.generic):
+        x = x.item()
+    k = _scalar_kind(x)
+    return _convert_scalar(x, k)
+
+
+def to_kind(x, kind: Kind):
+    """Convert a :class:`Dual` or coefficients to another kind (floats go in exactly)."""
+    if kind not in _RANK:
+        raise InputError(f"kind: expected one of 'float', 'mpmath', 'sympy', got {kind!r}")
+    if isinstance(x, Dual):
+        return Dual(_convert(x.re, kind), _convert(x.du, kind), _checked=True)
+    return _convert(_coerce(x), kind)
+
+
+def _zeros_like(x):
+    if isinstance(x, np.ndarray):
+        if x.dtype == object:
+            z = np.empty(x.shape, dtype=object)
+            zero = sympy.Integer(0) if coefficient_kind(x) == "sympy" else mpmath.mpf(0)
+            z.fill(zero)
+            return z
+        return np.zeros_like(x, dtype=float)
+    return _convert_scalar(0, _scalar_kind(x))
+
+
+# --------------------------------------------------------------------------- functions per kind
+
+
+def _sym_atan2(y, x):
+    return sympy.atan2(y, x)
+
+
+_FUNCS: dict[str, dict[str, Callable]] = {
+    "float": {
+        "sqrt": np.sqrt,
+        "cos": np.cos,
+        "sin": np.sin,
+        "tan": np.tan,
+        "exp": np.exp,
+        "log": np.log,
+        "atan2": np.arctan2,
+    },
+    "mpmath": {
+        "sqrt": mpmath.sqrt,
+        "cos": mpmath.cos,
+        "sin": mpmath.sin,
+        "tan": mpmath.tan,
+        "exp": mpmath.exp,
+        "log": mpmath.log,
+        "atan2": mpmath.atan2,
+    },
+    "sympy": {
+        "sqrt": sympy.sqrt,
+        "cos": sympy.cos,
+        "sin": sympy.sin,
+        "tan": sympy.tan,
+        "exp": sympy.exp,
+        "log": sympy.log,
+        "atan2": _sym_atan2,
+    },
+}
+
+
+def _call(kind: str, name: str, *args):
+    f = _FUNCS[kind][name]
+    if kind != "float" and any(isinstance(a, np.ndarray) for a in args):
+        return np.vectorize(f, otypes=[object])(*args)
+    return f(*args)
+
+
+def _is_zero(x, kind: str):
+    """Elementwise exact-zero test (structural for SymPy)."""
+    if kind == "sympy":
+        if isinstance(x, np.ndarray):
+            return np.vectorize(lambda v: bool(sympy.Eq(sympy.simplify(v), 0) is sympy.true), otypes=[bool])(x)
+        return bool(sympy.simplify(x) == 0)
+    if isinstance(x, np.ndarray):
+        return np.asarray(x == 0, dtype=bool)
+    return x == 0
+
+
+def _any(mask) -> bool:
+    return bool(np.any(mask))
+
+
+# --------------------------------------------------------------------------- the class
+
+
+class Dual:
+    """A dual number, vector or matrix ``re + ε du`` (batched over leading axes).
+
+    Args:
+        re: real part; a scalar, a nested sequence or an array.
+        du: dual part of the same shape (zeros if omitted).
+
+    Raises:
+        ShapeError: the two parts have different shapes.
+        KindError: a part holds something that is not a real number or SymPy expression.
+    """
+
+    __slots__ = ("re", "du")
+    __array_priority__ = 1000
+    __hash__ = None  # type: ignore[assignment]
+
+    def __init__(self, re, du=None, *, _checked: bool = False):
+        if _checked:
+            self.re, self.du = re, du
+            return
+        re = _coerce(re)
+        du = _zeros_like(re) if du is None else _coerce(du)
+        if np.shape(re) != np.shape(du):
+            raise ShapeError(f"Dual: real part has shape {np.shape(re)} but dual part has {np.shape(du)}")
+        kr, kd = coefficient_kind(re), coefficient_kind(du)
+        k = kr if _RANK[kr] >= _RANK[kd] else kd
+        self.re = _convert(re, k) if kr != k else re
+        self.du = _convert(du, k) if kd != k else du
+
+    # -- basic properties
+    @property
+    def kind(self) -> str:
+        """The coefficient kind: ``"float"``, ``"mpmath"`` or ``"sympy"``."""
+        return coefficient_kind(self.re) if _RANK[coefficient_kind(self.re)] >= _RANK[coefficient_kind(self.du)] else coefficient_kind(self.du)
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return np.shape(self.re)
+
+    @property
+    def ndim(self) -> int:
+        return len(self.shape)
+
+    @property
+    def T(self) -> Dual:
+        """Transpose of the last two axes (a dual matrix transpose)."""
+        if self.ndim < 2:
+            raise ShapeError(f"transpose: expected a dual matrix, got shape {self.shape}")
+        return Dual(np.swapaxes(self.re, -1, -2), np.swapaxes(self.du, -1, -2), _checked=True)
+
+    def __getitem__(self, idx) -> Dual:
+        return Dual(self.re[idx], self.du[idx], _checked=True)
+
+    def __len__(self) -> int:
+        return self.shape[0] if self.shape else 0
+
+    def __iter__(self):
+        for i in range(len(self)):
+            yield self[i]
+
+    def __repr__(self) -> str:
+        return f"Dual({self.re!r}, {self.du!r})"
+
+    def __str__(self) -> str:
+        return f"{self.re} + ε {self.du}"
+
+    # -- promotion of the other operand
+    def _other(self, other) -> Dual:
+        if isinstance(other, Dual):
+            o = other
+        else:
+            o = Dual(other)
+        ks, ko = self.kind, o.kind
+        if ks == ko:
+            return o
+        return to_kind(o, ks) if _RANK[ks] > _RANK[ko] else o
+
+    def _promote(self, other) -> tuple[Dual, Dual]:
+        o = self._other(other)
+        if _RANK[o.kind] > _RANK[self.kind]:
+            return to_kind(self, o.kind), o
+        return self, o
+
+    # -- ring operations
+    def __add__(self, other) -> Dual:
+        a, b = self._promote(other)
+        return Dual(a.re + b.re, a.du + b.du, _checked=True)
+
+    __radd__ = __add__
+
+    def __neg__(self) -> Dual:
+        return Dual(-self.re, -self.du, _checked=True)
+
+    def __pos__(self) -> Dual:
+        return self
+
+    def __sub__(self, other) -> Dual:
+        a, b = self._promote(other)
+        return Dual(a.re - b.re, a.du - b.du, _checked=True)
+
+    def __rsub__(self, other) -> Dual:
+        return (-self).__add__(other)
+
+    def __mul__(self, other) -> Dual:
+        a, b = self._promote(other)
+        return Dual(a.re * b.re, a.re * b.du + a.du * b.re, _checked=True)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, other) -> Dual:
+        a, b = self._promote(other)
+        return a * b.inverse()
+
+    def __rtruediv__(self, other) -> Dual:
+        return self.inverse() * other
+
+    def inverse(self) -> Dual:
+        """Elementwise ``1 / (a + ε a0) = 1/a − ε a0/a²``.
+
+        Raises:
+            DualDivisionError: a real part is zero (pure dual numbers have no inverse).
+        """
+        k = self.kind
+        if _any(_is_zero(self.re, k)):
+            raise DualDivisionError(
+                "division by a dual number with zero real part (a pure dual number ε·a0 has no inverse)"
+            )
+        inv = 1 / self.re if k != "float" else np.divide(1.0, self.re)
+        return Dual(inv, -self.du * inv * inv, _checked=True)
+
+    def __pow__(self, p) -> Dual:
+        if isinstance(p, Dual):
+            raise KindError("dual exponents are not supported; use exp(p * log(x))")
+        if isinstance(p, numbers.Integral):
+            p = int(p)
+            if p == 0:
+                one = _convert_scalar(1, self.kind)
+                return Dual(self.re * 0 + one, self.du * 0, _checked=True)
+            if p < 0:
+                return self.inverse() ** (-p)
+            return Dual(self.re**p, p * self.re ** (p - 1) * self.du, _checked=True)
+        return self.apply(lambda a: a**p, lambda a: p * a ** (p - 1))
+
+    def __matmul__(self, other) -> Dual:
+        a, b = self._promote(other)
+        if a.ndim < 1 or b.ndim < 1:
+            raise ShapeError(f"matmul: expected dual vectors or matrices, got shapes {a.shape} and {b.shape}")
+        try:
+            return Dual(a.re @ b.re, a.re @ b.du + a.du @ b.re, _checked=True)
+        except ValueError as exc:
+            raise ShapeError(f"matmul: shapes {a.shape} and {b.shape} do not match") from exc
+
+    def __rmatmul__(self, other) -> Dual:
+        return self._other(other).__matmul__(self)
+
+    # -- equality and order
+    def __eq__(self, other) -> bool:  # type: ignore[override]
+        try:
+            a, b = self._promote(other)
+        except (KindError, ShapeError):
+            return NotImplemented
+        if a.shape != b.shape:
+            return False
+        k = a.kind
+        return bool(np.all(_is_zero(a.re - b.re, k)) and np.all(_is_zero(a.du - b.du, k)))
+
+    def _cmp(self, other) -> int:
+        a, b = self._promote(other)
+        if a.ndim or b.ndim:
+            raise ShapeError("dual order: only dual numbers (scalars) are ordered")
+        try:
+            if a.re != b.re:
+                return -1 if bool(a.re < b.re) else 1
+            if a.du != b.du:
+                return -1 if bool(a.du < b.du) else 1
+        except TypeError as exc:
+            raise KindError(f"cannot decide the order of {a} and {b} (symbolic)") from exc
+        return 0
+
+    def __lt__(self, other) -> bool:
+        return self._cmp(other) < 0
+
+    def __le__(self, other) -> bool:
+        return self._cmp(other) <= 0
+
+    def __gt__(self, other) -> bool:
+        return self._cmp(other) > 0
+
+    def __ge__(self, other) -> bool:
+        return self._cmp(other) >= 0
+
+    # -- analytic functions
+    def apply(self, f: Callable, fprime: Callable | None = None) -> Dual:
+        """Any analytic ``f``: ``f(a + εb) = f(a) + ε b f'(a)``, elementwise.
+
+        Args:
+            f: the real function; called on the real part (a scalar or an array).
+            fprime: its derivative. May be omitted for SymPy coefficients, where it is
+                derived with :func:`sympy.diff`.
+        """
+        k = self.kind
+        if fprime is None:
+            if k != "sympy":
+                raise InputError("apply: fprime is required for float and mpmath coefficients")
+            x = sympy.Dummy("x")
+            d = sympy.Lambda(x, sympy.diff(f(x), x))
+            fprime = d
+        if k == "float":
+            return Dual(np.asarray(f(self.re), dtype=float) if np.ndim(self.re) else float(f(self.re)),
+                        self.du * fprime(self.re), _checked=True)
+        if isinstance(self.re, np.ndarray):
+            fr = np.vectorize(f, otypes=[object])(self.re)
+            dr = np.vectorize(fprime, otypes=[object])(self.re)
+        else:
+            fr, dr = f(self.re), fprime(self.re)
+        return Dual(fr, self.du * dr, _checked=True)
+
+    def _fn(self, name: str) -> Callable:
+        k = self.kind
+        return lambda a: _call(k, name, a)
+
+    def sqrt(self) -> Dual:
+        """``√(a + εb) = √a + ε b/(2√a)``; ``√(0 + ε0) = 0``.
+
+        Raises:
+            InputError: a negative real part, or a zero real part with a non-zero dual part.
+        """
+        k = self.kind
+        if k != "sympy" or not self.re_is_symbolic():
+            neg = np.asarray(self.re < 0) if k == "float" else np.vectorize(lambda v: bool(v < 0), otypes=[bool])(self.re)
+            if _any(neg):
+                raise InputError("sqrt: the real part must be non-negative")
+        zero = _is_zero(self.re, k)
+        if _any(zero & ~_is_zero(self.du, k)):
+            raise InputError("sqrt: no dual square root of ε·b with b ≠ 0 (real part zero)")
+        r = _call(k, "sqrt", self.re)
+        if not _any(zero):
+            return Dual(r, self.du / (2 * r), _checked=True)
+        safe = np.where(zero, 1, r) if isinstance(r, np.ndarray) else (1 if zero else r)
+        d = self.du / (2 * safe)
+        if isinstance(d, np.ndarray):
+            d = np.where(zero, self.du * 0, d)
+        elif zero:
+            d = self.du * 0
+        return Dual(r, d, _checked=True)
+
+    def re_is_symbolic(self) -> bool:
+        vals = self.re.flat if isinstance(self.re, np.ndarray) else [self.re]
+        return any(isinstance(v, sympy.Basic) and v.free_symbols for v in vals)
+
+    def cos(self) -> Dual:
+        return Dual(_call(self.kind, "cos", self.re), -self.du * _call(self.kind, "sin", self.re), _checked=True)
+
+    def sin(self) -> Dual:
+        return Dual(_call(self.kind, "sin", self.re), self.du * _call(self.kind, "cos", self.re), _checked=True)
+
+    def tan(self) -> Dual:
+        c = _call(self.kind, "cos", self.re)
+        return Dual(_call(self.kind, "tan", self.re), self.du / (c * c), _checked=True)
+
+    def exp(self) -> Dual:
+        e = _call(self.kind, "exp", self.re)
+        return Dual(e, self.du * e, _checked=True)
+
+    def log(self) -> Dual:
+        return Dual(_call(self.kind, "log", self.re), self.du / self.re, _checked=True)
+
+    # -- vector and matrix helpers as methods
+    def dot(self, other) -> Dual:
+        return inner(self, other)
+
+    def cross(self, other) -> Dual:
+        return cross(self, other)
+
+    def norm(self) -> Dual:
+        return norm(self)
+
+    def sum(self, axis=-1) -> Dual:
+        return Dual(np.sum(self.re, axis=axis), np.sum(self.du, axis=axis), _checked=True)
+
+    def map(self, f: Callable) -> Dual:
+        """Apply ``f`` to every coefficient of both parts (e.g. ``sympy.simplify``)."""
+        if isinstance(self.re, np.ndarray):
+            vf = np.vectorize(f, otypes=[object if self.re.dtype == object else float])
+            return Dual(vf(self.re), vf(self.du), _checked=True)
+        return Dual(f(self.re), f(self.du), _checked=True)
+
+    def simplify(self) -> Dual:
+        """SymPy ``simplify`` on every coefficient (a no-op for numeric kinds)."""
+        if self.kind != "sympy":
+            return self
+        return self.map(sympy.simplify)
+
+    def expand(self) -> Dual:
+        """SymPy ``expand`` on every coefficient (a no-op for numeric kinds)."""
+        if self.kind != "sympy":
+            return self
+        return self.map(sympy.expand)
+
+    def subs(self, *args, **kwargs) -> Dual:
+        """SymPy substitution in every coefficient."""
+        if self.kind != "sympy":
+            return self
+        return self.map(lambda v: sympy.sympify(v).subs(*args, **kwargs))
+
+    def to(self, kind: Kind) -> Dual:
+        return to_kind(self, kind)
+
+    def real_array(self) -> np.ndarray:
+        """The real part as a float array."""
+        return np.asarray(_convert(np.asarray(self.re, dtype=object) if np.ndim(self.re) else self.re, "float"), dtype=float)
+
+
+# --------------------------------------------------------------------------- constructors
+
+
+def dual(re, du=None) -> Dual:
+    """A dual number (or array) ``re + ε du``."""
+    return Dual(re, du)
+
+
+eps = Dual(0.0, 1.0)
+"""The dual unit ε (float kind; promotes when combined with mpmath or SymPy values)."""
+
+
+def dual_vector(re, du=None, *, dim: int | None = None) -> Dual:
+    """A dual vector with parts of shape ``(..., dim)``."""
+    d = Dual(re, du)
+    if d.ndim < 1 or (dim is not None and d.shape[-1] != dim):
+        want = f"(..., {dim})" if dim else "(..., k)"
+        raise ShapeError(f"dual_vector: expected parts of shape {want}, got {d.shape}")
+    return d
+
+
+def dual_matrix(re, du=None) -> Dual:
+    """A dual matrix with parts of shape ``(..., r, c)``."""
+    d = Dual(re, du)
+    if d.ndim < 2:
+        raise ShapeError(f"dual_matrix: expected parts of shape (..., r, c), got {d.shape}")
+    return d
+
+
+def identity(n: int, kind: Kind = "float") -> Dual:
+    """The n×n dual identity matrix of a coefficient kind."""
+    eye = np.eye(n)
+    return Dual(_convert(eye, kind), _convert(np.zeros((n, n)), kind), _checked=True)
+
+
+def zeros(shape: Sequence[int] | int, kind: Kind = "float") -> Dual:
+    z = np.zeros(shape)
+    return Dual(_convert(z, kind), _convert(z, kind), _checked=True)
+
+
+# --------------------------------------------------------------------------- free functions
+
+
+def atan2(y, x) -> Dual:
+    """Dual ``atan2``: ``atan2(y, x) + ε (x y0 − y x0)/(x² + y²)``.
+
+    Raises:
+        DualDivisionError: both real parts are zero (the angle is undefined).
+    """
+    y = y if isinstance(y, Dual) else Dual(y)
+    y, x = y._promote(x)
+    k = y.kind
+    r2 = x.re * x.re + y.re * y.re
+    if _any(_is_zero(r2, k)):
+        raise DualDivisionError("atan2: both real parts are zero, the dual angle is undefined")
+    return Dual(_call(k, "atan2", y.re, x.re), (x.re * y.du - y.re * x.du) / r2, _checked=True)
+
+
+def _vec(name: str, x) -> Dual:
+    x = x if isinstance(x, Dual) else Dual(x)
+    if x.ndim < 1:
+        raise ShapeError(f"{name}: expected a dual vector, got a dual number")
+    return x
+
+
+def inner(x, y) -> Dual:
+    """The dual inner product ``x·y + ε (x·y0 + y·x0)`` over the last axis (paper eq. 1)."""
+    x = _vec("inner", x)
+    x, y = x._promote(_vec("inner", y))
+    if x.shape[-1] != y.shape[-1]:
+        raise ShapeError(f"inner: vectors of length {x.shape[-1]} and {y.shape[-1]}")
+    return (x * y).sum(axis=-1)
+
+
+def cross(x, y) -> Dual:
+    """The dual cross product of dual 3-vectors (the Lie bracket of twists)."""
+    x = _vec("cross", x)
+    x, y = x._promote(_vec("cross", y))
+    if x.shape[-1] != 3 or y.shape[-1] != 3:
+        raise ShapeError(f"cross: expected dual 3-vectors, got shapes {x.shape} and {y.shape}")
+
+    def c(a, b):
+        return np.stack(
+            [
+                a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1],
+                a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0],
+            ],
+            axis=-1,
+        )
+
+    return Dual(c(x.re, y.re), c(x.re, y.du) + c(x.du, y.re), _checked=True)
+
+
+def norm(x) -> Dual:
+    """Dual norm ``√<x, x> = |x| + ε x·x0/|x|``."""
+    return inner(x, x).sqrt()
+
+
+def _mat(name: str, a) -> Dual:
+    a = a if isinstance(a, Dual) else Dual(a)
+    if a.ndim < 2 or a.shape[-1] != a.shape[-2]:
+        raise ShapeError(f"{name}: expected a square dual matrix (..., n, n), got {a.shape}")
+    return a
+
+
+def trace(a) -> Dual:
+    """Trace of a dual matrix (over the last two axes)."""
+    a = a if isinstance(a, Dual) else Dual(a)
+    if a.ndim < 2:
+        raise ShapeError(f"trace: expected a dual matrix, got shape {a.shape}")
+    return Dual(np.trace(a.re, axis1=-2, axis2=-1), np.trace(a.du, axis1=-2, axis2=-1), _checked=True)
+
+
+def _scale_identity(c: Dual, n: int) -> Dual:
+    """``c I`` for a (batched) dual scalar ``c``."""
+    eye = identity(n, c.kind)
+    re = np.asarray(c.re, dtype=object if c.kind != "float" else float)[..., None, None]
+    du = np.asarray(c.du, dtype=object if c.kind != "float" else float)[..., None, None]
+    return Dual(re * eye.re, du * eye.re, _checked=True)
+
+
+@dataclass(frozen=True)
+class DualPolynomial:
+    """A monic polynomial in λ̂ with dual coefficients, highest degree first.
+
+    ``coeffs[0]`` is 1; ``p̂(λ̂) = Σ coeffs[k] λ̂^(n−k)``. Its real part ``p`` and dual part
+    ``p0`` satisfy ``p̂(λ + ε λ0) = p(λ) + ε (p0(λ) + p'(λ) λ0)``.
+    """
+
+    coeffs: tuple[Dual, ...]
+
+    @property
+    def degree(self) -> int:
+        return len(self.coeffs) - 1
+
+    def __call__(self, lam) -> Dual:
+        lam = lam if isinstance(lam, Dual) else Dual(lam)
+        acc = self.coeffs[0]
+        for c in self.coeffs[1:]:
+            acc = acc * lam + c
+        return acc
+
+    def as_sympy(self, lam: sympy.Symbol | None = None) -> tuple[sympy.Expr, sympy.Expr]:
+        """``(p(λ), p0(λ))`` as SymPy expressions in ``lam`` (default the symbol λ)."""
+        lam = lam if lam is not None else sympy.Symbol("lambda")
+        n = self.degree
+        re = sum(sympy.sympify(_convert(c.re, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
+        du = sum(sympy.sympify(_convert(c.du, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
+        return sympy.expand(re), sympy.expand(du)
+
+
+def _rational(p: int, q: int, kind: str):
+    """The number p/q in a coefficient kind (exact for SymPy)."""
+    if kind == "sympy":
+        return sympy.Rational(p, q)
+    if kind == "mpmath":
+        return mpmath.mpf(p) / q
+    return p / q
+
+
+def _faddeev_leverrier(a: Dual) -> tuple[list[Dual], Dual]:
+    """Coefficients c_k of det(λI − A) and the matrix M_n (adj A = (−1)^(n+1) M_n)."""
+    n = a.shape[-1]
+    one = identity(n, a.kind)
+    m = zeros(a.shape, a.kind)
+    coeffs: list[Dual] = [Dual(_convert(np.ones(a.shape[:-2]) if a.ndim > 2 else 1, a.kind),
+                               _convert(np.zeros(a.shape[:-2]) if a.ndim > 2 else 0, a.kind), _checked=True)]
+    for k in range(1, n + 1):
+        m = a @ m + _scale_identity(coeffs[-1], n) if k > 1 else one + m
+        ck = trace(a @ m) * _rational(-1, k, a.kind)
+        if a.kind == "sympy":
+            ck = ck.expand()
+        coeffs.append(ck)
+    return coeffs, m
+
+
+def charpoly(a) -> DualPolynomial:
+    """The dual characteristic polynomial ``det(λ̂ I − Â)`` of a dual matrix.
+
+    Computed by the Faddeev–LeVerrier recursion in dual arithmetic, so the same code is
+    exact for SymPy coefficients and batched for floats (coefficients have the batch shape).
+    """
+    a = _mat("charpoly", a)
+    coeffs, _ = _faddeev_leverrier(a)
+    return DualPolynomial(tuple(coeffs))
+
+
+def det(a) -> Dual:
+    """Determinant of a dual matrix: ``det(A + εB) = det A + ε tr(adj(A) B)``."""
+    a = _mat("det", a)
+    coeffs, _ = _faddeev_leverrier(a)
+    n = a.shape[-1]
+    return coeffs[-1] * ((-1) ** n)
+
+
+def adjugate(a) -> Dual:
+    """Adjugate (classical adjoint) of a dual matrix: ``Â adj(Â) = det(Â) I``."""
+    a = _mat("adjugate", a)
+    n = a.shape[-1]
+    if n == 1:
+        return identity(1, a.kind) + zeros(a.shape, a.kind)
+    _, m = _faddeev_leverrier(a)
+    out = m * ((-1) ** (n + 1))
+    return out.expand() if a.kind == "sympy" else out

@@ -1,0 +1,201 @@
+"""SE(3) as dual orthogonal matrices ``Â = R + ε D R`` (D the skew matrix of the origin shift).
+
+``Â Âᵀ = I`` in dual arithmetic. ``Â`` acts on lines, screws and twists (dual 3-vectors)
+by plain dual matrix–vector multiplication, which equals the adjoint action
+``Ad_T = [[R, 0], [[p] R, R]]`` on the [ω; v] 6-vector. The right-invariant twist of a
+motion ``Â(t)`` is the vector form of ``dÂ/dt Âᵀ``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import sympy
+
+from .dual import Dual, _call, _is_zero, coefficient_kind, identity
+from .errors import InputError, ShapeError, check_finite, check_shape
+from .screws import _has_symbolic
+
+__all__ = [
+    "skew",
+    "vee",
+    "motion",
+    "rotation",
+    "translation",
+    "compose",
+    "inverse",
+    "act",
+    "adjoint",
+    "split",
+    "exp_twist",
+    "twist_from_motion",
+    "check_dual_orthogonal",
+]
+
+
+def skew(p):
+    """The 3×3 skew matrix ``[p]`` with ``[p] x = p × x`` (batched over leading axes)."""
+    p = np.asarray(p) if not isinstance(p, np.ndarray) else p
+    z = p[..., 0] * 0
+    return np.stack(
+        [
+            np.stack([z, -p[..., 2], p[..., 1]], axis=-1),
+            np.stack([p[..., 2], z, -p[..., 0]], axis=-1),
+            np.stack([-p[..., 1], p[..., 0], z], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def vee(W):
+    """The vector of a (dual) skew matrix: ``(W[2,1], W[0,2], W[1,0])``."""
+    if isinstance(W, Dual):
+        return Dual(vee(W.re), vee(W.du), _checked=True)
+    return np.stack([W[..., 2, 1], W[..., 0, 2], W[..., 1, 0]], axis=-1)
+
+
+def _arr(name: str, x, trailing):
+    a = np.array(x, dtype=object) if _has_symbolic(x) else np.asarray(x)
+    check_shape(name, a, trailing)
+    check_finite(name, a)
+    return Dual(a).re
+
+
+def _check_rotation(R, tol: float) -> None:
+    k = coefficient_kind(R)
+    RtR = np.swapaxes(R, -1, -2) @ R
+    eye = np.eye(3)
+    if k == "sympy":
+        E = np.vectorize(lambda v: sympy.simplify(v), otypes=[object])(RtR - eye)
+        if not np.all(_is_zero(E, k)):
+            raise InputError("R: expected a rotation matrix (RᵀR = I), the given matrix is not orthogonal")
+        dets = [sympy.simplify(sympy.Matrix(R[idx]).det()) for idx in np.ndindex(R.shape[:-2])]
+        if any(d != 1 for d in dets):
+            raise InputError("R: expected a rotation (det R = +1), got a reflection")
+        return
+    err = np.max(np.abs(np.asarray(RtR - eye, dtype=float)))
+    if err > tol:
+        raise InputError(f"R: expected a rotation matrix (RᵀR = I), off by {err:.3g} (tolerance {tol:g})")
+    d = np.linalg.det(np.asarray(R, dtype=float))
+    if np.any(d < 0):
+        raise InputError("R: expected a rotation (det R = +1), got a reflection")
+
+
+def motion(R, p, *, tol: float = 1e-9) -> Dual:
+    """The dual orthogonal matrix ``R + ε [p] R`` of the rigid motion ``x ↦ R x + p``.
+
+    Args:
+        R: rotation ``(..., 3, 3)``; checked orthogonal with det +1 (``tol`` for floats,
+            exactly for SymPy).
+        p: translation ``(..., 3)``.
+
+    Raises:
+        InputError: R not a rotation, non-finite entries. ShapeError: wrong shapes.
+    """
+    R = _arr("R", R, (3, 3))
+    p = _arr("p", p, (3,))
+    _check_rotation(R, tol)
+    return Dual(R, skew(p) @ R)
+
+
+def split(A: Dual) -> tuple[np.ndarray, np.ndarray]:
+    """``(R, p)`` of a dual orthogonal matrix ``A = R + ε [p] R``."""
+    if A.shape[-2:] != (3, 3):
+        raise ShapeError(f"A: expected a 3×3 dual matrix, got {A.shape}")
+    D = A.du @ np.swapaxes(A.re, -1, -2)
+    return A.re, vee(D)
+
+
+def rotation(axis, angle) -> np.ndarray:
+    """Rodrigues' rotation matrix about a (normalised) axis; SymPy angles stay exact."""
+    a = _arr("axis", axis, (3,))
+    k = coefficient_kind(a)
+    n2 = np.sum(a * a, axis=-1)
+    if np.any(_is_zero(n2, k)):
+        raise InputError("axis: expected a non-zero rotation axis")
+    a = a / _call(k, "sqrt", n2)
+    c, s = _call(k, "cos", angle), _call(k, "sin", angle)
+    K = skew(a)
+    return np.eye(3) + s * K + (1 - c) * (K @ K)
+
+
+def translation(p) -> Dual:
+    """The pure translation by ``p``."""
+    p = _arr("p", p, (3,))
+    return Dual(np.eye(3) + 0 * skew(p), skew(p))
+
+
+def compose(A: Dual, B: Dual) -> Dual:
+    """``A B``: first B, then A (both in the fixed frame)."""
+    return A @ B
+
+
+def inverse(A: Dual) -> Dual:
+    """The inverse ``Âᵀ`` of a dual orthogonal matrix."""
+    return A.T
+
+
+def act(A: Dual, V: Dual) -> Dual:
+    """The image of a line/screw/twist ``V`` under the rigid motion ``A``: ``Â V``."""
+    if V.shape[-1:] != (3,):
+        raise ShapeError(f"V: expected a dual 3-vector, got {V.shape}")
+    return Dual(
+        np.einsum("...ij,...j->...i", A.re, V.re),
+        np.einsum("...ij,...j->...i", A.re, V.du) + np.einsum("...ij,...j->...i", A.du, V.re),
+        _checked=True,
+    )
+
+
+def adjoint(A: Dual) -> np.ndarray:
+    """The 6×6 adjoint ``[[R, 0], [[p] R, R]]`` acting on [ω; v] 6-vectors."""
+    R, p = split(A)
+    z = 0 * R
+    top = np.concatenate([R, z], axis=-1)
+    bot = np.concatenate([skew(p) @ R, R], axis=-1)
+    return np.concatenate([top, bot], axis=-2)
+
+
+def exp_twist(S: Dual, q) -> Dual:
+    """The dual orthogonal matrix ``exp([S] q)`` of a screw motion by ``q`` about ``S``.
+
+    ``S = ω + ε v`` with ``|ω| = 1`` (revolute or helical) or ``ω = 0, |v| = 1``
+    (prismatic). Uses ``R = exp([ω] q)``, ``p = (I q + (1 − cos q)[ω] + (q − sin q)[ω]²) v``.
+    """
+    w, v = S.re, S.du
+    k = S.kind
+    W = skew(w)
+    c, s = _call(k, "cos", q), _call(k, "sin", q)
+    if np.ndim(q):  # a batch of joint values: broadcast over the matrix axes
+        q, c, s = (np.asarray(x)[..., None, None] for x in (q, c, s))
+    eye = identity(3, k).re
+    R = eye + s * W + (1 - c) * (W @ W)
+    G = eye * q + (1 - c) * W + (q - s) * (W @ W)
+    p = np.einsum("...ij,...j->...i", G, v)
+    return Dual(R, skew(p) @ R)
+
+
+def twist_from_motion(A: Dual, t: sympy.Symbol) -> Dual:
+    """The right-invariant twist ``vee(dÂ/dt Âᵀ)`` of a symbolic motion ``Â(t)``.
+
+    Args:
+        A: a dual orthogonal matrix with SymPy entries depending on ``t``.
+        t: the time symbol.
+    """
+    if A.kind != "sympy":
+        raise InputError("A: twist_from_motion needs a symbolic Â(t) (SymPy entries)")
+    diff = np.vectorize(lambda e: sympy.diff(e, t), otypes=[object])
+    dA = Dual(diff(A.re), diff(A.du), _checked=True)
+    W = (dA @ A.T).map(sympy.simplify)
+    return vee(W)
+
+
+def check_dual_orthogonal(A: Dual, tol: float = 1e-9) -> None:
+    """Raise :class:`InputError` unless ``Â Âᵀ = I`` (real part orthogonal, dual part skew-consistent)."""
+    P = A @ A.T
+    k = A.kind
+    eye = np.eye(3)
+    if k == "sympy":
+        ok = np.all(_is_zero(P.re - eye, k)) and np.all(_is_zero(P.du, k))
+    else:
+        ok = max(np.max(np.abs(np.asarray(P.re - eye, dtype=float))), np.max(np.abs(np.asarray(P.du, dtype=float)))) <= tol
+    if not ok:
+        raise InputError("A: expected a dual orthogonal matrix (Â Âᵀ = I)")
