@@ -1,3 +1,15 @@
-"""screwsym: closed-form principal twists of multi-DOF manipulators with dual numbers."""
+"""screwsym: closed-form principal twists of multi-DOF manipulators with dual numbers.
+
+The main entry points: :class:`Dual` (dual numbers, vectors, matrices), the modules
+:mod:`screwsym.screws`, :mod:`screwsym.se3`, :mod:`screwsym.jacobians`, and
+:func:`analyze` (ω-basis, h-basis, DOF partition).
+"""
 
 __version__ = "0.1.0"
+
+from . import dual, errors, jacobians, screws, se3  # noqa: E402
+from .dual import Dual  # noqa: E402
+from .errors import ScrewsymError  # noqa: E402
+from .principal import Analysis, analyze  # noqa: E402
+
+__all__ = ["Dual", "analyze", "Analysis", "ScrewsymError", "dual", "errors", "jacobians", "screws", "se3"]

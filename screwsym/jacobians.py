@@ -508,7 +508,7 @@ class ClosedLoopMechanism:
             A = mpmath.matrix(Jeph.tolist())
             if abs(mpmath.det(A)) <= mpmath.mpf(10) ** (10 - mpmath.mp.dps) * mpmath.mnorm(A, 1) ** A.rows:
                 raise SingularConfigurationError(f"{self.name}: Jηφ is singular at this configuration (gain singularity)")
-            X = mpmath.lu_solve(A, mpmath.matrix(Jeth.tolist()))
+            X = mpmath.inverse(A) * mpmath.matrix(Jeth.tolist())
             X = np.array(X.tolist(), dtype=object)
         else:
             if np.linalg.cond(Jeph) > 1e13:

@@ -1,0 +1,327 @@
+"""The few linear-algebra steps the principal-twist analysis needs, for each coefficient kind.
+
+One analysis (:mod:`screwsym.principal`) runs on three backends with the same interface:
+
+* :class:`FloatBackend` — NumPy/LAPACK, tolerances relative to the scale of the input;
+* :class:`MpmathBackend` — mpmath at the working precision (``mpmath.mp.dps``);
+* :class:`SympyBackend` — exact: zero tests are exact, eigenvalues are radicals or
+  ``CRootOf``.
+
+Matrices are NumPy arrays (float64 or object). Eigenvalues come in decreasing order.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import sympy
+
+
+class FloatBackend:
+    """Float64 backend. ``rtol`` is the relative tolerance used for rank and cluster decisions."""
+
+    kind = "float"
+    inf = math.inf
+
+    def __init__(self, rtol: float | None = None):
+        self.rtol = rtol if rtol is not None else 1e-10
+
+    def asarray(self, a) -> np.ndarray:
+        return np.asarray(a, dtype=float)
+
+    def scale(self, a) -> float:
+        return float(np.max(np.abs(a))) if np.size(a) else 0.0
+
+    def is_zero(self, x, scale) -> bool:
+        return abs(float(x)) <= self.rtol * max(float(scale), np.finfo(float).tiny)
+
+    def eigh(self, a):
+        w, q = np.linalg.eigh(a)
+        return w[::-1].copy(), q[:, ::-1].copy()
+
+    def clusters(self, w, scale) -> list[list[int]]:
+        """Groups of indices of (decreasingly ordered) eigenvalues that coincide within tolerance."""
+        groups: list[list[int]] = []
+        for i, x in enumerate(w):
+            if groups and abs(w[groups[-1][-1]] - x) <= self.rtol * max(scale, np.finfo(float).tiny):
+                groups[-1].append(i)
+            else:
+                groups.append([i])
+        return groups
+
+    def nullspace(self, a, scale=None) -> np.ndarray:
+        """Orthonormal basis (columns) of the null space of ``a`` (rank by relative SVD threshold)."""
+        a = np.atleast_2d(a)
+        if a.shape[0] == 0:
+            return np.eye(a.shape[1])
+        u, s, vt = np.linalg.svd(a)
+        ref = scale if scale is not None else (s[0] if s.size else 0.0)
+        rank = int(np.sum(s > self.rtol * max(ref, np.finfo(float).tiny)))
+        return vt[rank:].T.copy()
+
+    def sqrt(self, x):
+        return math.sqrt(max(float(x), 0.0))
+
+    def normalize(self, v):
+        n = np.linalg.norm(v)
+        return v / n
+
+    def canonical_sign(self, v):
+        """Flip ``v`` so that its entry of largest magnitude is positive (a stable convention)."""
+        i = int(np.argmax(np.abs(v)))
+        return -v if v[i] < 0 else v
+
+    def solve_lstsq(self, a, b):
+        return np.linalg.lstsq(a, b, rcond=None)[0]
+
+    def geneig(self, a, b):
+        """``a x = μ b x`` for symmetric ``a`` and positive definite ``b``: (μ decreasing, X with XᵀbX = I)."""
+        L = np.linalg.cholesky(b)
+        Li = np.linalg.inv(L)
+        c = Li @ a @ Li.T
+        c = (c + c.T) / 2
+        mu, y = self.eigh(c)
+        return mu, Li.T @ y
+
+    def to_float(self, x) -> float:
+        return float(x)
+
+
+class MpmathBackend(FloatBackend):
+    """mpmath backend at the current working precision; ``rtol`` defaults to 10^(10 − dps)."""
+
+    kind = "mpmath"
+    inf = mpmath.inf
+
+    def __init__(self, rtol=None):
+        self.rtol = rtol if rtol is not None else mpmath.mpf(10) ** (10 - mpmath.mp.dps)
+
+    @staticmethod
+    def _m(a):
+        return mpmath.matrix(np.asarray(a, dtype=object).tolist())
+
+    @staticmethod
+    def _a(m):
+        return np.array(m.tolist(), dtype=object)
+
+    def asarray(self, a):
+        out = np.empty(np.shape(a), dtype=object)
+        for idx, v in np.ndenumerate(np.asarray(a, dtype=object)):
+            out[idx] = mpmath.mpf(v)
+        return out
+
+    def scale(self, a):
+        return max((abs(v) for v in np.asarray(a, dtype=object).flat), default=mpmath.mpf(0))
+
+    def is_zero(self, x, scale):
+        return abs(x) <= self.rtol * max(scale, mpmath.mpf(10) ** (-mpmath.mp.dps * 3))
+
+    def eigh(self, a):
+        e, q = mpmath.eigsy(self._m(a))
+        w = [e[i] for i in range(len(e))]
+        order = sorted(range(len(w)), key=lambda i: -w[i])
+        Q = self._a(q)
+        return np.array([w[i] for i in order], dtype=object), Q[:, order]
+
+    def clusters(self, w, scale):
+        groups: list[list[int]] = []
+        for i, x in enumerate(w):
+            if groups and abs(w[groups[-1][-1]] - x) <= self.rtol * max(scale, mpmath.mpf(10) ** (-mpmath.mp.dps * 3)):
+                groups[-1].append(i)
+            else:
+                groups.append([i])
+        return groups
+
+    def nullspace(self, a, scale=None):
+        a = np.asarray(a, dtype=object)
+        if a.ndim == 1:
+            a = a[None, :]
+        if a.shape[0] == 0:
+            return self.asarray(np.eye(a.shape[1]))
+        # SVD of the square Gram matrix aᵀa would square the condition; use a full SVD.
+        rows, cols = a.shape
+        if rows < cols:
+            a = np.vstack([a, np.zeros((cols - rows, cols), dtype=object)])
+            a = self.asarray(a)
+        u, s, v = mpmath.svd_r(self._m(a), full_matrices=True)
+        sv = [s[i] for i in range(len(s))]
+        ref = scale if scale is not None else (sv[0] if sv else 0)
+        rank = sum(1 for x in sv if x > self.rtol * max(ref, mpmath.mpf(10) ** (-mpmath.mp.dps * 3)))
+        V = self._a(v)  # rows are right singular vectors
+        return V[rank:].T.copy()
+
+    def sqrt(self, x):
+        return mpmath.sqrt(max(x, 0))
+
+    def normalize(self, v):
+        n = mpmath.sqrt(sum(x * x for x in v))
+        return np.array([x / n for x in v], dtype=object)
+
+    def canonical_sign(self, v):
+        i = max(range(len(v)), key=lambda k: abs(v[k]))
+        return -v if v[i] < 0 else v
+
+    def solve_lstsq(self, a, b):
+        a = np.asarray(a, dtype=object)
+        b = np.asarray(b, dtype=object)
+        # normal equations through the pseudo-inverse by SVD, at working precision
+        u, s, v = mpmath.svd_r(self._m(a), full_matrices=False)
+        U, V = self._a(u), self._a(v)
+        sv = [s[i] for i in range(len(s))]
+        ref = sv[0] if sv else 0
+        inv = [1 / x if x > self.rtol * ref else 0 for x in sv]
+        return V.T @ (np.diag(np.array(inv, dtype=object)) @ (U.T @ b))
+
+    def geneig(self, a, b):
+        L = mpmath.cholesky(self._m(b))
+        Li = mpmath.inverse(L)
+        c = Li * self._m(a) * Li.T
+        c = (c + c.T) / 2
+        mu, y = self.eigh(self._a(c))
+        return mu, self._a(Li.T) @ y
+
+    def to_float(self, x) -> float:
+        return float(x)
+
+
+class SympyBackend:
+    """Exact backend: rational or symbolic input; zero tests by ``simplify``."""
+
+    kind = "sympy"
+    inf = sympy.oo
+    rtol = 0
+
+    def asarray(self, a):
+        out = np.empty(np.shape(a), dtype=object)
+        for idx, v in np.ndenumerate(np.asarray(a, dtype=object)):
+            out[idx] = sympy.nsimplify(v) if isinstance(v, float) else sympy.sympify(v)
+        return out
+
+    @staticmethod
+    def _M(a):
+        return sympy.Matrix(np.asarray(a, dtype=object).tolist())
+
+    @staticmethod
+    def _a(M):
+        return np.array(M.tolist(), dtype=object)
+
+    def scale(self, a):
+        return sympy.Integer(1)
+
+    def is_zero(self, x, scale=None) -> bool:
+        return sympy.simplify(x) == 0
+
+    def _simp(self, x):
+        return sympy.radsimp(sympy.simplify(x))
+
+    def eigh(self, a):
+        M = self._M(a)
+        lam = sympy.Symbol("lambda")
+        p = sympy.Poly(M.charpoly(lam).as_expr(), lam)
+        vals: list = []
+        for r, mult in sympy.roots(p, multiple=False).items():
+            vals += [self._simp(r)] * mult
+        if len(vals) < M.shape[0]:  # roots() found no radical form: use CRootOf
+            vals = []
+            for r in sympy.Poly(p, lam).all_roots():
+                vals.append(r)
+        # group equal values, order decreasingly by numeric value
+        uniq: list = []
+        for v in vals:
+            if not any(self.is_zero(v - u) for u in uniq):
+                uniq.append(v)
+        uniq.sort(key=lambda v: -float(sympy.N(v, 30)))
+        cols, w = [], []
+        for u in uniq:
+            basis = (M - u * sympy.eye(M.shape[0])).nullspace(simplify=True)
+            basis = sympy.GramSchmidt(basis, True)
+            for b in basis:
+                cols.append([self._simp(x) for x in b])
+                w.append(u)
+        Q = np.array(cols, dtype=object).T
+        return np.array(w, dtype=object), Q
+
+    def clusters(self, w, scale=None):
+        groups: list[list[int]] = []
+        for i, x in enumerate(w):
+            if groups and self.is_zero(w[groups[-1][-1]] - x):
+                groups[-1].append(i)
+            else:
+                groups.append([i])
+        return groups
+
+    def nullspace(self, a, scale=None):
+        a = np.asarray(a, dtype=object)
+        if a.ndim == 1:
+            a = a[None, :]
+        if a.shape[0] == 0:
+            return self._a(sympy.eye(a.shape[1]))
+        basis = self._M(a).nullspace(simplify=True)
+        if not basis:
+            return np.zeros((a.shape[1], 0), dtype=object)
+        basis = sympy.GramSchmidt(basis, True)
+        return np.array([[self._simp(x) for x in b] for b in basis], dtype=object).T
+
+    def sqrt(self, x):
+        return self._simp(sympy.sqrt(x))
+
+    def normalize(self, v):
+        n = sympy.sqrt(sum(x * x for x in v))
+        return np.array([self._simp(x / n) for x in v], dtype=object)
+
+    def canonical_sign(self, v):
+        nums = [float(sympy.N(x, 30)) for x in v]
+        i = max(range(len(v)), key=lambda k: abs(nums[k]))
+        return -v if nums[i] < 0 else v
+
+    def solve_lstsq(self, a, b):
+        A, B = self._M(a), self._M(b)
+        sol = A.pinv() * B
+        return self._a(sol.applyfunc(self._simp))
+
+    def geneig(self, a, b):
+        """Exact generalized eigenproblem: roots of det(a − μ b), eigenvectors b-normalised."""
+        A, Bm = self._M(a), self._M(b)
+        mu = sympy.Symbol("mu")
+        p = sympy.Poly(sympy.expand((A - mu * Bm).det()), mu)
+        vals: list = []
+        rts = sympy.roots(p, multiple=False)
+        for r, mult in rts.items():
+            vals += [self._simp(r)] * mult
+        if len(vals) < A.shape[0]:
+            vals = list(p.all_roots())
+        uniq: list = []
+        for v in vals:
+            if not any(self.is_zero(v - u) for u in uniq):
+                uniq.append(v)
+        uniq.sort(key=lambda v: -float(sympy.N(v, 30)))
+        cols, out = [], []
+        for u in uniq:
+            basis = (A - u * Bm).nullspace(simplify=True)
+            # b-orthonormalise inside the eigenspace
+            ortho = []
+            for x in basis:
+                for y in ortho:
+                    x = x - (y.T * Bm * x)[0] * y
+                nrm = sympy.sqrt(sympy.simplify((x.T * Bm * x)[0]))
+                ortho.append((x / nrm).applyfunc(self._simp))
+            for x in ortho:
+                cols.append(list(x))
+                out.append(u)
+        return np.array(out, dtype=object), np.array(cols, dtype=object).T
+
+    def to_float(self, x) -> float:
+        return float(sympy.N(x, 30))
+
+
+def backend_for(kind: str, rtol=None):
+    """The backend of a coefficient kind (``rtol`` overrides the default tolerance)."""
+    if kind == "float":
+        return FloatBackend(rtol)
+    if kind == "mpmath":
+        return MpmathBackend(rtol)
+    if kind == "sympy":
+        return SympyBackend()
+    raise ValueError(kind)

@@ -1,0 +1,91 @@
+"""Serial arms: a chain described by home screws (product of exponentials) or a DH table."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..dual import Dual
+from ..errors import InputError
+from ..jacobians import dh_jacobian, poe_jacobian
+
+__all__ = ["SerialChain", "spatial_rrr", "ur5"]
+
+
+@dataclass(frozen=True, eq=False)
+class SerialChain:
+    """A serial chain given by home screws (n × 6 [ω; v] rows) or by a standard DH table.
+
+    Args:
+        name: a short name.
+        home_screws: the joint screws at q = 0, rows [ω; v] (PoE description), or ``None``.
+        dh: rows (a, alpha, d, theta) of a standard DH table, or ``None``.
+        joint_types: ``R``/``P`` per DH row.
+        default_configuration: joint values used by the examples and the CLI.
+        description: a paragraph for reports and the CLI.
+    """
+
+    name: str
+    home_screws: np.ndarray | None = None
+    dh: np.ndarray | None = None
+    joint_types: str | None = None
+    default_configuration: tuple = ()
+    description: str = ""
+
+    def __post_init__(self):
+        if (self.home_screws is None) == (self.dh is None):
+            raise InputError(f"{self.name}: give either home_screws or a DH table")
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.home_screws) if self.home_screws is not None else len(self.dh)
+
+    def jacobian(self, q=None) -> Dual:
+        """The space dual Jacobian at joint values ``q`` (default: the default configuration)."""
+        q = self.default_configuration if q is None else q
+        if self.home_screws is not None:
+            return poe_jacobian(self.home_screws, q)
+        return dh_jacobian(self.dh, q, self.joint_types)
+
+
+def spatial_rrr() -> SerialChain:
+    """An anthropomorphic spatial RRR arm: waist about z, shoulder and elbow about y."""
+    S = np.array(
+        [
+            [0, 0, 1, 0, 0, 0],  # waist: z through the origin
+            [0, 1, 0, -1, 0, 0],  # shoulder: y through (0, 0, 1): v = q × s = (-1, 0, 0)
+            [0, 1, 0, -1, 0, 1],  # elbow: y through (1, 0, 1): v = (−1, 0, 1)
+        ],
+        dtype=float,
+    )
+    return SerialChain(
+        name="rrr",
+        home_screws=S,
+        default_configuration=(0.3, -0.4, 0.9),
+        description="Anthropomorphic spatial RRR arm (waist z, shoulder y at height 1, elbow y at reach 1).",
+    )
+
+
+UR5_DH = np.array(
+    [
+        [0.0, np.pi / 2, 0.089159, 0.0],
+        [-0.425, 0.0, 0.0, 0.0],
+        [-0.39225, 0.0, 0.0, 0.0],
+        [0.0, np.pi / 2, 0.10915, 0.0],
+        [0.0, -np.pi / 2, 0.09465, 0.0],
+        [0.0, 0.0, 0.0823, 0.0],
+    ]
+)
+"""Standard DH rows (a, alpha, d, theta) of the Universal Robots UR5."""
+
+
+def ur5() -> SerialChain:
+    """A UR5-like 6R arm from its published standard DH parameters."""
+    return SerialChain(
+        name="ur5",
+        dh=UR5_DH,
+        joint_types="RRRRRR",
+        default_configuration=(0.1, -1.2, 1.4, -0.6, 1.1, 0.3),
+        description="UR5-like 6R arm, standard DH parameters (Universal Robots).",
+    )
