@@ -95,6 +95,16 @@ def coefficient_kind(x) -> str:
     return _scalar_kind(x)
 
 
+def common_kind(*xs) -> str:
+    """The most exact coefficient kind among scalars/arrays ``xs`` (float < mpmath < sympy)."""
+    best = "float"
+    for x in xs:
+        k = coefficient_kind(x)
+        if _RANK[k] > _RANK[best]:
+            best = k
+    return best
+
+
 def _convert_scalar(v, kind: str):
     if kind == "float":
         if isinstance(v, sympy.Basic):

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from .dual import Dual, _call, _is_zero, coefficient_kind, identity
+from .dual import Dual, _call, _convert, _is_zero, coefficient_kind, common_kind, identity
 from .errors import InputError, ShapeError, check_finite, check_shape
 from .screws import _has_symbolic
 
@@ -108,14 +108,15 @@ def split(A: Dual) -> tuple[np.ndarray, np.ndarray]:
 def rotation(axis, angle) -> np.ndarray:
     """Rodrigues' rotation matrix about a (normalised) axis; SymPy angles stay exact."""
     a = _arr("axis", axis, (3,))
-    k = coefficient_kind(a)
+    k = common_kind(a, angle)
+    a = _convert(a, k)
     n2 = np.sum(a * a, axis=-1)
     if np.any(_is_zero(n2, k)):
         raise InputError("axis: expected a non-zero rotation axis")
     a = a / _call(k, "sqrt", n2)
     c, s = _call(k, "cos", angle), _call(k, "sin", angle)
     K = skew(a)
-    return np.eye(3) + s * K + (1 - c) * (K @ K)
+    return identity(3, k).re + s * K + (1 - c) * (K @ K)
 
 
 def translation(p) -> Dual:
@@ -160,8 +161,8 @@ def exp_twist(S: Dual, q) -> Dual:
     ``S = ω + ε v`` with ``|ω| = 1`` (revolute or helical) or ``ω = 0, |v| = 1``
     (prismatic). Uses ``R = exp([ω] q)``, ``p = (I q + (1 − cos q)[ω] + (q − sin q)[ω]²) v``.
     """
-    w, v = S.re, S.du
-    k = S.kind
+    k = common_kind(S.re, q)
+    w, v = _convert(S.re, k), _convert(S.du, k)
     W = skew(w)
     c, s = _call(k, "cos", q), _call(k, "sin", q)
     if np.ndim(q):  # a batch of joint values: broadcast over the matrix axes
