@@ -23,6 +23,7 @@ order is lexicographic (real part first), and the inner product of dual vectors 
 
 from __future__ import annotations
 
+import fractions
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -64,7 +65,7 @@ __all__ = [
 
 
 def _scalar_kind(v) -> str:
-    if isinstance(v, sympy.Basic):
+    if isinstance(v, sympy.Basic | fractions.Fraction):
         return "sympy"
     if isinstance(v, mpmath.mpf):
         return "mpmath"
@@ -81,6 +82,9 @@ def coefficient_kind(x) -> str:
         return x.kind
     if isinstance(x, np.ndarray):
         if x.dtype == object:
+            # an object array of plain integers asks for exact arithmetic
+            if x.size and all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in x.flat):
+                return "sympy"
             best = "float"
             for v in x.flat:
                 k = _scalar_kind(v)
@@ -128,6 +132,8 @@ def _convert_scalar(v, kind: str):
         return sympy.Integer(man) * sympy.Integer(2) ** exp
     if isinstance(v, numbers.Integral):
         return sympy.Integer(int(v))
+    if isinstance(v, fractions.Fraction):
+        return sympy.Rational(v.numerator, v.denominator)
     return sympy.Rational(float(v))
 
 

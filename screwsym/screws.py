@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from .dual import Dual, _call, _is_zero, atan2, coefficient_kind, cross, inner
+from .dual import Dual, _call, _convert, _is_zero, atan2, coefficient_kind, common_kind, cross, inner
 from .errors import InputError, ShapeError, check_finite, check_shape
 
 __all__ = [
@@ -89,6 +89,8 @@ def screw(direction, point, pitch=0) -> Dual:
     s = _vec3("direction", direction).re
     q = _vec3("point", point).re
     h = _scalar_part("pitch", pitch)
+    k = common_kind(s, q, h)
+    s, q, h = _convert(s, k), _convert(q, k), _convert(h, k)
     n, n2, k = _norm_re(s)
     if np.any(_is_zero(n2, k)):
         raise InputError("direction: expected a non-zero axis direction, got the zero vector")
