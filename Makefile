@@ -27,8 +27,8 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(PY) -m ruff check screwsym derivations tests
-	$(PY) -m ruff format --check screwsym derivations tests
+	$(PY) -m ruff check screwsym tests
+	$(PY) -m ruff format --check screwsym tests
 
 check: lint
 

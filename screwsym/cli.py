@@ -44,7 +44,9 @@ def jacobian_from_json(data) -> np.ndarray:
         raise InputError('JSON input: expected an object with key "jacobian" (6 rows [ω; v] of n numbers)')
     rows = data["jacobian"]
     if not isinstance(rows, list) or len(rows) != 6:
-        raise InputError(f"jacobian: expected 6 rows (ωx, ωy, ωz, vx, vy, vz), got {len(rows) if isinstance(rows, list) else rows!r}")
+        raise InputError(
+            f"jacobian: expected 6 rows (ωx, ωy, ωz, vx, vy, vz), got {len(rows) if isinstance(rows, list) else rows!r}"
+        )
     parsed = [_numbers(f"jacobian[{i}]", r) for i, r in enumerate(rows)]
     n = len(parsed[0])
     if n == 0 or any(len(r) != n for r in parsed):

@@ -285,7 +285,11 @@ class Dual:
     @property
     def kind(self) -> str:
         """The coefficient kind: ``"float"``, ``"mpmath"`` or ``"sympy"``."""
-        return coefficient_kind(self.re) if _RANK[coefficient_kind(self.re)] >= _RANK[coefficient_kind(self.du)] else coefficient_kind(self.du)
+        return (
+            coefficient_kind(self.re)
+            if _RANK[coefficient_kind(self.re)] >= _RANK[coefficient_kind(self.du)]
+            else coefficient_kind(self.du)
+        )
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -460,8 +464,11 @@ class Dual:
             d = sympy.Lambda(x, sympy.diff(f(x), x))
             fprime = d
         if k == "float":
-            return Dual(np.asarray(f(self.re), dtype=float) if np.ndim(self.re) else float(f(self.re)),
-                        self.du * fprime(self.re), _checked=True)
+            return Dual(
+                np.asarray(f(self.re), dtype=float) if np.ndim(self.re) else float(f(self.re)),
+                self.du * fprime(self.re),
+                _checked=True,
+            )
         if isinstance(self.re, np.ndarray):
             fr = np.vectorize(f, otypes=[object])(self.re)
             dr = np.vectorize(fprime, otypes=[object])(self.re)
@@ -481,7 +488,9 @@ class Dual:
         """
         k = self.kind
         if k != "sympy" or not self.re_is_symbolic():
-            neg = np.asarray(self.re < 0) if k == "float" else np.vectorize(lambda v: bool(v < 0), otypes=[bool])(self.re)
+            neg = (
+                np.asarray(self.re < 0) if k == "float" else np.vectorize(lambda v: bool(v < 0), otypes=[bool])(self.re)
+            )
             if _any(neg):
                 raise InputError("sqrt: the real part must be non-negative")
         zero = _is_zero(self.re, k)
@@ -562,7 +571,9 @@ class Dual:
 
     def real_array(self) -> np.ndarray:
         """The real part as a float array."""
-        return np.asarray(_convert(np.asarray(self.re, dtype=object) if np.ndim(self.re) else self.re, "float"), dtype=float)
+        return np.asarray(
+            _convert(np.asarray(self.re, dtype=object) if np.ndim(self.re) else self.re, "float"), dtype=float
+        )
 
 
 # --------------------------------------------------------------------------- constructors
@@ -731,8 +742,13 @@ def _faddeev_leverrier(a: Dual) -> tuple[list[Dual], Dual]:
     n = a.shape[-1]
     one = identity(n, a.kind)
     m = zeros(a.shape, a.kind)
-    coeffs: list[Dual] = [Dual(_convert(np.ones(a.shape[:-2]) if a.ndim > 2 else 1, a.kind),
-                               _convert(np.zeros(a.shape[:-2]) if a.ndim > 2 else 0, a.kind), _checked=True)]
+    coeffs: list[Dual] = [
+        Dual(
+            _convert(np.ones(a.shape[:-2]) if a.ndim > 2 else 1, a.kind),
+            _convert(np.zeros(a.shape[:-2]) if a.ndim > 2 else 0, a.kind),
+            _checked=True,
+        )
+    ]
     for k in range(1, n + 1):
         m = a @ m + _scale_identity(coeffs[-1], n) if k > 1 else one + m
         ck = trace(a @ m) * _rational(-1, k, a.kind)

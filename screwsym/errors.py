@@ -56,7 +56,9 @@ def check_finite(name: str, arr) -> None:
     if a.dtype.kind in "fc":
         if not np.all(np.isfinite(a)):
             bad = np.argwhere(~np.isfinite(a))[0]
-            raise InputError(f"{name}: expected finite numbers, got {a[tuple(bad)]} at index {tuple(int(i) for i in bad)}")
+            raise InputError(
+                f"{name}: expected finite numbers, got {a[tuple(bad)]} at index {tuple(int(i) for i in bad)}"
+            )
         return
     if a.dtype.kind in "iub":
         return

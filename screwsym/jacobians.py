@@ -200,8 +200,11 @@ def dh_forward(dh, q, joint_types: str | None = None) -> list[Dual]:
     q = _joint_values("q", q, n)
     if q.ndim != 1:
         raise ShapeError(f"q: dh_forward takes one configuration of shape ({n},), got {q.shape}")
-    kind = "sympy" if (q.dtype == object and coefficient_kind(q) == "sympy") or tab.dtype == object else (
-        "mpmath" if q.dtype == object else "float")
+    kind = (
+        "sympy"
+        if (q.dtype == object and coefficient_kind(q) == "sympy") or tab.dtype == object
+        else ("mpmath" if q.dtype == object else "float")
+    )
     frames = [Dual(np.eye(3), np.zeros((3, 3))).to(kind)]
     for i in range(n):
         a, alpha, d, theta = tab[i]
@@ -400,8 +403,9 @@ class ClosedLoopMechanism:
         return tuple(np.array(m, dtype=float) for m in (eta, Jeth, Jeph, Jw, Jv))
 
     # -- passive solve --------------------------------------------------------
-    def solve_passive(self, theta, phi0=None, *, kind: str = "float", tol: float | None = None,
-                      max_iter: int = 60) -> PassiveSolution:
+    def solve_passive(
+        self, theta, phi0=None, *, kind: str = "float", tol: float | None = None, max_iter: int = 60
+    ) -> PassiveSolution:
         """Newton's method on η(θ, φ) = 0 for the passive variables φ.
 
         Args:
@@ -440,7 +444,8 @@ class ClosedLoopMechanism:
                 except ZeroDivisionError as exc:
                     raise SingularConfigurationError(
                         f"{self.name}: Jηφ is singular at φ = {[float(x) for x in phi]} (a gain singularity "
-                        "or a bad start); the passive solve cannot proceed") from exc
+                        "or a bad start); the passive solve cannot proceed"
+                    ) from exc
                 phi = [phi[i] - step[i] for i in range(len(phi))]
             else:
                 eta = eta.reshape(-1)
@@ -450,7 +455,8 @@ class ClosedLoopMechanism:
                 if np.linalg.cond(Jeph) > 1e14:
                     raise SingularConfigurationError(
                         f"{self.name}: Jηφ is singular at φ = {np.round(phi, 6).tolist()} (a gain "
-                        "singularity or a bad start); the passive solve cannot proceed")
+                        "singularity or a bad start); the passive solve cannot proceed"
+                    )
                 step = np.linalg.solve(Jeph, eta)
                 # damped step: never move a passive angle by more than 0.5 rad at once
                 big = np.max(np.abs(step))
@@ -462,7 +468,8 @@ class ClosedLoopMechanism:
         raise ConvergenceError(
             f"{self.name}: the passive solve did not converge in {max_iter} steps from φ0 = "
             f"{[float(x) for x in np.atleast_1d(phi0)]} (residual {float(res):.3g}); "
-            "the actuated values may be outside the workspace — try another phi0")
+            "the actuated values may be outside the workspace — try another phi0"
+        )
 
     def _check_config(self, name, x, n):
         a = np.array(x, dtype=object) if _has_symbolic(x) else np.asarray(x, dtype=object)
@@ -479,8 +486,10 @@ class ClosedLoopMechanism:
         _, Jeth, Jeph, Jw, Jv = self._eval(theta, phi, kind)
         n = self.n_actuated
         if kind == "mpmath":
+
             def cols(M, a, b):
                 return np.array([[M[i, j] for j in range(a, b)] for i in range(M.rows)], dtype=object)
+
             Jeth_a, Jeph_a = cols(Jeth, 0, Jeth.cols), cols(Jeph, 0, Jeph.cols)
             Jw_a, Jv_a = cols(Jw, 0, Jw.cols), cols(Jv, 0, Jv.cols)
         else:
@@ -507,14 +516,17 @@ class ClosedLoopMechanism:
         if kind == "mpmath":
             A = mpmath.matrix(Jeph.tolist())
             if abs(mpmath.det(A)) <= mpmath.mpf(10) ** (10 - mpmath.mp.dps) * mpmath.mnorm(A, 1) ** A.rows:
-                raise SingularConfigurationError(f"{self.name}: Jηφ is singular at this configuration (gain singularity)")
+                raise SingularConfigurationError(
+                    f"{self.name}: Jηφ is singular at this configuration (gain singularity)"
+                )
             X = mpmath.inverse(A) * mpmath.matrix(Jeth.tolist())
             X = np.array(X.tolist(), dtype=object)
         else:
             if np.linalg.cond(Jeph) > 1e13:
                 raise SingularConfigurationError(
                     f"{self.name}: Jηφ is singular at this configuration (gain singularity); "
-                    "the equivalent Jacobian does not exist there")
+                    "the equivalent Jacobian does not exist there"
+                )
             X = np.linalg.solve(Jeph, Jeth)
         return Dual(Jwt - Jwp @ X, Jvt - Jvp @ X)
 
@@ -530,4 +542,3 @@ class ClosedLoopMechanism:
             du = Jv[:, :n] - Jv[:, n:] * X
             self._cache["Jeq_sym"] = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
         return self._cache["Jeq_sym"]
-

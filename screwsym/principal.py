@@ -11,11 +11,12 @@
   dual parts are then the eigenvalues of ``Eᵀg0E``), and ``repeated`` is set.
 * ``h_basis`` — the stationary pitches of ``θᵀg0θ / (2θᵀgθ)`` (``g0θ = 2h gθ``), one
   :class:`PrincipalScrew` per joint. Finite screws (decreasing pitch) have unit joint
-  rates ``|θ| = 1``, as in the paper's table (so ``|ω|`` varies from screw to screw). When ``g`` is singular the pencil has infinite eigenvalues:
-  they are reported exactly as ``-inf``/``+inf`` pairs whose twist is the limiting pure
-  translation ``εJvNx`` (``x`` an eigenvector of ``BᵀgR⁻¹B``, ``B`` the coupling of the
-  translations to the screws), and translations that do not couple at all get pitch
-  ``+inf`` alone (MATH.md section 4). Never a large float.
+  rates ``|θ| = 1``, as in the paper's table (so ``|ω|`` varies from screw to screw).
+  When ``g`` is singular the pencil has infinite eigenvalues: they are reported exactly
+  as ``-inf``/``+inf`` pairs whose twist is the limiting pure translation ``εJvNx``
+  (``x`` an eigenvector of ``BᵀgR⁻¹B``, ``B`` the coupling of the translations to the
+  screws), and translations that do not couple at all get pitch ``+inf`` alone
+  (MATH.md section 4). Never a large float.
 * ``partition`` — the number of finite-pitch, pure-translation and self-motion DOF.
 
 Three modes from the same code: float (NumPy), mpmath (``dps`` digits) and exact SymPy.
@@ -247,8 +248,9 @@ def _coerce_jacobian(J, kind: str | None, dps: int | None):
     # every column must move the end effector or be a self-motion of a redundant chain;
     # an all-zero column of a Jacobian is a modelling error we report
     for j in range(Jd.shape[-1]):
-        col = np.concatenate([np.asarray(Jd.re[..., j], dtype=object).reshape(-1),
-                              np.asarray(Jd.du[..., j], dtype=object).reshape(-1)])
+        col = np.concatenate(
+            [np.asarray(Jd.re[..., j], dtype=object).reshape(-1), np.asarray(Jd.du[..., j], dtype=object).reshape(-1)]
+        )
         if all((sympy.simplify(x) == 0) if isinstance(x, sympy.Basic) else (x == 0) for x in col):
             raise InputError(f"J: column {j} is all zero (joint {j + 1} produces no twist)")
     return Jd, k
@@ -408,9 +410,17 @@ def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
                 wn = be.sqrt(sum(x * x for x in V.re))
                 d = np.array([x / wn for x in V.re], dtype=object)
                 ww = sum(x * x for x in V.re)
-                c = np.array(
-                    [V.re[1] * V.du[2] - V.re[2] * V.du[1], V.re[2] * V.du[0] - V.re[0] * V.du[2],
-                     V.re[0] * V.du[1] - V.re[1] * V.du[0]], dtype=object) / ww
+                c = (
+                    np.array(
+                        [
+                            V.re[1] * V.du[2] - V.re[2] * V.du[1],
+                            V.re[2] * V.du[0] - V.re[0] * V.du[2],
+                            V.re[0] * V.du[1] - V.re[1] * V.du[0],
+                        ],
+                        dtype=object,
+                    )
+                    / ww
+                )
                 if be.kind == "sympy":
                     h = sympy.simplify(h)
                     d = np.array([sympy.simplify(x) for x in d], dtype=object)
@@ -419,8 +429,10 @@ def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
     if m:
         # limiting directions of the infinite eigenvalues: eigenvectors of Bᵀ gR⁻¹ B
         if r:
-            gRi = np.array([[1 / screw_lams[i] if i == j else 0 * screw_lams[i] for j in range(r)] for i in range(r)],
-                           dtype=object if be.kind != "float" else float)
+            gRi = np.array(
+                [[1 / screw_lams[i] if i == j else 0 * screw_lams[i] for j in range(r)] for i in range(r)],
+                dtype=object if be.kind != "float" else float,
+            )
             C = B.T @ gRi @ B
         else:
             C = be.asarray(np.zeros((m, m)))
@@ -476,10 +488,16 @@ def _common_point(be, screws):
         b = b + P @ s.point
     if len(screws) == 2:
         # two orthogonal lines meeting: the normal direction is free; pick the meeting point
-        A = A + np.outer(_cross3(screws[0].direction, screws[1].direction),
-                         _cross3(screws[0].direction, screws[1].direction)).astype(A.dtype)
-        b = b + np.outer(_cross3(screws[0].direction, screws[1].direction),
-                         _cross3(screws[0].direction, screws[1].direction)).astype(A.dtype) @ screws[0].point
+        A = A + np.outer(
+            _cross3(screws[0].direction, screws[1].direction), _cross3(screws[0].direction, screws[1].direction)
+        ).astype(A.dtype)
+        b = (
+            b
+            + np.outer(
+                _cross3(screws[0].direction, screws[1].direction), _cross3(screws[0].direction, screws[1].direction)
+            ).astype(A.dtype)
+            @ screws[0].point
+        )
     x = be.solve_lstsq(A, b[:, None])[:, 0]
     if be.kind == "sympy":
         x = np.array([sympy.simplify(t) for t in x], dtype=object)
@@ -488,4 +506,3 @@ def _common_point(be, screws):
 
 def _cross3(a, b):
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)
-

@@ -197,6 +197,9 @@ def check_dual_orthogonal(A: Dual, tol: float = 1e-9) -> None:
     if k == "sympy":
         ok = np.all(_is_zero(P.re - eye, k)) and np.all(_is_zero(P.du, k))
     else:
-        ok = max(np.max(np.abs(np.asarray(P.re - eye, dtype=float))), np.max(np.abs(np.asarray(P.du, dtype=float)))) <= tol
+        ok = (
+            max(np.max(np.abs(np.asarray(P.re - eye, dtype=float))), np.max(np.abs(np.asarray(P.du, dtype=float))))
+            <= tol
+        )
     if not ok:
         raise InputError("A: expected a dual orthogonal matrix (Â Âᵀ = I)")

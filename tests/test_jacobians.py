@@ -49,9 +49,19 @@ def test_3rps_mpmath_passive_solve_agrees_at_50_digits():
     with mpmath.workdps(50):
         l = [mpmath.mpf(1), mpmath.mpf(2) / 3, mpmath.mpf(3) / 4]
         sol = m.solve_passive(l, kind="mpmath")
-        eta = [c.subs(dict(zip(m.variables, [sympy.Rational(1), sympy.Rational(2, 3), sympy.Rational(3, 4)]
-                                    + [sympy.Float(str(x), 50) for x in sol.phi])))
-               for c in m.constraints]
+        eta = [
+            c.subs(
+                dict(
+                    zip(
+                        m.variables,
+                        [sympy.Rational(1), sympy.Rational(2, 3), sympy.Rational(3, 4)]
+                        + [sympy.Float(str(x), 50) for x in sol.phi],
+                        strict=True,
+                    )
+                )
+            )
+            for c in m.constraints
+        ]
         assert all(abs(sympy.N(e, 50)) < 1e-45 for e in eta)
     fl = m.solve_passive([1, 2 / 3, 3 / 4]).phi
     assert np.allclose(fl, [float(x) for x in sol.phi], atol=1e-14)
@@ -181,7 +191,7 @@ def test_symbolic_and_numeric_serial_jacobians_agree():
     Js = poe_jacobian(S, np.array(q, dtype=object))
     vals = [0.3, -1.1, 0.7]
     Jn = poe_jacobian(get("rrr").home_screws, vals)
-    sub = dict(zip(q, vals))
+    sub = dict(zip(q, vals, strict=True))
     re = np.array([[float(e.subs(sub)) for e in row] for row in Js.re])
     du = np.array([[float(e.subs(sub)) for e in row] for row in Js.du])
     assert np.allclose(re, Jn.re) and np.allclose(du, Jn.du)

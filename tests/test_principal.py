@@ -86,7 +86,9 @@ def test_3rps_h_basis_finite_pitch_and_exact_infinities(rps_result):
     hb = rps_result.h_basis
     assert printed(hb[0].pitch, "-0.17648")
     # the paper's first h-basis twist, with its unit-θ normalisation
-    assert same_up_to_sign(screws.to_vector(hb[0].twist), ["1.10500", "-1.35959", "0", "0.55638", "0.85062", "-0.80373"])
+    assert same_up_to_sign(
+        screws.to_vector(hb[0].twist), ["1.10500", "-1.35959", "0", "0.55638", "0.85062", "-0.80373"]
+    )
     # the paper prints ∓2.85962e7 (round-off); the exact answer is an infinite pair whose
     # limiting twist is the ω-basis pure translation (0, 0, 0) + ε(0, 0, 0.90320)
     assert [hb[1].pitch, hb[2].pitch] == [-math.inf, math.inf]
@@ -98,8 +100,18 @@ def test_3rps_h_basis_finite_pitch_and_exact_infinities(rps_result):
 def test_cli_example_prints_the_paper_table(capsys):
     assert main(["example", "3rps"]) == 0
     out = capsys.readouterr().out
-    for text in ["3.92612", "1.87034", "-0.117159", "0.119524", "1.61698", "-1.11205", "0.903204", "-0.176476",
-                 "1.105", "-1.35959"]:
+    for text in [
+        "3.92612",
+        "1.87034",
+        "-0.117159",
+        "0.119524",
+        "1.61698",
+        "-1.11205",
+        "0.903204",
+        "-0.176476",
+        "1.105",
+        "-1.35959",
+    ]:
         assert text in out
     assert main(["example", "3rps", "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
@@ -137,8 +149,9 @@ def test_cylindroid_principal_pitches(p0, m, a1, da, seed):
     A = se3.motion(random_rotation(rng), rng.normal(size=3))
 
     def gen(alpha):
-        S = screws.screw([math.cos(alpha), math.sin(alpha), 0], [0, 0, -m * math.sin(2 * alpha)],
-                         p0 + m * math.cos(2 * alpha))
+        S = screws.screw(
+            [math.cos(alpha), math.sin(alpha), 0], [0, 0, -m * math.sin(2 * alpha)], p0 + m * math.cos(2 * alpha)
+        )
         return se3.act(A, S)
 
     S1, S2 = gen(a1), gen(a1 + da)
@@ -165,7 +178,7 @@ def test_cylindroid_principal_pitches(p0, m, a1, da, seed):
 @given(h=st.lists(st.floats(-2, 2), min_size=3, max_size=3, unique=True), seed=st.integers(0, 2**31))
 def test_three_system_normal_form(h, seed):
     rng = np.random.default_rng(seed)
-    if min(abs(a - b) for i, a in enumerate(h) for b in h[i + 1:]) < 1e-3:
+    if min(abs(a - b) for i, a in enumerate(h) for b in h[i + 1 :]) < 1e-3:
         return
     J0 = np.zeros((6, 3))
     J0[:3] = np.eye(3)
@@ -244,9 +257,7 @@ def test_repeated_eigenvalue_gives_a_valid_flagged_basis():
 
 def test_exact_repeated_and_translation():
     """Exact mode: a Cartesian-plus-rotation chain with a pure translation and a zero eigenvalue."""
-    J = np.array(
-        [[0, 0, 1], [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [sympy.Rational(1, 3), 0, 0]], dtype=object
-    )
+    J = np.array([[0, 0, 1], [0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [sympy.Rational(1, 3), 0, 0]], dtype=object)
     res = analyze(J)
     kinds = [m.kind for m in res.omega_basis]
     assert kinds.count("translation") == 1 and kinds.count("screw") == 2
@@ -283,7 +294,7 @@ def test_float_path_agrees_with_mpmath_on_the_same_doubles(seed):
     g = np.abs(f.metric.re).max()
     g0 = np.abs(f.metric.du).max()
     lams = [float(x.eigenvalue[0]) for x in m.omega_basis]
-    gap = min(abs(a - b) for i, a in enumerate(lams) for b in lams[i + 1:])
+    gap = min(abs(a - b) for i, a in enumerate(lams) for b in lams[i + 1 :])
     for a, b in zip(f.omega_basis, m.omega_basis, strict=True):
         assert abs(a.eigenvalue[0] - float(b.eigenvalue[0])) <= 64 * EPS * g
         assert abs(a.eigenvalue[1] - float(b.eigenvalue[1])) <= 64 * EPS * (g0 + g0 * g / gap)
@@ -332,8 +343,14 @@ def test_cli_errors_are_one_line(tmp_path):
     zero_col.write_text('{"jacobian": [[1, 0], [0, 0], [0, 0], [0, 0], [0, 0], [0, 0]]}')
     code = tmp_path / "code.json"
     code.write_text('{"jacobian": [["__import__(\\"os\\")"], [0], [0], [0], [0], [0]]}')
-    for path, match in [(bad_toml, "unknown joint type"), (bad_json, "6 rows"), (nan_json, "finite"),
-                        (zero_col, "all zero"), (code, "list of numbers"), (tmp_path / "missing.json", "cannot read")]:
+    for path, match in [
+        (bad_toml, "unknown joint type"),
+        (bad_json, "6 rows"),
+        (nan_json, "finite"),
+        (zero_col, "all zero"),
+        (code, "list of numbers"),
+        (tmp_path / "missing.json", "cannot read"),
+    ]:
         r = run_cli("analyze", str(path))
         assert r.returncode == 2
         lines = r.stderr.strip().splitlines()
@@ -360,10 +377,12 @@ def test_cli_toml_chains_match_the_library(tmp_path):
     want = analyze(poe_jacobian(S, [0.3, -0.4, 0.9]))
     assert np.allclose([m["eigenvalue"][0] for m in data["omega_basis"]], [m.eigenvalue[0] for m in want.omega_basis])
     dh = tmp_path / "dh.toml"
-    dh.write_text('configuration = [0.1, 0.2]\n[dh]\nrows = [[0, 1.5707963267948966, 0.3, 0], [0.5, 0, 0, 0]]\n'
-                  'joint_types = "RR"\n')
+    dh.write_text(
+        "configuration = [0.1, 0.2]\n[dh]\nrows = [[0, 1.5707963267948966, 0.3, 0], [0.5, 0, 0, 0]]\n"
+        'joint_types = "RR"\n'
+    )
     r = run_cli("analyze", str(dh))
     assert r.returncode == 0 and "ω-basis" in r.stdout
-    dh.write_text('configuration = [0.1]\n[dh]\nrows = [[0, 0, 0.3]]\n')
+    dh.write_text("configuration = [0.1]\n[dh]\nrows = [[0, 0, 0.3]]\n")
     r = run_cli("analyze", str(dh))
     assert r.returncode == 2 and "4 columns" in r.stderr
