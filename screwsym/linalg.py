@@ -19,7 +19,19 @@ import numpy as np
 import sympy
 
 
-class FloatBackend:
+class _Clusters:
+    def clusters(self, w, scale=None) -> list[list[int]]:
+        """Groups of indices of (decreasingly ordered) eigenvalues that coincide (``is_zero`` of the gap)."""
+        groups: list[list[int]] = []
+        for i, x in enumerate(w):
+            if groups and self.is_zero(w[groups[-1][-1]] - x, scale):
+                groups[-1].append(i)
+            else:
+                groups.append([i])
+        return groups
+
+
+class FloatBackend(_Clusters):
     """Float64 backend. ``rtol`` is the relative tolerance used for rank and cluster decisions."""
 
     kind = "float"
@@ -40,16 +52,6 @@ class FloatBackend:
     def eigh(self, a):
         w, q = np.linalg.eigh(a)
         return w[::-1].copy(), q[:, ::-1].copy()
-
-    def clusters(self, w, scale) -> list[list[int]]:
-        """Groups of indices of (decreasingly ordered) eigenvalues that coincide within tolerance."""
-        groups: list[list[int]] = []
-        for i, x in enumerate(w):
-            if groups and abs(w[groups[-1][-1]] - x) <= self.rtol * max(scale, np.finfo(float).tiny):
-                groups[-1].append(i)
-            else:
-                groups.append([i])
-        return groups
 
     def nullspace(self, a, scale=None) -> np.ndarray:
         """Orthonormal basis (columns) of the null space of ``a`` (rank by relative SVD threshold)."""
@@ -125,15 +127,6 @@ class MpmathBackend(FloatBackend):
         Q = self._a(q)
         return np.array([w[i] for i in order], dtype=object), Q[:, order]
 
-    def clusters(self, w, scale):
-        groups: list[list[int]] = []
-        for i, x in enumerate(w):
-            if groups and abs(w[groups[-1][-1]] - x) <= self.rtol * max(scale, mpmath.mpf(10) ** (-mpmath.mp.dps * 3)):
-                groups[-1].append(i)
-            else:
-                groups.append([i])
-        return groups
-
     def nullspace(self, a, scale=None):
         a = np.asarray(a, dtype=object)
         if a.ndim == 1:
@@ -186,7 +179,7 @@ class MpmathBackend(FloatBackend):
         return float(x)
 
 
-class SympyBackend:
+class SympyBackend(_Clusters):
     """Exact backend: rational or symbolic input; zero tests by ``simplify``."""
 
     kind = "sympy"
@@ -242,15 +235,6 @@ class SympyBackend:
                 w.append(u)
         Q = np.array(cols, dtype=object).T
         return np.array(w, dtype=object), Q
-
-    def clusters(self, w, scale=None):
-        groups: list[list[int]] = []
-        for i, x in enumerate(w):
-            if groups and self.is_zero(w[groups[-1][-1]] - x):
-                groups[-1].append(i)
-            else:
-                groups.append([i])
-        return groups
 
     def nullspace(self, a, scale=None):
         a = np.asarray(a, dtype=object)

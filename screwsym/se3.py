@@ -29,6 +29,7 @@ __all__ = [
     "exp_twist",
     "twist_from_motion",
     "check_dual_orthogonal",
+    "random_rotation",
 ]
 
 
@@ -187,6 +188,15 @@ def twist_from_motion(A: Dual, t: sympy.Symbol) -> Dual:
     dA = Dual(diff(A.re), diff(A.du), _checked=True)
     W = (dA @ A.T).map(sympy.simplify)
     return vee(W)
+
+
+def random_rotation(rng: np.random.Generator) -> np.ndarray:
+    """A rotation matrix drawn uniformly (Haar) from SO(3) with a NumPy generator (for tests and sampling)."""
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    q = q @ np.diag(np.sign(np.diag(r)))
+    if np.linalg.det(q) < 0:
+        q[:, 0] *= -1
+    return q
 
 
 def check_dual_orthogonal(A: Dual, tol: float = 1e-9) -> None:

@@ -23,13 +23,7 @@ from screwsym.jacobians import (
 from screwsym.mechanisms import get
 from screwsym.mechanisms.serial import UR5_DH
 
-
-def random_rotation(rng):
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q @ np.diag(np.sign(np.diag(r)))
-    if np.linalg.det(q) < 0:
-        q[:, 0] *= -1
-    return q
+random_rotation = se3.random_rotation
 
 
 # ----------------------------------------------------------------------------- 3-RPS

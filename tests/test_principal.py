@@ -22,12 +22,7 @@ from screwsym.mechanisms import default_jacobian
 EPS = np.finfo(float).eps
 
 
-def random_rotation(rng):
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q @ np.diag(np.sign(np.diag(r)))
-    if np.linalg.det(q) < 0:
-        q[:, 0] *= -1
-    return q
+random_rotation = se3.random_rotation
 
 
 def printed(value: float, text: str) -> bool:

@@ -17,12 +17,7 @@ angles = st.floats(0.05, math.pi - 0.05)
 small = st.floats(-2, 2, allow_nan=False)
 
 
-def random_rotation(rng):
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    q = q @ np.diag(np.sign(np.diag(r)))
-    if np.linalg.det(q) < 0:
-        q[:, 0] *= -1
-    return q
+random_rotation = se3.random_rotation
 
 
 @settings(max_examples=60, deadline=None)
