@@ -194,7 +194,8 @@ def dh_forward(dh, q, joint_types: str | None = None) -> list[Dual]:
         q: ``n`` joint values.
         joint_types: a string of ``R``/``P``, one per row (default all revolute).
     """
-    joint_types = joint_types or "R" * np.shape(dh)[0] if np.ndim(dh) == 2 else joint_types or ""
+    if joint_types is None:
+        joint_types = "R" * (np.shape(dh)[0] if np.ndim(dh) == 2 else 0)
     tab = _dh_table(dh, joint_types)
     n = tab.shape[0]
     q = _joint_values("q", q, n)

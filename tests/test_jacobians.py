@@ -107,24 +107,10 @@ def test_passive_solve_failures_are_specific():
         m.solve_passive([1.0, np.nan, 1.0])
 
 
-def test_equivalent_jacobian_refuses_a_gain_singularity():
+def test_equivalent_jacobian_refuses_a_gain_singularity(rps_gain_configuration):
     """At φ with Jηφ singular the equivalent Jacobian does not exist: a specific error."""
     m = get("3rps")
-    # every constraint has ∂/∂θi ∝ a dot product that vanishes when all legs are vertical
-    # over the base with equal lengths; search along that symmetric family for det Jηφ = 0
-    _, Jeph = m.constraint_jacobians()
-    t = sympy.Symbol("t")
-    L = sympy.Symbol("L", positive=True)
-    sub = {s: L for s in m.actuated} | {s: t for s in m.passive}
-    # symmetric configurations close the loops when the platform circumradius is 1/2
-    eta0 = sympy.simplify(m.constraints[0].subs(sub))
-    d = sympy.simplify(Jeph.subs(sub).det())
-    # legs perpendicular to the base: t = π/2 gives platform radius 1 ≠ 1/2, so solve for L
-    sols = sympy.solve([eta0, d], [L, t], dict=True)
-    real = [s for s in sols if s[L].is_real and s[L] > 0 and s[t].is_real]
-    assert real, "a symmetric gain configuration exists"
-    s0 = real[0]
-    Lv, tv = float(s0[L]), float(s0[t])
+    Lv, tv = (float(x) for x in rps_gain_configuration)
     with pytest.raises(SingularConfigurationError, match="gain"):
         m.jacobian([Lv] * 3, [tv] * 3)
 
