@@ -569,12 +569,6 @@ class Dual:
     def to(self, kind: Kind) -> Dual:
         return to_kind(self, kind)
 
-    def real_array(self) -> np.ndarray:
-        """The real part as a float array."""
-        return np.asarray(
-            _convert(np.asarray(self.re, dtype=object) if np.ndim(self.re) else self.re, "float"), dtype=float
-        )
-
 
 # --------------------------------------------------------------------------- constructors
 

@@ -290,7 +290,6 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
     be = backend_for(kind, rtol)
     Jw = be.asarray(J.re)
     Jv = be.asarray(J.du)
-    n = Jw.shape[1]
     g = Jw.T @ Jw
     g0 = Jw.T @ Jv + Jv.T @ Jw
     scale = be.scale(g)
@@ -301,7 +300,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
     screw_thetas, screw_lams = [], []
     null_basis = None
     repeated_any = False
-    jv_scale = be.scale(Jv) if be.kind != "sympy" else None
+    jv_scale = be.scale(Jv)
     for grp in groups:
         lam = w[grp[0]]
         E = Q[:, grp]
@@ -318,7 +317,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
             for j in range(E.shape[1]):
                 th = be.canonical_sign(E[:, j])
                 v = Jv @ th
-                is_self = be.is_zero(be.sqrt(t2[j]), jv_scale) if be.kind != "sympy" else be.is_zero(t2[j])
+                is_self = be.is_zero(be.sqrt(t2[j]), jv_scale)
                 zero3 = np.array([0 * x for x in v], dtype=object if be.kind != "float" else float)
                 zero_val = 0 * lam
                 modes.append(
@@ -363,7 +362,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
         translation=sum(m.kind == "translation" for m in modes),
         self_motion=sum(m.kind == "self-motion" for m in modes),
     )
-    h_basis, center = _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, null_basis, n, scale)
+    h_basis, center = _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, null_basis)
     return Analysis(
         kind=kind,
         jacobian=J,
@@ -377,7 +376,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
     )
 
 
-def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
+def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N):
     """Ball's principal screws from the pencil (g0, 2g), with the infinite part exact."""
     r = len(screw_thetas)
     out: list[PrincipalScrew] = []
@@ -390,7 +389,7 @@ def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
         B = Qr.T @ g0 @ N if r else np.zeros((0, m))
     if r:
         if m:
-            Z = be.nullspace(B.T, be.scale(g0) if be.kind != "sympy" else None)  # r × (r − rank B)
+            Z = be.nullspace(B.T, be.scale(g0))  # r × (r − rank B)
         else:
             Z = be.asarray(np.eye(r))
         if Z.shape[1]:
@@ -437,7 +436,7 @@ def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
         else:
             C = be.asarray(np.zeros((m, m)))
         cw, CY = be.eigh(C) if m > 1 else (np.array([C[0, 0]], dtype=object), be.asarray(np.eye(1)))
-        cscale = be.scale(C) if be.kind != "sympy" else None
+        cscale = be.scale(C)
         cref = max(abs(be.to_float(x)) for x in cw) if len(cw) else 0
         for j in range(m):
             x = N @ CY[:, j]
@@ -452,7 +451,7 @@ def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N, n, scale):
                 d = np.array([t / vn for t in v], dtype=object)
                 if be.kind == "sympy":
                     d = np.array([sympy.simplify(t) for t in d], dtype=object)
-            coupled = (not be.is_zero(cw[j], cscale)) if be.kind != "sympy" else (not be.is_zero(cw[j]))
+            coupled = not be.is_zero(cw[j], cscale)
             if be.kind == "float" and cref == 0:
                 coupled = False
             if coupled:
