@@ -1,0 +1,215 @@
+"""Generate ``generated/``: the ``screwsym_kernels`` package (and, later, LaTeX) from the derivations.
+
+Usage::
+
+    python -m derivations.build [--out generated] [--check]
+
+``--check`` regenerates into a temporary folder and diffs it against ``--out`` (exit 1 on
+a difference, naming ``make generate`` as the fix). Generation is deterministic: same
+derivations and templates give identical bytes, whatever ``PYTHONHASHSEED``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import sys
+import tempfile
+from pathlib import Path
+
+import sympy
+
+from screwsym import codegen
+from screwsym.codegen import Block, print_block, render
+
+from . import metric, symmetric_eigen
+
+ROOT = Path(__file__).resolve().parent.parent
+PACKAGE = "screwsym_kernels"
+
+
+# --------------------------------------------------------------------------- blocks
+
+
+def _S(name: str) -> sympy.Symbol:
+    return sympy.Symbol(name, real=True)
+
+
+def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
+    """The printed steps of the stable symmetric eigen-solver."""
+    dc = symmetric_eigen.deviatoric_cubic()
+    adj = symmetric_eigen.adjugate_columns()
+    oc = symmetric_eigen.orthonormal_completion()
+    jr = symmetric_eigen.jacobi_rotation()
+    assert adj.identity_checked and oc.checked and jr.checked
+    a00, a01, a02, a11, a12, a22 = dc.entries
+    m = _S("m")
+    shift = Block(
+        "step 1: shift by the mean eigenvalue m = tr A/3; p2 = tr(B^2)/2 as a sum of squares",
+        (
+            ("m", dc.mean),
+            ("b00", a00 - m),
+            ("b11", a11 - m),
+            ("b22", a22 - m),
+            ("p2", dc.p2_shifted),
+        ),
+        prefix="s",
+    )
+    cubic = Block("step 2: r = det(C)/2 of the normalised C = B/s", (("r", dc.half_det),), prefix="r")
+    # step 3: adjugate columns of C - mu I written in x_ii = c_ii - mu (the cross products of rows)
+    c00, c01, c02, c11, c12, c22 = dc.normalised
+    mu = _S("mu")
+    x00, x11, x22 = _S("x00"), _S("x11"), _S("x22")
+    back = {c00: x00 + mu, c11: x11 + mu, c22: x22 + mu}
+    cols = [[sympy.expand(e.subs(back)) for e in col] for col in adj.columns]
+    outs = [("x00", c00 - mu), ("x11", c11 - mu), ("x22", c22 - mu)]
+    xa, xb, xc = (_S("xa0"), _S("xa1"), _S("xa2")), (_S("xb0"), _S("xb1"), _S("xb2")), (_S("xc0"), _S("xc1"), _S("xc2"))
+    adj_outs = []
+    for tag, col in zip("abc", cols, strict=True):
+        for i in range(3):
+            adj_outs.append((f"x{tag}{i}", col[i]))
+    adjb = Block(
+        "step 3: the eigenvector of mu is the adjugate column of C - mu I of largest norm",
+        tuple(outs)
+        + tuple(adj_outs)
+        + (
+            ("na", sum(s**2 for s in xa)),
+            ("nb", sum(s**2 for s in xb)),
+            ("nc", sum(s**2 for s in xc)),
+        ),
+        prefix="j",
+    )
+    # the x_ii of outs are inputs of the later expressions, not re-expanded
+    comp = Block(
+        "step 4: orthonormal completion (u, w) of v (Duff et al. 2017)",
+        tuple((f"u{i}", e) for i, e in enumerate(oc.u)) + tuple((f"w{i}", e) for i, e in enumerate(oc.w)),
+        prefix="o",
+    )
+    C = sympy.Matrix([[c00, c01, c02], [c01, c11, c12], [c02, c12, c22]])
+    U = sympy.Matrix([_S("u0"), _S("u1"), _S("u2")])
+    W = sympy.Matrix([_S("w0"), _S("w1"), _S("w2")])
+    proj = Block(
+        "step 4: the deflated 2x2 projection [u'Cu, u'Cw; w'Cw]",
+        (("d11", (U.T * C * U)[0]), ("d12", (U.T * C * W)[0]), ("d22", (W.T * C * W)[0])),
+        prefix="p",
+    )
+    a, b, d = jr.entries
+    num, den = sympy.fraction(jr.tangent)
+    t = _S("t")
+    jac = Block(
+        "step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a)",
+        (
+            ("t", num / codegen.nz(den)),
+            ("cs", jr.cos.subs(_S("t"), t)),
+            ("sn", jr.sin.subs(_S("t"), t)),
+            ("e1", jr.eigenvalues[0]),
+            ("e2", jr.eigenvalues[1]),
+        ),
+        prefix="q",
+    )
+    return {
+        k: print_block(v)
+        for k, v in dict(shift=shift, cubic=cubic, adjugate=adjb, completion=comp, projection=proj, jacobi2=jac).items()
+    }
+
+
+def metric_block(n: int) -> codegen.PrintedBlock:
+    md = metric.metric_from_jacobian(n)
+    outs = []
+    for i in range(n):
+        for j in range(i, n):
+            outs.append((f"gr{i}{j}", md.g[i, j]))
+    for i in range(n):
+        for j in range(i, n):
+            outs.append((f"gd{i}{j}", md.g0[i, j]))
+    return print_block(Block("the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd)", tuple(outs), prefix="g"))
+
+
+def modes_block(n: int) -> codegen.PrintedBlock:
+    md = metric.metric_from_jacobian(n)
+    G0 = sympy.Matrix(n, n, lambda i, j: _S(f"gd{min(i, j)}{max(i, j)}"))
+    outs = []
+    for c in range(n):
+        th = sympy.Matrix([_S(f"t{i}{c}") for i in range(n)])
+        outs.append((f"dual{c}", sympy.expand((th.T * G0 * th)[0])))
+        w = md.jacobian_re * th
+        v = md.jacobian_du * th
+        outs += [(f"om{i}_{c}", w[i]) for i in range(3)]
+        outs += [(f"vel{i}_{c}", v[i]) for i in range(3)]
+    return print_block(
+        Block("dual parts lam0 = theta' g0 theta and principal twists J theta = w + eps v", tuple(outs), prefix="d")
+    )
+
+
+# --------------------------------------------------------------------------- files
+
+
+def python_files() -> dict[str, str]:
+    eb = eigen_blocks()
+    files = {}
+    files[f"{PACKAGE}/_eigen.py"] = render("eigen.py.jinja", **eb)
+    files[f"{PACKAGE}/_runtime.py"] = render("runtime.py.jinja")
+    kernels = [
+        dict(
+            function=f"omega_basis_{n}dof",
+            n=n,
+            derivation=(
+                "derivations.metric.metric_from_jacobian, derivations.symmetric_eigen, "
+                + ("derivations.one_two_dof.two_dof" if n == 2 else "derivations.three_dof.three_dof")
+            ),
+            metric=metric_block(n),
+            modes=modes_block(n),
+        )
+        for n in (2, 3)
+    ]
+    files[f"{PACKAGE}/omega_basis.py"] = render("omega_basis.py.jinja", kernels=kernels)
+    files[f"{PACKAGE}/__init__.py"] = render(
+        "package_init.py.jinja",
+        modules=[("omega_basis", [k["function"] for k in kernels])],
+    )
+    return {k: codegen.format_python(v, name=k) for k, v in files.items()}
+
+
+def _sources_hash() -> dict[str, str]:
+    paths = sorted(Path(__file__).parent.glob("*.py")) + sorted(codegen.TEMPLATES.glob("*.jinja"))
+    paths.append(Path(codegen.__file__))
+    return {p.relative_to(ROOT).as_posix(): codegen.sha256(p.read_bytes()) for p in paths}
+
+
+def generate(out: Path) -> list[str]:
+    """Write the whole generated tree into ``out``."""
+    files = python_files()
+    manifest = {
+        "generator": "derivations.build",
+        "sympy": sympy.__version__,
+        "jinja2": importlib.metadata.version("jinja2"),
+        "ruff": importlib.metadata.version("ruff"),
+        "sources": _sources_hash(),
+    }
+    return codegen.write_tree(out, files, manifest=manifest)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m derivations.build", description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "generated"), help="the generated tree (default: generated/)")
+    ap.add_argument("--check", action="store_true", help="regenerate into a temporary folder and diff")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    if args.check:
+        with tempfile.TemporaryDirectory() as tmp:
+            generate(Path(tmp))
+            diffs = codegen.diff_trees(Path(tmp), out)
+        if diffs:
+            print("generated/ is stale; run `make generate`:", file=sys.stderr)
+            for d in diffs:
+                print(d, file=sys.stderr)
+            return 1
+        print(f"{out}: up to date")
+        return 0
+    written = generate(out)
+    print(f"wrote {len(written)} files under {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
