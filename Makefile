@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup run test check lint clean
+.PHONY: all setup generate run test check lint bench clean
 
 all: run
 
@@ -16,8 +16,12 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-# The main job: analyse the built-in examples.
-run: $(STAMP)
+# Regenerate generated/ (kernels, LaTeX) from derivations/; deterministic.
+generate: $(STAMP)
+	$(PY) -m derivations.build --out generated
+
+# The main job: regenerate, then analyse the built-in examples.
+run: generate
 	$(VENV)/bin/screwsym --version
 	$(VENV)/bin/screwsym example 3rps
 	$(VENV)/bin/screwsym example hybrid6
@@ -27,10 +31,16 @@ test: $(STAMP)
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
-	$(PY) -m ruff check screwsym tests
-	$(PY) -m ruff format --check screwsym tests
+	$(PY) -m ruff check screwsym derivations tests benchmarks
+	$(PY) -m ruff format --check screwsym derivations tests benchmarks
 
+# Lint, and regenerate into a temporary folder and diff against generated/.
 check: lint
+	$(PY) -m derivations.build --out generated --check
+
+# Benchmarks (not timed tests): generated kernels vs LAPACK/SciPy routes, side by side.
+bench: $(STAMP)
+	$(PY) -m benchmarks.kernels
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info

@@ -1,0 +1,121 @@
+"""The h-basis (Ball's principal screws) for 2 and 3 DOF: the pencil ``g0 θ = 2h g θ``.
+
+Principal pitches are the stationary values of ``h(θ) = θᵀg0θ / (2θᵀgθ)``, i.e. the
+roots of ``det(g0 − 2h g) = 0``.
+
+* 2 DOF, unit screws (:func:`two_dof_pencil`): the quadratic in h and its roots, shown
+  equal to the cylindroid's ``½(h1 + h2 + d cot φ) ± ½ csc φ √((h1 − h2)² + d²)``
+  (MATH.md section 4); their mean and half-difference are Ball's ``p0`` and ``m``.
+* The reduction ``T = T1 T2 T3`` (paper section 2.4, :func:`reduction`): T1 = the
+  eigenvectors Q of g, T2 = Λ^(−1/2), so that ``TᵀgT = I``; T3 = the eigenvectors of
+  ``C = T2 T1ᵀ g0 T1 T2`` (entries ``qiᵀg0qj / √(λiλj)``), whose eigenvalues are 2h. The
+  kernels compute T1 and T3 with the stable eigen-solver.
+* Singular g of rank n − 1 (a pure translation z in the system, :func:`rank_deficient`):
+  with R the range eigenvectors, Λ their eigenvalues, ``A = Rᵀg0R``, ``b = Rᵀg0z`` and
+  ``zᵀg0z = 2 (Jωz)·(Jvz) = 0``. If b ≠ 0 (coupled) the pencil has one finite pitch fewer
+  and a ``−∞/+∞`` pair: the finite ones live on ``a ⊥ b``; for n = 3 that is one pitch
+  ``h = a0ᵀAa0 / (2 a0ᵀΛa0)`` with ``a0 = (−b2, b1)``, ``θ = R a0 + z c``,
+  ``c = (2h bᵀΛa0 − bᵀAa0)/|b|²``. If b = 0, z is an uncoupled ``+∞`` and the finite
+  pitches are those of the pencil (A, Λ) on the range. Verified symbolically.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import sympy
+
+from .metric import unit_screw_metric
+
+
+@dataclass(frozen=True)
+class TwoDofPencil:
+    h: sympy.Symbol
+    pencil: sympy.Expr
+    roots: tuple[sympy.Expr, sympy.Expr]
+    cylindroid: tuple[sympy.Expr, sympy.Expr]
+    matches_cylindroid: bool
+    p0: sympy.Expr
+    m: sympy.Expr
+
+
+@functools.cache
+def two_dof_pencil() -> TwoDofPencil:
+    um = unit_screw_metric(2)
+    h1, h2 = um.pitches
+    c, s, d = um.cos[(1, 2)], um.sin[(1, 2)], um.dist[(1, 2)]
+    h = sympy.Symbol("h", real=True)
+    pencil = sympy.expand((um.g0 - 2 * h * um.g).det())
+    phi = sympy.Symbol("phi", positive=True)
+    on = {c: sympy.cos(phi), s: sympy.sin(phi)}
+    roots = sympy.solve(pencil.subs(on), h)
+    p0 = (h1 + h2 + d * sympy.cot(phi)) / 2
+    m = sympy.sqrt((h1 - h2) ** 2 + d**2) / (2 * sympy.sin(phi))
+    cyl = (p0 + m, p0 - m)
+    # compare as polynomials: (h − ha)(h − hb) has the same roots as the pencil
+    lead = sympy.Poly(pencil.subs(on), h).LC()
+    prod = sympy.expand(lead * (h - cyl[0]) * (h - cyl[1]))
+    ok = sympy.simplify(sympy.expand_trig(prod - pencil.subs(on)).rewrite(sympy.cos)) == 0
+    if not ok:  # fall back to an exact check at rational points of the unit circle
+        ok = True
+        for t in (sympy.Rational(1, 3), sympy.Rational(2, 7), sympy.Rational(5, 4)):
+            cs = {sympy.cos(phi): (1 - t**2) / (1 + t**2), sympy.sin(phi): 2 * t / (1 + t**2)}
+            e = (prod - pencil.subs(on)).rewrite(sympy.cos).subs(cs)
+            ok &= sympy.simplify(e) == 0
+    return TwoDofPencil(h, pencil, tuple(roots), cyl, bool(ok), p0, m)
+
+
+@dataclass(frozen=True)
+class Reduction:
+    """``C = T2 T1ᵀ g0 T1 T2`` entries in the symbols of the eigen-decomposition of g.
+
+    Attributes:
+        n: size.
+        C: n × n matrix in ``q{row}{col}`` (T1), ``l{k}`` (Λ) and ``gd{i}{j}`` (g0).
+        theta: ``T1 T2 y`` in the eigenvector symbols ``y{row}{col}`` of C (column k).
+    """
+
+    n: int
+    C: sympy.Matrix
+    theta: sympy.Matrix
+
+
+@functools.cache
+def reduction(n: int) -> Reduction:
+    Q = sympy.Matrix(n, n, lambda i, j: sympy.Symbol(f"q{i}{j}", real=True))
+    lam = [sympy.Symbol(f"l{k}", positive=True) for k in range(n)]
+    G0 = sympy.Matrix(n, n, lambda i, j: sympy.Symbol(f"gd{min(i, j)}{max(i, j)}", real=True))
+    T2 = sympy.diag(*[1 / sympy.sqrt(x) for x in lam])
+    C = (T2 * Q.T * G0 * Q * T2).applyfunc(sympy.expand)
+    Y = sympy.Matrix(n, n, lambda i, j: sympy.Symbol(f"y{i}{j}", real=True))
+    return Reduction(n, C, (Q * T2 * Y).applyfunc(sympy.expand))
+
+
+@dataclass(frozen=True)
+class RankDeficient:
+    """Rank n − 1 (n = 3): the finite pitch, its θ, and the symbolic check."""
+
+    pitch: sympy.Expr
+    theta: sympy.Matrix
+    checked: bool
+
+
+@functools.cache
+def rank_deficient() -> RankDeficient:
+    """n = 3 in the eigenbasis of g: g = diag(λ1, λ2, 0), g0 = [[A, b], [bᵀ, 0]]."""
+    l1, l2 = sympy.symbols("l1 l2", positive=True)
+    a11, a12, a22, b1, b2 = sympy.symbols("a11 a12 a22 b1 b2", real=True)
+    g = sympy.diag(l1, l2, 0)
+    g0 = sympy.Matrix([[a11, a12, b1], [a12, a22, b2], [b1, b2, 0]])
+    A = g0[:2, :2]
+    b = g0[:2, 2]
+    Lam = g[:2, :2]
+    a0 = sympy.Matrix([-b2, b1])
+    h = (a0.T * A * a0)[0] / (2 * (a0.T * Lam * a0)[0])
+    c = (2 * h * (b.T * Lam * a0)[0] - (b.T * A * a0)[0]) / (b.T * b)[0]
+    x = sympy.Matrix([a0[0], a0[1], c])
+    res = ((g0 - 2 * h * g) * x).applyfunc(lambda e: sympy.simplify(sympy.together(e)))
+    # and the pencil has degree 1 in h: one finite root
+    deg = sympy.Poly(sympy.expand((g0 - 2 * sympy.Symbol("t") * g).det()), sympy.Symbol("t")).degree()
+    return RankDeficient(sympy.simplify(h), x, bool(res == sympy.zeros(3, 1) and deg == 1))
