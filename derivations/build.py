@@ -22,7 +22,7 @@ import sympy
 from screwsym import codegen
 from screwsym.codegen import Block, print_block, render
 
-from . import metric, symmetric_eigen
+from . import h_basis, metric, symmetric_eigen
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "screwsym_kernels"
@@ -141,6 +141,25 @@ def modes_block(n: int) -> codegen.PrintedBlock:
     )
 
 
+def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock]:
+    red = h_basis.reduction(n)
+    inv = {sympy.Symbol(f"l{k}", positive=True): sympy.Symbol(f"rs{k}", positive=True) ** -2 for k in range(n)}
+    C = red.C.subs(inv)
+    outs = tuple((f"cc{i}{j}", sympy.expand(C[i, j])) for i in range(n) for j in range(i, n))
+    b1 = print_block(Block("T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs)", outs, prefix="c"))
+    th = red.theta.subs(inv)
+    outs = tuple((f"th{i}{c}", th[i, c]) for c in range(n) for i in range(n))
+    b2 = print_block(Block("theta = T1 T2 T3: the principal screws' joint rates (unnormalised)", outs, prefix="b"))
+    return b1, b2
+
+
+def rank_deficient_block() -> codegen.PrintedBlock:
+    rd = h_basis.rank_deficient()
+    assert rd.checked
+    outs = (("h", rd.pitch),) + tuple((f"x{i}", rd.theta[i]) for i in range(3))
+    return print_block(Block("rank-2 g, coupled translation (derivations.h_basis.rank_deficient)", outs, prefix="k"))
+
+
 # --------------------------------------------------------------------------- files
 
 
@@ -163,9 +182,24 @@ def python_files() -> dict[str, str]:
         for n in (2, 3)
     ]
     files[f"{PACKAGE}/omega_basis.py"] = render("omega_basis.py.jinja", kernels=kernels)
+    hk = []
+    for n in (2, 3):
+        red, back = reduction_blocks(n)
+        hk.append(
+            dict(
+                function=f"h_basis_{n}dof",
+                n=n,
+                derivation="derivations.h_basis.reduction, derivations.h_basis.rank_deficient, "
+                + "derivations.symmetric_eigen",
+                metric=metric_block(n),
+                reduction=red,
+                back=back,
+            )
+        )
+    files[f"{PACKAGE}/h_basis.py"] = render("h_basis.py.jinja", kernels=hk, rank2=rank_deficient_block())
     files[f"{PACKAGE}/__init__.py"] = render(
         "package_init.py.jinja",
-        modules=[("omega_basis", [k["function"] for k in kernels])],
+        modules=[("omega_basis", [k["function"] for k in kernels]), ("h_basis", [k["function"] for k in hk])],
     )
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}
 

@@ -10,6 +10,7 @@ Regenerate with ``make generate``; never edit these files.
 
 from ._runtime import KIND_SCREW, KIND_SELF_MOTION, KIND_TRANSLATION, HBasis, OmegaBasis
 from .omega_basis import omega_basis_2dof, omega_basis_3dof
+from .h_basis import h_basis_2dof, h_basis_3dof
 
 __all__ = [
     "OmegaBasis",
@@ -19,4 +20,6 @@ __all__ = [
     "KIND_SELF_MOTION",
     "omega_basis_2dof",
     "omega_basis_3dof",
+    "h_basis_2dof",
+    "h_basis_3dof",
 ]
