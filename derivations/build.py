@@ -22,7 +22,7 @@ import sympy
 from screwsym import codegen
 from screwsym.codegen import Block, print_block, render
 
-from . import h_basis, metric, symmetric_eigen
+from . import h_basis, metric, rps3, symmetric_eigen
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "screwsym_kernels"
@@ -160,6 +160,49 @@ def rank_deficient_block() -> codegen.PrintedBlock:
     return print_block(Block("rank-2 g, coupled translation (derivations.h_basis.rank_deficient)", outs, prefix="k"))
 
 
+def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
+    """The 3-RPS kernel: points and their derivatives, constraints, elimination (eq. 16)."""
+    from screwsym.jacobians import twist_from_point_velocities
+
+    r = rps3.rps3()
+    q = list(r.actuated) + list(r.passive)
+    outs = []
+    for i, Pt in enumerate(r.points):
+        outs += [(f"P{i}{k}", Pt[k]) for k in range(3)]
+    for j, x in enumerate(q):
+        for i, Pt in enumerate(r.points):
+            outs += [(f"D{j}_{i}{k}", sympy.diff(Pt[k], x)) for k in range(3)]
+    outs += [(f"eta{i}", r.constraints[i]) for i in range(3)]
+    outs += [(f"ea{i}{j}", r.J_eta_actuated[i, j]) for i in range(3) for j in range(3)]
+    outs += [(f"ep{i}{j}", r.J_eta_passive[i, j]) for i in range(3) for j in range(3)]
+    geom = print_block(
+        Block("platform points Si(l, theta), dSi/dq, constraints eta and their Jacobians", tuple(outs), "a")
+    )
+    P = [[_S(f"P{i}{k}") for k in range(3)] for i in range(3)]
+    tw = []
+    for j in range(6):
+        D = [[_S(f"D{j}_{i}{k}") for k in range(3)] for i in range(3)]
+        w, v = twist_from_point_velocities(P, D)
+        tw += [(f"jw{k}{j}", w[k]) for k in range(3)] + [(f"jv{k}{j}", v[k]) for k in range(3)]
+    twist = print_block(Block("the twist of each unit joint rate from the three point velocities", tuple(tw), "t"))
+    E = sympy.Matrix(3, 3, lambda i, j: _S(f"ep{i}{j}"))
+    F = sympy.Matrix(3, 3, lambda i, j: _S(f"ea{i}{j}"))
+    adj = E.adjugate()
+    outs = [("det", sympy.expand(E.det()))]
+    AF = adj * F
+    outs += [(f"af{i}{j}", sympy.expand(AF[i, j])) for i in range(3) for j in range(3)]
+    elim = print_block(Block("adj(J_eta_passive) J_eta_actuated and det(J_eta_passive)", tuple(outs), "e"))
+    X = sympy.Matrix(3, 3, lambda i, j: _S(f"af{i}{j}") * _S("rdet"))
+    Jw = sympy.Matrix(3, 6, lambda i, j: _S(f"jw{i}{j}"))
+    Jv = sympy.Matrix(3, 6, lambda i, j: _S(f"jv{i}{j}"))
+    Jeq_w = Jw[:, :3] - Jw[:, 3:] * X
+    Jeq_v = Jv[:, :3] - Jv[:, 3:] * X
+    outs = [(f"J{i}{j}", Jeq_w[i, j]) for i in range(3) for j in range(3)]
+    outs += [(f"J{i + 3}{j}", Jeq_v[i, j]) for i in range(3) for j in range(3)]
+    eq16 = print_block(Block("eq. (16): the equivalent dual Jacobian (rdet = 1/det)", tuple(outs), "f"))
+    return dict(geometry=geom, twist=twist, elimination=elim, equivalent=eq16)
+
+
 # --------------------------------------------------------------------------- files
 
 
@@ -197,9 +240,14 @@ def python_files() -> dict[str, str]:
             )
         )
     files[f"{PACKAGE}/h_basis.py"] = render("h_basis.py.jinja", kernels=hk, rank2=rank_deficient_block())
+    files[f"{PACKAGE}/rps3.py"] = render("rps3.py.jinja", **rps3_blocks())
     files[f"{PACKAGE}/__init__.py"] = render(
         "package_init.py.jinja",
-        modules=[("omega_basis", [k["function"] for k in kernels]), ("h_basis", [k["function"] for k in hk])],
+        modules=[
+            ("omega_basis", [k["function"] for k in kernels]),
+            ("h_basis", [k["function"] for k in hk]),
+            ("rps3", ["rps3_jacobian", "rps3_omega_basis"]),
+        ],
     )
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}
 

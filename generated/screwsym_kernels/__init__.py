@@ -11,6 +11,7 @@ Regenerate with ``make generate``; never edit these files.
 from ._runtime import KIND_SCREW, KIND_SELF_MOTION, KIND_TRANSLATION, HBasis, OmegaBasis
 from .omega_basis import omega_basis_2dof, omega_basis_3dof
 from .h_basis import h_basis_2dof, h_basis_3dof
+from .rps3 import rps3_jacobian, rps3_omega_basis
 
 __all__ = [
     "OmegaBasis",
@@ -22,4 +23,6 @@ __all__ = [
     "omega_basis_3dof",
     "h_basis_2dof",
     "h_basis_3dof",
+    "rps3_jacobian",
+    "rps3_omega_basis",
 ]
