@@ -153,6 +153,27 @@ def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock
     return b1, b2
 
 
+def axes_block(n: int) -> codegen.PrintedBlock:
+    """Twists Jθ of the principal screws, their axis directions and points (finite pitch)."""
+    md = metric.metric_from_jacobian(n)
+    outs = []
+    for c in range(n):
+        th = sympy.Matrix([_S(f"t{i}{c}") for i in range(n)])
+        w = md.jacobian_re * th
+        v = md.jacobian_du * th
+        outs += [(f"om{i}_{c}", w[i]) for i in range(3)] + [(f"vel{i}_{c}", v[i]) for i in range(3)]
+    for c in range(n):
+        w = sympy.Matrix([_S(f"om{i}_{c}") for i in range(3)])
+        v = sympy.Matrix([_S(f"vel{i}_{c}") for i in range(3)])
+        w2 = codegen.nz(w.dot(w))
+        outs += [(f"dir{i}_{c}", w[i] / sympy.sqrt(w2)) for i in range(3)]
+        pt = w.cross(v) / w2
+        outs += [(f"pt{i}_{c}", pt[i]) for i in range(3)]
+    return print_block(
+        Block("principal twists J theta, axis directions w/|w| and points w x v/|w|^2", tuple(outs), prefix="x")
+    )
+
+
 def rank_deficient_block() -> codegen.PrintedBlock:
     rd = h_basis.rank_deficient()
     assert rd.checked
@@ -237,6 +258,7 @@ def python_files() -> dict[str, str]:
                 metric=metric_block(n),
                 reduction=red,
                 back=back,
+                axes=axes_block(n),
             )
         )
     files[f"{PACKAGE}/h_basis.py"] = render("h_basis.py.jinja", kernels=hk, rank2=rank_deficient_block())

@@ -31,6 +31,12 @@ __all__ = [
     "OmegaBasis",
     "HBasis",
     "as_batch",
+    "components",
+    "check_columns",
+    "rows_first",
+    "canonical_sign",
+    "group_zero",
+    "rotate_clusters",
 ]
 
 #: ``kinds`` codes of :class:`OmegaBasis`.
@@ -103,26 +109,40 @@ def as_batch(name, x, trailing):
         raise ShapeError(f"{name}: expected shape (..., {', '.join(map(str, t))}), got {a.shape}")
     batch = a.shape[: a.ndim - len(t)]
     a = np.ascontiguousarray(a.reshape((-1,) + t))
-    bad = ~np.isfinite(a).reshape(a.shape[0], -1).all(axis=1)
-    if bad.any():
-        i = int(np.flatnonzero(bad)[0])
-        where = np.unravel_index(i, batch) if batch else ()
-        raise InputError(f"{name}: non-finite entries in configuration {tuple(int(k) for k in where)}")
-    if np.abs(a).max(initial=0.0) > 1e150:
-        raise InputError(f"{name}: entries above 1e150 in magnitude overflow the closed forms; rescale")
+    if a.size:
+        hi, lo = a.max(), a.min()
+        if not (np.isfinite(hi) and np.isfinite(lo)):
+            bad = ~np.isfinite(a).reshape(a.shape[0], -1).all(axis=1)
+            i = int(np.flatnonzero(bad)[0])
+            raise InputError(f"{name}: non-finite entries in configuration {_where(i, batch)}")
+        if max(hi, -lo) > 1e150:
+            raise InputError(f"{name}: entries above 1e150 in magnitude overflow the closed forms; rescale")
     return a, batch
 
 
-def check_columns(name, J, batch):
-    """An all-zero Jacobian column is a modelling error (a joint that produces no twist)."""
-    zero = ~(J != 0).any(axis=1)  # (N, n)
-    if zero.any():
-        i, j = (int(k) for k in np.argwhere(zero)[0])
-        where = np.unravel_index(i, batch) if batch else ()
+def _where(i, batch):
+    return tuple(int(k) for k in np.unravel_index(i, batch)) if batch else ()
+
+
+def components(J):
+    """A chunk ``(K, r, c)`` as a C-contiguous ``(r, c, K)`` array: each entry a contiguous row."""
+    return np.ascontiguousarray(J.transpose(1, 2, 0))
+
+
+def check_columns(name, X, start, batch):
+    """An all-zero Jacobian column (``X`` from :func:`components`) is a modelling error."""
+    nonzero = (X != 0).any(axis=0)  # (n, K)
+    if not nonzero.all():
+        j, i = (int(k) for k in np.argwhere(~nonzero)[np.argmin(np.argwhere(~nonzero)[:, 1])])
         raise InputError(
-            f"{name}: column {j} is all zero in configuration {tuple(int(k) for k in where)} "
+            f"{name}: column {j} is all zero in configuration {_where(start + i, batch)} "
             f"(joint {j + 1} produces no twist)"
         )
+
+
+def rows_first(a, batch, trailing):
+    """A component-major result ``(*trailing, N)`` as a C-contiguous ``(*batch, *trailing)`` array."""
+    return np.ascontiguousarray(np.moveaxis(a, -1, 0)).reshape(batch + tuple(trailing))
 
 
 def canonical_sign(*q):

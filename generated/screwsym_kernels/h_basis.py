@@ -13,7 +13,7 @@ as :func:`screwsym.analyze`.
 import numpy as np
 
 from ._eigen import eigh2, eigh3
-from ._runtime import CHUNK, HBasis, as_batch, canonical_sign, check_columns, group_zero
+from ._runtime import CHUNK, HBasis, as_batch, canonical_sign, check_columns, components, rows_first
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
 
@@ -72,30 +72,41 @@ def h_basis_2dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 2))
-    check_columns("jacobian", J, batch)
     rtol = _check_rtol(rtol)
     N = J.shape[0]
-    pitch = np.empty((N, 2))
-    theta = np.empty((N, 2, 2))
+    pitch = np.empty((2, N))
+    theta = np.empty((2, 2, N))
+    twist = np.empty((6, 2, N))
+    direction = np.empty((3, 2, N))
+    point = np.empty((3, 2, N))
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
-        _h_basis_2dof_chunk(J[s], rtol, pitch[s], theta[s])
-    return _finish(J, pitch, theta, batch, rtol)
+        X = components(J[s])
+        check_columns("jacobian", X, start, batch)
+        _h_basis_2dof_chunk(X, rtol, pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s])
+    return HBasis(
+        rows_first(pitch, batch, (2,)),
+        rows_first(theta, batch, (2, 2)),
+        rows_first(twist, batch, (6, 2)),
+        rows_first(direction, batch, (3, 2)),
+        rows_first(point, batch, (3, 2)),
+        rows_first(np.isfinite(pitch), batch, (2,)),
+    )
 
 
-def _h_basis_2dof_chunk(J, rtol, pitch, theta):
-    w00 = J[:, 0, 0]
-    v00 = J[:, 3, 0]
-    w01 = J[:, 0, 1]
-    v01 = J[:, 3, 1]
-    w10 = J[:, 1, 0]
-    v10 = J[:, 4, 0]
-    w11 = J[:, 1, 1]
-    v11 = J[:, 4, 1]
-    w20 = J[:, 2, 0]
-    v20 = J[:, 5, 0]
-    w21 = J[:, 2, 1]
-    v21 = J[:, 5, 1]
+def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 42)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -104,15 +115,13 @@ def _h_basis_2dof_chunk(J, rtol, pitch, theta):
     gd01 = v00 * w01 + v01 * w00 + v10 * w11 + v11 * w10 + v20 * w21 + v21 * w20
     gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
 
-    ev = eigh2(gr00, gr01, gr11)
-    q00, q10, q01, q11 = ev[2:]
+    l0, l1, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
     scale = np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.abs(gr01))
-    lam = np.stack(ev[:2], -1)
     tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    zero, _ = group_zero(lam, tol)
-    regular = ~zero.any(axis=1)
-    rs0 = 1.0 / np.sqrt(np.where(regular, lam[:, 0], 1.0))
-    rs1 = 1.0 / np.sqrt(np.where(regular, lam[:, 1], 1.0))
+    # g is singular when its smallest eigenvalue is 0 within tol (g is positive semi-definite)
+    singular = l1 <= tol
+    rs0 = 1.0 / np.sqrt(np.where(singular, 1.0, l0))
+    rs1 = 1.0 / np.sqrt(np.where(singular, 1.0, l1))
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 39)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -124,8 +133,7 @@ def _h_basis_2dof_chunk(J, rtol, pitch, theta):
     cc01 = _c1 * _c4 + _c3 * gd00 * q00 + _c3 * gd01 * q10 + _c4 * gd11 * q10
     cc11 = _c5 * gd00 * (q01 * q01) + 2.0 * _c5 * gd01 * q01 * q11 + _c5 * gd11 * (q11 * q11)
 
-    ec = eigh2(cc00, cc01, cc11)
-    y00, y10, y01, y11 = ec[2:]
+    e0, e1, y00, y10, y01, y11 = eigh2(cc00, cc01, cc11)
     # -- theta = T1 T2 T3: the principal screws' joint rates (unnormalised) (ops: 16)
     _b0 = rs0 * y00
     _b1 = rs1 * y10
@@ -136,16 +144,114 @@ def _h_basis_2dof_chunk(J, rtol, pitch, theta):
     th01 = _b2 * q00 + _b3 * q01
     th11 = _b2 * q10 + _b3 * q11
 
-    pitch[:, 0] = 0.5 * ec[0]
-    theta[:, 0, 0] = th00
-    theta[:, 1, 0] = th10
-    pitch[:, 1] = 0.5 * ec[1]
-    theta[:, 0, 1] = th01
-    theta[:, 1, 1] = th11
-    if not regular.all():
-        Q = np.stack([np.stack(ev[2 + 2 * c : 4 + 2 * c], -1) for c in range(2)], -1)
-        G0 = _sym_stack([gd00, gd01, gd11], 2)
-        _singular_2(J, rtol, ~regular, zero, lam, Q, G0, pitch, theta)
+    pitch[0] = 0.5 * e0
+    pitch[1] = 0.5 * e1
+    if singular.any():
+        i = np.flatnonzero(singular)
+        L = np.stack([l0[i], l1[i]], -1)
+        Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
+        G0 = _sym_stack([gd00[i], gd01[i], gd11[i]], 2)
+        P = np.empty((len(i), 2))
+        T = np.empty((len(i), 2, 2))
+        _singular_2(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
+        pitch[:, i] = P.T
+        th00[i] = T[:, 0, 0]
+        th01[i] = T[:, 0, 1]
+        th10[i] = T[:, 1, 0]
+        th11[i] = T[:, 1, 1]
+    # unit θ with the sign convention
+    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10)
+    sg = canonical_sign(th00, th10) * nrm
+    t00 = th00 * sg
+    theta[0, 0] = t00
+    t10 = th10 * sg
+    theta[1, 0] = t10
+    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11)
+    sg = canonical_sign(th01, th11) * nrm
+    t01 = th01 * sg
+    theta[0, 1] = t01
+    t11 = th11 * sg
+    theta[1, 1] = t11
+    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 104)
+    _xden0 = (
+        ((t00 * w00 + t10 * w01) * (t00 * w00 + t10 * w01))
+        + ((t00 * w10 + t10 * w11) * (t00 * w10 + t10 * w11))
+        + ((t00 * w20 + t10 * w21) * (t00 * w20 + t10 * w21))
+    )
+    _xden1 = (
+        ((t01 * w00 + t11 * w01) * (t01 * w00 + t11 * w01))
+        + ((t01 * w10 + t11 * w11) * (t01 * w10 + t11 * w11))
+        + ((t01 * w20 + t11 * w21) * (t01 * w20 + t11 * w21))
+    )
+    _x0 = t00 * w00 + t10 * w01
+    _x1 = t00 * w10 + t10 * w11
+    _x2 = t00 * w20 + t10 * w21
+    _x3 = t00 * v00 + t10 * v01
+    _x4 = t00 * v10 + t10 * v11
+    _x5 = t00 * v20 + t10 * v21
+    _x6 = t01 * w00 + t11 * w01
+    _x7 = t01 * w10 + t11 * w11
+    _x8 = t01 * w20 + t11 * w21
+    _x9 = t01 * v00 + t11 * v01
+    _x10 = t01 * v10 + t11 * v11
+    _x11 = t01 * v20 + t11 * v21
+    _x12 = np.where(_xden0 == 0, 1.0, _xden0)
+    _x13 = 1 / np.sqrt(_x12)
+    _x14 = 1 / _x12
+    _x15 = np.where(_xden1 == 0, 1.0, _xden1)
+    _x16 = 1 / np.sqrt(_x15)
+    _x17 = 1 / _x15
+    om0_0 = _x0
+    om1_0 = _x1
+    om2_0 = _x2
+    vel0_0 = _x3
+    vel1_0 = _x4
+    vel2_0 = _x5
+    om0_1 = _x6
+    om1_1 = _x7
+    om2_1 = _x8
+    vel0_1 = _x9
+    vel1_1 = _x10
+    vel2_1 = _x11
+    dir0_0 = _x0 * _x13
+    dir1_0 = _x1 * _x13
+    dir2_0 = _x13 * _x2
+    pt0_0 = _x14 * (_x1 * _x5 - _x2 * _x4)
+    pt1_0 = _x14 * (-_x0 * _x5 + _x2 * _x3)
+    pt2_0 = _x14 * (_x0 * _x4 - _x1 * _x3)
+    dir0_1 = _x16 * _x6
+    dir1_1 = _x16 * _x7
+    dir2_1 = _x16 * _x8
+    pt0_1 = _x17 * (-_x10 * _x8 + _x11 * _x7)
+    pt1_1 = _x17 * (-_x11 * _x6 + _x8 * _x9)
+    pt2_1 = _x17 * (_x10 * _x6 - _x7 * _x9)
+
+    twist[0, 0] = om0_0
+    twist[3, 0] = vel0_0
+    direction[0, 0] = dir0_0
+    point[0, 0] = pt0_0
+    twist[1, 0] = om1_0
+    twist[4, 0] = vel1_0
+    direction[1, 0] = dir1_0
+    point[1, 0] = pt1_0
+    twist[2, 0] = om2_0
+    twist[5, 0] = vel2_0
+    direction[2, 0] = dir2_0
+    point[2, 0] = pt2_0
+    twist[0, 1] = om0_1
+    twist[3, 1] = vel0_1
+    direction[0, 1] = dir0_1
+    point[0, 1] = pt0_1
+    twist[1, 1] = om1_1
+    twist[4, 1] = vel1_1
+    direction[1, 1] = dir1_1
+    point[1, 1] = pt1_1
+    twist[2, 1] = om2_1
+    twist[5, 1] = vel2_1
+    direction[2, 1] = dir2_1
+    point[2, 1] = pt2_1
+    if singular.any():
+        _infinite_axes(X, rtol, i, pitch, twist, direction, point)
 
 
 def h_basis_3dof(jacobian, *, rtol=1e-10):
@@ -172,36 +278,47 @@ def h_basis_3dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 3))
-    check_columns("jacobian", J, batch)
     rtol = _check_rtol(rtol)
     N = J.shape[0]
-    pitch = np.empty((N, 3))
-    theta = np.empty((N, 3, 3))
+    pitch = np.empty((3, N))
+    theta = np.empty((3, 3, N))
+    twist = np.empty((6, 3, N))
+    direction = np.empty((3, 3, N))
+    point = np.empty((3, 3, N))
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
-        _h_basis_3dof_chunk(J[s], rtol, pitch[s], theta[s])
-    return _finish(J, pitch, theta, batch, rtol)
+        X = components(J[s])
+        check_columns("jacobian", X, start, batch)
+        _h_basis_3dof_chunk(X, rtol, pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s])
+    return HBasis(
+        rows_first(pitch, batch, (3,)),
+        rows_first(theta, batch, (3, 3)),
+        rows_first(twist, batch, (6, 3)),
+        rows_first(direction, batch, (3, 3)),
+        rows_first(point, batch, (3, 3)),
+        rows_first(np.isfinite(pitch), batch, (3,)),
+    )
 
 
-def _h_basis_3dof_chunk(J, rtol, pitch, theta):
-    w00 = J[:, 0, 0]
-    v00 = J[:, 3, 0]
-    w01 = J[:, 0, 1]
-    v01 = J[:, 3, 1]
-    w02 = J[:, 0, 2]
-    v02 = J[:, 3, 2]
-    w10 = J[:, 1, 0]
-    v10 = J[:, 4, 0]
-    w11 = J[:, 1, 1]
-    v11 = J[:, 4, 1]
-    w12 = J[:, 1, 2]
-    v12 = J[:, 4, 2]
-    w20 = J[:, 2, 0]
-    v20 = J[:, 5, 0]
-    w21 = J[:, 2, 1]
-    v21 = J[:, 5, 1]
-    w22 = J[:, 2, 2]
-    v22 = J[:, 5, 2]
+def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w02 = X[0, 2]
+    v02 = X[3, 2]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w12 = X[1, 2]
+    v12 = X[4, 2]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
+    w22 = X[2, 2]
+    v22 = X[5, 2]
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -216,19 +333,17 @@ def _h_basis_3dof_chunk(J, rtol, pitch, theta):
     gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
-    ev = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
-    q00, q10, q20, q01, q11, q21, q02, q12, q22 = ev[3:]
+    l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
     scale = np.maximum(
         np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.maximum(np.abs(gr22), np.abs(gr01))),
         np.maximum(np.abs(gr02), np.abs(gr12)),
     )
-    lam = np.stack(ev[:3], -1)
     tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    zero, _ = group_zero(lam, tol)
-    regular = ~zero.any(axis=1)
-    rs0 = 1.0 / np.sqrt(np.where(regular, lam[:, 0], 1.0))
-    rs1 = 1.0 / np.sqrt(np.where(regular, lam[:, 1], 1.0))
-    rs2 = 1.0 / np.sqrt(np.where(regular, lam[:, 2], 1.0))
+    # g is singular when its smallest eigenvalue is 0 within tol (g is positive semi-definite)
+    singular = l2 <= tol
+    rs0 = 1.0 / np.sqrt(np.where(singular, 1.0, l0))
+    rs1 = 1.0 / np.sqrt(np.where(singular, 1.0, l1))
+    rs2 = 1.0 / np.sqrt(np.where(singular, 1.0, l2))
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 148)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -320,8 +435,7 @@ def _h_basis_3dof_chunk(J, rtol, pitch, theta):
         + _c31 * gd02 * q22
     )
 
-    ec = eigh3(cc00, cc01, cc02, cc11, cc12, cc22)
-    y00, y10, y20, y01, y11, y21, y02, y12, y22 = ec[3:]
+    e0, e1, e2, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(cc00, cc01, cc02, cc11, cc12, cc22)
     # -- theta = T1 T2 T3: the principal screws' joint rates (unnormalised) (ops: 54)
     _b0 = rs0 * y00
     _b1 = rs1 * y10
@@ -342,22 +456,194 @@ def _h_basis_3dof_chunk(J, rtol, pitch, theta):
     th12 = _b6 * q10 + _b7 * q11 + _b8 * q12
     th22 = _b6 * q20 + _b7 * q21 + _b8 * q22
 
-    pitch[:, 0] = 0.5 * ec[0]
-    theta[:, 0, 0] = th00
-    theta[:, 1, 0] = th10
-    theta[:, 2, 0] = th20
-    pitch[:, 1] = 0.5 * ec[1]
-    theta[:, 0, 1] = th01
-    theta[:, 1, 1] = th11
-    theta[:, 2, 1] = th21
-    pitch[:, 2] = 0.5 * ec[2]
-    theta[:, 0, 2] = th02
-    theta[:, 1, 2] = th12
-    theta[:, 2, 2] = th22
-    if not regular.all():
-        Q = np.stack([np.stack(ev[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
-        G0 = _sym_stack([gd00, gd01, gd02, gd11, gd12, gd22], 3)
-        _singular_3(J, rtol, ~regular, zero, lam, Q, G0, pitch, theta)
+    pitch[0] = 0.5 * e0
+    pitch[1] = 0.5 * e1
+    pitch[2] = 0.5 * e2
+    if singular.any():
+        i = np.flatnonzero(singular)
+        L = np.stack([l0[i], l1[i], l2[i]], -1)
+        Q = np.stack(
+            [
+                np.stack([q00[i], q01[i], q02[i]], -1),
+                np.stack([q10[i], q11[i], q12[i]], -1),
+                np.stack([q20[i], q21[i], q22[i]], -1),
+            ],
+            -2,
+        )
+        G0 = _sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
+        P = np.empty((len(i), 3))
+        T = np.empty((len(i), 3, 3))
+        _singular_3(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
+        pitch[:, i] = P.T
+        th00[i] = T[:, 0, 0]
+        th01[i] = T[:, 0, 1]
+        th02[i] = T[:, 0, 2]
+        th10[i] = T[:, 1, 0]
+        th11[i] = T[:, 1, 1]
+        th12[i] = T[:, 1, 2]
+        th20[i] = T[:, 2, 0]
+        th21[i] = T[:, 2, 1]
+        th22[i] = T[:, 2, 2]
+    # unit θ with the sign convention
+    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
+    sg = canonical_sign(th00, th10, th20) * nrm
+    t00 = th00 * sg
+    theta[0, 0] = t00
+    t10 = th10 * sg
+    theta[1, 0] = t10
+    t20 = th20 * sg
+    theta[2, 0] = t20
+    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11 + th21 * th21)
+    sg = canonical_sign(th01, th11, th21) * nrm
+    t01 = th01 * sg
+    theta[0, 1] = t01
+    t11 = th11 * sg
+    theta[1, 1] = t11
+    t21 = th21 * sg
+    theta[2, 1] = t21
+    nrm = 1.0 / np.sqrt(th02 * th02 + th12 * th12 + th22 * th22)
+    sg = canonical_sign(th02, th12, th22) * nrm
+    t02 = th02 * sg
+    theta[0, 2] = t02
+    t12 = th12 * sg
+    theta[1, 2] = t12
+    t22 = th22 * sg
+    theta[2, 2] = t22
+    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
+    _xden0 = (
+        ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
+        + ((t00 * w10 + t10 * w11 + t20 * w12) * (t00 * w10 + t10 * w11 + t20 * w12))
+        + ((t00 * w20 + t10 * w21 + t20 * w22) * (t00 * w20 + t10 * w21 + t20 * w22))
+    )
+    _xden1 = (
+        ((t01 * w00 + t11 * w01 + t21 * w02) * (t01 * w00 + t11 * w01 + t21 * w02))
+        + ((t01 * w10 + t11 * w11 + t21 * w12) * (t01 * w10 + t11 * w11 + t21 * w12))
+        + ((t01 * w20 + t11 * w21 + t21 * w22) * (t01 * w20 + t11 * w21 + t21 * w22))
+    )
+    _xden2 = (
+        ((t02 * w00 + t12 * w01 + t22 * w02) * (t02 * w00 + t12 * w01 + t22 * w02))
+        + ((t02 * w10 + t12 * w11 + t22 * w12) * (t02 * w10 + t12 * w11 + t22 * w12))
+        + ((t02 * w20 + t12 * w21 + t22 * w22) * (t02 * w20 + t12 * w21 + t22 * w22))
+    )
+    _x0 = t00 * w00 + t10 * w01 + t20 * w02
+    _x1 = t00 * w10 + t10 * w11 + t20 * w12
+    _x2 = t00 * w20 + t10 * w21 + t20 * w22
+    _x3 = t00 * v00 + t10 * v01 + t20 * v02
+    _x4 = t00 * v10 + t10 * v11 + t20 * v12
+    _x5 = t00 * v20 + t10 * v21 + t20 * v22
+    _x6 = t01 * w00 + t11 * w01 + t21 * w02
+    _x7 = t01 * w10 + t11 * w11 + t21 * w12
+    _x8 = t01 * w20 + t11 * w21 + t21 * w22
+    _x9 = t01 * v00 + t11 * v01 + t21 * v02
+    _x10 = t01 * v10 + t11 * v11 + t21 * v12
+    _x11 = t01 * v20 + t11 * v21 + t21 * v22
+    _x12 = t02 * w00 + t12 * w01 + t22 * w02
+    _x13 = t02 * w10 + t12 * w11 + t22 * w12
+    _x14 = t02 * w20 + t12 * w21 + t22 * w22
+    _x15 = t02 * v00 + t12 * v01 + t22 * v02
+    _x16 = t02 * v10 + t12 * v11 + t22 * v12
+    _x17 = t02 * v20 + t12 * v21 + t22 * v22
+    _x18 = np.where(_xden0 == 0, 1.0, _xden0)
+    _x19 = 1 / np.sqrt(_x18)
+    _x20 = 1 / _x18
+    _x21 = np.where(_xden1 == 0, 1.0, _xden1)
+    _x22 = 1 / np.sqrt(_x21)
+    _x23 = 1 / _x21
+    _x24 = np.where(_xden2 == 0, 1.0, _xden2)
+    _x25 = 1 / np.sqrt(_x24)
+    _x26 = 1 / _x24
+    om0_0 = _x0
+    om1_0 = _x1
+    om2_0 = _x2
+    vel0_0 = _x3
+    vel1_0 = _x4
+    vel2_0 = _x5
+    om0_1 = _x6
+    om1_1 = _x7
+    om2_1 = _x8
+    vel0_1 = _x9
+    vel1_1 = _x10
+    vel2_1 = _x11
+    om0_2 = _x12
+    om1_2 = _x13
+    om2_2 = _x14
+    vel0_2 = _x15
+    vel1_2 = _x16
+    vel2_2 = _x17
+    dir0_0 = _x0 * _x19
+    dir1_0 = _x1 * _x19
+    dir2_0 = _x19 * _x2
+    pt0_0 = _x20 * (_x1 * _x5 - _x2 * _x4)
+    pt1_0 = _x20 * (-_x0 * _x5 + _x2 * _x3)
+    pt2_0 = _x20 * (_x0 * _x4 - _x1 * _x3)
+    dir0_1 = _x22 * _x6
+    dir1_1 = _x22 * _x7
+    dir2_1 = _x22 * _x8
+    pt0_1 = _x23 * (-_x10 * _x8 + _x11 * _x7)
+    pt1_1 = _x23 * (-_x11 * _x6 + _x8 * _x9)
+    pt2_1 = _x23 * (_x10 * _x6 - _x7 * _x9)
+    dir0_2 = _x12 * _x25
+    dir1_2 = _x13 * _x25
+    dir2_2 = _x14 * _x25
+    pt0_2 = _x26 * (_x13 * _x17 - _x14 * _x16)
+    pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
+    pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
+
+    twist[0, 0] = om0_0
+    twist[3, 0] = vel0_0
+    direction[0, 0] = dir0_0
+    point[0, 0] = pt0_0
+    twist[1, 0] = om1_0
+    twist[4, 0] = vel1_0
+    direction[1, 0] = dir1_0
+    point[1, 0] = pt1_0
+    twist[2, 0] = om2_0
+    twist[5, 0] = vel2_0
+    direction[2, 0] = dir2_0
+    point[2, 0] = pt2_0
+    twist[0, 1] = om0_1
+    twist[3, 1] = vel0_1
+    direction[0, 1] = dir0_1
+    point[0, 1] = pt0_1
+    twist[1, 1] = om1_1
+    twist[4, 1] = vel1_1
+    direction[1, 1] = dir1_1
+    point[1, 1] = pt1_1
+    twist[2, 1] = om2_1
+    twist[5, 1] = vel2_1
+    direction[2, 1] = dir2_1
+    point[2, 1] = pt2_1
+    twist[0, 2] = om0_2
+    twist[3, 2] = vel0_2
+    direction[0, 2] = dir0_2
+    point[0, 2] = pt0_2
+    twist[1, 2] = om1_2
+    twist[4, 2] = vel1_2
+    direction[1, 2] = dir1_2
+    point[1, 2] = pt1_2
+    twist[2, 2] = om2_2
+    twist[5, 2] = vel2_2
+    direction[2, 2] = dir2_2
+    point[2, 2] = pt2_2
+    if singular.any():
+        _infinite_axes(X, rtol, i, pitch, twist, direction, point)
+
+
+def _infinite_axes(X, rtol, rows, pitch, twist, direction, point):
+    """Infinite-pitch screws: the twist is the pure translation 0 + ε Jvθ, there is no axis point."""
+    for c in range(pitch.shape[0]):
+        inf = ~np.isfinite(pitch[c, rows])
+        if not inf.any():
+            continue
+        r = rows[inf]
+        v = twist[3:, c, r]
+        jv_scale = np.abs(X[3:, :, r]).reshape(-1, len(r)).max(axis=0)
+        vn = np.sqrt((v * v).sum(axis=0))
+        selfm = vn <= rtol * np.maximum(jv_scale, np.finfo(float).tiny)
+        twist[:3, c, r] = 0.0
+        twist[3:, c, r] = np.where(selfm, 0.0, v)
+        direction[:, c, r] = np.where(selfm, 0.0, v / np.where(selfm, 1.0, vn))
+        point[:, c, r] = np.nan
 
 
 def _sym_stack(upper, n):
@@ -382,9 +668,10 @@ def _couplings(G0, Q, rtol, m):
     return A, b, coupled
 
 
-def _singular_3(J, rtol, rows, zero, lam, Q, G0, pitch, theta):
+def _singular_3(J, rtol, lam, Q, G0, tol, pitch, theta):
+    zero = lam <= tol[:, None]
     nz = zero.sum(axis=1)
-    one = rows & (nz == 1)
+    one = nz == 1
     if one.any():
         idx = np.flatnonzero(one)
         Qs, ls = Q[idx], lam[idx]
@@ -411,12 +698,13 @@ def _singular_3(J, rtol, rows, zero, lam, Q, G0, pitch, theta):
             T[u, :, 2] = Qs[u, :, 2]
         pitch[idx] = P
         theta[idx] = T
-    _fallback(J, rtol, rows & (nz >= 2), pitch, theta)
+    _fallback(J, rtol, nz >= 2, pitch, theta)
 
 
-def _singular_2(J, rtol, rows, zero, lam, Q, G0, pitch, theta):
+def _singular_2(J, rtol, lam, Q, G0, tol, pitch, theta):
+    zero = lam <= tol[:, None]
     nz = zero.sum(axis=1)
-    one = rows & (nz == 1)
+    one = nz == 1
     if one.any():
         idx = np.flatnonzero(one)
         Qs, ls = Q[idx], lam[idx]
@@ -431,7 +719,7 @@ def _singular_2(J, rtol, rows, zero, lam, Q, G0, pitch, theta):
         T[:, :, 1] = Qs[:, :, 1]
         pitch[idx] = P
         theta[idx] = T
-    _fallback(J, rtol, rows & (nz >= 2), pitch, theta)
+    _fallback(J, rtol, nz >= 2, pitch, theta)
 
 
 def _fallback(J, rtol, rows, pitch, theta):
@@ -444,36 +732,3 @@ def _fallback(J, rtol, rows, pitch, theta):
         a = analyze(J[i], kind="float", rtol=rtol)
         pitch[i] = [float(s.pitch) for s in a.h_basis]
         theta[i] = np.stack([np.asarray(s.joint_rates, dtype=float) for s in a.h_basis], -1)
-
-
-def _finish(J, pitch, theta, batch, rtol):
-    """Unit θ with the sign convention, twists, axis directions and points."""
-    n = theta.shape[-1]
-    norm = np.sqrt((theta * theta).sum(axis=1, keepdims=True))
-    theta = theta / norm
-    sg = canonical_sign(*[theta[:, i, :] for i in range(n)])
-    theta = theta * sg[:, None, :]
-    twist = np.einsum("kij,kjc->kic", J, theta)
-    finite = np.isfinite(pitch)
-    twist[:, :3, :] = np.where(finite[:, None, :], twist[:, :3, :], 0.0)
-    om = twist[:, :3, :]
-    ve = twist[:, 3:, :]
-    jv_scale = np.abs(J[:, 3:, :]).reshape(len(J), -1).max(axis=1)
-    w2 = (om * om).sum(axis=1)
-    v2 = (ve * ve).sum(axis=1)
-    vn = np.sqrt(v2)
-    selfm = ~finite & (vn <= rtol * np.maximum(jv_scale, np.finfo(float).tiny)[:, None])
-    twist[:, 3:, :] = np.where(selfm[:, None, :], 0.0, ve)
-    wn = np.sqrt(np.where(finite, w2, 1.0))
-    vs = np.where(selfm | finite, 1.0, vn)
-    direction = np.where(finite[:, None, :], om / wn[:, None, :], np.where(selfm[:, None, :], 0.0, ve / vs[:, None, :]))
-    point = np.cross(om, ve, axis=1) / np.where(finite, w2, 1.0)[:, None, :]
-    point = np.where(finite[:, None, :], point, np.nan)
-    return HBasis(
-        pitch.reshape(batch + (n,)),
-        theta.reshape(batch + (n, n)),
-        twist.reshape(batch + (6, n)),
-        direction.reshape(batch + (3, n)),
-        point.reshape(batch + (3, n)),
-        finite.reshape(batch + (n,)),
-    )

@@ -22,8 +22,9 @@ from ._runtime import (
     as_batch,
     canonical_sign,
     check_columns,
-    group_zero,
+    components,
     rotate_clusters,
+    rows_first,
 )
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
@@ -59,43 +60,47 @@ def omega_basis_2dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 2))
-    check_columns("jacobian", J, batch)
     rtol = _check_rtol(rtol)
     N = J.shape[0]
-    lam = np.empty((N, 2))
-    lam0 = np.empty((N, 2))
-    pitch = np.empty((N, 2))
-    theta = np.empty((N, 2, 2))
-    twist = np.empty((N, 6, 2))
-    kinds = np.empty((N, 2), dtype=np.int8)
-    repeated = np.zeros((N, 2), dtype=bool)
+    # component-major buffers: every entry is a contiguous row of N values
+    lam = np.empty((2, N))
+    lam0 = np.empty((2, N))
+    pitch = np.empty((2, N))
+    theta = np.empty((2, 2, N))
+    twist = np.empty((6, 2, N))
+    kinds = np.empty((2, N), dtype=np.int8)
+    repeated = np.zeros((2, N), dtype=bool)
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
-        _omega_basis_2dof_chunk(J[s], rtol, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
+        X = components(J[s])
+        check_columns("jacobian", X, start, batch)
+        _omega_basis_2dof_chunk(
+            X, rtol, lam[:, s], lam0[:, s], pitch[:, s], theta[..., s], twist[..., s], kinds[:, s], repeated[:, s]
+        )
     return OmegaBasis(
-        lam.reshape(batch + (2,)),
-        lam0.reshape(batch + (2,)),
-        pitch.reshape(batch + (2,)),
-        theta.reshape(batch + (2, 2)),
-        twist.reshape(batch + (6, 2)),
-        kinds.reshape(batch + (2,)),
-        repeated.reshape(batch + (2,)),
+        rows_first(lam, batch, (2,)),
+        rows_first(lam0, batch, (2,)),
+        rows_first(pitch, batch, (2,)),
+        rows_first(theta, batch, (2, 2)),
+        rows_first(twist, batch, (6, 2)),
+        rows_first(kinds, batch, (2,)),
+        rows_first(repeated, batch, (2,)),
     )
 
 
-def _omega_basis_2dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
-    w00 = J[:, 0, 0]
-    v00 = J[:, 3, 0]
-    w01 = J[:, 0, 1]
-    v01 = J[:, 3, 1]
-    w10 = J[:, 1, 0]
-    v10 = J[:, 4, 0]
-    w11 = J[:, 1, 1]
-    v11 = J[:, 4, 1]
-    w20 = J[:, 2, 0]
-    v20 = J[:, 5, 0]
-    w21 = J[:, 2, 1]
-    v21 = J[:, 5, 1]
+def _omega_basis_2dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 42)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -104,29 +109,38 @@ def _omega_basis_2dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     gd01 = v00 * w01 + v01 * w00 + v10 * w11 + v11 * w10 + v20 * w21 + v21 * w20
     gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
 
-    ev = eigh2(gr00, gr01, gr11)
-    lam[:] = np.stack(ev[:2], -1)
-    theta[:] = np.stack([np.stack(ev[2:4], -1), np.stack(ev[4:6], -1)], -1)
+    l0, l1, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
     scale = np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.abs(gr01))
     tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    zero, small = group_zero(lam, tol)
-    need = small.any(axis=1)
+    small0 = (l0 - l1) <= tol
+    need = small0
     if need.any():
-        g0 = _sym_stack([gd00[need], gd01[need], gd11[need]], 2)
-        Jv = J[need, 3:, :]
-        Q = theta[need]
-        repeated[need] = rotate_clusters(lam[need], Q, g0, np.einsum("kai,kaj->kij", Jv, Jv), tol[need])
-        theta[need] = Q
-    sg = canonical_sign(theta[:, 0, 0], theta[:, 1, 0])
-    t00 = theta[:, 0, 0] * sg
-    theta[:, 0, 0] = t00
-    t10 = theta[:, 1, 0] * sg
-    theta[:, 1, 0] = t10
-    sg = canonical_sign(theta[:, 0, 1], theta[:, 1, 1])
-    t01 = theta[:, 0, 1] * sg
-    theta[:, 0, 1] = t01
-    t11 = theta[:, 1, 1] * sg
-    theta[:, 1, 1] = t11
+        # repeated eigenvalues (rare): rotate each cluster to diagonalise g0 (JvᵀJv on null(Jω))
+        i = np.flatnonzero(need)
+        L = np.stack([l0[i], l1[i]], -1)
+        Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
+        G0 = _sym_stack([gd00[i], gd01[i], gd11[i]], 2)
+        Jv = X[3:, :, i].transpose(2, 0, 1)
+        rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
+        repeated[:, i] = rep.T
+        q00[i] = Q[:, 0, 0]
+        q01[i] = Q[:, 0, 1]
+        q10[i] = Q[:, 1, 0]
+        q11[i] = Q[:, 1, 1]
+    # the zero cluster: its largest member is 0 within tol (MATH.md: pure translations)
+    z0 = np.abs(l0) <= tol
+    z1 = np.where(small0, z0, np.abs(l1) <= tol)
+    # sign convention: the entry of largest magnitude of each θ is positive
+    sg = canonical_sign(q00, q10)
+    t00 = q00 * sg
+    theta[0, 0] = t00
+    t10 = q10 * sg
+    theta[1, 0] = t10
+    sg = canonical_sign(q01, q11)
+    t01 = q01 * sg
+    theta[0, 1] = t01
+    t11 = q11 * sg
+    theta[1, 1] = t11
     # -- dual parts lam0 = theta' g0 theta and principal twists J theta = w + eps v (ops: 53)
     _d0 = 2.0 * gd01
     dual0 = _d0 * t00 * t10 + gd00 * (t00 * t00) + gd11 * (t10 * t10)
@@ -144,36 +158,63 @@ def _omega_basis_2dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     vel1_1 = t01 * v10 + t11 * v11
     vel2_1 = t01 * v20 + t11 * v21
 
-    jv_scale = np.max(np.abs(J[:, 3:, :]).reshape(J.shape[0], -1), axis=1)
+    jv_scale = np.abs(v00)
+    jv_scale = np.maximum(jv_scale, np.abs(v01))
+    jv_scale = np.maximum(jv_scale, np.abs(v10))
+    jv_scale = np.maximum(jv_scale, np.abs(v11))
+    jv_scale = np.maximum(jv_scale, np.abs(v20))
+    jv_scale = np.maximum(jv_scale, np.abs(v21))
     jv_tol = rtol * np.maximum(jv_scale, np.finfo(float).tiny)
-    z = zero[:, 0]
-    l = np.where(z, 0.0, lam[:, 0])
-    lam[:, 0] = l
-    d = np.where(z, 0.0, dual0)
-    lam0[:, 0] = d
-    pitch[:, 0] = np.where(z, np.inf, d / (2.0 * np.where(z, 1.0, l)))
-    selfm = z & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
-    kinds[:, 0] = np.where(selfm, KIND_SELF_MOTION, np.where(z, KIND_TRANSLATION, KIND_SCREW))
-    twist[:, 0, 0] = np.where(z, 0.0, om0_0)
-    twist[:, 3, 0] = np.where(selfm, 0.0, vel0_0)
-    twist[:, 1, 0] = np.where(z, 0.0, om1_0)
-    twist[:, 4, 0] = np.where(selfm, 0.0, vel1_0)
-    twist[:, 2, 0] = np.where(z, 0.0, om2_0)
-    twist[:, 5, 0] = np.where(selfm, 0.0, vel2_0)
-    z = zero[:, 1]
-    l = np.where(z, 0.0, lam[:, 1])
-    lam[:, 1] = l
-    d = np.where(z, 0.0, dual1)
-    lam0[:, 1] = d
-    pitch[:, 1] = np.where(z, np.inf, d / (2.0 * np.where(z, 1.0, l)))
-    selfm = z & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
-    kinds[:, 1] = np.where(selfm, KIND_SELF_MOTION, np.where(z, KIND_TRANSLATION, KIND_SCREW))
-    twist[:, 0, 1] = np.where(z, 0.0, om0_1)
-    twist[:, 3, 1] = np.where(selfm, 0.0, vel0_1)
-    twist[:, 1, 1] = np.where(z, 0.0, om1_1)
-    twist[:, 4, 1] = np.where(selfm, 0.0, vel1_1)
-    twist[:, 2, 1] = np.where(z, 0.0, om2_1)
-    twist[:, 5, 1] = np.where(selfm, 0.0, vel2_1)
+    if z0.any():
+        ln = np.where(z0, 0.0, l0)
+        dn = np.where(z0, 0.0, dual0)
+        selfm = z0 & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
+        lam[0] = ln
+        lam0[0] = dn
+        pitch[0] = np.where(z0, np.inf, dn / (2.0 * np.where(z0, 1.0, ln)))
+        kinds[0] = np.where(selfm, KIND_SELF_MOTION, np.where(z0, KIND_TRANSLATION, KIND_SCREW))
+        twist[0, 0] = np.where(z0, 0.0, om0_0)
+        twist[3, 0] = np.where(selfm, 0.0, vel0_0)
+        twist[1, 0] = np.where(z0, 0.0, om1_0)
+        twist[4, 0] = np.where(selfm, 0.0, vel1_0)
+        twist[2, 0] = np.where(z0, 0.0, om2_0)
+        twist[5, 0] = np.where(selfm, 0.0, vel2_0)
+    else:
+        lam[0] = l0
+        lam0[0] = dual0
+        pitch[0] = dual0 / (2.0 * l0)
+        kinds[0] = KIND_SCREW
+        twist[0, 0] = om0_0
+        twist[3, 0] = vel0_0
+        twist[1, 0] = om1_0
+        twist[4, 0] = vel1_0
+        twist[2, 0] = om2_0
+        twist[5, 0] = vel2_0
+    if z1.any():
+        ln = np.where(z1, 0.0, l1)
+        dn = np.where(z1, 0.0, dual1)
+        selfm = z1 & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
+        lam[1] = ln
+        lam0[1] = dn
+        pitch[1] = np.where(z1, np.inf, dn / (2.0 * np.where(z1, 1.0, ln)))
+        kinds[1] = np.where(selfm, KIND_SELF_MOTION, np.where(z1, KIND_TRANSLATION, KIND_SCREW))
+        twist[0, 1] = np.where(z1, 0.0, om0_1)
+        twist[3, 1] = np.where(selfm, 0.0, vel0_1)
+        twist[1, 1] = np.where(z1, 0.0, om1_1)
+        twist[4, 1] = np.where(selfm, 0.0, vel1_1)
+        twist[2, 1] = np.where(z1, 0.0, om2_1)
+        twist[5, 1] = np.where(selfm, 0.0, vel2_1)
+    else:
+        lam[1] = l1
+        lam0[1] = dual1
+        pitch[1] = dual1 / (2.0 * l1)
+        kinds[1] = KIND_SCREW
+        twist[0, 1] = om0_1
+        twist[3, 1] = vel0_1
+        twist[1, 1] = om1_1
+        twist[4, 1] = vel1_1
+        twist[2, 1] = om2_1
+        twist[5, 1] = vel2_1
 
 
 def omega_basis_3dof(jacobian, *, rtol=1e-10):
@@ -199,49 +240,53 @@ def omega_basis_3dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 3))
-    check_columns("jacobian", J, batch)
     rtol = _check_rtol(rtol)
     N = J.shape[0]
-    lam = np.empty((N, 3))
-    lam0 = np.empty((N, 3))
-    pitch = np.empty((N, 3))
-    theta = np.empty((N, 3, 3))
-    twist = np.empty((N, 6, 3))
-    kinds = np.empty((N, 3), dtype=np.int8)
-    repeated = np.zeros((N, 3), dtype=bool)
+    # component-major buffers: every entry is a contiguous row of N values
+    lam = np.empty((3, N))
+    lam0 = np.empty((3, N))
+    pitch = np.empty((3, N))
+    theta = np.empty((3, 3, N))
+    twist = np.empty((6, 3, N))
+    kinds = np.empty((3, N), dtype=np.int8)
+    repeated = np.zeros((3, N), dtype=bool)
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
-        _omega_basis_3dof_chunk(J[s], rtol, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
+        X = components(J[s])
+        check_columns("jacobian", X, start, batch)
+        _omega_basis_3dof_chunk(
+            X, rtol, lam[:, s], lam0[:, s], pitch[:, s], theta[..., s], twist[..., s], kinds[:, s], repeated[:, s]
+        )
     return OmegaBasis(
-        lam.reshape(batch + (3,)),
-        lam0.reshape(batch + (3,)),
-        pitch.reshape(batch + (3,)),
-        theta.reshape(batch + (3, 3)),
-        twist.reshape(batch + (6, 3)),
-        kinds.reshape(batch + (3,)),
-        repeated.reshape(batch + (3,)),
+        rows_first(lam, batch, (3,)),
+        rows_first(lam0, batch, (3,)),
+        rows_first(pitch, batch, (3,)),
+        rows_first(theta, batch, (3, 3)),
+        rows_first(twist, batch, (6, 3)),
+        rows_first(kinds, batch, (3,)),
+        rows_first(repeated, batch, (3,)),
     )
 
 
-def _omega_basis_3dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
-    w00 = J[:, 0, 0]
-    v00 = J[:, 3, 0]
-    w01 = J[:, 0, 1]
-    v01 = J[:, 3, 1]
-    w02 = J[:, 0, 2]
-    v02 = J[:, 3, 2]
-    w10 = J[:, 1, 0]
-    v10 = J[:, 4, 0]
-    w11 = J[:, 1, 1]
-    v11 = J[:, 4, 1]
-    w12 = J[:, 1, 2]
-    v12 = J[:, 4, 2]
-    w20 = J[:, 2, 0]
-    v20 = J[:, 5, 0]
-    w21 = J[:, 2, 1]
-    v21 = J[:, 5, 1]
-    w22 = J[:, 2, 2]
-    v22 = J[:, 5, 2]
+def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w02 = X[0, 2]
+    v02 = X[3, 2]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w12 = X[1, 2]
+    v12 = X[4, 2]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
+    w22 = X[2, 2]
+    v22 = X[5, 2]
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -256,43 +301,66 @@ def _omega_basis_3dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
-    ev = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
-    lam[:] = np.stack(ev[:3], -1)
-    theta[:] = np.stack([np.stack(ev[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
+    l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
     scale = np.maximum(
         np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.maximum(np.abs(gr22), np.abs(gr01))),
         np.maximum(np.abs(gr02), np.abs(gr12)),
     )
     tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    zero, small = group_zero(lam, tol)
-    need = small.any(axis=1)
+    small0 = (l0 - l1) <= tol
+    small1 = (l1 - l2) <= tol
+    need = small0 | small1
     if need.any():
-        g0 = _sym_stack([gd00[need], gd01[need], gd02[need], gd11[need], gd12[need], gd22[need]], 3)
-        Jv = J[need, 3:, :]
-        Q = theta[need]
-        repeated[need] = rotate_clusters(lam[need], Q, g0, np.einsum("kai,kaj->kij", Jv, Jv), tol[need])
-        theta[need] = Q
-    sg = canonical_sign(theta[:, 0, 0], theta[:, 1, 0], theta[:, 2, 0])
-    t00 = theta[:, 0, 0] * sg
-    theta[:, 0, 0] = t00
-    t10 = theta[:, 1, 0] * sg
-    theta[:, 1, 0] = t10
-    t20 = theta[:, 2, 0] * sg
-    theta[:, 2, 0] = t20
-    sg = canonical_sign(theta[:, 0, 1], theta[:, 1, 1], theta[:, 2, 1])
-    t01 = theta[:, 0, 1] * sg
-    theta[:, 0, 1] = t01
-    t11 = theta[:, 1, 1] * sg
-    theta[:, 1, 1] = t11
-    t21 = theta[:, 2, 1] * sg
-    theta[:, 2, 1] = t21
-    sg = canonical_sign(theta[:, 0, 2], theta[:, 1, 2], theta[:, 2, 2])
-    t02 = theta[:, 0, 2] * sg
-    theta[:, 0, 2] = t02
-    t12 = theta[:, 1, 2] * sg
-    theta[:, 1, 2] = t12
-    t22 = theta[:, 2, 2] * sg
-    theta[:, 2, 2] = t22
+        # repeated eigenvalues (rare): rotate each cluster to diagonalise g0 (JvᵀJv on null(Jω))
+        i = np.flatnonzero(need)
+        L = np.stack([l0[i], l1[i], l2[i]], -1)
+        Q = np.stack(
+            [
+                np.stack([q00[i], q01[i], q02[i]], -1),
+                np.stack([q10[i], q11[i], q12[i]], -1),
+                np.stack([q20[i], q21[i], q22[i]], -1),
+            ],
+            -2,
+        )
+        G0 = _sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
+        Jv = X[3:, :, i].transpose(2, 0, 1)
+        rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
+        repeated[:, i] = rep.T
+        q00[i] = Q[:, 0, 0]
+        q01[i] = Q[:, 0, 1]
+        q02[i] = Q[:, 0, 2]
+        q10[i] = Q[:, 1, 0]
+        q11[i] = Q[:, 1, 1]
+        q12[i] = Q[:, 1, 2]
+        q20[i] = Q[:, 2, 0]
+        q21[i] = Q[:, 2, 1]
+        q22[i] = Q[:, 2, 2]
+    # the zero cluster: its largest member is 0 within tol (MATH.md: pure translations)
+    z0 = np.abs(l0) <= tol
+    z1 = np.where(small0, z0, np.abs(l1) <= tol)
+    z2 = np.where(small1, z1, np.abs(l2) <= tol)
+    # sign convention: the entry of largest magnitude of each θ is positive
+    sg = canonical_sign(q00, q10, q20)
+    t00 = q00 * sg
+    theta[0, 0] = t00
+    t10 = q10 * sg
+    theta[1, 0] = t10
+    t20 = q20 * sg
+    theta[2, 0] = t20
+    sg = canonical_sign(q01, q11, q21)
+    t01 = q01 * sg
+    theta[0, 1] = t01
+    t11 = q11 * sg
+    theta[1, 1] = t11
+    t21 = q21 * sg
+    theta[2, 1] = t21
+    sg = canonical_sign(q02, q12, q22)
+    t02 = q02 * sg
+    theta[0, 2] = t02
+    t12 = q12 * sg
+    theta[1, 2] = t12
+    t22 = q22 * sg
+    theta[2, 2] = t22
     # -- dual parts lam0 = theta' g0 theta and principal twists J theta = w + eps v (ops: 145)
     _d0 = 2.0 * t00
     _d1 = 2.0 * gd12
@@ -341,50 +409,91 @@ def _omega_basis_3dof_chunk(J, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     vel1_2 = t02 * v10 + t12 * v11 + t22 * v12
     vel2_2 = t02 * v20 + t12 * v21 + t22 * v22
 
-    jv_scale = np.max(np.abs(J[:, 3:, :]).reshape(J.shape[0], -1), axis=1)
+    jv_scale = np.abs(v00)
+    jv_scale = np.maximum(jv_scale, np.abs(v01))
+    jv_scale = np.maximum(jv_scale, np.abs(v02))
+    jv_scale = np.maximum(jv_scale, np.abs(v10))
+    jv_scale = np.maximum(jv_scale, np.abs(v11))
+    jv_scale = np.maximum(jv_scale, np.abs(v12))
+    jv_scale = np.maximum(jv_scale, np.abs(v20))
+    jv_scale = np.maximum(jv_scale, np.abs(v21))
+    jv_scale = np.maximum(jv_scale, np.abs(v22))
     jv_tol = rtol * np.maximum(jv_scale, np.finfo(float).tiny)
-    z = zero[:, 0]
-    l = np.where(z, 0.0, lam[:, 0])
-    lam[:, 0] = l
-    d = np.where(z, 0.0, dual0)
-    lam0[:, 0] = d
-    pitch[:, 0] = np.where(z, np.inf, d / (2.0 * np.where(z, 1.0, l)))
-    selfm = z & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
-    kinds[:, 0] = np.where(selfm, KIND_SELF_MOTION, np.where(z, KIND_TRANSLATION, KIND_SCREW))
-    twist[:, 0, 0] = np.where(z, 0.0, om0_0)
-    twist[:, 3, 0] = np.where(selfm, 0.0, vel0_0)
-    twist[:, 1, 0] = np.where(z, 0.0, om1_0)
-    twist[:, 4, 0] = np.where(selfm, 0.0, vel1_0)
-    twist[:, 2, 0] = np.where(z, 0.0, om2_0)
-    twist[:, 5, 0] = np.where(selfm, 0.0, vel2_0)
-    z = zero[:, 1]
-    l = np.where(z, 0.0, lam[:, 1])
-    lam[:, 1] = l
-    d = np.where(z, 0.0, dual1)
-    lam0[:, 1] = d
-    pitch[:, 1] = np.where(z, np.inf, d / (2.0 * np.where(z, 1.0, l)))
-    selfm = z & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
-    kinds[:, 1] = np.where(selfm, KIND_SELF_MOTION, np.where(z, KIND_TRANSLATION, KIND_SCREW))
-    twist[:, 0, 1] = np.where(z, 0.0, om0_1)
-    twist[:, 3, 1] = np.where(selfm, 0.0, vel0_1)
-    twist[:, 1, 1] = np.where(z, 0.0, om1_1)
-    twist[:, 4, 1] = np.where(selfm, 0.0, vel1_1)
-    twist[:, 2, 1] = np.where(z, 0.0, om2_1)
-    twist[:, 5, 1] = np.where(selfm, 0.0, vel2_1)
-    z = zero[:, 2]
-    l = np.where(z, 0.0, lam[:, 2])
-    lam[:, 2] = l
-    d = np.where(z, 0.0, dual2)
-    lam0[:, 2] = d
-    pitch[:, 2] = np.where(z, np.inf, d / (2.0 * np.where(z, 1.0, l)))
-    selfm = z & (np.sqrt(vel0_2 * vel0_2 + vel1_2 * vel1_2 + vel2_2 * vel2_2) <= jv_tol)
-    kinds[:, 2] = np.where(selfm, KIND_SELF_MOTION, np.where(z, KIND_TRANSLATION, KIND_SCREW))
-    twist[:, 0, 2] = np.where(z, 0.0, om0_2)
-    twist[:, 3, 2] = np.where(selfm, 0.0, vel0_2)
-    twist[:, 1, 2] = np.where(z, 0.0, om1_2)
-    twist[:, 4, 2] = np.where(selfm, 0.0, vel1_2)
-    twist[:, 2, 2] = np.where(z, 0.0, om2_2)
-    twist[:, 5, 2] = np.where(selfm, 0.0, vel2_2)
+    if z0.any():
+        ln = np.where(z0, 0.0, l0)
+        dn = np.where(z0, 0.0, dual0)
+        selfm = z0 & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
+        lam[0] = ln
+        lam0[0] = dn
+        pitch[0] = np.where(z0, np.inf, dn / (2.0 * np.where(z0, 1.0, ln)))
+        kinds[0] = np.where(selfm, KIND_SELF_MOTION, np.where(z0, KIND_TRANSLATION, KIND_SCREW))
+        twist[0, 0] = np.where(z0, 0.0, om0_0)
+        twist[3, 0] = np.where(selfm, 0.0, vel0_0)
+        twist[1, 0] = np.where(z0, 0.0, om1_0)
+        twist[4, 0] = np.where(selfm, 0.0, vel1_0)
+        twist[2, 0] = np.where(z0, 0.0, om2_0)
+        twist[5, 0] = np.where(selfm, 0.0, vel2_0)
+    else:
+        lam[0] = l0
+        lam0[0] = dual0
+        pitch[0] = dual0 / (2.0 * l0)
+        kinds[0] = KIND_SCREW
+        twist[0, 0] = om0_0
+        twist[3, 0] = vel0_0
+        twist[1, 0] = om1_0
+        twist[4, 0] = vel1_0
+        twist[2, 0] = om2_0
+        twist[5, 0] = vel2_0
+    if z1.any():
+        ln = np.where(z1, 0.0, l1)
+        dn = np.where(z1, 0.0, dual1)
+        selfm = z1 & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
+        lam[1] = ln
+        lam0[1] = dn
+        pitch[1] = np.where(z1, np.inf, dn / (2.0 * np.where(z1, 1.0, ln)))
+        kinds[1] = np.where(selfm, KIND_SELF_MOTION, np.where(z1, KIND_TRANSLATION, KIND_SCREW))
+        twist[0, 1] = np.where(z1, 0.0, om0_1)
+        twist[3, 1] = np.where(selfm, 0.0, vel0_1)
+        twist[1, 1] = np.where(z1, 0.0, om1_1)
+        twist[4, 1] = np.where(selfm, 0.0, vel1_1)
+        twist[2, 1] = np.where(z1, 0.0, om2_1)
+        twist[5, 1] = np.where(selfm, 0.0, vel2_1)
+    else:
+        lam[1] = l1
+        lam0[1] = dual1
+        pitch[1] = dual1 / (2.0 * l1)
+        kinds[1] = KIND_SCREW
+        twist[0, 1] = om0_1
+        twist[3, 1] = vel0_1
+        twist[1, 1] = om1_1
+        twist[4, 1] = vel1_1
+        twist[2, 1] = om2_1
+        twist[5, 1] = vel2_1
+    if z2.any():
+        ln = np.where(z2, 0.0, l2)
+        dn = np.where(z2, 0.0, dual2)
+        selfm = z2 & (np.sqrt(vel0_2 * vel0_2 + vel1_2 * vel1_2 + vel2_2 * vel2_2) <= jv_tol)
+        lam[2] = ln
+        lam0[2] = dn
+        pitch[2] = np.where(z2, np.inf, dn / (2.0 * np.where(z2, 1.0, ln)))
+        kinds[2] = np.where(selfm, KIND_SELF_MOTION, np.where(z2, KIND_TRANSLATION, KIND_SCREW))
+        twist[0, 2] = np.where(z2, 0.0, om0_2)
+        twist[3, 2] = np.where(selfm, 0.0, vel0_2)
+        twist[1, 2] = np.where(z2, 0.0, om1_2)
+        twist[4, 2] = np.where(selfm, 0.0, vel1_2)
+        twist[2, 2] = np.where(z2, 0.0, om2_2)
+        twist[5, 2] = np.where(selfm, 0.0, vel2_2)
+    else:
+        lam[2] = l2
+        lam0[2] = dual2
+        pitch[2] = dual2 / (2.0 * l2)
+        kinds[2] = KIND_SCREW
+        twist[0, 2] = om0_2
+        twist[3, 2] = vel0_2
+        twist[1, 2] = om1_2
+        twist[4, 2] = vel1_2
+        twist[2, 2] = om2_2
+        twist[5, 2] = vel2_2
 
 
 def _sym_stack(upper, n):

@@ -1,0 +1,104 @@
+"""Reference evaluation for the kernel tests: mpmath at 50 digits on exactly the double inputs,
+and seeded families of Jacobians with a prescribed spectrum of g = JωᵀJω."""
+
+from __future__ import annotations
+
+import mpmath
+import numpy as np
+
+EPS = np.finfo(float).eps
+DPS = 50
+
+
+def _mp(a):
+    return mpmath.matrix([[mpmath.mpf(float(x)) for x in row] for row in np.atleast_2d(a)])
+
+
+def reference_omega(J: np.ndarray):
+    """(λ, λ0, Θ, twists) in mpmath (decreasing λ), converted to float at the end."""
+    n = J.shape[-1]
+    with mpmath.workdps(DPS):
+        Jw, Jv = _mp(J[:3]), _mp(J[3:])
+        g = Jw.T * Jw
+        g0 = Jw.T * Jv + Jv.T * Jw
+        E, Q = mpmath.eigsy(g)
+        order = sorted(range(n), key=lambda i: -E[i])
+        lam = [E[i] for i in order]
+        cols = [Q[:, i] for i in order]
+        lam0 = [(c.T * g0 * c)[0] for c in cols]
+        tw = [list(Jw * c) + list(Jv * c) for c in cols]
+        to = lambda xs: np.array([float(x) for x in xs])  # noqa: E731
+        theta = np.stack([to(c) for c in cols], -1)
+        return to(lam), to(lam0), theta, np.stack([to(t) for t in tw], -1), (g, g0)
+
+
+def reference_h(J: np.ndarray):
+    """Principal pitches and unit θ of the pencil (g0, 2g) for a regular g, in mpmath."""
+    n = J.shape[-1]
+    with mpmath.workdps(DPS):
+        Jw, Jv = _mp(J[:3]), _mp(J[3:])
+        g = Jw.T * Jw
+        g0 = Jw.T * Jv + Jv.T * Jw
+        L = mpmath.cholesky(g)
+        Li = mpmath.inverse(L)
+        C = Li * g0 * Li.T
+        E, Y = mpmath.eigsy(C)
+        order = sorted(range(n), key=lambda i: -E[i])
+        pitches = [E[i] / 2 for i in order]
+        th = []
+        for i in order:
+            x = Li.T * Y[:, i]
+            x = x / mpmath.norm(x)
+            th.append([float(t) for t in x])
+        return np.array([float(p) for p in pitches]), np.array(th).T
+
+
+def random_orthogonal(rng, n):
+    q, r = np.linalg.qr(rng.standard_normal((n, n)))
+    return q * np.sign(np.diag(r))
+
+
+def jacobian_with_spectrum(rng, lam, n=3):
+    """A (6, n) Jacobian whose g = JωᵀJω has (up to rounding) the eigenvalues ``lam``."""
+    lam = np.asarray(lam, dtype=float)
+    U = random_orthogonal(rng, 3)
+    V = random_orthogonal(rng, n)
+    S = np.zeros((3, n))
+    for k in range(min(3, n)):
+        S[k, k] = np.sqrt(lam[k])
+    Jw = U @ S @ V.T
+    Jv = rng.standard_normal((3, n))
+    return np.concatenate([Jw, Jv], axis=0)
+
+
+def family(name: str, rng, count: int, n: int = 3) -> np.ndarray:
+    """Seeded families of (count, 6, n) Jacobians (MATH.md / issue 5)."""
+    out = []
+    for _ in range(count):
+        if name == "random":
+            J = rng.standard_normal((6, n))
+        elif name.startswith("gap"):
+            gap = float(name[3:])
+            base = rng.uniform(0.5, 2.0)
+            lam = [base + gap, base, rng.uniform(3.0, 4.0)][:n] if n == 3 else [base + gap, base]
+            J = jacobian_with_spectrum(rng, sorted(lam, reverse=True), n)
+        elif name == "triple":
+            lam = 1.0 + 1e-9 * np.array([2.0, 1.0, 0.0])
+            J = jacobian_with_spectrum(rng, lam, n)
+        elif name == "graded":
+            D = np.diag([1.0, 1e-3, 1e-4][:n])
+            A = rng.standard_normal((n, n))
+            S = A @ A.T + n * np.eye(n)
+            Lc = np.linalg.cholesky(S)
+            Jw = np.zeros((3, n))
+            Jw[:n, :n] = Lc.T @ D
+            J = np.concatenate([Jw, rng.standard_normal((3, n))], axis=0)
+        elif name == "rank":
+            lam = [rng.uniform(1, 2), rng.uniform(0.2, 0.8), 0.0][:n] if n == 3 else [rng.uniform(1, 2), 0.0]
+            J = jacobian_with_spectrum(rng, sorted(lam, reverse=True), n)
+        elif name == "scaled":
+            J = rng.standard_normal((6, n)) * 10.0 ** rng.uniform(-6, 6)
+        else:
+            raise ValueError(name)
+        out.append(J)
+    return np.array(out)

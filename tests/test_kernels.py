@@ -1,0 +1,264 @@
+"""The generated kernels (screwsym_kernels) against mpmath at 50 digits on the same doubles.
+
+Bounds are those LAPACK meets, stated in multiples of ε = 2.2e-16 with the condition of the
+case: eigenvalue error ≤ 16 ε‖g‖, unit-eigenvector error ≤ 16 ε‖g‖/gap, eigenvectors
+orthonormal to 1e-13, dual parts ≤ 16 ε‖g0‖(1 + 2‖g‖/gap).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy
+
+import screwsym_kernels as K
+from screwsym import analyze
+from screwsym.errors import InputError, ShapeError, SingularConfigurationError
+from screwsym.jacobians import to_array
+from screwsym.mechanisms import default_jacobian, get
+
+from .kernel_reference import EPS, family, reference_h, reference_omega
+
+FAMILIES = ["random", "gap1e-4", "gap1e-8", "gap1e-12", "triple", "graded", "rank", "scaled"]
+C = 16.0
+
+
+def _align(v, ref):
+    return v if np.dot(v, ref) >= 0 else -v
+
+
+@pytest.mark.parametrize("name", FAMILIES)
+@pytest.mark.parametrize("n", [2, 3])
+def test_omega_basis_accuracy(name, n):
+    rng = np.random.default_rng([7, n, len(name)])
+    Js = family(name, rng, 40, n)
+    kern = K.omega_basis_3dof if n == 3 else K.omega_basis_2dof
+    res = kern(Js)
+    worst = {"lam": 0.0, "vec": 0.0, "dual": 0.0}
+    for i, J in enumerate(Js):
+        lam, lam0, theta, _, (g, g0) = reference_omega(J)
+        gn = max(abs(lam[0]), np.finfo(float).tiny)
+        g0n = float(np.linalg.norm(np.array(g0.tolist(), dtype=float), 2))
+        tol = 1e-10 * np.abs(np.array(g.tolist(), dtype=float)).max()
+        # eigenvalues (a zero eigenvalue is reported as exactly 0: within the same bound)
+        err = np.abs(res.eigenvalues[i] - lam).max() / (EPS * gn)
+        worst["lam"] = max(worst["lam"], err)
+        Q = res.joint_rates[i]
+        assert np.abs(Q.T @ Q - np.eye(n)).max() <= 1e-13
+        for k in range(n):
+            gaps = [abs(lam[k] - lam[j]) for j in range(n) if j != k]
+            gap = min(gaps)
+            if gap <= 10 * tol:  # a cluster: compared as a subspace below
+                continue
+            e = np.linalg.norm(_align(Q[:, k], theta[:, k]) - theta[:, k]) * gap / (EPS * gn)
+            worst["vec"] = max(worst["vec"], e)
+            if res.kinds[i, k] == K.KIND_SCREW:
+                d = abs(res.dual_parts[i, k] - lam0[k]) / (EPS * g0n * (1 + 2 * gn / gap))
+                worst["dual"] = max(worst["dual"], d)
+        # clusters: the eigenspace must be right
+        for k in range(n - 1):
+            if abs(lam[k] - lam[k + 1]) <= 10 * tol:
+                idx = [k, k + 1]
+                rest = [j for j in range(n) if j not in idx]
+                gap = min((abs(lam[k] - lam[j]) for j in rest), default=gn)
+                P1 = Q[:, idx] @ Q[:, idx].T
+                P2 = theta[:, idx] @ theta[:, idx].T
+                assert np.abs(P1 - P2).max() <= C * EPS * gn / gap + 1e-15
+    assert worst["lam"] <= C, worst
+    assert worst["vec"] <= C, worst
+    assert worst["dual"] <= C, worst
+
+
+def test_omega_basis_clusters_follow_library_convention():
+    """A repeated eigenvalue's basis diagonalises g0 on the eigenspace, as screwsym.analyze does."""
+    rng = np.random.default_rng(5)
+    for J in family("gap1e-12", rng, 10, 3):
+        res = K.omega_basis_3dof(J)
+        a = analyze(J)
+        assert res.repeated.any()
+        assert np.array_equal(res.repeated, np.array([m.repeated for m in a.omega_basis]))
+        for k, m in enumerate(a.omega_basis):
+            assert np.allclose(res.joint_rates[:, k], m.joint_rates, atol=1e-7)
+            assert res.dual_parts[k] == pytest.approx(float(m.eigenvalue[1]), abs=1e-9)
+
+
+def test_exact_triple_eigenvalue_diagonalises_g0():
+    rng = np.random.default_rng(2)
+    R = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+    J = np.concatenate([R, rng.standard_normal((3, 3))])
+    res = K.omega_basis_3dof(J)
+    assert res.repeated.all()
+    g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+    Q = res.joint_rates
+    D = Q.T @ g0 @ Q
+    assert np.abs(D - np.diag(np.diag(D))).max() <= 64 * EPS * np.abs(g0).max()
+    assert np.allclose(np.sort(np.diag(D))[::-1], np.linalg.eigvalsh(g0)[::-1], atol=1e-13)
+
+
+def naive_cardan(g: np.ndarray):
+    """The textbook closed form — the derived eq. (10) applied to the cubic of g — and an
+    eigenvector per root from the adjugate of (λI − g). Shown to fail near clusters."""
+    a1 = np.trace(g)
+    a2 = 0.5 * (a1**2 - np.trace(g @ g))
+    a3 = np.linalg.det(g)
+    # λ = a1/3 + μ: μ³ − Pμ − Q = 0
+    P = a1**2 / 3 - a2
+    Q = 2 * a1**3 / 27 - a1 * a2 / 3 + a3
+    r = np.clip(Q / (2 * (P / 3) ** 1.5), -1, 1)
+    psi = math.acos(r)
+    lam = np.array([a1 / 3 + 2 * math.sqrt(P / 3) * math.cos((psi - 2 * math.pi * k) / 3) for k in range(3)])
+    vecs = []
+    for x in lam:
+        M = x * np.eye(3) - g
+        adj = np.array(sympy.Matrix(M).adjugate().tolist(), dtype=float)
+        c = adj[:, np.argmax(np.linalg.norm(adj, axis=0))]
+        vecs.append(c / np.linalg.norm(c))
+    return np.sort(lam)[::-1], np.array(vecs).T
+
+
+def test_naive_closed_form_fails_where_the_kernel_does_not():
+    rng = np.random.default_rng(11)
+    Js = family("gap1e-8", rng, 10, 3)
+    naive_lam, naive_orth, kern_lam = 0.0, 0.0, 0.0
+    res = K.omega_basis_3dof(Js)
+    for i, J in enumerate(Js):
+        lam, *_ = reference_omega(J)
+        g = J[:3].T @ J[:3]
+        nl, nv = naive_cardan(g)
+        naive_lam = max(naive_lam, np.abs(nl - lam).max() / (EPS * lam[0]))
+        naive_orth = max(naive_orth, np.abs(nv.T @ nv - np.eye(3)).max())
+        kern_lam = max(kern_lam, np.abs(res.eigenvalues[i] - lam).max() / (EPS * lam[0]))
+    assert kern_lam <= C
+    assert naive_lam > 1e4 * C  # ~1e-8 relative: the √δ loss at a near-double root
+    assert naive_orth > 1e-6  # the cluster's eigenvectors are not orthogonal
+
+
+@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("name", ["random", "gap1e-4", "graded", "scaled"])
+def test_h_basis_accuracy(name, n):
+    rng = np.random.default_rng([3, n, len(name)])
+    Js = family(name, rng, 30, n)
+    kern = K.h_basis_3dof if n == 3 else K.h_basis_2dof
+    res = kern(Js)
+    worst = 0.0
+    for i, J in enumerate(Js):
+        pitches, theta = reference_h(J)
+        g = J[:3].T @ J[:3]
+        g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+        w = np.linalg.eigvalsh(g)
+        # condition of the pencil's eigenvalues: ‖g0‖‖g⁻¹‖ (and the eigen-gap of g for T1)
+        cond = np.abs(g0).max() / w[0] * (1 + w[-1] / max(np.min(np.diff(w)), w[0]))
+        err = np.abs(res.pitches[i] - pitches).max() / (EPS * cond)
+        worst = max(worst, err)
+        assert res.finite[i].all()
+    assert worst <= 64, worst
+
+
+def test_h_basis_matches_library_including_infinite_pitches():
+    rng = np.random.default_rng(8)
+    for J in list(family("rank", rng, 8, 3)) + [to_array(default_jacobian("3rps"))]:
+        res = K.h_basis_3dof(J)
+        a = analyze(J)
+        assert [math.isinf(p) for p in res.pitches] == [math.isinf(float(p)) for p in a.h_pitches]
+        for k, s in enumerate(a.h_basis):
+            p = float(s.pitch)
+            if math.isinf(p):
+                assert res.pitches[k] == p
+                assert np.isnan(res.points[:, k]).all()
+            else:
+                assert res.pitches[k] == pytest.approx(p, abs=1e-9)
+                assert np.allclose(res.points[:, k], s.point, atol=1e-8)
+            assert np.allclose(res.joint_rates[:, k], s.joint_rates, atol=1e-8)
+            assert np.allclose(res.twists[3:, k], s.twist.du, atol=1e-8)
+
+
+def test_paper_table_from_the_3rps_kernel():
+    mech = get("3rps")
+    sol = mech.solve_passive((1, 2 / 3, 3 / 4))
+    res = K.rps3_omega_basis([1, 2 / 3, 3 / 4], sol.phi)
+    assert res.eigenvalues[:2] == pytest.approx([3.92612, 1.87034], abs=5e-6)
+    assert res.dual_parts[:2] == pytest.approx([-0.91996, 0.44710], abs=5e-6)
+    assert res.pitches[:2] == pytest.approx([-0.117159, 0.119524], abs=5e-7)
+    assert math.isinf(res.pitches[2]) and res.kinds[2] == K.KIND_TRANSLATION
+    assert np.abs(res.twists[3:, 2]).max() == pytest.approx(0.90320, abs=5e-6)
+    # the kernel's Jacobian is the library's eq. (16)
+    J = K.rps3_jacobian([1, 2 / 3, 3 / 4], sol.phi)
+    assert np.abs(J - to_array(mech.jacobian((1, 2 / 3, 3 / 4), sol.phi))).max() <= 1e-14
+
+
+def test_3rps_kernel_over_a_batch_matches_the_library():
+    mech = get("3rps")
+    rng = np.random.default_rng(4)
+    Ls, Ts = [], []
+    for _ in range(6):
+        l = rng.uniform(0.7, 1.3, 3)
+        sol = mech.solve_passive(l)
+        Ls.append(l)
+        Ts.append(sol.phi)
+    res = K.rps3_omega_basis(np.array(Ls).reshape(2, 3, 3), np.array(Ts).reshape(2, 3, 3))
+    assert res.pitches.shape == (2, 3, 3)
+    for i in range(6):
+        a = analyze(mech.jacobian(Ls[i], Ts[i]))
+        assert res.pitches.reshape(6, 3)[i, :2] == pytest.approx([float(p) for p in a.pitches[:2]], rel=1e-9)
+
+
+def test_3rps_kernel_errors():
+    mech = get("3rps")
+    sol = mech.solve_passive((1, 2 / 3, 3 / 4))
+    with pytest.raises(InputError, match="close the loops"):
+        K.rps3_jacobian([1, 2 / 3, 3 / 4], np.asarray(sol.phi) + 0.01)
+    with pytest.raises(InputError, match="positive"):
+        K.rps3_jacobian([-1, 2 / 3, 3 / 4], sol.phi)
+    # the flat gain configuration: l = 1/2, θ = 0 closes the loops and Jηθ = 0
+    with pytest.raises(SingularConfigurationError, match="gain singularity"):
+        K.rps3_jacobian([0.5, 0.5, 0.5], [0.0, 0.0, 0.0])
+
+
+def test_degenerate_inputs_are_documented_results_not_nan():
+    # a pure translation direction (rank-2 g), a self-motion and a 2-DOF with a repeated pair
+    J = np.zeros((6, 3))
+    J[:3, 0] = [1, 0, 0]
+    J[:3, 1] = [0, 1, 0]
+    J[3:, 2] = [0, 0, 1]  # joint 3: pure translation along z
+    res = K.omega_basis_3dof(J)
+    assert res.kinds.tolist() == [0, 0, 1]
+    assert res.pitches[2] == np.inf and res.eigenvalues[2] == 0 and res.dual_parts[2] == 0
+    assert np.all(np.isfinite(res.eigenvalues)) and not np.isnan(res.twists).any()
+    J2 = np.zeros((6, 3))
+    J2[:3, 0] = [1, 0, 0]
+    J2[:3, 1] = [1, 0, 0]
+    J2[3:, 1] = [0, 1, 0]
+    J2[3:, 0] = [0, 1, 0]
+    J2[:3, 2] = [0, 0, 1]
+    res = K.omega_basis_3dof(J2)  # joints 1 and 2 are the same screw: a self-motion
+    assert K.KIND_SELF_MOTION in res.kinds.tolist()
+    hb = K.h_basis_3dof(J)
+    assert hb.pitches[-1] == np.inf and not hb.finite[-1]
+
+
+def test_input_validation():
+    with pytest.raises(ShapeError, match=r"\(\.\.\., 6, 3\)"):
+        K.omega_basis_3dof(np.zeros((6, 2)))
+    J = np.random.default_rng(0).standard_normal((4, 6, 3))
+    J[2, 0, 0] = np.nan
+    with pytest.raises(InputError, match=r"configuration \(2,\)"):
+        K.omega_basis_3dof(J)
+    J = np.random.default_rng(0).standard_normal((6, 3))
+    J[:, 1] = 0
+    with pytest.raises(InputError, match="column 1 is all zero"):
+        K.h_basis_3dof(J)
+    with pytest.raises(InputError, match="real numbers"):
+        K.omega_basis_2dof([["a"] * 2] * 6)
+    with pytest.raises(ValueError, match="rtol"):
+        K.omega_basis_2dof(np.ones((6, 2)), rtol=2.0)
+
+
+def test_batch_shapes_and_chunking():
+    rng = np.random.default_rng(1)
+    J = rng.standard_normal((3, 7000, 6, 3))  # 21000 rows: two chunks
+    res = K.omega_basis_3dof(J)
+    assert res.eigenvalues.shape == (3, 7000, 3) and res.twists.shape == (3, 7000, 6, 3)
+    one = K.omega_basis_3dof(J[2, 6999])
+    assert np.array_equal(one.eigenvalues, res.eigenvalues[2, 6999])
