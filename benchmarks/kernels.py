@@ -15,7 +15,6 @@ import time
 
 import numpy as np
 import scipy.linalg
-
 import screwsym_kernels as K
 
 
@@ -65,6 +64,31 @@ def median_time(f, x, repeat):
         f(x)
         ts.append(time.perf_counter() - t)
     return statistics.median(ts)
+
+
+def peak_memory(f, x):
+    """Peak bytes NumPy allocates while ``f(x)`` runs (tracemalloc sees NumPy's allocations)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    tracemalloc.reset_peak()
+    f(x)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak
+
+
+def memory(N):
+    J = np.random.default_rng(0).standard_normal((N, 6, 3))
+    print(f"\npeak memory at N = {N} (MB; the input itself is {J.nbytes / 1e6:.0f} MB)")
+    rows = [
+        ("omega kernel", K.omega_basis_3dof),
+        ("LAPACK omega route", lapack_omega),
+        ("h kernel", K.h_basis_3dof),
+        ("Cholesky+eigh route", cholesky_h),
+    ]
+    for name, f in rows:
+        print(f"  {name:<20} {peak_memory(f, J) / 1e6:9.1f}")
 
 
 def speed(sizes, repeat, scipy_max):
@@ -121,14 +145,24 @@ def accuracy():
                         d = Q[:, k] if Q[:, k] @ theta[:, k] >= 0 else -Q[:, k]
                         ev = max(ev, np.linalg.norm(d - theta[:, k]) * gap / (EPS * gn))
             print(f"{name:>10}  {n:>2}  {el:12.2f}  {ev:15.2f}  {orth:9.1e}  {lap:12.2f}")
-    rng = np.random.default_rng(1)
-    Js = family("random", rng, 40, 3)
-    res = K.h_basis_3dof(Js)
-    worst = 0.0
-    for i, J in enumerate(Js):
-        p, _ = reference_h(J)
-        worst = max(worst, np.abs(res.pitches[i] - p).max() / (EPS * max(1.0, np.abs(p).max())))
-    print(f"h-basis pitches, random: worst |dh|/(ε max(1,|h|)) = {worst:.2f}")
+    print("\nh-basis pitches: worst |dh| / (ε cond), cond = ‖g0‖/λmin(g) (1 + λmin/min gap of g)")
+    print(f"{'family':>10}  {'n':>2}  {'kernel':>8}  {'scipy eigh(a, b)':>16}")
+    for n in (2, 3):
+        for name in ["random", "gap1e-4", "graded", "scaled"]:
+            rng = np.random.default_rng([3, n, len(name)])
+            Js = family(name, rng, 30, n)
+            res = (K.h_basis_3dof if n == 3 else K.h_basis_2dof)(Js)
+            wk = ws = 0.0
+            for i, J in enumerate(Js):
+                p, _ = reference_h(J)
+                g = J[:3].T @ J[:3]
+                g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+                w = np.linalg.eigvalsh(g)
+                cond = np.abs(g0).max() / w[0] * (1 + w[-1] / max(np.min(np.diff(w)), w[0]))
+                wk = max(wk, np.abs(res.pitches[i] - p).max() / (EPS * cond))
+                sp = scipy.linalg.eigh(g0, g, eigvals_only=True)[::-1] / 2
+                ws = max(ws, np.abs(sp - p).max() / (EPS * cond))
+            print(f"{name:>10}  {n:>2}  {wk:8.2f}  {ws:16.2f}")
 
 
 def main(argv=None):
@@ -139,6 +173,7 @@ def main(argv=None):
     ap.add_argument("--no-accuracy", action="store_true")
     args = ap.parse_args(argv)
     speed(args.sizes, args.repeat, args.scipy_max)
+    memory(max(args.sizes))
     if not args.no_accuracy:
         accuracy()
 

@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 import pytest
+import screwsym_kernels as K
 import sympy
 
-import screwsym_kernels as K
 from screwsym import analyze
 from screwsym.errors import InputError, ShapeError, SingularConfigurationError
 from screwsym.jacobians import to_array

@@ -141,8 +141,12 @@ def check_columns(name, X, start, batch):
 
 
 def rows_first(a, batch, trailing):
-    """A component-major result ``(*trailing, N)`` as a C-contiguous ``(*batch, *trailing)`` array."""
-    return np.ascontiguousarray(np.moveaxis(a, -1, 0)).reshape(batch + tuple(trailing))
+    """A component-major result ``(*trailing, N)`` viewed as ``(*batch, *trailing)`` (no copy).
+
+    The arrays the kernels return are such views (strided, not C-contiguous); use
+    ``np.ascontiguousarray`` where a C layout matters.
+    """
+    return np.moveaxis(a, -1, 0).reshape(batch + tuple(trailing))
 
 
 def canonical_sign(*q):
