@@ -44,6 +44,12 @@ class Rps3:
     points: tuple[sympy.Matrix, ...]
 
 
+def metric(r: Rps3):
+    """ĝ = ĴeqᵀĴeq in (l, θ), unexpanded (a Dual of SymPy expressions; large when expanded)."""
+    J = r.equivalent
+    return J.T @ J
+
+
 @functools.cache
 def rps3() -> Rps3:
     mech = get("3rps")

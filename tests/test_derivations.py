@@ -116,3 +116,16 @@ def test_rps3_symbolic_blocks_evaluate_to_the_library_jacobian():
     # det Jηθ vanishes at the flat configuration found in the gain tests
     flat = {**{x: sympy.Rational(1, 2) for x in r.actuated}, **{x: 0 for x in r.passive}}
     assert sympy.simplify(r.det_passive.subs(flat)) == 0
+    # ĝ in (l, θ) evaluated at the paper's configuration is the library's metric there
+    from screwsym.jacobians import metric as num_metric
+    from screwsym.mechanisms import get
+
+    mech = get("3rps")
+    phi = mech.solve_passive((1, 2 / 3, 3 / 4)).phi
+    Jeq = r.equivalent
+    f = sympy.lambdify(list(r.actuated) + list(r.passive), [Jeq.re.tolist(), Jeq.du.tolist()], cse=True)
+    Jw, Jv = (np.array(x, dtype=float) for x in f(1, 2 / 3, 3 / 4, *phi))
+    g, g0 = Jw.T @ Jw, Jw.T @ Jv + Jv.T @ Jw
+    assert rps3.metric(r).shape == (3, 3)
+    ref = num_metric(mech.jacobian((1, 2 / 3, 3 / 4), phi))
+    assert np.allclose(g, ref.re, atol=1e-12) and np.allclose(g0, ref.du, atol=1e-12)

@@ -38,7 +38,7 @@ def test_omega_basis_accuracy(name, n):
     res = kern(Js)
     worst = {"lam": 0.0, "vec": 0.0, "dual": 0.0}
     for i, J in enumerate(Js):
-        lam, lam0, theta, _, (g, g0) = reference_omega(J)
+        lam, lam0, theta, twists, (g, g0) = reference_omega(J)
         gn = max(abs(lam[0]), np.finfo(float).tiny)
         g0n = float(np.linalg.norm(np.array(g0.tolist(), dtype=float), 2))
         tol = 1e-10 * np.abs(np.array(g.tolist(), dtype=float)).max()
@@ -57,6 +57,10 @@ def test_omega_basis_accuracy(name, n):
             if res.kinds[i, k] == K.KIND_SCREW:
                 d = abs(res.dual_parts[i, k] - lam0[k]) / (EPS * g0n * (1 + 2 * gn / gap))
                 worst["dual"] = max(worst["dual"], d)
+                ref_tw = twists[:, k] if np.dot(theta[:, k], Q[:, k]) >= 0 else -twists[:, k]
+                jn = np.linalg.norm(J, 2)
+                e = np.abs(res.twists[i, :, k] - ref_tw).max() / (EPS * jn * (1 + gn / gap))
+                worst["twist"] = max(worst.get("twist", 0.0), e)
         # clusters: the eigenspace must be right
         for k in range(n - 1):
             if abs(lam[k] - lam[k + 1]) <= 10 * tol:
@@ -69,6 +73,7 @@ def test_omega_basis_accuracy(name, n):
     assert worst["lam"] <= C, worst
     assert worst["vec"] <= C, worst
     assert worst["dual"] <= C, worst
+    assert worst.get("twist", 0.0) <= C, worst
 
 
 def test_omega_basis_clusters_follow_library_convention():
