@@ -17,12 +17,13 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
 import sympy
 
 from screwsym import codegen
 from screwsym.codegen import Block, print_block, render
 
-from . import h_basis, metric, rps3, symmetric_eigen
+from . import h_basis, metric, n_dof, rps3, symmetric_eigen
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "screwsym_kernels"
@@ -224,6 +225,48 @@ def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
     return dict(geometry=geom, twist=twist, elimination=elim, equivalent=eq16)
 
 
+def invariants_block(n: int) -> codegen.PrintedBlock:
+    """â1..ân of ĝ by Cauchy–Binet (derivations.n_dof), kept as sums of squares.
+
+    â2 = Σ <Ĵi × Ĵj, Ĵi × Ĵj> and â3 = det[Ĵ1 Ĵ2 Ĵ3]² with the determinant as a dual triple
+    product: not expanded, so that no cancellation of the degree-6 polynomial enters
+    (expanded, Re â3 of a rank-2 Jω comes out as ~1e-18 instead of ~1e-33).
+    """
+    from screwsym.dual import Dual, cross, inner
+
+    md = metric.metric_from_jacobian(n)
+    J = Dual(np.array(md.jacobian_re.tolist(), dtype=object), np.array(md.jacobian_du.tolist(), dtype=object))
+    cols = [J[:, j] for j in range(n)]
+    a1 = inner(cols[0], cols[0])
+    for c in cols[1:]:
+        a1 = a1 + inner(c, c)
+    a2 = None
+    for i in range(n):
+        for j in range(i + 1, n):
+            x = cross(cols[i], cols[j])
+            t = inner(x, x)
+            a2 = t if a2 is None else a2 + t
+    inv = [a1, a2]
+    if n == 3:
+        d = inner(cross(cols[0], cols[1]), cols[2])
+        inv.append(d * d)
+        # the same as the Cauchy–Binet form of derivations.n_dof (checked on the expansion)
+        ref = n_dof.invariant_a3(J).expand()
+        assert sympy.expand(sympy.sympify((d * d).re) - sympy.sympify(ref.re)) == 0
+    outs = []
+    for k, a in enumerate(inv, 1):
+        outs += [(f"a{k}", sympy.sympify(a.re)), (f"a{k}d", sympy.sympify(a.du))]
+    return print_block(Block("dual invariants by Cauchy-Binet: sums of squared (dual) minors of J", tuple(outs), "i"))
+
+
+def rps3_gain_block() -> codegen.PrintedBlock:
+    r = rps3.rps3()
+    outs = [(f"ep{i}{j}", r.J_eta_passive[i, j]) for i in range(3) for j in range(3)]
+    E = sympy.Matrix(3, 3, lambda i, j: _S(f"ep{i}{j}"))
+    outs.append(("det", sympy.expand(E.det())))
+    return print_block(Block("J_eta_theta of the 3-RPS and its determinant", tuple(outs), "g"))
+
+
 # --------------------------------------------------------------------------- files
 
 
@@ -263,12 +306,23 @@ def python_files() -> dict[str, str]:
         )
     files[f"{PACKAGE}/h_basis.py"] = render("h_basis.py.jinja", kernels=hk, rank2=rank_deficient_block())
     files[f"{PACKAGE}/rps3.py"] = render("rps3.py.jinja", **rps3_blocks())
+    lk = [
+        dict(
+            function=f"loss_invariants_{n}dof",
+            n=n,
+            derivation="derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities",
+            block=invariants_block(n),
+        )
+        for n in (2, 3)
+    ]
+    files[f"{PACKAGE}/loss.py"] = render("loss.py.jinja", kernels=lk, gain=rps3_gain_block())
     files[f"{PACKAGE}/__init__.py"] = render(
         "package_init.py.jinja",
         modules=[
             ("omega_basis", [k["function"] for k in kernels]),
             ("h_basis", [k["function"] for k in hk]),
             ("rps3", ["rps3_jacobian", "rps3_omega_basis"]),
+            ("loss", ["loss_invariants_2dof", "loss_invariants_3dof", "rps3_gain_measure", "LossInvariants"]),
         ],
     )
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}

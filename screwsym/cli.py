@@ -3,6 +3,8 @@
 ``screwsym analyze FILE``  a Jacobian (JSON ``{"jacobian": 6×n rows [ω; v]}``) or a serial
                            chain (TOML: joint screws or a DH table, plus a configuration)
 ``screwsym example NAME``  a built-in mechanism at its default configuration
+``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG]``
+                           loss and gain singularities at a configuration, or a sweep
 
 Both print a table, or the stable JSON interface with ``--json``. Errors are one line on
 stderr and exit status 2; nothing from the input file is evaluated as code.
@@ -156,11 +158,29 @@ def main(argv: list[str] | None = None) -> int:
         p.add_argument("--digits", type=int, default=6, help="significant digits in tables")
         p.add_argument("--mode", choices=("float", "mpmath"), default="float", help="evaluation mode")
         p.add_argument("--dps", type=int, default=50, help="digits for --mode mpmath")
+    sg = sub.add_parser("singularities", help="loss and gain singularities of a mechanism or a Jacobian")
+    sg.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a JSON/TOML file")
+    sg.add_argument("--config", type=float, nargs="+", help="joint values (serial) or actuated values (closed loop)")
+    sg.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
+    sg.add_argument("--expected", type=int, nargs=2, metavar=("R", "T"), help="generic rotational, translational DOF")
+    sg.add_argument(
+        "--sweep",
+        nargs=4,
+        action="append",
+        metavar=("INDEX", "LO", "HI", "N"),
+        help="sweep variable INDEX (0-based) over N values in [LO, HI]; give once or twice",
+    )
+    sg.add_argument("--plot", help="with --sweep: write the singular sets to this image (PNG or PDF)")
+    sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-10)")
+    sg.add_argument("--json", action="store_true", help="print JSON")
+    sg.add_argument("--digits", type=int, default=6, help="significant digits in tables")
     args = ap.parse_args(argv)
     if args.cmd is None:
         ap.print_help()
         return 0
     try:
+        if args.cmd == "singularities":
+            return _singularities(args)
         if args.cmd == "analyze":
             J, name = load_jacobian(args.file)
         else:
@@ -178,6 +198,72 @@ def main(argv: list[str] | None = None) -> int:
         print(f"screwsym: error: {exc}", file=sys.stderr)
         return 2
     return 0
+
+
+def _singularities(args) -> int:
+    from .mechanisms import NAMES
+    from .singularities import classify, loss_singularity, sweep
+
+    if args.target not in NAMES and not Path(args.target).exists():
+        raise InputError(f"{args.target}: neither a built-in mechanism ({', '.join(NAMES)}) nor a file")
+    if args.sweep:
+        if args.target not in NAMES:
+            raise InputError("--sweep needs a built-in mechanism")
+        if len(args.sweep) > 2:
+            raise InputError("--sweep: give one or two variables")
+        variables = {}
+        for idx, lo, hi, n in args.sweep:
+            try:
+                i, a, b, k = int(idx), float(lo), float(hi), int(n)
+            except ValueError:
+                raise InputError(f"--sweep: expected INDEX LO HI N, got {idx} {lo} {hi} {n}") from None
+            if k < 2 or not (math.isfinite(a) and math.isfinite(b)) or a == b:
+                raise InputError("--sweep: need N ≥ 2 and a finite range LO ≠ HI")
+            variables[i] = np.linspace(a, b, k)
+        res = sweep(args.target, variables, base=args.config, rtol=args.rtol or 1e-10, progress=not args.json)
+        summary = {
+            "name": res.name,
+            "variables": list(res.variables),
+            "points": int(res.assembled.size),
+            "assembled": int(res.assembled.sum()),
+            "loss": int(res.loss.sum()),
+            "expected": list(res.expected),
+            "gain_measure_range": _finite_range(res.gain_measure),
+            "rotation_measure_min": _finite_min(res.rotation_measure),
+            "translation_measure_min": _finite_min(res.translation_measure),
+        }
+        if args.plot:
+            res.plot(args.plot)
+            summary["plot"] = args.plot
+        if args.json:
+            print(json.dumps(summary, indent=2))
+        else:
+            for k, v in summary.items():
+                print(f"{k}: {v}")
+        return 0
+    if args.target in NAMES:
+        rep = classify(args.target, args.config, passive=args.passive, rtol=args.rtol, expected=args.expected)
+        print(json.dumps(rep.to_dict(), indent=2) if args.json else rep.table(args.digits))
+        return 0
+    if args.config or args.passive:
+        raise InputError("--config/--passive: a file gives its own configuration")
+    J, name = load_jacobian(args.target)
+    L = loss_singularity(J, expected=tuple(args.expected) if args.expected else None, rtol=args.rtol)
+    from .singularities import SingularityReport
+
+    rep = SingularityReport(name, (), None, L, None)
+    print(json.dumps(rep.to_dict(), indent=2) if args.json else rep.table(args.digits))
+    return 0
+
+
+def _finite_range(a):
+    a = np.asarray(a)[np.isfinite(a)]
+    return None if a.size == 0 else [float(a.min()), float(a.max())]
+
+
+def _finite_min(a):
+    a = np.asarray(a)[np.isfinite(a)]
+    return None if a.size == 0 else float(a.min())
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -256,7 +256,7 @@ def _coerce_jacobian(J, kind: str | None, dps: int | None):
     return Jd, k
 
 
-def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str = ""):
+def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str = "", scale=None):
     """Principal twists of a dual Jacobian in the ω-basis and the h-basis.
 
     Args:
@@ -270,6 +270,10 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
         rtol: relative tolerance for rank and repeated-eigenvalue decisions (float:
             1e-10 of ``max|g|``; mpmath: 10^(10−dps); exact mode needs none).
         name: a label for tables and JSON.
+        scale: ``(g_scale, jv_scale)``, reference magnitudes for the rank decisions (of g
+            and of Jv); default ``max|g|`` and ``max|Jv|`` of the input. A closed loop whose
+            Ĵ cancels to ~0 needs the magnitude of the terms of eq. (16) here
+            (:func:`screwsym.singularities.reference_scale`).
 
     Raises:
         ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero column.
@@ -278,21 +282,21 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
     if Jd.ndim > 2:
         out = np.empty(Jd.shape[:-2], dtype=object)
         for idx in np.ndindex(Jd.shape[:-2]):
-            out[idx] = analyze(Jd[idx], kind=k, dps=dps, rtol=rtol, name=name)
+            out[idx] = analyze(Jd[idx], kind=k, dps=dps, rtol=rtol, name=name, scale=scale)
         return out
     if k == "mpmath":
         with mpmath.workdps(dps):
-            return _analyze_one(Jd, k, rtol, name)
-    return _analyze_one(Jd, k, rtol, name)
+            return _analyze_one(Jd, k, rtol, name, scale)
+    return _analyze_one(Jd, k, rtol, name, scale)
 
 
-def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
+def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
     be = backend_for(kind, rtol)
     Jw = be.asarray(J.re)
     Jv = be.asarray(J.du)
     g = Jw.T @ Jw
     g0 = Jw.T @ Jv + Jv.T @ Jw
-    scale = be.scale(g)
+    scale = be.scale(g) if ref is None else ref[0]
     w, Q = be.eigh(g)
     groups = be.clusters(w, scale)
 
@@ -300,7 +304,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str) -> Analysis:
     screw_thetas, screw_lams = [], []
     null_basis = None
     repeated_any = False
-    jv_scale = be.scale(Jv)
+    jv_scale = be.scale(Jv) if ref is None else ref[1]
     for grp in groups:
         lam = w[grp[0]]
         E = Q[:, grp]

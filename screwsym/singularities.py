@@ -1,25 +1,270 @@
-"""Gain singularities of closed-loop mechanisms (paper section 4.2, MATH.md section 5).
+"""Singularities (paper section 4, MATH.md section 5): loss and gain, numeric and exact.
 
-At a gain singularity Jηφ loses rank: with the actuators locked the passive joints can
-still move along ``φ̇ ∈ null(Jηφ)`` and the end effector twists about
-``V = Jωφ φ̇ + ε Jvφ φ̇`` (eq. 14). :func:`gain_twists` computes them, exactly when the
-configuration is given exactly (SymPy numbers), in floats otherwise.
+* **Loss** (:func:`loss_singularity`): the end effector cannot twist about some screws in
+  spite of full actuation. The rotational DOF are ``r = rank Jω`` (the non-zero eigenvalues
+  of g), the translational DOF ``t = rank B`` with ``B = Jv N`` the dual parts of the
+  pure-translation twists (N an orthonormal basis of null Jω), and ``n − r − t`` joint
+  motions are self-motions (``Ĵθ = 0``). Against the expected (generic) ``(r0, t0)`` the
+  report gives the lost rotational and translational DOF and the twists no longer
+  attainable: rotations about any axis parallel to a unit ``s`` in null(Jωᵀ), and pure
+  translations ``0 + εu`` for unit ``u`` in null(Bᵀ).
+* **Gain** (:func:`gain_twists`): Jηφ loses rank; with the actuators locked the passive
+  joints move along ``φ̇ ∈ null(Jηφ)`` and the end effector twists about
+  ``V = Jωφ φ̇ + ε Jvφ φ̇`` (eq. 14).
+* :func:`classify` does both for a built-in or user mechanism at a configuration;
+  :func:`sweep` classifies a grid of configurations (batched through the generated
+  kernels for 2- and 3-DOF systems) and :meth:`SweepResult.plot` draws the singular sets.
 
-Loss singularities, symbolic conditions and sweeps are not here yet.
+Tolerances: rank decisions use ``rtol`` (1e-10 for floats, 10^(10−dps) for mpmath)
+relative to reference magnitudes of Jω and Jv — those of Ĵ itself for a serial chain, and
+for a closed loop those of the terms of eq. (16) (``Jωθ`` and ``Jωφ Jηφ⁻¹ Jηθ``), so that a
+Ĵ that cancels to ~1e-17 is recognised as lost rather than rescaled into a full rank.
+SymPy input is decided exactly.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+import mpmath
 import numpy as np
 import sympy
 
 from .dual import Dual
-from .jacobians import ClosedLoopMechanism
+from .errors import ConvergenceError, InputError, SingularConfigurationError
+from .jacobians import ClosedLoopMechanism, from_array
 from .linalg import backend_for
+from .principal import Analysis, analyze
 
-__all__ = ["GainSingularity", "gain_twists"]
+__all__ = [
+    "GainSingularity",
+    "gain_twists",
+    "LossSingularity",
+    "loss_singularity",
+    "reference_scale",
+    "generic_ranks",
+    "SingularityReport",
+    "classify",
+    "SweepResult",
+    "sweep",
+]
+
+
+# --------------------------------------------------------------------------- loss
+
+
+@dataclass(frozen=True)
+class LossSingularity:
+    """DOF counts at a configuration and what is lost against the expected ones.
+
+    Attributes:
+        n: number of actuated joints.
+        rotational, translational, self_motion: r = rank Jω, t = rank B, n − r − t.
+        expected: the generic ``(r0, t0)`` of the manipulator.
+        lost_rotational, lost_translational: ``max(0, r0 − r)``, ``max(0, t0 − t)``.
+        lost: DOF lost in all, ``max(0, r0 + t0 − r − t)`` (a rotation can turn into a
+            translation: then a rotational DOF is lost but none in all).
+        unattainable_rotations: ``(3, k)`` unit directions s: no attainable twist has an
+            angular velocity component along s (null Jωᵀ).
+        unattainable_translations: ``(3, j)`` unit u: the pure translation ``0 + εu`` is not
+            attainable (null Bᵀ).
+        self_motions: ``(n, s)`` orthonormal joint rates with ``Ĵθ = 0``.
+        analysis: the principal-twist analysis at the configuration (same tolerances).
+    """
+
+    n: int
+    rotational: int
+    translational: int
+    self_motion: int
+    expected: tuple[int, int]
+    lost_rotational: int
+    lost_translational: int
+    lost: int
+    unattainable_rotations: np.ndarray
+    unattainable_translations: np.ndarray
+    self_motions: np.ndarray
+    analysis: Analysis | None = None
+
+    @property
+    def singular(self) -> bool:
+        """A loss singularity: a rotational or translational DOF, or DOF in all, is lost."""
+        return bool(self.lost or self.lost_rotational or self.lost_translational)
+
+    @property
+    def lost_twists(self) -> tuple[Dual, ...]:
+        """The lost twists as principal twists: ``0 + εu`` (pitch ∞) for each lost translation
+        direction, then ``s + ε0`` for each lost rotation direction (any parallel axis and any
+        pitch is lost with it)."""
+        out = []
+        U = self.unattainable_translations
+        z = np.zeros(3, dtype=U.dtype)
+        if self.lost_translational or self.lost:
+            out += [Dual(z, U[:, j], _checked=True) for j in range(U.shape[1])]
+        S = self.unattainable_rotations
+        if self.lost_rotational:
+            out += [Dual(S[:, j], np.zeros(3, dtype=S.dtype), _checked=True) for j in range(S.shape[1])]
+        return tuple(out)
+
+    def to_dict(self) -> dict:
+        def mat(a):
+            return [[_num(x) for x in col] for col in np.asarray(a, dtype=object).T]
+
+        return {
+            "singular": self.singular,
+            "rotational": self.rotational,
+            "translational": self.translational,
+            "self_motion": self.self_motion,
+            "expected": list(self.expected),
+            "lost_rotational": self.lost_rotational,
+            "lost_translational": self.lost_translational,
+            "lost": self.lost,
+            "unattainable_rotations": mat(self.unattainable_rotations),
+            "unattainable_translations": mat(self.unattainable_translations),
+            "self_motions": mat(self.self_motions),
+        }
+
+
+def _num(x):
+    if isinstance(x, sympy.Basic):
+        return float(sympy.N(x, 20))
+    return float(x)
+
+
+def _full_rank_expectation(n: int) -> tuple[int, int]:
+    r0 = min(n, 3)
+    return r0, min(n, 6) - r0
+
+
+def loss_singularity(
+    J,
+    *,
+    expected: tuple[int, int] | None = None,
+    kind: str | None = None,
+    rtol=None,
+    scale: tuple | None = None,
+    dps: int = 50,
+    with_analysis: bool = True,
+) -> LossSingularity:
+    """Loss-singularity classification of a dual Jacobian.
+
+    Args:
+        J: ``(6, n)`` [ω; v] array or dual ``(3, n)`` Jacobian (SymPy entries: exact).
+        expected: the generic ``(r0, t0)``; default full rank, ``(min(n, 3), min(n, 6) − r0)``
+            (:func:`generic_ranks` gives a mechanism's own).
+        kind: ``"float"``, ``"mpmath"`` or ``"sympy"`` (default: that of J).
+        rtol: relative rank tolerance (see the module docstring).
+        scale: ``(jw_scale, jv_scale)`` reference magnitudes; default ``max|Jω|``, ``max|Jv|``.
+        with_analysis: also run :func:`screwsym.analyze` with the same tolerances.
+    """
+    Jd = from_array(J)
+    if Jd.ndim != 2:
+        raise InputError(f"J: one configuration at a time (shape (3, n)), got {Jd.shape}; use sweep() for many")
+    k = kind or Jd.kind
+    if k == "mpmath":
+        with mpmath.workdps(dps):
+            return _loss(Jd, expected, k, rtol, scale, dps, with_analysis)
+    return _loss(Jd, expected, k, rtol, scale, dps, with_analysis)
+
+
+def _loss(Jd, expected, k, rtol, scale, dps, with_analysis):
+    from .dual import to_kind
+
+    if Jd.kind != k:
+        Jd = to_kind(Jd, k)
+    be = backend_for(k, rtol)
+    Jw = be.asarray(Jd.re)
+    Jv = be.asarray(Jd.du)
+    n = Jw.shape[1]
+    sw = be.scale(Jw) if scale is None else scale[0]
+    sv = be.scale(Jv) if scale is None else scale[1]
+    N = be.nullspace(Jw, sw)  # n × m, orthonormal
+    r = n - N.shape[1]
+    S = be.nullspace(Jw.T, sw)  # 3 × (3 − r)
+    if N.shape[1]:
+        B = Jv @ N
+        U = be.nullspace(B.T, sv)  # 3 × (3 − t)
+        t = 3 - U.shape[1]
+        Z = be.nullspace(B, sv)  # m × s: combinations of null(Jω) with Jv N x = 0
+        self_m = N @ Z if Z.shape[1] else np.zeros((n, 0), dtype=N.dtype)
+    else:
+        U = be.asarray(np.eye(3))
+        t = 0
+        self_m = np.zeros((n, 0), dtype=N.dtype)
+    r0, t0 = expected if expected is not None else _full_rank_expectation(n)
+    S = np.stack([be.canonical_sign(S[:, j]) for j in range(S.shape[1])], -1) if S.shape[1] else S
+    U = np.stack([be.canonical_sign(U[:, j]) for j in range(U.shape[1])], -1) if U.shape[1] else U
+    ana = None
+    if with_analysis:
+        g_scale = None if scale is None else (scale[0] ** 2, scale[1])
+        ana = analyze(Jd, kind=k, dps=dps, rtol=rtol, scale=g_scale)
+    return LossSingularity(
+        n=n,
+        rotational=r,
+        translational=t,
+        self_motion=n - r - t,
+        expected=(int(r0), int(t0)),
+        lost_rotational=max(0, r0 - r),
+        lost_translational=max(0, t0 - t),
+        lost=max(0, r0 + t0 - r - t),
+        unattainable_rotations=S,
+        unattainable_translations=U,
+        self_motions=self_m,
+        analysis=ana,
+    )
+
+
+def reference_scale(mech: ClosedLoopMechanism, theta, phi) -> tuple[float, float]:
+    """``(jw_scale, jv_scale)``: the magnitudes of the terms of eq. (16) at (θ, φ).
+
+    ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``: the size Ĵ
+    would have without cancellation, the reference for its rank.
+    """
+    Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(theta, phi)
+    X = np.linalg.solve(Jeph, Jeth)
+    return (
+        float(max(np.abs(Jwt).max(), np.abs(Jwp @ X).max())),
+        float(max(np.abs(Jvt).max(), np.abs(Jvp @ X).max())),
+    )
+
+
+def _mechanism_jacobian(mech, config, kind="float"):
+    """(J, scale, theta, phi) of a built-in or user mechanism at ``config``."""
+    from .mechanisms import SerialChain
+
+    if isinstance(mech, SerialChain):
+        J = mech.jacobian(config)
+        return J, None, config, None
+    theta = mech.default_actuated if config is None else config
+    sol = mech.solve_passive([float(x) for x in theta])
+    J = mech.jacobian([float(x) for x in theta], sol.phi)
+    return J, reference_scale(mech, [float(x) for x in theta], sol.phi), theta, sol.phi
+
+
+def generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
+    """The generic ``(r0, t0)`` of a mechanism: the largest ranks over random configurations
+    near its default one (closed loops: actuated values perturbed by ``spread``, passive
+    solved)."""
+    from .mechanisms import SerialChain
+
+    rng = np.random.default_rng(seed)
+    if isinstance(mech, SerialChain):
+        base = np.asarray(mech.default_configuration, dtype=float)
+    else:
+        base = np.asarray([float(x) for x in mech.default_actuated])
+    best = None
+    for i in range(samples):
+        q = base if i == 0 else base + spread * rng.uniform(-1, 1, base.shape)
+        try:
+            J, sc, *_ = _mechanism_jacobian(mech, q)
+        except (ConvergenceError, SingularConfigurationError):
+            continue
+        L = loss_singularity(J, scale=sc, with_analysis=False)
+        key = (L.rotational + L.translational, L.rotational)
+        if best is None or key > best[0]:
+            best = (key, (L.rotational, L.translational))
+    if best is None:
+        raise ConvergenceError(f"{getattr(mech, 'name', 'mechanism')}: no regular configuration found near the default")
+    return best[1]
 
 
 @dataclass(frozen=True)
@@ -73,3 +318,412 @@ def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = N
     N = be.nullspace(Jeph)
     tw = tuple(Dual(Jwp @ N[:, j], Jvp @ N[:, j]) for j in range(N.shape[1]))
     return GainSingularity(N.shape[1], N, tw)
+
+
+# --------------------------------------------------------------------------- classification
+
+
+@dataclass(frozen=True)
+class SingularityReport:
+    """Loss and gain at one configuration of a mechanism (:func:`classify`).
+
+    Attributes:
+        name: the mechanism's name.
+        actuated, passive: the configuration (passive ``None`` for a serial chain).
+        loss: the loss classification, or ``None`` at a gain singularity (eq. 16 has no
+            equivalent Jacobian there).
+        gain: the gained DOF and twists (closed loops), else ``None``.
+    """
+
+    name: str
+    actuated: tuple
+    passive: tuple | None
+    loss: LossSingularity | None
+    gain: GainSingularity | None
+
+    @property
+    def kind(self) -> str:
+        """``"gain"``, ``"loss"``, ``"loss+gain"`` or ``"regular"``."""
+        g = bool(self.gain and self.gain.gained)
+        lo = bool(self.loss and self.loss.singular)
+        return {(True, True): "loss+gain", (True, False): "gain", (False, True): "loss"}.get((g, lo), "regular")
+
+    def to_dict(self) -> dict:
+        gain = None
+        if self.gain is not None:
+            gain = {
+                "gained": self.gain.gained,
+                "passive_rates": [
+                    [_num(x) for x in col] for col in np.asarray(self.gain.passive_rates, dtype=object).T
+                ],
+                "twists": [[_num(x) for x in list(V.re) + list(V.du)] for V in self.gain.twists],
+            }
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "actuated": [_num(x) for x in self.actuated],
+            "passive": None if self.passive is None else [_num(x) for x in self.passive],
+            "loss": None if self.loss is None else self.loss.to_dict(),
+            "gain": gain,
+        }
+
+    def table(self, digits: int = 6) -> str:
+        def f(x):
+            v = _num(x)
+            return "0" if abs(v) < 10.0 ** (-digits - 3) else f"{v:.{digits}g}"
+
+        def vec(v):
+            return "(" + ", ".join(f(x) for x in v) + ")"
+
+        lines = [f"# {self.name}: {self.kind}"]
+        lines.append("actuated " + vec(self.actuated))
+        if self.passive is not None:
+            lines.append("passive  " + vec(self.passive))
+        L = self.loss
+        if L is not None:
+            r0, t0 = L.expected
+            lines.append(
+                f"loss: rotational DOF {L.rotational} of {r0}, translational DOF {L.translational} of {t0}"
+                + (f", {L.self_motion} self-motion(s)" if L.self_motion else "")
+            )
+            if L.singular:
+                lines.append(
+                    f"  lost: {L.lost_rotational} rotational, {L.lost_translational} translational, {L.lost} in all"
+                )
+                for V in L.lost_twists:
+                    lines.append(f"  lost twist {vec(V.re)} + ε{vec(V.du)}")
+                for j in range(L.self_motions.shape[1]):
+                    lines.append(f"  self-motion θ̇ = {vec(L.self_motions[:, j])}")
+        else:
+            lines.append("loss: not defined at a gain singularity (Jηφ is singular)")
+        G = self.gain
+        if G is not None:
+            lines.append(f"gain: {G.gained} gained DOF")
+            for j, V in enumerate(G.twists):
+                lines.append(f"  gained φ̇ = {vec(G.passive_rates[:, j])}: twist {vec(V.re)} + ε{vec(V.du)}")
+        return "\n".join(lines)
+
+
+def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> SingularityReport:
+    """Loss and gain classification of a mechanism at a configuration.
+
+    Args:
+        mech: a built-in name, a :class:`~screwsym.mechanisms.SerialChain` or a
+            :class:`~screwsym.jacobians.ClosedLoopMechanism`.
+        config: joint values (serial) or actuated values (closed loop); default: the
+            mechanism's default configuration.
+        passive: the passive values of a closed loop; default: solved (Newton), and the
+            analysis is then in floats. Exact (SymPy) ``config`` with exact ``passive`` gives
+            an exact analysis.
+        expected: the generic ``(r0, t0)``; default :func:`generic_ranks`.
+    """
+    from .mechanisms import SerialChain, get
+
+    if isinstance(mech, str):
+        mech = get(mech)
+    exp = expected if expected is not None else generic_ranks(mech)
+    if isinstance(mech, SerialChain):
+        q = tuple(mech.default_configuration if config is None else config)
+        J = mech.jacobian(list(q))
+        return SingularityReport(mech.name, q, None, loss_singularity(J, expected=exp, rtol=rtol), None)
+    theta = tuple(mech.default_actuated if config is None else config)
+    if passive is None:
+        # the passive values are solved numerically: the analysis is then in floats
+        theta = tuple(float(x) for x in theta)
+        passive = tuple(float(x) for x in mech.solve_passive(list(theta)).phi)
+    exact = any(isinstance(x, sympy.Basic) for x in list(theta) + list(passive))
+    passive = tuple(passive)
+    gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
+    loss = None
+    if not gain.gained:
+        if exact:
+            sub = dict(zip(mech.variables, [sympy.sympify(x) for x in theta + passive], strict=True))
+            Js = mech.jacobian_symbolic()
+            J = Dual(
+                np.array([[sympy.simplify(x.subs(sub)) for x in row] for row in Js.re], dtype=object),
+                np.array([[sympy.simplify(x.subs(sub)) for x in row] for row in Js.du], dtype=object),
+            )
+            loss = loss_singularity(J, expected=exp)
+        else:
+            th = [float(x) for x in theta]
+            ph = [float(x) for x in passive]
+            J = mech.jacobian(th, ph)
+            loss = loss_singularity(J, expected=exp, rtol=rtol, scale=reference_scale(mech, th, ph))
+    return SingularityReport(mech.name, theta, passive, loss, gain)
+
+
+# --------------------------------------------------------------------------- sweeps
+
+
+@dataclass(frozen=True)
+class SweepResult:
+    """A grid of configurations classified (:func:`sweep`).
+
+    Arrays have the grid's shape (one axis per swept variable).
+
+    Attributes:
+        name: the mechanism's name.
+        variables: indices of the swept actuated (or joint) variables.
+        values: the grid values, one 1-D array per swept variable.
+        base: the configuration the other variables keep.
+        expected: the generic ``(r0, t0)``.
+        assembled: the loops close there (closed loops; always true for serial chains).
+        rotational, translational, self_motion: DOF counts (−1 where not defined).
+        gain_measure: ``det Jηφ`` over the product of its row norms (closed loops; its zero
+            set is the gain singularity, and it changes sign across it); NaN where not assembled.
+        rotation_measure: the r0-th singular value of Jω over the reference magnitude (its
+            zero set is a loss of a rotational DOF); NaN where not defined.
+        translation_measure: the t0-th singular value of B over the reference magnitude.
+    """
+
+    name: str
+    variables: tuple[int, ...]
+    values: tuple[np.ndarray, ...]
+    base: tuple
+    expected: tuple[int, int]
+    assembled: np.ndarray
+    rotational: np.ndarray
+    translational: np.ndarray
+    self_motion: np.ndarray
+    gain_measure: np.ndarray
+    rotation_measure: np.ndarray
+    translation_measure: np.ndarray
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def loss(self) -> np.ndarray:
+        """Grid points classified as loss singularities (at ``rtol``)."""
+        r0, t0 = self.expected
+        ok = self.rotational >= 0
+        return ok & ((self.rotational < r0) | (self.translational < t0) | (self.self_motion > 0))
+
+    def plot(self, path, *, title: str | None = None, dpi: int = 120):
+        """Draw the singular sets: the zero sets of the measures over the grid (PNG/PDF by suffix)."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        names = self.extra.get("labels") or [f"q{i + 1}" for i in self.variables]
+        fig, ax = plt.subplots(figsize=(6.0, 4.8))
+        if len(self.values) == 1:
+            x = self.values[0]
+            for arr, lab in [
+                (self.gain_measure, "gain: det Jηφ (normalised)"),
+                (self.rotation_measure, "rotation measure"),
+                (self.translation_measure, "translation measure"),
+            ]:
+                if np.isfinite(arr).any():
+                    ax.plot(x, arr, label=lab)
+            ax.axhline(0.0, color="k", lw=0.5)
+            ax.set_xlabel(names[0])
+            ax.legend()
+        else:
+            X, Y = np.meshgrid(self.values[0], self.values[1], indexing="ij")
+            shade = np.where(self.assembled, 0.0, np.nan)
+            ax.pcolormesh(X, Y, np.ma.masked_invalid(shade), cmap="Greys", vmin=-1, vmax=1, shading="auto")
+            ax.fill([], [], color="0.6", label="assembled (branch of the base configuration)")
+            ax.fill([], [], color="white", ec="0.6", label="not assembled on that branch")
+            for arr, color, lab in [
+                (self.gain_measure, "tab:red", "gain: det Jηφ = 0"),
+                (self.rotation_measure, "tab:blue", "loss of rotation"),
+                (self.translation_measure, "tab:green", "loss of translation"),
+            ]:
+                a = np.ma.masked_invalid(arr)
+                if not a.count():
+                    continue
+                if a.min() < 0 < a.max():
+                    ax.contour(X, Y, a, levels=[0.0], colors=[color])
+                    ax.plot([], [], color=color, label=lab)
+                else:
+                    near = float(np.abs(a).min())
+                    if near < 0.1:  # the set is at the edge of the grid or of the branch
+                        ax.contour(X, Y, np.abs(a), levels=[2 * near], colors=[color], linestyles="dashed")
+                        ax.plot([], [], color=color, ls="--", label=f"{lab} (approached: |measure| < {2 * near:.2g})")
+            if self.loss.any():
+                ax.scatter(X[self.loss], Y[self.loss], s=6, color="k", label="classified loss")
+            ax.set_xlabel(names[0])
+            ax.set_ylabel(names[1])
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(loc="best", fontsize=8)
+        ax.set_title(title or f"{self.name}: singular sets")
+        fig.tight_layout()
+        fig.savefig(path, dpi=dpi)
+        plt.close(fig)
+        return path
+
+
+def _svals(a):
+    """Batched singular values (decreasing) of (..., p, q)."""
+    return np.linalg.svd(a, compute_uv=False)
+
+
+def sweep(
+    mech,
+    variables: dict[int, np.ndarray] | list[tuple[int, np.ndarray]],
+    *,
+    base=None,
+    rtol: float = 1e-10,
+    progress: bool | None = None,
+    expected=None,
+) -> SweepResult:
+    """Classify a grid of configurations of a mechanism.
+
+    Args:
+        mech: a name, a serial chain or a closed-loop mechanism.
+        variables: ``{index: values}`` for one or two swept actuated (joint) variables.
+        base: the configuration of the other variables (default: the default one).
+        rtol: the rank tolerance of the DOF counts.
+        progress: show a progress bar (default: when there are more than 2000 points).
+
+    Closed loops are solved point by point with continuation: a flood fill from the grid
+    point nearest ``base``, each Newton solve starting from an assembled neighbour's
+    solution, so the sweep follows the assembly branch of the base configuration; points
+    it cannot reach are left unassembled. Ĵ (eq. 16) and the DOF counts are then computed
+    for the whole grid at once, through the generated kernels for 2 and 3 actuated joints.
+    """
+    from tqdm.auto import tqdm
+
+    from .mechanisms import SerialChain, get
+
+    if isinstance(mech, str):
+        mech = get(mech)
+    items = list(variables.items()) if isinstance(variables, dict) else list(variables)
+    if not 1 <= len(items) <= 2:
+        raise InputError("variables: sweep one or two variables")
+    idx = tuple(int(i) for i, _ in items)
+    vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
+    serial = isinstance(mech, SerialChain)
+    nvar = mech.n_joints if serial else mech.n_actuated
+    for i in idx:
+        if not 0 <= i < nvar:
+            raise InputError(f"variables: index {i} outside 0..{nvar - 1}")
+    base = np.asarray(
+        [
+            float(x)
+            for x in (base if base is not None else (mech.default_configuration if serial else mech.default_actuated))
+        ]
+    )
+    shape = tuple(len(v) for v in vals)
+    total = int(np.prod(shape))
+    exp = expected if expected is not None else generic_ranks(mech)
+    show = progress if progress is not None else total > 2000
+    n = nvar
+    Jw = np.full(shape + (3, n), np.nan)
+    Jv = np.full(shape + (3, n), np.nan)
+    ref = np.full(shape + (2,), np.nan)
+    gain_measure = np.full(shape, np.nan)
+    assembled = np.zeros(shape, dtype=bool)
+
+    def config_at(pos):
+        q = base.copy()
+        for k, i in enumerate(idx):
+            q[i] = vals[k][pos[k]]
+        return q
+
+    bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
+    if serial:
+        for pos in np.ndindex(shape):
+            J = mech.jacobian(list(config_at(pos)))
+            Jw[pos], Jv[pos] = J.re, J.du
+            ref[pos] = (np.abs(J.re).max(), np.abs(J.du).max())
+            assembled[pos] = True
+            bar.update()
+    else:
+        # continuation: flood-fill from the grid point nearest the base configuration, each
+        # Newton solve starting from an assembled neighbour's solution, so that the whole
+        # sweep stays on the assembly branch of the default configuration
+        seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
+        phis: dict = {}
+        queue = [(seed, None)]
+        seen = {seed}
+        while queue:
+            pos, start = queue.pop(0)
+            bar.update()
+            q = config_at(pos)
+            try:
+                sol = mech.solve_passive(list(q), start)
+            except (ConvergenceError, SingularConfigurationError):
+                continue
+            phis[pos] = sol.phi
+            Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(q), sol.phi)
+            rows = np.prod(np.linalg.norm(Jeph, axis=1))
+            gain_measure[pos] = np.linalg.det(Jeph) / rows if rows > 0 else 0.0
+            assembled[pos] = True
+            try:
+                X = np.linalg.solve(Jeph, Jeth)
+                Jw[pos] = Jwt - Jwp @ X
+                Jv[pos] = Jvt - Jvp @ X
+                ref[pos] = (
+                    max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
+                    max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
+                )
+            except np.linalg.LinAlgError:
+                pass
+            for k in range(len(shape)):
+                for step in (-1, 1):
+                    nb = list(pos)
+                    nb[k] += step
+                    nb = tuple(nb)
+                    if 0 <= nb[k] < shape[k] and nb not in seen:
+                        seen.add(nb)
+                        queue.append((nb, sol.phi))
+        bar.update(total - bar.n)
+    bar.close()
+    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > rtol if not serial else True)
+    rot = np.full(shape, -1, dtype=int)
+    tra = np.full(shape, -1, dtype=int)
+    slf = np.full(shape, -1, dtype=int)
+    rot_m = np.full(shape, np.nan)
+    tra_m = np.full(shape, np.nan)
+    if ok.any():
+        A = Jw[ok]
+        V = Jv[ok]
+        R = ref[ok]
+        r0, t0 = exp
+        sw = _svals(A)  # (K, min(3, n))
+        rot_count = (sw > rtol * R[:, :1]).sum(axis=1)
+        if r0 >= 1:
+            rot_m[ok] = sw[:, r0 - 1] / R[:, 0]
+        # translations: B = Jv N with N the null basis of Jω (from the SVD), per row
+        _, s_full, vt = np.linalg.svd(A, full_matrices=True)
+        t_count = np.zeros(len(A), dtype=int)
+        tm = np.full(len(A), np.nan)
+        for k in range(len(A)):
+            N = vt[k, rot_count[k] :].T
+            if N.shape[1] == 0:
+                continue
+            sb = np.linalg.svd(V[k] @ N, compute_uv=False)
+            t_count[k] = int((sb > rtol * R[k, 1]).sum())
+            if t0 >= 1:
+                tm[k] = sb[t0 - 1] / R[k, 1] if len(sb) >= t0 else 0.0
+        if n in (2, 3):
+            # the same counts through the generated kernel (relative to max|g|, max|Jv|)
+            import screwsym_kernels as K
+
+            kern = K.omega_basis_3dof if n == 3 else K.omega_basis_2dof
+            res = kern(np.concatenate([A, V], axis=-2), rtol=rtol)
+            kinds = res.kinds
+            rot[ok] = (kinds == K.KIND_SCREW).sum(axis=-1)
+            tra[ok] = (kinds == K.KIND_TRANSLATION).sum(axis=-1)
+            slf[ok] = (kinds == K.KIND_SELF_MOTION).sum(axis=-1)
+        else:
+            rot[ok] = rot_count
+            tra[ok] = t_count
+            slf[ok] = n - rot_count - t_count
+        tra_m[ok] = tm
+    return SweepResult(
+        name=getattr(mech, "name", ""),
+        variables=idx,
+        values=vals,
+        base=tuple(base),
+        expected=tuple(exp),
+        assembled=assembled,
+        rotational=rot,
+        translational=tra,
+        self_motion=slf,
+        gain_measure=gain_measure if not serial else np.full(shape, np.nan),
+        rotation_measure=rot_m,
+        translation_measure=tra_m,
+        extra={"labels": [str((mech.variables if not serial else range(n))[i]) for i in idx]},
+    )

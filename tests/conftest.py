@@ -25,3 +25,28 @@ def rps_gain_configuration():
     real = [s for s in sols if s[L].is_real and s[L] > 0 and s[t].is_real]
     assert real, "a symmetric gain configuration exists"
     return real[0][L], real[0][t]
+
+
+@pytest.fixture(scope="session")
+def hybrid_gain_configuration():
+    """An exact gain configuration of hybrid6, found by solving, not typed in.
+
+    On the symmetric family θi = 0, ψi = ψ, φi = φ the first constraint and det Jηφ are
+    polynomials in x = cos ψ and y = cos(ψ + φ) once the factor sin(ψ + φ) of the
+    determinant is used (then y² = 1). Returns (ψ, φ) exact.
+    """
+    m = get("hybrid6")
+    _, Jeph = m.constraint_jacobians()
+    ps, ph = sympy.symbols("psi phi", real=True)
+    x, y = sympy.symbols("x y", real=True)
+    sub = {**{s: 0 for s in m.actuated[:3]}, **{s: ps for s in m.actuated[3:]}, **{s: ph for s in m.passive}}
+    to_xy = {sympy.cos(ps): x, sympy.cos(ph + ps): y}
+    eta0 = sympy.expand(sympy.simplify(m.constraints[0].subs(sub))).subs(to_xy)
+    det = sympy.factor(sympy.simplify(Jeph.subs(sub).det()))
+    assert det.has(sympy.sin(ph + ps)), det  # the determinant vanishes with sin(ψ + φ)
+    sols = sympy.solve([eta0, y**2 - 1], [x, y], dict=True)
+    real = [s for s in sols if s[x].is_real and abs(s[x]) <= 1]
+    assert real
+    psi = sympy.acos(real[0][x])
+    phi = sympy.acos(real[0][y]) - psi
+    return sympy.nsimplify(psi), sympy.nsimplify(phi)

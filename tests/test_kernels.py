@@ -267,3 +267,36 @@ def test_batch_shapes_and_chunking():
     assert res.eigenvalues.shape == (3, 7000, 3) and res.twists.shape == (3, 7000, 6, 3)
     one = K.omega_basis_3dof(J[2, 6999])
     assert np.array_equal(one.eigenvalues, res.eigenvalues[2, 6999])
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_loss_invariants_equal_the_dual_characteristic_polynomial(n):
+    """Cauchy–Binet kernel vs the Faddeev–LeVerrier recursion in dual arithmetic (independent)."""
+    from screwsym.dual import charpoly
+    from screwsym.jacobians import metric
+
+    rng = np.random.default_rng(n)
+    Js = rng.standard_normal((5, 6, n))
+    inv = (K.loss_invariants_3dof if n == 3 else K.loss_invariants_2dof)(Js)
+    for i, J in enumerate(Js):
+        cp = charpoly(metric(J))
+        for k in range(1, n + 1):
+            sign = (-1) ** k
+            assert inv.real[i, k - 1] == pytest.approx(sign * cp.coeffs[k].re, rel=1e-12, abs=1e-12)
+            assert inv.dual[i, k - 1] == pytest.approx(sign * cp.coeffs[k].du, rel=1e-12, abs=1e-12)
+    # a rank-2 Jω: Re â3 = det g = 0 (one rotational DOF lost), Re â2 > 0
+    if n == 3:
+        J = family("rank", np.random.default_rng(0), 1, 3)[0]
+        a = K.loss_invariants_3dof(J)
+        assert abs(a.real[2]) <= 1e-28 and a.real[1] > 1e-3
+
+
+def test_rps3_gain_measure():
+    mech = get("3rps")
+    sol = mech.solve_passive((1, 2 / 3, 3 / 4))
+    assert abs(K.rps3_gain_measure([1, 2 / 3, 3 / 4], sol.phi)) > 0.1
+    assert K.rps3_gain_measure([0.5] * 3, [0.0] * 3) == 0.0
+    # the same value as the library's blocks
+    _, Jeph, *_ = mech.jacobian_blocks((1, 2 / 3, 3 / 4), sol.phi)
+    ref = np.linalg.det(Jeph) / np.prod(np.linalg.norm(Jeph, axis=1))
+    assert K.rps3_gain_measure([1, 2 / 3, 3 / 4], sol.phi) == pytest.approx(ref, rel=1e-12)

@@ -12,6 +12,7 @@ from ._runtime import KIND_SCREW, KIND_SELF_MOTION, KIND_TRANSLATION, HBasis, Om
 from .omega_basis import omega_basis_2dof, omega_basis_3dof
 from .h_basis import h_basis_2dof, h_basis_3dof
 from .rps3 import rps3_jacobian, rps3_omega_basis
+from .loss import loss_invariants_2dof, loss_invariants_3dof, rps3_gain_measure, LossInvariants
 
 __all__ = [
     "OmegaBasis",
@@ -25,4 +26,8 @@ __all__ = [
     "h_basis_3dof",
     "rps3_jacobian",
     "rps3_omega_basis",
+    "loss_invariants_2dof",
+    "loss_invariants_3dof",
+    "rps3_gain_measure",
+    "LossInvariants",
 ]
