@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup generate run test check lint bench clean
+.PHONY: all setup tex generate pdf run test check lint bench clean
 
 all: run
 
@@ -14,20 +14,36 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[test]'
 	touch $(STAMP)
 
-setup: $(STAMP)
+# A TeX engine for the reports and the LaTeX compile test: Debian's texlive packages
+# (pdflatex, amsmath, booktabs, longtable, ...), installed when missing and apt-get works.
+TEX_PACKAGES := texlive-latex-base texlive-latex-recommended
+tex:
+	@if ! command -v pdflatex >/dev/null 2>&1; then \
+	  if command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	    echo "installing a TeX engine ($(TEX_PACKAGES))"; \
+	    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(TEX_PACKAGES) >/dev/null \
+	    || { apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends $(TEX_PACKAGES) >/dev/null; }; \
+	  else echo "no pdflatex and no apt-get as root: install a TeX engine to build PDFs and run the LaTeX tests"; fi; \
+	fi
+
+setup: $(STAMP) tex
 
 # Regenerate generated/ (kernels, LaTeX) from derivations/; deterministic.
 generate: $(STAMP)
 	$(PY) -m derivations.build --out generated
 
-# The main job: regenerate, then analyse the built-in examples.
-run: generate
+# PDFs of the generated derivations and example reports, into build/pdf.
+pdf: setup
+	$(PY) -m derivations.build --out generated --pdf build/pdf
+
+# The main job: regenerate, build the PDFs, then analyse the built-in examples.
+run: generate pdf
 	$(VENV)/bin/screwsym --version
 	$(VENV)/bin/screwsym example 3rps
 	$(VENV)/bin/screwsym example hybrid6
 	$(VENV)/bin/screwsym example ur5
 
-test: $(STAMP)
+test: setup
 	$(PY) -m pytest -q
 
 lint: $(STAMP)
@@ -43,4 +59,4 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.kernels
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info
+	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info build

@@ -328,6 +328,35 @@ def python_files() -> dict[str, str]:
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}
 
 
+REPORTS = ("3rps", "hybrid6", "ur5", "rrr", "2r")
+
+
+def latex_files() -> dict[str, str | bytes]:
+    """``latex/<derivation>.tex`` and ``reports/<example>.tex`` with their figures."""
+    from screwsym.report import write_report
+
+    from .documents import documents
+
+    files: dict[str, str | bytes] = {f"latex/{k}": v for k, v in documents().items()}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in REPORTS:
+            rep = write_report(name, Path(tmp) / f"{name}.tex", version="")
+            files[f"reports/{name}.tex"] = rep.tex.read_text(encoding="utf-8")
+            for fig in rep.figures:
+                files[f"reports/{fig.name}"] = fig.read_bytes()
+    return files
+
+
+def compile_all(root: Path, outdir: Path) -> list[Path]:
+    """Compile every generated ``.tex`` under ``root`` into ``outdir`` (pdflatex)."""
+    from screwsym.latex import compile_pdf
+
+    out = []
+    for tex in sorted(Path(root).rglob("*.tex")):
+        out.append(compile_pdf(tex, outdir / tex.parent.relative_to(root)))
+    return out
+
+
 def _sources_hash() -> dict[str, str]:
     paths = sorted(Path(__file__).parent.glob("*.py")) + sorted(codegen.TEMPLATES.glob("*.jinja"))
     paths.append(Path(codegen.__file__))
@@ -336,12 +365,13 @@ def _sources_hash() -> dict[str, str]:
 
 def generate(out: Path) -> list[str]:
     """Write the whole generated tree into ``out``."""
-    files = python_files()
+    files = {**python_files(), **latex_files()}
     manifest = {
         "generator": "derivations.build",
         "sympy": sympy.__version__,
         "jinja2": importlib.metadata.version("jinja2"),
         "ruff": importlib.metadata.version("ruff"),
+        "matplotlib": importlib.metadata.version("matplotlib"),
         "sources": _sources_hash(),
     }
     return codegen.write_tree(out, files, manifest=manifest)
@@ -351,8 +381,18 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m derivations.build", description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "generated"), help="the generated tree (default: generated/)")
     ap.add_argument("--check", action="store_true", help="regenerate into a temporary folder and diff")
+    ap.add_argument("--pdf", metavar="DIR", help="compile the generated .tex files into DIR (needs pdflatex)")
     args = ap.parse_args(argv)
     out = Path(args.out)
+    if args.pdf:
+        from screwsym.latex import tex_engine
+
+        if tex_engine() is None:
+            print("no TeX engine (pdflatex): PDFs not built; `make setup` installs one where apt-get works")
+            return 0
+        pdfs = compile_all(out, Path(args.pdf))
+        print(f"compiled {len(pdfs)} PDFs into {args.pdf}")
+        return 0
     if args.check:
         with tempfile.TemporaryDirectory() as tmp:
             generate(Path(tmp))

@@ -3,6 +3,8 @@
 ``screwsym analyze FILE``  a Jacobian (JSON ``{"jacobian": 6×n rows [ω; v]}``) or a serial
                            chain (TOML: joint screws or a DH table, plus a configuration)
 ``screwsym example NAME``  a built-in mechanism at its default configuration
+``screwsym report NAME|FILE -o out.tex [--pdf]``
+                           a LaTeX report (tables in the paper's layout, figures)
 ``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG]``
                            loss and gain singularities at a configuration, or a sweep
 
@@ -174,6 +176,13 @@ def main(argv: list[str] | None = None) -> int:
     sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-10)")
     sg.add_argument("--json", action="store_true", help="print JSON")
     sg.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+    rp = sub.add_parser("report", help="write a LaTeX report (and --pdf) of a mechanism or a Jacobian file")
+    rp.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a JSON/TOML file")
+    rp.add_argument("-o", "--output", required=True, help="the .tex file to write (figures go next to it)")
+    rp.add_argument("--pdf", action="store_true", help="also compile it with pdflatex")
+    rp.add_argument("--config", type=float, nargs="+", help="joint values (serial) or actuated values (closed loop)")
+    rp.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
+    rp.add_argument("--digits", type=int, default=6, help="significant digits in tables")
     args = ap.parse_args(argv)
     if args.cmd is None:
         ap.print_help()
@@ -181,6 +190,22 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.cmd == "singularities":
             return _singularities(args)
+        if args.cmd == "report":
+            from .report import write_report
+
+            try:
+                files = write_report(
+                    args.target, args.output, config=args.config, passive=args.passive, pdf=args.pdf, digits=args.digits
+                )
+            except RuntimeError as exc:  # no TeX engine, or a LaTeX error
+                print(f"screwsym: error: {exc}", file=sys.stderr)
+                return 2
+            print(files.tex)
+            for f in files.figures:
+                print(f)
+            if files.pdf:
+                print(files.pdf)
+            return 0
         if args.cmd == "analyze":
             J, name = load_jacobian(args.file)
         else:

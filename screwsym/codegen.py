@@ -290,7 +290,8 @@ def write_tree(root: Path, files: Mapping[str, str], *, manifest: Mapping | None
     entries = dict(sorted(files.items()))
     man = {
         **(dict(manifest) if manifest else {}),
-        "files": {k: sha256(v) for k, v in entries.items()},
+        # figures depend on the FreeType/matplotlib build: listed, not hashed (see diff_trees)
+        "files": {k: ("figure" if k.endswith(FIGURE_SUFFIXES) else sha256(v)) for k, v in entries.items()},
     }
     entries["MANIFEST.json"] = json.dumps(man, indent=2, sort_keys=True) + "\n"
     keep = set(entries)
@@ -312,6 +313,9 @@ def write_tree(root: Path, files: Mapping[str, str], *, manifest: Mapping | None
     return sorted(entries)
 
 
+FIGURE_SUFFIXES = (".png",)
+
+
 def _tree(root: Path) -> dict[str, bytes]:
     return {
         p.relative_to(root).as_posix(): p.read_bytes()
@@ -321,7 +325,10 @@ def _tree(root: Path) -> dict[str, bytes]:
 
 
 def diff_trees(expected: Path, actual: Path, *, limit: int = 40) -> list[str]:
-    """Human-readable differences between two trees (missing, extra, changed files)."""
+    """Human-readable differences between two trees (missing, extra, changed files).
+
+    Figures (``.png``) are compared by presence and non-emptiness only.
+    """
     a, b = _tree(expected), _tree(actual)
     out: list[str] = []
     for k in sorted(set(a) - set(b)):
@@ -329,6 +336,10 @@ def diff_trees(expected: Path, actual: Path, *, limit: int = 40) -> list[str]:
     for k in sorted(set(b) - set(a)):
         out.append(f"not generated any more: {k}")
     for k in sorted(set(a) & set(b)):
+        if k.endswith(FIGURE_SUFFIXES):
+            if not a[k] or not b[k]:
+                out.append(f"empty figure: {k}")
+            continue  # rasterised figures are compared by presence (their bytes vary by FreeType build)
         if a[k] != b[k]:
             try:
                 d = difflib.unified_diff(

@@ -17,6 +17,7 @@ _BUILDERS = {
     "3rps": rps3.build,
     "hybrid6": hybrid6.build,
     "rrr": serial.spatial_rrr,
+    "2r": serial.skew_2r,
     "ur5": serial.ur5,
 }
 NAMES = tuple(_BUILDERS)

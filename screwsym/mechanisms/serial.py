@@ -10,7 +10,7 @@ from ..dual import Dual
 from ..errors import InputError
 from ..jacobians import dh_jacobian, poe_jacobian
 
-__all__ = ["SerialChain", "spatial_rrr", "ur5"]
+__all__ = ["SerialChain", "spatial_rrr", "skew_2r", "ur5"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +64,22 @@ def spatial_rrr() -> SerialChain:
         home_screws=S,
         default_configuration=(0.3, -0.4, 0.9),
         description="Anthropomorphic spatial RRR arm (waist z, shoulder y at height 1, elbow y at reach 1).",
+    )
+
+
+def skew_2r() -> SerialChain:
+    """Two revolute joints on skew axes (MATH.md's normal position): x through the origin, and
+    (cos 60°, sin 60°, 0) through (0, 0, 0.4), the common normal along z — a 2-system whose
+    screws form a cylindroid, principal pitches ½(d cot φ ± d csc φ)."""
+    c, s = np.cos(np.pi / 3), np.sin(np.pi / 3)
+    q2 = np.array([0.0, 0.0, 0.4])
+    s2 = np.array([c, s, 0.0])
+    S = np.array([[1, 0, 0, 0, 0, 0], np.concatenate([s2, np.cross(q2, s2)])], dtype=float)
+    return SerialChain(
+        name="2r",
+        home_screws=S,
+        default_configuration=(0.2, 0.0),
+        description="Two revolute joints on skew axes at 60 degrees and distance 0.4 (a cylindroid).",
     )
 
 

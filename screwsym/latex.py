@@ -1,0 +1,258 @@
+"""LaTeX output: derivation documents and analysis reports, through jinja2 templates.
+
+One jinja2 environment with LaTeX-safe delimiters (``((* block *))``, ``((( var )))``,
+``((= comment =))``), so that TeX braces never clash with template syntax. Text from users
+(names, file names, descriptions) goes through :func:`escape`, which escapes TeX's special
+characters and maps the Unicode the library writes (Greek letters, ε, √, ·, …) to math;
+anything else outside ASCII becomes ``?``, so that pdflatex never sees a character it
+cannot typeset. Long formulas are broken across lines by :func:`equation_lines` (an
+``align`` environment with one number), never as one page-wide line.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import jinja2
+import numpy as np
+import sympy
+
+from .codegen import TEMPLATES
+
+__all__ = [
+    "escape",
+    "latex_environment",
+    "render_latex",
+    "number",
+    "vector",
+    "matrix",
+    "equation_lines",
+    "compile_pdf",
+    "tex_engine",
+]
+
+_SPECIAL = {
+    "\\": r"\textbackslash{}",
+    "&": r"\&",
+    "%": r"\%",
+    "$": r"\$",
+    "#": r"\#",
+    "_": r"\_",
+    "{": r"\{",
+    "}": r"\}",
+    "~": r"\textasciitilde{}",
+    "^": r"\textasciicircum{}",
+    "<": r"\textless{}",
+    ">": r"\textgreater{}",
+    "|": r"\textbar{}",
+}
+
+_UNICODE = {
+    "ε": r"$\varepsilon$",
+    "λ": r"$\lambda$",
+    "ω": r"$\omega$",
+    "θ": r"$\theta$",
+    "φ": r"$\varphi$",
+    "ψ": r"$\psi$",
+    "η": r"$\eta$",
+    "γ": r"$\gamma$",
+    "μ": r"$\mu$",
+    "π": r"$\pi$",
+    "Σ": r"$\Sigma$",
+    "√": r"$\surd$",
+    "·": r"$\cdot$",
+    "×": r"$\times$",
+    "≤": r"$\le$",
+    "≥": r"$\ge$",
+    "≠": r"$\ne$",
+    "≈": r"$\approx$",
+    "∞": r"$\infty$",
+    "−": "-",
+    "–": "--",
+    "—": "---",
+    "’": "'",
+    "“": "``",
+    "”": "''",
+    "²": r"$^2$",
+    "³": r"$^3$",
+    "¹": r"$^1$",
+    "⁻": r"$^-$",
+    "ᵀ": r"$^T$",
+    "Ĵ": r"$\hat J$",
+    "ĝ": r"$\hat g$",
+    "é": r"\'e",
+    "è": r"\`e",
+    "ü": r"\"u",
+    "ö": r"\"o",
+}
+
+
+def escape(text) -> str:
+    """``text`` safe in LaTeX running text: specials escaped, known Unicode mapped, the rest ``?``."""
+    out = []
+    for c in str(text):
+        if c in _SPECIAL:
+            out.append(_SPECIAL[c])
+        elif c in _UNICODE:
+            out.append(_UNICODE[c])
+        elif ord(c) < 128:
+            out.append(c if c.isprintable() or c in "\n\t" else " ")
+        else:
+            out.append("?")
+    return "".join(out)
+
+
+def number(x, digits: int = 6) -> str:
+    """A number in math mode: ``\\infty`` for infinite pitch, ``0`` for tiny, else ``digits`` digits."""
+    if isinstance(x, sympy.Basic):
+        if x in (sympy.oo, -sympy.oo):
+            return r"\infty" if x == sympy.oo else r"-\infty"
+        x = float(sympy.N(x, 20))
+    v = float(x)
+    if math.isinf(v):
+        return r"\infty" if v > 0 else r"-\infty"
+    if math.isnan(v):
+        return r"\text{n/a}"
+    if v == 0 or abs(v) < 10.0 ** (-digits - 3):
+        return "0"
+    s = f"{v:.{digits}g}"
+    if "e" in s:
+        m, e = s.split("e")
+        return rf"{m}\times 10^{{{int(e)}}}"
+    return s
+
+
+def vector(v, digits: int = 6) -> str:
+    return r"\left(" + ",\\,".join(number(x, digits) for x in np.asarray(v, dtype=object).reshape(-1)) + r"\right)"
+
+
+def matrix(a, digits: int = 5) -> str:
+    a = np.asarray(a, dtype=object)
+    rows = [" & ".join(number(x, digits) for x in row) for row in a]
+    return r"\begin{bmatrix}" + r" \\ ".join(rows) + r"\end{bmatrix}"
+
+
+def _term_latex(t) -> str:
+    return sympy.latex(t)
+
+
+def equation_lines(lhs: str, rhs, *, width: int = 90, max_lines: int = 60) -> list[str]:
+    """Break ``lhs = rhs`` into lines of at most ~``width`` characters of LaTeX source.
+
+    A sum is broken between its terms (``\\\\ &\\quad + term``); a long product of a sum is
+    broken inside the sum. Returns the lines of an ``align`` body (the caller adds the
+    environment, the label and ``\\nonumber`` on all but the last line). Expressions that
+    would need more than ``max_lines`` lines are cut with ``+\\dots`` and a note.
+    """
+    if isinstance(rhs, str):
+        return [f"{lhs} &= {rhs}"]
+    expr = sympy.sympify(rhs)
+    terms = sympy.Add.make_args(expr) if expr.is_Add else (expr,)
+    if len(terms) == 1 and expr.is_Mul:
+        # a coefficient times a long sum: break the sum
+        coeff, rest = (
+            expr.as_independent(*[a for a in expr.args if a.is_Add][:1])
+            if any(a.is_Add for a in expr.args)
+            else (None, None)
+        )
+        if coeff is not None and rest is not None and rest.is_Add and len(sympy.latex(expr)) > width:
+            inner = equation_lines("", rest, width=width, max_lines=max_lines)
+            head = sympy.latex(coeff)
+            inner[0] = inner[0].replace(" &= ", "", 1)
+            out = [f"{lhs} &= {head}\\Bigl({inner[0]}"]
+            out += inner[1:]
+            out[-1] = out[-1] + r"\Bigr)"
+            return out
+    lines: list[str] = []
+    cur = ""
+    ordered = sympy.Add(*terms, evaluate=False).as_ordered_terms() if len(terms) > 1 else list(terms)
+    for k, t in enumerate(ordered):
+        s = _term_latex(t)
+        piece = s if k == 0 else (s if s.startswith("-") else "+ " + s)
+        if cur and len(cur) + len(piece) > width:
+            lines.append(cur)
+            cur = piece
+        else:
+            cur = (cur + " " + piece).strip()
+    if cur:
+        lines.append(cur)
+    if len(lines) > max_lines:
+        lines = lines[:max_lines] + [r"+ \dots \text{ (%d more lines)}" % (len(lines) - max_lines)]
+    out = [f"{lhs} &= {lines[0]}"]
+    out += [rf"&\quad {ln}" for ln in lines[1:]]
+    return out
+
+
+@functools.cache
+def latex_environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(TEMPLATES)),
+        undefined=jinja2.StrictUndefined,
+        block_start_string="((*",
+        block_end_string="*))",
+        variable_start_string="(((",
+        variable_end_string=")))",
+        comment_start_string="((=",
+        comment_end_string="=))",
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    env.filters["e"] = escape
+    env.filters["num"] = number
+    env.filters["vec"] = vector
+    env.filters["mat"] = matrix
+    env.filters["tex"] = lambda x: sympy.latex(sympy.sympify(x))
+    return env
+
+
+def render_latex(template: str, **context) -> str:
+    return latex_environment().get_template(template).render(template_name=template, **context)
+
+
+def tex_engine() -> str | None:
+    """The path of ``pdflatex`` (None when no TeX engine is installed)."""
+    return shutil.which("pdflatex")
+
+
+def compile_pdf(tex: Path, outdir: Path | None = None, *, runs: int = 2, timeout: int = 120) -> Path:
+    """Compile ``tex`` with pdflatex (halting on the first error); returns the PDF path.
+
+    Raises:
+        RuntimeError: no TeX engine, or a LaTeX error (the log's first error lines included).
+    """
+    engine = tex_engine()
+    if engine is None:
+        raise RuntimeError("no TeX engine (pdflatex) is installed; `make setup` installs one where apt-get works")
+    tex = Path(tex).resolve()
+    outdir = Path(outdir).resolve() if outdir else tex.parent
+    outdir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        # compile a copy under a plain name: user file names may hold TeX specials (% # \\ _)
+        work = Path(tmp)
+        shutil.copyfile(tex, work / "doc.tex")
+        for fig in tex.parent.glob("*.png"):
+            shutil.copyfile(fig, work / fig.name)
+        for _ in range(runs):
+            res = subprocess.run(
+                [engine, "-interaction=nonstopmode", "-halt-on-error", "doc.tex"],
+                cwd=work,
+                capture_output=True,
+                text=True,
+                timeout=timeout,
+                env={"PATH": "/usr/bin:/bin", "SOURCE_DATE_EPOCH": "0", "FORCE_SOURCE_DATE": "1", "HOME": tmp},
+            )
+            if res.returncode != 0:
+                log = res.stdout.splitlines()
+                err = [ln for ln in log if ln.startswith("!")]
+                i = log.index(err[0]) if err else max(len(log) - 15, 0)
+                raise RuntimeError(f"LaTeX error in {tex.name}:\n" + "\n".join(log[i : i + 8]))
+        dest = outdir / (tex.stem + ".pdf")
+        shutil.copyfile(work / "doc.pdf", dest)
+    return dest
