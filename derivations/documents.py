@@ -208,6 +208,7 @@ def doc_n_dof() -> dict:
 
 def doc_h_basis() -> dict:
     p = h_basis.two_dof_pencil()
+    p3 = h_basis.three_dof_pencil()
     rd = h_basis.rank_deficient()
     return {
         "title": "The h-basis: Ball's principal screws",
@@ -229,6 +230,12 @@ def doc_h_basis() -> dict:
                     eq(r"p_0", p.p0, "eq:h-p0"),
                     eq(r"m", p.m, "eq:h-m"),
                 ],
+            },
+            {
+                "title": "Three degrees of freedom",
+                "text": "det(g0 - 2h g) = c3 h^3 + c2 h^2 + c1 h + c0 for three unit screws"
+                + (" (c3 = -8 det g, checked):" if p3.leading_is_det else ":"),
+                "equations": [eq(rf"c_{3 - k}", c, f"eq:h3-c{3 - k}") for k, c in enumerate(p3.coefficients)],
             },
             {
                 "title": "The reduction T = T1 T2 T3",

@@ -67,6 +67,31 @@ def two_dof_pencil() -> TwoDofPencil:
 
 
 @dataclass(frozen=True)
+class ThreeDofPencil:
+    """``det(g0 − 2h g)`` for three unit screws: a cubic in h whose roots are the principal pitches.
+
+    Attributes:
+        h: the symbol h.
+        coefficients: ``(c3, c2, c1, c0)`` of ``c3 h³ + c2 h² + c1 h + c0``; ``c3 = −8 det g``.
+        leading_is_det: ``c3 = −8 det g`` (checked).
+    """
+
+    h: sympy.Symbol
+    coefficients: tuple[sympy.Expr, ...]
+    leading_is_det: bool
+
+
+@functools.cache
+def three_dof_pencil() -> ThreeDofPencil:
+    um = unit_screw_metric(3)
+    h = sympy.Symbol("h", real=True)
+    P = sympy.Poly(sympy.expand((um.g0 - 2 * h * um.g).det()), h)
+    coeffs = tuple(sympy.expand(P.coeff_monomial(h**k)) for k in (3, 2, 1, 0))
+    ok = sympy.expand(coeffs[0] + 8 * um.g.det()) == 0
+    return ThreeDofPencil(h, coeffs, bool(ok))
+
+
+@dataclass(frozen=True)
 class Reduction:
     """``C = T2 T1ᵀ g0 T1 T2`` entries in the symbols of the eigen-decomposition of g.
 

@@ -129,3 +129,26 @@ def test_rps3_symbolic_blocks_evaluate_to_the_library_jacobian():
     assert rps3.metric(r).shape == (3, 3)
     ref = num_metric(mech.jacobian((1, 2 / 3, 3 / 4), phi))
     assert np.allclose(g, ref.re, atol=1e-12) and np.allclose(g0, ref.du, atol=1e-12)
+
+
+def test_three_dof_pencil_roots_are_the_principal_pitches():
+    t = three_dof.three_dof()
+    p3 = h_basis.three_dof_pencil()
+    assert p3.leading_is_det
+    rng = np.random.default_rng(9)
+    hs = rng.uniform(-1, 1, 3)
+    dirs = [v / np.linalg.norm(v) for v in rng.standard_normal((3, 3))]
+    pts = rng.standard_normal((3, 3))
+    S = [screw(dirs[k], pts[k], hs[k]) for k in range(3)]
+    J = np.concatenate([np.stack([s.re for s in S], -1), np.stack([s.du for s in S], -1)])
+    G = J[:3].T @ J[:3]
+    G0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+    sym = t.symbols
+    sub = {sym["h"][k]: G0[k, k] / 2 for k in range(3)}
+    for (i, j), c, s, dd in zip([(0, 1), (0, 2), (1, 2)], sym["c"], sym["s"], sym["d"], strict=True):
+        ci = G[i, j]
+        si = math.sqrt(1 - ci * ci)
+        sub.update({c: ci, s: si, dd: ((G0[i, i] / 2 + G0[j, j] / 2) * ci - G0[i, j]) / si})
+    coeffs = [float(c.subs(sub)) for c in p3.coefficients]
+    roots = np.sort(np.roots(coeffs).real)[::-1]
+    assert roots == pytest.approx([float(p) for p in analyze(J).h_pitches], rel=1e-9)
