@@ -121,7 +121,7 @@ def speed(sizes, repeat, scipy_max):
 
 
 def accuracy():
-    from tests.kernel_reference import EPS, family, reference_h, reference_omega
+    from tests.kernel_reference import EPS, family, pencil_condition, reference_h, reference_omega
 
     print("\naccuracy against mpmath (50 digits) on the same doubles, worst over 40 seeded cases")
     print(f"{'family':>10}  {'n':>2}  {'|dλ|/(ε‖g‖)':>12}  {'|dθ|gap/(ε‖g‖)':>15}  {'orth':>9}  {'LAPACK |dλ|':>12}")
@@ -145,7 +145,7 @@ def accuracy():
                         d = Q[:, k] if Q[:, k] @ theta[:, k] >= 0 else -Q[:, k]
                         ev = max(ev, np.linalg.norm(d - theta[:, k]) * gap / (EPS * gn))
             print(f"{name:>10}  {n:>2}  {el:12.2f}  {ev:15.2f}  {orth:9.1e}  {lap:12.2f}")
-    print("\nh-basis pitches: worst |dh| / (ε cond), cond = ‖g0‖/λmin(g) (1 + λmin/min gap of g)")
+    print("\nh-basis pitches: worst |dh| / (ε cond), cond = ‖g0‖/λmin(g) (1 + λmax/max(min gap of g, λmin))")
     print(f"{'family':>10}  {'n':>2}  {'kernel':>8}  {'scipy eigh(a, b)':>16}")
     for n in (2, 3):
         for name in ["random", "gap1e-4", "graded", "scaled"]:
@@ -155,11 +155,10 @@ def accuracy():
             wk = ws = 0.0
             for i, J in enumerate(Js):
                 p, _ = reference_h(J)
+                cond = pencil_condition(J)
+                wk = max(wk, np.abs(res.pitches[i] - p).max() / (EPS * cond))
                 g = J[:3].T @ J[:3]
                 g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
-                w = np.linalg.eigvalsh(g)
-                cond = np.abs(g0).max() / w[0] * (1 + w[-1] / max(np.min(np.diff(w)), w[0]))
-                wk = max(wk, np.abs(res.pitches[i] - p).max() / (EPS * cond))
                 sp = scipy.linalg.eigh(g0, g, eigvals_only=True)[::-1] / 2
                 ws = max(ws, np.abs(sp - p).max() / (EPS * cond))
             print(f"{name:>10}  {n:>2}  {wk:8.2f}  {ws:16.2f}")

@@ -219,22 +219,6 @@ def print_block(block: Block) -> PrintedBlock:
 # --------------------------------------------------------------------------- templates
 
 
-def _latex_escape(s: str) -> str:
-    table = {
-        "\\": r"\textbackslash{}",
-        "&": r"\&",
-        "%": r"\%",
-        "$": r"\$",
-        "#": r"\#",
-        "_": r"\_",
-        "{": r"\{",
-        "}": r"\}",
-        "~": r"\textasciitilde{}",
-        "^": r"\textasciicircum{}",
-    }
-    return "".join(table.get(c, c) for c in str(s))
-
-
 @functools.cache
 def environment() -> jinja2.Environment:
     """The one jinja2 environment (strict undefined, trimmed blocks, trailing newline kept)."""
@@ -246,7 +230,6 @@ def environment() -> jinja2.Environment:
         keep_trailing_newline=True,
         autoescape=False,
     )
-    env.filters["latex_escape"] = _latex_escape
     env.filters["indent_lines"] = lambda lines, n: "\n".join((" " * n + ln) if ln else "" for ln in lines)
     return env
 

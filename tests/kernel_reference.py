@@ -53,6 +53,16 @@ def reference_h(J: np.ndarray):
         return np.array([float(p) for p in pitches]), np.array(th).T
 
 
+def pencil_condition(J: np.ndarray) -> float:
+    """Condition measure of the principal pitches of the pencil (g0, 2g) of a (6, n) Jacobian:
+    ``‖g0‖/λmin(g) · (1 + λmax(g)/max(min eigen-gap of g, λmin(g)))`` — the sensitivity of
+    the reduction T2 T1ᵀ g0 T1 T2 to rounding in g0 and in the eigenvectors T1 of g."""
+    g = J[:3].T @ J[:3]
+    g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+    w = np.linalg.eigvalsh(g)
+    return float(np.abs(g0).max() / w[0] * (1 + w[-1] / max(np.min(np.diff(w)), w[0])))
+
+
 def random_orthogonal(rng, n):
     q, r = np.linalg.qr(rng.standard_normal((n, n)))
     return q * np.sign(np.diag(r))

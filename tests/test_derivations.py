@@ -50,6 +50,19 @@ def test_one_and_two_dof_match_eqs_7_8():
     assert sorted(got) == pytest.approx(sorted(expected), abs=1e-12)
 
 
+def _unit_screw_parameters(J, sym):
+    """(hi, cij, sij, dij) of three unit screws (columns of J), read off ĝ (MATH.md section 1)."""
+    G = J[:3].T @ J[:3]
+    G0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
+    sub = {sym["h"][k]: G0[k, k] / 2 for k in range(3)}
+    for (i, j), c, s, dd in zip([(0, 1), (0, 2), (1, 2)], sym["c"], sym["s"], sym["d"], strict=True):
+        ci = G[i, j]
+        si = math.sqrt(max(0.0, 1 - ci * ci))
+        # dual part (hi + hj) c − d s  ⇒  d from the dual entry
+        sub.update({c: ci, s: si, dd: ((G0[i, i] / 2 + G0[j, j] / 2) * ci - G0[i, j]) / si})
+    return sub
+
+
 def test_three_dof_cubic_roots_pitch_and_eigenvectors():
     t = three_dof.three_dof()
     assert t.eq9_holds and t.roots_checked and t.N1_matches_math_md and t.eigenvector_checked
@@ -66,16 +79,7 @@ def test_three_dof_cubic_roots_pitch_and_eigenvectors():
         S = [screw(dirs[k], pts[k], hs[k]) for k in range(3)]
         J = np.concatenate([np.stack([s.re for s in S], -1), np.stack([s.du for s in S], -1)])
         a = analyze(J)
-        G = J[:3].T @ J[:3]
-        G0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
-        sym = t.symbols
-        sub = {sym["h"][k]: G0[k, k] / 2 for k in range(3)}
-        for (i, j), c, s, dd in zip([(0, 1), (0, 2), (1, 2)], sym["c"], sym["s"], sym["d"], strict=True):
-            ci = G[i, j]
-            si = math.sqrt(max(0.0, 1 - ci * ci))
-            # dual part (hi + hj) c − d s  ⇒  d from the dual entry
-            di = ((G0[i, i] / 2 + G0[j, j] / 2) * ci - G0[i, j]) / si
-            sub.update({c: ci, s: si, dd: di})
+        sub = _unit_screw_parameters(J, t.symbols)
         for m in a.omega_basis:
             lam = float(m.eigenvalue[0])
             h = float(t.pitch.subs(sub).subs(t.lam, lam))
@@ -141,14 +145,7 @@ def test_three_dof_pencil_roots_are_the_principal_pitches():
     pts = rng.standard_normal((3, 3))
     S = [screw(dirs[k], pts[k], hs[k]) for k in range(3)]
     J = np.concatenate([np.stack([s.re for s in S], -1), np.stack([s.du for s in S], -1)])
-    G = J[:3].T @ J[:3]
-    G0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
-    sym = t.symbols
-    sub = {sym["h"][k]: G0[k, k] / 2 for k in range(3)}
-    for (i, j), c, s, dd in zip([(0, 1), (0, 2), (1, 2)], sym["c"], sym["s"], sym["d"], strict=True):
-        ci = G[i, j]
-        si = math.sqrt(1 - ci * ci)
-        sub.update({c: ci, s: si, dd: ((G0[i, i] / 2 + G0[j, j] / 2) * ci - G0[i, j]) / si})
+    sub = _unit_screw_parameters(J, t.symbols)
     coeffs = [float(c.subs(sub)) for c in p3.coefficients]
     roots = np.sort(np.roots(coeffs).real)[::-1]
     assert roots == pytest.approx([float(p) for p in analyze(J).h_pitches], rel=1e-9)

@@ -19,7 +19,7 @@ from screwsym.errors import InputError, ShapeError, SingularConfigurationError
 from screwsym.jacobians import to_array
 from screwsym.mechanisms import default_jacobian, get
 
-from .kernel_reference import EPS, family, reference_h, reference_omega
+from .kernel_reference import EPS, family, pencil_condition, reference_h, reference_omega
 
 FAMILIES = ["random", "gap1e-4", "gap1e-8", "gap1e-12", "triple", "graded", "rank", "scaled"]
 C = 16.0
@@ -150,12 +150,7 @@ def test_h_basis_accuracy(name, n):
     worst = 0.0
     for i, J in enumerate(Js):
         pitches, theta = reference_h(J)
-        g = J[:3].T @ J[:3]
-        g0 = J[:3].T @ J[3:] + J[3:].T @ J[:3]
-        w = np.linalg.eigvalsh(g)
-        # condition of the pencil's eigenvalues: ‖g0‖‖g⁻¹‖ (and the eigen-gap of g for T1)
-        cond = np.abs(g0).max() / w[0] * (1 + w[-1] / max(np.min(np.diff(w)), w[0]))
-        err = np.abs(res.pitches[i] - pitches).max() / (EPS * cond)
+        err = np.abs(res.pitches[i] - pitches).max() / (EPS * pencil_condition(J))
         worst = max(worst, err)
         assert res.finite[i].all()
     assert worst <= 64, worst

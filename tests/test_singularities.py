@@ -7,26 +7,28 @@ from screwsym.mechanisms import get
 from screwsym.singularities import gain_twists
 
 
+def _check_gain_by_definition(m, sub, res):
+    """Jηφ φ̇ = 0, and with the actuators locked every platform point moves as v + ω × P."""
+    _, Jeph = m.constraint_jacobians()
+    A = Jeph.subs(sub)
+    for j in range(res.gained):
+        phid = sympy.Matrix(res.passive_rates[:, j])
+        assert all(sympy.simplify(e) == 0 for e in A * phid)
+        V = res.twists[j]
+        w, v = sympy.Matrix(V.re), sympy.Matrix(V.du)
+        for P in m.points:
+            Pd = sum((P.diff(ph) * phid[k] for k, ph in enumerate(m.passive)), sympy.zeros(3, 1))
+            assert all(sympy.simplify(e) == 0 for e in (Pd - v - w.cross(P)).subs(sub))
+        assert any(sympy.simplify(e) != 0 for e in list(w) + list(v))
+
+
 def test_3rps_gain_twist_exact_and_by_definition(rps_gain_configuration):
     m = get("3rps")
     L, t = rps_gain_configuration
     res = gain_twists(m, [L] * 3, [t] * 3)
     assert res.gained >= 1
     sub = dict(zip(m.variables, [L] * 3 + [t] * 3, strict=True))
-    _, Jeph = m.constraint_jacobians()
-    A = Jeph.subs(sub)
-    for j in range(res.gained):
-        phid = sympy.Matrix(res.passive_rates[:, j])
-        # definition 1: the passive motion keeps the loops closed to first order
-        assert all(sympy.simplify(e) == 0 for e in A * phid)
-        # definition 2: with the actuators locked every platform point moves as v + ω × P
-        V = res.twists[j]
-        w, v = sympy.Matrix(V.re), sympy.Matrix(V.du)
-        for P in m.points:
-            Pd = sum((P.diff(ph) * phid[k] for k, ph in enumerate(m.passive)), sympy.zeros(3, 1))
-            lhs = (Pd - v - w.cross(P)).subs(sub)
-            assert all(sympy.simplify(e) == 0 for e in lhs)
-        assert any(sympy.simplify(e) != 0 for e in list(w) + list(v))
+    _check_gain_by_definition(m, sub, res)
 
 
 def test_float_gain_agrees_and_regular_configurations_gain_nothing(rps_gain_configuration):
@@ -186,16 +188,7 @@ def test_hybrid_gain_configuration_exact(hybrid_gain_configuration):
     res = gain_twists(m, theta, [phi] * 3)
     assert res.gained >= 1
     sub = dict(zip(m.variables, theta + [phi] * 3, strict=True))
-    _, Jeph = m.constraint_jacobians()
-    A = Jeph.subs(sub)
-    for j in range(res.gained):
-        phid = sympy.Matrix(res.passive_rates[:, j])
-        assert all(sympy.simplify(e) == 0 for e in A * phid)
-        V = res.twists[j]
-        w, v = sympy.Matrix(V.re), sympy.Matrix(V.du)
-        for P in m.points:
-            Pd = sum((P.diff(p) * phid[k] for k, p in enumerate(m.passive)), sympy.zeros(3, 1))
-            assert all(sympy.simplify(e) == 0 for e in (Pd - v - w.cross(P)).subs(sub))
+    _check_gain_by_definition(m, sub, res)
     rep = classify("hybrid6", theta, passive=[phi] * 3)
     assert rep.kind in ("gain", "loss+gain") and rep.loss is None
 
