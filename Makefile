@@ -8,10 +8,10 @@ STAMP  := $(VENV)/.installed
 
 all: run
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $(STAMP)
 
 # A TeX engine for the reports and the LaTeX compile test: Debian's texlive packages
