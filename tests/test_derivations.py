@@ -149,3 +149,23 @@ def test_three_dof_pencil_roots_are_the_principal_pitches():
     coeffs = [float(c.subs(sub)) for c in p3.coefficients]
     roots = np.sort(np.roots(coeffs).real)[::-1]
     assert roots == pytest.approx([float(p) for p in analyze(J).h_pitches], rel=1e-9)
+
+
+def test_rps3_loss_conditions_in_its_own_variables():
+    """Re â2(l, θ) = λ1 λ2 and |B|² = |Jv z|² at the paper's configuration, against analyze."""
+    from derivations.singularities import rps3_conditions
+    from screwsym.mechanisms import get
+
+    r = rps3_conditions()
+    f = sympy.lambdify(list(r.actuated) + list(r.passive), [r.rotation, r.translation, r.gain], cse=True)
+    mech = get("3rps")
+    phi = mech.solve_passive((1, 2 / 3, 3 / 4)).phi
+    rot, tra, gain = f(1, 2 / 3, 3 / 4, *phi)
+    J = mech.jacobian((1, 2 / 3, 3 / 4), phi)
+    a = analyze(J)
+    assert rot == pytest.approx(float(a.eigenvalues[0][0]) * float(a.eigenvalues[1][0]), rel=1e-10)
+    z = np.cross(J.re[0], J.re[1])
+    v = np.asarray(a.omega_basis[2].twist.du, dtype=float)  # the unit translation mode: |Jv ẑ|
+    assert tra == pytest.approx(float(v @ v) * float(z @ z), rel=1e-10)
+    _, Jeph, *_ = mech.jacobian_blocks((1, 2 / 3, 3 / 4), phi)
+    assert gain == pytest.approx(np.linalg.det(Jeph), rel=1e-10)
