@@ -89,7 +89,7 @@ def screw_axes(analysis, path, *, title: str = "", extra_points=None):
         pts += list(seg)
     if extra_points is not None:
         P = np.asarray(extra_points, float).reshape(-1, 3)
-        ax.scatter(*P.T, color="0.4", s=12, label="joints")
+        ax.scatter(*P.T, color="0.4", s=12, label="mechanism points")
         pts += list(P)
     _finish3d(ax, pts, title or "principal screw axes")
     ax.legend(fontsize=7, loc="upper left")

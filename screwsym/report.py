@@ -66,6 +66,30 @@ def _singularity_context(rep=None, loss=None) -> dict | None:
     return {"kind_text": text, "items": items}
 
 
+def _mechanism_points(target, rep, J):
+    """Points that show the mechanism in the figure: a closed loop's end-effector points at the
+    configuration, a serial chain's joint-axis points (nearest the origin), else none."""
+    import sympy
+
+    from .mechanisms import NAMES, SerialChain, get
+
+    if rep is None or target not in NAMES:
+        return None
+    mech = get(target)
+    if isinstance(mech, SerialChain):
+        pts = []
+        for j in range(J.shape[-1]):
+            w = np.asarray(J.re[:, j], float)
+            v = np.asarray(J.du[:, j], float)
+            if w @ w > 0:
+                pts.append(np.cross(w, v) / (w @ w))
+        return np.array(pts) if pts else None
+    if mech.points is None:
+        return None
+    sub = dict(zip(mech.variables, [float(x) for x in list(rep.actuated) + list(rep.passive)], strict=True))
+    return np.array([[float(sympy.sympify(c).evalf(subs=sub)) for c in P] for P in mech.points])
+
+
 def _rows(a: Analysis):
     omega = [
         {
@@ -134,10 +158,11 @@ def write_report(
         loss = loss_singularity(J)
     a = analyze(J, name=name)
     omega, hb = _rows(a)
+    joints = _mechanism_points(target, rep, J)
     figs = []
     safe = re.sub(r"[^A-Za-z0-9-]", "-", out.stem)  # figure names go into \\includegraphics
     ax_png = out.with_name(safe + "-axes.png")
-    figures.screw_axes(a, ax_png, title=f"{name}: principal screw axes")
+    figures.screw_axes(a, ax_png, title=f"{name}: principal screw axes", extra_points=joints)
     figs.append({"path": ax_png.name, "caption": "Principal screw axes: ω-basis (solid), h-basis (dashed)."})
     if len([s for s in a.h_basis if s.point is not None]) == 2 and J.shape[-1] == 2:
         cy = out.with_name(safe + "-cylindroid.png")
