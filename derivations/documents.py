@@ -38,8 +38,8 @@ def doc_one_two_dof() -> dict:
         "source": "derivations/one_two_dof.py",
         "summary": (
             "The dual metric of unit screws, its dual characteristic polynomial, roots, eigenvectors "
-            "and pitches, derived with screwsym's dual algebra. c = cos phi12, s = sin phi12, "
-            "d = d12 (angle and distance along the common normal)."
+            "and pitches, derived with screwsym's dual algebra; $c = \\cos\\varphi_{12}$, "
+            "$s = \\sin\\varphi_{12}$, $d = d_{12}$ (angle and distance along the common normal)."
         ),
         "sections": [
             {
@@ -64,7 +64,7 @@ def doc_one_two_dof() -> dict:
             },
             {
                 "title": "The dual characteristic polynomial",
-                "text": "Real part p and dual part p0 of det(lambda I - g-hat):",
+                "text": "Real part $p$ and dual part $p_0$ of $\\det(\\hat\\lambda I - \\hat g)$:",
                 "equations": [
                     eq(r"p(\lambda)", t.charpoly_real, "eq:2dof-p"),
                     eq(r"p_0(\lambda)", t.charpoly_dual, "eq:2dof-p0"),
@@ -72,7 +72,8 @@ def doc_one_two_dof() -> dict:
             },
             {
                 "title": "Roots, eigenvectors and pitches",
-                "text": "lambda0 = -p0(lambda)/p'(lambda), which equals theta' g0 theta for the unit eigenvector.",
+                "text": "$\\lambda_0 = -p_0(\\lambda)/p'(\\lambda)$, which equals $\\theta^T g_0\\theta$ for the "
+                "unit eigenvector (checked).",
                 "equations": [
                     eq(r"\hat\lambda_1", l1[0] + sympy.Symbol(r"\varepsilon") * l1[1], "eq:2dof-l1"),
                     eq(r"\hat\lambda_2", l2[0] + sympy.Symbol(r"\varepsilon") * l2[1], "eq:2dof-l2"),
@@ -104,23 +105,23 @@ def doc_three_dof() -> dict:
     um = unit_screw_metric(3)
     N2, N1, N0 = t.N_coefficients
     notes = [
-        "Eq. (10) as printed gives the phase as cos phi = c12 c23 c31; the roots of eq. (9) need "
-        "cos psi = 3 sqrt(3) c12 c13 c23 / S^(3/2) (the printed phase "
+        "Eq. (10) as printed gives the phase as $\\cos\\varphi = c_{12}c_{23}c_{31}$; the roots of eq. (9) need "
+        "$\\cos\\psi = 3\\sqrt3\\,c_{12}c_{13}c_{23}/S^{3/2}$ (the printed phase "
         + ("does not" if not t.paper_phase_is_cosine_of_roots else "does")
         + " reproduce the roots at random angles).",
-        "The eigenvector of eq. (12) is printed with (1 + lambda); the adjugate of (lambda I - g) has "
-        f"(lambda - 1): the printed vector's residual |g v - lambda v| is {t.paper_eigenvector_residual:.3g} "
-        "at c = (0.3, -0.2, 0.5).",
-        "The coefficient a1 of eq. (12) is printed linear in the cosines; the derived coefficient N1 is "
-        "quadratic in them and carries the distance terms -sum cij dij sij (N = -p0/2; the paper's "
-        "a_k correspond to -2 N_k).",
+        "The eigenvector of eq. (12) is printed with $(1 + \\lambda_i)$; the adjugate of $(\\lambda I - g)$ has "
+        f"$(\\lambda_i - 1)$: the printed vector's residual $|g v - \\lambda v|$ is {t.paper_eigenvector_residual:.3g} "
+        "at $c = (0.3, -0.2, 0.5)$.",
+        "The coefficient $a_1$ of eq. (12) is printed linear in the cosines; the derived $N_1$ is "
+        "quadratic in them and carries the distance terms $-\\sum c_{ij}d_{ij}s_{ij}$ ($N = -p_0/2$; the paper's "
+        "$a_k$ correspond to $-2N_k$).",
     ]
     return {
         "title": "Principal twists of three-degree-of-freedom motions",
         "source": "derivations/three_dof.py",
         "summary": (
-            "Three unit screws with pitches h_i, cosines c_ij, sines s_ij and distances d_ij "
-            "(i < j; the paper's c31 is c13 here). All formulas below are computed by the derivation."
+            "Three unit screws with pitches $h_i$, cosines $c_{ij}$, sines $s_{ij}$ and distances $d_{ij}$ "
+            "($i < j$; the paper's $c_{31}$ is $c_{13}$ here). All formulas below are computed by the derivation."
         ),
         "sections": [
             {
@@ -140,8 +141,8 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "Cardan's trigonometric roots",
-                "text": "With mu = 2 sqrt(S/3) cos(phi) the depressed cubic becomes 2 (S/3)^(3/2) cos(3 phi) "
-                "- 2 c12 c13 c23, so:",
+                "text": "With $\\mu = 2\\sqrt{S/3}\\cos\\phi$ the depressed cubic becomes "
+                "$2(S/3)^{3/2}\\cos3\\phi - 2c_{12}c_{13}c_{23}$, so:",
                 "equations": [
                     eq(r"\cos\psi", t.cos_psi, "eq:3dof-psi"),
                 ]
@@ -149,8 +150,9 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "Dual parts and pitches",
-                "text": "lambda0 = -p0(lambda)/p'(lambda) and h = lambda0/(2 lambda) = N(lambda)/(lambda p'(lambda)) "
-                "with N = -p0/2 = N2 lambda^2 + N1 lambda + N0:",
+                "text": "$\\lambda_0 = -p_0(\\lambda)/p'(\\lambda)$ and $h = \\lambda_0/(2\\lambda) = "
+                "N(\\lambda)/(\\lambda p'(\\lambda))$ "
+                "with $N = -p_0/2 = N_2\\lambda^2 + N_1\\lambda + N_0$:",
                 "equations": [
                     eq(r"N_2", N2, "eq:3dof-N2"),
                     eq(r"N_1", N1, "eq:3dof-N1"),
@@ -160,7 +162,7 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "Eigenvectors",
-                "text": "The third column of adj(lambda I - g):",
+                "text": "The third column of $\\operatorname{adj}(\\lambda I - g)$:",
                 "equations": [eq(r"\theta(\lambda)", _matrix(list(t.eigenvector)), "eq:3dof-v")],
             },
         ],
@@ -174,9 +176,9 @@ def doc_n_dof() -> dict:
         "title": "Principal twists of n-degree-of-freedom motions",
         "source": "derivations/n_dof.py",
         "summary": (
-            "Cauchy-Binet over the dual numbers: the principal k-minors of g-hat = J-hat' J-hat vanish "
-            "for k > 3, so the characteristic polynomial is lambda-hat^(n-3) times a residual dual cubic "
-            "(checked exactly on random rational Jacobians for n = 4, 5, 6)."
+            "Cauchy-Binet over the dual numbers: the principal $k$-minors of $\\hat g = \\hat J^T\\hat J$ vanish "
+            "for $k > 3$, so the characteristic polynomial is $\\hat\\lambda^{n-3}$ times a residual dual cubic "
+            "(checked exactly on random rational Jacobians for $n = 4, 5, 6$)."
         ),
         "sections": [
             {
@@ -213,7 +215,8 @@ def doc_h_basis() -> dict:
     return {
         "title": "The h-basis: Ball's principal screws",
         "source": "derivations/h_basis.py",
-        "summary": "Stationary pitches of theta' g0 theta / (2 theta' g theta): det(g0 - 2h g) = 0.",
+        "summary": "Stationary pitches of $\\theta^T g_0\\theta / (2\\theta^T g\\theta)$: the roots of $\\det(g_0 - "
+        "2h\\,g) = 0$.",
         "sections": [
             {
                 "title": "Two degrees of freedom",
@@ -233,20 +236,22 @@ def doc_h_basis() -> dict:
             },
             {
                 "title": "Three degrees of freedom",
-                "text": "det(g0 - 2h g) = c3 h^3 + c2 h^2 + c1 h + c0 for three unit screws"
-                + (" (c3 = -8 det g, checked):" if p3.leading_is_det else ":"),
+                "text": "$\\det(g_0 - 2h\\,g) = c_3h^3 + c_2h^2 + c_1h + c_0$ for three unit screws"
+                + (" ($c_3 = -8\\det g$, checked):" if p3.leading_is_det else ":"),
                 "equations": [eq(rf"c_{3 - k}", c, f"eq:h3-c{3 - k}") for k, c in enumerate(p3.coefficients)],
             },
             {
-                "title": "The reduction T = T1 T2 T3",
-                "text": "T1: the eigenvectors of g; T2 = Lambda^(-1/2), so that T' g T = I; T3: the "
-                "eigenvectors of C = T2 T1' g0 T1 T2, whose eigenvalues are 2h.",
+                "title": "The reduction T = T1 T2 T3 (paper section 2.4)",
+                "text": "$T_1$: the eigenvectors $q_i$ of $g$; $T_2 = \\Lambda^{-1/2}$, so that $T^T g\\,T = I$; "
+                "$T_3$: the "
+                "eigenvectors of $C = T_2T_1^Tg_0T_1T_2$, whose eigenvalues are $2h$.",
                 "equations": [eq(r"C_{ij}", r"\frac{q_i^T g_0\, q_j}{\sqrt{\lambda_i\lambda_j}}", "eq:h-C")],
             },
             {
                 "title": "A pure translation in the system (rank n - 1)",
-                "text": "In the eigenbasis of g = diag(l1, l2, 0), g0 = [[A, b], [b', 0]] (z' g0 z = 0 because "
-                "J_omega z = 0). If b is not 0 there is one finite pitch and a -inf/+inf pair:",
+                "text": "In the eigenbasis of $g = \\operatorname{diag}(l_1, l_2, 0)$, $g_0 = [A, b; b^T, 0]$ "
+                "($z^Tg_0z = 0$ "
+                "because $J_\\omega z = 0$). If $b \\ne 0$ there is one finite pitch and a $-\\infty/+\\infty$ pair:",
                 "equations": [
                     eq("h", rd.pitch, "eq:h-rank2"),
                     eq(r"\theta", _matrix(list(rd.theta)), "eq:h-rank2-theta", width=70),
@@ -254,8 +259,8 @@ def doc_h_basis() -> dict:
             },
         ],
         "notes": [
-            "The paper's 3-RPS h-basis prints +-2.86e7 for two pitches: they are exactly infinite (g is "
-            "singular); screwsym reports -inf/+inf with the limiting translation."
+            "The paper's 3-RPS h-basis prints $\\pm2.86\\times10^7$ for two pitches: they are exactly infinite ($g$ is "
+            "singular); screwsym reports $-\\infty/+\\infty$ with the limiting translation."
         ],
     }
 
@@ -273,7 +278,7 @@ def doc_singularities() -> dict:
                 "title": "Two and three degrees of freedom",
                 "text": "",
                 "equations": [
-                    eq(r"\operatorname{Re}\det\hat g\ (n=2)", c2.real_det, "eq:s-2", note="= sin^2 phi12."),
+                    eq(r"\operatorname{Re}\det\hat g\ (n=2)", c2.real_det, "eq:s-2", note="$= \\sin^2\\varphi_{12}$."),
                     eq(
                         r"\operatorname{Re}\hat a_3\ (n=3)",
                         c3.a3[0],
@@ -291,7 +296,10 @@ def doc_singularities() -> dict:
             },
             {
                 "title": "The 3-RPS: gain",
-                "text": "det J_eta_theta in the leg lengths l and the passive angles theta (expanded):",
+                "text": "$\\det J_{\\eta\\theta}$ in the leg lengths $l_i$ and the passive angles $\\theta_i$ "
+                "(expanded). "
+                "The rotation and translation conditions in $(l, \\theta)$ ($\\operatorname{Re}\\hat a_2$ and "
+                "$|J_vz|^2$, derivations.singularities.rps3_conditions) are too large to print usefully.",
                 "equations": [eq(r"\det J_{\eta\theta}", sympy.expand(r.gain), "eq:s-rps-gain")],
             },
         ],
@@ -308,7 +316,7 @@ def doc_symmetric_eigen() -> dict:
         "source": "derivations/symmetric_eigen.py",
         "summary": (
             "Shift by the mean, scale, take the best separated Cardan root, its adjugate eigenvector, "
-            "deflate with an orthonormal completion, finish with a 2x2 Jacobi rotation."
+            "deflate with an orthonormal completion, finish with a $2\\times2$ Jacobi rotation."
         ),
         "sections": [
             {
@@ -349,7 +357,7 @@ def doc_rps3() -> dict:
         "source": "derivations/rps3.py",
         "summary": (
             "Base circumradius 1, platform circumradius 1/2 (MATH.md section 6). The equivalent dual "
-            "Jacobian is eq. (16) with the adjugate of J_eta_theta; its entries are evaluated by the "
+            "Jacobian is eq. (16) with the adjugate of $J_{\\eta\\theta}$; its entries are evaluated by the "
             "kernel rps3_jacobian from the blocks below."
         ),
         "sections": [

@@ -26,6 +26,7 @@ from .codegen import TEMPLATES
 
 __all__ = [
     "escape",
+    "prose",
     "latex_environment",
     "render_latex",
     "number",
@@ -105,6 +106,18 @@ def escape(text) -> str:
         else:
             out.append("?")
     return "".join(out)
+
+
+def prose(text) -> str:
+    """Our own prose with inline math: ``$...$`` segments are kept as TeX, the rest is escaped.
+
+    For the derivation documents' text, written in this repository; user-given text goes
+    through :func:`escape` only.
+    """
+    parts = str(text).split("$")
+    if len(parts) % 2 == 0:
+        raise ValueError(f"prose: unbalanced $ in {text!r}")
+    return "".join(escape(p) if k % 2 == 0 else f"${p}$" for k, p in enumerate(parts))
 
 
 def number(x, digits: int = 6) -> str:
@@ -205,6 +218,7 @@ def latex_environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["e"] = escape
+    env.filters["prose"] = prose
     env.filters["num"] = number
     env.filters["vec"] = vector
     env.filters["mat"] = matrix
