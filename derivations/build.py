@@ -99,19 +99,23 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     t = _S("t")
     jac = Block(
         "step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a)",
+        (("t", num / codegen.nz(den)),),
+        prefix="q",
+    )
+    # cos, sin and the eigenvalues from the named t (|t| <= 1): substituting t's formula would
+    # square its denominator
+    rot = Block(
+        "step 5: the rotation and the eigenvalues from t",
         (
-            ("t", num / codegen.nz(den)),
             ("cs", jr.cos.subs(_S("t"), t)),
             ("sn", jr.sin.subs(_S("t"), t)),
             ("e1", jr.eigenvalues[0]),
             ("e2", jr.eigenvalues[1]),
         ),
-        prefix="q",
+        prefix="u",
     )
-    return {
-        k: print_block(v)
-        for k, v in dict(shift=shift, cubic=cubic, adjugate=adjb, completion=comp, projection=proj, jacobi2=jac).items()
-    }
+    blocks = dict(shift=shift, cubic=cubic, adjugate=adjb, completion=comp, projection=proj, jacobi2=jac, rotation2=rot)
+    return {k: print_block(v) for k, v in blocks.items()}
 
 
 def metric_block(n: int) -> codegen.PrintedBlock:

@@ -13,6 +13,10 @@ import numpy as np
 import pytest
 import screwsym_kernels as K
 import sympy
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+from screwsym_kernels._eigen import eigh2, eigh3
 
 from screwsym import analyze
 from screwsym.errors import InputError, ShapeError, SingularConfigurationError
@@ -295,3 +299,51 @@ def test_rps3_gain_measure():
     _, Jeph, *_ = mech.jacobian_blocks((1, 2 / 3, 3 / 4), sol.phi)
     ref = np.linalg.det(Jeph) / np.prod(np.linalg.norm(Jeph, axis=1))
     assert K.rps3_gain_measure([1, 2 / 3, 3 / 4], sol.phi) == pytest.approx(ref, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- property tests
+
+
+_entries = st.floats(min_value=-1e6, max_value=1e6, allow_nan=False, allow_infinity=False, width=64)
+
+
+def _structured(draw_m, kind):
+    """Symmetric matrices with exact repeats and zeros, the cases closed forms break on."""
+    a = draw_m
+    if kind == 1:  # a multiple of I plus a rank-one term
+        v = a[0]
+        return np.eye(3) * a[1, 1] + np.outer(v, v) * 1e-3
+    if kind == 2:  # diagonal with a repeated entry
+        return np.diag([a[0, 0], a[0, 0], a[1, 1]])
+    if kind == 3:  # zero matrix plus one entry
+        m = np.zeros((3, 3))
+        m[0, 1] = m[1, 0] = a[0, 1]
+        return m
+    return (a + a.T) / 2
+
+
+@settings(max_examples=300, deadline=None)
+@given(arrays(np.float64, (3, 3), elements=_entries), st.integers(0, 3))
+def test_eigh3_residual_and_orthonormality_property(a, kind):
+    A = _structured(a, kind)
+    out = eigh3(*(np.array([A[i, j]]) for i, j in [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)]))
+    lam = np.array([x[0] for x in out[:3]])
+    Q = np.stack([np.array([x[0] for x in out[3 + 3 * c : 6 + 3 * c]]) for c in range(3)], -1)
+    scale = max(np.abs(A).max(), np.finfo(float).tiny)
+    assert np.all(np.isfinite(lam)) and np.all(np.isfinite(Q))
+    assert np.all(np.diff(lam) <= 8 * EPS * scale)  # decreasing
+    assert np.abs(Q.T @ Q - np.eye(3)).max() <= 1e-13
+    assert np.abs(A @ Q - Q * lam).max() <= 32 * EPS * scale
+
+
+@settings(max_examples=200, deadline=None)
+@given(_entries, _entries, _entries)
+def test_eigh2_residual_property(a, b, d):
+    A = np.array([[a, b], [b, d]])
+    l0, l1, q00, q10, q01, q11 = eigh2(np.array([a]), np.array([b]), np.array([d]))
+    Q = np.array([[q00[0], q01[0]], [q10[0], q11[0]]])
+    lam = np.array([l0[0], l1[0]])
+    scale = max(np.abs(A).max(), np.finfo(float).tiny)
+    assert lam[0] >= lam[1]
+    assert np.abs(Q.T @ Q - np.eye(2)).max() <= 1e-14
+    assert np.abs(A @ Q - Q * lam).max() <= 16 * EPS * scale

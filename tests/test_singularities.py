@@ -1,10 +1,16 @@
 """Gain singularities: gained passive motion and twist, exact and float."""
 
+import math
+
 import numpy as np
+import pytest
 import sympy
 
+from screwsym import jacobians
+from screwsym.cli import main as cli_main
 from screwsym.mechanisms import get
-from screwsym.singularities import gain_twists
+from screwsym.mechanisms.serial import UR5_DH, SerialChain
+from screwsym.singularities import classify, gain_twists, generic_ranks, loss_singularity, sweep
 
 
 def _check_gain_by_definition(m, sub, res):
@@ -48,14 +54,6 @@ def test_float_gain_agrees_and_regular_configurations_gain_nothing(rps_gain_conf
 
 # --------------------------------------------------------------------------- loss (issue 7)
 
-import math  # noqa: E402
-
-import pytest  # noqa: E402
-
-from screwsym import jacobians  # noqa: E402
-from screwsym.cli import main as cli_main  # noqa: E402
-from screwsym.mechanisms.serial import UR5_DH, SerialChain  # noqa: E402
-from screwsym.singularities import classify, generic_ranks, loss_singularity, sweep  # noqa: E402
 
 UR5_REGULAR = [0.1, -1.2, 1.4, -0.6, 1.1, 0.3]
 

@@ -9,8 +9,9 @@ eigenvalues in decreasing order and the components ``q{row}{col}`` of an orthono
 eigenvector matrix (column k belongs to eigenvalue k). No sign convention is applied here.
 
 Repeated eigenvalues: the eigenvectors are an orthonormal basis of the eigenspace (any
-one); ``A = cI`` exactly gives the identity basis. Entries must be finite with
-magnitude below ~1e150 (the squares must not overflow); callers validate.
+one); ``A = cI`` exactly gives the identity basis. Each matrix is first divided by its
+largest entry, so that no square under- or overflows whatever the magnitude of the
+(finite) entries; the eigenvalues are scaled back.
 """
 
 import numpy as np
@@ -25,21 +26,24 @@ def eigh2(a, b, d):
         ``(l0, l1, q00, q10, q01, q11)``: ``l0 ≥ l1`` and the unit eigenvectors
         ``(q00, q10)``, ``(q01, q11)``.
     """
-    # -- step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a) (ops: 27)
+    k = np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(d))
+    k = np.where(k > 0, k, 1.0)
+    a, b, d = a / k, b / k, d / k
+    # -- step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a) (ops: 15)
     _qg0 = a - d
     _qden0 = np.sqrt((_qg0 * _qg0) + 4.0 * (b * b)) + np.abs(_qg0)
-    _q0 = np.where(_qden0 == 0, 1.0, _qden0)
-    _q1 = 2.0 * np.copysign(1.0, -a + d) / _q0
-    _q2 = _q1 * b
-    _q3 = b * b
-    _q4 = 1 / np.sqrt(1.0 + 4.0 * _q3 / (_q0 * _q0))
-    _q5 = _q1 * _q3
-    t = _q2
-    cs = _q4
-    sn = _q2 * _q4
-    e1 = -_q5 + a
-    e2 = _q5 + d
+    t = 2.0 * b * np.copysign(1.0, -a + d) / np.where(_qden0 == 0, 1.0, _qden0)
 
+    # -- step 5: the rotation and the eigenvalues from t (ops: 9)
+    _u0 = 1 / np.sqrt((t * t) + 1.0)
+    _u1 = b * t
+    cs = _u0
+    sn = _u0 * t
+    e1 = -_u1 + a
+    e2 = _u1 + d
+
+    e1 = e1 * k
+    e2 = e2 * k
     up = d >= a  # then e2 = d + t b is the larger eigenvalue
     l0 = np.where(up, e2, e1)
     l1 = np.where(up, e1, e2)
@@ -57,6 +61,13 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     Returns:
         ``(l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22)`` with ``l0 ≥ l1 ≥ l2``.
     """
+    k = np.maximum(
+        np.maximum(np.maximum(np.abs(a00), np.abs(a11)), np.maximum(np.abs(a22), np.abs(a01))),
+        np.maximum(np.abs(a02), np.abs(a12)),
+    )
+    k = np.where(k > 0, k, 1.0)
+    # divide (not multiply by 1/k: that overflows for subnormal k)
+    a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
     # -- step 1: shift by the mean eigenvalue m = tr A/3; p2 = tr(B^2)/2 as a sum of squares (ops: 30)
     _s0 = (1.0 / 3.0) * a00
     _s1 = (1.0 / 3.0) * a11
@@ -170,9 +181,9 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     k1 = p01 * u1 + p11 * w1
     k2 = p01 * u2 + p11 * w2
     # order: top -> (mu, e_hi, e_lo), else (e_hi, e_lo, mu)
-    l0 = m + s * np.where(top, mu, e_hi)
-    l1 = m + s * np.where(top, e_hi, e_lo)
-    l2 = m + s * np.where(top, e_lo, mu)
+    l0 = (m + s * np.where(top, mu, e_hi)) * k
+    l1 = (m + s * np.where(top, e_hi, e_lo)) * k
+    l2 = (m + s * np.where(top, e_lo, mu)) * k
     q00 = np.where(top, v0, h0)
     q10 = np.where(top, v1, h1)
     q20 = np.where(top, v2, h2)

@@ -115,8 +115,11 @@ def as_batch(name, x, trailing):
             bad = ~np.isfinite(a).reshape(a.shape[0], -1).all(axis=1)
             i = int(np.flatnonzero(bad)[0])
             raise InputError(f"{name}: non-finite entries in configuration {_where(i, batch)}")
-        if max(hi, -lo) > 1e150:
+        big = max(hi, -lo)
+        if big > 1e150:
             raise InputError(f"{name}: entries above 1e150 in magnitude overflow the closed forms; rescale")
+        if 0 < big < 1e-150:
+            raise InputError(f"{name}: all entries below 1e-150 in magnitude underflow the closed forms; rescale")
     return a, batch
 
 
