@@ -42,6 +42,9 @@ run: generate pdf
 	$(VENV)/bin/screwsym example 3rps
 	$(VENV)/bin/screwsym example hybrid6
 	$(VENV)/bin/screwsym example ur5
+	$(VENV)/bin/screwsym example 2r
+	$(VENV)/bin/screwsym singularities ur5 --config 0.1 -1.2 0 -0.6 1.1 0.3
+	@echo "PDFs of the derivations and example reports: build/pdf/"
 
 test: setup
 	$(PY) -m pytest -q
