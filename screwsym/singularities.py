@@ -474,6 +474,9 @@ class SweepResult:
         rotation_measure: the r0-th singular value of Jω over the reference magnitude (its
             zero set is a loss of a rotational DOF); NaN where not defined.
         translation_measure: the t0-th singular value of B over the reference magnitude.
+        boundary: ``(K, v + 1)`` rows ``(swept values..., gain measure)``: where the assembly
+            branch ends between grid points (closed loops; empty when nothing ends inside the
+            grid). A gain measure near 0 there is a fold: a gain singularity.
     """
 
     name: str
@@ -488,6 +491,7 @@ class SweepResult:
     gain_measure: np.ndarray
     rotation_measure: np.ndarray
     translation_measure: np.ndarray
+    boundary: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     extra: dict = field(default_factory=dict)
 
     @property
@@ -540,17 +544,30 @@ class SweepResult:
                     if near < 0.1:  # the set is at the edge of the grid or of the branch
                         ax.contour(X, Y, np.abs(a), levels=[2 * near], colors=[color], linestyles="dashed")
                         ax.plot([], [], color=color, ls="--", label=f"{lab} (approached: |measure| < {2 * near:.2g})")
+            if len(self.boundary):
+                b = self.boundary
+                fold = np.abs(b[:, 2]) < 0.05
+                if fold.any():
+                    ax.scatter(b[fold, 0], b[fold, 1], s=8, color="tab:red", label="gain: fold of the branch (located)")
+                if (~fold).any():
+                    ax.scatter(b[~fold, 0], b[~fold, 1], s=5, color="0.3", marker="x", label="branch ends (no fold)")
             if self.loss.any():
                 ax.scatter(X[self.loss], Y[self.loss], s=6, color="k", label="classified loss")
             ax.set_xlabel(names[0])
             ax.set_ylabel(names[1])
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(loc="best", fontsize=8)
+                ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
         ax.set_title(title or f"{self.name}: singular sets")
         fig.tight_layout()
         fig.savefig(path, dpi=dpi)
         plt.close(fig)
         return path
+
+
+def _gain_measure(Jeph) -> float:
+    """det Jηφ over the product of its row norms (in [−1, 1]; 0 at a gain singularity)."""
+    rows = float(np.prod(np.linalg.norm(Jeph, axis=1)))
+    return float(np.linalg.det(Jeph) / rows) if rows > 0 else 0.0
 
 
 def _svals(a):
@@ -566,6 +583,8 @@ def sweep(
     rtol: float = 1e-10,
     progress: bool | None = None,
     expected=None,
+    refine: int = 14,
+    max_boundary: int = 2000,
 ) -> SweepResult:
     """Classify a grid of configurations of a mechanism.
 
@@ -575,6 +594,9 @@ def sweep(
         base: the configuration of the other variables (default: the default one).
         rtol: the rank tolerance of the DOF counts.
         progress: show a progress bar (default: when there are more than 2000 points).
+        refine: bisection steps locating where the assembly branch ends between an
+            assembled grid point and a neighbour it cannot reach (0: off); the results are
+            :attr:`SweepResult.boundary`, with det Jηφ there (→ 0 at a fold: a gain singularity).
 
     Closed loops are solved point by point with continuation: a flood fill from the grid
     point nearest ``base``, each Newton solve starting from an assembled neighbour's
@@ -622,6 +644,7 @@ def sweep(
         return q
 
     bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
+    boundary: list = []
     if serial:
         for pos in np.ndindex(shape):
             J = mech.jacobian(list(config_at(pos)))
@@ -634,21 +657,27 @@ def sweep(
         # Newton solve starting from an assembled neighbour's solution, so that the whole
         # sweep stays on the assembly branch of the default configuration
         seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
+        queue = [(seed, None, None)]
+        queued = {seed}
         phis: dict = {}
-        queue = [(seed, None)]
-        seen = {seed}
+        attempts: dict = {}
+        failed_edges = []
         while queue:
-            pos, start = queue.pop(0)
-            bar.update()
+            pos, start, origin = queue.pop(0)
+            queued.discard(pos)
+            attempts[pos] = attempts.get(pos, 0) + 1
+            if attempts[pos] == 1:
+                bar.update()
             q = config_at(pos)
             try:
                 sol = mech.solve_passive(list(q), start)
             except (ConvergenceError, SingularConfigurationError):
+                if origin is not None:
+                    failed_edges.append((origin, pos, start))
                 continue
-            phis[pos] = sol.phi
+            phis[pos] = np.asarray(sol.phi, dtype=float)
             Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(q), sol.phi)
-            rows = np.prod(np.linalg.norm(Jeph, axis=1))
-            gain_measure[pos] = np.linalg.det(Jeph) / rows if rows > 0 else 0.0
+            gain_measure[pos] = _gain_measure(Jeph)
             assembled[pos] = True
             try:
                 X = np.linalg.solve(Jeph, Jeth)
@@ -665,9 +694,46 @@ def sweep(
                     nb = list(pos)
                     nb[k] += step
                     nb = tuple(nb)
-                    if 0 <= nb[k] < shape[k] and nb not in seen:
-                        seen.add(nb)
-                        queue.append((nb, sol.phi))
+                    # a point that failed from one neighbour is tried again from another (3 at most)
+                    if 0 <= nb[k] < shape[k] and not assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
+                        queued.add(nb)
+                        queue.append((nb, sol.phi, pos))
+        # where the branch ends between an assembled point and a neighbour it could not reach:
+        # bisect along the segment, continuing from the last solved point (a fold of the
+        # branch is a gain singularity: |det Jηφ| → 0 there)
+        # neighbours on different sheets of the branch (the passive solution jumps between
+        # them) straddle a fold too: continue from each side towards the other
+        steps = [
+            np.abs(phis[a] - phis[b]).max()
+            for a in phis
+            for k in range(len(shape))
+            if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
+        ]
+        if steps:
+            typical = float(np.median(steps))
+            for a in phis:
+                for k in range(len(shape)):
+                    b = tuple(a[j] + (j == k) for j in range(len(shape)))
+                    if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
+                        failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
+        if refine:
+            for origin, target, phi0 in failed_edges[:max_boundary]:
+                if assembled[target] and target not in phis:
+                    continue
+                q0, q1 = config_at(origin), config_at(target)
+                lo, hi, phi_lo = 0.0, 1.0, np.asarray(phi0)
+                for _ in range(refine):
+                    mid = 0.5 * (lo + hi)
+                    try:
+                        phi_lo = mech.solve_passive(list(q0 + mid * (q1 - q0)), phi_lo).phi
+                        lo = mid
+                    except (ConvergenceError, SingularConfigurationError):
+                        hi = mid
+                if lo == 1.0:
+                    continue  # reached the neighbour: no end of the branch on this segment
+                qb = q0 + lo * (q1 - q0)
+                _, Jeph, *_ = mech.jacobian_blocks(list(qb), phi_lo)
+                boundary.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
         bar.update(total - bar.n)
     bar.close()
     ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > rtol if not serial else True)
@@ -725,5 +791,6 @@ def sweep(
         gain_measure=gain_measure if not serial else np.full(shape, np.nan),
         rotation_measure=rot_m,
         translation_measure=tra_m,
+        boundary=np.array(boundary, dtype=float).reshape(-1, len(idx) + 1),
         extra={"labels": [str((mech.variables if not serial else range(n))[i]) for i in idx]},
     )

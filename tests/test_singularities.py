@@ -234,3 +234,21 @@ def test_cli_singularities(capsys, tmp_path):
     png = tmp_path / "s.png"
     assert cli_main(["singularities", "3rps", "--sweep", "0", "0.9", "1.1", "3", "--plot", str(png), "--json"]) == 0
     assert png.stat().st_size > 1000
+
+
+def test_sweep_locates_the_folds_of_the_3rps_branch():
+    """Across the workspace edge the branch ends where det Jηφ → 0: a gain singularity, located
+    by bisection between grid points (not on the grid itself)."""
+    res = sweep("3rps", {0: np.linspace(0.3, 1.8, 15), 1: np.linspace(0.3, 1.8, 15)}, progress=False)
+    assert not res.assembled.all() and res.assembled.sum() > 100
+    assert len(res.boundary) > 5
+    grid = np.abs(res.gain_measure[np.isfinite(res.gain_measure)])
+    folds = np.abs(res.boundary[:, 2])
+    assert folds.min() < 1e-2 < 0.1 < np.median(grid)
+    # a located fold point closes the loops and is nearly singular
+    b = res.boundary[np.argmin(folds)]
+    m = get("3rps")
+    q = [b[0], b[1], res.base[2]]
+    sol = m.solve_passive(q)
+    _, Jeph, *_ = m.jacobian_blocks(q, sol.phi)
+    assert np.linalg.svd(Jeph, compute_uv=False)[-1] < 0.05 * np.linalg.norm(Jeph, 2)
