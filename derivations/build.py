@@ -229,6 +229,18 @@ def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
     return dict(geometry=geom, twist=twist, elimination=elim, equivalent=eq16)
 
 
+def residual_matrix_block(n: int) -> codegen.PrintedBlock:
+    """M = Jω Jωᵀ (derivations.n_dof.residual_cubic_matrix) and max|g| = max_j |Jω,j|²."""
+    rc = n_dof.residual_cubic_matrix(4)
+    assert rc.same_charpoly
+    Jw = codegen.matrix_symbols("w", 3, n)
+    M = (Jw * Jw.T).applyfunc(sympy.expand)
+    outs = [(f"m{i}{j}", M[i, j]) for i in range(3) for j in range(i, 3)]
+    norms = [Jw[:, j].dot(Jw[:, j]) for j in range(n)]
+    outs.append(("gmax", sympy.Max(*norms)))
+    return print_block(Block("M = Jw Jw' (3 x 3) and max|g| = max_j |Jw_j|^2", tuple(outs), "m"))
+
+
 def invariants_block(n: int) -> codegen.PrintedBlock:
     """â1..ân of ĝ by Cauchy–Binet (derivations.n_dof), kept as sums of squares.
 
@@ -320,6 +332,16 @@ def python_files() -> dict[str, str]:
         for n in (2, 3)
     ]
     files[f"{PACKAGE}/loss.py"] = render("loss.py.jinja", kernels=lk, gain=rps3_gain_block())
+    nk = [
+        dict(
+            function=f"omega_basis_{n}dof",
+            n=n,
+            derivation="derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen",
+            block=residual_matrix_block(n),
+        )
+        for n in (4, 5, 6)
+    ]
+    files[f"{PACKAGE}/omega_ndof.py"] = render("omega_ndof.py.jinja", kernels=nk)
     files[f"{PACKAGE}/__init__.py"] = render(
         "package_init.py.jinja",
         modules=[
@@ -327,6 +349,7 @@ def python_files() -> dict[str, str]:
             ("h_basis", [k["function"] for k in hk]),
             ("rps3", ["rps3_jacobian", "rps3_omega_basis"]),
             ("loss", ["loss_invariants_2dof", "loss_invariants_3dof", "rps3_gain_measure", "LossInvariants"]),
+            ("omega_ndof", [k["function"] for k in nk] + ["omega_basis_ndof"]),
         ],
     )
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}

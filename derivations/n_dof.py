@@ -66,6 +66,41 @@ def invariant_a3(J: Dual) -> Dual:
     return acc
 
 
+@dataclass(frozen=True)
+class ResidualCubicMatrix:
+    """The residual cubic's real part is the characteristic polynomial of ``M = Jω Jωᵀ`` (3 × 3).
+
+    By Cauchy–Binet the sums of principal k-minors of ``JωᵀJω`` (n × n) and of ``JωJωᵀ``
+    (3 × 3) are the same sums of squared k-minors of Jω: the non-zero eigenvalues of g are
+    those of M, and for a unit eigenvector u of M (eigenvalue μ > 0), ``θ = Jωᵀu/√μ`` is a unit
+    eigenvector of g. Its dual part is ``λ0 = θᵀg0θ = 2 (Jωθ)·(Jvθ)``. The n-DOF kernels take
+    this route: a 3 × 3 eigenproblem whatever n, and the null space of Jω completed from the θ.
+
+    Attributes:
+        n: the n checked symbolically.
+        M: ``Jω Jωᵀ`` in the symbols ``w{i}{j}``.
+        same_charpoly: det(λI − M) equals the real part of the residual cubic (checked).
+    """
+
+    n: int
+    M: sympy.Matrix
+    same_charpoly: bool
+
+
+@functools.cache
+def residual_cubic_matrix(n: int = 4) -> ResidualCubicMatrix:
+    Jw = matrix_symbols("w", 3, n)
+    M = (Jw * Jw.T).applyfunc(sympy.expand)
+    lam = sympy.Symbol("lambda")
+    cm = sympy.expand((lam * sympy.eye(3) - M).det())
+    J = Dual(np.array(Jw.tolist(), dtype=object), np.zeros((3, n), dtype=object))
+    a1 = sum(sympy.expand(Jw[:, j].dot(Jw[:, j])) for j in range(n))
+    a2 = sympy.sympify(invariant_a2(J).re)
+    a3 = sympy.sympify(invariant_a3(J).re)
+    ok = sympy.expand(cm - (lam**3 - a1 * lam**2 + a2 * lam - a3)) == 0
+    return ResidualCubicMatrix(n, M, bool(ok))
+
+
 def _random_rational_jacobian(n: int, rnd: random.Random) -> Dual:
     def r():
         return sympy.Rational(rnd.randint(-9, 9), rnd.randint(1, 5))

@@ -312,22 +312,23 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
         if zero:
             null_basis = E
             # canonical translation basis: eigenvectors of NᵀJvᵀJvN
-            M = (Jv @ E).T @ (Jv @ E)
             if len(grp) > 1:
-                t2, Y = be.eigh(M)
+                M = (Jv @ E).T @ (Jv @ E)
+                _, Y = be.eigh(M)
                 E = E @ Y
-            else:
-                t2 = np.array([M[0, 0]], dtype=object)
             for j in range(E.shape[1]):
                 th = be.canonical_sign(E[:, j])
                 v = Jv @ th
-                is_self = be.is_zero(be.sqrt(t2[j]), jv_scale)
+                # |Jv θ| itself, not √(eigenvalue of NᵀJvᵀJvN): the Gram matrix squares the
+                # magnitudes, and its √ is only accurate to √ε·|Jv|, above the tolerance
+                vn = be.sqrt(sum(x * x for x in v))
+                is_self = be.is_zero(vn, jv_scale)
                 zero3 = np.array([0 * x for x in v], dtype=object if be.kind != "float" else float)
                 zero_val = 0 * lam
                 modes.append(
                     OmegaMode(
                         eigenvalue=(zero_val, zero_val),
-                        magnitude=zero_val if is_self else be.sqrt(t2[j]),
+                        magnitude=zero_val if is_self else vn,
                         pitch=be.inf,
                         joint_rates=th,
                         twist=Dual(zero3, zero3 if is_self else v, _checked=True),

@@ -602,7 +602,7 @@ def sweep(
     point nearest ``base``, each Newton solve starting from an assembled neighbour's
     solution, so the sweep follows the assembly branch of the base configuration; points
     it cannot reach are left unassembled. Ĵ (eq. 16) and the DOF counts are then computed
-    for the whole grid at once, through the generated kernels for 2 and 3 actuated joints.
+    for the whole grid at once, through the generated kernels (``omega_basis_ndof``).
     """
     from tqdm.auto import tqdm
 
@@ -747,37 +747,22 @@ def sweep(
         V = Jv[ok]
         R = ref[ok]
         r0, t0 = exp
-        sw = _svals(A)  # (K, min(3, n))
-        rot_count = (sw > rtol * R[:, :1]).sum(axis=1)
+        # the measures: the r0-th singular value of Jω, and the t0-th of B = Jv N with N the
+        # last n − r0 right singular vectors of Jω (continuous across the grid)
+        _, sw, vt = np.linalg.svd(A, full_matrices=True)
         if r0 >= 1:
             rot_m[ok] = sw[:, r0 - 1] / R[:, 0]
-        # translations: B = Jv N with N the null basis of Jω (from the SVD), per row
-        _, s_full, vt = np.linalg.svd(A, full_matrices=True)
-        t_count = np.zeros(len(A), dtype=int)
-        tm = np.full(len(A), np.nan)
-        for k in range(len(A)):
-            N = vt[k, rot_count[k] :].T
-            if N.shape[1] == 0:
-                continue
-            sb = np.linalg.svd(V[k] @ N, compute_uv=False)
-            t_count[k] = int((sb > rtol * R[k, 1]).sum())
-            if t0 >= 1:
-                tm[k] = sb[t0 - 1] / R[k, 1] if len(sb) >= t0 else 0.0
-        if n in (2, 3):
-            # the same counts through the generated kernel (relative to max|g|, max|Jv|)
-            import screwsym_kernels as K
+        if t0 >= 1 and n > r0:
+            N = vt[:, r0:, :].transpose(0, 2, 1)
+            sb = _svals(V @ N)
+            tra_m[ok] = (sb[:, t0 - 1] if sb.shape[1] >= t0 else np.zeros(len(A))) / R[:, 1]
+        # the DOF counts through the generated kernels (relative to max|g| and max|Jv|)
+        import screwsym_kernels as K
 
-            kern = K.omega_basis_3dof if n == 3 else K.omega_basis_2dof
-            res = kern(np.concatenate([A, V], axis=-2), rtol=rtol)
-            kinds = res.kinds
-            rot[ok] = (kinds == K.KIND_SCREW).sum(axis=-1)
-            tra[ok] = (kinds == K.KIND_TRANSLATION).sum(axis=-1)
-            slf[ok] = (kinds == K.KIND_SELF_MOTION).sum(axis=-1)
-        else:
-            rot[ok] = rot_count
-            tra[ok] = t_count
-            slf[ok] = n - rot_count - t_count
-        tra_m[ok] = tm
+        kinds = K.omega_basis_ndof(np.concatenate([A, V], axis=-2), rtol=rtol).kinds
+        rot[ok] = (kinds == K.KIND_SCREW).sum(axis=-1)
+        tra[ok] = (kinds == K.KIND_TRANSLATION).sum(axis=-1)
+        slf[ok] = (kinds == K.KIND_SELF_MOTION).sum(axis=-1)
     return SweepResult(
         name=getattr(mech, "name", ""),
         variables=idx,

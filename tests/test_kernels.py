@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from screwsym_kernels._eigen import eigh2, eigh3
 
-from screwsym import analyze
+from screwsym import analyze, jacobians
 from screwsym.errors import InputError, ShapeError, SingularConfigurationError
 from screwsym.jacobians import to_array
 from screwsym.mechanisms import default_jacobian, get
@@ -347,3 +347,52 @@ def test_eigh2_residual_property(a, b, d):
     assert lam[0] >= lam[1]
     assert np.abs(Q.T @ Q - np.eye(2)).max() <= 1e-14
     assert np.abs(A @ Q - Q * lam).max() <= 16 * EPS * scale
+
+
+# --------------------------------------------------------------------------- n DOF (eq. 13)
+
+
+@pytest.mark.parametrize("n", [4, 5, 6, 7])
+def test_omega_basis_ndof_against_mpmath_and_the_library(n):
+    rng = np.random.default_rng([11, n])
+    Js = rng.standard_normal((12, 6, n))
+    Js[3] *= 1e4  # scaled
+    res = K.omega_basis_ndof(Js)
+    for i, J in enumerate(Js):
+        lam, lam0, theta, _, _ = reference_omega(J)
+        gn = lam[0]
+        assert np.abs(res.eigenvalues[i] - np.where(np.arange(n) < 3, lam, 0.0)).max() <= C * EPS * gn
+        Q = res.joint_rates[i]
+        assert np.abs(Q.T @ Q - np.eye(n)).max() <= 1e-13
+        for k in range(3):
+            gap = min(abs(lam[k] - lam[j]) for j in range(n) if j != k)
+            assert np.linalg.norm(_align(Q[:, k], theta[:, k]) - theta[:, k]) <= C * EPS * gn / gap * 4
+            assert abs(res.dual_parts[i, k] - lam0[k]) <= C * EPS * np.abs(lam0).max() * (1 + 2 * gn / gap) * 4
+        a = analyze(J)
+        assert [int(x) for x in res.kinds[i]] == [
+            {"screw": 0, "translation": 1, "self-motion": 2}[m.kind] for m in a.omega_basis
+        ]
+        ref = np.stack([np.concatenate([m.twist.re, m.twist.du]) for m in a.omega_basis], -1)
+        assert np.abs(res.twists[i] - ref).max() <= 1e-9 * max(1.0, np.abs(J).max()) ** 2
+
+
+def test_omega_basis_ndof_ur5_singular_and_rank_deficient_rows():
+    arm = get("ur5")
+    qs = [[0.1, -1.2, 1.4, -0.6, 1.1, 0.3], [0.1, -1.2, 0.0, -0.6, 1.1, 0.3], [0.1, -1.2, 1.4, -0.6, 0.0, 0.3]]
+    Js = np.stack([to_array(arm.jacobian(q)) for q in qs])
+    res = K.omega_basis_6dof(Js)
+    assert (res.kinds[0] == [0, 0, 0, 1, 1, 1]).all()
+    for r in (1, 2):  # elbow stretched, wrist aligned: a self-motion appears
+        assert (res.kinds[r] == K.KIND_SELF_MOTION).sum() == 1
+        k = int(np.flatnonzero(res.kinds[r] == K.KIND_SELF_MOTION)[0])
+        assert np.abs(Js[r] @ res.joint_rates[r][:, k]).max() < 1e-12
+    # a planar 4R arm: rank Jω = 1 < 3, the documented row-by-row fallback
+    axes = [jacobians.revolute([0, 0, 1], [float(k), 0, 0]) for k in range(4)]
+    Jp = to_array(jacobians.serial_jacobian(axes))
+    rp = K.omega_basis_4dof(Jp)
+    a = analyze(Jp)
+    assert [int(x) for x in rp.kinds] == [
+        {"screw": 0, "translation": 1, "self-motion": 2}[m.kind] for m in a.omega_basis
+    ]
+    with pytest.raises(ShapeError):
+        K.omega_basis_6dof(np.zeros((6, 5)))

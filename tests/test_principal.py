@@ -381,3 +381,15 @@ def test_cli_toml_chains_match_the_library(tmp_path):
     dh.write_text("configuration = [0.1]\n[dh]\nrows = [[0, 0, 0.3]]\n")
     r = run_cli("analyze", str(dh))
     assert r.returncode == 2 and "4 columns" in r.stderr
+
+
+def test_redundant_arm_self_motion_is_found_at_the_float_tolerance():
+    """n = 7: a self-motion must be reported even though √(eigenvalue of NᵀJvᵀJvN) is only
+    √ε-accurate — the decision uses |Jv θ| (regression: 7 of 12 seeded cases were missed)."""
+    rng = np.random.default_rng([11, 7])
+    for J in rng.standard_normal((12, 6, 7)):
+        a = analyze(J)
+        kinds = [m.kind for m in a.omega_basis]
+        assert kinds.count("self-motion") == 1 and kinds.count("translation") == 3, kinds
+        th = next(m.joint_rates for m in a.omega_basis if m.kind == "self-motion")
+        assert np.abs(J @ th).max() < 1e-12

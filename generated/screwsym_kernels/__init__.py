@@ -13,6 +13,7 @@ from .omega_basis import omega_basis_2dof, omega_basis_3dof
 from .h_basis import h_basis_2dof, h_basis_3dof
 from .rps3 import rps3_jacobian, rps3_omega_basis
 from .loss import loss_invariants_2dof, loss_invariants_3dof, rps3_gain_measure, LossInvariants
+from .omega_ndof import omega_basis_4dof, omega_basis_5dof, omega_basis_6dof, omega_basis_ndof
 
 __all__ = [
     "OmegaBasis",
@@ -30,4 +31,8 @@ __all__ = [
     "loss_invariants_3dof",
     "rps3_gain_measure",
     "LossInvariants",
+    "omega_basis_4dof",
+    "omega_basis_5dof",
+    "omega_basis_6dof",
+    "omega_basis_ndof",
 ]

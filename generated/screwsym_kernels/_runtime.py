@@ -181,19 +181,17 @@ def rotate_clusters(lam, Q, g0, jvtjv, tol):
     """Rotate each cluster's eigenvectors to diagonalise ``g0`` (or ``JvᵀJv`` on the null space).
 
     Args:
-        lam: ``(K, n)`` decreasing eigenvalues; Q: ``(K, n, n)`` eigenvectors (columns),
-            rotated in place; g0, jvtjv: ``(K, n, n)``; tol: ``(K,)``.
+        lam: ``(K, m)`` decreasing eigenvalues (m = 2 or 3); Q: ``(K, n, m)`` their
+            orthonormal eigenvectors (columns, n ≥ m), rotated in place; g0, jvtjv:
+            ``(K, n, n)``; tol: ``(K,)``.
     Returns:
-        ``(K, n)`` bool: which eigenvalues are repeated.
+        ``(K, m)`` bool: which eigenvalues are repeated.
     """
-    K, n = lam.shape
+    K, m = lam.shape
     zero, small = group_zero(lam, tol)
-    repeated = np.zeros((K, n), dtype=bool)
+    repeated = np.zeros((K, m), dtype=bool)
     full = small.all(axis=1)
-    if n == 3:
-        pairs = [(0, 1, small[:, 0] & ~full), (1, 2, small[:, 1] & ~full)]
-    else:
-        pairs = []
+    pairs = [(0, 1, small[:, 0] & ~full), (1, 2, small[:, 1] & ~full)] if m == 3 else []
     for i, j, mask in pairs:
         if not mask.any():
             continue
@@ -207,13 +205,16 @@ def rotate_clusters(lam, Q, g0, jvtjv, tol):
         Q[mask] = sub
         repeated[mask, i] = repeated[mask, j] = True
     if full.any():
+        # the whole eigenspace: diagonalise EᵀXE (E = Q); for m = n that is X itself
+        E = Q[full]
         X = np.where(zero[full, 0][:, None, None], jvtjv[full], g0[full])
-        if n == 3:
-            out = eigh3(X[:, 0, 0], X[:, 0, 1], X[:, 0, 2], X[:, 1, 1], X[:, 1, 2], X[:, 2, 2])
-            V = np.stack([np.stack(out[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
+        M = np.einsum("kai,kab,kbj->kij", E, X, E)
+        if m == 3:
+            out = eigh3(M[:, 0, 0], M[:, 0, 1], M[:, 0, 2], M[:, 1, 1], M[:, 1, 2], M[:, 2, 2])
+            Y = np.stack([np.stack(out[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
         else:
-            out = eigh2(X[:, 0, 0], X[:, 0, 1], X[:, 1, 1])
-            V = np.stack([np.stack(out[2:4], -1), np.stack(out[4:6], -1)], -1)
-        Q[full] = V
+            out = eigh2(M[:, 0, 0], M[:, 0, 1], M[:, 1, 1])
+            Y = np.stack([np.stack(out[2:4], -1), np.stack(out[4:6], -1)], -1)
+        Q[full] = E @ Y
         repeated[full, :] = True
     return repeated
