@@ -31,6 +31,11 @@ def lapack_omega(J):
     return w, lam0, lam0 / (2 * w), Q, twists
 
 
+def lapack_omega6(J):
+    """The NumPy route for a 6-DOF arm: eigh on the 6 × 6 g, then dual parts and twists."""
+    return lapack_omega(J)
+
+
 def cholesky_h(J):
     """Batched NumPy route for the pencil: Cholesky of g, C = L⁻¹g0L⁻ᵀ, eigh, back-substitute."""
     Jw, Jv = J[:, :3, :], J[:, 3:, :]
@@ -117,6 +122,15 @@ def speed(sizes, repeat, scipy_max):
             f"{t_hc / t_hk:6.2f}  {s_txt}"
         )
     print("(* scipy loop measured on", scipy_max, "rows and scaled linearly)")
+    print("\n6-DOF ω-basis (residual cubic: a 3 × 3 eigenproblem + QR of the null space) vs eigh of the 6 × 6 g")
+    print(f"{'N':>9}  {'6-DOF kernel':>12}  {'LAPACK eigh':>12}  {'ratio':>6}")
+    for N in sizes:
+        J6 = rng.standard_normal((N, 6, 6))
+        rep = repeat if N <= 100_000 else max(3, repeat // 2)
+        K.omega_basis_6dof(J6[:100])
+        t_k = median_time(K.omega_basis_6dof, J6, rep)
+        t_l = median_time(lapack_omega6, J6, rep)
+        print(f"{N:>9}  {t_k:12.4f}  {t_l:12.4f}  {t_l / t_k:6.2f}")
     print("targets: omega ratio >= 3 at 1e6; h vs Cholesky+eigh >= 2; h vs scipy loop >= 10")
 
 

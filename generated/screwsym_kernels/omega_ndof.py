@@ -285,7 +285,7 @@ def _chunk(J, X, n, rtol, mfun, lam, lam0, pitch, theta, twist, kinds, repeated)
         return
     Jw, Jv = J[i, :3, :], J[i, 3:, :]
     mu, U = mu[i], U[i]
-    Th = np.einsum("kaj,kac->kjc", Jw, U) / np.sqrt(mu)[:, None, :]  # θ = Jωᵀu/√μ, (K, n, 3)
+    Th = (Jw.transpose(0, 2, 1) @ U) / np.sqrt(mu)[:, None, :]  # θ = Jωᵀu/√μ, (K, n, 3)
     gaps = (mu[:, :-1] - mu[:, 1:]) <= tol[i][:, None]
     rep = np.zeros((len(i), 3), dtype=bool)
     if gaps.any():
@@ -298,8 +298,8 @@ def _chunk(J, X, n, rtol, mfun, lam, lam0, pitch, theta, twist, kinds, repeated)
     # the null space of Jω: complete the orthonormal θ1..θ3 (Householder QR)
     Q = np.linalg.qr(Th, mode="complete")[0]
     Nb = Q[:, :, 3:]  # (K, n, n − 3)
-    B = np.einsum("kaj,kjc->kac", Jv, Nb)  # translations Jv N (3 × (n − 3))
-    T = np.einsum("kai,kaj->kij", B, B)
+    B = Jv @ Nb  # translations Jv N (3 × (n − 3))
+    T = B.transpose(0, 2, 1) @ B
     m = n - 3
     if m == 1:
         Y = np.ones((len(i), 1, 1))
@@ -315,7 +315,7 @@ def _chunk(J, X, n, rtol, mfun, lam, lam0, pitch, theta, twist, kinds, repeated)
     Th = np.concatenate([Th, Tn], axis=-1)  # (K, n, n)
     sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
     Th = Th * sg[:, None, :]
-    V = np.einsum("kij,kjc->kic", J[i], Th)  # twists Ĵθ
+    V = J[i] @ Th  # twists Ĵθ
     lam[i, :3] = mu
     dual = 2.0 * (V[:, :3, :3] * V[:, 3:, :3]).sum(axis=1)  # λ0 = θᵀg0θ = 2 (Jωθ)·(Jvθ)
     lam0[i, :3] = dual
