@@ -150,10 +150,6 @@ def matrix(a, digits: int = 5) -> str:
     return r"\begin{bmatrix}" + r" \\ ".join(rows) + r"\end{bmatrix}"
 
 
-def _term_latex(t) -> str:
-    return sympy.latex(t)
-
-
 def equation_lines(lhs: str, rhs, *, width: int = 90, max_lines: int = 60) -> list[str]:
     """Break ``lhs = rhs`` into lines of at most ~``width`` characters of LaTeX source.
 
@@ -166,26 +162,22 @@ def equation_lines(lhs: str, rhs, *, width: int = 90, max_lines: int = 60) -> li
         return [f"{lhs} &= {rhs}"]
     expr = sympy.sympify(rhs)
     terms = sympy.Add.make_args(expr) if expr.is_Add else (expr,)
-    if len(terms) == 1 and expr.is_Mul:
-        # a coefficient times a long sum: break the sum
-        coeff, rest = (
-            expr.as_independent(*[a for a in expr.args if a.is_Add][:1])
-            if any(a.is_Add for a in expr.args)
-            else (None, None)
-        )
-        if coeff is not None and rest is not None and rest.is_Add and len(sympy.latex(expr)) > width:
-            inner = equation_lines("", rest, width=width, max_lines=max_lines)
-            head = sympy.latex(coeff)
-            inner[0] = inner[0].replace(" &= ", "", 1)
-            out = [f"{lhs} &= {head}\\Bigl({inner[0]}"]
-            out += inner[1:]
-            out[-1] = out[-1] + r"\Bigr)"
+    if len(terms) == 1 and expr.is_Mul and len(sympy.latex(expr)) > width:
+        # a coefficient times a long sum: break inside the sum
+        sums = [a for a in expr.args if a.is_Add]
+        if sums:
+            big = max(sums, key=sympy.count_ops)
+            coeff = sympy.Mul(*[a for a in expr.args if a is not big])
+            inner = equation_lines("", big, width=width, max_lines=max_lines)
+            inner[0] = inner[0].split("&= ", 1)[1]
+            out = [f"{lhs} &= {sympy.latex(coeff)}\\Bigl({inner[0]}", *inner[1:]]
+            out[-1] += r"\Bigr)"
             return out
     lines: list[str] = []
     cur = ""
     ordered = sympy.Add(*terms, evaluate=False).as_ordered_terms() if len(terms) > 1 else list(terms)
     for k, t in enumerate(ordered):
-        s = _term_latex(t)
+        s = sympy.latex(t)
         piece = s if k == 0 else (s if s.startswith("-") else "+ " + s)
         if cur and len(cur) + len(piece) > width:
             lines.append(cur)

@@ -59,6 +59,10 @@ def test_equation_lines_on_a_long_sum():
     lines = equation_lines("f", sum(xi**2 for xi in x), width=60)
     assert len(lines) > 5 and all(len(ln) < 120 for ln in lines)
     assert lines[0].startswith("f &= ") and lines[1].startswith(r"&\quad +")
+    # a factor times a long sum is broken inside the sum, the brackets spanning the lines
+    y = sympy.Symbol("y")
+    lines = equation_lines("f", y * sympy.Add(*[xi**2 for xi in x]), width=60)
+    assert len(lines) > 5 and lines[0].startswith(r"f &= y\Bigl(") and lines[-1].endswith(r"\Bigr)")
 
 
 def test_figures_exist_with_the_expected_size():
