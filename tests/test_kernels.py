@@ -396,3 +396,18 @@ def test_omega_basis_ndof_ur5_singular_and_rank_deficient_rows():
     ]
     with pytest.raises(ShapeError):
         K.omega_basis_6dof(np.zeros((6, 5)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(min_value=-230, max_value=230), st.integers(0, 2**32 - 1))
+def test_kernels_are_scale_invariant_over_the_whole_range(e, seed):
+    """J·2^e (exact in binary) gives λ·4^e, λ0·4^e, pitches·2^e and the same θ, up to a few ulps,
+    from |J| ~ 1e-69 to 1e69: nothing under- or overflows inside the closed forms."""
+    J = np.random.default_rng(seed).standard_normal((6, 3))
+    s = 2.0**e
+    a, b = K.omega_basis_3dof(J), K.omega_basis_3dof(J * s)
+    assert np.allclose(b.eigenvalues, a.eigenvalues * s * s, rtol=64 * EPS, atol=0)
+    assert np.allclose(b.dual_parts, a.dual_parts * s * s, rtol=1e-9, atol=1e-12 * np.abs(a.dual_parts).max() * s * s)
+    assert np.allclose(b.joint_rates, a.joint_rates, atol=1e-12)
+    ha, hb = K.h_basis_3dof(J), K.h_basis_3dof(J * s)
+    assert np.allclose(hb.pitches, ha.pitches, rtol=1e-9, atol=1e-12 * np.abs(ha.pitches).max())
