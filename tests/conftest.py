@@ -1,9 +1,18 @@
 """Shared fixtures."""
 
+import os
+
 import pytest
 import sympy
+from hypothesis import settings
 
 from screwsym.mechanisms import get
+
+# property tests explore the same examples on every run (CI must not turn red by chance);
+# HYPOTHESIS_PROFILE=explore searches afresh
+settings.register_profile("default", derandomize=True, deadline=None)
+settings.register_profile("explore", deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
 @pytest.fixture(scope="session")
