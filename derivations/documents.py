@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import sympy
 
-from screwsym.latex import equation_lines, render_latex
+from screwsym.latex import equation_lines, polynomial_lines, render_latex
 
 from . import h_basis, n_dof, one_two_dof, rps3, singularities, symmetric_eigen, three_dof
 
 L = sympy.latex
 
 
-def eq(lhs: str, rhs, label: str, note: str = "", before: str = "", width: int = 90) -> dict:
-    return {"lines": equation_lines(lhs, rhs, width=width), "label": label, "note": note, "text_before": before}
+def eq(lhs: str, rhs, label: str, note: str = "", before: str = "", width: int = 90, var=None) -> dict:
+    lines = polynomial_lines(lhs, rhs, var, width=width) if var is not None else equation_lines(lhs, rhs, width=width)
+    return {"lines": lines, "label": label, "note": note, "text_before": before}
 
 
 def _matrix(M) -> str:
@@ -66,8 +67,8 @@ def doc_one_two_dof() -> dict:
                 "title": "The dual characteristic polynomial",
                 "text": "Real part $p$ and dual part $p_0$ of $\\det(\\hat\\lambda I - \\hat g)$:",
                 "equations": [
-                    eq(r"p(\lambda)", t.charpoly_real, "eq:2dof-p"),
-                    eq(r"p_0(\lambda)", t.charpoly_dual, "eq:2dof-p0"),
+                    eq(r"p(\lambda)", t.charpoly_real, "eq:2dof-p", var=t.lam),
+                    eq(r"p_0(\lambda)", t.charpoly_dual, "eq:2dof-p0", var=t.lam),
                 ],
             },
             {
@@ -134,9 +135,9 @@ def doc_three_dof() -> dict:
                 "text": "Its real part is the paper's eq. (9)"
                 + (" (checked)." if t.eq9_holds else " (the check FAILS)."),
                 "equations": [
-                    eq(r"p(\lambda)", t.charpoly_real, "eq:3dof-p"),
-                    eq(r"p_0(\lambda)", t.charpoly_dual, "eq:3dof-p0"),
-                    eq(r"p(1 + \mu)", t.depressed, "eq:3dof-depressed"),
+                    eq(r"p(\lambda)", t.charpoly_real, "eq:3dof-p", var=t.lam),
+                    eq(r"p_0(\lambda)", t.charpoly_dual, "eq:3dof-p0", var=t.lam),
+                    eq(r"p(1 + \mu)", t.depressed, "eq:3dof-depressed", var=sympy.Symbol("mu", real=True)),
                 ],
             },
             {
@@ -222,7 +223,7 @@ def doc_h_basis() -> dict:
                 "title": "Two degrees of freedom",
                 "text": "",
                 "equations": [
-                    eq(r"\det(g_0 - 2h\,g)", p.pencil, "eq:h-pencil"),
+                    eq(r"\det(g_0 - 2h\,g)", p.pencil, "eq:h-pencil", var=p.h),
                     eq(
                         r"h_{a,b}",
                         r"p_0 \pm m",

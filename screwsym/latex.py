@@ -33,6 +33,7 @@ __all__ = [
     "vector",
     "matrix",
     "equation_lines",
+    "polynomial_lines",
     "compile_pdf",
     "tex_engine",
 ]
@@ -150,6 +151,35 @@ def matrix(a, digits: int = 5) -> str:
     return r"\begin{bmatrix}" + r" \\ ".join(rows) + r"\end{bmatrix}"
 
 
+def polynomial_lines(lhs: str, expr, var, *, width: int = 90) -> list[str]:
+    """``lhs = Σ c_k var^k`` in decreasing powers, each coefficient kept together (bracketed and
+    broken across lines when long) — the readable form of a characteristic polynomial."""
+    poly = sympy.Poly(sympy.expand(expr), var)
+    v = sympy.latex(var)
+    lines: list[str] = []
+    for (k,), c in sorted(poly.terms(), key=lambda kv: -kv[0][0]):
+        power = "" if k == 0 else (v if k == 1 else f"{v}^{{{k}}}")
+        c = sympy.sympify(c)
+        if c.is_Add:
+            body = equation_lines("", c, width=width)
+            body[0] = body[0].split("&= ", 1)[1]
+            body = [body[0]] + [ln.replace(r"&\quad ", "", 1) for ln in body[1:]]
+            first = ("+ " if lines else "") + (f"{power}\\Bigl({body[0]}" if power else f"\\Bigl({body[0]}")
+            body = [first] + body[1:]
+            body[-1] += r"\Bigr)"
+            lines += body
+        else:
+            t = sympy.latex(c * var**k) if k else sympy.latex(c)
+            piece = t if not lines or t.startswith("-") else "+ " + t
+            if lines and len(lines[-1]) + len(piece) <= width and not lines[-1].endswith(r"\Bigr)"):
+                lines[-1] += " " + piece
+            else:
+                lines.append(piece)
+    out = [f"{lhs} &= {lines[0]}"]
+    out += [rf"&\quad {ln}" for ln in lines[1:]]
+    return out
+
+
 def equation_lines(lhs: str, rhs, *, width: int = 90, max_lines: int = 60) -> list[str]:
     """Break ``lhs = rhs`` into lines of at most ~``width`` characters of LaTeX source.
 
@@ -178,7 +208,8 @@ def equation_lines(lhs: str, rhs, *, width: int = 90, max_lines: int = 60) -> li
     ordered = sympy.Add(*terms, evaluate=False).as_ordered_terms() if len(terms) > 1 else list(terms)
     for k, t in enumerate(ordered):
         s = sympy.latex(t)
-        piece = s if k == 0 else (s if s.startswith("-") else "+ " + s)
+        sign = "" if k == 0 or s.startswith("-") else "+ "
+        piece = sign + s
         if cur and len(cur) + len(piece) > width:
             lines.append(cur)
             cur = piece
