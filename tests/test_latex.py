@@ -117,3 +117,15 @@ def test_report_cli_errors(tmp_path, capsys):
     assert "neither a built-in" in capsys.readouterr().err
     assert cli_main(["report", "3rps", "-o", str(tmp_path / "a.pdf")]) == 2
     assert ".tex" in capsys.readouterr().err
+
+
+def test_polynomial_lines_keep_each_coefficient_together():
+    import sympy
+
+    from screwsym.latex import polynomial_lines
+
+    lam, a, b = sympy.symbols("lambda a b")
+    lines = polynomial_lines("p", lam**3 + (a + b) * lam - a * b + 2, lam, width=60)
+    assert lines[0] == r"p &= \lambda^{3}"
+    assert r"\lambda\Bigl(" in lines[1] and lines[1].endswith(r"\Bigr)")
+    assert lines[2].startswith(r"&\quad + \Bigl(") and lines[2].endswith(r"\Bigr)")
