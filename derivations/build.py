@@ -367,7 +367,9 @@ def latex_files() -> dict[str, str | bytes]:
     files: dict[str, str | bytes] = {f"latex/{k}": v for k, v in documents().items()}
     with tempfile.TemporaryDirectory() as tmp:
         for name in REPORTS:
-            rep = write_report(name, Path(tmp) / f"{name}.tex", version="")
+            # the 3-RPS report also maps its singular sets over two leg lengths
+            sweep = {0: np.linspace(0.3, 1.8, 40), 1: np.linspace(0.3, 1.8, 40)} if name == "3rps" else None
+            rep = write_report(name, Path(tmp) / f"{name}.tex", version="", sweep=sweep)
             files[f"reports/{name}.tex"] = rep.tex.read_text(encoding="utf-8")
             for fig in rep.figures:
                 files[f"reports/{fig.name}"] = fig.read_bytes()

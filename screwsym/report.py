@@ -117,12 +117,15 @@ def write_report(
     pdf: bool = False,
     digits: int = 6,
     version: str | None = None,
+    sweep: dict | None = None,
 ) -> ReportFiles:
     """Write the report of ``target`` (a built-in name or a JSON/TOML file) to ``out`` (.tex).
 
     Figures go next to it as ``<stem>-axes.png`` (and ``<stem>-cylindroid.png`` for a
     2-system), the stem with every character other than letters, digits and ``-`` made
-    ``-``. With ``pdf`` the document is compiled by pdflatex into the same folder.
+    ``-``. ``sweep`` (``{index: values}`` of one or two actuated variables, a built-in
+    mechanism only) adds the singular sets of :func:`screwsym.singularities.sweep` as
+    ``<stem>-sweep.png``. With ``pdf`` the document is compiled by pdflatex into the same folder.
     """
     from .cli import load_jacobian
     from .errors import InputError
@@ -168,6 +171,23 @@ def write_report(
         cy = out.with_name(safe + "-cylindroid.png")
         figures.cylindroid(a, cy, title=f"{name}: cylindroid")
         figs.append({"path": cy.name, "caption": "The cylindroid of the 2-system and its principal screws."})
+    if sweep:
+        from .singularities import sweep as run_sweep
+
+        if target not in NAMES:
+            raise InputError("sweep: only for a built-in mechanism")
+        res = run_sweep(target, sweep, base=config, progress=False)
+        sw_png = out.with_name(safe + "-sweep.png")
+        res.plot(sw_png, title=f"{name}: singular sets")
+        labels = ", ".join(res.extra["labels"])
+        figs.append(
+            {
+                "path": sw_png.name,
+                "caption": f"Singular sets over ({labels}), the other variables at the configuration above: "
+                f"{int(res.assembled.sum())} of {res.assembled.size} grid points assembled on its branch, "
+                f"{len(res.boundary)} branch ends located between grid points.",
+            }
+        )
     arr = to_array(J) if not isinstance(J, np.ndarray) else J
     tex = render_latex(
         "report.tex.jinja",

@@ -501,7 +501,7 @@ class SweepResult:
         ok = self.rotational >= 0
         return ok & ((self.rotational < r0) | (self.translational < t0) | (self.self_motion > 0))
 
-    def plot(self, path, *, title: str | None = None, dpi: int = 120):
+    def plot(self, path, *, title: str | None = None, dpi: int | None = None):
         """Draw the singular sets: the zero sets of the measures over the grid (PNG/PDF by suffix)."""
         import matplotlib
 
@@ -509,7 +509,9 @@ class SweepResult:
         import matplotlib.pyplot as plt
 
         names = self.extra.get("labels") or [f"q{i + 1}" for i in self.variables]
-        fig, ax = plt.subplots(figsize=(6.0, 4.8))
+        from .figures import DPI, FIGSIZE
+
+        fig, ax = plt.subplots(figsize=FIGSIZE)
         if len(self.values) == 1:
             x = self.values[0]
             for arr, lab in [
@@ -526,8 +528,8 @@ class SweepResult:
             X, Y = np.meshgrid(self.values[0], self.values[1], indexing="ij")
             shade = np.where(self.assembled, 0.0, np.nan)
             ax.pcolormesh(X, Y, np.ma.masked_invalid(shade), cmap="Greys", vmin=-1, vmax=1, shading="auto")
-            ax.fill([], [], color="0.6", label="assembled (branch of the base configuration)")
-            ax.fill([], [], color="white", ec="0.6", label="not assembled on that branch")
+            ax.fill([], [], color="0.6", label="assembled (branch of the base)")
+            ax.fill([], [], color="white", ec="0.6", label="not assembled on it")
             for arr, color, lab in [
                 (self.gain_measure, "tab:red", "gain: det Jηφ = 0"),
                 (self.rotation_measure, "tab:blue", "loss of rotation"),
@@ -543,12 +545,12 @@ class SweepResult:
                     near = float(np.abs(a).min())
                     if near < 0.1:  # the set is at the edge of the grid or of the branch
                         ax.contour(X, Y, np.abs(a), levels=[2 * near], colors=[color], linestyles="dashed")
-                        ax.plot([], [], color=color, ls="--", label=f"{lab} (approached: |measure| < {2 * near:.2g})")
+                        ax.plot([], [], color=color, ls="--", label=f"{lab}, approached (< {2 * near:.2g})")
             if len(self.boundary):
                 b = self.boundary
                 fold = np.abs(b[:, 2]) < 0.05
                 if fold.any():
-                    ax.scatter(b[fold, 0], b[fold, 1], s=8, color="tab:red", label="gain: fold of the branch (located)")
+                    ax.scatter(b[fold, 0], b[fold, 1], s=8, color="tab:red", label="gain: fold, located")
                 if (~fold).any():
                     ax.scatter(b[~fold, 0], b[~fold, 1], s=5, color="0.3", marker="x", label="branch ends (no fold)")
             if self.loss.any():
@@ -556,10 +558,14 @@ class SweepResult:
             ax.set_xlabel(names[0])
             ax.set_ylabel(names[1])
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(loc="upper right", fontsize=7, framealpha=0.85)
+                # below the axes, not over the sets it explains
+                ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=7, frameon=False)
         ax.set_title(title or f"{self.name}: singular sets")
-        fig.tight_layout()
-        fig.savefig(path, dpi=dpi)
+        if len(self.values) == 1:
+            fig.tight_layout()
+        else:
+            fig.subplots_adjust(left=0.11, right=0.97, top=0.93, bottom=0.3)
+        fig.savefig(path, dpi=dpi or DPI, metadata={"Software": None} if str(path).endswith(".png") else None)
         plt.close(fig)
         return path
 
