@@ -1,56 +1,11 @@
-"""Reference evaluation for the kernel tests: mpmath at 50 digits on exactly the double inputs,
-and seeded families of Jacobians with a prescribed spectrum of g = JωᵀJω."""
+"""Seeded families of Jacobians with a prescribed spectrum of g = JωᵀJω for the kernel tests;
+the mpmath reference itself is :mod:`screwsym.reference`."""
 
 from __future__ import annotations
 
-import mpmath
 import numpy as np
 
-EPS = np.finfo(float).eps
-DPS = 50
-
-
-def _mp(a):
-    return mpmath.matrix([[mpmath.mpf(float(x)) for x in row] for row in np.atleast_2d(a)])
-
-
-def reference_omega(J: np.ndarray):
-    """(λ, λ0, Θ, twists) in mpmath (decreasing λ), converted to float at the end."""
-    n = J.shape[-1]
-    with mpmath.workdps(DPS):
-        Jw, Jv = _mp(J[:3]), _mp(J[3:])
-        g = Jw.T * Jw
-        g0 = Jw.T * Jv + Jv.T * Jw
-        E, Q = mpmath.eigsy(g)
-        order = sorted(range(n), key=lambda i: -E[i])
-        lam = [E[i] for i in order]
-        cols = [Q[:, i] for i in order]
-        lam0 = [(c.T * g0 * c)[0] for c in cols]
-        tw = [list(Jw * c) + list(Jv * c) for c in cols]
-        to = lambda xs: np.array([float(x) for x in xs])  # noqa: E731
-        theta = np.stack([to(c) for c in cols], -1)
-        return to(lam), to(lam0), theta, np.stack([to(t) for t in tw], -1), (g, g0)
-
-
-def reference_h(J: np.ndarray):
-    """Principal pitches and unit θ of the pencil (g0, 2g) for a regular g, in mpmath."""
-    n = J.shape[-1]
-    with mpmath.workdps(DPS):
-        Jw, Jv = _mp(J[:3]), _mp(J[3:])
-        g = Jw.T * Jw
-        g0 = Jw.T * Jv + Jv.T * Jw
-        L = mpmath.cholesky(g)
-        Li = mpmath.inverse(L)
-        C = Li * g0 * Li.T
-        E, Y = mpmath.eigsy(C)
-        order = sorted(range(n), key=lambda i: -E[i])
-        pitches = [E[i] / 2 for i in order]
-        th = []
-        for i in order:
-            x = Li.T * Y[:, i]
-            x = x / mpmath.norm(x)
-            th.append([float(t) for t in x])
-        return np.array([float(p) for p in pitches]), np.array(th).T
+from screwsym.reference import EPS, reference_h, reference_omega  # noqa: F401 (re-exported for the tests)
 
 
 def pencil_condition(J: np.ndarray) -> float:

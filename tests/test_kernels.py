@@ -411,3 +411,11 @@ def test_kernels_are_scale_invariant_over_the_whole_range(e, seed):
     assert np.allclose(b.joint_rates, a.joint_rates, atol=1e-12)
     ha, hb = K.h_basis_3dof(J), K.h_basis_3dof(J * s)
     assert np.allclose(hb.pitches, ha.pitches, rtol=1e-9, atol=1e-12 * np.abs(ha.pitches).max())
+
+
+def test_kernel_errors_for_users():
+    from screwsym.reference import kernel_errors
+
+    for n in (2, 3, 6):
+        e = kernel_errors(np.random.default_rng(n).standard_normal((6, n)))
+        assert e["eigenvalues"] <= C and e["eigenvectors"] <= C and e["orthonormality"] <= 1e-13
