@@ -136,7 +136,7 @@ def speed(sizes, repeat, scipy_max):
 
 def accuracy():
     from screwsym.reference import EPS, reference_h, reference_omega
-from tests.kernel_reference import family, pencil_condition
+    from tests.kernel_reference import family, pencil_condition
 
     print("\naccuracy against mpmath (50 digits) on the same doubles, worst over 40 seeded cases")
     print(f"{'family':>10}  {'n':>2}  {'|dλ|/(ε‖g‖)':>12}  {'|dθ|gap/(ε‖g‖)':>15}  {'orth':>9}  {'LAPACK |dλ|':>12}")
