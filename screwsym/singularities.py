@@ -227,7 +227,7 @@ def reference_scale(mech: ClosedLoopMechanism, theta, phi) -> tuple[float, float
     )
 
 
-def _mechanism_jacobian(mech, config, kind="float"):
+def _mechanism_jacobian(mech, config):
     """(J, scale, theta, phi) of a built-in or user mechanism at ``config``."""
     from .mechanisms import SerialChain
 
