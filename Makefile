@@ -52,6 +52,7 @@ test: setup
 lint: $(STAMP)
 	$(PY) -m ruff check screwsym derivations tests benchmarks
 	$(PY) -m ruff format --check screwsym derivations tests benchmarks
+	$(PY) -m ruff check --select F generated
 
 # Lint, and regenerate into a temporary folder and diff against generated/.
 check: lint

@@ -69,10 +69,10 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     for tag, col in zip("abc", cols, strict=True):
         for i in range(3):
             adj_outs.append((f"x{tag}{i}", col[i]))
+    diag = Block("step 3: the diagonal of C - mu I", tuple(outs), prefix="h")
     adjb = Block(
         "step 3: the eigenvector of mu is the adjugate column of C - mu I of largest norm",
-        tuple(outs)
-        + tuple(adj_outs)
+        tuple(adj_outs)
         + (
             ("na", sum(s**2 for s in xa)),
             ("nb", sum(s**2 for s in xb)),
@@ -80,7 +80,6 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
         ),
         prefix="j",
     )
-    # the x_ii of outs are inputs of the later expressions, not re-expanded
     comp = Block(
         "step 4: orthonormal completion (u, w) of v (Duff et al. 2017)",
         tuple((f"u{i}", e) for i, e in enumerate(oc.u)) + tuple((f"w{i}", e) for i, e in enumerate(oc.w)),
@@ -114,7 +113,16 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
         ),
         prefix="u",
     )
-    blocks = dict(shift=shift, cubic=cubic, adjugate=adjb, completion=comp, projection=proj, jacobi2=jac, rotation2=rot)
+    blocks = dict(
+        shift=shift,
+        cubic=cubic,
+        diagonal=diag,
+        adjugate=adjb,
+        completion=comp,
+        projection=proj,
+        jacobi2=jac,
+        rotation2=rot,
+    )
     return {k: print_block(v) for k, v in blocks.items()}
 
 

@@ -110,35 +110,34 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     phi = np.arccos(r) * (1.0 / 3.0)
     top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest
     mu = 2.0 * np.cos(np.where(top, phi, phi + 2.0 * np.pi / 3.0))
-    # -- step 3: the eigenvector of mu is the adjugate column of C - mu I of largest norm (ops: 34)
-    _j0 = -mu
-    _j1 = _j0 + c00
-    _j2 = _j0 + c11
-    _j3 = _j0 + c22
-    _j4 = _j2 * _j3 - (c12 * c12)
-    _j5 = -_j3 * c01 + c02 * c12
-    _j6 = -_j2 * c02 + c01 * c12
-    _j7 = _j1 * _j3 - (c02 * c02)
-    _j8 = -_j1 * c12 + c01 * c02
-    _j9 = _j1 * _j2 - (c01 * c01)
-    _j10 = _j6 * _j6
-    _j11 = _j5 * _j5
-    _j12 = _j8 * _j8
-    x00 = _j1
-    x11 = _j2
-    x22 = _j3
-    xa0 = _j4
-    xa1 = _j5
-    xa2 = _j6
-    xb0 = _j5
-    xb1 = _j7
-    xb2 = _j8
-    xc0 = _j6
-    xc1 = _j8
-    xc2 = _j9
-    na = _j10 + _j11 + (_j4 * _j4)
-    nb = _j11 + _j12 + (_j7 * _j7)
-    nc = _j10 + _j12 + (_j9 * _j9)
+    # -- step 3: the diagonal of C - mu I (ops: 4)
+    _h0 = -mu
+    x00 = _h0 + c00
+    x11 = _h0 + c11
+    x22 = _h0 + c22
+
+    # -- step 3: the eigenvector of mu is the adjugate column of C - mu I of largest norm (ops: 30)
+    _j0 = -(c12 * c12) + x11 * x22
+    _j1 = -c01 * x22 + c02 * c12
+    _j2 = c01 * c12 - c02 * x11
+    _j3 = -(c02 * c02) + x00 * x22
+    _j4 = c01 * c02 - c12 * x00
+    _j5 = -(c01 * c01) + x00 * x11
+    _j6 = _j2 * _j2
+    _j7 = _j1 * _j1
+    _j8 = _j4 * _j4
+    xa0 = _j0
+    xa1 = _j1
+    xa2 = _j2
+    xb0 = _j1
+    xb1 = _j3
+    xb2 = _j4
+    xc0 = _j2
+    xc1 = _j4
+    xc2 = _j5
+    na = (_j0 * _j0) + _j6 + _j7
+    nb = (_j3 * _j3) + _j7 + _j8
+    nc = (_j5 * _j5) + _j6 + _j8
 
     nb_gt = nb > na
     nab = np.where(nb_gt, nb, na)

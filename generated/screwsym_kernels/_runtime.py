@@ -31,6 +31,8 @@ __all__ = [
     "OmegaBasis",
     "HBasis",
     "as_batch",
+    "check_rtol",
+    "sym_stack",
     "components",
     "check_columns",
     "rows_first",
@@ -121,6 +123,26 @@ def as_batch(name, x, trailing):
         if 0 < big < 1e-150:
             raise InputError(f"{name}: all entries below 1e-150 in magnitude underflow the closed forms; rescale")
     return a, batch
+
+
+def check_rtol(rtol):
+    """``rtol`` as a float in (0, 1), or a ValueError naming it."""
+    r = float(rtol)
+    if not (np.isfinite(r) and 0 < r < 1):
+        raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
+    return r
+
+
+def sym_stack(upper, n):
+    """A ``(K, n, n)`` symmetric array from its upper-triangle entries (row-major)."""
+    K = upper[0].shape[0]
+    out = np.empty((K, n, n))
+    k = 0
+    for i in range(n):
+        for j in range(i, n):
+            out[:, i, j] = out[:, j, i] = upper[k]
+            k += 1
+    return out
 
 
 def _where(i, batch):

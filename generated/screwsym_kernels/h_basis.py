@@ -13,16 +13,19 @@ as :func:`screwsym.analyze`.
 import numpy as np
 
 from ._eigen import eigh2, eigh3
-from ._runtime import CHUNK, HBasis, as_batch, canonical_sign, check_columns, components, rows_first
+from ._runtime import (
+    CHUNK,
+    HBasis,
+    as_batch,
+    canonical_sign,
+    check_columns,
+    check_rtol,
+    components,
+    rows_first,
+    sym_stack,
+)
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
-
-
-def _check_rtol(rtol):
-    r = float(rtol)
-    if not (np.isfinite(r) and 0 < r < 1):
-        raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
-    return r
 
 
 def _rank_deficient_3dof(l1, l2, a11, a12, a22, b1, b2):
@@ -72,7 +75,7 @@ def h_basis_2dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 2))
-    rtol = _check_rtol(rtol)
+    rtol = check_rtol(rtol)
     N = J.shape[0]
     pitch = np.empty((2, N))
     theta = np.empty((2, 2, N))
@@ -150,7 +153,7 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
         i = np.flatnonzero(singular)
         L = np.stack([l0[i], l1[i]], -1)
         Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
-        G0 = _sym_stack([gd00[i], gd01[i], gd11[i]], 2)
+        G0 = sym_stack([gd00[i], gd01[i], gd11[i]], 2)
         P = np.empty((len(i), 2))
         T = np.empty((len(i), 2, 2))
         _singular_2(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
@@ -278,7 +281,7 @@ def h_basis_3dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 3))
-    rtol = _check_rtol(rtol)
+    rtol = check_rtol(rtol)
     N = J.shape[0]
     pitch = np.empty((3, N))
     theta = np.empty((3, 3, N))
@@ -470,7 +473,7 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
             ],
             -2,
         )
-        G0 = _sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
+        G0 = sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
         P = np.empty((len(i), 3))
         T = np.empty((len(i), 3, 3))
         _singular_3(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
@@ -644,17 +647,6 @@ def _infinite_axes(X, rtol, rows, pitch, twist, direction, point):
         twist[3:, c, r] = np.where(selfm, 0.0, v)
         direction[:, c, r] = np.where(selfm, 0.0, v / np.where(selfm, 1.0, vn))
         point[:, c, r] = np.nan
-
-
-def _sym_stack(upper, n):
-    K = upper[0].shape[0]
-    out = np.empty((K, n, n))
-    k = 0
-    for i in range(n):
-        for j in range(i, n):
-            out[:, i, j] = out[:, j, i] = upper[k]
-            k += 1
-    return out
 
 
 def _couplings(G0, Q, rtol, m):

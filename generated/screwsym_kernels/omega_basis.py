@@ -22,19 +22,14 @@ from ._runtime import (
     as_batch,
     canonical_sign,
     check_columns,
+    check_rtol,
     components,
     rotate_clusters,
     rows_first,
+    sym_stack,
 )
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
-
-
-def _check_rtol(rtol):
-    r = float(rtol)
-    if not (np.isfinite(r) and 0 < r < 1):
-        raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
-    return r
 
 
 def omega_basis_2dof(jacobian, *, rtol=1e-10):
@@ -60,7 +55,7 @@ def omega_basis_2dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 2))
-    rtol = _check_rtol(rtol)
+    rtol = check_rtol(rtol)
     N = J.shape[0]
     # component-major buffers: every entry is a contiguous row of N values
     lam = np.empty((2, N))
@@ -119,7 +114,7 @@ def _omega_basis_2dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
         i = np.flatnonzero(need)
         L = np.stack([l0[i], l1[i]], -1)
         Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
-        G0 = _sym_stack([gd00[i], gd01[i], gd11[i]], 2)
+        G0 = sym_stack([gd00[i], gd01[i], gd11[i]], 2)
         Jv = X[3:, :, i].transpose(2, 0, 1)
         rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
         repeated[:, i] = rep.T
@@ -240,7 +235,7 @@ def omega_basis_3dof(jacobian, *, rtol=1e-10):
         ValueError: ``rtol`` outside (0, 1).
     """
     J, batch = as_batch("jacobian", jacobian, (6, 3))
-    rtol = _check_rtol(rtol)
+    rtol = check_rtol(rtol)
     N = J.shape[0]
     # component-major buffers: every entry is a contiguous row of N values
     lam = np.empty((3, N))
@@ -322,7 +317,7 @@ def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
             ],
             -2,
         )
-        G0 = _sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
+        G0 = sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
         Jv = X[3:, :, i].transpose(2, 0, 1)
         rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
         repeated[:, i] = rep.T
@@ -494,15 +489,3 @@ def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
         twist[4, 2] = vel1_2
         twist[2, 2] = om2_2
         twist[5, 2] = vel2_2
-
-
-def _sym_stack(upper, n):
-    """A ``(K, n, n)`` symmetric array from its upper-triangle entries (row-major)."""
-    K = upper[0].shape[0]
-    out = np.empty((K, n, n))
-    k = 0
-    for i in range(n):
-        for j in range(i, n):
-            out[:, i, j] = out[:, j, i] = upper[k]
-            k += 1
-    return out

@@ -25,18 +25,12 @@ from ._runtime import (
     as_batch,
     canonical_sign,
     check_columns,
+    check_rtol,
     components,
     rotate_clusters,
 )
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_basis_ndof"]
-
-
-def _check_rtol(rtol):
-    r = float(rtol)
-    if not (np.isfinite(r) and 0 < r < 1):
-        raise ValueError(f"rtol: expected a number in (0, 1), got {rtol!r}")
-    return r
 
 
 def omega_basis_ndof(jacobian, *, rtol=1e-10):
@@ -246,7 +240,7 @@ def _omega_basis_any(jacobian, rtol, n, mfun=_m_any):
 
         raise ShapeError(f"jacobian: the n-DOF kernel is for n ≥ 4 columns, got {n}")
     J, batch = as_batch("jacobian", jacobian, (6, n))
-    rtol = _check_rtol(rtol)
+    rtol = check_rtol(rtol)
     N = J.shape[0]
     lam = np.zeros((N, n))
     lam0 = np.zeros((N, n))
