@@ -14,24 +14,31 @@ from screwsym.codegen import diff_trees
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _generate(out: Path, seed: str) -> None:
-    env = dict(os.environ, PYTHONHASHSEED=seed)
-    subprocess.run(
-        [sys.executable, "-m", "derivations.build", "--out", str(out)],
-        cwd=ROOT,
-        env=env,
-        check=True,
-        capture_output=True,
-        text=True,
-    )
+def _generate(outs_and_seeds) -> None:
+    """Run the generator once per (folder, PYTHONHASHSEED), concurrently (one per core)."""
+    procs = []
+    for out, seed in outs_and_seeds:
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        procs.append(
+            subprocess.Popen(
+                [sys.executable, "-m", "derivations.build", "--out", str(out)],
+                cwd=ROOT,
+                env=env,
+                stdout=subprocess.PIPE,
+                stderr=subprocess.PIPE,
+                text=True,
+            )
+        )
+    for p in procs:
+        _, err = p.communicate()
+        assert p.returncode == 0, err
 
 
 @pytest.fixture(scope="module")
 def regenerated(tmp_path_factory):
     a = tmp_path_factory.mktemp("gen_a")
     b = tmp_path_factory.mktemp("gen_b")
-    _generate(a, "0")
-    _generate(b, "12345")
+    _generate([(a, "0"), (b, "12345")])
     return a, b
 
 
