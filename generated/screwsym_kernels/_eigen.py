@@ -9,9 +9,9 @@ eigenvalues in decreasing order and the components ``q{row}{col}`` of an orthono
 eigenvector matrix (column k belongs to eigenvalue k). No sign convention is applied here.
 
 Repeated eigenvalues: the eigenvectors are an orthonormal basis of the eigenspace (any
-one); ``A = cI`` exactly gives the identity basis. Each matrix is first divided by its
-largest entry, so that no square under- or overflows whatever the magnitude of the
-(finite) entries; the eigenvalues are scaled back.
+one); ``A = cI`` exactly gives the identity basis. Each matrix is first divided by the
+power of two at its largest entry (exact), so that no square under- or overflows whatever
+the magnitude of the (finite) entries; the eigenvalues are scaled back.
 """
 
 import numpy as np
@@ -26,8 +26,8 @@ def eigh2(a, b, d):
         ``(l0, l1, q00, q10, q01, q11)``: ``l0 ≥ l1`` and the unit eigenvectors
         ``(q00, q10)``, ``(q01, q11)``.
     """
-    k = np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(d))
-    k = np.where(k > 0, k, 1.0)
+    # scale by the power of two at the largest entry: exact, and no square under- or overflows
+    k = np.ldexp(1.0, np.frexp(np.maximum(np.maximum(np.abs(a), np.abs(b)), np.abs(d)))[1])
     a, b, d = a / k, b / k, d / k
     # -- step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a) (ops: 15)
     _qg0 = a - d
@@ -65,8 +65,9 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         np.maximum(np.maximum(np.abs(a00), np.abs(a11)), np.maximum(np.abs(a22), np.abs(a01))),
         np.maximum(np.abs(a02), np.abs(a12)),
     )
-    k = np.where(k > 0, k, 1.0)
-    # divide (not multiply by 1/k: that overflows for subnormal k)
+    # the power of two at the largest entry: an exact scaling (frexp(0) gives 1); divide,
+    # since 1/k overflows for a subnormal k
+    k = np.ldexp(1.0, np.frexp(k)[1])
     a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
     # -- step 1: shift by the mean eigenvalue m = tr A/3; p2 = tr(B^2)/2 as a sum of squares (ops: 30)
     _s0 = (1.0 / 3.0) * a00
