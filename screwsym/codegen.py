@@ -87,19 +87,18 @@ class NumpyPrinter(NumPyPrinter):
         name = fqn.split(".")[-1]
         return "np." + name
 
-    def _print_Max(self, expr):
+    def _nested(self, fn: str, expr) -> str:
         args = [self._print(a) for a in expr.args]
         out = args[0]
         for a in args[1:]:
-            out = f"np.maximum({out}, {a})"
+            out = f"np.{fn}({out}, {a})"
         return out
 
+    def _print_Max(self, expr):
+        return self._nested("maximum", expr)
+
     def _print_Min(self, expr):
-        args = [self._print(a) for a in expr.args]
-        out = args[0]
-        for a in args[1:]:
-            out = f"np.minimum({out}, {a})"
-        return out
+        return self._nested("minimum", expr)
 
     def _atom(self, b) -> str:
         s = self._print(b)

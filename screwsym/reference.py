@@ -20,6 +20,12 @@ def _mp(a):
     return mpmath.matrix([[mpmath.mpf(float(x)) for x in row] for row in np.atleast_2d(a)])
 
 
+def _metric(J):
+    """Jω, Jv, g and g0 as mpmath matrices (call inside ``workdps``)."""
+    Jw, Jv = _mp(J[:3]), _mp(J[3:])
+    return Jw, Jv, Jw.T * Jw, Jw.T * Jv + Jv.T * Jw
+
+
 def reference_omega(J, dps: int = 50):
     """``(λ, λ0, Θ, twists, (g, g0))`` for one ``(6, n)`` Jacobian, λ decreasing.
 
@@ -29,9 +35,7 @@ def reference_omega(J, dps: int = 50):
     J = np.asarray(J, dtype=float)
     n = J.shape[-1]
     with mpmath.workdps(dps):
-        Jw, Jv = _mp(J[:3]), _mp(J[3:])
-        g = Jw.T * Jw
-        g0 = Jw.T * Jv + Jv.T * Jw
+        Jw, Jv, g, g0 = _metric(J)
         E, Q = mpmath.eigsy(g)
         order = sorted(range(n), key=lambda i: -E[i])
         lam = [E[i] for i in order]
@@ -51,9 +55,7 @@ def reference_h(J, dps: int = 50):
     J = np.asarray(J, dtype=float)
     n = J.shape[-1]
     with mpmath.workdps(dps):
-        Jw, Jv = _mp(J[:3]), _mp(J[3:])
-        g = Jw.T * Jw
-        g0 = Jw.T * Jv + Jv.T * Jw
+        _, _, g, g0 = _metric(J)
         L = mpmath.cholesky(g)
         Li = mpmath.inverse(L)
         C = Li * g0 * Li.T
