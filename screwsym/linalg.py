@@ -90,6 +90,38 @@ class FloatBackend(_Clusters):
     def to_float(self, x) -> float:
         return float(x)
 
+    # -- the policy's measurements (screwsym.policy) ---------------------------
+    eps = float(np.finfo(float).eps)
+    tiny = float(np.finfo(float).tiny)
+
+    def svd_right(self, a):
+        """Singular values (n of them, decreasing, zeros past the rank of a 3 × n ``a``) and
+        the right singular vectors as the columns of an orthonormal ``n × n`` matrix."""
+        a = np.asarray(a, dtype=float)
+        n = a.shape[1]
+        _, s, vt = np.linalg.svd(a, full_matrices=True)
+        sig = [float(x) for x in s] + [0.0] * (n - len(s))
+        return sig, vt.T.copy()
+
+    def svd(self, a):
+        """Full SVD ``(U, s, Vt)`` of a small matrix (s decreasing, min(shape) values)."""
+        return np.linalg.svd(np.asarray(a, dtype=float), full_matrices=True)
+
+    def solve(self, a, b):
+        return np.linalg.solve(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+
+    def ldexp(self, a, e: int):
+        return np.ldexp(np.asarray(a, dtype=float), e)
+
+    def ldexp_scalar(self, x, e: int):
+        return math.ldexp(float(x), e)
+
+    def simplify(self, x):
+        return x
+
+    def is_exact_zero(self, x) -> bool:
+        return x == 0
+
 
 class MpmathBackend(FloatBackend):
     """mpmath backend at the current working precision; ``rtol`` defaults to 10^(10 − dps)."""
@@ -177,6 +209,53 @@ class MpmathBackend(FloatBackend):
 
     def to_float(self, x) -> float:
         return float(x)
+
+    # -- the policy's measurements ---------------------------------------------
+    @property
+    def eps(self):
+        return mpmath.mp.eps
+
+    @property
+    def tiny(self):
+        return mpmath.mpf(10) ** (-3 * mpmath.mp.dps)
+
+    def _full_svd(self, a):
+        a = np.asarray(a, dtype=object)
+        rows, cols = a.shape
+        pad = max(rows, cols) - rows
+        if pad:
+            a = np.vstack([a, np.zeros((pad, cols), dtype=object)])
+        u, s, v = mpmath.svd_r(self._m(self.asarray(a)), full_matrices=True)
+        U = self._a(u)[:rows, :rows] if not pad else self._a(u)[:rows, :rows]
+        return U, [s[i] for i in range(min(len(s), rows, cols))], self._a(v)
+
+    def svd_right(self, a):
+        n = np.shape(a)[1]
+        _, s, vt = self._full_svd(a)
+        sig = list(s) + [mpmath.mpf(0)] * (n - len(s))
+        return sig, vt.T.copy()
+
+    def svd(self, a):
+        a = np.asarray(a, dtype=object)
+        rows, cols = a.shape
+        if rows >= cols:
+            u, s, v = mpmath.svd_r(self._m(self.asarray(a)), full_matrices=True)
+            return self._a(u), [s[i] for i in range(cols)], self._a(v)
+        u, s, v = mpmath.svd_r(self._m(self.asarray(a.T)), full_matrices=True)
+        return self._a(v).T, [s[i] for i in range(rows)], self._a(u).T
+
+    def solve(self, a, b):
+        x = mpmath.lu_solve(self._m(a), mpmath.matrix(list(np.asarray(b, dtype=object))))
+        return np.array([x[i] for i in range(x.rows)], dtype=object)
+
+    def ldexp(self, a, e: int):
+        out = np.empty(np.shape(a), dtype=object)
+        for idx, v in np.ndenumerate(np.asarray(a, dtype=object)):
+            out[idx] = mpmath.ldexp(v, e)
+        return out
+
+    def ldexp_scalar(self, x, e: int):
+        return mpmath.ldexp(x, e)
 
 
 class SympyBackend(_Clusters):
@@ -298,6 +377,37 @@ class SympyBackend(_Clusters):
 
     def to_float(self, x) -> float:
         return float(sympy.N(x, 30))
+
+    # -- the policy's measurements (exact: decided exactly) ---------------------
+    eps = 0
+    tiny = 0
+
+    def svd_right(self, a):
+        """Exact: ``σ = √λ`` of the eigenvalues of ``aᵀa`` (decreasing) and its eigenvectors."""
+        A = np.asarray(a, dtype=object)
+        w, Q = self.eigh(A.T @ A)
+        return [self.sqrt(x) for x in w], Q
+
+    def solve(self, a, b):
+        sol = self._M(a).LUsolve(self._M(np.asarray(b, dtype=object).reshape(-1, 1)))
+        return np.array([self._simp(x) for x in sol], dtype=object)
+
+    def ldexp(self, a, e: int):
+        return np.asarray(a, dtype=object) * sympy.Integer(2) ** e if e else np.asarray(a, dtype=object)
+
+    def ldexp_scalar(self, x, e: int):
+        return x * sympy.Integer(2) ** e if e else x
+
+    def simplify(self, x):
+        return self._simp(x)
+
+    def is_exact_zero(self, x) -> bool:
+        return self.is_zero(x)
+
+
+def cross3(a, b) -> np.ndarray:
+    """The cross product of two 3-vectors of any coefficient kind (an object array)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)
 
 
 def backend_for(kind: str, rtol=None):

@@ -26,18 +26,19 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mpmath
 import numpy as np
 import sympy
 
+from . import policy
 from .dual import Dual, to_kind
 from .errors import InputError
 from .jacobians import from_array
-from .linalg import backend_for
+from .linalg import backend_for, cross3
 
-__all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "format_number"]
+__all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "Conditioning", "format_number"]
 
 
 @dataclass(frozen=True)
@@ -80,6 +81,7 @@ class PrincipalScrew:
     twist: Dual
     direction: np.ndarray
     point: np.ndarray | None
+    kind: str = "screw"
 
 
 @dataclass(frozen=True)
@@ -105,6 +107,7 @@ class Analysis:
     repeated: bool = False
     name: str = ""
     extra: dict = field(default_factory=dict)
+    conditioning: Conditioning | None = None
 
     @property
     def eigenvalues(self) -> list[tuple]:
@@ -152,6 +155,7 @@ class Analysis:
                     "joint_rates": vec(s.joint_rates),
                     "direction": vec(s.direction),
                     "point": None if s.point is None else vec(s.point),
+                    "kind": s.kind,
                 }
                 for s in self.h_basis
             ],
@@ -162,6 +166,7 @@ class Analysis:
                 "self_motion": self.partition.self_motion,
             },
             "repeated_eigenvalues": self.repeated,
+            "conditioning": None if self.conditioning is None else self.conditioning.to_dict(),
             **self.extra,
         }
 
@@ -232,6 +237,61 @@ def format_number(x, digits: int = 6) -> str:
 # --------------------------------------------------------------------------- the analysis
 
 
+@dataclass(frozen=True)
+class Conditioning:
+    """How far a configuration is from each decision (:mod:`screwsym.policy`), as measured.
+
+    Attributes:
+        rtol: the relative tolerance used.
+        sigma_omega: singular values of Jω (n of them, decreasing; zeros past 3).
+        rank_omega: r, the number of them above ``rank_tolerance``.
+        rank_tolerance: the threshold σ must exceed.
+        sigma_b: ``|B y|`` of the canonical translation basis (m = n − r values).
+        self_motion_tolerance: the threshold ``|B y|`` must exceed for a translation.
+        couplings: the principal cosines between range(Jω) and range(B) (h-basis), decreasing.
+        coupling_tolerance: the threshold a cosine must exceed to couple.
+        coupled: k, the number of coupled translations.
+        distance_to_rank_loss: ``σ_r / σ₁`` of Jω (0 when r = 0): how near a rotational DOF is
+            to being lost, relative; compare with ``rtol``.
+        distance_to_translation_loss: ``min |B y| / max(‖Jv‖_F, ref_v)`` over the translations.
+        pitch_condition: per finite h-basis pitch, ``1 / (relative gap to its neighbours)``
+            in the pencil (∞ for a repeated pitch): how sensitive the screw's axis is.
+    Exact (SymPy) analyses decide exactly and leave the float measures ``None``.
+    """
+
+    rtol: object
+    sigma_omega: tuple
+    rank_omega: int
+    rank_tolerance: object
+    sigma_b: tuple
+    self_motion_tolerance: object
+    couplings: tuple = ()
+    coupling_tolerance: object = None
+    coupled: int = 0
+    distance_to_rank_loss: object = None
+    distance_to_translation_loss: object = None
+    pitch_condition: tuple = ()
+
+    def to_dict(self) -> dict:
+        def f(x):
+            return None if x is None else _json_number(x)
+
+        return {
+            "rtol": f(self.rtol),
+            "sigma_omega": [f(x) for x in self.sigma_omega],
+            "rank_omega": self.rank_omega,
+            "rank_tolerance": f(self.rank_tolerance),
+            "sigma_b": [f(x) for x in self.sigma_b],
+            "self_motion_tolerance": f(self.self_motion_tolerance),
+            "couplings": [f(x) for x in self.couplings],
+            "coupling_tolerance": f(self.coupling_tolerance),
+            "coupled": self.coupled,
+            "distance_to_rank_loss": f(self.distance_to_rank_loss),
+            "distance_to_translation_loss": f(self.distance_to_translation_loss),
+            "pitch_condition": [f(x) for x in self.pitch_condition],
+        }
+
+
 def _coerce_jacobian(J, kind: str | None, dps: int | None):
     if hasattr(J, "jacobian") and not isinstance(J, Dual | np.ndarray | list | tuple):
         raise InputError("J: give a mechanism's Jacobian (mechanism.jacobian(config)), not the mechanism")
@@ -247,11 +307,12 @@ def _coerce_jacobian(J, kind: str | None, dps: int | None):
             Jd = to_kind(Jd, k)
     # every column must move the end effector or be a self-motion of a redundant chain;
     # an all-zero column of a Jacobian is a modelling error we report
+    be = backend_for(k)
     for j in range(Jd.shape[-1]):
         col = np.concatenate(
             [np.asarray(Jd.re[..., j], dtype=object).reshape(-1), np.asarray(Jd.du[..., j], dtype=object).reshape(-1)]
         )
-        if all((sympy.simplify(x) == 0) if isinstance(x, sympy.Basic) else (x == 0) for x in col):
+        if all(be.is_exact_zero(x) for x in col):
             raise InputError(f"J: column {j} is all zero (joint {j + 1} produces no twist)")
     return Jd, k
 
@@ -266,19 +327,22 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
             returned as a NumPy object array of :class:`Analysis`.
         kind: ``"float"``, ``"mpmath"`` or ``"sympy"``; default: the kind of ``J``
             (rational/symbolic input is exact).
-        dps: decimal digits for ``kind="mpmath"``.
-        rtol: relative tolerance for rank and repeated-eigenvalue decisions (float:
-            1e-10 of ``max|g|``; mpmath: 10^(10−dps); exact mode needs none).
+        dps: decimal digits for ``kind="mpmath"`` (at least 15).
+        rtol: relative tolerance of the decisions (:mod:`screwsym.policy`); default the
+            round-off level ``32·max(n, 3)·eps`` (eps = 2⁻⁵² for floats, the working
+            precision's for mpmath). Exact mode decides exactly and ignores it.
         name: a label for tables and JSON.
-        scale: ``(g_scale, jv_scale)``, reference magnitudes for the rank decisions (of g
-            and of Jv); default ``max|g|`` and ``max|Jv|`` of the input. A closed loop whose
-            Ĵ cancels to ~0 needs the magnitude of the terms of eq. (16) here
-            (:func:`screwsym.singularities.reference_scale`).
+        scale: ``(ref_ω, ref_v)``, reference magnitudes of Jω and Jv for the decisions
+            (default 0: Ĵ's own). A closed loop whose Ĵ cancels gives the magnitude of the
+            terms of eq. (16) here (its mechanism's ``reference_scale``).
 
     Raises:
-        ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero column.
+        ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero
+            column, a float configuration whose largest entry is outside 1e-150..1e150.
     """
     Jd, k = _coerce_jacobian(J, kind, dps)
+    if k == "mpmath" and (isinstance(dps, bool) or not isinstance(dps, int) or dps < 15):
+        raise InputError(f"dps: expected an integer of at least 15 digits, got {dps!r}")
     if Jd.ndim > 2:
         out = np.empty(Jd.shape[:-2], dtype=object)
         for idx in np.ndindex(Jd.shape[:-2]):
@@ -290,186 +354,323 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
     return _analyze_one(Jd, k, rtol, name, scale)
 
 
-def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
-    be = backend_for(kind, rtol)
-    Jw = be.asarray(J.re)
-    Jv = be.asarray(J.du)
-    g = Jw.T @ Jw
-    g0 = Jw.T @ Jv + Jv.T @ Jw
-    scale = be.scale(g) if ref is None else ref[0]
-    w, Q = be.eigh(g)
-    groups = be.clusters(w, scale)
+@dataclass
+class _Decisions:
+    """The shared decisions of one configuration (ω-basis order: screws, translations, self-motions)."""
 
-    modes: list[OmegaMode] = []
-    screw_thetas, screw_lams = [], []
-    null_basis = None
-    repeated_any = False
-    jv_scale = be.scale(Jv) if ref is None else ref[1]
+    r: int
+    thetas: list  # unit joint rates of every mode, in ω-basis order
+    kinds: list
+    repeated: list
+    cond: Conditioning
+
+
+def _decide(be, Jw, Jv, rtol, ref) -> _Decisions:
+    """Rank, translations, self-motions and clusters of one (scaled) configuration."""
+    n = Jw.shape[1]
+    exact = be.kind == "sympy"
+    sig, V = be.svd_right(Jw)
+    ref_w, ref_v = ref
+    if exact:
+        r = sum(1 for x in sig if not be.is_exact_zero(x))
+        tol_w = tol_s = None
+    else:
+        tol_w = policy.rank_tolerance(sig[0], rtol, ref_w)
+        r = sum(1 for x in sig if x > tol_w)
+    thetas, kinds, repeated = [], [], []
+    # screws: the right singular vectors (eigenvectors of g); a cluster of equal σ is rotated
+    # to diagonalise g0 on its eigenspace (the dual parts are then the eigenvalues of Eᵀg0E)
+    lam = [sig[i] * sig[i] for i in range(r)]
+    g0 = Jw.T @ Jv + Jv.T @ Jw
+    groups: list[list[int]] = []
+    for i in range(r):
+        if groups and (
+            be.is_exact_zero(lam[groups[-1][-1]] - lam[i])
+            if exact
+            else lam[groups[-1][-1]] - lam[i] <= policy.cluster_tolerance(lam[0], rtol)
+        ):
+            groups[-1].append(i)
+        else:
+            groups.append([i])
     for grp in groups:
-        lam = w[grp[0]]
-        E = Q[:, grp]
-        zero = be.is_zero(lam, scale)
-        if zero:
-            null_basis = E
-            # canonical translation basis: eigenvectors of NᵀJvᵀJvN
-            if len(grp) > 1:
-                M = (Jv @ E).T @ (Jv @ E)
-                _, Y = be.eigh(M)
-                E = E @ Y
-            for j in range(E.shape[1]):
-                th = be.canonical_sign(E[:, j])
-                v = Jv @ th
-                # |Jv θ| itself, not √(eigenvalue of NᵀJvᵀJvN): the Gram matrix squares the
-                # magnitudes, and its √ is only accurate to √ε·|Jv|, above the tolerance
-                vn = be.sqrt(sum(x * x for x in v))
-                is_self = be.is_zero(vn, jv_scale)
-                zero3 = np.array([0 * x for x in v], dtype=object if be.kind != "float" else float)
-                zero_val = 0 * lam
-                modes.append(
-                    OmegaMode(
-                        eigenvalue=(zero_val, zero_val),
-                        magnitude=zero_val if is_self else vn,
-                        pitch=be.inf,
-                        joint_rates=th,
-                        twist=Dual(zero3, zero3 if is_self else v, _checked=True),
-                        kind="self-motion" if is_self else "translation",
-                        repeated=len(grp) > 1,
-                    )
-                )
-            continue
+        E = V[:, grp]
         if len(grp) > 1:
-            repeated_any = True
-            _, Y = be.eigh(E.T @ g0 @ E)  # dual parts of a repeated root: eigenvalues of Eᵀg0E
+            _, Y = be.eigh(E.T @ g0 @ E)
             E = E @ Y
         for j in range(E.shape[1]):
-            th = be.canonical_sign(E[:, j])
-            lam0 = th @ g0 @ th if be.kind != "sympy" else sympy.simplify(th @ g0 @ th)
-            V = Dual(Jw @ th, Jv @ th, _checked=True)
-            pitch = lam0 / (2 * lam)
-            if be.kind == "sympy":
-                pitch = sympy.simplify(pitch)
-            modes.append(
-                OmegaMode(
-                    eigenvalue=(lam, lam0),
-                    magnitude=be.sqrt(lam),
-                    pitch=pitch,
-                    joint_rates=th,
-                    twist=V,
-                    kind="screw",
-                    repeated=len(grp) > 1,
-                )
-            )
-            screw_thetas.append(th)
-            screw_lams.append(lam)
+            thetas.append(be.canonical_sign(E[:, j]))
+            kinds.append("screw")
+            repeated.append(len(grp) > 1)
+    # translations: the canonical basis of null(Jω), eigenvectors of NᵀJvᵀJvN (decreasing |Jvθ|)
+    m = n - r
+    sig_b: list = []
+    kappa = (sig[0] / sig[r - 1]) if (r and not exact) else 1
+    if m:
+        N = V[:, r:]
+        B = Jv @ N
+        if m > 1:
+            _, Y = be.eigh(B.T @ B)
+            N = N @ Y
+        jv_norm = be.sqrt(sum(x * x for x in np.asarray(Jv, dtype=object).flat)) if not exact else None
+        tol_s = None if exact else policy.self_motion_tolerance(jv_norm, kappa, rtol, ref_v)
+        for j in range(m):
+            th = be.canonical_sign(N[:, j])
+            v = Jv @ th
+            vn = be.sqrt(sum(x * x for x in v))
+            sig_b.append(vn)
+            selfm = be.is_exact_zero(be.simplify(sum(x * x for x in v))) if exact else vn <= tol_s
+            thetas.append(th)
+            kinds.append("self-motion" if selfm else "translation")
+            repeated.append(m > 1)
+        # self-motions last (the canonical basis is ordered by |Jvθ|, so they already are)
+    else:
+        tol_s = None
+    cond = Conditioning(
+        rtol=rtol,
+        sigma_omega=tuple(sig),
+        rank_omega=r,
+        rank_tolerance=tol_w,
+        sigma_b=tuple(sig_b),
+        self_motion_tolerance=tol_s,
+        distance_to_rank_loss=None if exact else ((sig[r - 1] / sig[0]) if r else 0 * sig[0]),
+        distance_to_translation_loss=None
+        if exact or not sig_b
+        else min(sig_b) / max(be.sqrt(sum(x * x for x in np.asarray(Jv, dtype=object).flat)), ref_v, be.tiny),
+    )
+    return _Decisions(r, thetas, kinds, repeated, cond)
 
+
+def decide(J: Dual, kind: str, rtol=None, ref=None):
+    """The decisions of one configuration, as :func:`analyze` makes them.
+
+    Returns ``(backend, Jω, Jv, decisions)`` with Jω, Jv scaled by the power of two at the
+    largest entry; used by :func:`screwsym.singularities.loss_singularity`.
+    """
+    be, Jw, Jv, _, rtol, ref = _prepare(J, kind, rtol, ref)
+    return be, Jw, Jv, _decide(be, Jw, Jv, rtol, ref)
+
+
+def _prepare(J: Dual, kind: str, rtol, ref):
+    be = backend_for(kind)
+    Jw = be.asarray(J.re)
+    Jv = be.asarray(J.du)
+    n = Jw.shape[1]
+    exact = kind == "sympy"
+    rtol = None if exact else policy.resolve_rtol(rtol, n, be.eps)
+    ref = (0, 0) if ref is None else ref
+    # scale by the power of two at the largest entry (exact): nothing below depends on it
+    e = 0
+    if not exact:
+        big = max(abs(x) for x in np.concatenate([Jw.ravel(), Jv.ravel()]))
+        if kind == "float" and not policy.in_range(float(big)):
+            raise InputError(
+                f"J: the largest entry is {float(big):.3g}; float analyses accept 1e-150..1e150 "
+                "(rescale the Jacobian, or use kind='mpmath')"
+            )
+        e = int(policy.scale_exponent(float(big))) if kind == "float" else int(mpmath.frexp(big)[1])
+        Jw = be.ldexp(Jw, -e)
+        Jv = be.ldexp(Jv, -e)
+        ref = (be.ldexp_scalar(ref[0], -e), be.ldexp_scalar(ref[1], -e))
+    return be, Jw, Jv, e, rtol, ref
+
+
+def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
+    be, Jw, Jv, e, rtol, ref = _prepare(J, kind, rtol, ref)
+    dec = _decide(be, Jw, Jv, rtol, ref)
+    modes: list[OmegaMode] = []
+    for th, kd, rep in zip(dec.thetas, dec.kinds, dec.repeated, strict=True):
+        w, v = Jw @ th, Jv @ th
+        lam = be.simplify(sum(x * x for x in w))
+        lam0 = be.simplify(2 * sum(a * b for a, b in zip(w, v, strict=True)))
+        pitch = be.simplify(lam0 / (2 * lam)) if kd == "screw" else be.inf
+        mag = be.sqrt(lam) if kd == "screw" else be.sqrt(be.simplify(sum(x * x for x in v)))
+        modes.append(
+            OmegaMode(
+                eigenvalue=(be.ldexp_scalar(lam, 2 * e), be.ldexp_scalar(lam0, 2 * e)),
+                magnitude=be.ldexp_scalar(mag, e),
+                pitch=pitch,
+                joint_rates=th,
+                twist=Dual(be.ldexp(w, e), be.ldexp(v, e), _checked=True),
+                kind=kd,
+                repeated=rep,
+            )
+        )
     part = Partition(
         screw=sum(m.kind == "screw" for m in modes),
         translation=sum(m.kind == "translation" for m in modes),
         self_motion=sum(m.kind == "self-motion" for m in modes),
     )
-    h_basis, center = _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, null_basis)
+    h_basis, center, cond = _h_basis(be, Jw, Jv, dec, rtol)
+    h_basis = [
+        PrincipalScrew(
+            s.pitch,
+            s.joint_rates,
+            Dual(be.ldexp(s.twist.re, e), be.ldexp(s.twist.du, e), _checked=True),
+            s.direction,
+            s.point,
+            s.kind,
+        )
+        for s in h_basis
+    ]
     return Analysis(
         kind=kind,
         jacobian=J,
-        metric=Dual(g, g0, _checked=True),
+        metric=Dual(J.re.T @ J.re, J.re.T @ J.du + J.du.T @ J.re, _checked=True),
         omega_basis=tuple(modes),
         h_basis=tuple(h_basis),
         partition=part,
         center=center,
-        repeated=repeated_any,
+        repeated=any(m.repeated and m.kind == "screw" for m in modes),
         name=name,
+        conditioning=cond,
     )
 
 
-def _h_basis(be, Jw, Jv, g, g0, screw_thetas, screw_lams, N):
-    """Ball's principal screws from the pencil (g0, 2g), with the infinite part exact."""
-    r = len(screw_thetas)
-    out: list[PrincipalScrew] = []
-    if r:
-        Qr = np.array(screw_thetas, dtype=object if be.kind != "float" else float).T  # n × r, gQr = Qr diag(λ)
-        gR = Qr.T @ g @ Qr
-        A = Qr.T @ g0 @ Qr
-    m = 0 if N is None else N.shape[1]
-    if m:
-        B = Qr.T @ g0 @ N if r else np.zeros((0, m))
-    if r:
-        if m:
-            Z = be.nullspace(B.T, be.scale(g0))  # r × (r − rank B)
-        else:
-            Z = be.asarray(np.eye(r))
-        if Z.shape[1]:
-            mu, Y = be.geneig(Z.T @ A @ Z, Z.T @ gR @ Z)
-            X1 = Z @ Y
-            for j in range(X1.shape[1]):
-                x1 = X1[:, j]
-                h = mu[j] / 2
-                if m:
-                    rhs = (2 * h) * (gR @ x1) - A @ x1
-                    x2 = be.solve_lstsq(B, rhs[:, None])[:, 0]
-                    th = Qr @ x1 + N @ x2
-                else:
-                    th = Qr @ x1
-                th = be.canonical_sign(be.normalize(th))
-                V = Dual(Jw @ th, Jv @ th, _checked=True)
-                wn = be.sqrt(sum(x * x for x in V.re))
-                d = np.array([x / wn for x in V.re], dtype=object)
-                ww = sum(x * x for x in V.re)
-                c = (
-                    np.array(
-                        [
-                            V.re[1] * V.du[2] - V.re[2] * V.du[1],
-                            V.re[2] * V.du[0] - V.re[0] * V.du[2],
-                            V.re[0] * V.du[1] - V.re[1] * V.du[0],
-                        ],
-                        dtype=object,
-                    )
-                    / ww
-                )
-                if be.kind == "sympy":
-                    h = sympy.simplify(h)
-                    d = np.array([sympy.simplify(x) for x in d], dtype=object)
-                    c = np.array([sympy.simplify(x) for x in c], dtype=object)
-                out.append(PrincipalScrew(pitch=h, joint_rates=th, twist=V, direction=_f(be, d), point=_f(be, c)))
-    if m:
-        # limiting directions of the infinite eigenvalues: eigenvectors of Bᵀ gR⁻¹ B
-        if r:
-            gRi = np.array(
-                [[1 / screw_lams[i] if i == j else 0 * screw_lams[i] for j in range(r)] for i in range(r)],
-                dtype=object if be.kind != "float" else float,
+def _axis(be, V: Dual):
+    """Unit direction and the point nearest the origin of a finite-pitch twist's axis."""
+    ww = be.simplify(sum(x * x for x in V.re))
+    wn = be.sqrt(ww)
+    d = np.array([be.simplify(x / wn) for x in V.re], dtype=object)
+    c = np.array([be.simplify(x / ww) for x in cross3(V.re, V.du)], dtype=object)
+    return _f(be, d), _f(be, c)
+
+
+def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
+    """Ball's principal screws (exactly n): finite, (−∞, +∞) pairs, +∞, self-motions.
+
+    The screw system is the span of Ĵ's columns, so the h-basis is computed on the Jacobian
+    with its columns scaled by powers of two to unit size (exact; J → J·D changes nothing),
+    with the decisions (r, self-motions) of the ω-basis.
+    """
+    n = Jw.shape[1]
+    exact = be.kind == "sympy"
+    r = dec.r
+    s_vecs = [th for th, k in zip(dec.thetas, dec.kinds, strict=True) if k == "self-motion"]
+    s = len(s_vecs)
+    t = n - r - s
+    # column equilibration (floats): D = diag(2^-e_j)
+    if exact:
+        D = [1] * n
+    else:
+        D = []
+        for j in range(n):
+            big = max(abs(x) for x in list(Jw[:, j]) + list(Jv[:, j]))
+            D.append(
+                be.ldexp_scalar(1, -int(mpmath.frexp(big)[1]) if be.kind == "mpmath" else -int(np.frexp(float(big))[1]))
             )
-            C = B.T @ gRi @ B
+    Dm = be.asarray(np.diag(np.array(D, dtype=object))) if not exact else be.asarray(np.eye(n, dtype=int))
+    Jwt, Jvt = Jw @ Dm, Jv @ Dm
+    sig, V = be.svd_right(Jwt)
+    Qr = V[:, :r]
+    N = V[:, r:]
+    # translations / self-motions of the equilibrated Jacobian, canonical basis, decreasing |Jv y|
+    if n - r:
+        Bt = Jvt @ N
+        if n - r > 1:
+            _, Y = be.eigh(Bt.T @ Bt)
+            N = N @ Y
+    Nt = N[:, :t] if n - r else N
+    Ns = N[:, t:] if n - r else N
+    W = Jwt @ Qr  # ω of the screw directions (columns), |W_i| = σ_i
+    Bt = Jvt @ Nt  # translation velocities (columns)
+    lam = [sig[i] * sig[i] for i in range(r)]
+    g0t = Jwt.T @ Jvt + Jvt.T @ Jwt
+    A = Qr.T @ g0t @ Qr  # r × r
+    Bc = W.T @ Bt  # r × t: the coupling Qrᵀ g0 Nt
+    gR = be.asarray(np.diag(np.array(lam, dtype=object))) if r else be.asarray(np.zeros((0, 0)))
+    cos_vals: tuple = ()
+    tol_c = None
+    if r and t:
+        if exact:
+            Z = be.nullspace(Bc.T)  # r × (r − k)
+            Wu = be.nullspace(Bc)  # t × (t − k): uncoupled translation coordinates
+            Wc = be.nullspace(Wu.T) if Wu.shape[1] else be.asarray(np.eye(t, dtype=int))
+            k = r - Z.shape[1]
         else:
-            C = be.asarray(np.zeros((m, m)))
-        cw, CY = be.eigh(C) if m > 1 else (np.array([C[0, 0]], dtype=object), be.asarray(np.eye(1)))
-        cscale = be.scale(C)
-        cref = max(abs(be.to_float(x)) for x in cw) if len(cw) else 0
-        for j in range(m):
-            x = N @ CY[:, j]
-            x = be.canonical_sign(x)
-            v = Jv @ x
-            zero3 = np.array([0 * t for t in v], dtype=object if be.kind != "float" else float)
-            V = Dual(zero3, v, _checked=True)
-            vn = be.sqrt(sum(t * t for t in v))
-            if be.to_float(vn) == 0:
-                d = zero3
-            else:
-                d = np.array([t / vn for t in v], dtype=object)
-                if be.kind == "sympy":
-                    d = np.array([sympy.simplify(t) for t in d], dtype=object)
-            coupled = not be.is_zero(cw[j], cscale)
-            if be.kind == "float" and cref == 0:
-                coupled = False
-            if coupled:
-                out.append(PrincipalScrew(pitch=-be.inf, joint_rates=x, twist=V, direction=_f(be, d), point=None))
-                out.append(PrincipalScrew(pitch=be.inf, joint_rates=x, twist=V, direction=_f(be, d), point=None))
-            else:
-                out.append(PrincipalScrew(pitch=be.inf, joint_rates=x, twist=V, direction=_f(be, d), point=None))
-    # order: finite decreasing pitch, then -inf/+inf, then +inf alone
-    finite = [s for s in out if not _is_inf(s.pitch)]
-    finite.sort(key=lambda s: -be.to_float(s.pitch))
-    infinite = [s for s in out if _is_inf(s.pitch)]
+            sb = [be.sqrt(sum(x * x for x in Bt[:, j])) for j in range(t)]
+            Ds = be.asarray(np.diag(np.array([1 / sig[i] for i in range(r)], dtype=object)))
+            Db = be.asarray(np.diag(np.array([1 / x for x in sb], dtype=object)))
+            K = Ds @ Bc @ Db  # the cosines' matrix: unit rotation axes · unit translations
+            U, cs, Vt = be.svd(K)
+            kappa_w = sig[0] / sig[r - 1]
+            kappa_b = max(sb) / min(sb)
+            tol_c = policy.coupling_tolerance(kappa_w, kappa_b, rtol)
+            k = sum(1 for x in cs if x > tol_c)
+            cos_vals = tuple(cs)
+            Z = Ds @ U[:, k:]  # null(Bcᵀ), in screw coordinates
+            Wc = Db @ Vt[:k, :].T
+            Wu = Db @ Vt[k:, :].T
+    else:
+        k = 0
+        Z = be.asarray(np.eye(r, dtype=int)) if r else be.asarray(np.zeros((0, 0)))
+        Wc = be.asarray(np.zeros((t, 0)))
+        Wu = be.asarray(np.eye(t, dtype=int)) if t else be.asarray(np.zeros((0, 0)))
+    finite: list[PrincipalScrew] = []
+    mus: list = []
+    if Z.shape[1]:
+        mu, Y = be.geneig(Z.T @ A @ Z, Z.T @ gR @ Z)
+        X1 = Z @ Y
+        for j in range(X1.shape[1]):
+            x1 = X1[:, j]
+            h = be.simplify(mu[j] / 2)
+            th = Qr @ x1
+            if k:
+                rhs = (2 * h) * (gR @ x1) - A @ x1
+                x2 = be.solve_lstsq(Bc, rhs[:, None])[:, 0]
+                th = th + Nt @ x2
+            th = Dm @ th
+            th = be.canonical_sign(be.normalize(th))
+            Vw = Dual(Jw @ th, Jv @ th, _checked=True)
+            d, c = _axis(be, Vw)
+            finite.append(PrincipalScrew(pitch=h, joint_rates=th, twist=Vw, direction=d, point=c, kind="screw"))
+            mus.append(h)
+    finite.sort(key=lambda sc: -be.to_float(sc.pitch))
+    out = list(finite)
+
+    def translation(x, pitch):
+        th = be.canonical_sign(be.normalize(Dm @ x))
+        Vt_ = Dual(Jw @ th, Jv @ th, _checked=True)
+        vn = be.sqrt(be.simplify(sum(y * y for y in Vt_.du)))
+        d = np.array([be.simplify(y / vn) for y in Vt_.du], dtype=object)
+        return PrincipalScrew(
+            pitch=pitch, joint_rates=th, twist=Vt_, direction=_f(be, d), point=None, kind="translation"
+        )
+
+    for j in range(Wc.shape[1]):
+        x = Nt @ Wc[:, j]
+        out += [translation(x, -be.inf), translation(x, be.inf)]
+    for j in range(Wu.shape[1]):
+        out.append(translation(Nt @ Wu[:, j], be.inf))
+    for th in s_vecs:
+        zero3 = np.zeros(3, dtype=float if be.kind == "float" else object)
+        if be.kind != "float":
+            zero3 = np.array([0 * x for x in Jw[:, 0]], dtype=object)
+        out.append(
+            PrincipalScrew(
+                pitch=be.inf,
+                joint_rates=th,
+                twist=Dual(Jw @ th, Jv @ th, _checked=True),
+                direction=_f(be, zero3),
+                point=None,
+                kind="self-motion",
+            )
+        )
+    del Ns
+    if len(out) != n:  # the counts r − k + 2k + (t − k) + s = n hold by construction
+        raise AssertionError(f"h-basis: {len(out)} screws for {n} joints")
+    pc = ()
+    if not exact and len(mus) > 1:
+        vals = [be.to_float(x) for x in sorted(mus, key=lambda x: -be.to_float(x))]
+        spread = max(abs(vals[0] - vals[-1]), max(abs(x) for x in vals))
+        pc = tuple(
+            (spread / min(abs(vals[i] - vals[j]) for j in range(len(vals)) if j != i))
+            if min(abs(vals[i] - vals[j]) for j in range(len(vals)) if j != i) > 0
+            else math.inf
+            for i in range(len(vals))
+        )
+    cond = replace(dec.cond, couplings=cos_vals, coupling_tolerance=tol_c, coupled=k, pitch_condition=pc)
     center = _common_point(be, finite)
-    return finite + infinite, center
+    return out, center, cond
 
 
 def _f(be, v):
@@ -482,31 +683,19 @@ def _common_point(be, screws):
         return None
     if len(screws) == 1:
         return screws[0].point
-    # minimise Σ |(I − d dᵀ)(x − q)|²
-    A = np.zeros((3, 3), dtype=object if be.kind != "float" else float)
-    b = np.zeros(3, dtype=object if be.kind != "float" else float)
+    # minimise Σ |(I − d dᵀ)(x − q)|²; two orthogonal lines: add the common normal's direction
+    dt = float if be.kind == "float" else object
+    A = np.zeros((3, 3), dtype=dt)
+    b = np.zeros(3, dtype=dt)
     for s in screws:
         d = s.direction
-        P = np.array([[(1 if i == j else 0) - d[i] * d[j] for j in range(3)] for i in range(3)], dtype=A.dtype)
+        P = np.array([[(1 if i == j else 0) - d[i] * d[j] for j in range(3)] for i in range(3)], dtype=dt)
         A = A + P
         b = b + P @ s.point
     if len(screws) == 2:
-        # two orthogonal lines meeting: the normal direction is free; pick the meeting point
-        A = A + np.outer(
-            _cross3(screws[0].direction, screws[1].direction), _cross3(screws[0].direction, screws[1].direction)
-        ).astype(A.dtype)
-        b = (
-            b
-            + np.outer(
-                _cross3(screws[0].direction, screws[1].direction), _cross3(screws[0].direction, screws[1].direction)
-            ).astype(A.dtype)
-            @ screws[0].point
-        )
-    x = be.solve_lstsq(A, b[:, None])[:, 0]
-    if be.kind == "sympy":
-        x = np.array([sympy.simplify(t) for t in x], dtype=object)
-    return _f(be, x)
-
-
-def _cross3(a, b):
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)
+        c = cross3(screws[0].direction, screws[1].direction)
+        C = np.outer(c, c).astype(dt)
+        A = A + C
+        b = b + C @ screws[0].point
+    x = be.solve(A, b)
+    return _f(be, [be.simplify(t) for t in x])

@@ -15,11 +15,12 @@
   :func:`sweep` classifies a grid of configurations (batched through the generated
   kernels for 2- and 3-DOF systems) and :meth:`SweepResult.plot` draws the singular sets.
 
-Tolerances: rank decisions use ``rtol`` (1e-10 for floats, 10^(10−dps) for mpmath)
-relative to reference magnitudes of Jω and Jv — those of Ĵ itself for a serial chain, and
-for a closed loop those of the terms of eq. (16) (``Jωθ`` and ``Jωφ Jηφ⁻¹ Jηθ``), so that a
-Ĵ that cancels to ~1e-17 is recognised as lost rather than rescaled into a full rank.
-SymPy input is decided exactly.
+Decisions are those of :func:`screwsym.analyze` (:mod:`screwsym.policy`): singular values of
+Jω and of B at the round-off level ``rtol`` (default ``32·max(n, 3)·eps``), relative to
+reference magnitudes of Jω and Jv — those of Ĵ itself for a serial chain, and for a closed
+loop those of the terms of eq. (16) (``Jωθ`` and ``Jωφ Jηφ⁻¹ Jηθ``), so that a Ĵ that
+cancels to ~1e-17 is recognised as lost rather than rescaled into a full rank. SymPy input
+is decided exactly.
 """
 
 from __future__ import annotations
@@ -152,8 +153,8 @@ def loss_singularity(
         expected: the generic ``(r0, t0)``; default full rank, ``(min(n, 3), min(n, 6) − r0)``
             (:func:`generic_ranks` gives a mechanism's own).
         kind: ``"float"``, ``"mpmath"`` or ``"sympy"`` (default: that of J).
-        rtol: relative rank tolerance (see the module docstring).
-        scale: ``(jw_scale, jv_scale)`` reference magnitudes; default ``max|Jω|``, ``max|Jv|``.
+        rtol: relative rank tolerance (see the module docstring); default the round-off level.
+        scale: ``(jw_scale, jv_scale)`` reference magnitudes of Jω and Jv; default those of Ĵ.
         with_analysis: also run :func:`screwsym.analyze` with the same tolerances.
     """
     Jd = from_array(J)
@@ -166,42 +167,43 @@ def loss_singularity(
     return _loss(Jd, expected, k, rtol, scale, dps, with_analysis)
 
 
+def _complement(be, M, rank: int):
+    """An orthonormal basis (columns) of the orthogonal complement of range(M) in R³ (M 3 × c)."""
+    if be.kind == "sympy":
+        return be.nullspace(M.T) if M.shape[1] else be.asarray(np.eye(3, dtype=int))
+    if M.shape[1] == 0:
+        return be.asarray(np.eye(3))
+    U, _, _ = be.svd(M)
+    return U[:, rank:]
+
+
 def _loss(Jd, expected, k, rtol, scale, dps, with_analysis):
     from .dual import to_kind
+    from .principal import decide
 
     if Jd.kind != k:
         Jd = to_kind(Jd, k)
-    be = backend_for(k, rtol)
-    Jw = be.asarray(Jd.re)
-    Jv = be.asarray(Jd.du)
+    # the decisions of analyze itself (screwsym.policy): rank of Jω, translations, self-motions
+    be, Jw, Jv, dec = decide(Jd, k, rtol, scale)
     n = Jw.shape[1]
-    sw = be.scale(Jw) if scale is None else scale[0]
-    sv = be.scale(Jv) if scale is None else scale[1]
-    N = be.nullspace(Jw, sw)  # n × m, orthonormal
-    r = n - N.shape[1]
-    S = be.nullspace(Jw.T, sw)  # 3 × (3 − r)
-    if N.shape[1]:
-        B = Jv @ N
-        U = be.nullspace(B.T, sv)  # 3 × (3 − t)
-        t = 3 - U.shape[1]
-        Z = be.nullspace(B, sv)  # m × s: combinations of null(Jω) with Jv N x = 0
-        self_m = N @ Z if Z.shape[1] else np.zeros((n, 0), dtype=N.dtype)
-    else:
-        U = be.asarray(np.eye(3))
-        t = 0
-        self_m = np.zeros((n, 0), dtype=N.dtype)
+    r = dec.r
+    T = [th for th, kd in zip(dec.thetas, dec.kinds, strict=True) if kd == "translation"]
+    selfm = [th for th, kd in zip(dec.thetas, dec.kinds, strict=True) if kd == "self-motion"]
+    t = len(T)
+    dt = float if be.kind == "float" else object
+    S = _complement(be, Jw, r)  # 3 × (3 − r): directions no attainable ω has a component along
+    BT = Jv @ np.stack(T, -1) if T else np.zeros((3, 0), dtype=dt)
+    U = _complement(be, BT, t)  # 3 × (3 − t): pure translations not attainable
+    self_m = np.stack(selfm, -1) if selfm else np.zeros((n, 0), dtype=dt)
     r0, t0 = expected if expected is not None else _full_rank_expectation(n)
     S = np.stack([be.canonical_sign(S[:, j]) for j in range(S.shape[1])], -1) if S.shape[1] else S
     U = np.stack([be.canonical_sign(U[:, j]) for j in range(U.shape[1])], -1) if U.shape[1] else U
-    ana = None
-    if with_analysis:
-        g_scale = None if scale is None else (scale[0] ** 2, scale[1])
-        ana = analyze(Jd, kind=k, dps=dps, rtol=rtol, scale=g_scale)
+    ana = analyze(Jd, kind=k, dps=dps, rtol=rtol, scale=scale) if with_analysis else None
     return LossSingularity(
         n=n,
         rotational=r,
         translational=t,
-        self_motion=n - r - t,
+        self_motion=len(selfm),
         expected=(int(r0), int(t0)),
         lost_rotational=max(0, r0 - r),
         lost_translational=max(0, t0 - t),
