@@ -20,3 +20,13 @@ Modules:
 * :mod:`.rps3` — the 3-RPS specialised: its equivalent Jacobian and ĝ in (l, θ).
 * :mod:`.singularities` — loss conditions for 2, 3 and n DOF and the 3-RPS.
 """
+
+
+class DerivationError(RuntimeError):
+    """A derivation's own check failed: the derived result is wrong and nothing is generated."""
+
+
+def check(condition, what: str) -> None:
+    """Raise :class:`DerivationError` unless ``condition`` holds (never ``assert``: ``-O`` strips it)."""
+    if not condition:
+        raise DerivationError(f"derivation check failed: {what}")

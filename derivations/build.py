@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
+import os
+import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -23,10 +25,15 @@ import sympy
 from screwsym import codegen
 from screwsym.codegen import Block, print_block, render
 
-from . import h_basis, metric, n_dof, rps3, symmetric_eigen
+from . import check, h_basis, metric, n_dof, rps3, symmetric_eigen
 
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "screwsym_kernels"
+#: Hand-written modules of the kernel package, copied verbatim (linted with the library).
+RUNTIME_SOURCES = {
+    "_runtime.py": ROOT / "derivations" / "runtime" / "_runtime.py",
+    "_policy.py": ROOT / "screwsym" / "policy.py",
+}
 
 
 # --------------------------------------------------------------------------- blocks
@@ -42,7 +49,7 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     adj = symmetric_eigen.adjugate_columns()
     oc = symmetric_eigen.orthonormal_completion()
     jr = symmetric_eigen.jacobi_rotation()
-    assert adj.identity_checked and oc.checked and jr.checked
+    check(adj.identity_checked and oc.checked and jr.checked, "adj.identity_checked and oc.checked and jr.checked")
     a00, a01, a02, a11, a12, a22 = dc.entries
     m = _S("m")
     shift = Block(
@@ -189,7 +196,7 @@ def axes_block(n: int) -> codegen.PrintedBlock:
 
 def rank_deficient_block() -> codegen.PrintedBlock:
     rd = h_basis.rank_deficient()
-    assert rd.checked
+    check(rd.checked, "rd.checked")
     outs = (("h", rd.pitch),) + tuple((f"x{i}", rd.theta[i]) for i in range(3))
     return print_block(Block("rank-2 g, coupled translation (derivations.h_basis.rank_deficient)", outs, prefix="k"))
 
@@ -240,7 +247,7 @@ def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
 def residual_matrix_block(n: int) -> codegen.PrintedBlock:
     """M = Jω Jωᵀ (derivations.n_dof.residual_cubic_matrix) and max|g| = max_j |Jω,j|²."""
     rc = n_dof.residual_cubic_matrix(4)
-    assert rc.same_charpoly
+    check(rc.same_charpoly, "rc.same_charpoly")
     Jw = codegen.matrix_symbols("w", 3, n)
     M = (Jw * Jw.T).applyfunc(sympy.expand)
     outs = [(f"m{i}{j}", M[i, j]) for i in range(3) for j in range(i, 3)]
@@ -276,7 +283,10 @@ def invariants_block(n: int) -> codegen.PrintedBlock:
         inv.append(d * d)
         # the same as the Cauchy–Binet form of derivations.n_dof (checked on the expansion)
         ref = n_dof.invariant_a3(J).expand()
-        assert sympy.expand(sympy.sympify((d * d).re) - sympy.sympify(ref.re)) == 0
+        check(
+            sympy.expand(sympy.sympify((d * d).re) - sympy.sympify(ref.re)) == 0,
+            "sympy.expand(sympy.sympify((d * d).re) - sympy.sympify(ref.re)) == 0",
+        )
     outs = []
     for k, a in enumerate(inv, 1):
         outs += [(f"a{k}", sympy.sympify(a.re)), (f"a{k}d", sympy.sympify(a.du))]
@@ -298,7 +308,12 @@ def python_files() -> dict[str, str]:
     eb = eigen_blocks()
     files = {}
     files[f"{PACKAGE}/_eigen.py"] = render("eigen.py.jinja", **eb)
-    files[f"{PACKAGE}/_runtime.py"] = render("runtime.py.jinja")
+    # the hand-written runtime and the decision policy, copied verbatim (NumPy only)
+    for name, src in RUNTIME_SOURCES.items():
+        files[f"{PACKAGE}/{name}"] = (
+            f"# Copied verbatim by derivations.build from {src.relative_to(ROOT).as_posix()}.\n"
+            "# Do not edit by hand: edit the source and run `make generate`.\n" + src.read_text(encoding="utf-8")
+        )
     kernels = [
         dict(
             function=f"omega_basis_{n}dof",
@@ -367,12 +382,22 @@ REPORTS = ("3rps", "hybrid6", "ur5", "rrr", "2r")
 
 
 def latex_files() -> dict[str, str | bytes]:
-    """``latex/<derivation>.tex`` and ``reports/<example>.tex`` with their figures."""
-    from screwsym.report import write_report
-
+    """``latex/<derivation>.tex``: the derivation documents (no kernels needed)."""
     from .documents import documents
 
-    files: dict[str, str | bytes] = {f"latex/{k}": v for k, v in documents().items()}
+    return {f"latex/{k}": v for k, v in documents().items()}
+
+
+def report_files() -> dict[str, str | bytes]:
+    """``reports/<example>.tex`` with their figures: the analyses of the built-in examples.
+
+    They use the kernels (the 3-RPS sweep), so :func:`generate` runs this in a fresh process
+    that imports the kernels it has just generated — never the installed, possibly stale or
+    missing, ``generated/``.
+    """
+    from screwsym.report import write_report
+
+    files: dict[str, str | bytes] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for name in REPORTS:
             # the 3-RPS report also maps its singular sets over two leg lengths
@@ -382,6 +407,26 @@ def latex_files() -> dict[str, str | bytes]:
             for fig in rep.figures:
                 files[f"reports/{fig.name}"] = fig.read_bytes()
     return files
+
+
+def _reports_with_fresh_kernels(kernels: dict[str, str]) -> dict[str, str | bytes]:
+    """Stage 2: write ``kernels`` to a scratch folder and build the reports in a new process on them."""
+    with tempfile.TemporaryDirectory() as tmp:
+        pkg, out = Path(tmp) / "k", Path(tmp) / "r"
+        for rel, text in kernels.items():
+            (pkg / rel).parent.mkdir(parents=True, exist_ok=True)
+            (pkg / rel).write_text(text, encoding="utf-8")
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(pkg), str(ROOT)]))
+        res = subprocess.run(
+            [sys.executable, "-m", "derivations.build", "--reports-into", str(out)],
+            cwd=ROOT,
+            env=env,
+            capture_output=True,
+            text=True,
+        )
+        if res.returncode:
+            raise RuntimeError(f"building the reports failed:\n{res.stderr[-4000:]}")
+        return {p.relative_to(out).as_posix(): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
 
 
 def compile_all(root: Path, outdir: Path) -> list[Path]:
@@ -396,13 +441,15 @@ def compile_all(root: Path, outdir: Path) -> list[Path]:
 
 def _sources_hash() -> dict[str, str]:
     paths = sorted(Path(__file__).parent.glob("*.py")) + sorted(codegen.TEMPLATES.glob("*.jinja"))
+    paths += list(RUNTIME_SOURCES.values())
     paths.append(Path(codegen.__file__))
     return {p.relative_to(ROOT).as_posix(): codegen.sha256(p.read_bytes()) for p in paths}
 
 
 def generate(out: Path) -> list[str]:
     """Write the whole generated tree into ``out``."""
-    files = {**python_files(), **latex_files()}
+    kernels = python_files()
+    files = {**kernels, **latex_files(), **_reports_with_fresh_kernels(kernels)}
     manifest = {
         "generator": "derivations.build",
         "sympy": sympy.__version__,
@@ -419,7 +466,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default=str(ROOT / "generated"), help="the generated tree (default: generated/)")
     ap.add_argument("--check", action="store_true", help="regenerate into a temporary folder and diff")
     ap.add_argument("--pdf", metavar="DIR", help="compile the generated .tex files into DIR (needs pdflatex)")
+    ap.add_argument("--reports-into", metavar="DIR", help=argparse.SUPPRESS)  # stage 2 (internal)
     args = ap.parse_args(argv)
+    if args.reports_into:
+        import screwsym_kernels
+
+        if not str(Path(screwsym_kernels.__file__).resolve()).startswith(str(Path(tempfile.gettempdir()).resolve())):
+            print(f"stage 2 would use the installed kernels {screwsym_kernels.__file__}", file=sys.stderr)
+            return 1
+        for rel, data in report_files().items():
+            p = Path(args.reports_into) / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(data if isinstance(data, bytes) else data.encode())
+        return 0
     out = Path(args.out)
     if args.pdf:
         from screwsym.latex import tex_engine
@@ -441,7 +500,12 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print(f"{out}: up to date")
         return 0
-    written = generate(out)
+    try:
+        codegen.previous_files(out)  # refuse a folder the generator did not write, before the work
+        written = generate(out)
+    except codegen.TreeError as exc:
+        print(f"--out: {exc}", file=sys.stderr)
+        return 2
     print(f"wrote {len(written)} files under {out}")
     return 0
 

@@ -13,7 +13,7 @@ import sympy
 
 from screwsym.latex import equation_lines, polynomial_lines, render_latex
 
-from . import h_basis, n_dof, one_two_dof, rps3, singularities, symmetric_eigen, three_dof
+from . import check, h_basis, n_dof, one_two_dof, rps3, singularities, symmetric_eigen, three_dof
 
 L = sympy.latex
 
@@ -89,7 +89,7 @@ def doc_one_two_dof() -> dict:
                         "eq:2dof-half",
                         note=(
                             "In the half angle (paper eqs. 7-8); the derivation checks the identity "
-                            + ("and it holds." if t.matches_paper else "and it FAILS.")
+                            + _holds(t.matches_paper, "2-DOF half-angle identity (eqs. 7-8)", "and it holds.")
                         ),
                     ),
                 ],
@@ -132,8 +132,7 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "The dual characteristic polynomial",
-                "text": "Its real part is the paper's eq. (9)"
-                + (" (checked)." if t.eq9_holds else " (the check FAILS)."),
+                "text": "Its real part is the paper's eq. (9)" + _holds(t.eq9_holds, "3-DOF eq. (9)", " (checked)."),
                 "equations": [
                     eq(r"p(\lambda)", t.charpoly_real, "eq:3dof-p", var=t.lam),
                     eq(r"p_0(\lambda)", t.charpoly_dual, "eq:3dof-p0", var=t.lam),
@@ -229,7 +228,7 @@ def doc_h_basis() -> dict:
                         r"p_0 \pm m",
                         "eq:h-roots",
                         note="The roots equal the cylindroid's "
-                        + ("(checked)." if p.matches_cylindroid else "(the check FAILS)."),
+                        + _holds(p.matches_cylindroid, "the 2-DOF pencil equals the cylindroid", "(checked)."),
                     ),
                     eq(r"p_0", p.p0, "eq:h-p0"),
                     eq(r"m", p.m, "eq:h-m"),
@@ -382,3 +381,9 @@ DOCS = {
 
 def documents() -> dict[str, str]:
     return {name: render_latex("derivation.tex.jinja", doc=f()) for name, f in DOCS.items()}
+
+
+def _holds(ok: bool, what: str, text: str) -> str:
+    """The sentence for a check that the derivation made; a failed check stops the build."""
+    check(ok, what)
+    return text

@@ -23,6 +23,8 @@ from screwsym.codegen import matrix_symbols
 from screwsym.dual import Dual, inner
 from screwsym.screws import screw
 
+from . import check
+
 
 @dataclass(frozen=True)
 class MetricDerivation:
@@ -51,7 +53,7 @@ def metric_from_jacobian(n: int) -> MetricDerivation:
     G = (J.T @ J).expand()
     g = sympy.Matrix(G.re.tolist())
     g0 = sympy.Matrix(G.du.tolist())
-    assert g == g.T and g0 == g0.T
+    check(g == g.T and g0 == g0.T, "g == g.T and g0 == g0.T")
     return MetricDerivation(n, Jw, Jv, g, g0)
 
 

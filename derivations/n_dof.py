@@ -27,6 +27,8 @@ import sympy
 from screwsym.codegen import matrix_symbols
 from screwsym.dual import Dual, charpoly, cross, det, inner
 
+from . import check
+
 
 @dataclass(frozen=True)
 class NDof:
@@ -120,11 +122,11 @@ def n_dof(checked: tuple[int, ...] = (4, 5, 6)) -> NDof:
             cp = charpoly(G)
             # det(λ̂ I − ĝ) = Σ (−1)^k âk λ̂^(n−k): coefficients beyond k = 3 vanish
             for k in range(4, n + 1):
-                assert cp.coeffs[k] == Dual(0, 0), f"â{k} ≠ 0 for n = {n}"
+                check(cp.coeffs[k] == Dual(0, 0), f"â{k} ≠ 0 for n = {n}")
             a2 = cp.coeffs[2]
             a3 = cp.coeffs[3] * (-1)
-            assert a2 == invariant_a2(J), "Cauchy–Binet â2"
-            assert a3 == invariant_a3(J), "Cauchy–Binet â3"
+            check(a2 == invariant_a2(J), "Cauchy–Binet â2")
+            check(a3 == invariant_a3(J), "Cauchy–Binet â3")
     Jw = matrix_symbols("w", 3, 3)
     Jv = matrix_symbols("v", 3, 3)
     J = Dual(np.array(Jw.tolist(), dtype=object), np.array(Jv.tolist(), dtype=object))

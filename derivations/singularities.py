@@ -27,7 +27,7 @@ import sympy
 from screwsym.codegen import matrix_symbols
 from screwsym.dual import Dual
 
-from . import n_dof, rps3, three_dof
+from . import check, n_dof, rps3, three_dof
 from .metric import unit_screw_metric
 
 
@@ -47,7 +47,7 @@ def two_dof_condition() -> TwoDofCondition:
     c, s = um.cos[(1, 2)], um.sin[(1, 2)]
     real_det = sympy.expand(um.g.det())
     cond = sympy.expand(real_det.subs(c**2, 1 - s**2))
-    assert sympy.expand(cond - s**2) == 0
+    check(sympy.expand(cond - s**2) == 0, "sympy.expand(cond - s**2) == 0")
     return TwoDofCondition(real_det, cond, c, s)
 
 
@@ -73,8 +73,11 @@ def three_dof_conditions() -> ThreeDofConditions:
     a3 = (sympy.expand(-p.coeff_monomial(1)), sympy.expand(-p0.coeff_monomial(1)))
     c12, c13, c23 = t.symbols["c"]
     S = c12**2 + c13**2 + c23**2
-    assert sympy.expand(a3[0] - (1 - S + 2 * c12 * c13 * c23)) == 0
-    assert sympy.expand(a2[0] - (3 - S)) == 0
+    check(
+        sympy.expand(a3[0] - (1 - S + 2 * c12 * c13 * c23)) == 0,
+        "sympy.expand(a3[0] - (1 - S + 2 * c12 * c13 * c23)) == 0",
+    )
+    check(sympy.expand(a2[0] - (3 - S)) == 0, "sympy.expand(a2[0] - (3 - S)) == 0")
     return ThreeDofConditions(a2, a3, a3[0], (a3[0], a2[0]), t.symbols)
 
 

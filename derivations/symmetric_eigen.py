@@ -42,6 +42,8 @@ import sympy
 
 from screwsym.codegen import sgn
 
+from . import check
+
 
 @dataclass(frozen=True)
 class DeviatoricCubic:
@@ -88,11 +90,11 @@ def deviatoric_cubic() -> DeviatoricCubic:
     B = A - mean * sympy.eye(3)
     mu = sympy.Symbol("mu", real=True)
     cp = sympy.Poly(sympy.expand((mu * sympy.eye(3) - B).det()), mu)
-    assert cp.coeff_monomial(mu**2) == 0  # B is traceless
+    check(cp.coeff_monomial(mu**2) == 0, "cp.coeff_monomial(mu**2) == 0")  # B is traceless
     p2 = sympy.expand(-cp.coeff_monomial(mu))
-    assert sympy.expand(p2 - (B * B).trace() / 2) == 0
+    check(sympy.expand(p2 - (B * B).trace() / 2) == 0, "sympy.expand(p2 - (B * B).trace() / 2) == 0")
     q = sympy.expand(-cp.coeff_monomial(1))
-    assert sympy.expand(q - B.det()) == 0
+    check(sympy.expand(q - B.det()) == 0, "sympy.expand(q - B.det()) == 0")
     # written with b_ii = a_ii − m as the kernels compute it (fewer operations, same value)
     c = sympy.symbols("c00 c01 c02 c11 c12 c22", real=True)
     C = _sym3(c)
@@ -104,12 +106,12 @@ def deviatoric_cubic() -> DeviatoricCubic:
     sub = sympy.expand(
         sympy.expand_trig(cubic.subs(mu, 2 * sympy.cos(phi)) - 2 * (sympy.cos(3 * phi) - sympy.Symbol("r")))
     )
-    assert sympy.simplify(sub) == 0
+    check(sympy.simplify(sub) == 0, "sympy.simplify(sub) == 0")
     roots = tuple(2 * sympy.cos(phi - 2 * sympy.pi * k / 3) for k in range(3))
     bs = sympy.symbols("b00 b11 b22", real=True)
     p2_shifted = (bs[0] ** 2 + bs[1] ** 2 + bs[2] ** 2) / 2 + a[1] ** 2 + a[2] ** 2 + a[4] ** 2
     back = {bs[0]: a[0] - mean, bs[1]: a[3] - mean, bs[2]: a[5] - mean}
-    assert sympy.expand(p2_shifted.subs(back) - p2) == 0
+    check(sympy.expand(p2_shifted.subs(back) - p2) == 0, "sympy.expand(p2_shifted.subs(back) - p2) == 0")
     scale = sympy.sqrt(sympy.Symbol("p2", positive=True) / 3)
     return DeviatoricCubic(a, mean, p2, p2_shifted, bs, scale, c, sympy.expand(r), roots, cubic)
 

@@ -39,6 +39,7 @@ import sympy
 
 from screwsym.dual import Dual, charpoly
 
+from . import check
 from .metric import unit_screw_metric
 
 
@@ -86,7 +87,10 @@ def three_dof() -> ThreeDof:
     eq9_holds = sympy.expand(p - eq9) == 0
     mu = sympy.Symbol("mu", real=True)
     depressed = sympy.expand(p.subs(lam, 1 + mu))
-    assert sympy.expand(depressed - (mu**3 - S * mu - 2 * c12 * c13 * c23)) == 0
+    check(
+        sympy.expand(depressed - (mu**3 - S * mu - 2 * c12 * c13 * c23)) == 0,
+        "sympy.expand(depressed - (mu**3 - S * mu - 2 * c12 * c13 * c23)) == 0",
+    )
     # Viète: μ = 2√(S/3) cos φ
     phi = sympy.Symbol("phi", real=True)
     Ss = sympy.Symbol("S", positive=True)
@@ -94,7 +98,7 @@ def three_dof() -> ThreeDof:
     dep = mu**3 - Ss * mu - q
     viete = sympy.expand(sympy.expand_trig(dep.subs(mu, 2 * sympy.sqrt(Ss / 3) * sympy.cos(phi))))
     target = sympy.expand(sympy.expand_trig(2 * (Ss / 3) ** sympy.Rational(3, 2) * sympy.cos(3 * phi) - q))
-    assert sympy.simplify(viete - target) == 0
+    check(sympy.simplify(viete - target) == 0, "sympy.simplify(viete - target) == 0")
     cos_psi = 3 * sympy.sqrt(3) * c12 * c13 * c23 / S ** sympy.Rational(3, 2)
     psi = sympy.acos(cos_psi)
     roots = tuple(1 + 2 * sympy.sqrt(S / 3) * sympy.cos((psi - 2 * sympy.pi * k) / 3) for k in range(3))
@@ -125,7 +129,7 @@ def three_dof() -> ThreeDof:
     Np = sympy.Poly(N, lam)
     N2, N1, N0 = (sympy.expand(Np.coeff_monomial(lam**k)) for k in (2, 1, 0))
     H = h1 + h2 + h3
-    assert sympy.expand(N2 - H) == 0
+    check(sympy.expand(N2 - H) == 0, "sympy.expand(N2 - H) == 0")
     N1_md = (
         -2 * H
         + c12**2 * (h1 + h2)
@@ -137,7 +141,7 @@ def three_dof() -> ThreeDof:
     dp = sympy.diff(p, lam)
     pitch = N / (lam * dp)
     # λ0 = −p0/p' and h = λ0/(2λ)
-    assert sympy.simplify(pitch - (-p0 / dp) / (2 * lam)) == 0
+    check(sympy.simplify(pitch - (-p0 / dp) / (2 * lam)) == 0, "sympy.simplify(pitch - (-p0 / dp) / (2 * lam)) == 0")
     M = lam * sympy.eye(3) - um.g
     adj = M.adjugate()
     ev = tuple(sympy.expand(adj[i, 2]) for i in range(3))

@@ -261,26 +261,34 @@ def sha256(data: str | bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+class TreeError(RuntimeError):
+    """The output folder is not a generated tree: refusing to write (and delete) there."""
+
+
 def write_tree(root: Path, files: Mapping[str, str], *, manifest: Mapping | None = None) -> list[str]:
     """Write ``files`` (relative path → text) under ``root``; remove files no longer generated.
 
-    A ``MANIFEST.json`` lists every file with its SHA-256 and the ``manifest`` fields.
-    Returns the sorted list of written paths.
+    Only files that the previous ``MANIFEST.json`` in ``root`` lists (the generator's own
+    output) are ever removed; a non-empty ``root`` without such a manifest is refused, so a
+    mistyped ``--out`` cannot wipe a folder. A new ``MANIFEST.json`` lists every file with its
+    SHA-256 and the ``manifest`` fields. Returns the sorted list of written paths.
+
+    Raises:
+        TreeError: ``root`` is a non-empty folder that the generator did not write.
     """
     root = Path(root)
+    previous = previous_files(root)
     root.mkdir(parents=True, exist_ok=True)
     entries = dict(sorted(files.items()))
     man = {
         **(dict(manifest) if manifest else {}),
-        # figures depend on the FreeType/matplotlib build: listed, not hashed (see diff_trees)
-        "files": {k: ("figure" if k.endswith(FIGURE_SUFFIXES) else sha256(v)) for k, v in entries.items()},
+        "files": {k: sha256(v) for k, v in entries.items()},
     }
     entries["MANIFEST.json"] = json.dumps(man, indent=2, sort_keys=True) + "\n"
-    keep = set(entries)
-    for path in sorted(root.rglob("*")):
-        rel = path.relative_to(root).as_posix()
-        if path.is_file() and rel not in keep and "__pycache__" not in rel:
-            path.unlink()
+    for rel in sorted(previous - set(entries)):
+        p = root / rel
+        if p.is_file():
+            p.unlink()
     for rel, text in entries.items():
         p = root / rel
         p.parent.mkdir(parents=True, exist_ok=True)
@@ -293,6 +301,28 @@ def write_tree(root: Path, files: Mapping[str, str], *, manifest: Mapping | None
         elif not any(d.iterdir()):
             d.rmdir()
     return sorted(entries)
+
+
+def previous_files(root: Path) -> set[str]:
+    """The files a previous generation listed in ``root/MANIFEST.json`` (empty for a new folder)."""
+    if not root.exists():
+        return set()
+    if not root.is_dir():
+        raise TreeError(f"{root}: not a folder")
+    man = root / "MANIFEST.json"
+    if man.is_file():
+        try:
+            data = json.loads(man.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            data = None
+        if isinstance(data, dict) and isinstance(data.get("files"), dict):
+            return {k for k in data["files"] if isinstance(k, str) and ".." not in Path(k).parts} | {"MANIFEST.json"}
+    if any(p.name != "__pycache__" for p in root.iterdir()):
+        raise TreeError(
+            f"{root}: not empty and has no generator MANIFEST.json; refusing to write a generated tree "
+            "there (give an empty or new folder)"
+        )
+    return set()
 
 
 FIGURE_SUFFIXES = (".png",)
@@ -309,7 +339,8 @@ def _tree(root: Path) -> dict[str, bytes]:
 def diff_trees(expected: Path, actual: Path, *, limit: int = 40) -> list[str]:
     """Human-readable differences between two trees (missing, extra, changed files).
 
-    Figures (``.png``) are compared by presence and non-emptiness only.
+    Every file is compared by content, figures too: matplotlib and its FreeType are pinned
+    (constraints.txt) and the figures carry no dates.
     """
     a, b = _tree(expected), _tree(actual)
     out: list[str] = []
@@ -318,10 +349,6 @@ def diff_trees(expected: Path, actual: Path, *, limit: int = 40) -> list[str]:
     for k in sorted(set(b) - set(a)):
         out.append(f"not generated any more: {k}")
     for k in sorted(set(a) & set(b)):
-        if k.endswith(FIGURE_SUFFIXES):
-            if not a[k] or not b[k]:
-                out.append(f"empty figure: {k}")
-            continue  # rasterised figures are compared by presence (their bytes vary by FreeType build)
         if a[k] != b[k]:
             try:
                 d = difflib.unified_diff(

@@ -588,7 +588,7 @@ def sweep(
     variables: dict[int, np.ndarray] | list[tuple[int, np.ndarray]],
     *,
     base=None,
-    rtol: float = 1e-10,
+    rtol: float | None = None,
     progress: bool | None = None,
     expected=None,
     refine: int = 14,
@@ -600,7 +600,8 @@ def sweep(
         mech: a name, a serial chain or a closed-loop mechanism.
         variables: ``{index: values}`` for one or two swept actuated (joint) variables.
         base: the configuration of the other variables (default: the default one).
-        rtol: the rank tolerance of the DOF counts.
+        rtol: the rank tolerance of the DOF counts (default: the policy's round-off level, as
+            :func:`classify`).
         progress: show a progress bar (default: when there are more than 2000 points).
         refine: bisection steps locating where the assembly branch ends between an
             assembled grid point and a neighbour it cannot reach (0: off); the results are
@@ -744,7 +745,8 @@ def sweep(
                 boundary.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
         bar.update(total - bar.n)
     bar.close()
-    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > rtol if not serial else True)
+    gain_tol = rtol if rtol is not None else 1e-12
+    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > gain_tol if not serial else True)
     rot = np.full(shape, -1, dtype=int)
     tra = np.full(shape, -1, dtype=int)
     slf = np.full(shape, -1, dtype=int)
@@ -764,10 +766,11 @@ def sweep(
             N = vt[:, r0:, :].transpose(0, 2, 1)
             sb = _svals(V @ N)
             tra_m[ok] = (sb[:, t0 - 1] if sb.shape[1] >= t0 else np.zeros(len(A))) / R[:, 1]
-        # the DOF counts through the generated kernels (relative to max|g| and max|Jv|)
+        # the DOF counts through the generated kernels: the policy's decisions, with the same
+        # reference magnitudes (eq. 16's terms) as classify()
         import screwsym_kernels as K
 
-        kinds = K.omega_basis_ndof(np.concatenate([A, V], axis=-2), rtol=rtol).kinds
+        kinds = K.omega_basis_ndof(np.concatenate([A, V], axis=-2), rtol=rtol, reference=R).kinds
         rot[ok] = (kinds == K.KIND_SCREW).sum(axis=-1)
         tra[ok] = (kinds == K.KIND_TRANSLATION).sum(axis=-1)
         slf[ok] = (kinds == K.KIND_SELF_MOTION).sum(axis=-1)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 
+import mpmath
 import numpy as np
 import pytest
 import screwsym_kernels as K
@@ -16,10 +17,10 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
+from screwsym_kernels import InputError, ShapeError, SingularConfigurationError
 from screwsym_kernels._eigen import eigh2, eigh3
 
 from screwsym import analyze, jacobians
-from screwsym.errors import InputError, ShapeError, SingularConfigurationError
 from screwsym.jacobians import to_array
 from screwsym.mechanisms import default_jacobian, get
 
@@ -80,16 +81,41 @@ def test_omega_basis_accuracy(name, n):
     assert worst.get("twist", 0.0) <= C, worst
 
 
-def test_omega_basis_clusters_follow_library_convention():
-    """A repeated eigenvalue's basis diagonalises g0 on the eigenspace, as screwsym.analyze does."""
+def test_close_eigenvalues_are_not_merged_and_the_decision_is_the_librarys():
+    """Eigenvalues 1e-12 apart (≈ 3000 ε‖g‖) are distinct for the policy: neither the kernel nor
+    analyze treats them as repeated, and both report the computed values."""
     rng = np.random.default_rng(5)
     for J in family("gap1e-12", rng, 10, 3):
         res = K.omega_basis_3dof(J)
         a = analyze(J)
-        assert res.repeated.any()
-        assert np.array_equal(res.repeated, np.array([m.repeated for m in a.omega_basis]))
+        assert not res.repeated.any()
+        assert not any(m.repeated for m in a.omega_basis)
+        lam = np.array([float(m.eigenvalue[0]) for m in a.omega_basis])
+        ref = _mp_eigvals(J)
+        assert np.abs(res.eigenvalues - ref).max() <= 64 * EPS * ref.max()
+        assert np.abs(lam - ref).max() <= 64 * EPS * ref.max()
+        assert abs(res.eigenvalues[1] - res.eigenvalues[2]) > 1e-13
+
+
+def _mp_eigvals(J):
+    with mpmath.workdps(50):
+        Jw = mpmath.matrix(J[:3].tolist())
+        w = mpmath.eigsy(Jw.T * Jw, eigvals_only=True)
+        return np.array(sorted((float(x) for x in w), reverse=True))
+
+
+def test_repeated_eigenvalues_diagonalise_g0_like_the_library():
+    """Exactly repeated eigenvalues (orthogonal unit columns in a random frame): the kernel and
+    analyze both flag them and pick the basis diagonalising g0 on the eigenspace."""
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        R = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+        J = np.concatenate([R @ np.diag([1.0, 2.0, 2.0]), rng.standard_normal((3, 3))])
+        res = K.omega_basis_3dof(J)
+        a = analyze(J)
+        assert res.repeated.tolist() == [m.repeated for m in a.omega_basis] == [True, True, False]
         for k, m in enumerate(a.omega_basis):
-            assert np.allclose(res.joint_rates[:, k], m.joint_rates, atol=1e-7)
+            assert np.allclose(res.joint_rates[:, k], m.joint_rates, atol=1e-9)
             assert res.dual_parts[k] == pytest.approx(float(m.eigenvalue[1]), abs=1e-9)
 
 

@@ -5,10 +5,20 @@
 
 Every kernel is batched over leading axes, validates its input and documents its behaviour
 at degenerate inputs; ``tests/test_kernels.py`` checks each against mpmath at 50 digits.
-Regenerate with ``make generate``; never edit these files.
+The package imports NumPy alone. Its decisions are ``_policy.py``, a verbatim copy of
+``screwsym/policy.py``. Regenerate with ``make generate``; never edit these files.
 """
 
-from ._runtime import KIND_SCREW, KIND_SELF_MOTION, KIND_TRANSLATION, HBasis, OmegaBasis
+from ._runtime import (
+    KIND_SCREW,
+    KIND_SELF_MOTION,
+    KIND_TRANSLATION,
+    HBasis,
+    InputError,
+    OmegaBasis,
+    ShapeError,
+    SingularConfigurationError,
+)
 from .omega_basis import omega_basis_2dof, omega_basis_3dof
 from .h_basis import h_basis_2dof, h_basis_3dof
 from .rps3 import rps3_jacobian, rps3_omega_basis
@@ -16,6 +26,9 @@ from .loss import loss_invariants_2dof, loss_invariants_3dof, rps3_gain_measure,
 from .omega_ndof import omega_basis_4dof, omega_basis_5dof, omega_basis_6dof, omega_basis_ndof
 
 __all__ = [
+    "InputError",
+    "ShapeError",
+    "SingularConfigurationError",
     "OmegaBasis",
     "HBasis",
     "KIND_SCREW",

@@ -13,91 +13,81 @@ as :func:`screwsym.analyze`.
 import numpy as np
 
 from ._eigen import eigh2, eigh3
+from ._policy import rank_tolerance
 from ._runtime import (
     CHUNK,
+    KIND_SCREW,
     HBasis,
-    as_batch,
     canonical_sign,
     check_columns,
-    check_rtol,
+    column_exponents,
     components,
+    h_rows,
+    jacobian_batch,
+    resolve_rtol,
     rows_first,
-    sym_stack,
 )
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
 
 
-def _rank_deficient_3dof(l1, l2, a11, a12, a22, b1, b2):
-    """Rank-2 g, coupled translation: the one finite pitch and its (unnormalised) θ."""
-    # -- rank-2 g, coupled translation (derivations.h_basis.rank_deficient) (ops: 42)
-    _k0 = b1 * b1
-    _k1 = _k0 * l2
-    _k2 = b2 * b2
-    _k3 = _k2 * l1
-    _k4 = a12 * b2
-    _k5 = _k4 - a22 * b1
-    _k6 = a12 * b1
-    _k7 = -_k6 + a11 * b2
-    h = (1.0 / 2.0) * (-_k5 * b1 + _k7 * b2) / (_k1 + _k3)
-    x0 = -b2
-    x1 = b1
-    x2 = (
-        -b1 * (_k6 + a22 * b2)
-        + b2 * (_k4 + a11 * b1)
-        + 2.0 * (-_k5 * b1 + _k7 * b2) * (-b1 * b2 * l1 + b1 * b2 * l2) / (2.0 * _k1 + 2.0 * _k3)
-    ) / (_k0 + _k2)
-
-    return h, x0, x1, x2
-
-
-def h_basis_2dof(jacobian, *, rtol=1e-10):
+def h_basis_2dof(jacobian, *, rtol=None, reference=None):
     """Ball's principal screws of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
     Derivation: derivations.h_basis.reduction, derivations.h_basis.rank_deficient, derivations.symmetric_eigen.
 
     Args:
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
-        rtol: relative tolerance for the rank of g (of ``max|g|``), for the coupling of a
-            translation (of ``max|g0|``) and for a self-motion (of ``max|Jv|``).
+        rtol: relative tolerance of the decisions (``_policy``); default the round-off level.
+        reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
 
     Returns:
-        :class:`HBasis`; finite pitches decreasing, then ``-inf, +inf`` for a translation
-        coupled to the screws, then ``+inf`` for an uncoupled one.
+        :class:`HBasis`, always 2 screws: finite pitches decreasing, then ``-inf, +inf``
+        for a translation coupled to the screws, then ``+inf`` for an uncoupled one, then
+        the self-motions (``kinds``).
 
-    Degenerate inputs: g of rank 1 (one pure translation) is handled in closed
-    form; rows where g has rank ≤ 0 (at most 0 rotational DOF) are
-    computed by :func:`screwsym.analyze` (exact pencil split; slower, same conventions).
-    Points of infinite-pitch screws are NaN (there is no axis): use ``finite``.
+    The screw system depends only on the span of the columns, so each column is first
+    scaled by the power of two at its largest entry (exact): ``J → J·D`` changes nothing.
+    Rows where Jω has not full column rank (pure translations, self-motions) go through
+    ``_runtime.h_rows`` (the library's algorithm). Points of infinite-pitch screws are NaN
+    (there is no axis): use ``finite``.
 
     Raises:
-        ShapeError: wrong shape. InputError: non-finite entries or an all-zero column.
+        ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
+            configuration whose largest entry is outside 1e-150..1e150.
         ValueError: ``rtol`` outside (0, 1).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 2))
-    rtol = check_rtol(rtol)
+    J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
+    rtol = resolve_rtol(rtol, 2)
     N = J.shape[0]
     pitch = np.empty((2, N))
     theta = np.empty((2, 2, N))
     twist = np.empty((6, 2, N))
     direction = np.empty((3, 2, N))
     point = np.empty((3, 2, N))
+    kinds = np.empty((2, N), dtype=np.int8)
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _h_basis_2dof_chunk(X, rtol, pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s])
+        _h_basis_2dof_chunk(
+            X, rtol, ref[s], pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s], kinds[:, s]
+        )
     return HBasis(
         rows_first(pitch, batch, (2,)),
         rows_first(theta, batch, (2, 2)),
-        rows_first(twist, batch, (6, 2)),
+        rows_first(np.ldexp(twist, e), batch, (6, 2)),
         rows_first(direction, batch, (3, 2)),
         rows_first(point, batch, (3, 2)),
         rows_first(np.isfinite(pitch), batch, (2,)),
+        rows_first(kinds, batch, (2,)),
     )
 
 
-def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
+def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, kinds):
+    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
+    ec = column_exponents(X0)
+    X = np.ldexp(X0, -ec[None])
     w00 = X[0, 0]
     v00 = X[3, 0]
     w01 = X[0, 1]
@@ -119,12 +109,12 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
 
     l0, l1, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
-    scale = np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.abs(gr01))
-    tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    # g is singular when its smallest eigenvalue is 0 within tol (g is positive semi-definite)
-    singular = l1 <= tol
-    rs0 = 1.0 / np.sqrt(np.where(singular, 1.0, l0))
-    rs1 = 1.0 / np.sqrt(np.where(singular, 1.0, l1))
+    # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
+    sv0 = np.sqrt((w00 * q00 + w01 * q10) ** 2 + (w10 * q00 + w11 * q10) ** 2 + (w20 * q00 + w21 * q10) ** 2)
+    sv1 = np.sqrt((w00 * q01 + w01 * q11) ** 2 + (w10 * q01 + w11 * q11) ** 2 + (w20 * q01 + w21 * q11) ** 2)
+    singular = ~(sv1 > rank_tolerance(sv0, rtol, 0.0))
+    rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
+    rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 39)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -149,19 +139,13 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
 
     pitch[0] = 0.5 * e0
     pitch[1] = 0.5 * e1
-    if singular.any():
-        i = np.flatnonzero(singular)
-        L = np.stack([l0[i], l1[i]], -1)
-        Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
-        G0 = sym_stack([gd00[i], gd01[i], gd11[i]], 2)
-        P = np.empty((len(i), 2))
-        T = np.empty((len(i), 2, 2))
-        _singular_2(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
-        pitch[:, i] = P.T
-        th00[i] = T[:, 0, 0]
-        th01[i] = T[:, 0, 1]
-        th10[i] = T[:, 1, 0]
-        th11[i] = T[:, 1, 1]
+    # back to the joint rates of J: θ = D θ̃
+    dc = np.ldexp(1.0, -ec[0])
+    th00 = th00 * dc
+    th01 = th01 * dc
+    dc = np.ldexp(1.0, -ec[1])
+    th10 = th10 * dc
+    th11 = th11 * dc
     # unit θ with the sign convention
     nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10)
     sg = canonical_sign(th00, th10) * nrm
@@ -175,6 +159,19 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     theta[0, 1] = t01
     t11 = th11 * sg
     theta[1, 1] = t11
+    X = X0
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
     # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 104)
     _xden0 = (
         ((t00 * w00 + t10 * w01) * (t00 * w00 + t10 * w01))
@@ -229,6 +226,7 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     pt1_1 = _x17 * (-_x11 * _x6 + _x8 * _x9)
     pt2_1 = _x17 * (_x10 * _x6 - _x7 * _x9)
 
+    kinds[:] = KIND_SCREW
     twist[0, 0] = om0_0
     twist[3, 0] = vel0_0
     direction[0, 0] = dir0_0
@@ -254,56 +252,74 @@ def _h_basis_2dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     direction[2, 1] = dir2_1
     point[2, 1] = pt2_1
     if singular.any():
-        _infinite_axes(X, rtol, i, pitch, twist, direction, point)
+        # pure translations or self-motions in the system: the policy's per-row route
+        i = np.flatnonzero(singular)
+        out = h_rows(X0[..., i].transpose(2, 0, 1), rtol, ref[i])
+        pitch[:, i] = out[0].T
+        theta[..., i] = out[1].transpose(1, 2, 0)
+        twist[..., i] = out[2].transpose(1, 2, 0)
+        direction[..., i] = out[3].transpose(1, 2, 0)
+        point[..., i] = out[4].transpose(1, 2, 0)
+        kinds[:, i] = out[5].T
 
 
-def h_basis_3dof(jacobian, *, rtol=1e-10):
+def h_basis_3dof(jacobian, *, rtol=None, reference=None):
     """Ball's principal screws of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
     Derivation: derivations.h_basis.reduction, derivations.h_basis.rank_deficient, derivations.symmetric_eigen.
 
     Args:
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.
-        rtol: relative tolerance for the rank of g (of ``max|g|``), for the coupling of a
-            translation (of ``max|g0|``) and for a self-motion (of ``max|Jv|``).
+        rtol: relative tolerance of the decisions (``_policy``); default the round-off level.
+        reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
 
     Returns:
-        :class:`HBasis`; finite pitches decreasing, then ``-inf, +inf`` for a translation
-        coupled to the screws, then ``+inf`` for an uncoupled one.
+        :class:`HBasis`, always 3 screws: finite pitches decreasing, then ``-inf, +inf``
+        for a translation coupled to the screws, then ``+inf`` for an uncoupled one, then
+        the self-motions (``kinds``).
 
-    Degenerate inputs: g of rank 2 (one pure translation) is handled in closed
-    form; rows where g has rank ≤ 1 (at most 1 rotational DOF) are
-    computed by :func:`screwsym.analyze` (exact pencil split; slower, same conventions).
-    Points of infinite-pitch screws are NaN (there is no axis): use ``finite``.
+    The screw system depends only on the span of the columns, so each column is first
+    scaled by the power of two at its largest entry (exact): ``J → J·D`` changes nothing.
+    Rows where Jω has not full column rank (pure translations, self-motions) go through
+    ``_runtime.h_rows`` (the library's algorithm). Points of infinite-pitch screws are NaN
+    (there is no axis): use ``finite``.
 
     Raises:
-        ShapeError: wrong shape. InputError: non-finite entries or an all-zero column.
+        ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
+            configuration whose largest entry is outside 1e-150..1e150.
         ValueError: ``rtol`` outside (0, 1).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 3))
-    rtol = check_rtol(rtol)
+    J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
+    rtol = resolve_rtol(rtol, 3)
     N = J.shape[0]
     pitch = np.empty((3, N))
     theta = np.empty((3, 3, N))
     twist = np.empty((6, 3, N))
     direction = np.empty((3, 3, N))
     point = np.empty((3, 3, N))
+    kinds = np.empty((3, N), dtype=np.int8)
     for start in range(0, N, CHUNK):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _h_basis_3dof_chunk(X, rtol, pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s])
+        _h_basis_3dof_chunk(
+            X, rtol, ref[s], pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s], kinds[:, s]
+        )
     return HBasis(
         rows_first(pitch, batch, (3,)),
         rows_first(theta, batch, (3, 3)),
-        rows_first(twist, batch, (6, 3)),
+        rows_first(np.ldexp(twist, e), batch, (6, 3)),
         rows_first(direction, batch, (3, 3)),
         rows_first(point, batch, (3, 3)),
         rows_first(np.isfinite(pitch), batch, (3,)),
+        rows_first(kinds, batch, (3,)),
     )
 
 
-def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
+def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, kinds):
+    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
+    ec = column_exponents(X0)
+    X = np.ldexp(X0, -ec[None])
     w00 = X[0, 0]
     v00 = X[3, 0]
     w01 = X[0, 1]
@@ -337,16 +353,26 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
     l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
-    scale = np.maximum(
-        np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.maximum(np.abs(gr22), np.abs(gr01))),
-        np.maximum(np.abs(gr02), np.abs(gr12)),
+    # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
+    sv0 = np.sqrt(
+        (w00 * q00 + w01 * q10 + w02 * q20) ** 2
+        + (w10 * q00 + w11 * q10 + w12 * q20) ** 2
+        + (w20 * q00 + w21 * q10 + w22 * q20) ** 2
     )
-    tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    # g is singular when its smallest eigenvalue is 0 within tol (g is positive semi-definite)
-    singular = l2 <= tol
-    rs0 = 1.0 / np.sqrt(np.where(singular, 1.0, l0))
-    rs1 = 1.0 / np.sqrt(np.where(singular, 1.0, l1))
-    rs2 = 1.0 / np.sqrt(np.where(singular, 1.0, l2))
+    sv1 = np.sqrt(
+        (w00 * q01 + w01 * q11 + w02 * q21) ** 2
+        + (w10 * q01 + w11 * q11 + w12 * q21) ** 2
+        + (w20 * q01 + w21 * q11 + w22 * q21) ** 2
+    )
+    sv2 = np.sqrt(
+        (w00 * q02 + w01 * q12 + w02 * q22) ** 2
+        + (w10 * q02 + w11 * q12 + w12 * q22) ** 2
+        + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
+    )
+    singular = ~(sv2 > rank_tolerance(sv0, rtol, 0.0))
+    rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
+    rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
+    rs2 = 1.0 / np.where(singular, 1.0, sv2)  # 1/√λ with λ = |Jωq|² (accurate when small)
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 148)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -462,31 +488,19 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     pitch[0] = 0.5 * e0
     pitch[1] = 0.5 * e1
     pitch[2] = 0.5 * e2
-    if singular.any():
-        i = np.flatnonzero(singular)
-        L = np.stack([l0[i], l1[i], l2[i]], -1)
-        Q = np.stack(
-            [
-                np.stack([q00[i], q01[i], q02[i]], -1),
-                np.stack([q10[i], q11[i], q12[i]], -1),
-                np.stack([q20[i], q21[i], q22[i]], -1),
-            ],
-            -2,
-        )
-        G0 = sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
-        P = np.empty((len(i), 3))
-        T = np.empty((len(i), 3, 3))
-        _singular_3(X[..., i].transpose(2, 0, 1), rtol, L, Q, G0, tol[i], P, T)
-        pitch[:, i] = P.T
-        th00[i] = T[:, 0, 0]
-        th01[i] = T[:, 0, 1]
-        th02[i] = T[:, 0, 2]
-        th10[i] = T[:, 1, 0]
-        th11[i] = T[:, 1, 1]
-        th12[i] = T[:, 1, 2]
-        th20[i] = T[:, 2, 0]
-        th21[i] = T[:, 2, 1]
-        th22[i] = T[:, 2, 2]
+    # back to the joint rates of J: θ = D θ̃
+    dc = np.ldexp(1.0, -ec[0])
+    th00 = th00 * dc
+    th01 = th01 * dc
+    th02 = th02 * dc
+    dc = np.ldexp(1.0, -ec[1])
+    th10 = th10 * dc
+    th11 = th11 * dc
+    th12 = th12 * dc
+    dc = np.ldexp(1.0, -ec[2])
+    th20 = th20 * dc
+    th21 = th21 * dc
+    th22 = th22 * dc
     # unit θ with the sign convention
     nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
     sg = canonical_sign(th00, th10, th20) * nrm
@@ -512,6 +526,25 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     theta[1, 2] = t12
     t22 = th22 * sg
     theta[2, 2] = t22
+    X = X0
+    w00 = X[0, 0]
+    v00 = X[3, 0]
+    w01 = X[0, 1]
+    v01 = X[3, 1]
+    w02 = X[0, 2]
+    v02 = X[3, 2]
+    w10 = X[1, 0]
+    v10 = X[4, 0]
+    w11 = X[1, 1]
+    v11 = X[4, 1]
+    w12 = X[1, 2]
+    v12 = X[4, 2]
+    w20 = X[2, 0]
+    v20 = X[5, 0]
+    w21 = X[2, 1]
+    v21 = X[5, 1]
+    w22 = X[2, 2]
+    v22 = X[5, 2]
     # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
     _xden0 = (
         ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
@@ -592,6 +625,7 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
     pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
 
+    kinds[:] = KIND_SCREW
     twist[0, 0] = om0_0
     twist[3, 0] = vel0_0
     direction[0, 0] = dir0_0
@@ -629,98 +663,12 @@ def _h_basis_3dof_chunk(X, rtol, pitch, theta, twist, direction, point):
     direction[2, 2] = dir2_2
     point[2, 2] = pt2_2
     if singular.any():
-        _infinite_axes(X, rtol, i, pitch, twist, direction, point)
-
-
-def _infinite_axes(X, rtol, rows, pitch, twist, direction, point):
-    """Infinite-pitch screws: the twist is the pure translation 0 + ε Jvθ, there is no axis point."""
-    for c in range(pitch.shape[0]):
-        inf = ~np.isfinite(pitch[c, rows])
-        if not inf.any():
-            continue
-        r = rows[inf]
-        v = twist[3:, c, r]
-        jv_scale = np.abs(X[3:, :, r]).reshape(-1, len(r)).max(axis=0)
-        vn = np.sqrt((v * v).sum(axis=0))
-        selfm = vn <= rtol * np.maximum(jv_scale, np.finfo(float).tiny)
-        twist[:3, c, r] = 0.0
-        twist[3:, c, r] = np.where(selfm, 0.0, v)
-        direction[:, c, r] = np.where(selfm, 0.0, v / np.where(selfm, 1.0, vn))
-        point[:, c, r] = np.nan
-
-
-def _couplings(G0, Q, rtol, m):
-    """``A = Rᵀg0R``, ``b = Rᵀg0z`` (z the last column) and whether b is 0 (relative to max|g0|)."""
-    Gq = np.einsum("kij,kjc->kic", G0, Q)
-    M = np.einsum("kia,kic->kac", Q, Gq)
-    A = M[:, :m, :m]
-    b = M[:, :m, m]
-    g0_scale = np.abs(G0).reshape(len(G0), -1).max(axis=1)
-    coupled = np.sqrt((b * b).sum(axis=1)) > rtol * np.maximum(g0_scale, np.finfo(float).tiny)
-    return A, b, coupled
-
-
-def _singular_3(J, rtol, lam, Q, G0, tol, pitch, theta):
-    zero = lam <= tol[:, None]
-    nz = zero.sum(axis=1)
-    one = nz == 1
-    if one.any():
-        idx = np.flatnonzero(one)
-        Qs, ls = Q[idx], lam[idx]
-        A, b, coupled = _couplings(G0[idx], Qs, rtol, 2)
-        P = np.full((len(idx), 3), np.nan)
-        T = np.zeros((len(idx), 3, 3))
-        c = coupled
-        if c.any():
-            h, x0, x1, x2 = _rank_deficient_3dof(
-                ls[c, 0], ls[c, 1], A[c, 0, 0], A[c, 0, 1], A[c, 1, 1], b[c, 0], b[c, 1]
-            )
-            P[c] = np.stack([h, np.full_like(h, -np.inf), np.full_like(h, np.inf)], -1)
-            T[c, :, 0] = np.einsum("kij,kj->ki", Qs[c], np.stack([x0, x1, x2], -1))
-            T[c, :, 1] = T[c, :, 2] = Qs[c, :, 2]
-        u = ~coupled
-        if u.any():
-            r0 = 1.0 / np.sqrt(ls[u, 0])
-            r1 = 1.0 / np.sqrt(ls[u, 1])
-            e0, e1, p00, p10, p01, p11 = eigh2(A[u, 0, 0] * r0 * r0, A[u, 0, 1] * r0 * r1, A[u, 1, 1] * r1 * r1)
-            P[u] = np.stack([0.5 * e0, 0.5 * e1, np.full_like(e0, np.inf)], -1)
-            R = Qs[u][:, :, :2]
-            T[u, :, 0] = np.einsum("kij,kj->ki", R, np.stack([p00 * r0, p10 * r1], -1))
-            T[u, :, 1] = np.einsum("kij,kj->ki", R, np.stack([p01 * r0, p11 * r1], -1))
-            T[u, :, 2] = Qs[u, :, 2]
-        pitch[idx] = P
-        theta[idx] = T
-    _fallback(J, rtol, nz >= 2, pitch, theta)
-
-
-def _singular_2(J, rtol, lam, Q, G0, tol, pitch, theta):
-    zero = lam <= tol[:, None]
-    nz = zero.sum(axis=1)
-    one = nz == 1
-    if one.any():
-        idx = np.flatnonzero(one)
-        Qs, ls = Q[idx], lam[idx]
-        A, b, coupled = _couplings(G0[idx], Qs, rtol, 1)
-        P = np.where(
-            coupled[:, None],
-            np.stack([np.full(len(idx), -np.inf), np.full(len(idx), np.inf)], -1),
-            np.stack([A[:, 0, 0] / (2.0 * ls[:, 0]), np.full(len(idx), np.inf)], -1),
-        )
-        T = np.empty((len(idx), 2, 2))
-        T[:, :, 0] = np.where(coupled[:, None], Qs[:, :, 1], Qs[:, :, 0])
-        T[:, :, 1] = Qs[:, :, 1]
-        pitch[idx] = P
-        theta[idx] = T
-    _fallback(J, rtol, nz >= 2, pitch, theta)
-
-
-def _fallback(J, rtol, rows, pitch, theta):
-    """Rank ≤ n − 2: the exact pencil split of :func:`screwsym.analyze`, row by row."""
-    if not rows.any():
-        return
-    from screwsym.principal import analyze
-
-    for i in np.flatnonzero(rows):
-        a = analyze(J[i], kind="float", rtol=rtol)
-        pitch[i] = [float(s.pitch) for s in a.h_basis]
-        theta[i] = np.stack([np.asarray(s.joint_rates, dtype=float) for s in a.h_basis], -1)
+        # pure translations or self-motions in the system: the policy's per-row route
+        i = np.flatnonzero(singular)
+        out = h_rows(X0[..., i].transpose(2, 0, 1), rtol, ref[i])
+        pitch[:, i] = out[0].T
+        theta[..., i] = out[1].transpose(1, 2, 0)
+        twist[..., i] = out[2].transpose(1, 2, 0)
+        direction[..., i] = out[3].transpose(1, 2, 0)
+        point[..., i] = out[4].transpose(1, 2, 0)
+        kinds[:, i] = out[5].T

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._runtime import CHUNK, as_batch, components
+from ._runtime import CHUNK, as_batch, components, jacobian_batch
 
 __all__ = ["loss_invariants_2dof", "loss_invariants_3dof", "rps3_gain_measure", "LossInvariants"]
 
@@ -36,8 +36,12 @@ def loss_invariants_2dof(jacobian):
     """The dual invariants â1..â2 of ĝ for 2-DOF Jacobians ``(..., 6, 2)``.
 
     Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities. Returns :class:`LossInvariants`.
+
+    Each configuration is scaled by the power of two at its largest entry (exact) and âk
+    scaled back by 4^(k·e); âk grows as |J|^(2k), so the accepted largest entry is
+    1e-75..1e75 (outside it âk would under- or overflow: an InputError).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 2))
+    J, e, batch, _ = jacobian_batch("jacobian", jacobian, 2, lo=1e-75, hi=1e75)
     N = J.shape[0]
     re = np.empty((2, N))
     du = np.empty((2, N))
@@ -69,10 +73,10 @@ def loss_invariants_2dof(jacobian):
             + 2.0 * _i2 * (v10 * w21 - v11 * w20 - v20 * w11 + v21 * w10)
         )
 
-        re[0, s] = a1
-        du[0, s] = a1d
-        re[1, s] = a2
-        du[1, s] = a2d
+        re[0, s] = np.ldexp(a1, 2 * e[s])
+        du[0, s] = np.ldexp(a1d, 2 * e[s])
+        re[1, s] = np.ldexp(a2, 4 * e[s])
+        du[1, s] = np.ldexp(a2d, 4 * e[s])
     return LossInvariants(np.moveaxis(re, -1, 0).reshape(batch + (2,)), np.moveaxis(du, -1, 0).reshape(batch + (2,)))
 
 
@@ -80,8 +84,12 @@ def loss_invariants_3dof(jacobian):
     """The dual invariants â1..â3 of ĝ for 3-DOF Jacobians ``(..., 6, 3)``.
 
     Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities. Returns :class:`LossInvariants`.
+
+    Each configuration is scaled by the power of two at its largest entry (exact) and âk
+    scaled back by 4^(k·e); âk grows as |J|^(2k), so the accepted largest entry is
+    1e-50..1e50 (outside it âk would under- or overflow: an InputError).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 3))
+    J, e, batch, _ = jacobian_batch("jacobian", jacobian, 3, lo=1e-50, hi=1e50)
     N = J.shape[0]
     re = np.empty((3, N))
     du = np.empty((3, N))
@@ -167,12 +175,12 @@ def loss_invariants_3dof(jacobian):
         a3 = _i12 * _i12
         a3d = 2.0 * _i12 * (_i0 * v22 + _i10 * w12 + _i11 * w02 + _i2 * v12 + _i6 * v02 + _i9 * w22)
 
-        re[0, s] = a1
-        du[0, s] = a1d
-        re[1, s] = a2
-        du[1, s] = a2d
-        re[2, s] = a3
-        du[2, s] = a3d
+        re[0, s] = np.ldexp(a1, 2 * e[s])
+        du[0, s] = np.ldexp(a1d, 2 * e[s])
+        re[1, s] = np.ldexp(a2, 4 * e[s])
+        du[1, s] = np.ldexp(a2d, 4 * e[s])
+        re[2, s] = np.ldexp(a3, 6 * e[s])
+        du[2, s] = np.ldexp(a3d, 6 * e[s])
     return LossInvariants(np.moveaxis(re, -1, 0).reshape(batch + (3,)), np.moveaxis(du, -1, 0).reshape(batch + (3,)))
 
 

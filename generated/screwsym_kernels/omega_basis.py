@@ -13,49 +13,50 @@ and ``derivations/three_dof.py`` (eqs. 7–12). Conventions and degenerate input
 import numpy as np
 
 from ._eigen import eigh2, eigh3
+from ._policy import cluster_tolerance, rank_tolerance
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
-    KIND_SELF_MOTION,
-    KIND_TRANSLATION,
     OmegaBasis,
-    as_batch,
     canonical_sign,
     check_columns,
-    check_rtol,
     components,
-    rotate_clusters,
+    jacobian_batch,
+    omega_rows,
+    resolve_rtol,
     rows_first,
-    sym_stack,
 )
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 
 
-def omega_basis_2dof(jacobian, *, rtol=1e-10):
+def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
     Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen, derivations.one_two_dof.two_dof.
 
     Args:
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
-        rtol: relative tolerance for zero and repeated eigenvalues (of ``max|g|``) and for
-            self-motions (of ``max|Jv|``).
+        rtol: relative tolerance of the decisions (``_policy``); default the round-off level
+            ``32 · max(n, 3) · eps``.
+        reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
+            (a closed loop's terms of eq. 16), for the rank decisions.
 
     Returns:
         :class:`OmegaBasis` with arrays shaped by the leading axes of ``jacobian``.
 
-    Degenerate inputs (documented behaviour, never NaN): a zero eigenvalue gives a pure
-    translation (λ = λ0 = 0, pitch ``inf``, twist ``0 + ε Jvθ``; ``Ĵθ = 0`` is a
-    self-motion with a zero twist); repeated eigenvalues get the basis that diagonalises
-    ``g0`` (``JvᵀJv`` for translations) and ``repeated`` set.
+    Degenerate inputs (documented behaviour, never NaN): a pure translation has pitch
+    ``inf`` and twist ``Ĵθ`` (its ω is round-off), a self-motion too (its whole twist is
+    round-off); repeated eigenvalues get the basis that diagonalises ``g0`` (``JvᵀJv`` for
+    translations) and ``repeated`` set. These rows go through ``_runtime.omega_rows``.
 
     Raises:
-        ShapeError: wrong shape. InputError: non-finite entries or an all-zero column.
+        ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
+            configuration whose largest entry is outside 1e-150..1e150.
         ValueError: ``rtol`` outside (0, 1).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 2))
-    rtol = check_rtol(rtol)
+    J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
+    rtol = resolve_rtol(rtol, 2)
     N = J.shape[0]
     # component-major buffers: every entry is a contiguous row of N values
     lam = np.empty((2, N))
@@ -70,20 +71,30 @@ def omega_basis_2dof(jacobian, *, rtol=1e-10):
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
         _omega_basis_2dof_chunk(
-            X, rtol, lam[:, s], lam0[:, s], pitch[:, s], theta[..., s], twist[..., s], kinds[:, s], repeated[:, s]
+            X,
+            rtol,
+            ref[s],
+            lam[:, s],
+            lam0[:, s],
+            pitch[:, s],
+            theta[..., s],
+            twist[..., s],
+            kinds[:, s],
+            repeated[:, s],
         )
+    # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
-        rows_first(lam, batch, (2,)),
-        rows_first(lam0, batch, (2,)),
+        rows_first(np.ldexp(lam, 2 * e), batch, (2,)),
+        rows_first(np.ldexp(lam0, 2 * e), batch, (2,)),
         rows_first(pitch, batch, (2,)),
         rows_first(theta, batch, (2, 2)),
-        rows_first(twist, batch, (6, 2)),
+        rows_first(np.ldexp(twist, e), batch, (6, 2)),
         rows_first(kinds, batch, (2,)),
         rows_first(repeated, batch, (2,)),
     )
 
 
-def _omega_basis_2dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
+def _omega_basis_2dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
     w00 = X[0, 0]
     v00 = X[3, 0]
     w01 = X[0, 1]
@@ -105,26 +116,6 @@ def _omega_basis_2dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
 
     l0, l1, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
-    scale = np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.abs(gr01))
-    tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    small0 = (l0 - l1) <= tol
-    need = small0
-    if need.any():
-        # repeated eigenvalues (rare): rotate each cluster to diagonalise g0 (JvᵀJv on null(Jω))
-        i = np.flatnonzero(need)
-        L = np.stack([l0[i], l1[i]], -1)
-        Q = np.stack([np.stack([q00[i], q01[i]], -1), np.stack([q10[i], q11[i]], -1)], -2)
-        G0 = sym_stack([gd00[i], gd01[i], gd11[i]], 2)
-        Jv = X[3:, :, i].transpose(2, 0, 1)
-        rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
-        repeated[:, i] = rep.T
-        q00[i] = Q[:, 0, 0]
-        q01[i] = Q[:, 0, 1]
-        q10[i] = Q[:, 1, 0]
-        q11[i] = Q[:, 1, 1]
-    # the zero cluster: its largest member is 0 within tol (MATH.md: pure translations)
-    z0 = np.abs(l0) <= tol
-    z1 = np.where(small0, z0, np.abs(l1) <= tol)
     # sign convention: the entry of largest magnitude of each θ is positive
     sg = canonical_sign(q00, q10)
     t00 = q00 * sg
@@ -153,89 +144,69 @@ def _omega_basis_2dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     vel1_1 = t01 * v10 + t11 * v11
     vel2_1 = t01 * v20 + t11 * v21
 
-    jv_scale = np.abs(v00)
-    jv_scale = np.maximum(jv_scale, np.abs(v01))
-    jv_scale = np.maximum(jv_scale, np.abs(v10))
-    jv_scale = np.maximum(jv_scale, np.abs(v11))
-    jv_scale = np.maximum(jv_scale, np.abs(v20))
-    jv_scale = np.maximum(jv_scale, np.abs(v21))
-    jv_tol = rtol * np.maximum(jv_scale, np.finfo(float).tiny)
-    if z0.any():
-        ln = np.where(z0, 0.0, l0)
-        dn = np.where(z0, 0.0, dual0)
-        selfm = z0 & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
-        lam[0] = ln
-        lam0[0] = dn
-        pitch[0] = np.where(z0, np.inf, dn / (2.0 * np.where(z0, 1.0, ln)))
-        kinds[0] = np.where(selfm, KIND_SELF_MOTION, np.where(z0, KIND_TRANSLATION, KIND_SCREW))
-        twist[0, 0] = np.where(z0, 0.0, om0_0)
-        twist[3, 0] = np.where(selfm, 0.0, vel0_0)
-        twist[1, 0] = np.where(z0, 0.0, om1_0)
-        twist[4, 0] = np.where(selfm, 0.0, vel1_0)
-        twist[2, 0] = np.where(z0, 0.0, om2_0)
-        twist[5, 0] = np.where(selfm, 0.0, vel2_0)
-    else:
-        lam[0] = l0
-        lam0[0] = dual0
-        pitch[0] = dual0 / (2.0 * l0)
-        kinds[0] = KIND_SCREW
-        twist[0, 0] = om0_0
-        twist[3, 0] = vel0_0
-        twist[1, 0] = om1_0
-        twist[4, 0] = vel1_0
-        twist[2, 0] = om2_0
-        twist[5, 0] = vel2_0
-    if z1.any():
-        ln = np.where(z1, 0.0, l1)
-        dn = np.where(z1, 0.0, dual1)
-        selfm = z1 & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
-        lam[1] = ln
-        lam0[1] = dn
-        pitch[1] = np.where(z1, np.inf, dn / (2.0 * np.where(z1, 1.0, ln)))
-        kinds[1] = np.where(selfm, KIND_SELF_MOTION, np.where(z1, KIND_TRANSLATION, KIND_SCREW))
-        twist[0, 1] = np.where(z1, 0.0, om0_1)
-        twist[3, 1] = np.where(selfm, 0.0, vel0_1)
-        twist[1, 1] = np.where(z1, 0.0, om1_1)
-        twist[4, 1] = np.where(selfm, 0.0, vel1_1)
-        twist[2, 1] = np.where(z1, 0.0, om2_1)
-        twist[5, 1] = np.where(selfm, 0.0, vel2_1)
-    else:
-        lam[1] = l1
-        lam0[1] = dual1
-        pitch[1] = dual1 / (2.0 * l1)
-        kinds[1] = KIND_SCREW
-        twist[0, 1] = om0_1
-        twist[3, 1] = vel0_1
-        twist[1, 1] = om1_1
-        twist[4, 1] = vel1_1
-        twist[2, 1] = om2_1
-        twist[5, 1] = vel2_1
+    # every value from the twist Ĵθ: λ = |ω|², λ0 = 2 ω·v (= θᵀg0θ)
+    ww0 = om0_0 * om0_0 + om1_0 * om1_0 + om2_0 * om2_0
+    ww1 = om0_1 * om0_1 + om1_1 * om1_1 + om2_1 * om2_1
+    # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
+    regular = np.sqrt(ww1) > rank_tolerance(np.sqrt(ww0), rtol, ref[:, 0])
+    regular &= (l0 - l1) > cluster_tolerance(l0, rtol)
+    lam[0] = ww0
+    lam0[0] = dual0
+    pitch[0] = dual0 / (2.0 * np.where(regular, ww0, 1.0))
+    kinds[0] = KIND_SCREW
+    twist[0, 0] = om0_0
+    twist[3, 0] = vel0_0
+    twist[1, 0] = om1_0
+    twist[4, 0] = vel1_0
+    twist[2, 0] = om2_0
+    twist[5, 0] = vel2_0
+    lam[1] = ww1
+    lam0[1] = dual1
+    pitch[1] = dual1 / (2.0 * np.where(regular, ww1, 1.0))
+    kinds[1] = KIND_SCREW
+    twist[0, 1] = om0_1
+    twist[3, 1] = vel0_1
+    twist[1, 1] = om1_1
+    twist[4, 1] = vel1_1
+    twist[2, 1] = om2_1
+    twist[5, 1] = vel2_1
+    if not regular.all():
+        # translations, self-motions, repeated eigenvalues: the policy's per-row route
+        i = np.flatnonzero(~regular)
+        out = omega_rows(X[..., i].transpose(2, 0, 1), rtol, ref[i])
+        lam[:, i], lam0[:, i], pitch[:, i] = out[0].T, out[1].T, out[2].T
+        theta[..., i] = out[3].transpose(1, 2, 0)
+        twist[..., i] = out[4].transpose(1, 2, 0)
+        kinds[:, i], repeated[:, i] = out[5].T, out[6].T
 
 
-def omega_basis_3dof(jacobian, *, rtol=1e-10):
+def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
     Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen, derivations.three_dof.three_dof.
 
     Args:
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.
-        rtol: relative tolerance for zero and repeated eigenvalues (of ``max|g|``) and for
-            self-motions (of ``max|Jv|``).
+        rtol: relative tolerance of the decisions (``_policy``); default the round-off level
+            ``32 · max(n, 3) · eps``.
+        reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
+            (a closed loop's terms of eq. 16), for the rank decisions.
 
     Returns:
         :class:`OmegaBasis` with arrays shaped by the leading axes of ``jacobian``.
 
-    Degenerate inputs (documented behaviour, never NaN): a zero eigenvalue gives a pure
-    translation (λ = λ0 = 0, pitch ``inf``, twist ``0 + ε Jvθ``; ``Ĵθ = 0`` is a
-    self-motion with a zero twist); repeated eigenvalues get the basis that diagonalises
-    ``g0`` (``JvᵀJv`` for translations) and ``repeated`` set.
+    Degenerate inputs (documented behaviour, never NaN): a pure translation has pitch
+    ``inf`` and twist ``Ĵθ`` (its ω is round-off), a self-motion too (its whole twist is
+    round-off); repeated eigenvalues get the basis that diagonalises ``g0`` (``JvᵀJv`` for
+    translations) and ``repeated`` set. These rows go through ``_runtime.omega_rows``.
 
     Raises:
-        ShapeError: wrong shape. InputError: non-finite entries or an all-zero column.
+        ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
+            configuration whose largest entry is outside 1e-150..1e150.
         ValueError: ``rtol`` outside (0, 1).
     """
-    J, batch = as_batch("jacobian", jacobian, (6, 3))
-    rtol = check_rtol(rtol)
+    J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
+    rtol = resolve_rtol(rtol, 3)
     N = J.shape[0]
     # component-major buffers: every entry is a contiguous row of N values
     lam = np.empty((3, N))
@@ -250,20 +221,30 @@ def omega_basis_3dof(jacobian, *, rtol=1e-10):
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
         _omega_basis_3dof_chunk(
-            X, rtol, lam[:, s], lam0[:, s], pitch[:, s], theta[..., s], twist[..., s], kinds[:, s], repeated[:, s]
+            X,
+            rtol,
+            ref[s],
+            lam[:, s],
+            lam0[:, s],
+            pitch[:, s],
+            theta[..., s],
+            twist[..., s],
+            kinds[:, s],
+            repeated[:, s],
         )
+    # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
-        rows_first(lam, batch, (3,)),
-        rows_first(lam0, batch, (3,)),
+        rows_first(np.ldexp(lam, 2 * e), batch, (3,)),
+        rows_first(np.ldexp(lam0, 2 * e), batch, (3,)),
         rows_first(pitch, batch, (3,)),
         rows_first(theta, batch, (3, 3)),
-        rows_first(twist, batch, (6, 3)),
+        rows_first(np.ldexp(twist, e), batch, (6, 3)),
         rows_first(kinds, batch, (3,)),
         rows_first(repeated, batch, (3,)),
     )
 
 
-def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repeated):
+def _omega_basis_3dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
     w00 = X[0, 0]
     v00 = X[3, 0]
     w01 = X[0, 1]
@@ -297,43 +278,6 @@ def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
     l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
-    scale = np.maximum(
-        np.maximum(np.maximum(np.abs(gr00), np.abs(gr11)), np.maximum(np.abs(gr22), np.abs(gr01))),
-        np.maximum(np.abs(gr02), np.abs(gr12)),
-    )
-    tol = rtol * np.maximum(scale, np.finfo(float).tiny)
-    small0 = (l0 - l1) <= tol
-    small1 = (l1 - l2) <= tol
-    need = small0 | small1
-    if need.any():
-        # repeated eigenvalues (rare): rotate each cluster to diagonalise g0 (JvᵀJv on null(Jω))
-        i = np.flatnonzero(need)
-        L = np.stack([l0[i], l1[i], l2[i]], -1)
-        Q = np.stack(
-            [
-                np.stack([q00[i], q01[i], q02[i]], -1),
-                np.stack([q10[i], q11[i], q12[i]], -1),
-                np.stack([q20[i], q21[i], q22[i]], -1),
-            ],
-            -2,
-        )
-        G0 = sym_stack([gd00[i], gd01[i], gd02[i], gd11[i], gd12[i], gd22[i]], 3)
-        Jv = X[3:, :, i].transpose(2, 0, 1)
-        rep = rotate_clusters(L, Q, G0, np.einsum("kai,kaj->kij", Jv, Jv), tol[i])
-        repeated[:, i] = rep.T
-        q00[i] = Q[:, 0, 0]
-        q01[i] = Q[:, 0, 1]
-        q02[i] = Q[:, 0, 2]
-        q10[i] = Q[:, 1, 0]
-        q11[i] = Q[:, 1, 1]
-        q12[i] = Q[:, 1, 2]
-        q20[i] = Q[:, 2, 0]
-        q21[i] = Q[:, 2, 1]
-        q22[i] = Q[:, 2, 2]
-    # the zero cluster: its largest member is 0 within tol (MATH.md: pure translations)
-    z0 = np.abs(l0) <= tol
-    z1 = np.where(small0, z0, np.abs(l1) <= tol)
-    z2 = np.where(small1, z1, np.abs(l2) <= tol)
     # sign convention: the entry of largest magnitude of each θ is positive
     sg = canonical_sign(q00, q10, q20)
     t00 = q00 * sg
@@ -404,88 +348,49 @@ def _omega_basis_3dof_chunk(X, rtol, lam, lam0, pitch, theta, twist, kinds, repe
     vel1_2 = t02 * v10 + t12 * v11 + t22 * v12
     vel2_2 = t02 * v20 + t12 * v21 + t22 * v22
 
-    jv_scale = np.abs(v00)
-    jv_scale = np.maximum(jv_scale, np.abs(v01))
-    jv_scale = np.maximum(jv_scale, np.abs(v02))
-    jv_scale = np.maximum(jv_scale, np.abs(v10))
-    jv_scale = np.maximum(jv_scale, np.abs(v11))
-    jv_scale = np.maximum(jv_scale, np.abs(v12))
-    jv_scale = np.maximum(jv_scale, np.abs(v20))
-    jv_scale = np.maximum(jv_scale, np.abs(v21))
-    jv_scale = np.maximum(jv_scale, np.abs(v22))
-    jv_tol = rtol * np.maximum(jv_scale, np.finfo(float).tiny)
-    if z0.any():
-        ln = np.where(z0, 0.0, l0)
-        dn = np.where(z0, 0.0, dual0)
-        selfm = z0 & (np.sqrt(vel0_0 * vel0_0 + vel1_0 * vel1_0 + vel2_0 * vel2_0) <= jv_tol)
-        lam[0] = ln
-        lam0[0] = dn
-        pitch[0] = np.where(z0, np.inf, dn / (2.0 * np.where(z0, 1.0, ln)))
-        kinds[0] = np.where(selfm, KIND_SELF_MOTION, np.where(z0, KIND_TRANSLATION, KIND_SCREW))
-        twist[0, 0] = np.where(z0, 0.0, om0_0)
-        twist[3, 0] = np.where(selfm, 0.0, vel0_0)
-        twist[1, 0] = np.where(z0, 0.0, om1_0)
-        twist[4, 0] = np.where(selfm, 0.0, vel1_0)
-        twist[2, 0] = np.where(z0, 0.0, om2_0)
-        twist[5, 0] = np.where(selfm, 0.0, vel2_0)
-    else:
-        lam[0] = l0
-        lam0[0] = dual0
-        pitch[0] = dual0 / (2.0 * l0)
-        kinds[0] = KIND_SCREW
-        twist[0, 0] = om0_0
-        twist[3, 0] = vel0_0
-        twist[1, 0] = om1_0
-        twist[4, 0] = vel1_0
-        twist[2, 0] = om2_0
-        twist[5, 0] = vel2_0
-    if z1.any():
-        ln = np.where(z1, 0.0, l1)
-        dn = np.where(z1, 0.0, dual1)
-        selfm = z1 & (np.sqrt(vel0_1 * vel0_1 + vel1_1 * vel1_1 + vel2_1 * vel2_1) <= jv_tol)
-        lam[1] = ln
-        lam0[1] = dn
-        pitch[1] = np.where(z1, np.inf, dn / (2.0 * np.where(z1, 1.0, ln)))
-        kinds[1] = np.where(selfm, KIND_SELF_MOTION, np.where(z1, KIND_TRANSLATION, KIND_SCREW))
-        twist[0, 1] = np.where(z1, 0.0, om0_1)
-        twist[3, 1] = np.where(selfm, 0.0, vel0_1)
-        twist[1, 1] = np.where(z1, 0.0, om1_1)
-        twist[4, 1] = np.where(selfm, 0.0, vel1_1)
-        twist[2, 1] = np.where(z1, 0.0, om2_1)
-        twist[5, 1] = np.where(selfm, 0.0, vel2_1)
-    else:
-        lam[1] = l1
-        lam0[1] = dual1
-        pitch[1] = dual1 / (2.0 * l1)
-        kinds[1] = KIND_SCREW
-        twist[0, 1] = om0_1
-        twist[3, 1] = vel0_1
-        twist[1, 1] = om1_1
-        twist[4, 1] = vel1_1
-        twist[2, 1] = om2_1
-        twist[5, 1] = vel2_1
-    if z2.any():
-        ln = np.where(z2, 0.0, l2)
-        dn = np.where(z2, 0.0, dual2)
-        selfm = z2 & (np.sqrt(vel0_2 * vel0_2 + vel1_2 * vel1_2 + vel2_2 * vel2_2) <= jv_tol)
-        lam[2] = ln
-        lam0[2] = dn
-        pitch[2] = np.where(z2, np.inf, dn / (2.0 * np.where(z2, 1.0, ln)))
-        kinds[2] = np.where(selfm, KIND_SELF_MOTION, np.where(z2, KIND_TRANSLATION, KIND_SCREW))
-        twist[0, 2] = np.where(z2, 0.0, om0_2)
-        twist[3, 2] = np.where(selfm, 0.0, vel0_2)
-        twist[1, 2] = np.where(z2, 0.0, om1_2)
-        twist[4, 2] = np.where(selfm, 0.0, vel1_2)
-        twist[2, 2] = np.where(z2, 0.0, om2_2)
-        twist[5, 2] = np.where(selfm, 0.0, vel2_2)
-    else:
-        lam[2] = l2
-        lam0[2] = dual2
-        pitch[2] = dual2 / (2.0 * l2)
-        kinds[2] = KIND_SCREW
-        twist[0, 2] = om0_2
-        twist[3, 2] = vel0_2
-        twist[1, 2] = om1_2
-        twist[4, 2] = vel1_2
-        twist[2, 2] = om2_2
-        twist[5, 2] = vel2_2
+    # every value from the twist Ĵθ: λ = |ω|², λ0 = 2 ω·v (= θᵀg0θ)
+    ww0 = om0_0 * om0_0 + om1_0 * om1_0 + om2_0 * om2_0
+    ww1 = om0_1 * om0_1 + om1_1 * om1_1 + om2_1 * om2_1
+    ww2 = om0_2 * om0_2 + om1_2 * om1_2 + om2_2 * om2_2
+    # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
+    regular = np.sqrt(ww2) > rank_tolerance(np.sqrt(ww0), rtol, ref[:, 0])
+    regular &= (l0 - l1) > cluster_tolerance(l0, rtol)
+    regular &= (l1 - l2) > cluster_tolerance(l0, rtol)
+    lam[0] = ww0
+    lam0[0] = dual0
+    pitch[0] = dual0 / (2.0 * np.where(regular, ww0, 1.0))
+    kinds[0] = KIND_SCREW
+    twist[0, 0] = om0_0
+    twist[3, 0] = vel0_0
+    twist[1, 0] = om1_0
+    twist[4, 0] = vel1_0
+    twist[2, 0] = om2_0
+    twist[5, 0] = vel2_0
+    lam[1] = ww1
+    lam0[1] = dual1
+    pitch[1] = dual1 / (2.0 * np.where(regular, ww1, 1.0))
+    kinds[1] = KIND_SCREW
+    twist[0, 1] = om0_1
+    twist[3, 1] = vel0_1
+    twist[1, 1] = om1_1
+    twist[4, 1] = vel1_1
+    twist[2, 1] = om2_1
+    twist[5, 1] = vel2_1
+    lam[2] = ww2
+    lam0[2] = dual2
+    pitch[2] = dual2 / (2.0 * np.where(regular, ww2, 1.0))
+    kinds[2] = KIND_SCREW
+    twist[0, 2] = om0_2
+    twist[3, 2] = vel0_2
+    twist[1, 2] = om1_2
+    twist[4, 2] = vel1_2
+    twist[2, 2] = om2_2
+    twist[5, 2] = vel2_2
+    if not regular.all():
+        # translations, self-motions, repeated eigenvalues: the policy's per-row route
+        i = np.flatnonzero(~regular)
+        out = omega_rows(X[..., i].transpose(2, 0, 1), rtol, ref[i])
+        lam[:, i], lam0[:, i], pitch[:, i] = out[0].T, out[1].T, out[2].T
+        theta[..., i] = out[3].transpose(1, 2, 0)
+        twist[..., i] = out[4].transpose(1, 2, 0)
+        kinds[:, i], repeated[:, i] = out[5].T, out[6].T

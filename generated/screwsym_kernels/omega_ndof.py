@@ -9,31 +9,34 @@ of ``g = JωᵀJω`` (n × n) are those of ``M = JωJωᵀ`` (3 × 3), the resid
 The null space of Jω (n − 3 pure translations or self-motions) is completed from the three
 θ by a Householder QR, and its canonical basis is the eigenvectors of ``NᵀJvᵀJvN``.
 
-Conventions: those of ``_runtime.py`` and :func:`screwsym.analyze`. Rows where Jω has rank
-below 3 (a loss of a rotational DOF) are computed by :func:`screwsym.analyze` row by row.
+Conventions and decisions: those of ``_runtime.py`` / ``_policy.py`` and
+:func:`screwsym.analyze`. Rows where Jω has rank below 3 (a loss of a rotational DOF) or
+repeated eigenvalues go through ``_runtime.omega_rows``, the policy's per-row route.
 """
 
 import numpy as np
 
 from ._eigen import eigh2, eigh3
+from ._policy import cluster_tolerance, rank_tolerance, self_motion_tolerance
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
     KIND_SELF_MOTION,
     KIND_TRANSLATION,
     OmegaBasis,
-    as_batch,
+    ShapeError,
     canonical_sign,
     check_columns,
-    check_rtol,
     components,
-    rotate_clusters,
+    jacobian_batch,
+    omega_rows,
+    resolve_rtol,
 )
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_basis_ndof"]
 
 
-def omega_basis_ndof(jacobian, *, rtol=1e-10):
+def omega_basis_ndof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of ``(..., 6, n)`` Jacobians for any n ≥ 2 (dispatches on n).
 
     n = 2, 3 use :func:`omega_basis_2dof`/:func:`omega_basis_3dof`; n = 4, 5, 6 the
@@ -45,11 +48,11 @@ def omega_basis_ndof(jacobian, *, rtol=1e-10):
     n = np.shape(jacobian)[-1] if np.ndim(jacobian) >= 2 else 0
     table = {4: omega_basis_4dof, 5: omega_basis_5dof, 6: omega_basis_6dof, 2: omega_basis_2dof, 3: omega_basis_3dof}
     if n in table:
-        return table[n](jacobian, rtol=rtol)
-    return _omega_basis_any(jacobian, rtol, n)
+        return table[n](jacobian, rtol=rtol, reference=reference)
+    return _omega_basis_any(jacobian, rtol, reference, n)
 
 
-def omega_basis_4dof(jacobian, *, rtol=1e-10):
+def omega_basis_4dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 4-DOF dual Jacobians ``(..., 6, 4)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 1 modes are
@@ -58,7 +61,7 @@ def omega_basis_4dof(jacobian, *, rtol=1e-10):
     Raises:
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
     """
-    return _omega_basis_any(jacobian, rtol, 4, _m_4)
+    return _omega_basis_any(jacobian, rtol, reference, 4, _m_4)
 
 
 def _m_4(X):
@@ -99,7 +102,7 @@ def _m_4(X):
     return (m00, m01, m02, m11, m12, m22), gmax
 
 
-def omega_basis_5dof(jacobian, *, rtol=1e-10):
+def omega_basis_5dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 5-DOF dual Jacobians ``(..., 6, 5)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 2 modes are
@@ -108,7 +111,7 @@ def omega_basis_5dof(jacobian, *, rtol=1e-10):
     Raises:
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
     """
-    return _omega_basis_any(jacobian, rtol, 5, _m_5)
+    return _omega_basis_any(jacobian, rtol, reference, 5, _m_5)
 
 
 def _m_5(X):
@@ -158,7 +161,7 @@ def _m_5(X):
     return (m00, m01, m02, m11, m12, m22), gmax
 
 
-def omega_basis_6dof(jacobian, *, rtol=1e-10):
+def omega_basis_6dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 6-DOF dual Jacobians ``(..., 6, 6)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 3 modes are
@@ -167,7 +170,7 @@ def omega_basis_6dof(jacobian, *, rtol=1e-10):
     Raises:
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
     """
-    return _omega_basis_any(jacobian, rtol, 6, _m_6)
+    return _omega_basis_any(jacobian, rtol, reference, 6, _m_6)
 
 
 def _m_6(X):
@@ -234,13 +237,11 @@ def _m_any(X):
     return (M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2]), (W * W).sum(axis=0).max(axis=0)
 
 
-def _omega_basis_any(jacobian, rtol, n, mfun=_m_any):
+def _omega_basis_any(jacobian, rtol, reference, n, mfun=_m_any):
     if n < 4:
-        from screwsym.errors import ShapeError
-
         raise ShapeError(f"jacobian: the n-DOF kernel is for n ≥ 4 columns, got {n}")
-    J, batch = as_batch("jacobian", jacobian, (6, n))
-    rtol = check_rtol(rtol)
+    J, e, batch, ref = jacobian_batch("jacobian", jacobian, n, reference)
+    rtol = resolve_rtol(rtol, n)
     N = J.shape[0]
     lam = np.zeros((N, n))
     lam0 = np.zeros((N, n))
@@ -253,42 +254,38 @@ def _omega_basis_any(jacobian, rtol, n, mfun=_m_any):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _chunk(J[s], X, n, rtol, mfun, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
+        _chunk(J[s], X, n, rtol, ref[s], mfun, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
+    # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
-        lam.reshape(batch + (n,)),
-        lam0.reshape(batch + (n,)),
+        np.ldexp(lam, 2 * e[:, None]).reshape(batch + (n,)),
+        np.ldexp(lam0, 2 * e[:, None]).reshape(batch + (n,)),
         pitch.reshape(batch + (n,)),
         theta.reshape(batch + (n, n)),
-        twist.reshape(batch + (6, n)),
+        np.ldexp(twist, e[:, None, None]).reshape(batch + (6, n)),
         kinds.reshape(batch + (n,)),
         repeated.reshape(batch + (n,)),
     )
 
 
-def _chunk(J, X, n, rtol, mfun, lam, lam0, pitch, theta, twist, kinds, repeated):
-    (m00, m01, m02, m11, m12, m22), gmax = mfun(X)
+def _chunk(J, X, n, rtol, ref, mfun, lam, lam0, pitch, theta, twist, kinds, repeated):
+    (m00, m01, m02, m11, m12, m22), _ = mfun(X)
     ev = eigh3(m00, m01, m02, m11, m12, m22)
     mu = np.stack(ev[:3], -1)  # (K, 3) decreasing: the non-zero eigenvalues of g
     U = np.stack([np.stack(ev[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)  # (K, 3, 3)
-    tol = rtol * np.maximum(gmax, np.finfo(float).tiny)
-    full = mu[:, 2] > tol
+    # the policy: rank from the singular values of Jω (LAPACK, not √μ), distinct eigenvalues
+    sv = np.linalg.svd(J[:, :3, :], compute_uv=False)
+    full = sv[:, 2] > rank_tolerance(sv[:, 0], rtol, ref[:, 0])
+    full &= ((mu[:, :-1] - mu[:, 1:]) > cluster_tolerance(mu[:, :1], rtol)).all(axis=1)
     if not full.all():
-        _fallback(J, rtol, ~full, lam, lam0, pitch, theta, twist, kinds, repeated)
+        i = np.flatnonzero(~full)
+        out = omega_rows(J[i], rtol, ref[i])
+        lam[i], lam0[i], pitch[i], theta[i], twist[i], kinds[i], repeated[i] = out
     i = np.flatnonzero(full)
     if not len(i):
         return
     Jw, Jv = J[i, :3, :], J[i, 3:, :]
-    mu, U = mu[i], U[i]
+    mu, U, sv = mu[i], U[i], sv[i]
     Th = (Jw.transpose(0, 2, 1) @ U) / np.sqrt(mu)[:, None, :]  # θ = Jωᵀu/√μ, (K, n, 3)
-    gaps = (mu[:, :-1] - mu[:, 1:]) <= tol[i][:, None]
-    rep = np.zeros((len(i), 3), dtype=bool)
-    if gaps.any():
-        c = np.flatnonzero(gaps.any(axis=1))
-        G0 = np.einsum("kai,kaj->kij", Jw[c], Jv[c])
-        G0 = G0 + G0.transpose(0, 2, 1)
-        Tc = Th[c]
-        rep[c] = rotate_clusters(mu[c], Tc, G0, np.einsum("kai,kaj->kij", Jv[c], Jv[c]), tol[i][c])
-        Th[c] = Tc
     # the null space of Jω: complete the orthonormal θ1..θ3 (Householder QR)
     Q = np.linalg.qr(Th, mode="complete")[0]
     Nb = Q[:, :, 3:]  # (K, n, n − 3)
@@ -309,38 +306,20 @@ def _chunk(J, X, n, rtol, mfun, lam, lam0, pitch, theta, twist, kinds, repeated)
     Th = np.concatenate([Th, Tn], axis=-1)  # (K, n, n)
     sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
     Th = Th * sg[:, None, :]
-    V = J[i] @ Th  # twists Ĵθ
-    lam[i, :3] = mu
-    dual = 2.0 * (V[:, :3, :3] * V[:, 3:, :3]).sum(axis=1)  # λ0 = θᵀg0θ = 2 (Jωθ)·(Jvθ)
-    lam0[i, :3] = dual
-    pitch[i, :3] = dual / (2.0 * mu)
-    jv_scale = np.abs(Jv).reshape(len(i), -1).max(axis=1)
-    # |Jv θ| of each translation (not √t2: the Gram matrix squares, √t2 is only √ε-accurate)
+    V = J[i] @ Th  # twists Ĵθ; every value follows from them
+    ww = (V[:, :3] * V[:, :3]).sum(axis=1)
+    dual = 2.0 * (V[:, :3] * V[:, 3:]).sum(axis=1)  # λ0 = θᵀg0θ = 2 (Jωθ)·(Jvθ)
+    lam[i] = ww
+    lam0[i] = dual
+    pitch[i, :3] = dual[:, :3] / (2.0 * ww[:, :3])
+    pitch[i, 3:] = np.inf
+    # |Jv θ| of each translation against the policy's self-motion tolerance
     vn = np.sqrt((V[:, 3:, 3:] * V[:, 3:, 3:]).sum(axis=1))
-    selfm = vn <= rtol * np.maximum(jv_scale, np.finfo(float).tiny)[:, None]
-    V[:, :3, 3:] = 0.0
-    V[:, 3:, 3:] = np.where(selfm[:, None, :], 0.0, V[:, 3:, 3:])
+    jv_norm = np.sqrt((Jv * Jv).sum(axis=(1, 2)))
+    selfm = vn <= self_motion_tolerance(jv_norm, sv[:, 0] / sv[:, 2], rtol, ref[i, 1])[:, None]
     theta[i] = Th
     twist[i] = V
     kinds[i, :3] = KIND_SCREW
     kinds[i, 3:] = np.where(selfm, KIND_SELF_MOTION, KIND_TRANSLATION)
-    repeated[i, :3] = rep
+    repeated[i, :3] = False
     repeated[i, 3:] = m > 1
-
-
-def _fallback(J, rtol, rows, lam, lam0, pitch, theta, twist, kinds, repeated):
-    """Rank Jω < 3: :func:`screwsym.analyze`, row by row (documented)."""
-    from screwsym.principal import analyze
-
-    code = {"screw": KIND_SCREW, "translation": KIND_TRANSLATION, "self-motion": KIND_SELF_MOTION}
-    for r in np.flatnonzero(rows):
-        a = analyze(J[r], kind="float", rtol=rtol)
-        for c, md in enumerate(a.omega_basis):
-            lam[r, c] = float(md.eigenvalue[0])
-            lam0[r, c] = float(md.eigenvalue[1])
-            pitch[r, c] = float(md.pitch)
-            theta[r, :, c] = np.asarray(md.joint_rates, dtype=float)
-            twist[r, :3, c] = np.asarray(md.twist.re, dtype=float)
-            twist[r, 3:, c] = np.asarray(md.twist.du, dtype=float)
-            kinds[r, c] = code[md.kind]
-            repeated[r, c] = md.repeated

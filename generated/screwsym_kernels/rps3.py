@@ -11,9 +11,7 @@ lengths (actuated), ``theta`` the passive R-joint angles, which must close the l
 
 import numpy as np
 
-from screwsym.errors import InputError, SingularConfigurationError
-
-from ._runtime import as_batch
+from ._runtime import InputError, SingularConfigurationError, as_batch
 from .omega_basis import omega_basis_3dof
 
 __all__ = ["rps3_jacobian", "rps3_omega_basis"]
@@ -399,6 +397,6 @@ def rps3_jacobian(l, theta, *, constraint_tol=1e-9, gain_tol=1e-12):
     return J.reshape(batch + (6, 3))
 
 
-def rps3_omega_basis(l, theta, *, rtol=1e-10, constraint_tol=1e-9, gain_tol=1e-12):
+def rps3_omega_basis(l, theta, *, rtol=None, constraint_tol=1e-9, gain_tol=1e-12):
     """The ω-basis of the 3-RPS at (l, θ): :func:`rps3_jacobian` then :func:`omega_basis_3dof`."""
     return omega_basis_3dof(rps3_jacobian(l, theta, constraint_tol=constraint_tol, gain_tol=gain_tol), rtol=rtol)

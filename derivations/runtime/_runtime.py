@@ -1,0 +1,426 @@
+"""What every generated kernel shares: errors, input checks, result types, conventions, and
+the degenerate rows.
+
+Hand-written (not generated): ``derivations.build`` copies this file verbatim into
+``screwsym_kernels/_runtime.py``, next to ``_policy.py`` (a verbatim copy of
+``screwsym/policy.py``: the decision policy the library uses too). It imports NumPy alone.
+
+Conventions (the same as :func:`screwsym.analyze`, so kernel and library agree):
+
+* eigenvalues decrease; a unit θ's entry of largest magnitude is positive (the first such
+  entry on ties);
+* the decisions are :mod:`_policy`'s: rank of Jω from its singular values ``|Jωθ|`` at the
+  round-off level, self-motions from ``|Jv N y|``, coupling by principal cosines, clusters by
+  eigenvalue gaps; every reported value follows from the twist ``Ĵθ = ω + ε v``:
+  ``λ = |ω|²``, ``λ0 = 2 ω·v``, pitch ``λ0/(2λ)`` or ``+inf`` (translation, self-motion);
+* every configuration is scaled by the power of two at its largest entry (exact) and must
+  have that entry in 1e-150..1e150.
+
+Regular rows (Jω of full column rank, distinct eigenvalues) go through the generated closed
+forms; the others (translations, self-motions, repeated eigenvalues) through the per-row
+routines :func:`omega_rows` and :func:`h_rows` below, which implement the library's
+algorithm in NumPy.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _policy as policy
+
+__all__ = [
+    "InputError",
+    "ShapeError",
+    "SingularConfigurationError",
+    "KIND_SCREW",
+    "KIND_TRANSLATION",
+    "KIND_SELF_MOTION",
+    "CHUNK",
+    "OmegaBasis",
+    "HBasis",
+    "as_batch",
+    "jacobian_batch",
+    "resolve_rtol",
+    "sym_stack",
+    "components",
+    "check_columns",
+    "rows_first",
+    "canonical_sign",
+    "omega_rows",
+    "h_rows",
+    "column_exponents",
+]
+
+
+class InputError(ValueError):
+    """A kernel argument has a wrong value (non-finite, out of range, an all-zero column)."""
+
+
+class ShapeError(InputError):
+    """A kernel argument has the wrong shape."""
+
+
+class SingularConfigurationError(ValueError):
+    """A quantity does not exist at a configuration (e.g. the 3-RPS at a gain singularity)."""
+
+
+#: ``kinds`` codes of :class:`OmegaBasis` and :class:`HBasis`.
+KIND_SCREW, KIND_TRANSLATION, KIND_SELF_MOTION = 0, 1, 2
+
+#: Rows per chunk: the temporaries of one chunk stay in cache and memory stays bounded.
+CHUNK = 16384
+
+
+class OmegaBasis(NamedTuple):
+    """The ω-basis for a batch (leading axes ``...`` as in the input).
+
+    Attributes:
+        eigenvalues: ``(..., n)`` λ = |Jωθ|², decreasing (tiny, not snapped, for a translation).
+        dual_parts: ``(..., n)`` λ0 = θᵀ g0 θ = 2 (Jωθ)·(Jvθ).
+        pitches: ``(..., n)`` λ0 / (2λ); ``inf`` for a translation or self-motion.
+        joint_rates: ``(..., n, n)`` unit eigenvectors θ as columns.
+        twists: ``(..., 6, n)`` principal twists Ĵθ as columns, rows [ω; v].
+        kinds: ``(..., n)`` int8: :data:`KIND_SCREW`, :data:`KIND_TRANSLATION`,
+            :data:`KIND_SELF_MOTION`.
+        repeated: ``(..., n)`` bool, the eigenvalue is repeated (within ``rtol``).
+    """
+
+    eigenvalues: np.ndarray
+    dual_parts: np.ndarray
+    pitches: np.ndarray
+    joint_rates: np.ndarray
+    twists: np.ndarray
+    kinds: np.ndarray
+    repeated: np.ndarray
+
+
+class HBasis(NamedTuple):
+    """The h-basis (Ball's principal screws) for a batch: always n screws per configuration.
+
+    Attributes:
+        pitches: ``(..., n)`` finite pitches decreasing, then a ``-inf, +inf`` pair per
+            translation coupled to the screws, then ``+inf`` per uncoupled translation, then
+            ``+inf`` per self-motion (``kinds`` tells them apart).
+        joint_rates: ``(..., n, n)`` unit θ per screw (columns); for an infinite pitch the
+            limiting direction.
+        twists: ``(..., 6, n)`` Ĵθ; for an infinite pitch the pure translation ``Ĵθ``
+            (its ω is round-off).
+        directions: ``(..., 3, n)`` unit axis directions (of v for an infinite pitch; 0 for
+            a self-motion).
+        points: ``(..., 3, n)`` the axis point nearest the origin; NaN for an infinite
+            pitch, which has no axis (documented, test with ``finite``).
+        finite: ``(..., n)`` bool, the pitch is finite.
+        kinds: ``(..., n)`` int8 :data:`KIND_SCREW` (finite), :data:`KIND_TRANSLATION`
+            (±inf), :data:`KIND_SELF_MOTION`.
+    """
+
+    pitches: np.ndarray
+    joint_rates: np.ndarray
+    twists: np.ndarray
+    directions: np.ndarray
+    points: np.ndarray
+    finite: np.ndarray
+    kinds: np.ndarray
+
+
+def _where(i, batch):
+    return tuple(int(k) for k in np.unravel_index(i, batch)) if batch else ()
+
+
+def as_batch(name, x, trailing):
+    """``x`` as a C-contiguous float64 array ``(N, *trailing)`` and the batch shape.
+
+    Raises:
+        ShapeError: wrong trailing shape. InputError: not numeric, or non-finite entries
+            (the message names the first bad configuration).
+    """
+    if isinstance(x, str | bytes):
+        raise InputError(f"{name}: expected an array of real numbers, got a string")
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name}: expected an array of real numbers ({exc})") from None
+    t = tuple(trailing)
+    if a.ndim < len(t) or a.shape[a.ndim - len(t) :] != t:
+        raise ShapeError(f"{name}: expected shape (..., {', '.join(map(str, t))}), got {a.shape}")
+    batch = a.shape[: a.ndim - len(t)]
+    a = np.ascontiguousarray(a.reshape((-1,) + t))
+    if a.size and not np.isfinite(a).all():
+        bad = ~np.isfinite(a).reshape(a.shape[0], -1).all(axis=1)
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(f"{name}: non-finite entries in configuration {_where(i, batch)}")
+    return a, batch
+
+
+def jacobian_batch(name, x, n, reference=None, lo=policy.SCALE_MIN, hi=policy.SCALE_MAX):
+    """A batch of ``(..., 6, n)`` Jacobians, each scaled by the power of two at its largest entry.
+
+    Returns:
+        ``(J, e, batch, ref)``: the scaled ``(N, 6, n)`` array, the exponents ``e`` (N,) (the
+        input row is ``J · 2**e``), the batch shape, and the reference magnitudes ``(N, 2)``
+        of Jω and Jv (scaled alike; 0 when ``reference`` is None).
+
+    Raises:
+        ShapeError, InputError: as :func:`as_batch`; a configuration whose largest entry is
+        outside ``lo..hi`` (1e-150..1e150), naming it.
+    """
+    J, batch = as_batch(name, x, (6, n))
+    N = J.shape[0]
+    big = np.abs(J).reshape(N, -1).max(axis=1) if N else np.zeros(0)
+    bad = (big > 0) & ~((big >= lo) & (big <= hi))
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise InputError(
+            f"{name}: configuration {_where(i, batch)} has largest entry {big[i]:.3g}, outside the accepted "
+            f"{lo:.0e}..{hi:.0e}; rescale it"
+        )
+    e = np.frexp(big)[1].astype(np.int64)
+    J = np.ldexp(J, -e[:, None, None])
+    if reference is None:
+        ref = np.zeros((N, 2))
+    else:
+        r = np.asarray(reference, dtype=np.float64)
+        if r.shape[-1:] != (2,):
+            raise ShapeError(f"reference: expected shape (..., 2) (of Jω and of Jv), got {r.shape}")
+        try:
+            r = np.broadcast_to(r, batch + (2,)).reshape(N, 2)
+        except ValueError:
+            raise ShapeError(f"reference: shape {r.shape} does not broadcast to the batch {batch}") from None
+        if not (np.isfinite(r).all() and (r >= 0).all()):
+            raise InputError("reference: expected finite magnitudes >= 0")
+        ref = np.ldexp(r, -e[:, None])
+    return J, e, batch, ref
+
+
+def resolve_rtol(rtol, n):
+    """``rtol`` checked, or the policy's round-off default for ``n`` joints."""
+    return policy.resolve_rtol(rtol, n)
+
+
+def sym_stack(upper, n):
+    """A ``(K, n, n)`` symmetric array from its upper-triangle entries (row-major)."""
+    K = upper[0].shape[0]
+    out = np.empty((K, n, n))
+    k = 0
+    for i in range(n):
+        for j in range(i, n):
+            out[:, i, j] = out[:, j, i] = upper[k]
+            k += 1
+    return out
+
+
+def components(J):
+    """A chunk ``(K, r, c)`` as a C-contiguous ``(r, c, K)`` array: each entry a contiguous row."""
+    return np.ascontiguousarray(J.transpose(1, 2, 0))
+
+
+def check_columns(name, X, start, batch):
+    """An all-zero Jacobian column (``X`` from :func:`components`) is a modelling error."""
+    nonzero = (X != 0).any(axis=0)  # (n, K)
+    if not nonzero.all():
+        j, i = (int(k) for k in np.argwhere(~nonzero)[np.argmin(np.argwhere(~nonzero)[:, 1])])
+        raise InputError(
+            f"{name}: column {j} is all zero in configuration {_where(start + i, batch)} "
+            f"(joint {j + 1} produces no twist)"
+        )
+
+
+def rows_first(a, batch, trailing):
+    """A component-major result ``(*trailing, N)`` viewed as ``(*batch, *trailing)`` (no copy).
+
+    The arrays the kernels return are such views (strided, not C-contiguous); use
+    ``np.ascontiguousarray`` where a C layout matters.
+    """
+    return np.moveaxis(a, -1, 0).reshape(batch + tuple(trailing))
+
+
+def canonical_sign(*q):
+    """``±1`` making the entry of largest magnitude of the vector ``q`` positive (first on ties)."""
+    a = [np.abs(x) for x in q]
+    pick = q[-1]
+    for k in range(len(q) - 2, -1, -1):
+        best = np.ones_like(a[k], dtype=bool)
+        for j in range(k + 1, len(q)):
+            best &= a[k] >= a[j]
+        pick = np.where(best, q[k], pick)
+    return np.where(pick < 0, -1.0, 1.0)
+
+
+def column_exponents(X):
+    """Per column of a chunk ``X`` (6, n, K): the power-of-two exponent of its largest entry."""
+    return np.frexp(np.abs(X).max(axis=0))[1]
+
+
+# --------------------------------------------------------------------------- degenerate rows
+
+
+def _sign(v):
+    i = int(np.argmax(np.abs(v)))
+    return -v if v[i] < 0 else v
+
+
+def _eigh_desc(a):
+    w, q = np.linalg.eigh(a)
+    return w[::-1], q[:, ::-1]
+
+
+def _decide(Jw, Jv, rtol, ref):
+    """The policy's decisions for one scaled configuration: (r, thetas, kinds, repeated)."""
+    n = Jw.shape[1]
+    _, s, vt = np.linalg.svd(Jw, full_matrices=True)
+    sig = np.zeros(n)
+    sig[: len(s)] = s
+    V = vt.T
+    r = int((sig > policy.rank_tolerance(sig[0], rtol, ref[0])).sum())
+    thetas, kinds, repeated = [], [], []
+    lam = sig[:r] ** 2
+    g0 = Jw.T @ Jv + Jv.T @ Jw
+    groups = []
+    for i in range(r):
+        if groups and lam[groups[-1][-1]] - lam[i] <= policy.cluster_tolerance(lam[0], rtol):
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    for grp in groups:
+        E = V[:, grp]
+        if len(grp) > 1:
+            E = E @ _eigh_desc(E.T @ g0 @ E)[1]
+        for j in range(E.shape[1]):
+            thetas.append(_sign(E[:, j]))
+            kinds.append(KIND_SCREW)
+            repeated.append(len(grp) > 1)
+    m = n - r
+    if m:
+        N = V[:, r:]
+        B = Jv @ N
+        if m > 1:
+            N = N @ _eigh_desc(B.T @ B)[1]
+        kappa = sig[0] / sig[r - 1] if r else 1.0
+        tol_s = policy.self_motion_tolerance(np.sqrt((Jv * Jv).sum()), kappa, rtol, ref[1])
+        for j in range(m):
+            th = _sign(N[:, j])
+            thetas.append(th)
+            kinds.append(KIND_SELF_MOTION if np.linalg.norm(Jv @ th) <= tol_s else KIND_TRANSLATION)
+            repeated.append(m > 1)
+    return r, thetas, kinds, repeated
+
+
+def omega_rows(J, rtol, ref):
+    """The ω-basis of scaled configurations ``J`` (K, 6, n), one at a time (degenerate rows).
+
+    Returns ``(lam, lam0, pitch, theta, twist, kinds, repeated)`` shaped ``(K, n)``,
+    ``(K, n, n)``, ``(K, 6, n)``.
+    """
+    K, _, n = J.shape
+    lam, lam0, pitch = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
+    theta, twist = np.empty((K, n, n)), np.empty((K, 6, n))
+    kinds, repeated = np.empty((K, n), dtype=np.int8), np.empty((K, n), dtype=bool)
+    for k in range(K):
+        Jw, Jv = J[k, :3], J[k, 3:]
+        _, th, kd, rep = _decide(Jw, Jv, rtol, ref[k])
+        T = np.stack(th, -1)
+        W, V = Jw @ T, Jv @ T
+        lam[k] = (W * W).sum(axis=0)
+        lam0[k] = 2.0 * (W * V).sum(axis=0)
+        kd = np.array(kd, dtype=np.int8)
+        screw = kd == KIND_SCREW
+        pitch[k] = np.where(screw, lam0[k] / (2.0 * np.where(screw, lam[k], 1.0)), np.inf)
+        theta[k], twist[k, :3], twist[k, 3:] = T, W, V
+        kinds[k], repeated[k] = kd, rep
+    return lam, lam0, pitch, theta, twist, kinds, repeated
+
+
+def h_rows(J, rtol, ref):
+    """Ball's principal screws of scaled configurations ``J`` (K, 6, n), one at a time.
+
+    The library's algorithm (:func:`screwsym.principal._h_basis`): the decisions of the
+    ω-basis, the columns scaled by powers of two to unit size, the principal cosines between
+    range(Jω) and range(B) for the coupling, the compressed pencil for the finite pitches.
+
+    Returns ``(pitch, theta, twist, direction, point, kinds)``.
+    """
+    K, _, n = J.shape
+    pitch, theta = np.empty((K, n)), np.empty((K, n, n))
+    twist, direction, point = np.empty((K, 6, n)), np.empty((K, 3, n)), np.empty((K, 3, n))
+    kinds = np.empty((K, n), dtype=np.int8)
+    for k in range(K):
+        out = _h_one(J[k, :3], J[k, 3:], rtol, ref[k])
+        for c, (h, th, kd) in enumerate(out):
+            w, v = J[k, :3] @ th, J[k, 3:] @ th
+            pitch[k, c], theta[k, :, c], kinds[k, c] = h, th, kd
+            twist[k, :3, c], twist[k, 3:, c] = w, v
+            if np.isfinite(h):
+                ww = w @ w
+                direction[k, :, c] = w / np.sqrt(ww)
+                point[k, :, c] = np.cross(w, v) / ww
+            else:
+                vn = np.sqrt(v @ v)
+                direction[k, :, c] = 0.0 if kd == KIND_SELF_MOTION else v / vn
+                point[k, :, c] = np.nan
+    return pitch, theta, twist, direction, point, kinds
+
+
+def _h_one(Jw, Jv, rtol, ref):
+    n = Jw.shape[1]
+    r, thetas, kinds, _ = _decide(Jw, Jv, rtol, ref)
+    selfm = [th for th, kd in zip(thetas, kinds, strict=True) if kd == KIND_SELF_MOTION]
+    t = n - r - len(selfm)
+    big = np.abs(np.concatenate([Jw, Jv])).max(axis=0)
+    D = np.ldexp(1.0, -np.frexp(big)[1])
+    Jwt, Jvt = Jw * D, Jv * D
+    _, s, vt = np.linalg.svd(Jwt, full_matrices=True)
+    sig = np.zeros(n)
+    sig[: len(s)] = s
+    V = vt.T
+    Qr, N = V[:, :r], V[:, r:]
+    if n - r > 1:
+        Bt = Jvt @ N
+        N = N @ _eigh_desc(Bt.T @ Bt)[1]
+    Nt = N[:, :t]
+    W = Jwt @ Qr
+    Bt = Jvt @ Nt
+    g0t = Jwt.T @ Jvt + Jvt.T @ Jwt
+    A = Qr.T @ g0t @ Qr
+    Bc = W.T @ Bt
+    gR = np.diag(sig[:r] ** 2)
+    k = 0
+    Z = np.eye(r)
+    Wc, Wu = np.zeros((t, 0)), np.eye(t)
+    if r and t:
+        sb = np.sqrt((Bt * Bt).sum(axis=0))
+        Ds, Db = np.diag(1.0 / sig[:r]), np.diag(1.0 / sb)
+        U, cs, Vt = np.linalg.svd(Ds @ Bc @ Db, full_matrices=True)
+        tol_c = policy.coupling_tolerance(sig[0] / sig[r - 1], sb.max() / sb.min(), rtol)
+        k = int((cs > tol_c).sum())
+        Z = Ds @ U[:, k:]
+        Wc, Wu = Db @ Vt[:k].T, Db @ Vt[k:].T
+    out = []
+    if Z.shape[1]:
+        M, G = Z.T @ A @ Z, Z.T @ gR @ Z
+        L = np.linalg.cholesky(G)
+        Li = np.linalg.inv(L)
+        C = Li @ M @ Li.T
+        mu, Y = _eigh_desc((C + C.T) / 2)
+        X1 = Z @ (Li.T @ Y)
+        for j in range(X1.shape[1]):
+            x1 = X1[:, j]
+            h = mu[j] / 2
+            th = Qr @ x1
+            if k:
+                rhs = (2 * h) * (gR @ x1) - A @ x1
+                th = th + Nt @ np.linalg.lstsq(Bc, rhs, rcond=None)[0]
+            th = D * th
+            out.append((h, _sign(th / np.linalg.norm(th)), KIND_SCREW))
+    out.sort(key=lambda x: -x[0])
+
+    def unit(x):
+        x = D * x
+        return _sign(x / np.linalg.norm(x))
+
+    for j in range(Wc.shape[1]):
+        th = unit(Nt @ Wc[:, j])
+        out += [(-np.inf, th, KIND_TRANSLATION), (np.inf, th, KIND_TRANSLATION)]
+    for j in range(Wu.shape[1]):
+        out.append((np.inf, unit(Nt @ Wu[:, j]), KIND_TRANSLATION))
+    out += [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
+    return out

@@ -1,0 +1,129 @@
+# Copied verbatim by derivations.build from screwsym/policy.py.
+# Do not edit by hand: edit the source and run `make generate`.
+"""The one decision policy: rank, self-motions, coupling and repeated roots.
+
+Every numeric decision screwsym makes about a dual Jacobian ``Ĵ = Jω + ε Jv`` goes through
+the functions of this module — :func:`screwsym.analyze` (float and mpmath), the generated
+kernels (this file is copied verbatim into ``screwsym_kernels/_policy.py``, which is why it
+imports NumPy alone), :mod:`screwsym.singularities` and :func:`screwsym.sweep`.
+
+The decisions, for ``n`` joints (README, "How decisions are made"):
+
+* **Rank of Jω** from its singular values σ₁ ≥ σ₂ ≥ …: σᵢ counts when
+  ``σᵢ > rtol · max(σ₁, ref_ω)``. Singular values are invariant under rigid motions of the
+  base frame (Jω → R Jω), and the default ``rtol`` (:func:`default_rtol`) is the round-off
+  level, as in ``numpy.linalg.matrix_rank``: only what round-off cannot tell from zero is
+  called zero. ``ref_ω`` is a reference magnitude (0 for a serial chain; for a closed loop
+  the size of the terms of eq. 16, so that a Ĵ that cancels is not rescaled into rank).
+* **Self-motions** among the directions N of null(Jω): with ``B = Jv N`` and its canonical
+  basis (eigenvectors of BᵀB), a direction y is a self-motion (Ĵθ = 0) when
+  ``|B y| ≤ rtol · max(‖Jv‖_F, ref_v) · κ_ω``, κ_ω = σ₁/σ_r the conditioning of the
+  computed null space. Otherwise it is a pure translation.
+* **Coupling** of the translations to the screws (h-basis): the cosines of the principal
+  angles between range(Jω) (the screws' rotation axes) and range(B) (the translation
+  velocities) — dimensionless and invariant under rigid motions and under J → J·A. A
+  translation is coupled when its cosine exceeds ``rtol · (κ_ω + κ_B)``.
+* **Repeated eigenvalues**: adjacent λᵢ − λᵢ₊₁ ≤ rtol · λ₁. A cluster changes only the
+  choice of eigenvectors inside it (they diagonalise g0 there), never a reported value.
+* **Scale**: a configuration is accepted when its largest entry lies in
+  [:data:`SCALE_MIN`, :data:`SCALE_MAX`]; inside, it is scaled by the power of two at its
+  largest entry (exact), so results do not depend on the scale at all.
+
+Reported values always follow from the twist ``Ĵθ = ω + ε v`` of the chosen θ:
+``λ = |ω|²``, ``λ0 = 2 ω·v``, pitch ``λ0/(2λ)`` for a screw and ``+inf`` for a translation
+or a self-motion.
+"""
+
+import numpy as np
+
+__all__ = [
+    "EPS",
+    "SCALE_MIN",
+    "SCALE_MAX",
+    "default_rtol",
+    "resolve_rtol",
+    "rank_tolerance",
+    "self_motion_tolerance",
+    "coupling_tolerance",
+    "cluster_tolerance",
+    "scale_exponent",
+    "in_range",
+]
+
+#: Machine epsilon of float64.
+EPS = float(np.finfo(np.float64).eps)
+
+#: The accepted magnitudes of a configuration's largest entry: λ = |ω|² and its products
+#: stay normal floats inside (1e-150² · n and 1e150² · n do not under- or overflow).
+SCALE_MIN = 1e-150
+SCALE_MAX = 1e150
+
+#: Multiple of ``max(n, 3) · eps`` that is the default relative tolerance.
+ROUNDOFF_FACTOR = 32
+
+
+def default_rtol(n, eps=EPS):
+    """The default relative tolerance for ``n`` joints: ``32 · max(n, 3) · eps``.
+
+    The round-off level of the singular values and eigenvalues computed from a ``6 × n``
+    Jacobian (``numpy.linalg.matrix_rank`` uses ``max(rows, cols) · eps``; the factor 32
+    covers the closed-form eigen-solvers of the kernels, measured at ≤ 4 ε·cond).
+    ``eps`` is 10^(1 − dps) for mpmath at ``dps`` digits.
+    """
+    return ROUNDOFF_FACTOR * max(int(n), 3) * eps
+
+
+def resolve_rtol(rtol, n, eps=EPS):
+    """``rtol`` checked (a real number in (0, 1)), or the default for ``n`` joints when ``None``.
+
+    Raises:
+        TypeError: not a number (a string is never parsed). ValueError: outside (0, 1).
+    """
+    if rtol is None:
+        return default_rtol(n, eps)
+    if isinstance(rtol, bool | str | bytes):
+        raise TypeError(f"rtol: expected a number in (0, 1) or None, got {type(rtol).__name__}")
+    try:
+        r = float(rtol)
+    except (TypeError, ValueError):
+        raise TypeError(f"rtol: expected a number in (0, 1) or None, got {type(rtol).__name__}") from None
+    if not (r == r and 0 < r < 1):
+        raise ValueError(f"rtol: expected a number in (0, 1) or None, got {rtol!r}")
+    return r if eps == EPS else rtol
+
+
+def _max(a, b):
+    """Elementwise maximum of arrays, or of scalars of any kind (floats, mpmath)."""
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.maximum(a, b)
+    return a if a >= b else b
+
+
+def rank_tolerance(sigma_max, rtol, reference=0.0):
+    """The threshold a singular value of Jω must exceed to count: ``rtol · max(σ₁, ref)``."""
+    return rtol * _max(sigma_max, reference)
+
+
+def self_motion_tolerance(jv_norm, kappa_omega, rtol, reference=0.0):
+    """The threshold ``|Jv N y|`` must exceed for a translation (else a self-motion)."""
+    return rtol * _max(jv_norm, reference) * kappa_omega
+
+
+def coupling_tolerance(kappa_omega, kappa_b, rtol):
+    """The threshold a principal cosine between range(Jω) and range(B) must exceed to couple."""
+    return rtol * (kappa_omega + kappa_b)
+
+
+def cluster_tolerance(lam_max, rtol):
+    """Two adjacent eigenvalues of g closer than this are one repeated eigenvalue."""
+    return rtol * lam_max
+
+
+def scale_exponent(largest):
+    """The power-of-two exponent ``e`` with ``largest / 2**e`` in [0.5, 1) (0 for 0)."""
+    return np.frexp(largest)[1]
+
+
+def in_range(largest):
+    """The configurations whose largest entry is accepted (see :data:`SCALE_MIN`)."""
+    return (largest >= SCALE_MIN) & (largest <= SCALE_MAX)
