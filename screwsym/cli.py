@@ -1,15 +1,17 @@
 """The ``screwsym`` command line.
 
-``screwsym analyze FILE``  a Jacobian (JSON ``{"jacobian": 6×n rows [ω; v]}``) or a serial
-                           chain (TOML: joint screws or a DH table, plus a configuration)
-``screwsym example NAME``  a built-in mechanism at its default configuration
+``screwsym analyze NAME|FILE [--config ...]``
+                           principal twists of a built-in mechanism or a mechanism file
+                           (JSON Jacobian, TOML/JSON joints, DH, screw list, legs; URDF)
+``screwsym example NAME``  a built-in mechanism (at its default configuration or --config)
 ``screwsym report NAME|FILE -o out.tex [--pdf]``
                            a LaTeX report (tables in the paper's layout, figures)
 ``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG]``
                            loss and gain singularities at a configuration, or a sweep
 
-Both print a table, or the stable JSON interface with ``--json``. Errors are one line on
-stderr and exit status 2; nothing from the input file is evaluated as code.
+They print a table, or JSON with ``--json`` (never NaN: ``null``, or ``"inf"``/``"-inf"``).
+Errors are one line on stderr and exit status 2; nothing from an input file is evaluated as
+code. A closed pipe (``| head``) ends the output quietly; Ctrl-C exits with status 130.
 """
 
 from __future__ import annotations
@@ -17,153 +19,131 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
 from .errors import InputError, ScrewsymError
-from .jacobians import dh_jacobian, poe_jacobian, serial_jacobian
-from .screws import screw, twist
+from .io import jacobian_from_json, jacobian_from_toml, load_jacobian, load_mechanism  # noqa: F401 (compatibility)
 
-JOINT_TYPES = ("revolute", "prismatic", "helical")
-
-
-def _numbers(name: str, x, length: int | None = None) -> list[float]:
-    """A list of real numbers from parsed JSON/TOML (no strings, no expressions)."""
-    if not isinstance(x, list) or not all(isinstance(v, int | float) and not isinstance(v, bool) for v in x):
-        raise InputError(f"{name}: expected a list of numbers, got {x!r}")
-    if length is not None and len(x) != length:
-        raise InputError(f"{name}: expected {length} numbers, got {len(x)}")
-    if not all(math.isfinite(v) for v in x):
-        raise InputError(f"{name}: expected finite numbers, got {x!r}")
-    return [float(v) for v in x]
+LAYOUTS = ("omega_v", "v_omega")
 
 
-def jacobian_from_json(data) -> np.ndarray:
-    """The 6×n array of a JSON document ``{"jacobian": [[...] × 6]}``."""
-    if not isinstance(data, dict) or "jacobian" not in data:
-        raise InputError('JSON input: expected an object with key "jacobian" (6 rows [ω; v] of n numbers)')
-    rows = data["jacobian"]
-    if not isinstance(rows, list) or len(rows) != 6:
-        raise InputError(
-            f"jacobian: expected 6 rows (ωx, ωy, ωz, vx, vy, vz), got {len(rows) if isinstance(rows, list) else rows!r}"
-        )
-    parsed = [_numbers(f"jacobian[{i}]", r) for i, r in enumerate(rows)]
-    n = len(parsed[0])
-    if n == 0 or any(len(r) != n for r in parsed):
-        raise InputError("jacobian: every row must have the same number n ≥ 1 of columns")
-    return np.array(parsed)
+def json_safe(x):
+    """``x`` with NaN made ``None`` and ±inf the strings ``"inf"``/``"-inf"`` (valid JSON)."""
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [json_safe(v) for v in x]
+    if isinstance(x, float | np.floating):
+        v = float(x)
+        if math.isnan(v):
+            return None
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return v
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
 
 
-def jacobian_from_toml(data: dict):
-    """The dual Jacobian of a serial chain described in TOML.
-
-    Either ``[[joint]]`` tables (``type`` = revolute | prismatic | helical, ``axis``,
-    ``point``, ``pitch`` for helical), the screws at home when ``configuration`` is given
-    (product of exponentials) or at the current configuration otherwise; or a ``[dh]``
-    table with ``rows`` = [[a, alpha, d, theta], ...] and ``joint_types`` = "RRP...",
-    with a top-level ``configuration``.
-    """
-    if "joint" in data and "dh" in data:
-        raise InputError("TOML input: give either [[joint]] tables or a [dh] table, not both")
-    q = data.get("configuration")
-    if "joint" in data:
-        joints = data["joint"]
-        if not isinstance(joints, list) or not joints:
-            raise InputError("joint: expected one or more [[joint]] tables")
-        screws = []
-        for i, j in enumerate(joints):
-            if not isinstance(j, dict):
-                raise InputError(f"joint[{i}]: expected a table")
-            unknown = set(j) - {"type", "axis", "point", "pitch", "name"}
-            if unknown:
-                raise InputError(f"joint[{i}]: unknown keys {sorted(unknown)}")
-            t = j.get("type")
-            if t not in JOINT_TYPES:
-                raise InputError(f"joint[{i}].type: unknown joint type {t!r}; expected one of {', '.join(JOINT_TYPES)}")
-            axis = _numbers(f"joint[{i}].axis", j.get("axis"), 3)
-            if t == "prismatic":
-                s = screw(axis, [0, 0, 0]).re
-                screws.append(twist(0 * s, s))
-                continue
-            point = _numbers(f"joint[{i}].point", j.get("point"), 3)
-            if t == "helical":
-                if "pitch" not in j:
-                    raise InputError(f"joint[{i}]: a helical joint needs a pitch")
-                pitch = _numbers(f"joint[{i}].pitch", [j["pitch"]], 1)[0]
-            else:
-                pitch = 0.0
-            screws.append(screw(axis, point, pitch))
-        if q is None:
-            return serial_jacobian(screws)
-        q = _numbers("configuration", q, len(screws))
-        return poe_jacobian(np.array([np.concatenate([s.re, s.du]) for s in screws]), q)
-    if "dh" in data:
-        dh = data["dh"]
-        if not isinstance(dh, dict) or "rows" not in dh:
-            raise InputError("dh: expected a table with rows = [[a, alpha, d, theta], ...]")
-        rows = dh["rows"]
-        if not isinstance(rows, list) or not rows:
-            raise InputError("dh.rows: expected a list of rows [a, alpha, d, theta]")
-        for i, r in enumerate(rows):
-            if not isinstance(r, list) or len(r) != 4:
-                raise InputError(f"dh.rows[{i}]: expected 4 columns (a, alpha, d, theta), got {r!r}")
-        tab = np.array([_numbers(f"dh.rows[{i}]", r, 4) for i, r in enumerate(rows)])
-        types = dh.get("joint_types", "R" * len(rows))
-        if q is None:
-            raise InputError("configuration: a DH chain needs its joint values")
-        q = _numbers("configuration", q, len(rows))
-        return dh_jacobian(tab, q, types)
-    raise InputError("TOML input: expected [[joint]] tables or a [dh] table")
+def _dumps(d) -> str:
+    return json.dumps(json_safe(d), indent=2, allow_nan=False)
 
 
-def load_jacobian(path: str):
-    """The Jacobian described by a JSON or TOML file (by extension; JSON otherwise)."""
+def resolve(target: str, *, tip=None, base=None):
+    """A built-in mechanism by name, or the mechanism a file describes."""
+    from .mechanisms import NAMES, get
+
+    if target in NAMES:
+        if tip is not None or base is not None:
+            raise InputError("--tip/--base: only for a URDF file")
+        return get(target)
+    if not Path(target).exists() and Path(target).suffix.lower() not in (".json", ".toml", ".urdf"):
+        raise InputError(f"{target}: neither a built-in mechanism ({', '.join(NAMES)}) nor a file")
+    return load_mechanism(target, tip=tip, base=base)
+
+
+def _check_config_options(mech, args) -> None:
+    """--config/--passive must fit the mechanism (an option that does not apply is an error)."""
+    from .io import FixedJacobian
+
+    config = getattr(args, "config", None)
+    passive = getattr(args, "passive", None)
+    if isinstance(mech, FixedJacobian) and (config or passive):
+        raise InputError("--config/--passive: a Jacobian file has no configuration")
+    if passive is not None and not mech.n_passive:
+        raise InputError(f"--passive: {mech.name} is a serial chain; it has no passive joints")
+    if config is not None and len(config) != mech.n_inputs:
+        what = "actuated values" if mech.n_passive else "joint values"
+        raise InputError(f"--config: {mech.name} takes {mech.n_inputs} {what}, got {len(config)}")
+    if passive is not None and len(passive) != mech.n_passive:
+        raise InputError(f"--passive: {mech.name} has {mech.n_passive} passive values, got {len(passive)}")
+    for opt, vals in (("--config", config), ("--passive", passive)):
+        if vals is not None and not all(math.isfinite(v) for v in vals):
+            raise InputError(f"{opt}: expected finite numbers")
+
+
+def _output_path(opt: str, path: str) -> Path:
+    """An output path whose folder exists and is writable (folders are never created)."""
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise InputError(f"{path}: cannot read ({exc.strerror})") from None
-    if p.suffix.lower() == ".toml":
-        try:
-            data = tomllib.loads(text)
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(f"{path}: not valid TOML ({exc})") from None
-        return jacobian_from_toml(data), data.get("name", p.stem)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise InputError(f"{path}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
-    return jacobian_from_json(data), (data.get("name") if isinstance(data.get("name"), str) else p.stem)
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{opt}: the folder {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise InputError(f"{opt}: cannot write into {str(parent)!r}")
+    if p.is_dir():
+        raise InputError(f"{opt}: {path!r} is a folder")
+    return p
 
 
-def _emit(result, as_json: bool, digits: int) -> None:
-    print(result.to_json() if as_json else result.table(digits))
+def _swap_layout(d):
+    """JSON twists ``[ω; v]`` reordered to ``[v; ω]``."""
+    if isinstance(d, dict):
+        return {
+            k: (v[3:] + v[:3] if k == "twist" and isinstance(v, list) and len(v) == 6 else _swap_layout(v))
+            for k, v in d.items()
+        }
+    if isinstance(d, list):
+        return [_swap_layout(v) for v in d]
+    return d
 
 
-def main(argv: list[str] | None = None) -> int:
-    from .mechanisms import NAMES, default_jacobian
-    from .principal import analyze
+def _add_config(p, passive: bool = True) -> None:
+    p.add_argument("--config", type=float, nargs="+", help="joint values (serial) or actuated values (closed loop)")
+    if passive:
+        p.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
+
+
+def _parser():
+    from .mechanisms import NAMES
 
     ap = argparse.ArgumentParser(prog="screwsym", description="Principal twists of manipulators with dual numbers.")
     ap.add_argument("--version", action="version", version=f"screwsym {__version__}")
     sub = ap.add_subparsers(dest="cmd")
-    a = sub.add_parser("analyze", help="analyse a Jacobian (JSON) or a serial chain (TOML)")
-    a.add_argument("file")
+    a = sub.add_parser("analyze", help="analyse a mechanism file (JSON, TOML, URDF) or a built-in mechanism")
+    a.add_argument("file", help=f"a JSON/TOML/URDF file or a built-in mechanism ({', '.join(NAMES)})")
+    a.add_argument("--tip", help="URDF: the link at the end of the chain")
+    a.add_argument("--base", help="URDF: the link the chain starts from")
     e = sub.add_parser("example", help=f"analyse a built-in mechanism ({', '.join(NAMES)})")
     e.add_argument("name")
     for p in (a, e):
+        _add_config(p)
         p.add_argument("--json", action="store_true", help="print the stable JSON interface")
-        p.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+        p.add_argument("--layout", choices=LAYOUTS, help="with --json: twists as [ω; v] (default) or [v; ω]")
+        p.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
         p.add_argument("--mode", choices=("float", "mpmath"), default="float", help="evaluation mode")
-        p.add_argument("--dps", type=int, default=50, help="digits for --mode mpmath")
+        p.add_argument("--dps", type=int, default=None, help="digits for --mode mpmath (default 50)")
     sg = sub.add_parser("singularities", help="loss and gain singularities of a mechanism or a Jacobian")
-    sg.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a JSON/TOML file")
-    sg.add_argument("--config", type=float, nargs="+", help="joint values (serial) or actuated values (closed loop)")
-    sg.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
+    sg.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
+    _add_config(sg)
+    sg.add_argument("--tip", help="URDF: the link at the end of the chain")
+    sg.add_argument("--base", help="URDF: the link the chain starts from")
     sg.add_argument("--expected", type=int, nargs=2, metavar=("R", "T"), help="generic rotational, translational DOF")
     sg.add_argument(
         "--sweep",
@@ -173,16 +153,41 @@ def main(argv: list[str] | None = None) -> int:
         help="sweep variable INDEX (0-based) over N values in [LO, HI]; give once or twice",
     )
     sg.add_argument("--plot", help="with --sweep: write the singular sets to this image (PNG or PDF)")
-    sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance (default 1e-10)")
+    sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance")
     sg.add_argument("--json", action="store_true", help="print JSON")
-    sg.add_argument("--digits", type=int, default=6, help="significant digits in tables")
-    rp = sub.add_parser("report", help="write a LaTeX report (and --pdf) of a mechanism or a Jacobian file")
-    rp.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a JSON/TOML file")
+    sg.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
+    rp = sub.add_parser("report", help="write a LaTeX report (and --pdf) of a mechanism or a mechanism file")
+    rp.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
     rp.add_argument("-o", "--output", required=True, help="the .tex file to write (figures go next to it)")
     rp.add_argument("--pdf", action="store_true", help="also compile it with pdflatex")
-    rp.add_argument("--config", type=float, nargs="+", help="joint values (serial) or actuated values (closed loop)")
-    rp.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
+    _add_config(rp)
     rp.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0, 2 on bad input, 130 on Ctrl-C)."""
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:
+        _quiet_stdout()
+        return 130
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141
+
+
+def _quiet_stdout() -> None:
+    # the reader went away: point stdout at /dev/null so that the interpreter's final flush is silent
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def _main(argv) -> int:
+    ap = _parser()
     args = ap.parse_args(argv)
     if args.cmd is None:
         ap.print_help()
@@ -191,61 +196,117 @@ def main(argv: list[str] | None = None) -> int:
         if args.cmd == "singularities":
             return _singularities(args)
         if args.cmd == "report":
-            from .report import write_report
-
-            try:
-                files = write_report(
-                    args.target, args.output, config=args.config, passive=args.passive, pdf=args.pdf, digits=args.digits
-                )
-            except RuntimeError as exc:  # no TeX engine, or a LaTeX error
-                print(f"screwsym: error: {exc}", file=sys.stderr)
-                return 2
-            print(files.tex)
-            for f in files.figures:
-                print(f)
-            if files.pdf:
-                print(files.pdf)
-            return 0
-        if args.cmd == "analyze":
-            J, name = load_jacobian(args.file)
-        else:
-            if args.mode == "mpmath":
-                import mpmath
-
-                with mpmath.workdps(args.dps):
-                    J = default_jacobian(args.name, "mpmath")
-            else:
-                J = default_jacobian(args.name)
-            name = args.name
-        result = analyze(J, kind=args.mode, dps=args.dps, name=name)
-        _emit(result, args.json, args.digits)
+            return _report(args)
+        return _analyze(args)
     except ScrewsymError as exc:
-        print(f"screwsym: error: {exc}", file=sys.stderr)
+        print(f"screwsym: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+
+
+def _one_line(exc) -> str:
+    return " ".join(str(exc).split()) or type(exc).__name__
+
+
+def _analyze(args) -> int:
+    from .mechanisms import NAMES, get
+    from .principal import analyze
+
+    if args.layout and not args.json:
+        raise InputError("--layout: applies to --json output (tables print twists as ω + ε v)")
+    if args.mode != "mpmath" and args.dps is not None:
+        raise InputError("--dps: applies to --mode mpmath")
+    if args.json and args.digits is not None:
+        raise InputError("--digits: applies to tables, not --json")
+    if args.cmd == "analyze":
+        mech = resolve(args.file, tip=args.tip, base=args.base)
+    else:
+        if args.name not in NAMES:
+            raise InputError(f"unknown example {args.name!r}; the built-in mechanisms are: {', '.join(NAMES)}")
+        mech = get(args.name)
+    _check_config_options(mech, args)
+    dps = args.dps if args.dps is not None else 50
+    if args.mode == "mpmath":
+        import mpmath
+
+        with mpmath.workdps(dps):
+            J = mech.jacobian(args.config, args.passive, kind="mpmath")
+            result = analyze(J, kind="mpmath", dps=dps, name=mech.name)
+    else:
+        J = mech.jacobian(args.config, args.passive)
+        result = analyze(J, kind="float", name=mech.name)
+    if args.json:
+        d = result.to_dict()
+        if args.layout == "v_omega":
+            d = _swap_layout(d)
+            d["layout"] = "v_omega"
+        print(_dumps(d))
+    else:
+        print(result.table(args.digits if args.digits is not None else 6))
+    return 0
+
+
+def _report(args) -> int:
+    from .report import write_report
+
+    out = _output_path("-o", args.output)
+    mech = resolve(args.target)
+    _check_config_options(mech, args)
+    try:
+        files = write_report(
+            args.target, out, config=args.config, passive=args.passive, pdf=args.pdf, digits=args.digits
+        )
+    except RuntimeError as exc:  # no TeX engine, or a LaTeX error
+        raise InputError(_one_line(exc)) from None
+    except OSError as exc:
+        raise InputError(f"-o: cannot write {args.output!r} ({exc.strerror or exc})") from None
+    print(files.tex)
+    for f in files.figures:
+        print(f)
+    if files.pdf:
+        print(files.pdf)
     return 0
 
 
 def _singularities(args) -> int:
-    from .mechanisms import NAMES
-    from .singularities import classify, loss_singularity, sweep
+    from .io import FixedJacobian
+    from .singularities import classify, sweep
 
-    if args.target not in NAMES and not Path(args.target).exists():
-        raise InputError(f"{args.target}: neither a built-in mechanism ({', '.join(NAMES)}) nor a file")
+    mech = resolve(args.target, tip=args.tip, base=args.base)
+    _check_config_options(mech, args)
+    if args.plot and not args.sweep:
+        raise InputError("--plot: applies to --sweep")
+    if args.json and args.digits is not None:
+        raise InputError("--digits: applies to tables, not --json")
+    if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
+        raise InputError(f"--rtol: expected a number in (0, 1), got {args.rtol}")
+    expected = tuple(args.expected) if args.expected else None
+    if expected is not None and not (0 <= expected[0] <= 3 and 0 <= expected[1] <= 3):
+        raise InputError(f"--expected: expected two integers in 0..3, got {list(expected)}")
     if args.sweep:
-        if args.target not in NAMES:
-            raise InputError("--sweep needs a built-in mechanism")
+        if isinstance(mech, FixedJacobian):
+            raise InputError("--sweep: a Jacobian file has no configuration to sweep")
+        if args.passive:
+            raise InputError("--passive: not with --sweep (the passive values are solved at every point)")
         if len(args.sweep) > 2:
             raise InputError("--sweep: give one or two variables")
+        plot = _output_path("--plot", args.plot) if args.plot else None
+        if plot is not None and plot.suffix.lower() not in (".png", ".pdf"):
+            raise InputError(f"--plot: expected a .png or .pdf file, got {plot.name!r}")
         variables = {}
         for idx, lo, hi, n in args.sweep:
             try:
                 i, a, b, k = int(idx), float(lo), float(hi), int(n)
             except ValueError:
                 raise InputError(f"--sweep: expected INDEX LO HI N, got {idx} {lo} {hi} {n}") from None
-            if k < 2 or not (math.isfinite(a) and math.isfinite(b)) or a == b:
-                raise InputError("--sweep: need N ≥ 2 and a finite range LO ≠ HI")
+            if k < 2 or k > 1000 or not (math.isfinite(a) and math.isfinite(b)) or a == b:
+                raise InputError("--sweep: need 2 ≤ N ≤ 1000 and a finite range LO ≠ HI")
+            if not 0 <= i < mech.n_inputs:
+                raise InputError(f"--sweep: index {i} outside 0..{mech.n_inputs - 1}")
+            if i in variables:
+                raise InputError(f"--sweep: variable {i} given twice")
             variables[i] = np.linspace(a, b, k)
-        res = sweep(args.target, variables, base=args.config, rtol=args.rtol or 1e-10, progress=not args.json)
+        kw = {"rtol": args.rtol} if args.rtol is not None else {}
+        res = sweep(mech, variables, base=args.config, progress=not args.json, expected=expected, **kw)
         summary = {
             "name": res.name,
             "variables": list(res.variables),
@@ -257,27 +318,20 @@ def _singularities(args) -> int:
             "rotation_measure_min": _finite_min(res.rotation_measure),
             "translation_measure_min": _finite_min(res.translation_measure),
         }
-        if args.plot:
-            res.plot(args.plot)
+        if plot is not None:
+            try:
+                res.plot(plot, title=f"{res.name}: singular sets".replace("$", r"\$"))
+            except OSError as exc:
+                raise InputError(f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
             summary["plot"] = args.plot
         if args.json:
-            print(json.dumps(summary, indent=2))
+            print(_dumps(summary))
         else:
             for k, v in summary.items():
                 print(f"{k}: {v}")
         return 0
-    if args.target in NAMES:
-        rep = classify(args.target, args.config, passive=args.passive, rtol=args.rtol, expected=args.expected)
-        print(json.dumps(rep.to_dict(), indent=2) if args.json else rep.table(args.digits))
-        return 0
-    if args.config or args.passive:
-        raise InputError("--config/--passive: a file gives its own configuration")
-    J, name = load_jacobian(args.target)
-    L = loss_singularity(J, expected=tuple(args.expected) if args.expected else None, rtol=args.rtol)
-    from .singularities import SingularityReport
-
-    rep = SingularityReport(name, (), None, L, None)
-    print(json.dumps(rep.to_dict(), indent=2) if args.json else rep.table(args.digits))
+    rep = classify(mech, args.config, passive=args.passive, rtol=args.rtol, expected=expected)
+    print(_dumps(rep.to_dict()) if args.json else rep.table(args.digits if args.digits is not None else 6))
     return 0
 
 

@@ -66,17 +66,12 @@ def _singularity_context(rep=None, loss=None) -> dict | None:
     return {"kind_text": text, "items": items}
 
 
-def _mechanism_points(target, rep, J):
+def _mechanism_points(mech, rep, J):
     """Points that show the mechanism in the figure: a closed loop's end-effector points at the
     configuration, a serial chain's joint-axis points (nearest the origin), else none."""
     import sympy
 
-    from .mechanisms import NAMES, SerialChain, get
-
-    if rep is None or target not in NAMES:
-        return None
-    mech = get(target)
-    if isinstance(mech, SerialChain):
+    if not mech.n_passive:
         pts = []
         for j in range(J.shape[-1]):
             w = np.asarray(J.re[:, j], float)
@@ -84,7 +79,7 @@ def _mechanism_points(target, rep, J):
             if w @ w > 0:
                 pts.append(np.cross(w, v) / (w @ w))
         return np.array(pts) if pts else None
-    if mech.points is None:
+    if getattr(mech, "points", None) is None:
         return None
     sub = dict(zip(mech.variables, [float(x) for x in list(rep.actuated) + list(rep.passive)], strict=True))
     return np.array([[float(sympy.sympify(c).evalf(subs=sub)) for c in P] for P in mech.points])
@@ -119,49 +114,50 @@ def write_report(
     version: str | None = None,
     sweep: dict | None = None,
 ) -> ReportFiles:
-    """Write the report of ``target`` (a built-in name or a JSON/TOML file) to ``out`` (.tex).
+    """Write the report of ``target`` (a built-in name, a mechanism file or a mechanism) to ``out`` (.tex).
 
     Figures go next to it as ``<stem>-axes.png`` (and ``<stem>-cylindroid.png`` for a
     2-system), the stem with every character other than letters, digits and ``-`` made
     ``-``. ``sweep`` (``{index: values}`` of one or two actuated variables, a built-in
-    mechanism only) adds the singular sets of :func:`screwsym.singularities.sweep` as
+    not a Jacobian file) adds the singular sets of :func:`screwsym.singularities.sweep` as
     ``<stem>-sweep.png``. With ``pdf`` the document is compiled by pdflatex into the same folder.
     """
-    from .cli import load_jacobian
     from .errors import InputError
+    from .io import FixedJacobian, load_mechanism
     from .jacobians import to_array
-    from .mechanisms import NAMES, SerialChain, get
-    from .singularities import classify, loss_singularity
+    from .mechanisms import NAMES, get
+    from .singularities import classify
 
     out = Path(out)
     if out.suffix != ".tex":
         raise InputError(f"-o: the report is a .tex file, got {out.name!r}")
     out.parent.mkdir(parents=True, exist_ok=True)
-    rep = None
-    configuration = []
-    if target in NAMES:
+    if isinstance(target, str) and target in NAMES:
         mech = get(target)
-        name = target
-        description = mech.description
-        rep = classify(mech, config, passive=passive)
-        if isinstance(mech, SerialChain):
-            J = mech.jacobian(list(rep.actuated))
-            configuration = [("joint values", rep.actuated)]
-        else:
-            configuration = [("actuated", rep.actuated), ("passive", rep.passive)]
-            if rep.gain is not None and rep.gain.gained:
-                raise InputError(f"{target}: a gain singularity at this configuration; Ĵ does not exist there")
-            J = mech.jacobian([float(x) for x in rep.actuated], [float(x) for x in rep.passive])
-        loss = None
-    else:
+    elif isinstance(target, str | Path):
         if not Path(target).exists():
             raise InputError(f"{target}: neither a built-in mechanism ({', '.join(NAMES)}) nor a file")
-        J, name = load_jacobian(target)
-        description = f"From the file {Path(target).name}."
-        loss = loss_singularity(J)
+        mech = load_mechanism(target)
+    else:
+        mech = target  # a Mechanism object
+    name = mech.name
+    description = mech.description
+    rep = classify(mech, config, passive=passive)
+    if isinstance(mech, FixedJacobian):
+        configuration = []
+        J = mech.jacobian()
+    elif not mech.n_passive:
+        J = mech.jacobian(list(rep.actuated))
+        configuration = [("joint values", rep.actuated)]
+    else:
+        configuration = [("actuated", rep.actuated), ("passive", rep.passive)]
+        if rep.gain is not None and rep.gain.gained:
+            raise InputError(f"{name}: a gain singularity at this configuration; Ĵ does not exist there")
+        J = mech.jacobian([float(x) for x in rep.actuated], [float(x) for x in rep.passive])
+    loss = None
     a = analyze(J, name=name)
     omega, hb = _rows(a)
-    joints = _mechanism_points(target, rep, J)
+    joints = _mechanism_points(mech, rep, J)
     figs = []
     safe = re.sub(r"[^A-Za-z0-9-]", "-", out.stem)  # figure names go into \\includegraphics
     ax_png = out.with_name(safe + "-axes.png")
@@ -174,9 +170,9 @@ def write_report(
     if sweep:
         from .singularities import sweep as run_sweep
 
-        if target not in NAMES:
-            raise InputError("sweep: only for a built-in mechanism")
-        res = run_sweep(target, sweep, base=config, progress=False)
+        if isinstance(mech, FixedJacobian):
+            raise InputError("sweep: a Jacobian file has no configuration to sweep")
+        res = run_sweep(mech, sweep, base=config, progress=False)
         sw_png = out.with_name(safe + "-sweep.png")
         res.plot(sw_png, title=f"{name}: singular sets")
         labels = ", ".join(res.extra["labels"])

@@ -213,58 +213,35 @@ def _loss(Jd, expected, k, rtol, scale, dps, with_analysis):
     )
 
 
-def reference_scale(mech: ClosedLoopMechanism, theta, phi) -> tuple[float, float]:
-    """``(jw_scale, jv_scale)``: the magnitudes of the terms of eq. (16) at (θ, φ).
+def reference_scale(mech, theta, phi=None) -> tuple[float, float]:
+    """``(jw_scale, jv_scale)``: the magnitudes rank decisions are relative to (``mech.reference_scale``).
 
-    ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``: the size Ĵ
-    would have without cancellation, the reference for its rank.
+    For a closed loop, the magnitudes of the terms of eq. (16) at (θ, φ):
+    ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``, the size Ĵ
+    would have without cancellation; for a serial chain ``max|Jω|``, ``max|Jv|`` of Ĵ.
     """
-    Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(theta, phi)
-    X = np.linalg.solve(Jeph, Jeth)
-    return (
-        float(max(np.abs(Jwt).max(), np.abs(Jwp @ X).max())),
-        float(max(np.abs(Jvt).max(), np.abs(Jvp @ X).max())),
-    )
+    return mech.reference_scale(theta, phi)
 
 
 def _mechanism_jacobian(mech, config):
-    """(J, scale, theta, phi) of a built-in or user mechanism at ``config``."""
-    from .mechanisms import SerialChain
-
-    if isinstance(mech, SerialChain):
-        J = mech.jacobian(config)
-        return J, None, config, None
-    theta = mech.default_actuated if config is None else config
-    sol = mech.solve_passive([float(x) for x in theta])
-    J = mech.jacobian([float(x) for x in theta], sol.phi)
-    return J, reference_scale(mech, [float(x) for x in theta], sol.phi), theta, sol.phi
+    """(J, scale, theta, phi) of a mechanism at ``config`` (default: its default configuration)."""
+    theta = tuple(mech.default_configuration if config is None else config)
+    if not mech.n_passive:
+        return mech.jacobian(theta), mech.reference_scale(theta), theta, None
+    theta = [float(x) for x in theta]
+    phi = mech.solve_passive(theta).phi
+    return mech.jacobian(theta, phi), mech.reference_scale(theta, phi), tuple(theta), phi
 
 
 def generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
-    """The generic ``(r0, t0)`` of a mechanism: the largest ranks over random configurations
-    near its default one (closed loops: actuated values perturbed by ``spread``, passive
-    solved)."""
-    from .mechanisms import SerialChain
+    """The generic ``(r0, t0)`` of a mechanism (``mech.generic_ranks``): the largest ranks over
+    random configurations near its default one (closed loops: actuated values perturbed by
+    ``spread``, passive solved)."""
+    if isinstance(mech, str):
+        from .mechanisms import get
 
-    rng = np.random.default_rng(seed)
-    if isinstance(mech, SerialChain):
-        base = np.asarray(mech.default_configuration, dtype=float)
-    else:
-        base = np.asarray([float(x) for x in mech.default_actuated])
-    best = None
-    for i in range(samples):
-        q = base if i == 0 else base + spread * rng.uniform(-1, 1, base.shape)
-        try:
-            J, sc, *_ = _mechanism_jacobian(mech, q)
-        except (ConvergenceError, SingularConfigurationError):
-            continue
-        L = loss_singularity(J, scale=sc, with_analysis=False)
-        key = (L.rotational + L.translational, L.rotational)
-        if best is None or key > best[0]:
-            best = (key, (L.rotational, L.translational))
-    if best is None:
-        raise ConvergenceError(f"{getattr(mech, 'name', 'mechanism')}: no regular configuration found near the default")
-    return best[1]
+        mech = get(mech)
+    return mech.generic_ranks(samples=samples, seed=seed, spread=spread)
 
 
 @dataclass(frozen=True)
@@ -291,9 +268,10 @@ def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = N
             ``acos(...)``) give an exact result; floats give one with rank decided at
             ``rtol`` (default 1e-10) relative to ``max|Jηφ|``.
     """
+    theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
     exact = any(isinstance(x, sympy.Basic) for x in list(theta) + list(phi))
     if exact:
-        sub = dict(zip(mech.variables, [sympy.sympify(x) for x in list(theta) + list(phi)], strict=True))
+        sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in list(theta) + list(phi)], strict=True))
         _, Jeph = mech.constraint_jacobians()
         Jw, Jv = mech.twist_jacobians()
         n = mech.n_actuated
@@ -408,25 +386,30 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     """Loss and gain classification of a mechanism at a configuration.
 
     Args:
-        mech: a built-in name, a :class:`~screwsym.mechanisms.SerialChain` or a
-            :class:`~screwsym.jacobians.ClosedLoopMechanism`.
+        mech: a built-in name or a :class:`~screwsym.mechanisms.base.Mechanism` (serial
+            chain, closed loop, or a mechanism file's, :func:`screwsym.io.load_mechanism`).
         config: joint values (serial) or actuated values (closed loop); default: the
             mechanism's default configuration.
         passive: the passive values of a closed loop; default: solved (Newton), and the
             analysis is then in floats. Exact (SymPy) ``config`` with exact ``passive`` gives
             an exact analysis.
-        expected: the generic ``(r0, t0)``; default :func:`generic_ranks`.
+        expected: the generic ``(r0, t0)``; default ``mech.generic_ranks()``.
+
+    Raises:
+        KindError: a configuration value is not a number (text is never parsed).
     """
-    from .mechanisms import SerialChain, get
+    from .mechanisms import get
 
     if isinstance(mech, str):
         mech = get(mech)
-    exp = expected if expected is not None else generic_ranks(mech)
-    if isinstance(mech, SerialChain):
+    exp = expected if expected is not None else mech.generic_ranks()
+    if not mech.n_passive:
         q = tuple(mech.default_configuration if config is None else config)
-        J = mech.jacobian(list(q))
+        J = mech.jacobian(list(q), passive)
         return SingularityReport(mech.name, q, None, loss_singularity(J, expected=exp, rtol=rtol), None)
-    theta = tuple(mech.default_actuated if config is None else config)
+    theta = mech.default_configuration if config is None else config
+    theta, passive = mech.check_configuration(theta, passive)  # numbers only, never text
+    theta = tuple(theta)
     if passive is None:
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
@@ -437,7 +420,7 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     loss = None
     if not gain.gained:
         if exact:
-            sub = dict(zip(mech.variables, [sympy.sympify(x) for x in theta + passive], strict=True))
+            sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in theta + passive], strict=True))
             Js = mech.jacobian_symbolic()
             J = Dual(
                 np.array([[sympy.simplify(x.subs(sub)) for x in row] for row in Js.re], dtype=object),
@@ -448,7 +431,7 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
             th = [float(x) for x in theta]
             ph = [float(x) for x in passive]
             J = mech.jacobian(th, ph)
-            loss = loss_singularity(J, expected=exp, rtol=rtol, scale=reference_scale(mech, th, ph))
+            loss = loss_singularity(J, expected=exp, rtol=rtol, scale=mech.reference_scale(th, ph))
     return SingularityReport(mech.name, theta, passive, loss, gain)
 
 
@@ -612,7 +595,8 @@ def sweep(
     """
     from tqdm.auto import tqdm
 
-    from .mechanisms import SerialChain, get
+    from .mechanisms import get
+    from .mechanisms.base import check_configuration
 
     if isinstance(mech, str):
         mech = get(mech)
@@ -621,20 +605,22 @@ def sweep(
         raise InputError("variables: sweep one or two variables")
     idx = tuple(int(i) for i, _ in items)
     vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
-    serial = isinstance(mech, SerialChain)
-    nvar = mech.n_joints if serial else mech.n_actuated
+    serial = not mech.n_passive
+    nvar = mech.n_inputs
     for i in idx:
         if not 0 <= i < nvar:
             raise InputError(f"variables: index {i} outside 0..{nvar - 1}")
     base = np.asarray(
         [
             float(x)
-            for x in (base if base is not None else (mech.default_configuration if serial else mech.default_actuated))
+            for x in check_configuration(
+                "base", base if base is not None else mech.default_configuration, nvar, owner=mech.name
+            )
         ]
     )
     shape = tuple(len(v) for v in vals)
     total = int(np.prod(shape))
-    exp = expected if expected is not None else generic_ranks(mech)
+    exp = expected if expected is not None else mech.generic_ranks()
     show = progress if progress is not None else total > 2000
     n = nvar
     Jw = np.full(shape + (3, n), np.nan)

@@ -1,8 +1,11 @@
 """Built-in mechanisms: the paper's 3-RPS, a three-finger hybrid, and serial arms.
 
-:func:`get` returns a fresh mechanism by name; :data:`NAMES` lists them. Closed-loop
-mechanisms are :class:`~screwsym.jacobians.ClosedLoopMechanism`, serial arms
-:class:`~screwsym.mechanisms.serial.SerialChain`; both have ``jacobian(config)``.
+:func:`get` returns a mechanism by name; :data:`NAMES` lists them. Every mechanism
+implements the :class:`~screwsym.mechanisms.base.Mechanism` protocol (``jacobian(config)``,
+``reference_scale``, ``generic_ranks``, ...): serial arms are
+:class:`~screwsym.mechanisms.serial.SerialChain`, closed loops
+:class:`~screwsym.mechanisms.closed_loop.ClosedLoopMechanism` (SymPy loop equations) or
+:class:`~screwsym.mechanisms.legs.LegMechanism` (legs, from a mechanism file).
 """
 
 from __future__ import annotations
@@ -11,6 +14,8 @@ import functools
 
 from ..errors import InputError
 from . import hybrid6, rps3, serial
+from .base import ClosedLoop, Mechanism
+from .closed_loop import ClosedLoopMechanism, PassiveSolution
 from .serial import SerialChain
 
 _BUILDERS = {
@@ -34,11 +39,16 @@ def get(name: str):
 
 def default_jacobian(name: str, kind: str = "float"):
     """The dual Jacobian of a built-in mechanism at its default configuration."""
-    m = get(name)
-    if isinstance(m, SerialChain):
-        J = m.jacobian()
-        return J if kind == "float" else J.to(kind)
-    return m.jacobian(m.default_actuated, kind=kind)
+    return get(name).jacobian(kind=kind)
 
 
-__all__ = ["NAMES", "get", "default_jacobian", "SerialChain"]
+__all__ = [
+    "NAMES",
+    "get",
+    "default_jacobian",
+    "Mechanism",
+    "ClosedLoop",
+    "SerialChain",
+    "ClosedLoopMechanism",
+    "PassiveSolution",
+]

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import sympy
 
-from ..jacobians import ClosedLoopMechanism
+from .closed_loop import ClosedLoopMechanism
 
 L1, L2, L3 = sympy.Integer(1), sympy.Rational(1, 2), sympy.Rational(1, 4)
 D = sympy.Rational(1, 2)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import sympy
 
-from ..jacobians import ClosedLoopMechanism
+from .closed_loop import ClosedLoopMechanism
 
 BASE_RADIUS = sympy.Integer(1)
 PLATFORM_RADIUS = sympy.Rational(1, 2)

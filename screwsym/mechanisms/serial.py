@@ -8,22 +8,26 @@ import numpy as np
 
 from ..dual import Dual
 from ..errors import InputError
-from ..jacobians import dh_jacobian, poe_jacobian
+from ..jacobians import DH_CONVENTIONS, dh_jacobian, poe_jacobian
+from .base import check_configuration, estimate_generic_ranks, reject_passive
 
 __all__ = ["SerialChain", "spatial_rrr", "skew_2r", "ur5"]
 
 
 @dataclass(frozen=True, eq=False)
 class SerialChain:
-    """A serial chain given by home screws (n × 6 [ω; v] rows) or by a standard DH table.
+    """A serial chain given by home screws (n × 6 [ω; v] rows) or by a DH table.
+
+    Implements the :class:`~screwsym.mechanisms.base.Mechanism` protocol.
 
     Args:
         name: a short name.
         home_screws: the joint screws at q = 0, rows [ω; v] (PoE description), or ``None``.
-        dh: rows (a, alpha, d, theta) of a standard DH table, or ``None``.
+        dh: rows (a, alpha, d, theta) of a DH table, or ``None``.
         joint_types: ``R``/``P`` per DH row.
         default_configuration: joint values used by the examples and the CLI.
         description: a paragraph for reports and the CLI.
+        dh_convention: ``"standard"`` or ``"modified"`` (Craig) for a DH table.
     """
 
     name: str
@@ -32,21 +36,55 @@ class SerialChain:
     joint_types: str | None = None
     default_configuration: tuple = ()
     description: str = ""
+    dh_convention: str = "standard"
 
     def __post_init__(self):
         if (self.home_screws is None) == (self.dh is None):
             raise InputError(f"{self.name}: give either home_screws or a DH table")
+        if self.dh_convention not in DH_CONVENTIONS:
+            raise InputError(f"dh_convention: expected 'standard' or 'modified', got {self.dh_convention!r}")
 
     @property
     def n_joints(self) -> int:
         return len(self.home_screws) if self.home_screws is not None else len(self.dh)
 
-    def jacobian(self, q=None) -> Dual:
-        """The space dual Jacobian at joint values ``q`` (default: the default configuration)."""
-        q = self.default_configuration if q is None else q
+    @property
+    def n_inputs(self) -> int:
+        """The number of joints (the columns of Ĵ)."""
+        return self.n_joints
+
+    @property
+    def n_passive(self) -> int:
+        """A serial chain has no passive joints."""
+        return 0
+
+    def jacobian(self, config=None, passive=None, kind: str = "float") -> Dual:
+        """The space dual Jacobian at joint values ``config`` (default: the default configuration).
+
+        ``kind="mpmath"`` converts the result (the geometry is given in floats); SymPy joint
+        values give a SymPy Jacobian.
+        """
+        reject_passive(self.name, passive)
+        if kind not in ("float", "mpmath"):
+            raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")
+        q = check_configuration(
+            "q", self.default_configuration if config is None else config, self.n_joints, owner=self.name
+        )
         if self.home_screws is not None:
-            return poe_jacobian(self.home_screws, q)
-        return dh_jacobian(self.dh, q, self.joint_types)
+            J = poe_jacobian(self.home_screws, q)
+        else:
+            J = dh_jacobian(self.dh, q, self.joint_types, self.dh_convention)
+        return J.to(kind) if kind != "float" and J.kind == "float" else J
+
+    def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
+        """``(max|Jω|, max|Jv|)`` of Ĵ at ``config``: the magnitudes its ranks are decided against."""
+        J = self.jacobian(config, passive)
+        return float(np.abs(np.asarray(J.re, dtype=float)).max()), float(np.abs(np.asarray(J.du, dtype=float)).max())
+
+    def generic_ranks(self, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
+        """The generic ``(r0, t0)``: the largest ranks near the default configuration
+        (:func:`~screwsym.mechanisms.base.estimate_generic_ranks`)."""
+        return estimate_generic_ranks(self, samples=samples, seed=seed, spread=spread)
 
 
 def spatial_rrr() -> SerialChain:

@@ -1,0 +1,372 @@
+"""Closed-loop (parallel and hybrid) manipulators given by SymPy loop equations (paper appendix A).
+
+:class:`ClosedLoopMechanism` derives Jηθ, Jηφ and the end-effector twist Jacobians
+symbolically from the constraints η(θ, φ) and the end-effector pose, solves the passive
+values by Newton's method, and evaluates the equivalent Jacobian of eq. (16). It implements
+the :class:`~screwsym.mechanisms.base.ClosedLoop` protocol. Loops described as legs
+(product of exponentials per leg) are :mod:`screwsym.mechanisms.legs`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import mpmath
+import numpy as np
+import sympy
+
+from ..dual import Dual
+from ..errors import ConvergenceError, InputError, SingularConfigurationError
+from .base import check_configuration, estimate_generic_ranks
+
+__all__ = ["ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
+
+
+def twist_from_point_velocities(P: Sequence, dP: Sequence):
+    """The twist ``(ω, v)`` of a rigid body from three non-collinear points and their velocities.
+
+    Solves ``Ṗk = v + ω × Pk`` exactly with rational operations only (so it stays exact for
+    SymPy): with ``a = P2 − P1``, ``b = P3 − P1``, ``c = a × b``, the components of ω on
+    a, b come from ``c·ȧ = (a·b)(ω·a) − (a·a)(ω·b)``, ``c·ḃ = (b·b)(ω·a) − (a·b)(ω·b)``,
+    the one on c from ``ω·c = b·ȧ``; then ``v = Ṗ1 + P1 × ω``.
+
+    Args:
+        P: the three points (each a length-3 sequence or array, any coefficient kind).
+        dP: their velocities (same layout).
+
+    Returns:
+        ``(omega, v)`` as arrays of shape (3,).
+    """
+    P1, P2, P3 = (np.asarray(p, dtype=object) for p in P)
+    V1, V2, V3 = (np.asarray(p, dtype=object) for p in dP)
+
+    def dot(x, y):
+        return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+    def crs(x, y):
+        return np.array([x[1] * y[2] - x[2] * y[1], x[2] * y[0] - x[0] * y[2], x[0] * y[1] - x[1] * y[0]], dtype=object)
+
+    a, b = P2 - P1, P3 - P1
+    da, db = V2 - V1, V3 - V1
+    c = crs(a, b)
+    cc = dot(c, c)
+    ab, aa, bb = dot(a, b), dot(a, a), dot(b, b)
+    r1, r2 = dot(c, da), dot(c, db)
+    # [[ab, -aa], [bb, -ab]] [wa, wb]^T = [r1, r2]^T, determinant aa*bb - ab^2 = |c|^2
+    wa = (-ab * r1 + aa * r2) / cc
+    wb = (-bb * r1 + ab * r2) / cc
+    wc = dot(b, da)
+    # ω = wa a* + wb b* + wc c*, reciprocal basis a* = (b × c)/cc, b* = (c × a)/cc, c* = c/cc
+    omega = (wa * crs(b, c) + wb * crs(c, a) + wc * c) / cc
+    v = V1 + crs(P1, omega)
+    return omega, v
+
+
+@dataclass(frozen=True)
+class PassiveSolution:
+    """The passive joint values that close the loops, and how they were found."""
+
+    phi: np.ndarray
+    iterations: int
+    residual: float
+
+
+@dataclass(eq=False)
+class ClosedLoopMechanism:
+    """A parallel or hybrid manipulator (paper appendix A).
+
+    Args:
+        name: a short name.
+        actuated: the actuated joint symbols θ (n of them).
+        passive: the passive joint symbols φ (m of them).
+        constraints: m expressions η(θ, φ) that vanish when the loops close.
+        points: three non-collinear end-effector points as SymPy 3-vectors in (θ, φ);
+            they fix the end-effector pose. Give either ``points`` or
+            ``rotation`` + ``position``.
+        rotation: the end-effector rotation matrix R(θ, φ) (3×3 SymPy matrix).
+        position: the end-effector origin p(θ, φ) (SymPy 3-vector).
+        description: a paragraph for reports and the CLI.
+        default_actuated, default_passive_guess: a configuration and a start for the
+            passive solve, used by examples and the CLI.
+    """
+
+    name: str
+    actuated: tuple[sympy.Symbol, ...]
+    passive: tuple[sympy.Symbol, ...]
+    constraints: tuple[sympy.Expr, ...]
+    points: tuple[sympy.Matrix, ...] | None = None
+    rotation: sympy.Matrix | None = None
+    position: sympy.Matrix | None = None
+    description: str = ""
+    default_actuated: tuple = ()
+    default_passive_guess: tuple = ()
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        self.actuated = tuple(self.actuated)
+        self.passive = tuple(self.passive)
+        self.constraints = tuple(sympy.sympify(c) for c in self.constraints)
+        if len(self.constraints) != len(self.passive):
+            raise InputError(
+                f"constraints: expected one constraint per passive variable ({len(self.passive)}), "
+                f"got {len(self.constraints)}"
+            )
+        if (self.points is None) == (self.rotation is None or self.position is None):
+            raise InputError("give the end effector either as three points or as rotation + position")
+        if self.points is not None and len(self.points) != 3:
+            raise InputError(f"points: expected three end-effector points, got {len(self.points)}")
+
+    @property
+    def n_actuated(self) -> int:
+        return len(self.actuated)
+
+    # -- the mechanism protocol ------------------------------------------------
+    @property
+    def n_inputs(self) -> int:
+        """The number of actuated values (the columns of Ĵ)."""
+        return len(self.actuated)
+
+    @property
+    def default_configuration(self) -> tuple:
+        """The default actuated values."""
+        return tuple(self.default_actuated)
+
+    def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
+        """``(jw_scale, jv_scale)``: the magnitudes of the terms of eq. (16) at (θ, φ).
+
+        ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``: the size Ĵ
+        would have without cancellation, the reference for its rank (φ solved if omitted).
+        """
+        theta = [
+            float(x)
+            for x in self._check_config("theta", self.default_actuated if config is None else config, self.n_actuated)
+        ]
+        phi = self.solve_passive(theta).phi if passive is None else passive
+        Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = self.jacobian_blocks(theta, [float(x) for x in phi])
+        try:
+            X = np.linalg.solve(Jeph, Jeth)
+        except np.linalg.LinAlgError:
+            raise SingularConfigurationError(f"{self.name}: Jηφ is singular at this configuration") from None
+        return (
+            float(max(np.abs(Jwt).max(), np.abs(Jwp @ X).max())),
+            float(max(np.abs(Jvt).max(), np.abs(Jvp @ X).max())),
+        )
+
+    def generic_ranks(self, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
+        """The generic ``(r0, t0)``: the largest ranks near the default configuration
+        (:func:`~screwsym.mechanisms.base.estimate_generic_ranks`)."""
+        return estimate_generic_ranks(self, samples=samples, seed=seed, spread=spread)
+
+    @property
+    def n_passive(self) -> int:
+        return len(self.passive)
+
+    @property
+    def variables(self) -> tuple[sympy.Symbol, ...]:
+        return self.actuated + self.passive
+
+    # -- symbolic derivation ------------------------------------------------
+    def constraint_jacobians(self) -> tuple[sympy.Matrix, sympy.Matrix]:
+        """``(Jηθ, Jηφ)``: the partial derivatives of η, derived symbolically."""
+        if "Jeta" not in self._cache:
+            eta = sympy.Matrix(self.constraints)
+            self._cache["Jeta"] = (eta.jacobian(self.actuated), eta.jacobian(self.passive))
+        return self._cache["Jeta"]
+
+    def twist_jacobians(self) -> tuple[sympy.Matrix, sympy.Matrix]:
+        """``(Jω, Jv)`` over all variables (θ then φ), derived symbolically (3 × (n + m))."""
+        if "Jtw" in self._cache:
+            return self._cache["Jtw"]
+        qs = self.variables
+        Jw = sympy.zeros(3, len(qs))
+        Jv = sympy.zeros(3, len(qs))
+        if self.points is not None:
+            P = [sympy.Matrix(p) for p in self.points]
+            for j, q in enumerate(qs):
+                dP = [p.diff(q) for p in P]
+                w, v = twist_from_point_velocities([list(p) for p in P], [list(d) for d in dP])
+                Jw[:, j] = sympy.Matrix(list(w))
+                Jv[:, j] = sympy.Matrix(list(v))
+        else:
+            R = sympy.Matrix(self.rotation)
+            p = sympy.Matrix(self.position)
+            for j, q in enumerate(qs):
+                W = R.diff(q) * R.T
+                w = sympy.Matrix([W[2, 1], W[0, 2], W[1, 0]])
+                Jw[:, j] = w
+                Jv[:, j] = p.diff(q) + p.cross(w)
+        self._cache["Jtw"] = (Jw, Jv)
+        return Jw, Jv
+
+    def _numeric(self, kind: str):
+        key = ("num", kind)
+        if key not in self._cache:
+            Jeth, Jeph = self.constraint_jacobians()
+            Jw, Jv = self.twist_jacobians()
+            exprs = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
+            modules = "mpmath" if kind == "mpmath" else "numpy"
+            self._cache[key] = sympy.lambdify(self.variables, exprs, modules=modules, cse=True)
+        return self._cache[key]
+
+    def _eval(self, theta, phi, kind: str):
+        f = self._numeric(kind)
+        conv = (lambda x: mpmath.mpf(x)) if kind == "mpmath" else float
+        args = [conv(x) for x in list(theta) + list(phi)]
+        eta, Jeth, Jeph, Jw, Jv = f(*args)
+        if kind == "mpmath":
+            return tuple(mpmath.matrix(m) for m in (eta, Jeth, Jeph, Jw, Jv))
+        return tuple(np.array(m, dtype=float) for m in (eta, Jeth, Jeph, Jw, Jv))
+
+    # -- passive solve --------------------------------------------------------
+    def solve_passive(
+        self, theta, phi0=None, *, kind: str = "float", tol: float | None = None, max_iter: int = 60
+    ) -> PassiveSolution:
+        """Newton's method on η(θ, φ) = 0 for the passive variables φ.
+
+        Args:
+            theta: the actuated values (n).
+            phi0: the start (default: the mechanism's default guess).
+            kind: ``"float"`` or ``"mpmath"`` (at the current ``mpmath.mp.dps``).
+            tol: residual tolerance (default 1e-13 for floats, 10^(5−dps) for mpmath).
+
+        Raises:
+            SingularConfigurationError: Jηφ is singular on the way (a gain singularity, or a
+                bad start).
+            ConvergenceError: no convergence in ``max_iter`` steps.
+        """
+        theta = self._check_config("theta", theta, self.n_actuated)
+        if phi0 is None:
+            if not self.default_passive_guess:
+                raise InputError("phi0: this mechanism has no default start; give phi0")
+            phi0 = self.default_passive_guess
+        phi = list(self._check_config("phi0", phi0, self.n_passive))
+        if kind == "mpmath":
+            tol = tol if tol is not None else mpmath.mpf(10) ** (5 - mpmath.mp.dps)
+            phi = [mpmath.mpf(x) for x in phi]
+        elif kind == "float":
+            tol = tol if tol is not None else 1e-13
+        else:
+            raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")
+        res = float("inf")
+        for it in range(1, max_iter + 1):
+            eta, _, Jeph, _, _ = self._eval(theta, phi, kind)
+            if kind == "mpmath":
+                res = mpmath.norm(eta)
+                if res <= tol:
+                    return PassiveSolution(np.array(phi, dtype=object), it - 1, float(res))
+                try:
+                    step = mpmath.lu_solve(Jeph, eta)
+                except ZeroDivisionError as exc:
+                    raise SingularConfigurationError(
+                        f"{self.name}: Jηφ is singular at φ = {[float(x) for x in phi]} (a gain singularity "
+                        "or a bad start); the passive solve cannot proceed"
+                    ) from exc
+                phi = [phi[i] - step[i] for i in range(len(phi))]
+            else:
+                eta = eta.reshape(-1)
+                res = float(np.linalg.norm(eta))
+                if res <= tol:
+                    return PassiveSolution(np.array(phi, dtype=float), it - 1, res)
+                if np.linalg.cond(Jeph) > 1e14:
+                    raise SingularConfigurationError(
+                        f"{self.name}: Jηφ is singular at φ = {np.round(phi, 6).tolist()} (a gain "
+                        "singularity or a bad start); the passive solve cannot proceed"
+                    )
+                step = np.linalg.solve(Jeph, eta)
+                # damped step: never move a passive angle by more than 0.5 rad at once
+                big = np.max(np.abs(step))
+                if big > 0.5:
+                    step = step * (0.5 / big)
+                phi = list(np.asarray(phi, dtype=float) - step)
+            if not all(np.isfinite(float(x)) for x in phi):
+                break
+        raise ConvergenceError(
+            f"{self.name}: the passive solve did not converge in {max_iter} steps from φ0 = "
+            f"{[float(x) for x in np.atleast_1d(phi0)]} (residual {float(res):.3g}); "
+            "the actuated values may be outside the workspace — try another phi0"
+        )
+
+    def _check_config(self, name, x, n):
+        return check_configuration(name, x, n, owner=self.name)
+
+    def check_configuration(self, theta, phi=None) -> tuple[list, list | None]:
+        """``(theta, phi)`` checked: real numbers (float, mpmath or SymPy numbers), never text.
+
+        Raises:
+            KindError: an entry is not a number (strings are never parsed). ShapeError: the
+                wrong number of values. InputError: a non-finite value.
+        """
+        theta = self._check_config("theta", theta, self.n_actuated)
+        return theta, None if phi is None else self._check_config("phi", phi, self.n_passive)
+
+    # -- the equivalent Jacobian ---------------------------------------------
+    def jacobian_blocks(self, theta, phi, kind: str = "float"):
+        """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` evaluated at (θ, φ) as float (or mpmath) arrays."""
+        theta = self._check_config("theta", theta, self.n_actuated)
+        phi = self._check_config("phi", phi, self.n_passive)
+        _, Jeth, Jeph, Jw, Jv = self._eval(theta, phi, kind)
+        n = self.n_actuated
+        if kind == "mpmath":
+
+            def cols(M, a, b):
+                return np.array([[M[i, j] for j in range(a, b)] for i in range(M.rows)], dtype=object)
+
+            Jeth_a, Jeph_a = cols(Jeth, 0, Jeth.cols), cols(Jeph, 0, Jeph.cols)
+            Jw_a, Jv_a = cols(Jw, 0, Jw.cols), cols(Jv, 0, Jv.cols)
+        else:
+            Jeth_a, Jeph_a, Jw_a, Jv_a = Jeth, Jeph, Jw, Jv
+        return Jeth_a, Jeph_a, Jw_a[:, :n], Jw_a[:, n:], Jv_a[:, :n], Jv_a[:, n:]
+
+    def jacobian(self, config=None, passive=None, kind: str = "float", *, phi=None) -> Dual:
+        """The equivalent dual Jacobian (eq. 16) at the actuated values θ.
+
+        ``Ĵeq = (Jωθ − Jωφ Jηφ⁻¹ Jηθ) + ε (Jvθ − Jvφ Jηφ⁻¹ Jηθ)``.
+
+        Args:
+            config: actuated values θ (n); default: the default configuration.
+            passive: passive values φ (m); solved from the default guess if omitted
+                (``phi=`` is the same, for compatibility).
+            kind: ``"float"`` or ``"mpmath"``.
+
+        Raises:
+            SingularConfigurationError: Jηφ is singular there (a gain singularity: the
+                equivalent Jacobian does not exist; see :mod:`screwsym.singularities`).
+        """
+        if kind not in ("float", "mpmath"):
+            raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")
+        theta = self.default_actuated if config is None else config
+        phi = passive if passive is not None else phi
+        theta, phi = self.check_configuration(theta, phi)
+        if phi is None:
+            phi = self.solve_passive(theta, kind=kind).phi
+        Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = self.jacobian_blocks(theta, phi, kind)
+        if kind == "mpmath":
+            A = mpmath.matrix(Jeph.tolist())
+            if abs(mpmath.det(A)) <= mpmath.mpf(10) ** (10 - mpmath.mp.dps) * mpmath.mnorm(A, 1) ** A.rows:
+                raise SingularConfigurationError(
+                    f"{self.name}: Jηφ is singular at this configuration (gain singularity)"
+                )
+            X = mpmath.inverse(A) * mpmath.matrix(Jeth.tolist())
+            X = np.array(X.tolist(), dtype=object)
+        else:
+            if np.linalg.cond(Jeph) > 1e13:
+                raise SingularConfigurationError(
+                    f"{self.name}: Jηφ is singular at this configuration (gain singularity); "
+                    "the equivalent Jacobian does not exist there"
+                )
+            X = np.linalg.solve(Jeph, Jeth)
+        return Dual(Jwt - Jwp @ X, Jvt - Jvp @ X)
+
+    def jacobian_symbolic(self) -> Dual:
+        """The equivalent dual Jacobian as SymPy expressions in (θ, φ) (adjugate form of Jηφ⁻¹)."""
+        if "Jeq_sym" not in self._cache:
+            Jeth, Jeph = self.constraint_jacobians()
+            Jw, Jv = self.twist_jacobians()
+            n = self.n_actuated
+            adj, det = Jeph.adjugate(), Jeph.det()
+            X = (adj * Jeth) / det
+            re = Jw[:, :n] - Jw[:, n:] * X
+            du = Jv[:, :n] - Jv[:, n:] * X
+            self._cache["Jeq_sym"] = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
+        return self._cache["Jeq_sym"]

@@ -1,0 +1,374 @@
+"""Closed loops described as legs: each leg a serial chain (product of exponentials) from the
+base to a common platform, the platform the end effector.
+
+Every joint is given at the home pose, where each joint has its ``home`` value; leg i's
+platform pose is ``T_i(q) = e^{[S_1](q_1 − h_1)} ⋯ e^{[S_k](q_k − h_k)} M`` with ``M`` the
+platform's home pose. The loops close when every leg puts the platform at the same pose:
+the loop equations are, for each leg i after the first, the displacement
+``D_i = T_i T_1⁻¹ = I`` in the minimal form ``η_i = (½ vee(R_D − R_Dᵀ), p_D)`` (6 numbers).
+Their derivative along a joint is exact: ``dD = [V] D`` for a joint of leg i and
+``dD = −D [V]`` for one of leg 1, with ``V`` the joint's current space screw.
+
+Planar and spherical loops have redundant equations (a planar loop 3 of its 6): the passive
+values are solved by Gauss–Newton in the least-squares sense, and the equivalent Jacobian
+of eq. (16) uses ``X = Jηφ⁺ Jηθ``; Jηφ must have full column rank. For the generic
+algorithms (gain singularities, sweeps) :meth:`LegMechanism.jacobian_blocks` returns the
+equations projected onto their range at home (``m`` rows, a square Jηφ): the same ``X`` at
+every closed configuration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..dual import Dual
+from ..errors import ConvergenceError, InputError, SingularConfigurationError
+from .base import check_configuration, estimate_generic_ranks
+from .closed_loop import PassiveSolution
+
+__all__ = ["LegJoint", "LegMechanism", "spherical"]
+
+JOINT_KINDS = ("revolute", "prismatic", "helical")
+
+
+@dataclass(frozen=True)
+class LegJoint:
+    """One 1-DOF joint of a leg at the home pose.
+
+    Attributes:
+        kind: ``"revolute"``, ``"prismatic"`` or ``"helical"``.
+        screw: the unit joint screw at home, ``[ω; v]`` (6,).
+        home: the joint's value at the home pose.
+        actuated: an actuated (input) joint; otherwise passive.
+        label: a name for tables and plots.
+        point: a point on the axis (revolute, helical) or ``None``.
+    """
+
+    kind: str
+    screw: np.ndarray
+    home: float = 0.0
+    actuated: bool = False
+    label: str = ""
+    point: np.ndarray | None = None
+
+
+def _unit(name, v) -> np.ndarray:
+    v = np.asarray(v, dtype=float)
+    n = float(np.linalg.norm(v))
+    if not n > 1e-12 * max(1.0, float(np.abs(v).max(initial=0.0))) or not math.isfinite(n):
+        raise InputError(f"{name}: expected a non-zero direction, got {v.tolist()}")
+    return v / n
+
+
+def joint(kind: str, axis, point=None, *, pitch: float = 0.0, home: float = 0.0, actuated=False, label="") -> LegJoint:
+    """A :class:`LegJoint` from its axis (and point, pitch for helical) at home."""
+    if kind not in JOINT_KINDS:
+        raise InputError(f"type: expected one of {', '.join(JOINT_KINDS)}, got {kind!r}")
+    w = _unit(f"{label or 'joint'}.axis", axis)
+    if kind == "prismatic":
+        return LegJoint(kind, np.concatenate([np.zeros(3), w]), float(home), bool(actuated), label, None)
+    p = np.asarray(point, dtype=float)
+    S = np.concatenate([w, np.cross(p, w) + (pitch if kind == "helical" else 0.0) * w])
+    return LegJoint(kind, S, float(home), bool(actuated), label, p)
+
+
+def spherical(point, label: str = "") -> list[LegJoint]:
+    """A spherical joint: three passive revolutes about x, y, z through ``point`` (home 0)."""
+    return [joint("revolute", ax, point, label=f"{label}{c}") for ax, c in zip(np.eye(3), "xyz", strict=True)]
+
+
+def _skew(w):
+    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+
+
+def _exp(S, t):
+    """``(R, p)`` of ``e^{[S] t}`` for a unit screw S (|ω| = 1, or ω = 0 and |v| = 1)."""
+    w, v = S[:3], S[3:]
+    if not w.any():
+        return np.eye(3), v * t
+    K = _skew(w)
+    s, c = math.sin(t), math.cos(t)
+    R = np.eye(3) + s * K + (1 - c) * K @ K
+    p = (t * np.eye(3) + (1 - c) * K + (t - s) * K @ K) @ v
+    return R, p
+
+
+def _vee_skew(A):
+    """``vee(½ (A − Aᵀ))``."""
+    return 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+
+
+@dataclass(eq=False)
+class LegMechanism:
+    """A closed loop of legs from the base to one platform (implements the ClosedLoop protocol).
+
+    Args:
+        name: a short name.
+        legs: per leg, its joints from the base out (:class:`LegJoint`).
+        platform_home: the platform's 4×4 pose at home (default identity).
+        default_actuated: the default actuated values (default: their home values).
+        description: a paragraph for reports.
+
+    Raises:
+        InputError: fewer than two legs, no actuated joint, or at home the passive joints
+            are not determined by the loops (Jηφ not of full column rank) or the loops leave
+            fewer motions than there are actuated joints.
+    """
+
+    name: str
+    legs: list[list[LegJoint]]
+    platform_home: np.ndarray = field(default_factory=lambda: np.eye(4))
+    default_actuated: tuple = ()
+    description: str = ""
+    points: None = None
+    _P: np.ndarray = field(default=None, repr=False)
+
+    def __post_init__(self):
+        if len(self.legs) < 2:
+            raise InputError(f"{self.name}: a closed loop needs at least two legs, got {len(self.legs)}")
+        self._joints = [(i, k, j) for i, leg in enumerate(self.legs) for k, j in enumerate(leg)]
+        act = [t for t in self._joints if t[2].actuated]
+        pas = [t for t in self._joints if not t[2].actuated]
+        if not act:
+            raise InputError(f"{self.name}: no actuated joint (mark the inputs with actuated = true)")
+        if not pas:
+            raise InputError(f"{self.name}: no passive joint: the legs cannot close a loop")
+        # variable index of each (leg, joint)
+        self._var = {}
+        for v, (i, k, _) in enumerate(act + pas):
+            self._var[(i, k)] = v
+        self._n, self._m = len(act), len(pas)
+        self._labels = tuple(j.label or f"leg{i + 1}.q{k + 1}" for i, k, j in act + pas)
+        self._home = np.array([j.home for _, _, j in act + pas], dtype=float)
+        M = np.asarray(self.platform_home, dtype=float)
+        self._MR, self._Mp = M[:3, :3], M[:3, 3]
+        if not self.default_actuated:
+            self.default_actuated = tuple(self._home[: self._n])
+        self.default_actuated = tuple(
+            float(x) for x in check_configuration("configuration", self.default_actuated, self._n, exact=False)
+        )
+        _, Jeta = self._evaluate(self._home)
+        sv_phi = np.linalg.svd(Jeta[:, self._n :], compute_uv=False)
+        U, sv, _ = np.linalg.svd(Jeta)
+        tol = 1e-9 * max(sv[0], 1e-300)
+        rank_phi = int(np.sum(sv_phi > tol))
+        if rank_phi < self._m:
+            raise InputError(
+                f"{self.name}: at home the loops do not determine the passive joints (rank {rank_phi} of "
+                f"{self._m} passive): a joint is redundant, or the home pose is singular"
+            )
+        if int(np.sum(sv > tol)) > self._m:
+            raise InputError(
+                f"{self.name}: the loops leave fewer motions than the {self._n} actuated joints "
+                f"({int(np.sum(sv > tol))} independent loop equations for {self._m} passive joints): "
+                "check the geometry at home and which joints are actuated"
+            )
+        self._P = U[:, : self._m]
+
+    # -- the protocol ----------------------------------------------------------
+    @property
+    def n_actuated(self) -> int:
+        return self._n
+
+    @property
+    def n_inputs(self) -> int:
+        return self._n
+
+    @property
+    def n_passive(self) -> int:
+        return self._m
+
+    @property
+    def variables(self) -> tuple[str, ...]:
+        """Labels of the actuated then the passive joints."""
+        return self._labels
+
+    @property
+    def default_configuration(self) -> tuple:
+        return tuple(self.default_actuated)
+
+    @property
+    def default_passive_guess(self) -> tuple:
+        """The passive joints' home values (the start of the passive solve)."""
+        return tuple(self._home[self._n :])
+
+    def check_configuration(self, theta, phi=None):
+        """``(theta, phi)`` as lists of floats (numbers only; text is never parsed)."""
+        theta = [float(x) for x in check_configuration("theta", theta, self._n, exact=False, owner=self.name)]
+        if phi is not None:
+            phi = [float(x) for x in check_configuration("phi", phi, self._m, exact=False, owner=self.name)]
+        return theta, phi
+
+    # -- kinematics ---------------------------------------------------------------
+    def _evaluate(self, q):
+        """``(twist columns of the platform through leg 1 (6, n+m), Jη (6(L−1), n+m))`` and η."""
+        nv = self._n + self._m
+        poses, cols = [], []
+        for i, leg in enumerate(self.legs):
+            R, p = np.eye(3), np.zeros(3)
+            c = {}
+            for k, j in enumerate(leg):
+                S = j.screw
+                w = R @ S[:3]
+                c[self._var[(i, k)]] = np.concatenate([w, np.cross(p, w) + R @ S[3:]])
+                Rk, pk = _exp(S, q[self._var[(i, k)]] - j.home)
+                p = R @ pk + p
+                R = R @ Rk
+            poses.append((R @ self._MR, R @ self._Mp + p))
+            cols.append(c)
+        Jp = np.zeros((6, nv))
+        for v, V in cols[0].items():
+            Jp[:, v] = V
+        R0, p0 = poses[0]
+        eta, Jeta = [], []
+        for i in range(1, len(self.legs)):
+            Ri, pi = poses[i]
+            RD = Ri @ R0.T
+            pD = pi - RD @ p0
+            eta.append(np.concatenate([_vee_skew(RD), pD]))
+            J = np.zeros((6, nv))
+            for v, V in cols[i].items():
+                W = _skew(V[:3])
+                J[:, v] += np.concatenate([_vee_skew(W @ RD), W @ pD + V[3:]])
+            for v, V in cols[0].items():
+                J[:, v] -= np.concatenate([_vee_skew(RD @ _skew(V[:3])), RD @ V[3:]])
+            Jeta.append(J)
+        self._last = (np.concatenate(eta), poses)
+        return Jp, np.vstack(Jeta)
+
+    def _full(self, theta, phi):
+        q = np.concatenate([np.asarray(theta, float), np.asarray(phi, float)])
+        Jp, Jeta = self._evaluate(q)
+        return self._last[0], Jp, Jeta
+
+    def loop_residual(self, theta, phi) -> np.ndarray:
+        """The loop equations η(θ, φ) (6 per leg after the first); zero when the loops close."""
+        theta, phi = self.check_configuration(theta, phi)
+        return self._full(theta, phi)[0]
+
+    def platform_pose(self, theta, phi, leg: int = 0) -> np.ndarray:
+        """The 4×4 platform pose through leg ``leg`` (0-based) at (θ, φ)."""
+        theta, phi = self.check_configuration(theta, phi)
+        self._full(theta, phi)
+        R, p = self._last[1][leg]
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = R, p
+        return T
+
+    def _newton(self, theta, phi, tol, max_iter):
+        phi = np.asarray(phi, dtype=float).copy()
+        res = math.inf
+        for it in range(max_iter + 1):
+            eta, _, Jeta = self._full(theta, phi)
+            res = float(np.linalg.norm(eta))
+            if res <= tol:
+                R0 = self._last[1][0][0]
+                if all(np.abs(Ri - R0).max() < 1e-6 for Ri, _ in self._last[1]):
+                    return PassiveSolution(phi, it, res)
+                break  # a spurious zero of the minimal form (a half-turn): not closed
+            if it == max_iter:
+                break
+            A = Jeta[:, self._n :]
+            s = np.linalg.svd(A, compute_uv=False)
+            if s[-1] <= 1e-12 * s[0]:
+                raise SingularConfigurationError(
+                    f"{self.name}: Jηφ loses rank at φ = {np.round(phi, 6).tolist()} (a gain singularity "
+                    "or a bad start); the passive solve cannot proceed"
+                )
+            step = np.linalg.lstsq(A, eta, rcond=None)[0]
+            big = float(np.abs(step).max())
+            if big > 0.5:
+                step *= 0.5 / big
+            phi -= step
+            if not np.isfinite(phi).all():
+                break
+        raise ConvergenceError(
+            f"{self.name}: the passive solve did not converge (residual {res:.3g}); the actuated values "
+            "may be outside the workspace"
+        )
+
+    def solve_passive(self, theta, phi0=None, *, kind: str = "float", tol=None, max_iter: int = 60):
+        """The passive values closing the loops at the actuated values θ (Gauss–Newton, least squares).
+
+        From ``phi0`` if given; otherwise by continuation from the home pose (the actuated
+        values moved towards θ in steps of at most 0.1, each solve starting from the last),
+        so the solution is on the assembly branch of home.
+
+        Raises:
+            ConvergenceError, SingularConfigurationError: as for
+                :meth:`ClosedLoopMechanism.solve_passive`.
+        """
+        if kind != "float":
+            raise InputError(f"kind: {self.name} (a mechanism file's closed loop) computes in floats, got {kind!r}")
+        theta, phi0 = self.check_configuration(theta, phi0)
+        scale = max(1.0, float(np.abs(self.legs_scale())))
+        tol = 1e-12 * scale if tol is None else float(tol)
+        theta = np.asarray(theta, float)
+        if phi0 is not None:
+            return self._newton(theta, phi0, tol, max_iter)
+        start = self._home[: self._n]
+        steps = max(1, math.ceil(float(np.abs(theta - start).max()) / 0.1))
+        phi, its = self._home[self._n :], 0
+        for s in range(1, steps + 1):
+            t = start + (theta - start) * (s / steps)
+            sol = self._newton(t, phi, tol if s == steps else 1e-9 * scale, max_iter)
+            phi, its = sol.phi, its + sol.iterations
+        return PassiveSolution(phi, its, sol.residual)
+
+    def legs_scale(self) -> float:
+        """A length scale of the mechanism (the largest coordinate of a joint point or the platform)."""
+        pts = [np.abs(j.point).max() for leg in self.legs for j in leg if j.point is not None]
+        return max(pts + [float(np.abs(self._Mp).max()), 1e-300])
+
+    def jacobian_blocks(self, theta, phi, kind: str = "float"):
+        """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` at (θ, φ): the loop equations projected onto their
+        range at home (Jηφ square), and the platform's twist through the first leg."""
+        if kind != "float":
+            raise InputError(f"kind: {self.name} computes in floats, got {kind!r}")
+        theta, phi = self.check_configuration(theta, phi)
+        _, Jp, Jeta = self._full(theta, phi)
+        E = self._P.T @ Jeta
+        n = self._n
+        return E[:, :n], E[:, n:], Jp[:3, :n], Jp[:3, n:], Jp[3:, :n], Jp[3:, n:]
+
+    def _x(self, theta, phi):
+        eta, Jp, Jeta = self._full(theta, phi)
+        A, B = Jeta[:, self._n :], Jeta[:, : self._n]
+        s = np.linalg.svd(A, compute_uv=False)
+        if s[-1] <= 1e-13 * s[0]:
+            raise SingularConfigurationError(
+                f"{self.name}: Jηφ loses rank at this configuration (a gain singularity); the equivalent "
+                "Jacobian does not exist there"
+            )
+        X = np.linalg.lstsq(A, B, rcond=None)[0]
+        return X, Jp
+
+    def jacobian(self, config=None, passive=None, kind: str = "float") -> Dual:
+        """The equivalent dual Jacobian (eq. 16, ``X = Jηφ⁺ Jηθ``) at the actuated values θ."""
+        if kind != "float":
+            raise InputError(f"kind: {self.name} (a mechanism file's closed loop) computes in floats, got {kind!r}")
+        theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
+        if phi is None:
+            phi = self.solve_passive(theta).phi
+        X, Jp = self._x(theta, phi)
+        n = self._n
+        J = Jp[:, :n] - Jp[:, n:] @ X
+        return Dual(J[:3], J[3:])
+
+    def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
+        """The magnitudes of the terms of eq. (16): ``max(|Jωθ|, |Jωφ X|)``, ``max(|Jvθ|, |Jvφ X|)``."""
+        theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
+        if phi is None:
+            phi = self.solve_passive(theta).phi
+        X, Jp = self._x(theta, phi)
+        n = self._n
+        T = np.abs(Jp[:, :n])
+        Y = np.abs(Jp[:, n:] @ X)
+        return float(max(T[:3].max(), Y[:3].max())), float(max(T[3:].max(), Y[3:].max()))
+
+    def generic_ranks(self, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
+        """The generic ``(r0, t0)`` near the default configuration."""
+        return estimate_generic_ranks(self, samples=samples, seed=seed, spread=spread)
