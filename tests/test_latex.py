@@ -92,6 +92,8 @@ def test_report_of_a_file_with_special_characters_compiles(tmp_path):
     src = tmp_path / "my_arm%#1.json"
     src.write_text(json.dumps({"name": "arm_1 %#\\ & $~^{} Ĵ", "jacobian": J.tolist()}))
     out = tmp_path / "out dir" / "re_port%#\\x.tex"
+    assert cli_main(["report", str(src), "-o", str(out), "--pdf"]) == 2  # folders are never created unasked
+    out.parent.mkdir()
     assert cli_main(["report", str(src), "-o", str(out), "--pdf"]) == 0
     assert out.with_suffix(".pdf").exists()
     text = out.read_text()
