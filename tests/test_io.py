@@ -477,3 +477,16 @@ def test_mechanism_from_data_rejects_non_tables():
         mechanism_from_data([1, 2, 3])
     with pytest.raises(ScrewsymError, match="exactly one of"):
         mechanism_from_data({"name": "x"})
+
+
+def test_readme_mechanism_file_examples_load():
+    import re
+    import tomllib
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text.split("### Mechanism files")[1].split("### Singularities")[0]
+    blocks = re.findall(r"```(toml|json)\n(.*?)```", section, re.S)
+    assert len(blocks) >= 5
+    for lang, body in blocks:
+        m = mechanism_from_data(tomllib.loads(body) if lang == "toml" else json.loads(body))
+        assert m.jacobian().shape == (3, m.n_inputs)
