@@ -340,7 +340,12 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
         ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero
             column, a float configuration whose largest entry is outside 1e-150..1e150.
     """
+    source = from_array(J).kind if not isinstance(J, Dual) else J.kind
     Jd, k = _coerce_jacobian(J, kind, dps)
+    if k == "mpmath" and source == "float" and rtol is None:
+        # the data are doubles: they are known to float precision only, whatever the working
+        # precision, so the decisions are made at the doubles' round-off level
+        rtol = policy.default_rtol(Jd.shape[-1])
     if k == "mpmath" and (isinstance(dps, bool) or not isinstance(dps, int) or dps < 15):
         raise InputError(f"dps: expected an integer of at least 15 digits, got {dps!r}")
     if Jd.ndim > 2:
@@ -602,7 +607,10 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
             Wu = Db @ Vt[k:, :].T
     else:
         k = 0
-        Z = be.asarray(np.eye(r, dtype=int)) if r else be.asarray(np.zeros((0, 0)))
+        if r and not exact:  # normalised coordinates (Zᵀ gR Z = I): well-conditioned when σ_r is small
+            Z = be.asarray(np.diag(np.array([1 / sig[i] for i in range(r)], dtype=object)))
+        else:
+            Z = be.asarray(np.eye(r, dtype=int)) if r else be.asarray(np.zeros((0, 0)))
         Wc = be.asarray(np.zeros((t, 0)))
         Wu = be.asarray(np.eye(t, dtype=int)) if t else be.asarray(np.zeros((0, 0)))
     finite: list[PrincipalScrew] = []

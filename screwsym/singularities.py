@@ -31,6 +31,7 @@ import mpmath
 import numpy as np
 import sympy
 
+from . import policy
 from .dual import Dual
 from .errors import ConvergenceError, InputError, SingularConfigurationError
 from .jacobians import ClosedLoopMechanism, from_array
@@ -181,6 +182,8 @@ def _loss(Jd, expected, k, rtol, scale, dps, with_analysis):
     from .dual import to_kind
     from .principal import decide
 
+    if Jd.kind == "float" and k == "mpmath" and rtol is None:
+        rtol = policy.default_rtol(Jd.shape[-1])  # doubles are known to float precision (as analyze)
     if Jd.kind != k:
         Jd = to_kind(Jd, k)
     # the decisions of analyze itself (screwsym.policy): rank of Jω, translations, self-motions

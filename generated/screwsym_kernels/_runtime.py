@@ -51,6 +51,7 @@ __all__ = [
     "omega_rows",
     "h_rows",
     "column_exponents",
+    "closed_form_ok",
 ]
 
 
@@ -246,6 +247,16 @@ def canonical_sign(*q):
             best &= a[k] >= a[j]
         pick = np.where(best, q[k], pick)
     return np.where(pick < 0, -1.0, 1.0)
+
+
+#: Below this σ_min/σ_max of Jω the closed form's eigenvectors of g (error ≈ eps·(σ₁/σ_min)²)
+#: cannot resolve σ_min = |Jωθ| against the rank tolerance: such rows take the per-row SVD route.
+CLOSED_FORM_RATIO = 2.0**-15
+
+
+def closed_form_ok(sigma_min, sigma_max):
+    """Rows whose conditioning the closed forms resolve (see :data:`CLOSED_FORM_RATIO`)."""
+    return sigma_min > CLOSED_FORM_RATIO * sigma_max
 
 
 def column_exponents(X):

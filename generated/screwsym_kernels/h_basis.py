@@ -20,6 +20,7 @@ from ._runtime import (
     HBasis,
     canonical_sign,
     check_columns,
+    closed_form_ok,
     column_exponents,
     components,
     h_rows,
@@ -70,9 +71,19 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _h_basis_2dof_chunk(
-            X, rtol, ref[s], pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s], kinds[:, s]
-        )
+        # rows the closed form cannot take (overwritten by the per-row route) may overflow there
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            _h_basis_2dof_chunk(
+                X,
+                rtol,
+                ref[s],
+                pitch[:, s],
+                theta[..., s],
+                twist[..., s],
+                direction[..., s],
+                point[..., s],
+                kinds[:, s],
+            )
     return HBasis(
         rows_first(pitch, batch, (2,)),
         rows_first(theta, batch, (2, 2)),
@@ -112,7 +123,7 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
     sv0 = np.sqrt((w00 * q00 + w01 * q10) ** 2 + (w10 * q00 + w11 * q10) ** 2 + (w20 * q00 + w21 * q10) ** 2)
     sv1 = np.sqrt((w00 * q01 + w01 * q11) ** 2 + (w10 * q01 + w11 * q11) ** 2 + (w20 * q01 + w21 * q11) ** 2)
-    singular = ~(sv1 > rank_tolerance(sv0, rtol, 0.0))
+    singular = ~((sv1 > rank_tolerance(sv0, rtol, 0.0)) & closed_form_ok(sv1, sv0))
     rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 39)
@@ -302,9 +313,19 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _h_basis_3dof_chunk(
-            X, rtol, ref[s], pitch[:, s], theta[..., s], twist[..., s], direction[..., s], point[..., s], kinds[:, s]
-        )
+        # rows the closed form cannot take (overwritten by the per-row route) may overflow there
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            _h_basis_3dof_chunk(
+                X,
+                rtol,
+                ref[s],
+                pitch[:, s],
+                theta[..., s],
+                twist[..., s],
+                direction[..., s],
+                point[..., s],
+                kinds[:, s],
+            )
     return HBasis(
         rows_first(pitch, batch, (3,)),
         rows_first(theta, batch, (3, 3)),
@@ -369,7 +390,7 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
         + (w10 * q02 + w11 * q12 + w12 * q22) ** 2
         + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
     )
-    singular = ~(sv2 > rank_tolerance(sv0, rtol, 0.0))
+    singular = ~((sv2 > rank_tolerance(sv0, rtol, 0.0)) & closed_form_ok(sv2, sv0))
     rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs2 = 1.0 / np.where(singular, 1.0, sv2)  # 1/√λ with λ = |Jωq|² (accurate when small)

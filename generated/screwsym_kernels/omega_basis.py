@@ -20,6 +20,7 @@ from ._runtime import (
     OmegaBasis,
     canonical_sign,
     check_columns,
+    closed_form_ok,
     components,
     jacobian_batch,
     omega_rows,
@@ -70,18 +71,20 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _omega_basis_2dof_chunk(
-            X,
-            rtol,
-            ref[s],
-            lam[:, s],
-            lam0[:, s],
-            pitch[:, s],
-            theta[..., s],
-            twist[..., s],
-            kinds[:, s],
-            repeated[:, s],
-        )
+        # rows the closed form cannot take (overwritten by the per-row route) may overflow there
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            _omega_basis_2dof_chunk(
+                X,
+                rtol,
+                ref[s],
+                lam[:, s],
+                lam0[:, s],
+                pitch[:, s],
+                theta[..., s],
+                twist[..., s],
+                kinds[:, s],
+                repeated[:, s],
+            )
     # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
         rows_first(np.ldexp(lam, 2 * e), batch, (2,)),
@@ -149,6 +152,7 @@ def _omega_basis_2dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds,
     ww1 = om0_1 * om0_1 + om1_1 * om1_1 + om2_1 * om2_1
     # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
     regular = np.sqrt(ww1) > rank_tolerance(np.sqrt(ww0), rtol, ref[:, 0])
+    regular &= closed_form_ok(np.sqrt(ww1), np.sqrt(ww0))
     regular &= (l0 - l1) > cluster_tolerance(l0, rtol)
     lam[0] = ww0
     lam0[0] = dual0
@@ -220,18 +224,20 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _omega_basis_3dof_chunk(
-            X,
-            rtol,
-            ref[s],
-            lam[:, s],
-            lam0[:, s],
-            pitch[:, s],
-            theta[..., s],
-            twist[..., s],
-            kinds[:, s],
-            repeated[:, s],
-        )
+        # rows the closed form cannot take (overwritten by the per-row route) may overflow there
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            _omega_basis_3dof_chunk(
+                X,
+                rtol,
+                ref[s],
+                lam[:, s],
+                lam0[:, s],
+                pitch[:, s],
+                theta[..., s],
+                twist[..., s],
+                kinds[:, s],
+                repeated[:, s],
+            )
     # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
         rows_first(np.ldexp(lam, 2 * e), batch, (3,)),
@@ -354,6 +360,7 @@ def _omega_basis_3dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds,
     ww2 = om0_2 * om0_2 + om1_2 * om1_2 + om2_2 * om2_2
     # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
     regular = np.sqrt(ww2) > rank_tolerance(np.sqrt(ww0), rtol, ref[:, 0])
+    regular &= closed_form_ok(np.sqrt(ww2), np.sqrt(ww0))
     regular &= (l0 - l1) > cluster_tolerance(l0, rtol)
     regular &= (l1 - l2) > cluster_tolerance(l0, rtol)
     lam[0] = ww0
