@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup tex generate pdf run test check lint bench clean
+.PHONY: all setup tex generate pdf run test test-slow check lint bench clean
 
 all: run
 
@@ -46,8 +46,12 @@ run: generate pdf
 	$(VENV)/bin/screwsym singularities ur5 --config 0.1 -1.2 0 -0.6 1.1 0.3
 	@echo "PDFs of the derivations and example reports: build/pdf/"
 
+# The test suite without the slow regeneration test (that is `make test-slow`, and `make check`).
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -m "not slow"
+
+test-slow: setup
+	$(PY) -m pytest -q -m slow
 
 lint: $(STAMP)
 	$(PY) -m ruff check screwsym derivations tests benchmarks

@@ -439,11 +439,17 @@ def compile_all(root: Path, outdir: Path) -> list[Path]:
     return out
 
 
-def _sources_hash() -> dict[str, str]:
-    paths = sorted(Path(__file__).parent.glob("*.py")) + sorted(codegen.TEMPLATES.glob("*.jinja"))
-    paths += list(RUNTIME_SOURCES.values())
-    paths.append(Path(codegen.__file__))
-    return {p.relative_to(ROOT).as_posix(): codegen.sha256(p.read_bytes()) for p in paths}
+def source_paths() -> list[Path]:
+    """Everything the generated tree is made from: the derivations, the library (the reports
+    analyse the examples with it), its templates and the hand-written runtime."""
+    paths = sorted((ROOT / "derivations").rglob("*.py")) + sorted((ROOT / "screwsym").rglob("*.py"))
+    paths += sorted((ROOT / "screwsym").rglob("*.jinja"))
+    return [p for p in paths if "__pycache__" not in p.parts]
+
+
+def sources_hash() -> dict[str, str]:
+    """SHA-256 of every source (:func:`source_paths`), as recorded in ``MANIFEST.json``."""
+    return {p.relative_to(ROOT).as_posix(): codegen.sha256(p.read_bytes()) for p in source_paths()}
 
 
 def generate(out: Path) -> list[str]:
@@ -456,7 +462,7 @@ def generate(out: Path) -> list[str]:
         "jinja2": importlib.metadata.version("jinja2"),
         "ruff": importlib.metadata.version("ruff"),
         "matplotlib": importlib.metadata.version("matplotlib"),
-        "sources": _sources_hash(),
+        "sources": sources_hash(),
     }
     return codegen.write_tree(out, files, manifest=manifest)
 

@@ -34,6 +34,28 @@ def _generate(outs_and_seeds) -> None:
         assert p.returncode == 0, err
 
 
+def test_generated_tree_is_current_with_its_sources():
+    """Fast: the MANIFEST's source hashes are today's sources, and every generated file is the
+    one the MANIFEST lists (the full regeneration and diff is the slow test below / make check)."""
+    import json
+
+    from derivations.build import sources_hash
+    from screwsym.codegen import sha256
+
+    man = json.loads((ROOT / "generated" / "MANIFEST.json").read_text())
+    now = sources_hash()
+    changed = sorted(k for k in set(now) | set(man["sources"]) if now.get(k) != man["sources"].get(k))
+    assert not changed, f"generated/ is stale (sources changed: {changed[:5]}) — run `make generate`"
+    on_disk = {
+        p.relative_to(ROOT / "generated").as_posix(): p
+        for p in (ROOT / "generated").rglob("*")
+        if p.is_file() and "__pycache__" not in p.parts and p.name != "MANIFEST.json"
+    }
+    assert sorted(on_disk) == sorted(man["files"]), "generated/ holds files the generator did not list"
+    bad = [k for k, p in on_disk.items() if sha256(p.read_bytes()) != man["files"][k]]
+    assert not bad, f"edited by hand (hash differs from MANIFEST): {bad[:5]} — run `make generate`"
+
+
 @pytest.fixture(scope="module")
 def regenerated(tmp_path_factory):
     a = tmp_path_factory.mktemp("gen_a")
@@ -42,12 +64,14 @@ def regenerated(tmp_path_factory):
     return a, b
 
 
+@pytest.mark.slow
 def test_generated_tree_is_up_to_date(regenerated):
     a, _ = regenerated
     diffs = diff_trees(a, ROOT / "generated")
     assert not diffs, "generated/ is stale — run `make generate`:\n" + "\n".join(diffs[:5])
 
 
+@pytest.mark.slow
 def test_generation_is_deterministic_across_hash_seeds(regenerated):
     a, b = regenerated
     assert not diff_trees(a, b)

@@ -252,3 +252,25 @@ def test_sweep_locates_the_folds_of_the_3rps_branch():
     sol = m.solve_passive(q)
     _, Jeph, *_ = m.jacobian_blocks(q, sol.phi)
     assert np.linalg.svd(Jeph, compute_uv=False)[-1] < 0.05 * np.linalg.norm(Jeph, 2)
+
+
+@pytest.mark.parametrize("name", ["3rps", "ur5", "hybrid6"])
+def test_sweep_counts_equal_classify_at_every_grid_point(name):
+    """sweep() and classify() make the same decisions (screwsym.policy) point for point."""
+    mech = get(name)
+    base = np.asarray(mech.default_configuration, dtype=float)
+    vals = np.linspace(base[0] - 0.05, base[0] + 0.05, 3)
+    res = sweep(mech, {0: vals}, progress=False)
+    for k, v in enumerate(vals):
+        if not res.assembled[k] or res.rotational[k] < 0:
+            continue
+        q = base.copy()
+        q[0] = v
+        rep = classify(mech, q)
+        L = rep.loss
+        assert L is not None, (name, v)
+        assert (res.rotational[k], res.translational[k], res.self_motion[k]) == (
+            L.rotational,
+            L.translational,
+            L.self_motion,
+        ), (name, v)
