@@ -35,7 +35,7 @@ __all__ = ["h_basis_2dof", "h_basis_3dof"]
 def h_basis_2dof(jacobian, *, rtol=None, reference=None):
     """Ball's principal screws of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
-    Derivation: derivations.h_basis.reduction, derivations.h_basis.rank_deficient, derivations.symmetric_eigen.
+    Derivation: derivations.h_basis.reduction, derivations.symmetric_eigen.deviatoric_cubic.
 
     Args:
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
@@ -277,7 +277,7 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
 def h_basis_3dof(jacobian, *, rtol=None, reference=None):
     """Ball's principal screws of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
-    Derivation: derivations.h_basis.reduction, derivations.h_basis.rank_deficient, derivations.symmetric_eigen.
+    Derivation: derivations.h_basis.reduction, derivations.symmetric_eigen.deviatoric_cubic.
 
     Args:
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.

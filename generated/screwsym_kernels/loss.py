@@ -35,7 +35,7 @@ class LossInvariants(NamedTuple):
 def loss_invariants_2dof(jacobian):
     """The dual invariants â1..â2 of ĝ for 2-DOF Jacobians ``(..., 6, 2)``.
 
-    Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities. Returns :class:`LossInvariants`.
+    Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities.two_dof_condition. Returns :class:`LossInvariants`.
 
     Each configuration is scaled by the power of two at its largest entry (exact) and âk
     scaled back by 4^(k·e); âk grows as |J|^(2k), so the accepted largest entry is
@@ -83,7 +83,7 @@ def loss_invariants_2dof(jacobian):
 def loss_invariants_3dof(jacobian):
     """The dual invariants â1..â3 of ĝ for 3-DOF Jacobians ``(..., 6, 3)``.
 
-    Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities. Returns :class:`LossInvariants`.
+    Derivation: derivations.n_dof.invariant_a2, derivations.n_dof.invariant_a3, derivations.singularities.three_dof_conditions. Returns :class:`LossInvariants`.
 
     Each configuration is scaled by the power of two at its largest entry (exact) and âk
     scaled back by 4^(k·e); âk grows as |J|^(2k), so the accepted largest entry is

@@ -34,7 +34,7 @@ __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
-    Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen, derivations.one_two_dof.two_dof.
+    Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen.deviatoric_cubic, derivations.one_two_dof.two_dof.
 
     Args:
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
@@ -187,7 +187,7 @@ def _omega_basis_2dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds,
 def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
-    Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen, derivations.three_dof.three_dof.
+    Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen.deviatoric_cubic, derivations.three_dof.three_dof.
 
     Args:
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.

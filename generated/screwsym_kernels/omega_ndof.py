@@ -55,7 +55,7 @@ def omega_basis_ndof(jacobian, *, rtol=None, reference=None):
 def omega_basis_4dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 4-DOF dual Jacobians ``(..., 6, 4)`` (rows [ω; v]).
 
-    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 1 modes are
+    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 1 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
 
     Raises:
@@ -105,7 +105,7 @@ def _m_4(X):
 def omega_basis_5dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 5-DOF dual Jacobians ``(..., 6, 5)`` (rows [ω; v]).
 
-    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 2 modes are
+    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 2 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
 
     Raises:
@@ -164,7 +164,7 @@ def _m_5(X):
 def omega_basis_6dof(jacobian, *, rtol=None, reference=None):
     """The ω-basis of 6-DOF dual Jacobians ``(..., 6, 6)`` (rows [ω; v]).
 
-    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen. Returns :class:`OmegaBasis`; the last 3 modes are
+    Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 3 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
 
     Raises:
