@@ -225,6 +225,8 @@ def _analyze(args) -> int:
         mech = get(args.name)
     _check_config_options(mech, args)
     dps = args.dps if args.dps is not None else 50
+    if dps < 15:
+        raise InputError(f"--dps: at least 15 digits (got {dps}); fewer cannot tell a singular Jηφ from round-off")
     if args.mode == "mpmath":
         import mpmath
 

@@ -30,13 +30,13 @@ from dataclasses import dataclass, field, replace
 
 import mpmath
 import numpy as np
-import sympy
 
 from . import policy
 from .dual import Dual, to_kind
 from .errors import InputError
 from .jacobians import from_array
 from .linalg import backend_for, cross3
+from .numbers import format_number, json_number
 
 __all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "Conditioning", "format_number"]
 
@@ -125,7 +125,7 @@ class Analysis:
         """The stable JSON interface (numbers as floats, infinite pitch as ``"inf"``/``"-inf"``)."""
 
         def num(x):
-            return _json_number(x)
+            return json_number(x)
 
         def vec(v):
             return [num(x) for x in np.asarray(v, dtype=object).reshape(-1)]
@@ -207,33 +207,6 @@ class Analysis:
         return "\n".join(lines)
 
 
-def _is_inf(x) -> bool:
-    if isinstance(x, sympy.Basic):
-        return x in (sympy.oo, -sympy.oo)
-    try:
-        return math.isinf(float(x))
-    except (TypeError, ValueError):
-        return False
-
-
-def _json_number(x):
-    if _is_inf(x):
-        return "inf" if float(x) > 0 else "-inf"
-    if isinstance(x, sympy.Basic):
-        return float(sympy.N(x, 20))
-    return float(x)
-
-
-def format_number(x, digits: int = 6) -> str:
-    """A number for tables: ``∞``/``-∞`` for infinite pitch, else ``digits`` significant digits."""
-    if _is_inf(x):
-        return "inf" if float(x) > 0 else "-inf"
-    v = float(sympy.N(x, 20)) if isinstance(x, sympy.Basic) else float(x)
-    if v == 0 or abs(v) < 10.0 ** (-digits - 3):
-        return "0"
-    return f"{v:.{digits}g}"
-
-
 # --------------------------------------------------------------------------- the analysis
 
 
@@ -274,7 +247,7 @@ class Conditioning:
 
     def to_dict(self) -> dict:
         def f(x):
-            return None if x is None else _json_number(x)
+            return json_number(x)
 
         return {
             "rtol": f(self.rtol),

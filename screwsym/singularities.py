@@ -36,6 +36,7 @@ from .dual import Dual
 from .errors import ConvergenceError, InputError, SingularConfigurationError
 from .jacobians import ClosedLoopMechanism, from_array
 from .linalg import backend_for
+from .numbers import json_number
 from .principal import Analysis, analyze
 
 __all__ = [
@@ -126,10 +127,7 @@ class LossSingularity:
         }
 
 
-def _num(x):
-    if isinstance(x, sympy.Basic):
-        return float(sympy.N(x, 20))
-    return float(x)
+_num = json_number
 
 
 def _full_rank_expectation(n: int) -> tuple[int, int]:

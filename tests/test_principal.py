@@ -393,3 +393,25 @@ def test_redundant_arm_self_motion_is_found_at_the_float_tolerance():
         assert kinds.count("self-motion") == 1 and kinds.count("translation") == 3, kinds
         th = next(m.joint_rates for m in a.omega_basis if m.kind == "self-motion")
         assert np.abs(J @ th).max() < 1e-12
+
+
+def test_mpmath_json_keeps_every_digit_and_low_dps_is_refused():
+    """mpmath results go to JSON as decimal strings with the working precision's digits."""
+    import json
+
+    import mpmath
+
+    from screwsym.cli import main as cli_main
+    from screwsym.mechanisms import get
+
+    with mpmath.workdps(40):
+        J = get("3rps").jacobian([1, mpmath.mpf(2) / 3, mpmath.mpf(3) / 4], kind="mpmath")
+        ref = mpmath.eigsy(mpmath.matrix((J.re.T @ J.re).tolist()), eigvals_only=True)
+        a = analyze(J, kind="mpmath", dps=40)
+    lam = json.loads(a.to_json())["omega_basis"][0]["eigenvalue"][0]
+    assert isinstance(lam, str) and len(lam.replace(".", "").lstrip("0")) >= 38
+    with mpmath.workdps(40):
+        assert abs(mpmath.mpf(lam) - max(ref)) < mpmath.mpf(10) ** -35
+    with pytest.raises(InputError, match="dps"):
+        analyze(J, kind="mpmath", dps=5)
+    assert cli_main(["example", "3rps", "--mode", "mpmath", "--dps", "5"]) == 2

@@ -1,0 +1,74 @@
+"""Numbers out: one place that turns float, mpmath and SymPy values into JSON and table text.
+
+* :func:`json_number` — floats stay floats; mpmath values become decimal strings with every
+  digit of the working precision (a float would drop them); exact SymPy values become floats
+  (20 significant digits evaluated first); ``±inf`` is the string ``"inf"``/``"-inf"`` and NaN
+  is ``null`` — never a bare ``NaN``, which is not JSON.
+* :func:`format_number` — ``digits`` significant digits for tables, ``inf``/``-inf``.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["is_inf", "json_number", "format_number"]
+
+
+def _sympy():
+    import sympy  # only when a SymPy value is met
+
+    return sympy
+
+
+def _is_sympy(x) -> bool:
+    return type(x).__module__.startswith("sympy")
+
+
+def _is_mpmath(x) -> bool:
+    return type(x).__module__.startswith("mpmath")
+
+
+def is_inf(x) -> bool:
+    """``x`` is +∞ or −∞ (of any kind)."""
+    if _is_sympy(x):
+        sp = _sympy()
+        return x in (sp.oo, -sp.oo)
+    try:
+        return math.isinf(float(x))
+    except (TypeError, ValueError):
+        return False
+
+
+def json_number(x):
+    """A JSON value for ``x``: float, decimal string (mpmath), ``"inf"``/``"-inf"`` or None (NaN)."""
+    if x is None:
+        return None
+    if is_inf(x):
+        return "inf" if float(x) > 0 else "-inf"
+    if _is_sympy(x):
+        v = float(_sympy().N(x, 20))
+        return None if math.isnan(v) else v
+    if _is_mpmath(x):
+        import mpmath
+
+        if mpmath.isnan(x):
+            return None
+        if not x:
+            return "0"
+        # every digit the value carries (its mantissa's bits), whatever the current precision
+        bits = x._mpf_[3] if isinstance(x, mpmath.mpf) else mpmath.mp.prec
+        return mpmath.nstr(x, max(int(bits * math.log10(2)), 1), min_fixed=-math.inf, max_fixed=math.inf)
+    v = float(x)
+    return None if math.isnan(v) else v
+
+
+def format_number(x, digits: int = 6) -> str:
+    """A number for tables: ``inf``/``-inf`` for infinite pitch, else ``digits`` significant digits."""
+    if is_inf(x):
+        return "inf" if float(x) > 0 else "-inf"
+    v = float(_sympy().N(x, 20)) if _is_sympy(x) else float(x)
+    if math.isnan(v):
+        return "nan"
+    if v == 0 or abs(v) < 10.0 ** (-digits - 3):
+        return "0"
+    return f"{v:.{digits}g}"
