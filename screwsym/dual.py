@@ -23,20 +23,27 @@ order is lexicographic (real part first), and the inner product of dual vectors 
 
 from __future__ import annotations
 
-import fractions
 import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Literal
 
 import mpmath
 import numpy as np
 import sympy
 
 from .errors import DualDivisionError, InputError, KindError, ShapeError
-
-Kind = Literal["float", "mpmath", "sympy"]
-_RANK: dict[str, int] = {"float": 0, "mpmath": 1, "sympy": 2}
+from .kinds import (
+    RANK,
+    Kind,
+    any_true,
+    call,
+    coefficient_kind,
+    coerce,
+    convert,
+    convert_scalar,
+    is_zero,
+    zeros_like,
+)
 
 __all__ = [
     "Dual",
@@ -61,192 +68,16 @@ __all__ = [
 ]
 
 
-# --------------------------------------------------------------------------- coefficients
-
-
-def _scalar_kind(v) -> str:
-    if isinstance(v, sympy.Basic | fractions.Fraction):
-        return "sympy"
-    if isinstance(v, mpmath.mpf):
-        return "mpmath"
-    if isinstance(v, mpmath.mpc) or isinstance(v, complex | np.complexfloating):
-        raise KindError(f"complex coefficients are not supported (got {v!r})")
-    if isinstance(v, numbers.Real):
-        return "float"
-    raise KindError(f"cannot use {type(v).__name__} as a dual coefficient (got {v!r})")
-
-
-def coefficient_kind(x) -> str:
-    """The coefficient kind of a scalar or array: ``"float"``, ``"mpmath"`` or ``"sympy"``."""
-    if isinstance(x, Dual):
-        return x.kind
-    if isinstance(x, np.ndarray):
-        if x.dtype == object:
-            # an object array of plain integers asks for exact arithmetic
-            if x.size and all(isinstance(v, numbers.Integral) and not isinstance(v, bool) for v in x.flat):
-                return "sympy"
-            best = "float"
-            for v in x.flat:
-                k = _scalar_kind(v)
-                if _RANK[k] > _RANK[best]:
-                    best = k
-            return best
-        if x.dtype.kind in "fiub":
-            return "float"
-        raise KindError(f"cannot use an array of dtype {x.dtype} as dual coefficients")
-    if isinstance(x, list | tuple):
-        return coefficient_kind(np.asarray(x, dtype=object))
-    return _scalar_kind(x)
-
-
-def common_kind(*xs) -> str:
-    """The most exact coefficient kind among scalars/arrays ``xs`` (float < mpmath < sympy)."""
-    best = "float"
-    for x in xs:
-        k = coefficient_kind(x)
-        if _RANK[k] > _RANK[best]:
-            best = k
-    return best
-
-
-def _convert_scalar(v, kind: str):
-    if kind == "float":
-        if isinstance(v, sympy.Basic):
-            try:
-                return float(v)
-            except TypeError as exc:
-                raise KindError(f"cannot turn the symbolic value {v} into a float") from exc
-        return float(v)
-    if kind == "mpmath":
-        if isinstance(v, sympy.Basic):
-            try:
-                return mpmath.mpf(sympy.N(v, mpmath.mp.dps + 5))
-            except TypeError as exc:
-                raise KindError(f"cannot turn the symbolic value {v} into an mpf") from exc
-        return mpmath.mpf(v)
-    # sympy: floats become exact binary rationals, so nothing is rounded on the way in.
-    if isinstance(v, sympy.Basic):
-        return v
-    if isinstance(v, mpmath.mpf):
-        man, exp = v.man_exp
-        return sympy.Integer(man) * sympy.Integer(2) ** exp
-    if isinstance(v, numbers.Integral):
-        return sympy.Integer(int(v))
-    if isinstance(v, fractions.Fraction):
-        return sympy.Rational(v.numerator, v.denominator)
-    return sympy.Rational(float(v))
-
-
-def _convert(x, kind: str):
-    """Coefficients ``x`` (scalar or array) in the representation of ``kind``."""
-    if isinstance(x, np.ndarray):
-        if kind == "float":
-            if x.dtype == object:
-                out = np.empty(x.shape, dtype=float)
-                for idx, v in np.ndenumerate(x):
-                    out[idx] = _convert_scalar(v, "float")
-                return out
-            return x.astype(float, copy=False)
-        out = np.empty(x.shape, dtype=object)
-        for idx, v in np.ndenumerate(x):
-            out[idx] = _convert_scalar(v, kind)
-        return out
-    return _convert_scalar(x, kind)
-
-
-def _coerce(x):
-    """``x`` as coefficients: a scalar of its kind or an array (float64 or object)."""
-    if isinstance(x, list | tuple):
-        x = np.array(x, dtype=object)
-    if isinstance(x, np.ndarray):
-        if x.dtype != object and x.dtype.kind not in "fiub":
-            raise KindError(f"cannot use an array of dtype {x.dtype} as dual coefficients")
-        k = coefficient_kind(x)
-        return _convert(x, k)
-    if isinstance(x, np.generic):
-        x = x.item()
-    k = _scalar_kind(x)
-    return _convert_scalar(x, k)
+# --------------------------------------------------------------------------- coefficients (screwsym.kinds)
 
 
 def to_kind(x, kind: Kind):
     """Convert a :class:`Dual` or coefficients to another kind (floats go in exactly)."""
-    if kind not in _RANK:
+    if kind not in RANK:
         raise InputError(f"kind: expected one of 'float', 'mpmath', 'sympy', got {kind!r}")
     if isinstance(x, Dual):
-        return Dual(_convert(x.re, kind), _convert(x.du, kind), _checked=True)
-    return _convert(_coerce(x), kind)
-
-
-def _zeros_like(x):
-    if isinstance(x, np.ndarray):
-        if x.dtype == object:
-            z = np.empty(x.shape, dtype=object)
-            zero = sympy.Integer(0) if coefficient_kind(x) == "sympy" else mpmath.mpf(0)
-            z.fill(zero)
-            return z
-        return np.zeros_like(x, dtype=float)
-    return _convert_scalar(0, _scalar_kind(x))
-
-
-# --------------------------------------------------------------------------- functions per kind
-
-
-def _sym_atan2(y, x):
-    return sympy.atan2(y, x)
-
-
-_FUNCS: dict[str, dict[str, Callable]] = {
-    "float": {
-        "sqrt": np.sqrt,
-        "cos": np.cos,
-        "sin": np.sin,
-        "tan": np.tan,
-        "exp": np.exp,
-        "log": np.log,
-        "atan2": np.arctan2,
-    },
-    "mpmath": {
-        "sqrt": mpmath.sqrt,
-        "cos": mpmath.cos,
-        "sin": mpmath.sin,
-        "tan": mpmath.tan,
-        "exp": mpmath.exp,
-        "log": mpmath.log,
-        "atan2": mpmath.atan2,
-    },
-    "sympy": {
-        "sqrt": sympy.sqrt,
-        "cos": sympy.cos,
-        "sin": sympy.sin,
-        "tan": sympy.tan,
-        "exp": sympy.exp,
-        "log": sympy.log,
-        "atan2": _sym_atan2,
-    },
-}
-
-
-def _call(kind: str, name: str, *args):
-    f = _FUNCS[kind][name]
-    if kind != "float" and any(isinstance(a, np.ndarray) for a in args):
-        return np.vectorize(f, otypes=[object])(*args)
-    return f(*args)
-
-
-def _is_zero(x, kind: str):
-    """Elementwise exact-zero test (structural for SymPy)."""
-    if kind == "sympy":
-        if isinstance(x, np.ndarray):
-            return np.vectorize(lambda v: bool(sympy.Eq(sympy.simplify(v), 0) is sympy.true), otypes=[bool])(x)
-        return bool(sympy.simplify(x) == 0)
-    if isinstance(x, np.ndarray):
-        return np.asarray(x == 0, dtype=bool)
-    return x == 0
-
-
-def _any(mask) -> bool:
-    return bool(np.any(mask))
+        return Dual(convert(x.re, kind), convert(x.du, kind), _checked=True)
+    return convert(coerce(x), kind)
 
 
 # --------------------------------------------------------------------------- the class
@@ -272,14 +103,14 @@ class Dual:
         if _checked:
             self.re, self.du = re, du
             return
-        re = _coerce(re)
-        du = _zeros_like(re) if du is None else _coerce(du)
+        re = coerce(re)
+        du = zeros_like(re) if du is None else coerce(du)
         if np.shape(re) != np.shape(du):
             raise ShapeError(f"Dual: real part has shape {np.shape(re)} but dual part has {np.shape(du)}")
         kr, kd = coefficient_kind(re), coefficient_kind(du)
-        k = kr if _RANK[kr] >= _RANK[kd] else kd
-        self.re = _convert(re, k) if kr != k else re
-        self.du = _convert(du, k) if kd != k else du
+        k = kr if RANK[kr] >= RANK[kd] else kd
+        self.re = convert(re, k) if kr != k else re
+        self.du = convert(du, k) if kd != k else du
 
     # -- basic properties
     @property
@@ -287,7 +118,7 @@ class Dual:
         """The coefficient kind: ``"float"``, ``"mpmath"`` or ``"sympy"``."""
         return (
             coefficient_kind(self.re)
-            if _RANK[coefficient_kind(self.re)] >= _RANK[coefficient_kind(self.du)]
+            if RANK[coefficient_kind(self.re)] >= RANK[coefficient_kind(self.du)]
             else coefficient_kind(self.du)
         )
 
@@ -331,11 +162,11 @@ class Dual:
         ks, ko = self.kind, o.kind
         if ks == ko:
             return o
-        return to_kind(o, ks) if _RANK[ks] > _RANK[ko] else o
+        return to_kind(o, ks) if RANK[ks] > RANK[ko] else o
 
     def _promote(self, other) -> tuple[Dual, Dual]:
         o = self._other(other)
-        if _RANK[o.kind] > _RANK[self.kind]:
+        if RANK[o.kind] > RANK[self.kind]:
             return to_kind(self, o.kind), o
         return self, o
 
@@ -379,7 +210,7 @@ class Dual:
             DualDivisionError: a real part is zero (pure dual numbers have no inverse).
         """
         k = self.kind
-        if _any(_is_zero(self.re, k)):
+        if any_true(is_zero(self.re, k)):
             raise DualDivisionError(
                 "division by a dual number with zero real part (a pure dual number ε·a0 has no inverse)"
             )
@@ -392,7 +223,7 @@ class Dual:
         if isinstance(p, numbers.Integral):
             p = int(p)
             if p == 0:
-                one = _convert_scalar(1, self.kind)
+                one = convert_scalar(1, self.kind)
                 return Dual(self.re * 0 + one, self.du * 0, _checked=True)
             if p < 0:
                 return self.inverse() ** (-p)
@@ -420,7 +251,7 @@ class Dual:
         if a.shape != b.shape:
             return False
         k = a.kind
-        return bool(np.all(_is_zero(a.re - b.re, k)) and np.all(_is_zero(a.du - b.du, k)))
+        return bool(np.all(is_zero(a.re - b.re, k)) and np.all(is_zero(a.du - b.du, k)))
 
     def _cmp(self, other) -> int:
         a, b = self._promote(other)
@@ -478,7 +309,7 @@ class Dual:
 
     def _fn(self, name: str) -> Callable:
         k = self.kind
-        return lambda a: _call(k, name, a)
+        return lambda a: call(k, name, a)
 
     def sqrt(self) -> Dual:
         """``√(a + εb) = √a + ε b/(2√a)``; ``√(0 + ε0) = 0``.
@@ -491,13 +322,13 @@ class Dual:
             neg = (
                 np.asarray(self.re < 0) if k == "float" else np.vectorize(lambda v: bool(v < 0), otypes=[bool])(self.re)
             )
-            if _any(neg):
+            if any_true(neg):
                 raise InputError("sqrt: the real part must be non-negative")
-        zero = _is_zero(self.re, k)
-        if _any(zero & ~_is_zero(self.du, k)):
+        zero = is_zero(self.re, k)
+        if any_true(zero & ~is_zero(self.du, k)):
             raise InputError("sqrt: no dual square root of ε·b with b ≠ 0 (real part zero)")
-        r = _call(k, "sqrt", self.re)
-        if not _any(zero):
+        r = call(k, "sqrt", self.re)
+        if not any_true(zero):
             return Dual(r, self.du / (2 * r), _checked=True)
         safe = np.where(zero, 1, r) if isinstance(r, np.ndarray) else (1 if zero else r)
         d = self.du / (2 * safe)
@@ -512,21 +343,21 @@ class Dual:
         return any(isinstance(v, sympy.Basic) and v.free_symbols for v in vals)
 
     def cos(self) -> Dual:
-        return Dual(_call(self.kind, "cos", self.re), -self.du * _call(self.kind, "sin", self.re), _checked=True)
+        return Dual(call(self.kind, "cos", self.re), -self.du * call(self.kind, "sin", self.re), _checked=True)
 
     def sin(self) -> Dual:
-        return Dual(_call(self.kind, "sin", self.re), self.du * _call(self.kind, "cos", self.re), _checked=True)
+        return Dual(call(self.kind, "sin", self.re), self.du * call(self.kind, "cos", self.re), _checked=True)
 
     def tan(self) -> Dual:
-        c = _call(self.kind, "cos", self.re)
-        return Dual(_call(self.kind, "tan", self.re), self.du / (c * c), _checked=True)
+        c = call(self.kind, "cos", self.re)
+        return Dual(call(self.kind, "tan", self.re), self.du / (c * c), _checked=True)
 
     def exp(self) -> Dual:
-        e = _call(self.kind, "exp", self.re)
+        e = call(self.kind, "exp", self.re)
         return Dual(e, self.du * e, _checked=True)
 
     def log(self) -> Dual:
-        return Dual(_call(self.kind, "log", self.re), self.du / self.re, _checked=True)
+        return Dual(call(self.kind, "log", self.re), self.du / self.re, _checked=True)
 
     # -- vector and matrix helpers as methods
     def dot(self, other) -> Dual:
@@ -602,12 +433,12 @@ def dual_matrix(re, du=None) -> Dual:
 def identity(n: int, kind: Kind = "float") -> Dual:
     """The n×n dual identity matrix of a coefficient kind."""
     eye = np.eye(n)
-    return Dual(_convert(eye, kind), _convert(np.zeros((n, n)), kind), _checked=True)
+    return Dual(convert(eye, kind), convert(np.zeros((n, n)), kind), _checked=True)
 
 
 def zeros(shape: Sequence[int] | int, kind: Kind = "float") -> Dual:
     z = np.zeros(shape)
-    return Dual(_convert(z, kind), _convert(z, kind), _checked=True)
+    return Dual(convert(z, kind), convert(z, kind), _checked=True)
 
 
 # --------------------------------------------------------------------------- free functions
@@ -623,9 +454,9 @@ def atan2(y, x) -> Dual:
     y, x = y._promote(x)
     k = y.kind
     r2 = x.re * x.re + y.re * y.re
-    if _any(_is_zero(r2, k)):
+    if any_true(is_zero(r2, k)):
         raise DualDivisionError("atan2: both real parts are zero, the dual angle is undefined")
-    return Dual(_call(k, "atan2", y.re, x.re), (x.re * y.du - y.re * x.du) / r2, _checked=True)
+    return Dual(call(k, "atan2", y.re, x.re), (x.re * y.du - y.re * x.du) / r2, _checked=True)
 
 
 def _vec(name: str, x) -> Dual:
@@ -717,8 +548,8 @@ class DualPolynomial:
         """``(p(λ), p0(λ))`` as SymPy expressions in ``lam`` (default the symbol λ)."""
         lam = lam if lam is not None else sympy.Symbol("lambda")
         n = self.degree
-        re = sum(sympy.sympify(_convert(c.re, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
-        du = sum(sympy.sympify(_convert(c.du, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
+        re = sum(sympy.sympify(convert(c.re, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
+        du = sum(sympy.sympify(convert(c.du, "sympy")) * lam ** (n - k) for k, c in enumerate(self.coeffs))
         return sympy.expand(re), sympy.expand(du)
 
 
@@ -738,8 +569,8 @@ def _faddeev_leverrier(a: Dual) -> tuple[list[Dual], Dual]:
     m = zeros(a.shape, a.kind)
     coeffs: list[Dual] = [
         Dual(
-            _convert(np.ones(a.shape[:-2]) if a.ndim > 2 else 1, a.kind),
-            _convert(np.zeros(a.shape[:-2]) if a.ndim > 2 else 0, a.kind),
+            convert(np.ones(a.shape[:-2]) if a.ndim > 2 else 1, a.kind),
+            convert(np.zeros(a.shape[:-2]) if a.ndim > 2 else 0, a.kind),
             _checked=True,
         )
     ]

@@ -16,9 +16,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .dual import Dual, _call, coefficient_kind, cross
+from .dual import Dual, cross
 from .errors import InputError, ShapeError, check_finite, check_shape
-from .screws import _has_symbolic, screw, twist
+from .kinds import call, coefficient_kind, has_symbolic
+from .screws import screw, twist
 from .se3 import act, exp_twist, skew, vee
 
 __all__ = [
@@ -51,7 +52,7 @@ def from_array(J, name: str = "jacobian") -> Dual:
         if J.shape[-2:-1] != (3,):
             raise ShapeError(f"{name}: expected a dual Jacobian of shape (..., 3, n), got {J.shape}")
         return J
-    a = np.array(J, dtype=object) if _has_symbolic(J) else np.asarray(J)
+    a = np.array(J, dtype=object) if has_symbolic(J) else np.asarray(J)
     if a.ndim < 2 or a.shape[-2] != 6 or a.shape[-1] < 1:
         raise ShapeError(f"{name}: expected shape (..., 6, n) with rows [ω; v] and n ≥ 1, got {a.shape}")
     if a.dtype.kind not in "fiuO":
@@ -112,7 +113,7 @@ def _home_screws(home) -> list[Dual]:
             raise ShapeError(f"home_screws: expected a dual (3, n) Jacobian, got {home.shape}")
         return [home[..., i] for i in range(home.shape[-1])]
     if isinstance(home, np.ndarray) or (isinstance(home, list | tuple) and home and not isinstance(home[0], Dual)):
-        a = np.array(home, dtype=object) if _has_symbolic(home) else np.asarray(home)
+        a = np.array(home, dtype=object) if has_symbolic(home) else np.asarray(home)
         check_shape("home_screws", a, (None, 6))
         check_finite("home_screws", a)
         return [Dual(a[i, :3], a[i, 3:]) for i in range(a.shape[0])]
@@ -120,7 +121,7 @@ def _home_screws(home) -> list[Dual]:
 
 
 def _joint_values(name: str, q, n: int):
-    a = np.array(q, dtype=object) if _has_symbolic(q) else np.asarray(q)
+    a = np.array(q, dtype=object) if has_symbolic(q) else np.asarray(q)
     if a.ndim == 0 or a.shape[-1] != n:
         raise ShapeError(f"{name}: expected {n} joint values (shape (..., {n})), got shape {a.shape}")
     check_finite(name, a)
@@ -156,8 +157,8 @@ DH_CONVENTIONS = ("standard", "modified")
 def _dh_link(a, alpha, d, theta, kind: str, convention: str = "standard") -> Dual:
     """Dual orthogonal matrix of Rz(θ) Tz(d) Tx(a) Rx(α) (standard DH), or of
     Rx(α) Tx(a) Rz(θ) Tz(d) (modified DH, Craig: a and α are a_(i−1), α_(i−1))."""
-    c, s = _call(kind, "cos", theta), _call(kind, "sin", theta)
-    ca, sa = _call(kind, "cos", alpha), _call(kind, "sin", alpha)
+    c, s = call(kind, "cos", theta), call(kind, "sin", theta)
+    ca, sa = call(kind, "cos", alpha), call(kind, "sin", alpha)
     if convention == "modified":
         R = np.array([[c, -s, 0 * c], [s * ca, c * ca, -sa + 0 * c], [s * sa, c * sa, ca + 0 * c]], dtype=object)
         p = np.array([a + 0 * c, -sa * d + 0 * c, ca * d + 0 * c], dtype=object)
@@ -170,7 +171,7 @@ def _dh_link(a, alpha, d, theta, kind: str, convention: str = "standard") -> Dua
 
 
 def _dh_table(dh, joint_types: str):
-    a = np.array(dh, dtype=object) if _has_symbolic(dh) else np.asarray(dh)
+    a = np.array(dh, dtype=object) if has_symbolic(dh) else np.asarray(dh)
     if a.ndim != 2 or a.shape[1] != 4:
         raise ShapeError(f"dh: expected an (n, 4) table of rows (a, alpha, d, theta), got shape {a.shape}")
     check_finite("dh", a)

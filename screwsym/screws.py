@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from .dual import Dual, _call, _convert, _is_zero, atan2, coefficient_kind, common_kind, cross, inner
+from .dual import Dual, atan2, cross, inner
 from .errors import InputError, ShapeError, check_finite, check_shape
+from .kinds import call, coefficient_kind, common_kind, convert, has_symbolic, is_zero
 
 __all__ = [
     "screw",
@@ -39,7 +40,7 @@ def _vec3(name: str, x) -> Dual:
     if isinstance(x, Dual):
         d = x
     else:
-        a = np.array(x, dtype=object) if _has_symbolic(x) else np.asarray(x)
+        a = np.array(x, dtype=object) if has_symbolic(x) else np.asarray(x)
         check_shape(name, a, (3,))
         check_finite(name, a)
         d = Dual(a)
@@ -48,20 +49,10 @@ def _vec3(name: str, x) -> Dual:
     return d
 
 
-def _has_symbolic(x) -> bool:
-    if isinstance(x, sympy.Basic):
-        return True
-    if isinstance(x, list | tuple):
-        return any(_has_symbolic(v) for v in x)
-    if isinstance(x, np.ndarray) and x.dtype == object:
-        return any(isinstance(v, sympy.Basic) for v in x.flat)
-    return False
-
-
 def _scalar_part(name: str, x):
     if isinstance(x, sympy.Basic):
         return x
-    a = np.asarray(x, dtype=object if _has_symbolic(x) else None)
+    a = np.asarray(x, dtype=object if has_symbolic(x) else None)
     check_finite(name, a)
     return Dual(a).re
 
@@ -70,7 +61,7 @@ def _norm_re(s):
     """Euclidean norm of a real 3-vector part, per kind."""
     k = coefficient_kind(s)
     n2 = np.sum(s * s, axis=-1)
-    return _call(k, "sqrt", n2), n2, k
+    return call(k, "sqrt", n2), n2, k
 
 
 def screw(direction, point, pitch=0) -> Dual:
@@ -90,9 +81,9 @@ def screw(direction, point, pitch=0) -> Dual:
     q = _vec3("point", point).re
     h = _scalar_part("pitch", pitch)
     k = common_kind(s, q, h)
-    s, q, h = _convert(s, k), _convert(q, k), _convert(h, k)
+    s, q, h = convert(s, k), convert(q, k), convert(h, k)
     n, n2, k = _norm_re(s)
-    if np.any(_is_zero(n2, k)):
+    if np.any(is_zero(n2, k)):
         raise InputError("direction: expected a non-zero axis direction, got the zero vector")
     s = s / np.asarray(n)[..., None] if np.ndim(n) else s / n
     sd = Dual(s)
@@ -119,11 +110,11 @@ def from_plucker(direction, moment, *, tol: float = 1e-9) -> Dual:
     s = _vec3("direction", direction).re
     m = _vec3("moment", moment).re
     n, n2, k = _norm_re(s)
-    if np.any(_is_zero(n2, k)):
+    if np.any(is_zero(n2, k)):
         raise InputError("direction: Plücker direction must be non-zero")
     sm = np.sum(s * m, axis=-1)
     if k == "sympy":
-        if not np.all(_is_zero(sm, k)):
+        if not np.all(is_zero(sm, k)):
             raise InputError("moment: Plücker coordinates must satisfy s·m = 0 (not a line)")
     else:
         mm = np.sqrt(np.asarray(np.sum(m * m, axis=-1), dtype=float))
@@ -143,7 +134,7 @@ def magnitude(V: Dual):
     V = _vec3("V", V)
     n, n2, k = _norm_re(V.re)
     vn, _, _ = _norm_re(V.du)
-    zero = _is_zero(n2, k)
+    zero = is_zero(n2, k)
     if np.ndim(zero):
         return np.where(zero, vn, n)
     return vn if zero else n
@@ -160,8 +151,8 @@ def pitch(V: Dual):
     ww = np.sum(V.re * V.re, axis=-1)
     wv = np.sum(V.re * V.du, axis=-1)
     vv = np.sum(V.du * V.du, axis=-1)
-    zero_w = _is_zero(ww, k)
-    if np.any(zero_w & _is_zero(vv, k)):
+    zero_w = is_zero(ww, k)
+    if np.any(zero_w & is_zero(vv, k)):
         raise InputError("V: the zero twist has no pitch")
     inf = sympy.oo if k == "sympy" else (float("inf") if k == "float" else __import__("mpmath").inf)
     if np.ndim(ww):
@@ -174,9 +165,9 @@ def axis_direction(V: Dual):
     """Unit direction of the axis (of ``ω``; of ``v`` for a pure translation)."""
     V = _vec3("V", V)
     n, n2, k = _norm_re(V.re)
-    if np.any(_is_zero(n2, k)):
+    if np.any(is_zero(n2, k)):
         vn, vn2, _ = _norm_re(V.du)
-        if np.any(_is_zero(vn2, k)):
+        if np.any(is_zero(vn2, k)):
             raise InputError("V: the zero twist has no axis")
         if np.ndim(n2):
             raise InputError("V: mixed pure translations in a batch; call per twist")
@@ -193,7 +184,7 @@ def axis_point(V: Dual):
     V = _vec3("V", V)
     k = V.kind
     ww = np.sum(V.re * V.re, axis=-1)
-    if np.any(_is_zero(ww, k)):
+    if np.any(is_zero(ww, k)):
         raise InputError("V: a pure translation (ω = 0) has no axis point, only a direction")
     c = cross(Dual(V.re), Dual(V.du)).re
     return c / (np.asarray(ww)[..., None] if np.ndim(ww) else ww)
@@ -213,7 +204,7 @@ def dual_angle(L1: Dual, L2: Dual) -> Dual:
     x = cross(a, b)
     k = c.kind
     ss = np.sum(x.re * x.re, axis=-1)
-    if np.any(_is_zero(ss, k)) or (k == "float" and np.any(ss < 1e-24)):
+    if np.any(is_zero(ss, k)) or (k == "float" and np.any(ss < 1e-24)):
         if np.ndim(ss):
             raise InputError("dual_angle: parallel lines in a batch; call per pair")
         # parallel: d = |(q2 − q1) × s1|
@@ -221,10 +212,10 @@ def dual_angle(L1: Dual, L2: Dual) -> Dual:
         q2 = axis_point(b)
         diff = Dual(q2 - q1)
         dvec = cross(diff, Dual(a.re)).re
-        d = _call(k, "sqrt", np.sum(dvec * dvec))
-        phi = _call(k, "atan2", 0 * ss, c.re)
+        d = call(k, "sqrt", np.sum(dvec * dvec))
+        phi = call(k, "atan2", 0 * ss, c.re)
         return Dual(phi, d)
-    s_re = _call(k, "sqrt", ss)
+    s_re = call(k, "sqrt", ss)
     # dual magnitude of L1 × L2 = sin φ + ε d cos φ, signed along the common normal
     s_du = np.sum(x.re * x.du, axis=-1) / s_re
     return atan2(Dual(s_re, s_du), c)
@@ -260,7 +251,7 @@ def to_vector(V: Dual, layout: str = "omega_v") -> np.ndarray:
 
 def from_vector(x, layout: str = "omega_v") -> Dual:
     """A twist from a 6-vector ``(..., 6)`` in a named layout."""
-    a = np.array(x, dtype=object) if _has_symbolic(x) else np.asarray(x)
+    a = np.array(x, dtype=object) if has_symbolic(x) else np.asarray(x)
     check_shape("x", a, (6,))
     check_finite("x", a)
     if layout == "omega_v":

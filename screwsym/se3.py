@@ -11,9 +11,9 @@ from __future__ import annotations
 import numpy as np
 import sympy
 
-from .dual import Dual, _call, _convert, _is_zero, coefficient_kind, common_kind, identity
+from .dual import Dual, identity
 from .errors import InputError, ShapeError, check_finite, check_shape
-from .screws import _has_symbolic
+from .kinds import call, coefficient_kind, common_kind, convert, has_symbolic, is_zero
 
 __all__ = [
     "skew",
@@ -55,7 +55,7 @@ def vee(W):
 
 
 def _arr(name: str, x, trailing):
-    a = np.array(x, dtype=object) if _has_symbolic(x) else np.asarray(x)
+    a = np.array(x, dtype=object) if has_symbolic(x) else np.asarray(x)
     check_shape(name, a, trailing)
     check_finite(name, a)
     return Dual(a).re
@@ -67,7 +67,7 @@ def _check_rotation(R, tol: float) -> None:
     eye = np.eye(3)
     if k == "sympy":
         E = np.vectorize(lambda v: sympy.simplify(v), otypes=[object])(RtR - eye)
-        if not np.all(_is_zero(E, k)):
+        if not np.all(is_zero(E, k)):
             raise InputError("R: expected a rotation matrix (RᵀR = I), the given matrix is not orthogonal")
         dets = [sympy.simplify(sympy.Matrix(R[idx]).det()) for idx in np.ndindex(R.shape[:-2])]
         if any(d != 1 for d in dets):
@@ -110,12 +110,12 @@ def rotation(axis, angle) -> np.ndarray:
     """Rodrigues' rotation matrix about a (normalised) axis; SymPy angles stay exact."""
     a = _arr("axis", axis, (3,))
     k = common_kind(a, angle)
-    a = _convert(a, k)
+    a = convert(a, k)
     n2 = np.sum(a * a, axis=-1)
-    if np.any(_is_zero(n2, k)):
+    if np.any(is_zero(n2, k)):
         raise InputError("axis: expected a non-zero rotation axis")
-    a = a / _call(k, "sqrt", n2)
-    c, s = _call(k, "cos", angle), _call(k, "sin", angle)
+    a = a / call(k, "sqrt", n2)
+    c, s = call(k, "cos", angle), call(k, "sin", angle)
     K = skew(a)
     return identity(3, k).re + s * K + (1 - c) * (K @ K)
 
@@ -163,9 +163,9 @@ def exp_twist(S: Dual, q) -> Dual:
     (prismatic). Uses ``R = exp([ω] q)``, ``p = (I q + (1 − cos q)[ω] + (q − sin q)[ω]²) v``.
     """
     k = common_kind(S.re, q)
-    w, v = _convert(S.re, k), _convert(S.du, k)
+    w, v = convert(S.re, k), convert(S.du, k)
     W = skew(w)
-    c, s = _call(k, "cos", q), _call(k, "sin", q)
+    c, s = call(k, "cos", q), call(k, "sin", q)
     if np.ndim(q):  # a batch of joint values: broadcast over the matrix axes
         q, c, s = (np.asarray(x)[..., None, None] for x in (q, c, s))
     eye = identity(3, k).re
@@ -205,7 +205,7 @@ def check_dual_orthogonal(A: Dual, tol: float = 1e-9) -> None:
     k = A.kind
     eye = np.eye(3)
     if k == "sympy":
-        ok = np.all(_is_zero(P.re - eye, k)) and np.all(_is_zero(P.du, k))
+        ok = np.all(is_zero(P.re - eye, k)) and np.all(is_zero(P.du, k))
     else:
         ok = (
             max(np.max(np.abs(np.asarray(P.re - eye, dtype=float))), np.max(np.abs(np.asarray(P.du, dtype=float))))

@@ -35,7 +35,7 @@ from . import policy
 from .dual import Dual
 from .errors import ConvergenceError, InputError, SingularConfigurationError
 from .jacobians import ClosedLoopMechanism, from_array
-from .linalg import backend_for
+from .kinds import backend as backend_for
 from .numbers import json_number
 from .principal import Analysis, analyze
 

@@ -23,7 +23,7 @@ import sympy
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, KindError, ShapeError, SingularConfigurationError, check_finite
-from ..linalg import backend_for
+from ..kinds import backend as backend_for
 
 __all__ = [
     "Mechanism",
