@@ -548,8 +548,7 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
         if n - r > 1:
             _, Y = be.eigh(Bt.T @ Bt)
             N = N @ Y
-    Nt = N[:, :t] if n - r else N
-    Ns = N[:, t:] if n - r else N
+    Nt = N[:, :t]  # the translations (the self-motions, last, are the ω-basis's own)
     W = Jwt @ Qr  # ω of the screw directions (columns), |W_i| = σ_i
     Bt = Jvt @ Nt  # translation velocities (columns)
     lam = [sig[i] * sig[i] for i in range(r)]
@@ -624,20 +623,16 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     for j in range(Wu.shape[1]):
         out.append(translation(Nt @ Wu[:, j], be.inf))
     for th in s_vecs:
-        zero3 = np.zeros(3, dtype=float if be.kind == "float" else object)
-        if be.kind != "float":
-            zero3 = np.array([0 * x for x in Jw[:, 0]], dtype=object)
         out.append(
             PrincipalScrew(
                 pitch=be.inf,
                 joint_rates=th,
                 twist=Dual(Jw @ th, Jv @ th, _checked=True),
-                direction=_f(be, zero3),
+                direction=_f(be, [0 * x for x in Jw[:, 0]]),
                 point=None,
                 kind="self-motion",
             )
         )
-    del Ns
     if len(out) != n:  # the counts r − k + 2k + (t − k) + s = n hold by construction
         raise AssertionError(f"h-basis: {len(out)} screws for {n} joints")
     pc = ()
