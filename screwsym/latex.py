@@ -11,8 +11,11 @@ cannot typeset. Long formulas are broken across lines by :func:`equation_lines` 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
+import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -35,6 +38,10 @@ __all__ = [
     "equation_lines",
     "polynomial_lines",
     "compile_pdf",
+    "atomic_write",
+    "overfull_boxes",
+    "matrix_blocks",
+    "column_vector",
     "tex_engine",
 ]
 
@@ -151,6 +158,51 @@ def matrix(a, digits: int = 5) -> str:
     return r"\begin{bmatrix}" + r" \\ ".join(rows) + r"\end{bmatrix}"
 
 
+def _math_width(s: str) -> float:
+    """A rough width in points (10 pt Computer Modern) of a number as :func:`number` writes it."""
+    if s == r"\infty" or s == r"-\infty":
+        return 10.0 + 7.8 * s.startswith("-")
+    mant, _, exp = s.partition(r"\times 10^")
+    w = 5.0 * sum(c.isdigit() for c in mant) + 2.8 * mant.count(".") + 7.8 * mant.count("-")
+    if exp:
+        w += 24.0 + 3.6 * sum(c.isdigit() or c == "-" for c in exp)
+    return w
+
+
+def matrix_blocks(a, digits: int = 5, *, width: float = 380.0, max_cols: int | None = None) -> list[dict]:
+    """``a`` split into column blocks that each fit ``width`` points of a display.
+
+    Returns ``[{"first": 1, "last": k, "tex": "\\begin{bmatrix}...\\end{bmatrix}"}, ...]``
+    (1-based column ranges). Column widths are estimated from the numbers as typeset
+    (:func:`number`) plus the column separation; a matrix that fits is one block.
+    """
+    a = np.asarray(a, dtype=object)
+    if a.ndim == 1:
+        a = a.reshape(-1, 1)
+    cells = [[number(x, digits) for x in row] for row in a]
+    ncol = a.shape[1]
+    col_w = [max(_math_width(cells[i][j]) for i in range(a.shape[0])) + 10.0 for j in range(ncol)]
+    blocks, start, used = [], 0, 12.0  # the brackets
+    for j in range(ncol):
+        full = max_cols is not None and j - start >= max_cols
+        if j > start and (used + col_w[j] > width or full):
+            blocks.append((start, j))
+            start, used = j, 12.0
+        used += col_w[j]
+    blocks.append((start, ncol))
+    out = []
+    for b, e in blocks:
+        rows = [" & ".join(row[b:e]) for row in cells]
+        out.append({"first": b + 1, "last": e, "tex": r"\begin{bmatrix}" + r" \\ ".join(rows) + r"\end{bmatrix}"})
+    return out
+
+
+def column_vector(v, digits: int = 6) -> str:
+    """A compact column vector (``smallmatrix``) for table cells."""
+    items = [number(x, digits) for x in np.asarray(v, dtype=object).reshape(-1)]
+    return r"\left(\begin{smallmatrix}" + r" \\ ".join(items) + r"\end{smallmatrix}\right)"
+
+
 def polynomial_lines(lhs: str, expr, var, *, width: int = 90) -> list[str]:
     """``lhs = Σ c_k var^k`` in decreasing powers, each coefficient kept together (bracketed and
     broken across lines when long) — the readable form of a characteristic polynomial."""
@@ -245,6 +297,8 @@ def latex_environment() -> jinja2.Environment:
     env.filters["num"] = number
     env.filters["vec"] = vector
     env.filters["mat"] = matrix
+    env.filters["blocks"] = matrix_blocks
+    env.filters["col"] = column_vector
     env.filters["tex"] = lambda x: sympy.latex(sympy.sympify(x))
     return env
 
@@ -258,38 +312,105 @@ def tex_engine() -> str | None:
     return shutil.which("pdflatex")
 
 
-def compile_pdf(tex: Path, outdir: Path | None = None, *, runs: int = 2, timeout: int = 120) -> Path:
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write(path, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
+
+    A failed write never leaves a truncated file: ``path`` has either its old content or the
+    new one. The folder must exist (it is never created here).
+    """
+    path = Path(path)
+    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name[:80] + ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(raw)
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+_OVERFULL = re.compile(r"Overfull \\hbox \(([0-9.]+)pt too wide\) (.*)")
+
+
+def overfull_boxes(log: str) -> list[tuple[float, str]]:
+    """``(points, where)`` of every "Overfull \\hbox" in a pdflatex log."""
+    return [(float(m.group(1)), m.group(2).strip()) for m in _OVERFULL.finditer(log)]
+
+
+def _figures_of(tex_text: str) -> list[str]:
+    """The files a document includes with ``\\includegraphics`` (plain names next to it)."""
+    names = re.findall(r"\\includegraphics(?:\[[^\]]*\])?\{([^}]+)\}", tex_text)
+    return [n for n in names if "/" not in n and "\\" not in n and not n.startswith(".")]
+
+
+def compile_pdf(
+    tex: Path, outdir: Path | None = None, *, runs: int = 2, timeout: int = 120, log: Path | None = None
+) -> Path:
     """Compile ``tex`` with pdflatex (halting on the first error); returns the PDF path.
+
+    pdflatex runs in a scratch folder on a copy of the document and the figures it includes,
+    with ``-no-shell-escape``, ``-interaction=nonstopmode -halt-on-error`` and
+    ``openin_any=p``/``openout_any=p`` (no reading or writing outside that folder). The PDF
+    replaces ``<outdir>/<stem>.pdf`` atomically; when the compilation fails, a PDF left there
+    by an earlier run is removed, so that a stale PDF never passes for this document. An
+    explicit ``outdir`` is created if missing; ``log`` (a path) receives pdflatex's log.
 
     Raises:
         RuntimeError: no TeX engine, or a LaTeX error (the log's first error lines included).
     """
-    engine = tex_engine()
-    if engine is None:
-        raise RuntimeError("no TeX engine (pdflatex) is installed; `make setup` installs one where apt-get works")
     tex = Path(tex).resolve()
-    outdir = Path(outdir).resolve() if outdir else tex.parent
-    outdir.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory() as tmp:
-        # compile a copy under a plain name: user file names may hold TeX specials (% # \\ _)
-        work = Path(tmp)
-        shutil.copyfile(tex, work / "doc.tex")
-        for fig in tex.parent.glob("*.png"):
-            shutil.copyfile(fig, work / fig.name)
-        for _ in range(runs):
-            res = subprocess.run(
-                [engine, "-interaction=nonstopmode", "-halt-on-error", "doc.tex"],
-                cwd=work,
-                capture_output=True,
-                text=True,
-                timeout=timeout,
-                env={"PATH": "/usr/bin:/bin", "SOURCE_DATE_EPOCH": "0", "FORCE_SOURCE_DATE": "1", "HOME": tmp},
+    if outdir is not None:
+        outdir = Path(outdir).resolve()
+        outdir.mkdir(parents=True, exist_ok=True)
+    else:
+        outdir = tex.parent
+    dest = outdir / (tex.stem + ".pdf")
+    engine = tex_engine()
+    try:
+        if engine is None:
+            raise RuntimeError(
+                "no TeX engine (pdflatex) is installed; `make setup` installs one where apt-get works"
             )
-            if res.returncode != 0:
-                log = res.stdout.splitlines()
-                err = [ln for ln in log if ln.startswith("!")]
-                i = log.index(err[0]) if err else max(len(log) - 15, 0)
-                raise RuntimeError(f"LaTeX error in {tex.name}:\n" + "\n".join(log[i : i + 8]))
-        dest = outdir / (tex.stem + ".pdf")
-        shutil.copyfile(work / "doc.pdf", dest)
+        with tempfile.TemporaryDirectory() as tmp:
+            # compile a copy under a plain name: user file names may hold TeX specials (% # \\ _)
+            work = Path(tmp)
+            text = tex.read_text(encoding="utf-8")
+            (work / "doc.tex").write_text(text, encoding="utf-8")
+            for name in _figures_of(text):
+                if (tex.parent / name).is_file():
+                    shutil.copyfile(tex.parent / name, work / name)
+            env = {
+                "PATH": "/usr/bin:/bin",
+                "SOURCE_DATE_EPOCH": "0",
+                "FORCE_SOURCE_DATE": "1",
+                "HOME": tmp,
+                "openin_any": "p",
+                "openout_any": "p",
+                "shell_escape": "f",
+            }
+            cmd = [engine, "-no-shell-escape", "-interaction=nonstopmode", "-halt-on-error", "doc.tex"]
+            for _ in range(runs):
+                res = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=timeout, env=env)
+                if log is not None and (work / "doc.log").exists():
+                    shutil.copyfile(work / "doc.log", log)
+                if res.returncode != 0:
+                    lines = res.stdout.splitlines()
+                    err = [ln for ln in lines if ln.startswith("!")]
+                    i = lines.index(err[0]) if err else max(len(lines) - 15, 0)
+                    raise RuntimeError(f"LaTeX error in {tex.name}:\n" + "\n".join(lines[i : i + 8]))
+            atomic_write(dest, (work / "doc.pdf").read_bytes())
+    except BaseException:
+        with contextlib.suppress(OSError):
+            dest.unlink()
+        raise
     return dest

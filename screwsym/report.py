@@ -7,6 +7,7 @@ next to the ``.tex`` file, and renders ``report.tex.jinja``. ``screwsym report``
 
 from __future__ import annotations
 
+import hashlib
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, figures
-from .latex import compile_pdf, escape, render_latex, vector
+from .latex import atomic_write, compile_pdf, escape, matrix_blocks, render_latex, vector
 from .principal import Analysis, analyze
 
 __all__ = ["write_report", "ReportFiles"]
@@ -66,23 +67,142 @@ def _singularity_context(rep=None, loss=None) -> dict | None:
     return {"kind_text": text, "items": items}
 
 
-def _mechanism_points(mech, rep, J):
-    """Points that show the mechanism in the figure: a closed loop's end-effector points at the
-    configuration, a serial chain's joint-axis points (nearest the origin), else none."""
+def _numeric_points(mech, rep) -> np.ndarray | None:
+    """A closed loop's end-effector points (SymPy in its variables) at the report's configuration."""
     import sympy
 
-    if not mech.n_passive:
-        pts = []
-        for j in range(J.shape[-1]):
-            w = np.asarray(J.re[:, j], float)
-            v = np.asarray(J.du[:, j], float)
-            if w @ w > 0:
-                pts.append(np.cross(w, v) / (w @ w))
-        return np.array(pts) if pts else None
     if getattr(mech, "points", None) is None:
         return None
     sub = dict(zip(mech.variables, [float(x) for x in list(rep.actuated) + list(rep.passive)], strict=True))
     return np.array([[float(sympy.sympify(c).evalf(subs=sub)) for c in P] for P in mech.points])
+
+
+def _legs_skeleton(mech, theta, phi) -> figures.Skeleton:
+    """Links, joints, base and platform of a :class:`~screwsym.mechanisms.legs.LegMechanism`."""
+    from .mechanisms.legs import _exp
+
+    q = np.concatenate([np.asarray(theta, float), np.asarray(phi, float)])
+    chains, joints, base, ends = [], [], [], []
+    for i, leg in enumerate(mech.legs):
+        R, p = np.eye(3), np.zeros(3)
+        pts, here = [], []
+        for k, j in enumerate(leg):
+            w = R @ j.screw[:3]
+            if j.point is not None:
+                at = R @ j.point + p
+            else:  # prismatic: where the leg has got to
+                at = pts[-1] if pts else p.copy()
+                w = R @ j.screw[3:]
+            pts.append(at)
+            here.append([at, w, j.kind])
+            Rk, pk = _exp(j.screw, q[mech._var[(i, k)]] - j.home)
+            p = R @ pk + p
+            R = R @ Rk
+        for k, hj in enumerate(here):  # a slider is drawn halfway along its stroke
+            if hj[2] == "prismatic" and k + 1 < len(pts):
+                hj[0] = 0.5 * (pts[k] + pts[k + 1]) if np.linalg.norm(pts[k + 1] - pts[k]) > 1e-12 else pts[k]
+        here = [tuple(hj) for hj in here]
+        # three or more revolutes through one point: a spherical joint
+        k = 0
+        while k < len(here):
+            m = k
+            while m + 1 < len(here) and here[m + 1][2] != "prismatic":
+                if np.linalg.norm(here[m + 1][0] - here[k][0]) >= 1e-9:
+                    break
+                m += 1
+            if m - k >= 2 and here[k][2] != "prismatic":
+                joints.append((here[k][0], None, "spherical"))
+            else:
+                joints += here[k : m + 1]
+            k = m + 1
+        # a prismatic joint moves the next point along its axis: the link shows the stroke
+        chain = [pts[0]]
+        for pt in pts[1:]:
+            if np.linalg.norm(pt - chain[-1]) > 1e-12:
+                chain.append(pt)
+        chains.append(np.array(chain))
+        base.append(pts[0])
+        ends.append(pts[-1])
+    return figures.Skeleton(chains=chains, joints=joints, base=np.array(base), platform=np.array(ends))
+
+
+def _rps3_skeleton(S: np.ndarray) -> figures.Skeleton:
+    """The built-in 3-RPS: R joints at Bi tangent to the base circle, legs to the spherical joints Si."""
+    joints, chains, base = [], [], []
+    for i in range(3):
+        g = 2 * np.pi * i / 3
+        B = np.array([np.cos(g), np.sin(g), 0.0])
+        joints.append((B, np.array([-np.sin(g), np.cos(g), 0.0]), "revolute"))
+        u = (S[i] - B) / np.linalg.norm(S[i] - B)
+        joints.append((B + 0.55 * (S[i] - B), u, "prismatic"))
+        joints.append((S[i], None, "spherical"))
+        chains.append(np.array([B, S[i]]))
+        base.append(B)
+    return figures.Skeleton(chains=chains, joints=joints, base=np.array(base), platform=np.asarray(S))
+
+
+def _hybrid6_skeleton(theta, psi, phi) -> figures.Skeleton:
+    """The built-in three-finger hybrid: θ about the vertical at Bi, ψ and φ about the finger normal."""
+    from .mechanisms import hybrid6 as h
+
+    L1, L2, L3, D = (float(x) for x in (h.L1, h.L2, h.L3, h.D))
+    z = np.array([0.0, 0.0, 1.0])
+    joints, chains, base, tips = [], [], [], []
+    for i in range(3):
+        g = 2 * np.pi * i / 3
+        B = D * np.array([np.cos(g), np.sin(g), 0.0])
+        e = np.array([np.cos(g + theta[i]), np.sin(g + theta[i]), 0.0])
+        n = np.cross(z, e)
+        C = B + L1 * z
+        E = C + L2 * (np.cos(psi[i]) * e + np.sin(psi[i]) * z)
+        P = E + L3 * (np.cos(psi[i] + phi[i]) * e + np.sin(psi[i] + phi[i]) * z)
+        joints += [(B, z, "revolute"), (C, n, "revolute"), (E, n, "revolute"), (P, None, "spherical")]
+        chains.append(np.array([B, C, E, P]))
+        base.append(B)
+        tips.append(P)
+    return figures.Skeleton(chains=chains, joints=joints, base=np.array(base), platform=np.array(tips))
+
+
+def mechanism_skeleton(mech, rep, J) -> figures.Skeleton | None:
+    """What the axis figure draws of ``mech`` at the report's configuration (None: nothing known)."""
+    from .io import FixedJacobian
+    from .mechanisms.closed_loop import ClosedLoopMechanism
+    from .mechanisms.legs import LegMechanism
+
+    if isinstance(mech, FixedJacobian) or not mech.n_passive:
+        return figures.serial_skeleton(J)  # a Jacobian file: its columns are joint screws too
+    theta = [float(x) for x in rep.actuated]
+    phi = [float(x) for x in rep.passive]
+    if isinstance(mech, LegMechanism):
+        return _legs_skeleton(mech, theta, phi)
+    if isinstance(mech, ClosedLoopMechanism):
+        pts = _numeric_points(mech, rep)
+        if mech.name == "3rps" and pts is not None and len(theta) == 3:
+            return _rps3_skeleton(pts)
+        if mech.name == "hybrid6" and len(theta) == 6:
+            return _hybrid6_skeleton(theta[:3], theta[3:], phi)
+        if pts is not None:
+            return figures.Skeleton(platform=pts)
+    return None
+
+
+def _symbol(v) -> str:
+    """A variable's name in math mode: SymPy's LaTeX for a symbol, upright text otherwise."""
+    import sympy
+
+    if isinstance(v, sympy.Symbol):
+        return sympy.latex(v)
+    return r"	ext{" + escape(v) + "}"
+
+
+def _figure_stem(out: Path) -> str:
+    """The stem of a report's figure names: the output's stem with every character other than
+    letters, digits and ``-`` made ``-`` (they go into ``\\includegraphics``) and, when that
+    changed it, a short hash of the original stem, so that two reports never share a figure."""
+    safe = re.sub(r"[^A-Za-z0-9-]", "-", out.stem)
+    if safe != out.stem or not safe:
+        safe = (safe or "report") + "-" + hashlib.sha256(out.stem.encode("utf-8", "surrogatepass")).hexdigest()[:8]
+    return safe
 
 
 def _rows(a: Analysis):
@@ -116,11 +236,18 @@ def write_report(
 ) -> ReportFiles:
     """Write the report of ``target`` (a built-in name, a mechanism file or a mechanism) to ``out`` (.tex).
 
-    Figures go next to it as ``<stem>-axes.png`` (and ``<stem>-cylindroid.png`` for a
-    2-system), the stem with every character other than letters, digits and ``-`` made
-    ``-``. ``sweep`` (``{index: values}`` of one or two actuated variables, a built-in
-    not a Jacobian file) adds the singular sets of :func:`screwsym.singularities.sweep` as
-    ``<stem>-sweep.png``. With ``pdf`` the document is compiled by pdflatex into the same folder.
+    Figures go next to it, named after it (:func:`_figure_stem`): ``<stem>-axes.png`` (the
+    mechanism and its principal axes), ``<stem>-cylindroid.png`` for a 2-system and, with
+    ``sweep`` (``{index: values}`` of one or two actuated variables; not a Jacobian file), the
+    singular sets of :func:`screwsym.singularities.sweep` as ``<stem>-sweep.png``. Every file
+    is written to a temporary file and renamed into place; the folder of ``out`` must exist
+    (it is never created). With ``pdf`` the document is compiled by pdflatex into the same
+    folder; if that fails, no PDF is left there (a stale one is removed).
+
+    Raises:
+        InputError: not a .tex name, a missing folder, an unknown target, or a gain
+            singularity of a closed loop (Ĵ does not exist there).
+        RuntimeError: ``pdf`` and no TeX engine, or a LaTeX error.
     """
     from .errors import InputError
     from .io import FixedJacobian, load_mechanism
@@ -131,7 +258,9 @@ def write_report(
     out = Path(out)
     if out.suffix != ".tex":
         raise InputError(f"-o: the report is a .tex file, got {out.name!r}")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    folder = out.parent if str(out.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"-o: the folder {str(folder)!r} does not exist (it is not created)")
     if isinstance(target, str) and target in NAMES:
         mech = get(target)
     elif isinstance(target, str | Path):
@@ -148,32 +277,54 @@ def write_report(
         J = mech.jacobian()
     elif not mech.n_passive:
         J = mech.jacobian(list(rep.actuated))
-        configuration = [("joint values", rep.actuated)]
+        configuration = [("joint values", [(f"q_{{{i + 1}}}", x) for i, x in enumerate(rep.actuated)])]
     else:
-        configuration = [("actuated", rep.actuated), ("passive", rep.passive)]
+        var = list(getattr(mech, "variables", ()))
+        if len(var) != len(rep.actuated) + len(rep.passive):
+            var = [f"x_{{{i + 1}}}" for i in range(len(rep.actuated) + len(rep.passive))]
+        else:
+            var = [_symbol(v) for v in var]
+        na = len(rep.actuated)
+        configuration = [
+            ("actuated", list(zip(var[:na], rep.actuated, strict=True))),
+            ("passive (solved)" if passive is None else "passive", list(zip(var[na:], rep.passive, strict=True))),
+        ]
         if rep.gain is not None and rep.gain.gained:
             raise InputError(f"{name}: a gain singularity at this configuration; Ĵ does not exist there")
         J = mech.jacobian([float(x) for x in rep.actuated], [float(x) for x in rep.passive])
     loss = None
     a = analyze(J, name=name)
     omega, hb = _rows(a)
-    joints = _mechanism_points(mech, rep, J)
+    skeleton = mechanism_skeleton(mech, rep, J)
     figs = []
-    safe = re.sub(r"[^A-Za-z0-9-]", "-", out.stem)  # figure names go into \\includegraphics
-    ax_png = out.with_name(safe + "-axes.png")
-    figures.screw_axes(a, ax_png, title=f"{name}: principal screw axes", extra_points=joints)
-    figs.append({"path": ax_png.name, "caption": "Principal screw axes: ω-basis (solid), h-basis (dashed)."})
+    stem = _figure_stem(out)
+    ax_png = out.with_name(stem + "-axes.png")
+    figures.screw_axes(a, ax_png, title=f"{name}: principal screw axes", mechanism=skeleton)
+    figs.append(
+        {
+            "path": ax_png.name,
+            "caption": "The mechanism at this configuration (links, joints, base"
+            + (", platform" if skeleton is not None and skeleton.platform is not None else "")
+            + ") and its principal screw axes (h-basis, labelled by pitch; the ω-basis screws dotted).",
+        }
+    )
     if len([s for s in a.h_basis if s.point is not None]) == 2 and J.shape[-1] == 2:
-        cy = out.with_name(safe + "-cylindroid.png")
+        cy = out.with_name(stem + "-cylindroid.png")
         figures.cylindroid(a, cy, title=f"{name}: cylindroid")
-        figs.append({"path": cy.name, "caption": "The cylindroid of the 2-system and its principal screws."})
+        figs.append(
+            {
+                "path": cy.name,
+                "caption": "The cylindroid of the 2-system: generators coloured by pitch, the nodal line "
+                "and the two principal screws.",
+            }
+        )
     if sweep:
         from .singularities import sweep as run_sweep
 
         if isinstance(mech, FixedJacobian):
             raise InputError("sweep: a Jacobian file has no configuration to sweep")
         res = run_sweep(mech, sweep, base=config, progress=False)
-        sw_png = out.with_name(safe + "-sweep.png")
+        sw_png = out.with_name(stem + "-sweep.png")
         res.plot(sw_png, title=f"{name}: singular sets")
         labels = ", ".join(res.extra["labels"])
         figs.append(
@@ -191,9 +342,10 @@ def write_report(
         version=__version__ if version is None else version,
         description=description,
         configuration=configuration,
-        jacobian=np.asarray(arr, dtype=object),
-        g=np.asarray(a.metric.re, dtype=object),
-        g0=np.asarray(a.metric.du, dtype=object),
+        no_configuration="The Jacobian was given directly: it belongs to no configuration the report could name.",
+        jacobian_blocks=matrix_blocks(np.asarray(arr, dtype=object), 4, width=_MATRIX_WIDTH - 50),
+        g_blocks=matrix_blocks(np.asarray(a.metric.re, dtype=object), 5, width=_MATRIX_WIDTH),
+        g0_blocks=matrix_blocks(np.asarray(a.metric.du, dtype=object), 5, width=_MATRIX_WIDTH),
         partition=a.partition,
         repeated=a.repeated,
         omega=omega,
@@ -203,6 +355,10 @@ def write_report(
         figures=figs,
         digits=digits,
     )
-    out.write_text(tex, encoding="utf-8")
+    atomic_write(out, tex)
     pdf_path = compile_pdf(out) if pdf else None
     return ReportFiles(out, tuple(out.with_name(f["path"]) for f in figs), pdf_path)
+
+
+_MATRIX_WIDTH = 400.0
+"""Points a matrix block may take in a display (A4, 2 cm margins: the text is 483 pt wide)."""

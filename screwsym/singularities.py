@@ -26,6 +26,7 @@ is decided exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -487,72 +488,137 @@ class SweepResult:
         return ok & ((self.rotational < r0) | (self.translational < t0) | (self.self_motion > 0))
 
     def plot(self, path, *, title: str | None = None, dpi: int | None = None):
-        """Draw the singular sets: the zero sets of the measures over the grid (PNG/PDF by suffix)."""
-        import matplotlib
+        """Draw the singular sets (:func:`screwsym.figures.sweep_figure`; PNG/PDF by suffix)."""
+        from .figures import sweep_figure
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        return sweep_figure(self, path, title=title, dpi=dpi)
 
-        names = self.extra.get("labels") or [f"q{i + 1}" for i in self.variables]
-        from .figures import DPI, FIGSIZE
+    def to_dict(self) -> dict:
+        """The per-point data and the located branch ends, JSON-ready (NaN → ``None``).
 
-        fig, ax = plt.subplots(figsize=FIGSIZE)
-        if len(self.values) == 1:
-            x = self.values[0]
-            for arr, lab in [
-                (self.gain_measure, "gain: det Jηφ (normalised)"),
-                (self.rotation_measure, "rotation measure"),
-                (self.translation_measure, "translation measure"),
-            ]:
-                if np.isfinite(arr).any():
-                    ax.plot(x, arr, label=lab)
-            ax.axhline(0.0, color="k", lw=0.5)
-            ax.set_xlabel(names[0])
-            ax.legend()
-        else:
-            X, Y = np.meshgrid(self.values[0], self.values[1], indexing="ij")
-            shade = np.where(self.assembled, 0.0, np.nan)
-            ax.pcolormesh(X, Y, np.ma.masked_invalid(shade), cmap="Greys", vmin=-1, vmax=1, shading="auto")
-            ax.fill([], [], color="0.6", label="assembled (branch of the base)")
-            ax.fill([], [], color="white", ec="0.6", label="not assembled on it")
-            for arr, color, lab in [
-                (self.gain_measure, "tab:red", "gain: det Jηφ = 0"),
-                (self.rotation_measure, "tab:blue", "loss of rotation"),
-                (self.translation_measure, "tab:green", "loss of translation"),
-            ]:
-                a = np.ma.masked_invalid(arr)
-                if not a.count():
-                    continue
-                if a.min() < 0 < a.max():
-                    ax.contour(X, Y, a, levels=[0.0], colors=[color])
-                    ax.plot([], [], color=color, label=lab)
-                else:
-                    near = float(np.abs(a).min())
-                    if near < 0.1:  # the set is at the edge of the grid or of the branch
-                        ax.contour(X, Y, np.abs(a), levels=[2 * near], colors=[color], linestyles="dashed")
-                        ax.plot([], [], color=color, ls="--", label=f"{lab}, approached (< {2 * near:.2g})")
-            if len(self.boundary):
-                b = self.boundary
-                fold = np.abs(b[:, 2]) < 0.05
-                if fold.any():
-                    ax.scatter(b[fold, 0], b[fold, 1], s=8, color="tab:red", label="gain: fold, located")
-                if (~fold).any():
-                    ax.scatter(b[~fold, 0], b[~fold, 1], s=5, color="0.3", marker="x", label="branch ends (no fold)")
-            if self.loss.any():
-                ax.scatter(X[self.loss], Y[self.loss], s=6, color="k", label="classified loss")
-            ax.set_xlabel(names[0])
-            ax.set_ylabel(names[1])
-            if ax.get_legend_handles_labels()[0]:
-                # below the axes, not over the sets it explains
-                ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=7, frameon=False)
-        ax.set_title(title or f"{self.name}: singular sets")
-        if len(self.values) == 1:
-            fig.tight_layout()
-        else:
-            fig.subplots_adjust(left=0.11, right=0.97, top=0.93, bottom=0.3)
-        fig.savefig(path, dpi=dpi or DPI, metadata={"Software": None} if str(path).endswith(".png") else None)
-        plt.close(fig)
-        return path
+        ``grid`` has one list of values per swept variable; the per-point arrays
+        (``assembled``, ``rotational``, ``translational``, ``self_motion``, ``loss`` and the three
+        measures) are nested lists of the grid's shape (first index: first variable).
+        ``boundary`` rows are ``{"at": [values...], "gain_measure": m, "fold": |m| < 0.05}``.
+        """
+
+        def arr(a):
+            a = np.asarray(a)
+            if a.dtype.kind == "f":
+                return np.where(np.isfinite(a), a, np.nan).astype(object).tolist() if a.size else []
+            return a.tolist()
+
+        def clean(x):
+            if isinstance(x, list):
+                return [clean(v) for v in x]
+            if isinstance(x, float) and not np.isfinite(x):
+                return None
+            return x
+
+        b = np.asarray(self.boundary, float).reshape(-1, len(self.values) + 1)
+        return {
+            "name": self.name,
+            "variables": [int(i) for i in self.variables],
+            "labels": [str(x) for x in (self.extra.get("labels") or [])],
+            "base": [float(x) for x in self.base],
+            "expected": [int(x) for x in self.expected],
+            "shape": [int(len(v)) for v in self.values],
+            "grid": [[float(x) for x in v] for v in self.values],
+            "assembled": np.asarray(self.assembled, bool).tolist(),
+            "rotational": np.asarray(self.rotational, int).tolist(),
+            "translational": np.asarray(self.translational, int).tolist(),
+            "self_motion": np.asarray(self.self_motion, int).tolist(),
+            "loss": np.asarray(self.loss, bool).tolist(),
+            "gain_measure": clean(arr(self.gain_measure)),
+            "rotation_measure": clean(arr(self.rotation_measure)),
+            "translation_measure": clean(arr(self.translation_measure)),
+            "boundary": [
+                {
+                    "at": [float(x) for x in row[:-1]],
+                    "gain_measure": None if not np.isfinite(row[-1]) else float(row[-1]),
+                    "fold": bool(np.isfinite(row[-1]) and abs(row[-1]) < 0.05),
+                }
+                for row in b
+            ],
+        }
+
+    _POINT_FIELDS = (
+        "assembled",
+        "rotational",
+        "translational",
+        "self_motion",
+        "loss",
+        "gain_measure",
+        "rotation_measure",
+        "translation_measure",
+    )
+
+    def save(self, path) -> list:
+        """Write the per-point data and the branch ends to ``path`` (``.npz`` or ``.csv``).
+
+        ``.npz``: arrays ``grid0`` (``grid1``), the per-point arrays of the grid's shape,
+        ``variables``, ``base``, ``expected`` and ``boundary`` (K, v + 1). ``.csv``: one row per
+        grid point (the swept values, then the per-point fields; empty where undefined), and
+        the branch ends in ``<stem>-boundary.csv`` (the swept values, ``gain_measure``,
+        ``fold``). Files are replaced atomically; the folder must exist. Returns the paths.
+
+        Raises:
+            InputError: another suffix.
+        """
+        import csv
+        import io as _io
+
+        from .latex import atomic_write
+
+        path = Path(path)
+        labels = [str(x) for x in (self.extra.get("labels") or [f"q{i}" for i in self.variables])]
+        cols = [f"x{k}" for k in range(len(self.values))]
+        b = np.asarray(self.boundary, float).reshape(-1, len(self.values) + 1)
+        suffix = path.suffix.lower()
+        if suffix == ".npz":
+            buf = _io.BytesIO()
+            arrays = {f"grid{k}": np.asarray(v, float) for k, v in enumerate(self.values)}
+            arrays.update({f: np.asarray(getattr(self, f)) for f in self._POINT_FIELDS})
+            arrays.update(
+                variables=np.asarray(self.variables, int),
+                labels=np.asarray(labels, dtype="U"),
+                base=np.asarray(self.base, float),
+                expected=np.asarray(self.expected, int),
+                boundary=b,
+            )
+            np.savez(buf, **arrays)
+            return [atomic_write(path, buf.getvalue())]
+        if suffix != ".csv":
+            raise InputError(f"sweep output: expected a .npz or .csv file, got {path.name!r}")
+
+        def cell(x):
+            if isinstance(x, bool | np.bool_):
+                return int(x)
+            if isinstance(x, float | np.floating):
+                return "" if not np.isfinite(x) else repr(float(x))
+            return int(x) if isinstance(x, np.integer) else x
+
+        def table(header, rows) -> str:
+            out = _io.StringIO()
+            w = csv.writer(out, lineterminator="\n")
+            w.writerow(header)
+            w.writerows([[cell(x) for x in r] for r in rows])
+            return out.getvalue()
+
+        header = [f"{c}:{lab}" if lab else c for c, lab in zip(cols, labels, strict=False)]
+        rows = []
+        for pos in np.ndindex(*self.assembled.shape):
+            rows.append(
+                [self.values[k][pos[k]] for k in range(len(self.values))]
+                + [getattr(self, f)[pos] for f in self._POINT_FIELDS]
+            )
+        main = table(header + list(self._POINT_FIELDS), rows)
+        bpath = path.with_name(path.stem + "-boundary.csv")
+        brows = [list(r[:-1]) + [r[-1], bool(np.isfinite(r[-1]) and abs(r[-1]) < 0.05)] for r in b]
+        side = table(header + ["gain_measure", "fold"], brows)
+        atomic_write(path, main)
+        atomic_write(bpath, side)
+        return [path, bpath]
 
 
 def _gain_measure(Jeph) -> float:
