@@ -6,8 +6,9 @@
 ``screwsym example NAME``  a built-in mechanism (at its default configuration or --config)
 ``screwsym report NAME|FILE -o out.tex [--pdf]``
                            a LaTeX report (tables in the paper's layout, figures)
-``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG]``
+``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG] [--out F.npz|F.csv]``
                            loss and gain singularities at a configuration, or a sweep
+                           (``--json`` and ``--out`` give its per-point data and located folds)
 
 They print a table, or JSON with ``--json`` (never NaN: ``null``, or ``"inf"``/``"-inf"``).
 Errors are one line on stderr and exit status 2; nothing from an input file is evaluated as
@@ -153,6 +154,11 @@ def _parser():
         help="sweep variable INDEX (0-based) over N values in [LO, HI]; give once or twice",
     )
     sg.add_argument("--plot", help="with --sweep: write the singular sets to this image (PNG or PDF)")
+    sg.add_argument(
+        "--out",
+        help="with --sweep: write the per-point data and the located folds to FILE.npz, or FILE.csv "
+        "(the folds in FILE-boundary.csv)",
+    )
     sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance")
     sg.add_argument("--json", action="store_true", help="print JSON")
     sg.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
@@ -275,6 +281,8 @@ def _singularities(args) -> int:
     _check_config_options(mech, args)
     if args.plot and not args.sweep:
         raise InputError("--plot: applies to --sweep")
+    if args.out and not args.sweep:
+        raise InputError("--out: applies to --sweep")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
     if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
@@ -292,6 +300,9 @@ def _singularities(args) -> int:
         plot = _output_path("--plot", args.plot) if args.plot else None
         if plot is not None and plot.suffix.lower() not in (".png", ".pdf"):
             raise InputError(f"--plot: expected a .png or .pdf file, got {plot.name!r}")
+        data_out = _output_path("--out", args.out) if args.out else None
+        if data_out is not None and data_out.suffix.lower() not in (".npz", ".csv"):
+            raise InputError(f"--out: expected a .npz or .csv file, got {data_out.name!r}")
         variables = {}
         for idx, lo, hi, n in args.sweep:
             try:
@@ -320,12 +331,18 @@ def _singularities(args) -> int:
         }
         if plot is not None:
             try:
-                res.plot(plot, title=f"{res.name}: singular sets".replace("$", r"\$"))
+                res.plot(plot, title=f"{res.name}: singular sets")
             except OSError as exc:
                 raise InputError(f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
             summary["plot"] = args.plot
+        if data_out is not None:
+            try:
+                summary["out"] = [str(p) for p in res.save(data_out)]
+            except OSError as exc:
+                raise InputError(f"--out: cannot write {args.out!r} ({exc.strerror or exc})") from None
         if args.json:
-            print(_dumps(summary))
+            # the summary, then the per-point data and the located folds (SweepResult.to_dict)
+            print(_dumps({**summary, "sweep": res.to_dict()}))
         else:
             for k, v in summary.items():
                 print(f"{k}: {v}")

@@ -378,9 +378,7 @@ def compile_pdf(
     engine = tex_engine()
     try:
         if engine is None:
-            raise RuntimeError(
-                "no TeX engine (pdflatex) is installed; `make setup` installs one where apt-get works"
-            )
+            raise RuntimeError("no TeX engine (pdflatex) is installed; `make setup` installs one where apt-get works")
         with tempfile.TemporaryDirectory() as tmp:
             # compile a copy under a plain name: user file names may hold TeX specials (% # \\ _)
             work = Path(tmp)

@@ -105,19 +105,27 @@ def spatial_rrr() -> SerialChain:
     )
 
 
+SKEW_2R = {"angle": np.pi / 3, "distance": 0.4, "pitches": (0.1, -0.05)}
+"""The 2r geometry: the angle φ and distance d between the joint axes, and the joints' pitches."""
+
+
 def skew_2r() -> SerialChain:
-    """Two revolute joints on skew axes (MATH.md's normal position): x through the origin, and
-    (cos 60°, sin 60°, 0) through (0, 0, 0.4), the common normal along z — a 2-system whose
-    screws form a cylindroid, principal pitches ½(d cot φ ± d csc φ)."""
-    c, s = np.cos(np.pi / 3), np.sin(np.pi / 3)
-    q2 = np.array([0.0, 0.0, 0.4])
-    s2 = np.array([c, s, 0.0])
-    S = np.array([[1, 0, 0, 0, 0, 0], np.concatenate([s2, np.cross(q2, s2)])], dtype=float)
+    """Two helical joints on skew axes (MATH.md's normal position): x through the origin with
+    pitch h1 = 0.1, and (cos 60°, sin 60°, 0) through (0, 0, 0.4) with pitch h2 = −0.05, the
+    common normal along z — a 2-system whose screws form a cylindroid, with the principal
+    pitches ½(h1 + h2 + d cot φ) ± ½ csc φ √((h1 − h2)² + d²), unequal and non-zero."""
+    phi, d = SKEW_2R["angle"], SKEW_2R["distance"]
+    h1, h2 = SKEW_2R["pitches"]
+    s1 = np.array([1.0, 0.0, 0.0])
+    q2 = np.array([0.0, 0.0, d])
+    s2 = np.array([np.cos(phi), np.sin(phi), 0.0])
+    S = np.array([np.concatenate([s1, h1 * s1]), np.concatenate([s2, np.cross(q2, s2) + h2 * s2])], dtype=float)
     return SerialChain(
         name="2r",
         home_screws=S,
         default_configuration=(0.2, 0.0),
-        description="Two revolute joints on skew axes at 60 degrees and distance 0.4 (a cylindroid).",
+        description="Two helical joints (pitches 0.1 and -0.05) on skew axes at 60 degrees and distance 0.4 "
+        "(a cylindroid).",
     )
 
 
