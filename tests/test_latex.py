@@ -98,7 +98,8 @@ def test_report_of_a_file_with_special_characters_compiles(tmp_path):
     assert out.with_suffix(".pdf").exists()
     text = out.read_text()
     assert r"arm\_1 \%\#\textbackslash{}" in text
-    assert (out.parent / "re-port---x-cylindroid.png").exists()  # a 2-system: the cylindroid too
+    # a 2-system: the cylindroid too; the sanitised figure stem carries a hash of the original one
+    assert len(list(out.parent.glob("re-port---x-*-cylindroid.png"))) == 1
 
 
 def test_3rps_report_shows_the_numbers_of_the_example(capsys):
