@@ -29,6 +29,7 @@ __all__ = [
     "serial_skeleton",
     "screw_axes",
     "cylindroid",
+    "cylindroid_view",
     "sweep_figure",
     "plain_text",
 ]
@@ -324,12 +325,26 @@ def _view_angles(direction) -> tuple[float, float]:
     return float(np.degrees(np.arcsin(np.clip(d[2], -1, 1)))), float(np.degrees(np.arctan2(d[1], d[0])))
 
 
+def cylindroid_view(da, db) -> np.ndarray:
+    """The unit direction the cylindroid is viewed from, given its principal axes' directions:
+    35° above their plane, 25° off their bisector."""
+    da = np.asarray(da, float) / np.linalg.norm(da)
+    db = np.asarray(db, float) / np.linalg.norm(db)
+    nodal = np.cross(da, db)
+    nodal /= np.linalg.norm(nodal)
+    bis = da + db if float(da @ db) >= 0 else da - db
+    bis /= np.linalg.norm(bis)
+    flat = np.cos(np.radians(25)) * bis + np.sin(np.radians(25)) * np.cross(nodal, bis)
+    return np.cos(np.radians(35)) * flat + np.sin(np.radians(35)) * nodal
+
+
 def cylindroid(analysis, path, *, title: str = "", samples: int = 61):
     """The cylindroid of a 2-system: the axes of the screws ``cos α V_a + sin α V_b`` of its two
     principal screws (h-basis), coloured by pitch (colour bar), the nodal line (the common
     normal of the principal axes, which every generator meets at right angles), and the
-    principal screws. The view looks obliquely at the surface: from 30° above the plane of
-    the principal axes and between them, never along one of them."""
+    principal screws. The view looks obliquely at the surface: from 35° above the plane of
+    the principal axes, 25° off their bisector (20° and 70° from them in that plane), never along one
+    (:func:`cylindroid_view`)."""
     finite = [s for s in analysis.h_basis if s.point is not None]
     if len(finite) != 2:
         raise ValueError("cylindroid: needs a 2-system with two finite principal pitches")
@@ -375,10 +390,7 @@ def cylindroid(analysis, path, *, title: str = "", samples: int = 61):
     ax.plot(*nl.T, color="k", lw=1.5, ls="-.", label="nodal line")
     allp = [q + t * d for q, d in lines for t in (-half, half)] + list(nl)
     _finish3d(ax, allp, title or "cylindroid")
-    # look from 30° above the plane of the principal axes, between them
-    bis = da + db if float(da @ db) >= 0 else da - db
-    bis /= np.linalg.norm(bis)
-    ax.view_init(*_view_angles(np.cos(np.radians(30)) * bis + np.sin(np.radians(30)) * nodal))
+    ax.view_init(*_view_angles(cylindroid_view(da, db)))
     sm = cm.ScalarMappable(norm=norm, cmap="viridis")
     sm.set_array([])
     fig.colorbar(sm, ax=ax, shrink=0.65, pad=0.1, label="pitch h")

@@ -171,6 +171,20 @@ def test_figures_are_deterministic_and_of_fixed_size(tmp_path):
         assert imread(fa).shape[:2] == (figures.PIXELS[1], figures.PIXELS[0])
 
 
+def test_the_cylindroid_is_viewed_obliquely():
+    """Not down a principal axis nor the nodal line: at least 20° from each of them."""
+    from screwsym.mechanisms import get
+    from screwsym.principal import analyze
+
+    a = analyze(get("2r").jacobian())
+    da, db = (np.asarray(s.direction, float) for s in a.h_basis)
+    v = figures.cylindroid_view(da, db)
+    nodal = np.cross(da, db) / np.linalg.norm(np.cross(da, db))
+    for axis in (da, db, nodal):
+        angle = math.degrees(math.acos(min(1.0, abs(float(v @ axis)) / np.linalg.norm(axis))))
+        assert angle >= 20, angle
+
+
 def test_serial_skeleton_follows_the_common_normals():
     """The rrr arm at q = 0: waist z through the origin, shoulder y through (0, 0, 1), elbow y
     through (1, 0, 1): joints at the origin, (0, 0, 1) and (1, 0, 1), links along z then x."""
