@@ -18,6 +18,8 @@ import mpmath
 import numpy as np
 import sympy
 
+from . import exact
+
 
 class _Clusters:
     def clusters(self, w, scale=None) -> list[list[int]]:
@@ -89,6 +91,29 @@ class FloatBackend(_Clusters):
 
     def to_float(self, x) -> float:
         return float(x)
+
+    def simplify(self, x):
+        """Identity (exact mode simplifies; floats do not)."""
+        return x
+
+    def rayleigh(self, th, M):
+        """``θᵀMθ``."""
+        return th @ M @ th
+
+    def order(self, values) -> list[int]:
+        """Indices of ``values`` in decreasing order (stable)."""
+        return sorted(range(len(values)), key=lambda i: -values[i])
+
+    def solve(self, a, b):
+        """Least-squares solve (as ``solve_lstsq``)."""
+        return self.solve_lstsq(a, b)
+
+    def h_frame(self, g, thetas, lams):
+        """The basis of range(g) for the h-basis pencil: the eigenvectors themselves in float modes."""
+        return thetas, lams
+
+    def inv(self, a):
+        return np.linalg.inv(np.asarray(a, dtype=float))
 
 
 class MpmathBackend(FloatBackend):
@@ -178,13 +203,26 @@ class MpmathBackend(FloatBackend):
     def to_float(self, x) -> float:
         return float(x)
 
+    def inv(self, a):
+        return self._a(mpmath.inverse(self._m(a)))
+
 
 class SympyBackend(_Clusters):
-    """Exact backend: rational or symbolic input; zero tests by ``simplify``."""
+    """Exact backend: rational, algebraic or symbolic input (see :mod:`screwsym.exact`).
+
+    Zero tests and signs are exact decisions made fast (numeric rejection at high precision
+    before any rewriting); eigenvalues are radicals, Viète's trigonometric form of a cubic with
+    three real roots, or ``CRootOf``, ordered without ``float()``. ``sample`` gives values of
+    free symbols at which orderings and signs are decided (default :func:`exact.default_sample`).
+    """
 
     kind = "sympy"
     inf = sympy.oo
     rtol = 0
+
+    def __init__(self, sample=None):
+        self.sample = dict(sample) if sample else None
+        self._pairs: dict[tuple, exact.EigenPair] = {}
 
     def asarray(self, a):
         out = np.empty(np.shape(a), dtype=object)
@@ -204,37 +242,105 @@ class SympyBackend(_Clusters):
         return sympy.Integer(1)
 
     def is_zero(self, x, scale=None) -> bool:
-        return sympy.simplify(x) == 0
+        return exact.is_zero(x, self.sample)
 
-    def _simp(self, x):
-        return sympy.radsimp(sympy.simplify(x))
+    def simplify(self, x):
+        """Bounded simplification (zeros to 0, radicals canonicalised); never ``sympy.simplify``."""
+        return exact.simplify(x)
+
+    def sign(self, x) -> int:
+        return exact.sign(x, self.sample)
+
+    def order(self, values) -> list[int]:
+        """Indices of ``values`` in decreasing order (exact decisions; equal values keep their order)."""
+        idx = list(range(len(values)))
+        nums = [exact.numeric(v, exact.DPS, self.sample) for v in values]
+        # insertion sort with exact comparisons only where the numbers are close
+        out: list[int] = []
+        for i in idx:
+            k = len(out)
+            while k > 0:
+                j = out[k - 1]
+                d = nums[j] - nums[i]
+                if abs(d) > mpmath.mpf(10) ** -40:
+                    bigger = d < 0
+                else:
+                    bigger = self.sign(values[i] - values[j]) > 0
+                if not bigger:
+                    break
+                k -= 1
+            out.insert(k, i)
+        return out
+
+    def _register(self, pairs):
+        for p in pairs:
+            if p.factor is not None:
+                self._pairs[tuple(p.vector)] = p
+                self._pairs[tuple(-t for t in p.vector)] = p
+
+    def _eig_out(self, pairs):
+        self._register(pairs)
+        w = np.array([p.value for p in pairs], dtype=object)
+        Q = np.array([p.vector for p in pairs], dtype=object).T
+        return w, Q
 
     def eigh(self, a):
-        M = self._M(a)
-        lam = sympy.Symbol("lambda")
-        p = sympy.Poly(M.charpoly(lam).as_expr(), lam)
-        vals: list = []
-        for r, mult in sympy.roots(p, multiple=False).items():
-            vals += [self._simp(r)] * mult
-        if len(vals) < M.shape[0]:  # roots() found no radical form: use CRootOf
-            vals = []
-            for r in sympy.Poly(p, lam).all_roots():
-                vals.append(r)
-        # group equal values, order decreasingly by numeric value
-        uniq: list = []
-        for v in vals:
-            if not any(self.is_zero(v - u) for u in uniq):
-                uniq.append(v)
-        uniq.sort(key=lambda v: -float(sympy.N(v, 30)))
-        cols, w = [], []
-        for u in uniq:
-            basis = (M - u * sympy.eye(M.shape[0])).nullspace(simplify=True)
-            basis = sympy.GramSchmidt(basis, True)
-            for b in basis:
-                cols.append([self._simp(x) for x in b])
-                w.append(u)
-        Q = np.array(cols, dtype=object).T
-        return np.array(w, dtype=object), Q
+        return self._eig_out(exact.eigh(self._M(a), self.sample))
+
+    def geneig(self, a, b):
+        """``a x = μ b x`` exactly: μ decreasing, eigenvectors b-orthonormal."""
+        return self._eig_out(exact.geneig(self._M(a), self._M(b), self.sample))
+
+    def rayleigh(self, th, M):
+        """``θᵀMθ`` for a unit θ: reduced exactly in the eigenvalue's field when θ came from ``eigh``."""
+        p = self._pairs.get(tuple(th))
+        if p is not None:
+            try:
+                K = exact._Field(p.factor)
+                n = len(p.v)
+                acc = K.el(0)
+                for i in range(n):
+                    for j in range(n):
+                        if not p.v[i].is_zero and not p.v[j].is_zero and M[i][j] != 0:
+                            acc = acc + K.mul(K.mul(p.v[i], K.el(M[i][j])), p.v[j])
+                q = K.mul(acc.rem(K.f), K.inv(p.s))
+                return K.value(q, p.value)
+            except (sympy.PolynomialError, sympy.CoercionFailed, NotImplementedError):
+                pass
+        return exact.simplify(th @ np.asarray(M, dtype=object) @ th)
+
+    def range_basis(self, g):
+        """A basis (columns) of range(g) from g's own pivot columns: rational for rational g."""
+        G = self._M(g)
+        _, piv = G.rref(iszerofunc=self.is_zero, simplify=False)
+        return self._a(G[:, list(piv)]) if piv else np.zeros((G.shape[0], 0), dtype=object)
+
+    def h_frame(self, g, thetas, lams):
+        """A g-orthogonal basis of range(g) for the h-basis pencil, and its ``θᵀgθ``.
+
+        The pencil only depends on the subspace range(g), not on its basis; exact mode uses a
+        rational one (pivot columns of g, Gram–Schmidt in the g inner product) so that the
+        pencil has rational entries instead of products of different eigenvalues' closed forms.
+        """
+        R = self.range_basis(g)
+        G = np.asarray(g, dtype=object)
+        cols: list = []
+        ds: list = []
+        for j in range(R.shape[1]):
+            c = R[:, j].copy()
+            for u, du in zip(cols, ds, strict=True):
+                c = c - exact.simplify((u @ G @ c) / du) * u
+            c = np.array([exact.simplify(t) for t in c], dtype=object)
+            cols.append(c)
+            ds.append(exact.simplify(c @ G @ c))
+        if len(cols) != len(thetas):
+            raise ArithmeticError("h_frame: rank of g differs from the number of screws")
+        return cols, ds
+
+    def inv(self, a):
+        """Exact inverse of a non-singular matrix (LU with exact pivots)."""
+        A = self._M(a)
+        return self._a(exact.solve(A, sympy.eye(A.shape[0]), self.sample))
 
     def nullspace(self, a, scale=None):
         a = np.asarray(a, dtype=object)
@@ -242,70 +348,45 @@ class SympyBackend(_Clusters):
             a = a[None, :]
         if a.shape[0] == 0:
             return self._a(sympy.eye(a.shape[1]))
-        basis = self._M(a).nullspace(simplify=True)
+        basis = exact.nullspace(self._M(a))
         if not basis:
             return np.zeros((a.shape[1], 0), dtype=object)
-        basis = sympy.GramSchmidt(basis, True)
-        return np.array([[self._simp(x) for x in b] for b in basis], dtype=object).T
+        return np.array(basis, dtype=object).T
 
     def sqrt(self, x):
-        return self._simp(sympy.sqrt(x))
+        return exact.simplify(sympy.sqrt(x))
 
     def normalize(self, v):
-        n = sympy.sqrt(sum(x * x for x in v))
-        return np.array([self._simp(x / n) for x in v], dtype=object)
+        n = sympy.sqrt(exact.simplify(sum(x * x for x in v)))
+        return np.array([exact.simplify(x / n) for x in v], dtype=object)
 
     def canonical_sign(self, v):
-        nums = [float(sympy.N(x, 30)) for x in v]
-        i = max(range(len(v)), key=lambda k: abs(nums[k]))
-        return -v if nums[i] < 0 else v
+        """Flip ``v`` so that its entry of largest magnitude is positive (first of near-ties)."""
+        nums = [abs(exact.numeric(x, 30, self.sample)) for x in v]
+        top = max(nums)
+        i = next(k for k, t in enumerate(nums) if t >= top * (1 - mpmath.mpf(10) ** -20))
+        return -v if self.sign(v[i]) < 0 else v
+
+    def solve(self, a, b):
+        """Exact solve of ``a x = b`` (LU when square and regular, else minimum-norm least squares)."""
+        return self._a(exact.solve(self._M(a), self._M(b), self.sample))
 
     def solve_lstsq(self, a, b):
-        A, B = self._M(a), self._M(b)
-        sol = A.pinv() * B
-        return self._a(sol.applyfunc(self._simp))
-
-    def geneig(self, a, b):
-        """Exact generalized eigenproblem: roots of det(a − μ b), eigenvectors b-normalised."""
-        A, Bm = self._M(a), self._M(b)
-        mu = sympy.Symbol("mu")
-        p = sympy.Poly(sympy.expand((A - mu * Bm).det()), mu)
-        vals: list = []
-        rts = sympy.roots(p, multiple=False)
-        for r, mult in rts.items():
-            vals += [self._simp(r)] * mult
-        if len(vals) < A.shape[0]:
-            vals = list(p.all_roots())
-        uniq: list = []
-        for v in vals:
-            if not any(self.is_zero(v - u) for u in uniq):
-                uniq.append(v)
-        uniq.sort(key=lambda v: -float(sympy.N(v, 30)))
-        cols, out = [], []
-        for u in uniq:
-            basis = (A - u * Bm).nullspace(simplify=True)
-            # b-orthonormalise inside the eigenspace
-            ortho = []
-            for x in basis:
-                for y in ortho:
-                    x = x - (y.T * Bm * x)[0] * y
-                nrm = sympy.sqrt(sympy.simplify((x.T * Bm * x)[0]))
-                ortho.append((x / nrm).applyfunc(self._simp))
-            for x in ortho:
-                cols.append(list(x))
-                out.append(u)
-        return np.array(out, dtype=object), np.array(cols, dtype=object).T
+        return self.solve(a, b)
 
     def to_float(self, x) -> float:
-        return float(sympy.N(x, 30))
+        return float(exact.numeric(x, 30, self.sample))
 
 
-def backend_for(kind: str, rtol=None):
-    """The backend of a coefficient kind (``rtol`` overrides the default tolerance)."""
+def backend_for(kind: str, rtol=None, sample=None):
+    """The backend of a coefficient kind (``rtol`` overrides the default tolerance).
+
+    ``sample``: values of free symbols for the exact backend's ordering decisions.
+    """
     if kind == "float":
         return FloatBackend(rtol)
     if kind == "mpmath":
         return MpmathBackend(rtol)
     if kind == "sympy":
-        return SympyBackend()
+        return SympyBackend(sample)
     raise ValueError(kind)
