@@ -265,14 +265,17 @@ def simplify(x):
         return x
     if is_zero(x):
         return sympy.Integer(0)
-    if x.has(sympy.cos, sympy.acos, sympy.CRootOf, sympy.sin):
+    if x.has(sympy.cos, sympy.acos, sympy.CRootOf, sympy.sin) or not _small(x):
         return x
+    rad = [p for p in x.atoms(sympy.Pow) if not p.exp.is_Integer]
     try:
-        if not _small(x):
-            return x
-        return sympy.radsimp(sympy.cancel(x))
+        if not rad:
+            return sympy.cancel(x)
+        if all(p.base.is_Rational for p in rad):
+            return sympy.radsimp(sympy.cancel(x))
     except (sympy.PolynomialError, NotImplementedError):
-        return x
+        pass
+    return x  # nested radicals: radsimp is slow and rarely shorter
 
 
 # --------------------------------------------------------------------------- roots
@@ -296,7 +299,7 @@ class Root:
 
 def _trig_cubic(c):
     """Real roots of ``c0 x³ + c1 x² + c2 x + c3`` (three real roots), decreasing, in Viète's form."""
-    a, b, cc, d = c
+    a, b, cc, d = (sympy.sympify(t) for t in c)
     s = -b / (3 * a)
     p = (3 * a * cc - b**2) / (3 * a**2)
     q = (2 * b**3 - 9 * a * b * cc + 27 * a**2 * d) / (27 * a**3)

@@ -17,6 +17,8 @@ import math
 import mpmath
 import numpy as np
 import sympy
+from sympy.polys.constructor import construct_domain
+from sympy.polys.polyerrors import UnificationFailed
 
 from . import exact
 
@@ -296,16 +298,20 @@ class SympyBackend(_Clusters):
         p = self._pairs.get(tuple(th))
         if p is not None:
             try:
-                K = exact._Field(p.factor)
-                n = len(p.v)
+                M = np.asarray(M, dtype=object)
+                dom, _ = construct_domain([sympy.sympify(t) for t in M.flat], extension=True)
+                F = p.factor.domain.unify(dom.get_field())
+                K = exact._Field(p.factor.set_domain(F))
+                v = [t.set_domain(F) for t in p.v]
+                n = len(v)
                 acc = K.el(0)
                 for i in range(n):
                     for j in range(n):
-                        if not p.v[i].is_zero and not p.v[j].is_zero and M[i][j] != 0:
-                            acc = acc + K.mul(K.mul(p.v[i], K.el(M[i][j])), p.v[j])
-                q = K.mul(acc.rem(K.f), K.inv(p.s))
+                        if not v[i].is_zero and not v[j].is_zero and M[i, j] != 0:
+                            acc = acc + K.mul(K.mul(v[i], K.el(M[i, j])), v[j])
+                q = K.mul(acc.rem(K.f), K.inv(p.s.set_domain(F)))
                 return K.value(q, p.value)
-            except (sympy.PolynomialError, sympy.CoercionFailed, NotImplementedError):
+            except (sympy.PolynomialError, sympy.CoercionFailed, NotImplementedError, UnificationFailed):
                 pass
         return exact.simplify(th @ np.asarray(M, dtype=object) @ th)
 
