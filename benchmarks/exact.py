@@ -1,0 +1,110 @@
+"""Exact (SymPy) mode of ``analyze``: wall time and agreement with mpmath at 50 digits.
+
+    python -m benchmarks.exact
+
+Times a full ``analyze(J, kind="sympy")`` (ω- and h-basis) on seeded generic rational 3-DOF and
+2-DOF Jacobians and the issue-11 casus-irreducibilis case, and prints the largest difference of
+eigenvalues, ω-pitches and h-pitches from an independent mpmath route (eigsy at 60 digits).
+Targets: 3-DOF ≤ 10 s, 2-DOF ≤ 2 s, agreement < 1e-30. Not a test: nothing here fails.
+
+Until principal.py calls the backend's ``simplify`` and ``h_frame`` (see the exact-mode
+report), the run emulates those two call sites (``--as-is`` runs principal.py unchanged).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import time
+import types
+
+import mpmath
+import numpy as np
+import sympy
+
+import screwsym as ss
+from screwsym import exact, principal
+
+R = sympy.Rational
+
+
+@contextlib.contextmanager
+def emulated_call_sites(enabled: bool = True):
+    """principal.py with ``sympy.simplify`` → ``be.simplify`` and ``be.h_frame`` before the h-basis."""
+    if not enabled:
+        yield
+        return
+    shim = types.SimpleNamespace(**{k: getattr(sympy, k) for k in dir(sympy) if not k.startswith("__")})
+    shim.simplify = exact.simplify
+    orig_sympy, orig_h = principal.sympy, principal._h_basis
+
+    def h_basis(be, Jw, Jv, g, g0, th, lams, N):
+        return orig_h(be, Jw, Jv, g, g0, *be.h_frame(g, th, lams), N)
+
+    principal.sympy, principal._h_basis = shim, h_basis
+    try:
+        yield
+    finally:
+        principal.sympy, principal._h_basis = orig_sympy, orig_h
+
+
+def random_rational(n: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return np.array([[R(int(rng.integers(-9, 10)), int(rng.integers(1, 10))) for _ in range(n)] for _ in range(6)])
+
+
+CASUS = np.array(
+    [[1, 0, R(1, 2)], [0, 1, 0], [0, 0, 1], [R(1, 3), 0, 0], [0, R(-1, 5), R(1, 7)], [0, 0, R(2, 3)]], dtype=object
+)
+
+
+def reference(J, dps: int = 60):
+    """mpmath: eigsy of g (λ, θᵀg0θ/2λ) and of L⁻¹g0L⁻ᵀ/2 (h-pitches), decreasing."""
+    with mpmath.workdps(dps):
+        A = mpmath.matrix([[mpmath.mpf(int(x.p)) / int(x.q) for x in map(R, r)] for r in np.asarray(J).tolist()])
+        Jw, Jv = A[:3, :], A[3:, :]
+        g, g0 = Jw.T * Jw, Jw.T * Jv + Jv.T * Jw
+        e, q = mpmath.eigsy(g)
+        idx = sorted(range(g.rows), key=lambda i: -e[i])
+        lam = [e[i] for i in idx]
+        pitch = [(q[:, i].T * g0 * q[:, i])[0] / (2 * e[i]) for i in idx]
+        Li = mpmath.inverse(mpmath.cholesky(g))
+        c = Li * g0 * Li.T
+        h = sorted((x / 2 for x in mpmath.eigsy((c + c.T) / 2)[0]), reverse=True)
+        return lam, pitch, h
+
+
+def run(label: str, J, emulate: bool) -> tuple:
+    with emulated_call_sites(emulate):
+        t0 = time.perf_counter()
+        res = ss.analyze(J, kind="sympy")
+        dt = time.perf_counter() - t0
+    lam, pitch, h = reference(J)
+    with mpmath.workdps(60):
+        num = lambda x: exact.numeric(x, 50)  # noqa: E731
+        d_lam = max(abs(num(m.eigenvalue[0]) - a) for m, a in zip(res.omega_basis, lam, strict=True))
+        d_p = max(abs(num(m.pitch) - a) for m, a in zip(res.omega_basis, pitch, strict=True))
+        d_h = max(abs(num(s.pitch) - a) for s, a in zip(res.h_basis, h, strict=True))
+    return label, J.shape[1], dt, d_lam, d_p, d_h
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--as-is", action="store_true", help="principal.py unchanged (slow: minutes)")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
+    args = ap.parse_args(argv)
+    cases = [("casus irreducibilis (issue 11)", CASUS)]
+    cases += [(f"random rational 3-DOF seed {s}", random_rational(3, s)) for s in args.seeds]
+    cases += [(f"random rational 2-DOF seed {s}", random_rational(2, s)) for s in args.seeds]
+    print(f"{'case':<32} {'n':>2} {'time [s]':>9} {'target':>7} {'|Δλ|':>9} {'|Δ pitch|':>10} {'|Δ h|':>9}")
+    for label, J in cases:
+        name, n, dt, a, b, c = run(label, J, not args.as_is)
+        target = 10.0 if n == 3 else 2.0
+        print(
+            f"{name:<32} {n:>2} {dt:>9.2f} {target:>7.0f} {mpmath.nstr(a, 2):>9} {mpmath.nstr(b, 2):>10} "
+            f"{mpmath.nstr(c, 2):>9}"
+        )
+
+
+if __name__ == "__main__":
+    main()
