@@ -674,5 +674,5 @@ def _common_point(be, screws):
         C = np.outer(c, c).astype(dt)
         A = A + C
         b = b + C @ screws[0].point
-    x = be.solve(A, b)
+    x = np.asarray(be.solve(A, b), dtype=object).reshape(-1)
     return _f(be, [be.simplify(t) for t in x])
