@@ -6,46 +6,21 @@ Times a full ``analyze(J, kind="sympy")`` (ω- and h-basis) on seeded generic ra
 2-DOF Jacobians and the issue-11 casus-irreducibilis case, and prints the largest difference of
 eigenvalues, ω-pitches and h-pitches from an independent mpmath route (eigsy at 60 digits).
 Targets: 3-DOF ≤ 10 s, 2-DOF ≤ 2 s, agreement < 1e-30. Not a test: nothing here fails.
-
-Until principal.py calls the backend's ``simplify`` and ``h_frame`` (see the exact-mode
-report), the run emulates those two call sites (``--as-is`` runs principal.py unchanged).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import time
-import types
 
 import mpmath
 import numpy as np
 import sympy
 
 import screwsym as ss
-from screwsym import exact, principal
+from screwsym import exact
 
 R = sympy.Rational
-
-
-@contextlib.contextmanager
-def emulated_call_sites(enabled: bool = True):
-    """principal.py with ``sympy.simplify`` → ``be.simplify`` and ``be.h_frame`` before the h-basis."""
-    if not enabled:
-        yield
-        return
-    shim = types.SimpleNamespace(**{k: getattr(sympy, k) for k in dir(sympy) if not k.startswith("__")})
-    shim.simplify = exact.simplify
-    orig_sympy, orig_h = principal.sympy, principal._h_basis
-
-    def h_basis(be, Jw, Jv, g, g0, th, lams, N):
-        return orig_h(be, Jw, Jv, g, g0, *be.h_frame(g, th, lams), N)
-
-    principal.sympy, principal._h_basis = shim, h_basis
-    try:
-        yield
-    finally:
-        principal.sympy, principal._h_basis = orig_sympy, orig_h
 
 
 def random_rational(n: int, seed: int) -> np.ndarray:
@@ -74,11 +49,10 @@ def reference(J, dps: int = 60):
         return lam, pitch, h
 
 
-def run(label: str, J, emulate: bool) -> tuple:
-    with emulated_call_sites(emulate):
-        t0 = time.perf_counter()
-        res = ss.analyze(J, kind="sympy")
-        dt = time.perf_counter() - t0
+def run(label: str, J) -> tuple:
+    t0 = time.perf_counter()
+    res = ss.analyze(J, kind="sympy")
+    dt = time.perf_counter() - t0
     lam, pitch, h = reference(J)
     with mpmath.workdps(60):
         num = lambda x: exact.numeric(x, 50)  # noqa: E731
@@ -90,7 +64,6 @@ def run(label: str, J, emulate: bool) -> tuple:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--as-is", action="store_true", help="principal.py unchanged (slow: minutes)")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1])
     args = ap.parse_args(argv)
     cases = [("casus irreducibilis (issue 11)", CASUS)]
@@ -98,7 +71,7 @@ def main(argv=None) -> None:
     cases += [(f"random rational 2-DOF seed {s}", random_rational(2, s)) for s in args.seeds]
     print(f"{'case':<32} {'n':>2} {'time [s]':>9} {'target':>7} {'|Δλ|':>9} {'|Δ pitch|':>10} {'|Δ h|':>9}")
     for label, J in cases:
-        name, n, dt, a, b, c = run(label, J, not args.as_is)
+        name, n, dt, a, b, c = run(label, J)
         target = 10.0 if n == 3 else 2.0
         print(
             f"{name:<32} {n:>2} {dt:>9.2f} {target:>7.0f} {mpmath.nstr(a, 2):>9} {mpmath.nstr(b, 2):>10} "

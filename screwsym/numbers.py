@@ -2,8 +2,9 @@
 
 * :func:`json_number` — floats stay floats; mpmath values become decimal strings with every
   digit of the working precision (a float would drop them); exact SymPy values become floats
-  (20 significant digits evaluated first); ``±inf`` is the string ``"inf"``/``"-inf"`` and NaN
-  is ``null`` — never a bare ``NaN``, which is not JSON.
+  (20 significant digits evaluated first), symbolic ones their expression's text; ``±inf``
+  is the string ``"inf"``/``"-inf"`` and NaN is ``null`` — never a bare ``NaN``, which is not
+  JSON.
 * :func:`format_number` — ``digits`` significant digits for tables, ``inf``/``-inf``.
 """
 
@@ -18,6 +19,16 @@ def _sympy():
     import sympy  # only when a SymPy value is met
 
     return sympy
+
+
+def _sympy_float(x):
+    """A SymPy number as a float (fast DAG evaluation: closed forms of roots are large trees),
+    or None when it has free symbols."""
+    from .exact import numeric
+
+    if _sympy().sympify(x).free_symbols:
+        return None
+    return float(numeric(x, 20).real)
 
 
 def _is_sympy(x) -> bool:
@@ -46,7 +57,9 @@ def json_number(x):
     if is_inf(x):
         return "inf" if float(x) > 0 else "-inf"
     if _is_sympy(x):
-        v = float(_sympy().N(x, 20))
+        v = _sympy_float(x)
+        if v is None:
+            return str(x)  # a symbolic value: its expression
         return None if math.isnan(v) else v
     if _is_mpmath(x):
         import mpmath
@@ -66,7 +79,12 @@ def format_number(x, digits: int = 6) -> str:
     """A number for tables: ``inf``/``-inf`` for infinite pitch, else ``digits`` significant digits."""
     if is_inf(x):
         return "inf" if float(x) > 0 else "-inf"
-    v = float(_sympy().N(x, 20)) if _is_sympy(x) else float(x)
+    if _is_sympy(x):
+        v = _sympy_float(x)
+        if v is None:
+            return str(x)
+    else:
+        v = float(x)
     if math.isnan(v):
         return "nan"
     if v == 0 or abs(v) < 10.0 ** (-digits - 3):

@@ -459,8 +459,11 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
     modes: list[OmegaMode] = []
     for th, kd, rep in zip(dec.thetas, dec.kinds, dec.repeated, strict=True):
         w, v = Jw @ th, Jv @ th
-        lam = be.simplify(sum(x * x for x in w))
-        lam0 = be.simplify(2 * sum(a * b for a, b in zip(w, v, strict=True)))
+        if kind == "sympy":  # θᵀgθ, θᵀg0θ reduced exactly in the eigenvalue's field
+            lam, lam0 = be.rayleigh(th, Jw.T @ Jw), be.rayleigh(th, Jw.T @ Jv + Jv.T @ Jw)
+        else:
+            lam = sum(x * x for x in w)
+            lam0 = 2 * sum(a * b for a, b in zip(w, v, strict=True))
         pitch = be.simplify(lam0 / (2 * lam)) if kd == "screw" else be.inf
         mag = be.sqrt(lam) if kd == "screw" else be.sqrt(be.simplify(sum(x * x for x in v)))
         modes.append(
@@ -542,6 +545,12 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     sig, V = be.svd_right(Jwt)
     Qr = V[:, :r]
     N = V[:, r:]
+    lam = [sig[i] * sig[i] for i in range(r)]
+    if exact and r:
+        # the pencil depends on range(g) only: a rational g-orthogonal basis of it keeps the
+        # exact pencil rational (the eigenvectors' closed forms would mix three roots' forms)
+        cols, lam = be.h_frame(Jwt.T @ Jwt, [V[:, i] for i in range(r)], lam)
+        Qr = np.stack(cols, -1)
     # translations / self-motions of the equilibrated Jacobian, canonical basis, decreasing |Jv y|
     if n - r:
         Bt = Jvt @ N
@@ -551,7 +560,6 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     Nt = N[:, :t]  # the translations (the self-motions, last, are the ω-basis's own)
     W = Jwt @ Qr  # ω of the screw directions (columns), |W_i| = σ_i
     Bt = Jvt @ Nt  # translation velocities (columns)
-    lam = [sig[i] * sig[i] for i in range(r)]
     g0t = Jwt.T @ Jvt + Jvt.T @ Jwt
     A = Qr.T @ g0t @ Qr  # r × r
     Bc = W.T @ Bt  # r × t: the coupling Qrᵀ g0 Nt
@@ -660,6 +668,12 @@ def _common_point(be, screws):
         return None
     if len(screws) == 1:
         return screws[0].point
+    if be.kind == "sympy":
+        # the principal axes meet orthogonally at one point (Ball): on axis 1 at the foot of
+        # axis 2's point, x = q1 + ((q2 − q1)·d1) d1 — exact, with no solve of nested radicals
+        d1, q1, q2 = screws[0].direction, screws[0].point, screws[1].point
+        t = be.simplify(sum((b - a) * c for a, b, c in zip(q1, q2, d1, strict=True)))
+        return _f(be, [be.simplify(a + t * c) for a, c in zip(q1, d1, strict=True)])
     # minimise Σ |(I − d dᵀ)(x − q)|²; two orthogonal lines: add the common normal's direction
     dt = float if be.kind == "float" else object
     A = np.zeros((3, 3), dtype=dt)

@@ -2,16 +2,9 @@
 
 Expected values come from mpmath.eigsy at 50+ digits on the same rational matrices (or the
 classical g = I case), never from the code under test.
-
-Until principal.py calls the backend methods listed in the exact-mode report (be.simplify
-instead of sympy.simplify, be.h_frame before the h-basis), ``_patched`` emulates those call
-sites for the end-to-end tests; it changes no result, only the route to it.
 """
 
 from __future__ import annotations
-
-import contextlib
-import types
 
 import mpmath
 import numpy as np
@@ -19,27 +12,11 @@ import pytest
 import sympy
 
 import screwsym as ss
-from screwsym import exact, principal
+from screwsym import exact
 from screwsym.linalg import SympyBackend
 
 R = sympy.Rational
 L = sympy.Symbol("L", positive=True)
-
-
-@contextlib.contextmanager
-def _patched():
-    shim = types.SimpleNamespace(**{k: getattr(sympy, k) for k in dir(sympy) if not k.startswith("__")})
-    shim.simplify = exact.simplify
-    orig_sympy, orig_h = principal.sympy, principal._h_basis
-
-    def h_basis(be, Jw, Jv, g, g0, th, lams, N):
-        return orig_h(be, Jw, Jv, g, g0, *be.h_frame(g, th, lams), N)
-
-    principal.sympy, principal._h_basis = shim, h_basis
-    try:
-        yield
-    finally:
-        principal.sympy, principal._h_basis = orig_sympy, orig_h
 
 
 def _rev(w, q):
@@ -127,8 +104,7 @@ def test_eigh_exact_residuals_rational_and_quadratic():
 
 
 def test_casus_irreducibilis_analyze_matches_mpmath():
-    with _patched():
-        res = ss.analyze(CASUS, kind="sympy")
+    res = ss.analyze(CASUS, kind="sympy")
     lam, pitch, h = _reference(CASUS)
     tol = mpmath.mpf(10) ** -30
     assert all(abs(_num(m.eigenvalue[0]) - a) < tol for m, a in zip(res.omega_basis, lam, strict=True))
@@ -143,8 +119,7 @@ def test_casus_irreducibilis_analyze_matches_mpmath():
 def test_identity_metric_repeated_eigenvalue():
     """Three orthonormal revolutes through the origin: g = I, g0 = 0, every pitch 0."""
     J = np.array([_rev(e, (0, 0, 0)) for e in np.eye(3, dtype=int).tolist()]).T
-    with _patched():
-        res = ss.analyze(J, kind="sympy")
+    res = ss.analyze(J, kind="sympy")
     assert [m.eigenvalue for m in res.omega_basis] == [(1, 0)] * 3
     assert res.repeated and [m.pitch for m in res.omega_basis] == [0, 0, 0]
     Th = np.array([m.joint_rates for m in res.omega_basis], dtype=object)
@@ -155,8 +130,7 @@ def test_identity_metric_repeated_eigenvalue():
 @pytest.mark.parametrize("seed", [0, 1])
 def test_random_rational_two_dof(seed):
     J = _random_rational(2, seed)
-    with _patched():
-        res = ss.analyze(J, kind="sympy")
+    res = ss.analyze(J, kind="sympy")
     lam, pitch, h = _reference(J)
     tol = mpmath.mpf(10) ** -30
     assert all(abs(_num(m.eigenvalue[0]) - a) < tol for m, a in zip(res.omega_basis, lam, strict=True))
@@ -171,8 +145,7 @@ def _arm(length):
 
 
 def test_symbolic_length_pitches_are_expressions_in_L():
-    with _patched():
-        res = ss.analyze(_arm(L), kind="sympy")
+    res = ss.analyze(_arm(L), kind="sympy")
     pitches = [m.pitch for m in res.omega_basis]
     hp = [s.pitch for s in res.h_basis]
     assert any(L in exact.symbols_of(p) for p in pitches) and all(L in exact.symbols_of(p) for p in hp)
