@@ -6,6 +6,8 @@ the templates lay out; :mod:`derivations.registry` says which kernel uses which.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import sympy
 
@@ -19,6 +21,7 @@ def _S(name: str) -> sympy.Symbol:
     return sympy.Symbol(name, real=True)
 
 
+@functools.cache
 def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     """The printed steps of the stable symmetric eigen-solver."""
     dc = symmetric_eigen.deviatoric_cubic()
@@ -109,6 +112,7 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     return {k: print_block(v) for k, v in blocks.items()}
 
 
+@functools.cache
 def metric_block(n: int) -> codegen.PrintedBlock:
     md = metric.metric_from_jacobian(n)
     outs = []
@@ -121,6 +125,7 @@ def metric_block(n: int) -> codegen.PrintedBlock:
     return print_block(Block("the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd)", tuple(outs), prefix="g"))
 
 
+@functools.cache
 def modes_block(n: int) -> codegen.PrintedBlock:
     md = metric.metric_from_jacobian(n)
     G0 = sympy.Matrix(n, n, lambda i, j: _S(f"gd{min(i, j)}{max(i, j)}"))
@@ -137,6 +142,7 @@ def modes_block(n: int) -> codegen.PrintedBlock:
     )
 
 
+@functools.cache
 def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock]:
     red = h_basis.reduction(n)
     inv = {sympy.Symbol(f"l{k}", positive=True): sympy.Symbol(f"rs{k}", positive=True) ** -2 for k in range(n)}
@@ -149,6 +155,7 @@ def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock
     return b1, b2
 
 
+@functools.cache
 def axes_block(n: int) -> codegen.PrintedBlock:
     """Twists Jθ of the principal screws, their axis directions and points (finite pitch)."""
     md = metric.metric_from_jacobian(n)
@@ -213,6 +220,7 @@ def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
     return dict(geometry=geom, twist=twist, elimination=elim, equivalent=eq16)
 
 
+@functools.cache
 def residual_matrix_block(n: int) -> codegen.PrintedBlock:
     """M = Jω Jωᵀ (derivations.n_dof.residual_cubic_matrix) and max|g| = max_j |Jω,j|²."""
     rc = n_dof.residual_cubic_matrix(4)

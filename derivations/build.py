@@ -33,6 +33,7 @@ PACKAGE = "screwsym_kernels"
 RUNTIME_SOURCES = {
     "_runtime.py": ROOT / "derivations" / "runtime" / "_runtime.py",
     "_policy.py": ROOT / "screwsym" / "policy.py",
+    "_compiled.py": ROOT / "derivations" / "runtime" / "_compiled.py",
 }
 
 
@@ -51,9 +52,9 @@ def python_files() -> dict[str, str]:
         )
     for mod in registry.MODULES:
         files[f"{PACKAGE}/{mod.name}.py"] = render(mod.template, **mod.context())
-    files[f"{PACKAGE}/__init__.py"] = render(
-        "package_init.py.jinja", modules=[(m.name, list(m.exported)) for m in registry.MODULES if m.exported]
-    )
+    # the compiled (numba) modules are imported on first use of backend="numba", not by __init__
+    eager = [(m.name, list(m.exported)) for m in registry.MODULES if m.exported and not m.compiled]
+    files[f"{PACKAGE}/__init__.py"] = render("package_init.py.jinja", modules=eager)
     return {k: codegen.format_python(v, name=k) for k, v in files.items()}
 
 

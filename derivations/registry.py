@@ -57,6 +57,9 @@ class Module:
     Attributes:
         exports: names besides the kernels the module defines and the package exports.
         shared: a callable returning module-level blocks (shared by its kernels).
+        compiled: a numba module (``*_numba.py.jinja``): not imported by the package
+            ``__init__`` (its NumPy twin imports it on first use of ``backend="numba"``), and
+            its kernels are the compiled twins of the same-named NumPy kernels.
     """
 
     name: str
@@ -64,6 +67,7 @@ class Module:
     kernels: tuple[Kernel, ...] = ()
     exports: tuple[str, ...] = ()
     shared: Callable[[], dict] = field(default=dict)
+    compiled: bool = False
 
     @property
     def exported(self) -> tuple[str, ...]:
@@ -123,10 +127,20 @@ MODULES: tuple[Module, ...] = (
         exports=("rps3_gain_measure", "LossInvariants"),
         shared=lambda: dict(gain=blocks.rps3_gain_block()),
     ),
-    Module("omega_ndof", "omega_ndof.py.jinja", (_ndof(4), _ndof(5), _ndof(6)), exports=("omega_basis_ndof",)),
+    Module(
+        "omega_ndof",
+        "omega_ndof.py.jinja",
+        (_ndof(4), _ndof(5), _ndof(6)),
+        exports=("omega_basis_ndof",),
+        shared=lambda: dict(compiled=False),
+    ),
+    # the numba twins: the same blocks printed as scalar code (ScalarPrinter), compiled lazily
+    Module("_compiled_eigen", "eigen_numba.py.jinja", shared=blocks.eigen_blocks, compiled=True),
+    Module("_compiled_omega", "omega_basis_numba.py.jinja", (_omega(2), _omega(3)), compiled=True),
+    Module("_compiled_h", "h_basis_numba.py.jinja", (_h(2), _h(3)), compiled=True),
 )
 
 
 def kernels() -> dict[str, Kernel]:
-    """Every declared kernel by function name."""
-    return {k.function: k for m in MODULES for k in m.kernels}
+    """Every declared NumPy kernel by function name (the compiled twins share the names)."""
+    return {k.function: k for m in MODULES if not m.compiled for k in m.kernels}

@@ -15,6 +15,19 @@ settings.register_profile("explore", deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 
 
+@pytest.fixture(scope="module", params=["numpy", "numba"])
+def kernel_backend(request):
+    """Run a module's tests once per kernel backend (what ``backend=None`` means meanwhile)."""
+    from screwsym_kernels import _runtime
+
+    if request.param == "numba":
+        pytest.importorskip("numba")
+    old = _runtime.DEFAULT_BACKEND
+    _runtime.DEFAULT_BACKEND = request.param
+    yield request.param
+    _runtime.DEFAULT_BACKEND = old
+
+
 @pytest.fixture(scope="session")
 def rps_gain_configuration():
     """An exact gain configuration of the 3-RPS, found by solving, not typed in.

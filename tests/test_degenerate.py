@@ -457,6 +457,7 @@ def test_analyze_mpmath(case):
     finish(missing)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_kernels(case):
     J = CASES[case][0]
@@ -484,6 +485,7 @@ def test_3rps_paper_table():
     assert p[0] == pytest.approx(-0.176476, abs=1e-6)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize(
     "case", ["3-RPS l=(1,2/3,3/4)", "PRR coupled", "3-system normal form", "exact duplicate columns", "PPR helical"]
 )
@@ -507,6 +509,7 @@ quaternions = st.tuples(*[st.floats(-1, 1) for _ in range(4)]).filter(lambda q: 
 translations = st.tuples(*[st.floats(-5.77, 5.77) for _ in range(3)])
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_rigid_motion(case):
     """Frame invariance: R Jω, R Jv + [d]× R Jω (|d| ≤ 10) leaves every count, kind and pitch."""
@@ -531,6 +534,7 @@ def _orthogonal(rng, n):
     return Q * np.sign(np.diag(R))
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_basis_change(case):
     """J → J·A with cond(A) < 30: the h-basis (a span property) and all counts are unchanged."""
@@ -554,6 +558,7 @@ def test_basis_change(case):
     finish(missing)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_column_scaling(case):
     """J → J·diag(c), c in 1e-3..1e3: the h-basis and all counts are unchanged."""
@@ -583,6 +588,7 @@ def _scaled(label, J0, s, e, ht, wt, missing):
     run_all(label, J, e, ht, wt, missing, scale2=s * s, ck=ck)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_scale_power_of_two(case):
     """J → 2^e J, e in [−480, 480]: exact scaling; pitches unchanged, eigenvalues × 4^e."""
@@ -602,6 +608,7 @@ def test_scale_power_of_two(case):
     finish(missing)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("case", NAMES)
 def test_scale_general(case):
     """J → s J, s = 10^x, x in [−150, 150] (not a power of two): pitches unchanged."""
@@ -621,6 +628,7 @@ def test_scale_general(case):
     finish(missing)
 
 
+@pytest.mark.usefixtures("kernel_backend")
 @pytest.mark.parametrize("n", [2, 3, 7])
 def test_kernel_batch_with_tiny_and_huge_rows(n):
     """One batch holding every n-DOF case as given, at 2^-400, at 2^400 and at 1e-140: each row

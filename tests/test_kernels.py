@@ -26,6 +26,9 @@ from screwsym.mechanisms import default_jacobian, get
 
 from .kernel_reference import EPS, family, pencil_condition, reference_h, reference_omega
 
+# every test here runs once per kernel backend (numpy, numba): tests/conftest.py
+pytestmark = pytest.mark.usefixtures("kernel_backend")
+
 FAMILIES = ["random", "gap1e-4", "gap1e-8", "gap1e-12", "triple", "graded", "rank", "scaled"]
 C = 16.0
 
@@ -445,3 +448,78 @@ def test_kernel_errors_for_users():
     for n in (2, 3, 6):
         e = kernel_errors(np.random.default_rng(n).standard_normal((6, n)))
         assert e["eigenvalues"] <= C and e["eigenvectors"] <= C and e["orthonormality"] <= 1e-13
+
+
+# --------------------------------------------------------------------------- the two backends
+
+
+def _degenerate_batch(rng, n):
+    """Rows of every kind the policy distinguishes: regular, near-repeated, exactly repeated,
+    rank-deficient Jω (pure translations), duplicated columns (self-motions), tiny and huge."""
+    if n <= 3:
+        rows = list(family("random", rng, 20, n)) + list(family("gap1e-12", rng, 5, n))
+        rows += list(family("rank", rng, 5, n)) + list(family("triple", rng, 5, n))
+        R = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+        rows.append(np.concatenate([R[:, :n], rng.standard_normal((3, n))]))  # repeated eigenvalues
+    else:
+        rows = list(rng.standard_normal((20, 6, n)))
+        for _ in range(5):  # rank-2 Jω, and Jω with orthonormal rows (a triple eigenvalue)
+            r = rng.standard_normal((6, n))
+            r[:3] = rng.standard_normal((3, 2)) @ rng.standard_normal((2, n))
+            rows.append(r)
+            q = rng.standard_normal((6, n))
+            q[:3] = np.linalg.qr(rng.standard_normal((n, 3)))[0].T
+            rows.append(q)
+    t = rng.standard_normal((6, n))
+    t[:3, -1] = 0  # a pure translation
+    rows.append(t)
+    d = rng.standard_normal((6, n))
+    d[:, -1] = d[:, 0]  # a self-motion
+    rows.append(d)
+    rows += [rows[0] * 2.0**-400, rows[1] * 1e140]
+    return np.stack(rows)
+
+
+@pytest.mark.parametrize("n", [2, 3, 6])
+def test_backends_agree(n):
+    """numba and NumPy kernels: identical kinds, repeated flags, finite flags and the same values
+    to a few ε (relative to each configuration's scale) on random and degenerate batches."""
+    pytest.importorskip("numba")
+    rng = np.random.default_rng([21, n])
+    Js = _degenerate_batch(rng, n)
+    Js = np.concatenate([Js, rng.standard_normal((5000, 6, n))])  # the parallel driver too
+    scale = np.abs(Js).reshape(len(Js), -1).max(axis=1)
+    kern = {2: K.omega_basis_2dof, 3: K.omega_basis_3dof, 6: K.omega_basis_6dof}[n]
+    a, b = kern(Js, backend="numpy"), kern(Js, backend="numba")
+    assert np.array_equal(a.kinds, b.kinds) and np.array_equal(a.repeated, b.repeated)
+    assert (a.kinds != K.KIND_SCREW).any() and a.repeated.any()  # the batch has degenerate rows
+    assert np.array_equal(np.isinf(a.pitches), np.isinf(b.pitches))
+    # eigenvalues are well conditioned; eigenvectors, dual parts and twists within ε·‖g‖/gap
+    lam = a.eigenvalues[:, : min(n, 3)]
+    gap = np.abs(np.diff(lam, axis=1)).min(axis=1, initial=np.inf) / lam[:, 0] if n > 1 else 1.0
+    cond = 1.0 + 1.0 / np.maximum(gap, 1e-300)
+    s2 = scale**2
+    assert (np.abs(a.eigenvalues - b.eigenvalues).max(axis=1) <= 16 * EPS * s2 * n).all()
+    for x, y, s in ((a.dual_parts, b.dual_parts, s2), (a.twists, b.twists, scale), (a.joint_rates, b.joint_rates, 1)):
+        d = np.abs(x - y).reshape(len(Js), -1).max(axis=1)
+        assert (d <= 64 * EPS * n * s * cond).all()
+    if n <= 3:
+        hk = K.h_basis_3dof if n == 3 else K.h_basis_2dof
+        ha, hb = hk(Js, backend="numpy"), hk(Js, backend="numba")
+        assert np.array_equal(ha.kinds, hb.kinds) and np.array_equal(ha.finite, hb.finite)
+        f = ha.finite
+        assert np.array_equal(ha.pitches[~f], hb.pitches[~f])
+        assert np.abs(ha.pitches[f] - hb.pitches[f]).max() <= 1e-9 * max(1.0, np.abs(ha.pitches[f]).max())
+
+
+def test_out_buffers_and_backend_argument():
+    rng = np.random.default_rng(3)
+    J = rng.standard_normal((10, 6, 3))
+    first = K.omega_basis_3dof(J)
+    out = K.omega_basis_3dof(J * 2.0, out=first)
+    assert out is first
+    assert np.allclose(out.eigenvalues, 4 * K.omega_basis_3dof(J, backend="numpy").eigenvalues, rtol=1e-13)
+    with pytest.raises(ValueError, match="backend"):
+        K.omega_basis_3dof(J, backend="cuda")
+    with pytest.raises(InputError, match="out"):
+        K.h_basis_3dof(J, out=first)

@@ -52,6 +52,9 @@ __all__ = [
     "h_rows",
     "column_exponents",
     "closed_form_ok",
+    "BACKENDS",
+    "use_numba",
+    "write_out",
 ]
 
 
@@ -262,6 +265,52 @@ def closed_form_ok(sigma_min, sigma_max):
 def column_exponents(X):
     """Per column of a chunk ``X`` (6, n, K): the power-of-two exponent of its largest entry."""
     return np.frexp(np.abs(X).max(axis=0))[1]
+
+
+# --------------------------------------------------------------------------- backends
+
+#: The ``backend`` values of the kernels: None picks numba when it is importable.
+BACKENDS = (None, "numpy", "numba")
+#: What ``backend=None`` means: None (numba when importable), or "numpy"/"numba" set by the
+#: caller for the whole package (e.g. a test run over both backends).
+DEFAULT_BACKEND = None
+_numba_found = None
+
+
+def use_numba(backend):
+    """Whether a kernel call with ``backend`` runs compiled (numba) code.
+
+    Raises:
+        ValueError: ``backend`` is not None, ``"numpy"`` or ``"numba"``.
+        ImportError: ``backend="numba"`` and numba is not installed.
+    """
+    global _numba_found
+    if backend is None:
+        backend = DEFAULT_BACKEND
+    if backend is None or backend == "numba":
+        if _numba_found is None:
+            import importlib.util
+
+            _numba_found = importlib.util.find_spec("numba") is not None
+        if backend == "numba" and not _numba_found:
+            raise ImportError("backend='numba': numba is not installed (pip install numba), use backend='numpy'")
+        return _numba_found
+    if backend == "numpy":
+        return False
+    raise ValueError(f"backend: expected None, 'numpy' or 'numba', got {backend!r}")
+
+
+def write_out(out, res):
+    """Copy a result into the caller's ``out`` (a result of the same type and shapes) and return it."""
+    if out is None:
+        return res
+    if type(out) is not type(res):
+        raise InputError(f"out: expected a {type(res).__name__} of result arrays, got {type(out).__name__}")
+    for name, a, b in zip(res._fields, out, res, strict=True):
+        if not isinstance(a, np.ndarray) or a.shape != b.shape or a.dtype != b.dtype:
+            raise InputError(f"out.{name}: expected a {b.dtype} array {b.shape}")
+        a[...] = b
+    return out
 
 
 # --------------------------------------------------------------------------- degenerate rows

@@ -27,12 +27,14 @@ from ._runtime import (
     jacobian_batch,
     resolve_rtol,
     rows_first,
+    use_numba,
+    write_out,
 )
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
 
 
-def h_basis_2dof(jacobian, *, rtol=None, reference=None):
+def h_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """Ball's principal screws of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
     Derivation: derivations.h_basis.reduction, derivations.symmetric_eigen.deviatoric_cubic.
@@ -41,6 +43,10 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None):
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
         rtol: relative tolerance of the decisions (``_policy``); default the round-off level.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
+        backend: ``"numba"`` (the same closed form compiled, ``_compiled_h``), ``"numpy"``
+            (this module), or None: numba when it is importable. Same results and decisions.
+        out: optional :class:`HBasis` (e.g. an earlier result for a batch of the same shape)
+            to write the result into and return.
 
     Returns:
         :class:`HBasis`, always 2 screws: finite pitches decreasing, then ``-inf, +inf``
@@ -56,8 +62,12 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None):
     Raises:
         ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
             configuration whose largest entry is outside 1e-150..1e150.
-        ValueError: ``rtol`` outside (0, 1).
+        ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
+    if use_numba(backend):
+        from ._compiled_h import h_basis_2dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
     rtol = resolve_rtol(rtol, 2)
     N = J.shape[0]
@@ -84,7 +94,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None):
                 point[..., s],
                 kinds[:, s],
             )
-    return HBasis(
+    res = HBasis(
         rows_first(pitch, batch, (2,)),
         rows_first(theta, batch, (2, 2)),
         rows_first(np.ldexp(twist, e), batch, (6, 2)),
@@ -93,6 +103,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None):
         rows_first(np.isfinite(pitch), batch, (2,)),
         rows_first(kinds, batch, (2,)),
     )
+    return write_out(out, res)
 
 
 def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, kinds):
@@ -274,7 +285,7 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
         kinds[:, i] = out[5].T
 
 
-def h_basis_3dof(jacobian, *, rtol=None, reference=None):
+def h_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """Ball's principal screws of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
     Derivation: derivations.h_basis.reduction, derivations.symmetric_eigen.deviatoric_cubic.
@@ -283,6 +294,10 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None):
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.
         rtol: relative tolerance of the decisions (``_policy``); default the round-off level.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
+        backend: ``"numba"`` (the same closed form compiled, ``_compiled_h``), ``"numpy"``
+            (this module), or None: numba when it is importable. Same results and decisions.
+        out: optional :class:`HBasis` (e.g. an earlier result for a batch of the same shape)
+            to write the result into and return.
 
     Returns:
         :class:`HBasis`, always 3 screws: finite pitches decreasing, then ``-inf, +inf``
@@ -298,8 +313,12 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None):
     Raises:
         ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
             configuration whose largest entry is outside 1e-150..1e150.
-        ValueError: ``rtol`` outside (0, 1).
+        ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
+    if use_numba(backend):
+        from ._compiled_h import h_basis_3dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
     rtol = resolve_rtol(rtol, 3)
     N = J.shape[0]
@@ -326,7 +345,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None):
                 point[..., s],
                 kinds[:, s],
             )
-    return HBasis(
+    res = HBasis(
         rows_first(pitch, batch, (3,)),
         rows_first(theta, batch, (3, 3)),
         rows_first(np.ldexp(twist, e), batch, (6, 3)),
@@ -335,6 +354,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None):
         rows_first(np.isfinite(pitch), batch, (3,)),
         rows_first(kinds, batch, (3,)),
     )
+    return write_out(out, res)
 
 
 def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, kinds):

@@ -26,12 +26,14 @@ from ._runtime import (
     omega_rows,
     resolve_rtol,
     rows_first,
+    use_numba,
+    write_out,
 )
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 
 
-def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
+def omega_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
 
     Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen.deviatoric_cubic, derivations.one_two_dof.two_dof.
@@ -42,6 +44,11 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
             ``32 · max(n, 3) · eps``.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
             (a closed loop's terms of eq. 16), for the rank decisions.
+        backend: ``"numba"`` (the same closed form compiled, ``_compiled_omega``), ``"numpy"``
+            (this module), or None: numba when it is importable. Same results and decisions.
+        out: optional :class:`OmegaBasis` (e.g. an earlier result for a batch of the same
+            shape) to write the result into and return; the compiled backend then allocates
+            nothing but a status byte per row.
 
     Returns:
         :class:`OmegaBasis` with arrays shaped by the leading axes of ``jacobian``.
@@ -54,8 +61,12 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
     Raises:
         ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
             configuration whose largest entry is outside 1e-150..1e150.
-        ValueError: ``rtol`` outside (0, 1).
+        ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
+    if use_numba(backend):
+        from ._compiled_omega import omega_basis_2dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
     rtol = resolve_rtol(rtol, 2)
     N = J.shape[0]
@@ -86,7 +97,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
                 repeated[:, s],
             )
     # undo the power-of-two scaling of each configuration (exact)
-    return OmegaBasis(
+    res = OmegaBasis(
         rows_first(np.ldexp(lam, 2 * e), batch, (2,)),
         rows_first(np.ldexp(lam0, 2 * e), batch, (2,)),
         rows_first(pitch, batch, (2,)),
@@ -95,6 +106,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None):
         rows_first(kinds, batch, (2,)),
         rows_first(repeated, batch, (2,)),
     )
+    return write_out(out, res)
 
 
 def _omega_basis_2dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
@@ -184,7 +196,7 @@ def _omega_basis_2dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds,
         kinds[:, i], repeated[:, i] = out[5].T, out[6].T
 
 
-def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
+def omega_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 3-DOF dual Jacobians ``(..., 6, 3)`` (rows [ω; v]).
 
     Derivation: derivations.metric.metric_from_jacobian, derivations.symmetric_eigen.deviatoric_cubic, derivations.three_dof.three_dof.
@@ -195,6 +207,11 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
             ``32 · max(n, 3) · eps``.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
             (a closed loop's terms of eq. 16), for the rank decisions.
+        backend: ``"numba"`` (the same closed form compiled, ``_compiled_omega``), ``"numpy"``
+            (this module), or None: numba when it is importable. Same results and decisions.
+        out: optional :class:`OmegaBasis` (e.g. an earlier result for a batch of the same
+            shape) to write the result into and return; the compiled backend then allocates
+            nothing but a status byte per row.
 
     Returns:
         :class:`OmegaBasis` with arrays shaped by the leading axes of ``jacobian``.
@@ -207,8 +224,12 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
     Raises:
         ShapeError: wrong shape. InputError: non-finite entries, an all-zero column, a
             configuration whose largest entry is outside 1e-150..1e150.
-        ValueError: ``rtol`` outside (0, 1).
+        ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
+    if use_numba(backend):
+        from ._compiled_omega import omega_basis_3dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
     rtol = resolve_rtol(rtol, 3)
     N = J.shape[0]
@@ -239,7 +260,7 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
                 repeated[:, s],
             )
     # undo the power-of-two scaling of each configuration (exact)
-    return OmegaBasis(
+    res = OmegaBasis(
         rows_first(np.ldexp(lam, 2 * e), batch, (3,)),
         rows_first(np.ldexp(lam0, 2 * e), batch, (3,)),
         rows_first(pitch, batch, (3,)),
@@ -248,6 +269,7 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None):
         rows_first(kinds, batch, (3,)),
         rows_first(repeated, batch, (3,)),
     )
+    return write_out(out, res)
 
 
 def _omega_basis_3dof_chunk(X, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):

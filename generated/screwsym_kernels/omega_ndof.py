@@ -31,37 +31,49 @@ from ._runtime import (
     jacobian_batch,
     omega_rows,
     resolve_rtol,
+    use_numba,
+    write_out,
 )
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_basis_ndof"]
 
+#: whether the compiled twins (``_compiled_ndof``) are generated
+_COMPILED = False
 
-def omega_basis_ndof(jacobian, *, rtol=None, reference=None):
+
+def omega_basis_ndof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of ``(..., 6, n)`` Jacobians for any n ≥ 2 (dispatches on n).
 
     n = 2, 3 use :func:`omega_basis_2dof`/:func:`omega_basis_3dof`; n = 4, 5, 6 the
     specialised kernels here; other n the same route with NumPy's general eigen-solver for
-    the translations.
+    the translations. ``backend`` and ``out`` as in :func:`omega_basis_3dof`.
     """
     from .omega_basis import omega_basis_2dof, omega_basis_3dof
 
     n = np.shape(jacobian)[-1] if np.ndim(jacobian) >= 2 else 0
     table = {4: omega_basis_4dof, 5: omega_basis_5dof, 6: omega_basis_6dof, 2: omega_basis_2dof, 3: omega_basis_3dof}
     if n in table:
-        return table[n](jacobian, rtol=rtol, reference=reference)
-    return _omega_basis_any(jacobian, rtol, reference, n)
+        return table[n](jacobian, rtol=rtol, reference=reference, backend=backend, out=out)
+    use_numba(backend)  # validated; n > 6 runs the NumPy route
+    return write_out(out, _omega_basis_any(jacobian, rtol, reference, n))
 
 
-def omega_basis_4dof(jacobian, *, rtol=None, reference=None):
+def omega_basis_4dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 4-DOF dual Jacobians ``(..., 6, 4)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 1 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
+    ``backend`` (None: numba when importable) and ``out`` as in :func:`omega_basis_3dof`.
 
     Raises:
-        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
+        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
+            ``backend``.
     """
-    return _omega_basis_any(jacobian, rtol, reference, 4, _m_4)
+    if use_numba(backend) and _COMPILED:
+        from ._compiled_ndof import omega_basis_4dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
+    return write_out(out, _omega_basis_any(jacobian, rtol, reference, 4, _m_4))
 
 
 def _m_4(X):
@@ -102,16 +114,22 @@ def _m_4(X):
     return (m00, m01, m02, m11, m12, m22), gmax
 
 
-def omega_basis_5dof(jacobian, *, rtol=None, reference=None):
+def omega_basis_5dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 5-DOF dual Jacobians ``(..., 6, 5)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 2 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
+    ``backend`` (None: numba when importable) and ``out`` as in :func:`omega_basis_3dof`.
 
     Raises:
-        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
+        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
+            ``backend``.
     """
-    return _omega_basis_any(jacobian, rtol, reference, 5, _m_5)
+    if use_numba(backend) and _COMPILED:
+        from ._compiled_ndof import omega_basis_5dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
+    return write_out(out, _omega_basis_any(jacobian, rtol, reference, 5, _m_5))
 
 
 def _m_5(X):
@@ -161,16 +179,22 @@ def _m_5(X):
     return (m00, m01, m02, m11, m12, m22), gmax
 
 
-def omega_basis_6dof(jacobian, *, rtol=None, reference=None):
+def omega_basis_6dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 6-DOF dual Jacobians ``(..., 6, 6)`` (rows [ω; v]).
 
     Derivation: derivations.n_dof.residual_cubic_matrix, derivations.symmetric_eigen.deviatoric_cubic. Returns :class:`OmegaBasis`; the last 3 modes are
     the pure translations (``kinds`` = translation, fastest first) or self-motions.
+    ``backend`` (None: numba when importable) and ``out`` as in :func:`omega_basis_3dof`.
 
     Raises:
-        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``.
+        ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
+            ``backend``.
     """
-    return _omega_basis_any(jacobian, rtol, reference, 6, _m_6)
+    if use_numba(backend) and _COMPILED:
+        from ._compiled_ndof import omega_basis_6dof as compiled
+
+        return compiled(jacobian, rtol=rtol, reference=reference, out=out)
+    return write_out(out, _omega_basis_any(jacobian, rtol, reference, 6, _m_6))
 
 
 def _m_6(X):

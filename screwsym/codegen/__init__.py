@@ -16,13 +16,15 @@ tree and removes files it no longer makes; :func:`diff_trees` compares two trees
 """
 
 from .blocks import Block, PrintedBlock, matrix_symbols, print_block, symbols
-from .printer import NumpyPrinter, nz, printer, sgn
+from .printer import NumpyPrinter, ScalarPrinter, nz, printer, scalar_printer, sgn
 from .render import TEMPLATES, environment, format_python, render
 from .tree import TreeError, diff_trees, previous_files, sha256, write_tree
 
 __all__ = [
     "Block",
     "NumpyPrinter",
+    "ScalarPrinter",
+    "scalar_printer",
     "PrintedBlock",
     "print_block",
     "printer",

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import sympy
 
-from .printer import nz, printer
+from .printer import nz, printer, scalar_printer
 
 __all__ = ["Block", "PrintedBlock", "print_block", "matrix_symbols", "symbols"]
 
@@ -38,6 +38,8 @@ class PrintedBlock:
     lines: tuple[str, ...]
     ops: int
     outputs: tuple[str, ...] = field(default=())
+    #: the same assignments in :class:`~.printer.ScalarPrinter` forms (numba scalar code)
+    scalar_lines: tuple[str, ...] = field(default=())
 
 
 def _count_ops(exprs: Iterable[sympy.Expr]) -> int:
@@ -65,8 +67,9 @@ def print_block(block: Block) -> PrintedBlock:
     if guard_of:
         sub = {nz(x): nz(sym) for x, sym in guard_of.items()}
         exprs = [e.xreplace(sub) for e in exprs]
-    p = printer()
+    p, sp = printer(), scalar_printer()
     lines: list[str] = []
+    scalar: list[str] = []
     ops = 0
     stages = []
     if guard_of:
@@ -78,8 +81,10 @@ def print_block(block: Block) -> PrintedBlock:
         )
         lines += [f"{s} = {p.doprint(e)}" for s, e in repl]
         lines += [f"{n} = {p.doprint(e)}" for n, e in zip(out_names, reduced, strict=True)]
+        scalar += [f"{s} = {sp.doprint(e)}" for s, e in repl]
+        scalar += [f"{n} = {sp.doprint(e)}" for n, e in zip(out_names, reduced, strict=True)]
         ops += _count_ops([e for _, e in repl] + list(reduced))
-    return PrintedBlock(block.title, tuple(lines), ops, tuple(names))
+    return PrintedBlock(block.title, tuple(lines), ops, tuple(names), tuple(scalar))
 
 
 # --------------------------------------------------------------------------- templates

@@ -11,7 +11,7 @@ import functools
 import sympy
 from sympy.printing.numpy import NumPyPrinter
 
-__all__ = ["NumpyPrinter", "printer", "sgn", "nz"]
+__all__ = ["NumpyPrinter", "ScalarPrinter", "printer", "scalar_printer", "sgn", "nz"]
 
 
 class sgn(sympy.Function):  # noqa: N801 - a SymPy function name
@@ -131,3 +131,33 @@ def _print_nz(self, expr):
 
 
 NumpyPrinter._print_nz = _print_nz
+
+
+class ScalarPrinter(NumpyPrinter):
+    """The NumPy printer's forms for scalar code compiled by numba (``*_numba.py.jinja``).
+
+    The same arithmetic as :class:`NumpyPrinter` (``np.sqrt``, ``np.copysign``, ``np.maximum``
+    are ufuncs, which numba lowers to scalar instructions when their arguments are scalars),
+    except the two branches: ``Piecewise`` → nested conditional expressions and :class:`nz` →
+    ``(1.0 if x == 0 else x)``, so that no array is made per value.
+    """
+
+    printmethod = "_screwsym_scalarcode"
+
+    def _print_Piecewise(self, expr):
+        *pairs, last = expr.args
+        if last.cond != sympy.true:
+            raise ValueError("Piecewise for kernels needs a final (expr, True) branch")
+        out = self._print(last.expr)
+        for e, c in reversed(pairs):
+            out = f"({self._print(e)} if {self._print(c)} else {out})"
+        return out
+
+    def _print_nz(self, expr):
+        x = self._print(expr.args[0])
+        return f"(1.0 if {x} == 0 else {x})"
+
+
+@functools.cache
+def scalar_printer() -> ScalarPrinter:
+    return ScalarPrinter()

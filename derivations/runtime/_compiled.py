@@ -1,0 +1,241 @@
+"""What the numba-compiled kernels share: the JIT settings, the on-disk cache, and the Python side
+of a compiled call (input shape, result buffers, the per-row route for the rows the compiled
+closed form flags, the errors).
+
+Hand-written (not generated): ``derivations.build`` copies this file verbatim into
+``screwsym_kernels/_compiled.py``. Only the ``_compiled_*`` modules import it, and only when
+the numba backend is used (``backend=None`` picks numba when it is importable): importing
+``screwsym_kernels`` imports neither numba nor this module, and nothing is compiled before the
+first call (numba's lazy dispatch; compiled code is cached on disk next to the package, or in
+``NUMBA_CACHE_DIR``, set here to a user cache folder only when the package folder is read-only).
+
+A compiled kernel works row by row: it reads one configuration, checks it (finite, the scale
+range, no all-zero column), scales it by the power of two at its largest entry (exact, as
+``_runtime.jacobian_batch``), runs the generated scalar closed form, undoes the scaling and
+writes a status per row: :data:`ROW_OK`, :data:`ROW_DEGENERATE` (the policy's per-row route
+``_runtime.omega_rows`` / ``h_rows`` takes it, exactly as in the NumPy kernels), or an input
+error (then the NumPy kernel is called on the input to raise its own, identical, error).
+"""
+
+import math
+import os
+import tempfile
+
+import numpy as np
+
+if "NUMBA_CACHE_DIR" not in os.environ and not os.access(os.path.dirname(os.path.abspath(__file__)), os.W_OK):
+    os.environ["NUMBA_CACHE_DIR"] = os.path.join(
+        os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache") or tempfile.gettempdir(),
+        "screwsym_kernels",
+        "numba",
+    )
+
+import numba  # noqa: E402 - after the cache folder is settled
+from llvmlite import ir  # noqa: E402
+from numba.core import types  # noqa: E402
+from numba.core.extending import intrinsic  # noqa: E402
+
+from ._runtime import (  # noqa: E402
+    HBasis,
+    InputError,
+    OmegaBasis,
+    ShapeError,
+    h_rows,
+    jacobian_batch,
+    omega_rows,
+)
+
+__all__ = [
+    "jit",
+    "pjit",
+    "frexp_exponent",
+    "pow2",
+    "prange",
+    "ROW_OK",
+    "ROW_DEGENERATE",
+    "ROW_NONFINITE",
+    "ROW_RANGE",
+    "ROW_ZERO_COLUMN",
+    "PARALLEL_MIN",
+    "batch_array",
+    "reference_array",
+    "omega_buffers",
+    "h_buffers",
+    "finish_omega",
+    "finish_h",
+]
+
+#: The JIT settings of every compiled function: cached on disk, IEEE arithmetic (no fastmath),
+#: NumPy's error model (x/0 is inf, as in the NumPy kernels, not ZeroDivisionError).
+jit = numba.njit(cache=True, error_model="numpy")
+#: The batch drivers: the same, with a ``prange`` loop over the rows on every core.
+pjit = numba.njit(cache=True, error_model="numpy", parallel=True)
+prange = numba.prange
+
+
+@intrinsic
+def _bits(typingctx, x):
+    """The IEEE bits of a float64 as an int64 (a bit cast, no conversion)."""
+    if x != types.float64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+@intrinsic
+def _float(typingctx, b):
+    """The float64 with the IEEE bits of an int64 (a bit cast)."""
+    if b != types.int64:
+        return None
+
+    def codegen(context, builder, signature, args):
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+@jit
+def frexp_exponent(x):
+    """``math.frexp(x)[1]`` for a finite x (0 for 0) from the exponent bits (libm's frexp is a call)."""
+    b = (_bits(x) >> 52) & 0x7FF
+    if b == 0:  # zero or subnormal
+        return 0 if x == 0 else math.frexp(x)[1]
+    return b - 1022
+
+
+@jit
+def pow2(e):
+    """``2.0**e`` exactly (``math.ldexp(1.0, e)``), by the exponent bits where 2**e is a normal float."""
+    if -1022 <= e <= 1023:
+        return _float(np.int64(e + 1023) << 52)
+    return math.ldexp(1.0, e)
+
+
+#: Row status codes written by the compiled kernels.
+ROW_OK, ROW_DEGENERATE, ROW_NONFINITE, ROW_RANGE, ROW_ZERO_COLUMN = 0, 1, 2, 3, 4
+
+#: Batches smaller than this run on one thread (the threads' start-up costs more than it saves).
+PARALLEL_MIN = 4096
+
+
+def batch_array(name, x, n):
+    """``x`` as a C-contiguous float64 ``(N, 6, n)`` array and the batch shape (finiteness, range
+    and columns are checked by the compiled kernel, row by row).
+
+    Raises:
+        ShapeError: wrong trailing shape. InputError: not numeric.
+    """
+    if isinstance(x, str | bytes):
+        raise InputError(f"{name}: expected an array of real numbers, got a string")
+    try:
+        a = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name}: expected an array of real numbers ({exc})") from None
+    if a.ndim < 2 or a.shape[-2:] != (6, n):
+        raise ShapeError(f"{name}: expected shape (..., 6, {n}), got {a.shape}")
+    batch = a.shape[:-2]
+    return np.ascontiguousarray(a.reshape((-1, 6, n))), batch
+
+
+def reference_array(reference, batch, N):
+    """The unscaled reference magnitudes ``(N, 2)``, or ``(1, 2)`` zeros when ``reference`` is None."""
+    if reference is None:
+        return np.zeros((1, 2))
+    r = np.asarray(reference, dtype=np.float64)
+    if r.shape[-1:] != (2,):
+        raise ShapeError(f"reference: expected shape (..., 2) (of Jω and of Jv), got {r.shape}")
+    try:
+        r = np.ascontiguousarray(np.broadcast_to(r, batch + (2,)).reshape(N, 2))
+    except ValueError:
+        raise ShapeError(f"reference: shape {r.shape} does not broadcast to the batch {batch}") from None
+    if not (np.isfinite(r).all() and (r >= 0).all()):
+        raise InputError("reference: expected finite magnitudes >= 0")
+    return r if N else np.zeros((1, 2))
+
+
+def _buffers(out, cls, specs, batch, N):
+    if out is None:
+        return tuple(np.empty((N,) + t, dtype=d) for t, d in specs), None
+    if not isinstance(out, cls):
+        raise InputError(f"out: expected a {cls.__name__} of result arrays (e.g. a previous result), got {type(out)}")
+    views = []
+    for name, a, (t, d) in zip(cls._fields, out, specs, strict=True):
+        if (
+            not (isinstance(a, np.ndarray) and a.dtype == d and a.shape == batch + t and a.flags.c_contiguous)
+            or not a.flags.writeable
+        ):
+            raise InputError(f"out.{name}: expected a writeable C-contiguous {np.dtype(d).name} array {batch + t}")
+        views.append(a.reshape((N,) + t))
+    return tuple(views), out
+
+
+def omega_buffers(out, batch, N, n):
+    """The ``(N, ...)`` result arrays of an ω-basis: fresh, or views of the caller's ``out``."""
+    f, i8, b = np.float64, np.int8, np.bool_
+    specs = (((n,), f), ((n,), f), ((n,), f), ((n, n), f), ((6, n), f), ((n,), i8), ((n,), b))
+    return _buffers(out, OmegaBasis, specs, batch, N)
+
+
+def h_buffers(out, batch, N, n):
+    """The ``(N, ...)`` result arrays of an h-basis: fresh, or views of the caller's ``out``."""
+    f, i8, b = np.float64, np.int8, np.bool_
+    specs = (((n,), f), ((n, n), f), ((6, n), f), ((3, n), f), ((3, n), f), ((n,), b), ((n,), i8))
+    return _buffers(out, HBasis, specs, batch, N)
+
+
+def _check_status(status, numpy_kernel, jacobian, rtol, reference):
+    """Rows flagged as input errors: the NumPy kernel raises its own error on the input."""
+    if status.max() >= ROW_NONFINITE:
+        numpy_kernel(jacobian, rtol=rtol, reference=reference, backend="numpy")
+        raise InputError("jacobian: invalid configuration (non-finite, out of range or an all-zero column)")
+    return np.flatnonzero(status == ROW_DEGENERATE)
+
+
+def _degenerate(J, i, n, reference, ref):
+    Js, e, _, refs = jacobian_batch("jacobian", J[i], n, None if reference is None else ref[i])
+    return Js, e, refs
+
+
+def finish_omega(bufs, out, status, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
+    """Errors, the degenerate rows through ``_runtime.omega_rows`` (the NumPy kernels' route), the result."""
+    if status.size:
+        i = _check_status(status, numpy_kernel, jacobian, rtol, reference)
+        if i.size:
+            lam, lam0, pitch, theta, twist, kinds, repeated = bufs
+            Js, e, refs = _degenerate(J, i, n, reference, ref)
+            o = omega_rows(Js, rtol, refs)
+            lam[i] = np.ldexp(o[0], 2 * e[:, None])
+            lam0[i] = np.ldexp(o[1], 2 * e[:, None])
+            pitch[i] = o[2]
+            theta[i] = o[3]
+            twist[i] = np.ldexp(o[4], e[:, None, None])
+            kinds[i] = o[5]
+            repeated[i] = o[6]
+    if out is not None:
+        return out
+    trailing = ((n,), (n,), (n,), (n, n), (6, n), (n,), (n,))
+    return OmegaBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
+
+
+def finish_h(bufs, out, status, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
+    """Errors, the degenerate rows through ``_runtime.h_rows`` (the NumPy kernels' route), the result."""
+    if status.size:
+        i = _check_status(status, numpy_kernel, jacobian, rtol, reference)
+        if i.size:
+            pitch, theta, twist, direction, point, finite, kinds = bufs
+            Js, e, refs = _degenerate(J, i, n, reference, ref)
+            o = h_rows(Js, rtol, refs)
+            pitch[i] = o[0]
+            theta[i] = o[1]
+            twist[i] = np.ldexp(o[2], e[:, None, None])
+            direction[i] = o[3]
+            point[i] = o[4]
+            finite[i] = np.isfinite(o[0])
+            kinds[i] = o[5]
+    if out is not None:
+        return out
+    trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
+    return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
