@@ -1,16 +1,23 @@
-"""`make bench`: the generated kernels against the NumPy/LAPACK and SciPy routes, side by side.
+"""`make bench`: the generated kernels against the best plain NumPy/LAPACK and SciPy routes, side by side.
 
-Prints the median wall time of each route on N = 10⁴, 10⁵, 10⁶ configurations of random 3-DOF
-dual Jacobians and the ratios, then the measured accuracy of each kernel against mpmath
-(50 digits) over the seeded families, in multiples of ε. Not a test: nothing here fails.
+One run, one machine: every route is timed in the same interleaved rounds (route A, B, C, A,
+B, C, ...) and the medians are compared, so a load change hits all routes alike. Ratios are
+baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use every core (numba
+``prange``); the LAPACK routes are NumPy's batched ``eigh``/``cholesky``, which run on one.
+Then the measured accuracy of each kernel and backend against mpmath (50 digits) over the
+seeded families, in multiples of ε. Not a test: nothing here fails.
 
-    python -m benchmarks.kernels [--sizes 10000 100000 1000000] [--repeat 5] [--scipy-max 100000]
+    python -m benchmarks.kernels [--n 1000000] [--repeat 5] [--scipy-rows 10000] [--no-accuracy]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
 import numpy as np
@@ -19,28 +26,28 @@ import screwsym_kernels as K
 
 
 def lapack_omega(J):
-    """The route a NumPy user would write: eigh on the stacked g, then dual parts and twists."""
-    Jw, Jv = J[:, :3, :], J[:, 3:, :]
-    g = np.einsum("kai,kaj->kij", Jw, Jw)
-    g0 = np.einsum("kai,kaj->kij", Jw, Jv)
-    g0 = g0 + g0.transpose(0, 2, 1)
+    """The best plain route: g by matmul, batched ``eigh``, V = JQ, λ0 = 2 (Jωθ)·(Jvθ)."""
+    Jw = J[:, :3, :]
+    g = Jw.transpose(0, 2, 1) @ Jw
     w, Q = np.linalg.eigh(g)
     w, Q = w[:, ::-1], Q[:, :, ::-1]
-    lam0 = np.einsum("kic,kij,kjc->kc", Q, g0, Q)
-    twists = J @ Q
-    return w, lam0, lam0 / (2 * w), Q, twists
+    V = J @ Q
+    lam0 = 2.0 * (V[:, :3] * V[:, 3:]).sum(axis=1)
+    return w, lam0, lam0 / (2 * w), Q, V
 
 
-def lapack_omega6(J):
-    """The NumPy route for a 6-DOF arm: eigh on the 6 × 6 g, then dual parts and twists."""
-    return lapack_omega(J)
+def eigh_g6(J):
+    """``eigh`` of the 6 × 6 g alone (g by matmul): less than the ω-basis needs."""
+    Jw = J[:, :3, :]
+    return np.linalg.eigh(Jw.transpose(0, 2, 1) @ Jw)
 
 
 def cholesky_h(J):
-    """Batched NumPy route for the pencil: Cholesky of g, C = L⁻¹g0L⁻ᵀ, eigh, back-substitute."""
+    """Batched pencil route: Cholesky of g, C = L⁻¹g0L⁻ᵀ, ``eigh``, back-substitute (matmul throughout)."""
     Jw, Jv = J[:, :3, :], J[:, 3:, :]
-    g = np.einsum("kai,kaj->kij", Jw, Jw)
-    g0 = np.einsum("kai,kaj->kij", Jw, Jv)
+    JwT = Jw.transpose(0, 2, 1)
+    g = JwT @ Jw
+    g0 = JwT @ Jv
     g0 = g0 + g0.transpose(0, 2, 1)
     L = np.linalg.cholesky(g)
     Li = np.linalg.inv(L)
@@ -62,81 +69,171 @@ def scipy_loop_h(J):
     return out
 
 
-def median_time(f, x, repeat):
-    ts = []
+def _floor_kernel():
+    """The streaming floor of an ω-basis call: read J once, write outputs of the same sizes once."""
+    import numba
+
+    @numba.njit(parallel=True, cache=False)
+    def stream(J, lam, lam0, pitch, theta, twist, kinds, repeated):
+        for k in numba.prange(J.shape[0]):
+            s = 0.0
+            for i in range(6):
+                for j in range(3):
+                    s += J[k, i, j]
+            for c in range(3):
+                lam[k, c] = s
+                lam0[k, c] = s
+                pitch[k, c] = s
+                kinds[k, c] = 0
+                repeated[k, c] = False
+                for r in range(3):
+                    theta[k, r, c] = s
+                for r in range(6):
+                    twist[k, r, c] = s
+
+    def floor(J):
+        N = J.shape[0]
+        bufs = (np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3)), np.empty((N, 3, 3)), np.empty((N, 6, 3)))
+        bufs += (np.empty((N, 3), np.int8), np.empty((N, 3), np.bool_))
+        stream(J, *bufs)
+        return bufs
+
+    return floor
+
+
+def interleaved(routes, repeat):
+    """Median seconds of each ``(name, f, x)`` route over ``repeat`` interleaved rounds."""
+    times = {name: [] for name, _, _ in routes}
+    for _name, f, x in routes:  # warm-up (JIT or cache load, both drivers) outside the timing
+        f(x[:64])
+        f(x[:8192])
     for _ in range(repeat):
+        for name, f, x in routes:
+            t = time.perf_counter()
+            f(x)
+            times[name].append(time.perf_counter() - t)
+    return {k: statistics.median(v) for k, v in times.items()}
+
+
+def latency(f, repeat=2000, rounds=7):
+    """Median over rounds of the mean time of one call (after warm-up)."""
+    f()
+    ts = []
+    for _ in range(rounds):
         t = time.perf_counter()
-        f(x)
-        ts.append(time.perf_counter() - t)
+        for _ in range(repeat):
+            f()
+        ts.append((time.perf_counter() - t) / repeat)
     return statistics.median(ts)
 
 
-def peak_memory(f, x):
-    """Peak bytes NumPy allocates while ``f(x)`` runs (tracemalloc sees NumPy's allocations)."""
-    import tracemalloc
+_COLD = """
+import time, numpy as np
+t = time.perf_counter()
+import screwsym_kernels as K
+K.omega_basis_3dof(np.random.default_rng(0).standard_normal((8, 6, 3)), backend="numba")
+print(time.perf_counter() - t)
+"""
 
-    tracemalloc.start()
-    tracemalloc.reset_peak()
+
+def cold_first_call(cache_dir):
+    """Seconds of a new process's first compiled call (import, numba import, JIT or cache load)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    res = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True, text=True, check=True)
+    return float(res.stdout.strip().splitlines()[-1])
+
+
+def speed(N, repeat, scipy_rows):
+    rng = np.random.default_rng(0)
+    J3 = rng.standard_normal((N, 6, 3))
+    J6 = rng.standard_normal((N, 6, 6))
+    floor = _floor_kernel()
+    numba_omega = lambda J: K.omega_basis_3dof(J, backend="numba")  # noqa: E731
+    numpy_omega = lambda J: K.omega_basis_3dof(J, backend="numpy")  # noqa: E731
+    numba_h = lambda J: K.h_basis_3dof(J, backend="numba")  # noqa: E731
+    numpy_h = lambda J: K.h_basis_3dof(J, backend="numpy")  # noqa: E731
+    routes = [
+        ("omega numba", numba_omega, J3),
+        ("omega numpy", numpy_omega, J3),
+        ("LAPACK omega", lapack_omega, J3),
+        ("floor", floor, J3),
+        ("h numba", numba_h, J3),
+        ("h numpy", numpy_h, J3),
+        ("Cholesky+eigh", cholesky_h, J3),
+        ("omega6", lambda J: K.omega_basis_6dof(J), J6),
+        ("eigh g6", eigh_g6, J6),
+    ]
+    print(f"speed at N = {N:,}: medians of {repeat} interleaved rounds, seconds (numba threads: ", end="")
+    import numba
+
+    print(f"{numba.get_num_threads()}, cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
+    t = interleaved(routes, repeat)
+    for name, _, _ in routes:
+        print(f"  {name:<14} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f} ns/configuration")
+    t_scipy = statistics.median([_timed(scipy_loop_h, J3[:scipy_rows]) for _ in range(3)]) * (N / scipy_rows)
+    print(f"  {'scipy loop':<14} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
+    # N = 1 latency after warm-up
+    j1 = J3[0]
+    g1 = j1[:3].T @ j1[:3]
+    o1 = K.omega_basis_3dof(j1)
+    lat_k = latency(lambda: K.omega_basis_3dof(j1))
+    lat_o = latency(lambda: K.omega_basis_3dof(j1, out=o1))
+    lat_np = latency(lambda: K.omega_basis_3dof(j1, backend="numpy"), repeat=300)
+    lat_e = latency(lambda: np.linalg.eigh(g1))
+    print(
+        f"  N = 1: omega numba {lat_k * 1e6:.2f} µs, with out= {lat_o * 1e6:.2f} µs, omega numpy "
+        f"{lat_np * 1e6:.2f} µs, numpy.linalg.eigh(3x3) {lat_e * 1e6:.2f} µs"
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        cold = cold_first_call(tmp)
+        warm = cold_first_call(tmp)
+    print(f"  first call in a new process: {cold:.1f} s cold (JIT compile), {warm:.2f} s with the disk cache")
+    rows = [
+        ("ω-basis 3-DOF vs LAPACK route", t["LAPACK omega"] / t["omega numba"], ">= 10"),
+        ("  (NumPy backend vs LAPACK route)", t["LAPACK omega"] / t["omega numpy"], ""),
+        ("h-basis 3-DOF vs Cholesky+eigh", t["Cholesky+eigh"] / t["h numba"], ">= 10"),
+        ("h-basis 3-DOF vs scipy eigh(a, b) loop", t_scipy / t["h numba"], ">= 100"),
+        ("6-DOF ω-basis vs eigh of 6x6 g", t["eigh g6"] / t["omega6"], ">= 5"),
+        ("ω-basis / streaming floor (time ratio)", t["omega numba"] / t["floor"], "<= 3"),
+        ("N = 1 latency / eigh(3x3)", lat_k / lat_e, "<= 3"),
+        ("N = 1 latency with out= / eigh(3x3)", lat_o / lat_e, "<= 3"),
+    ]
+    print(f"\n{'ratio at N = ' + format(N, ','):<42} {'measured':>9}  target")
+    for name, r, target in rows:
+        print(f"  {name:<40} {r:9.2f}  {target}")
+
+
+def _timed(f, x):
+    t = time.perf_counter()
     f(x)
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    return peak
+    return time.perf_counter() - t
 
 
 def memory(N):
+    import tracemalloc
+
     J = np.random.default_rng(0).standard_normal((N, 6, 3))
-    print(f"\npeak memory at N = {N} (MB; the input itself is {J.nbytes / 1e6:.0f} MB)")
-    rows = [
-        ("omega kernel", K.omega_basis_3dof),
+    print(f"\npeak memory at N = {N:,} (MB; the input itself is {J.nbytes / 1e6:.0f} MB)")
+    for name, f in [
+        ("omega numba", lambda J: K.omega_basis_3dof(J, backend="numba")),
+        ("omega numpy", lambda J: K.omega_basis_3dof(J, backend="numpy")),
         ("LAPACK omega route", lapack_omega),
-        ("h kernel", K.h_basis_3dof),
+        ("h numba", lambda J: K.h_basis_3dof(J, backend="numba")),
         ("Cholesky+eigh route", cholesky_h),
-    ]
-    for name, f in rows:
-        print(f"  {name:<20} {peak_memory(f, J) / 1e6:9.1f}")
+    ]:
+        tracemalloc.start()
+        tracemalloc.reset_peak()
+        f(J)
+        peak = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        print(f"  {name:<20} {peak / 1e6:9.1f}")
 
 
-def speed(sizes, repeat, scipy_max):
-    rng = np.random.default_rng(0)
-    print("speed: median seconds over", repeat, "runs (random 3-DOF Jacobians, float64)")
-    hdr = f"{'N':>9}  {'omega kernel':>12}  {'LAPACK eigh':>12}  {'ratio':>6}  {'h kernel':>10}  "
-    hdr += f"{'Cholesky+eigh':>13}  {'ratio':>6}  {'scipy loop':>10}  {'ratio':>7}"
-    print(hdr)
-    for N in sizes:
-        J = rng.standard_normal((N, 6, 3))
-        rep = repeat if N <= 100_000 else max(3, repeat // 2)
-        K.omega_basis_3dof(J[:100])
-        t_ok = median_time(K.omega_basis_3dof, J, rep)
-        t_ol = median_time(lapack_omega, J, rep)
-        t_hk = median_time(K.h_basis_3dof, J, rep)
-        t_hc = median_time(cholesky_h, J, rep)
-        if N <= scipy_max:
-            t_hs = median_time(scipy_loop_h, J, 1)
-            s_txt = f"{t_hs:10.3f}  {t_hs / t_hk:7.1f}"
-        else:
-            # the loop is linear in N: measured on scipy_max rows and scaled
-            t_hs = median_time(scipy_loop_h, J[:scipy_max], 1) * N / scipy_max
-            s_txt = f"{t_hs:9.2f}*  {t_hs / t_hk:7.1f}"
-        print(
-            f"{N:>9}  {t_ok:12.4f}  {t_ol:12.4f}  {t_ol / t_ok:6.2f}  {t_hk:10.4f}  {t_hc:13.4f}  "
-            f"{t_hc / t_hk:6.2f}  {s_txt}"
-        )
-    print("(* scipy loop measured on", scipy_max, "rows and scaled linearly)")
-    print("\n6-DOF ω-basis (residual cubic: a 3 × 3 eigenproblem + QR of the null space) vs eigh of the 6 × 6 g")
-    print(f"{'N':>9}  {'6-DOF kernel':>12}  {'LAPACK eigh':>12}  {'ratio':>6}")
-    for N in sizes:
-        J6 = rng.standard_normal((N, 6, 6))
-        rep = repeat if N <= 100_000 else max(3, repeat // 2)
-        K.omega_basis_6dof(J6[:100])
-        t_k = median_time(K.omega_basis_6dof, J6, rep)
-        t_l = median_time(lapack_omega6, J6, rep)
-        print(f"{N:>9}  {t_k:12.4f}  {t_l:12.4f}  {t_l / t_k:6.2f}")
-    print("targets: omega ratio >= 3 at 1e6; h vs Cholesky+eigh >= 2; h vs scipy loop >= 10")
-
-
-def accuracy():
+def accuracy(backend):
     from screwsym.reference import EPS, reference_h, reference_omega
     from tests.kernel_reference import family, pencil_condition
+
+    print(f"\n--- backend {backend}")
 
     print("\naccuracy against mpmath (50 digits) on the same doubles, worst over 40 seeded cases")
     print(f"{'family':>10}  {'n':>2}  {'|dλ|/(ε‖g‖)':>12}  {'|dθ|gap/(ε‖g‖)':>15}  {'orth':>9}  {'LAPACK |dλ|':>12}")
@@ -144,7 +241,7 @@ def accuracy():
         for name in ["random", "gap1e-4", "gap1e-8", "gap1e-12", "triple", "graded", "rank", "scaled"]:
             rng = np.random.default_rng([7, n, len(name)])
             Js = family(name, rng, 40, n)
-            res = (K.omega_basis_3dof if n == 3 else K.omega_basis_2dof)(Js)
+            res = (K.omega_basis_3dof if n == 3 else K.omega_basis_2dof)(Js, backend=backend)
             el = ev = orth = lap = 0.0
             for i, J in enumerate(Js):
                 lam, _, theta, _, (g, _) = reference_omega(J)
@@ -166,7 +263,7 @@ def accuracy():
         for name in ["random", "gap1e-4", "graded", "scaled"]:
             rng = np.random.default_rng([3, n, len(name)])
             Js = family(name, rng, 30, n)
-            res = (K.h_basis_3dof if n == 3 else K.h_basis_2dof)(Js)
+            res = (K.h_basis_3dof if n == 3 else K.h_basis_2dof)(Js, backend=backend)
             wk = ws = 0.0
             for i, J in enumerate(Js):
                 p, _ = reference_h(J)
@@ -181,15 +278,16 @@ def accuracy():
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
+    ap.add_argument("--n", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=5)
-    ap.add_argument("--scipy-max", type=int, default=100_000)
+    ap.add_argument("--scipy-rows", type=int, default=10_000)
     ap.add_argument("--no-accuracy", action="store_true")
     args = ap.parse_args(argv)
-    speed(args.sizes, args.repeat, args.scipy_max)
-    memory(max(args.sizes))
+    speed(args.n, args.repeat, args.scipy_rows)
+    memory(args.n)
     if not args.no_accuracy:
-        accuracy()
+        for backend in ("numpy", "numba"):
+            accuracy(backend)
 
 
 if __name__ == "__main__":
