@@ -7,7 +7,7 @@ baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use eve
 Then the measured accuracy of each kernel and backend against mpmath (50 digits) over the
 seeded families, in multiples of ε. Not a test: nothing here fails.
 
-    python -m benchmarks.kernels [--n 1000000] [--repeat 5] [--scipy-rows 10000] [--no-accuracy]
+    python -m benchmarks.kernels [--n 1000000] [--repeat 3] [--scipy-rows 10000] [--no-accuracy]
 """
 
 from __future__ import annotations
@@ -279,7 +279,7 @@ def accuracy(backend):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1_000_000)
-    ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--scipy-rows", type=int, default=10_000)
     ap.add_argument("--no-accuracy", action="store_true")
     args = ap.parse_args(argv)
