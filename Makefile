@@ -65,6 +65,7 @@ check: lint
 # Benchmarks (not timed tests): generated kernels vs LAPACK/SciPy routes, side by side.
 bench: $(STAMP)
 	$(PY) -m benchmarks.kernels
+	$(PY) -m benchmarks.exact
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info build

@@ -61,11 +61,12 @@ def dtype(kind: str):
     return float if kind == "float" else object
 
 
-def backend(kind: str, rtol=None):
-    """The linear-algebra backend of ``kind`` (:mod:`screwsym.linalg`)."""
+def backend(kind: str, rtol=None, sample=None):
+    """The linear-algebra backend of ``kind`` (:mod:`screwsym.linalg`); ``sample`` gives the
+    exact backend values of free symbols at which it decides orderings and signs."""
     from .linalg import backend_for
 
-    return backend_for(kind, rtol)
+    return backend_for(kind, rtol, sample)
 
 
 def scalar_kind(v) -> str:

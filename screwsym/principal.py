@@ -291,7 +291,7 @@ def _coerce_jacobian(J, kind: str | None, dps: int | None):
     return Jd, k
 
 
-def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str = "", scale=None):
+def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str = "", scale=None, sample=None):
     """Principal twists of a dual Jacobian in the ω-basis and the h-basis.
 
     Args:
@@ -309,6 +309,8 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
         scale: ``(ref_ω, ref_v)``, reference magnitudes of Jω and Jv for the decisions
             (default 0: Ĵ's own). A closed loop whose Ĵ cancels gives the magnitude of the
             terms of eq. (16) here (its mechanism's ``reference_scale``).
+        sample: for symbolic input, values of its free symbols at which orderings and signs
+            are decided (default: a fixed rational sample); the results hold near it.
 
     Raises:
         ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero
@@ -325,12 +327,12 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
     if Jd.ndim > 2:
         out = np.empty(Jd.shape[:-2], dtype=object)
         for idx in np.ndindex(Jd.shape[:-2]):
-            out[idx] = analyze(Jd[idx], kind=k, dps=dps, rtol=rtol, name=name, scale=scale)
+            out[idx] = analyze(Jd[idx], kind=k, dps=dps, rtol=rtol, name=name, scale=scale, sample=sample)
         return out
     if k == "mpmath":
         with mpmath.workdps(dps):
             return _analyze_one(Jd, k, rtol, name, scale)
-    return _analyze_one(Jd, k, rtol, name, scale)
+    return _analyze_one(Jd, k, rtol, name, scale, sample)
 
 
 @dataclass
@@ -429,8 +431,8 @@ def decide(J: Dual, kind: str, rtol=None, ref=None):
     return be, Jw, Jv, _decide(be, Jw, Jv, rtol, ref)
 
 
-def _prepare(J: Dual, kind: str, rtol, ref):
-    be = backend_for(kind)
+def _prepare(J: Dual, kind: str, rtol, ref, sample=None):
+    be = backend_for(kind, sample=sample)
     Jw = be.asarray(J.re)
     Jv = be.asarray(J.du)
     n = Jw.shape[1]
@@ -453,8 +455,8 @@ def _prepare(J: Dual, kind: str, rtol, ref):
     return be, Jw, Jv, e, rtol, ref
 
 
-def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None) -> Analysis:
-    be, Jw, Jv, e, rtol, ref = _prepare(J, kind, rtol, ref)
+def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None, sample=None) -> Analysis:
+    be, Jw, Jv, e, rtol, ref = _prepare(J, kind, rtol, ref, sample)
     dec = _decide(be, Jw, Jv, rtol, ref)
     modes: list[OmegaMode] = []
     for th, kd, rep in zip(dec.thetas, dec.kinds, dec.repeated, strict=True):
