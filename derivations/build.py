@@ -32,6 +32,7 @@ PACKAGE = "screwsym_kernels"
 #: Hand-written modules of the kernel package, copied verbatim (linted with the library).
 RUNTIME_SOURCES = {
     "_runtime.py": ROOT / "derivations" / "runtime" / "_runtime.py",
+    "_ndof.py": ROOT / "derivations" / "runtime" / "_ndof.py",
     "_policy.py": ROOT / "screwsym" / "policy.py",
     "_compiled.py": ROOT / "derivations" / "runtime" / "_compiled.py",
 }

@@ -322,6 +322,7 @@ def _singularities(args) -> int:
         res = sweep(mech, variables, base=args.config, progress=not args.json, expected=expected, **kw)
         summary = {
             "name": res.name,
+            "interrupted": bool(res.extra.get("interrupted")),
             "variables": list(res.variables),
             "points": int(res.assembled.size),
             "assembled": int(res.assembled.sum()),
@@ -348,6 +349,10 @@ def _singularities(args) -> int:
         else:
             for k, v in summary.items():
                 print(f"{k}: {v}")
+        if summary["interrupted"]:
+            # Ctrl-C during the sweep: what was classified is printed above, then the usual status
+            print("screwsym: interrupted; the results above cover the points reached", file=sys.stderr)
+            return 130
         return 0
     rep = classify(mech, args.config, passive=args.passive, rtol=args.rtol, expected=expected)
     print(_dumps(rep.to_dict()) if args.json else rep.table(args.digits if args.digits is not None else 6))

@@ -9,7 +9,7 @@ import mpmath
 import numpy as np
 import pytest
 import sympy
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from screwsym import analyze, screws, se3
@@ -173,8 +173,7 @@ def test_cylindroid_principal_pitches(p0, m, a1, da, seed):
 @given(h=st.lists(st.floats(-2, 2), min_size=3, max_size=3, unique=True), seed=st.integers(0, 2**31))
 def test_three_system_normal_form(h, seed):
     rng = np.random.default_rng(seed)
-    if min(abs(a - b) for i, a in enumerate(h) for b in h[i + 1 :]) < 1e-3:
-        return
+    assume(min(abs(a - b) for i, a in enumerate(h) for b in h[i + 1 :]) >= 1e-3)
     J0 = np.zeros((6, 3))
     J0[:3] = np.eye(3)
     J0[3:] = np.diag(h)

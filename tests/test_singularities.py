@@ -274,3 +274,21 @@ def test_sweep_counts_equal_classify_at_every_grid_point(name):
             L.translational,
             L.self_motion,
         ), (name, v)
+
+
+def test_an_interrupted_sweep_keeps_what_it_has(monkeypatch):
+    """Ctrl-C during a sweep: the points classified so far are returned, flagged as interrupted."""
+    mech = get("ur5")
+    calls = {"n": 0}
+    real = type(mech).jacobian
+
+    def jacobian(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(type(mech), "jacobian", jacobian)
+    res = sweep(mech, {1: np.linspace(-1, 1, 10)}, progress=False, expected=(3, 3))
+    assert res.extra["interrupted"]
+    assert res.assembled.sum() == 3 and (res.rotational[:3] >= 0).all() and (res.rotational[3:] == -1).all()

@@ -278,96 +278,101 @@ def sweep(
 
     bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
     boundary: list = []
-    if serial:
-        for pos in np.ndindex(shape):
-            J = mech.jacobian(list(config_at(pos)))
-            Jw[pos], Jv[pos] = J.re, J.du
-            ref[pos] = (np.abs(J.re).max(), np.abs(J.du).max())
-            assembled[pos] = True
-            bar.update()
-    else:
-        # continuation: flood-fill from the grid point nearest the base configuration, each
-        # Newton solve starting from an assembled neighbour's solution, so that the whole
-        # sweep stays on the assembly branch of the default configuration
-        seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
-        queue = [(seed, None, None)]
-        queued = {seed}
-        phis: dict = {}
-        attempts: dict = {}
-        failed_edges = []
-        while queue:
-            pos, start, origin = queue.pop(0)
-            queued.discard(pos)
-            attempts[pos] = attempts.get(pos, 0) + 1
-            if attempts[pos] == 1:
+    interrupted = False
+    try:
+        if serial:
+            for pos in np.ndindex(shape):
+                J = mech.jacobian(list(config_at(pos)))
+                Jw[pos], Jv[pos] = J.re, J.du
+                ref[pos] = (np.abs(J.re).max(), np.abs(J.du).max())
+                assembled[pos] = True
                 bar.update()
-            q = config_at(pos)
-            try:
-                sol = mech.solve_passive(list(q), start)
-            except (ConvergenceError, SingularConfigurationError):
-                if origin is not None:
-                    failed_edges.append((origin, pos, start))
-                continue
-            phis[pos] = np.asarray(sol.phi, dtype=float)
-            Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(q), sol.phi)
-            gain_measure[pos] = _gain_measure(Jeph)
-            assembled[pos] = True
-            try:
-                X = np.linalg.solve(Jeph, Jeth)
-                Jw[pos] = Jwt - Jwp @ X
-                Jv[pos] = Jvt - Jvp @ X
-                ref[pos] = (
-                    max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
-                    max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
-                )
-            except np.linalg.LinAlgError:
-                pass
-            for k in range(len(shape)):
-                for step in (-1, 1):
-                    nb = list(pos)
-                    nb[k] += step
-                    nb = tuple(nb)
-                    # a point that failed from one neighbour is tried again from another (3 at most)
-                    if 0 <= nb[k] < shape[k] and not assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
-                        queued.add(nb)
-                        queue.append((nb, sol.phi, pos))
-        # where the branch ends between an assembled point and a neighbour it could not reach:
-        # bisect along the segment, continuing from the last solved point (a fold of the
-        # branch is a gain singularity: |det Jηφ| → 0 there)
-        # neighbours on different sheets of the branch (the passive solution jumps between
-        # them) straddle a fold too: continue from each side towards the other
-        steps = [
-            np.abs(phis[a] - phis[b]).max()
-            for a in phis
-            for k in range(len(shape))
-            if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
-        ]
-        if steps:
-            typical = float(np.median(steps))
-            for a in phis:
-                for k in range(len(shape)):
-                    b = tuple(a[j] + (j == k) for j in range(len(shape)))
-                    if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
-                        failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
-        if refine:
-            for origin, target, phi0 in failed_edges[:max_boundary]:
-                if assembled[target] and target not in phis:
+        else:
+            # continuation: flood-fill from the grid point nearest the base configuration, each
+            # Newton solve starting from an assembled neighbour's solution, so that the whole
+            # sweep stays on the assembly branch of the default configuration
+            seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
+            queue = [(seed, None, None)]
+            queued = {seed}
+            phis: dict = {}
+            attempts: dict = {}
+            failed_edges = []
+            while queue:
+                pos, start, origin = queue.pop(0)
+                queued.discard(pos)
+                attempts[pos] = attempts.get(pos, 0) + 1
+                if attempts[pos] == 1:
+                    bar.update()
+                q = config_at(pos)
+                try:
+                    sol = mech.solve_passive(list(q), start)
+                except (ConvergenceError, SingularConfigurationError):
+                    if origin is not None:
+                        failed_edges.append((origin, pos, start))
                     continue
-                q0, q1 = config_at(origin), config_at(target)
-                lo, hi, phi_lo = 0.0, 1.0, np.asarray(phi0)
-                for _ in range(refine):
-                    mid = 0.5 * (lo + hi)
-                    try:
-                        phi_lo = mech.solve_passive(list(q0 + mid * (q1 - q0)), phi_lo).phi
-                        lo = mid
-                    except (ConvergenceError, SingularConfigurationError):
-                        hi = mid
-                if lo == 1.0:
-                    continue  # reached the neighbour: no end of the branch on this segment
-                qb = q0 + lo * (q1 - q0)
-                _, Jeph, *_ = mech.jacobian_blocks(list(qb), phi_lo)
-                boundary.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
-        bar.update(total - bar.n)
+                phis[pos] = np.asarray(sol.phi, dtype=float)
+                Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(q), sol.phi)
+                gain_measure[pos] = _gain_measure(Jeph)
+                assembled[pos] = True
+                try:
+                    X = np.linalg.solve(Jeph, Jeth)
+                    Jw[pos] = Jwt - Jwp @ X
+                    Jv[pos] = Jvt - Jvp @ X
+                    ref[pos] = (
+                        max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
+                        max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
+                    )
+                except np.linalg.LinAlgError:
+                    pass
+                for k in range(len(shape)):
+                    for step in (-1, 1):
+                        nb = list(pos)
+                        nb[k] += step
+                        nb = tuple(nb)
+                        # a point that failed from one neighbour is tried again from another (3 at most)
+                        if 0 <= nb[k] < shape[k] and not assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
+                            queued.add(nb)
+                            queue.append((nb, sol.phi, pos))
+            # where the branch ends between an assembled point and a neighbour it could not reach:
+            # bisect along the segment, continuing from the last solved point (a fold of the
+            # branch is a gain singularity: |det Jηφ| → 0 there)
+            # neighbours on different sheets of the branch (the passive solution jumps between
+            # them) straddle a fold too: continue from each side towards the other
+            steps = [
+                np.abs(phis[a] - phis[b]).max()
+                for a in phis
+                for k in range(len(shape))
+                if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
+            ]
+            if steps:
+                typical = float(np.median(steps))
+                for a in phis:
+                    for k in range(len(shape)):
+                        b = tuple(a[j] + (j == k) for j in range(len(shape)))
+                        if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
+                            failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
+            if refine:
+                for origin, target, phi0 in failed_edges[:max_boundary]:
+                    if assembled[target] and target not in phis:
+                        continue
+                    q0, q1 = config_at(origin), config_at(target)
+                    lo, hi, phi_lo = 0.0, 1.0, np.asarray(phi0)
+                    for _ in range(refine):
+                        mid = 0.5 * (lo + hi)
+                        try:
+                            phi_lo = mech.solve_passive(list(q0 + mid * (q1 - q0)), phi_lo).phi
+                            lo = mid
+                        except (ConvergenceError, SingularConfigurationError):
+                            hi = mid
+                    if lo == 1.0:
+                        continue  # reached the neighbour: no end of the branch on this segment
+                    qb = q0 + lo * (q1 - q0)
+                    _, Jeph, *_ = mech.jacobian_blocks(list(qb), phi_lo)
+                    boundary.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
+            bar.update(total - bar.n)
+    except KeyboardInterrupt:
+        # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
+        interrupted = True
     bar.close()
     gain_tol = rtol if rtol is not None else 1e-12
     ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > gain_tol if not serial else True)
@@ -412,5 +417,8 @@ def sweep(
         rotation_measure=rot_m,
         translation_measure=tra_m,
         boundary=np.array(boundary, dtype=float).reshape(-1, len(idx) + 1),
-        extra={"labels": [str((mech.variables if not serial else range(n))[i]) for i in idx]},
+        extra={
+            "labels": [str((mech.variables if not serial else range(n))[i]) for i in idx],
+            "interrupted": interrupted,
+        },
     )
