@@ -29,7 +29,6 @@ from dataclasses import dataclass
 
 import mpmath
 import numpy as np
-import sympy
 
 from .errors import DualDivisionError, InputError, KindError, ShapeError
 from .kinds import (
@@ -44,6 +43,7 @@ from .kinds import (
     is_zero,
     zeros_like,
 )
+from .lazy import is_sympy, sympy
 
 __all__ = [
     "Dual",
@@ -340,7 +340,7 @@ class Dual:
 
     def re_is_symbolic(self) -> bool:
         vals = self.re.flat if isinstance(self.re, np.ndarray) else [self.re]
-        return any(isinstance(v, sympy.Basic) and v.free_symbols for v in vals)
+        return any(is_sympy(v) and v.free_symbols for v in vals)
 
     def cos(self) -> Dual:
         return Dual(call(self.kind, "cos", self.re), -self.du * call(self.kind, "sin", self.re), _checked=True)

@@ -41,9 +41,9 @@ class ConvergenceError(ScrewsymError, ValueError):
 
 
 def _is_symbolic(x) -> bool:
-    import sympy
+    from .lazy import is_sympy
 
-    return isinstance(x, sympy.Basic)
+    return is_sympy(x)
 
 
 def check_finite(name: str, arr) -> None:

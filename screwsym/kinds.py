@@ -19,9 +19,9 @@ from typing import Literal
 
 import mpmath
 import numpy as np
-import sympy
 
 from .errors import KindError
+from .lazy import is_sympy, sympy
 
 Kind = Literal["float", "mpmath", "sympy"]
 RANK: dict[str, int] = {"float": 0, "mpmath": 1, "sympy": 2}
@@ -42,17 +42,18 @@ __all__ = [
     "any_true",
     "dtype",
     "backend",
+    "cross3",
 ]
 
 
 def has_symbolic(x) -> bool:
     """``x`` (a scalar, a nested list or an object array) holds a SymPy value."""
-    if isinstance(x, sympy.Basic):
+    if is_sympy(x):
         return True
     if isinstance(x, list | tuple):
         return any(has_symbolic(v) for v in x)
     if isinstance(x, np.ndarray) and x.dtype == object:
-        return any(isinstance(v, sympy.Basic) for v in x.flat)
+        return any(is_sympy(v) for v in x.flat)
     return False
 
 
@@ -71,7 +72,7 @@ def backend(kind: str, rtol=None, sample=None):
 
 def scalar_kind(v) -> str:
     """The kind of one coefficient (a KindError for complex or non-numeric values)."""
-    if isinstance(v, sympy.Basic | fractions.Fraction):
+    if is_sympy(v) or isinstance(v, fractions.Fraction):
         return "sympy"
     if isinstance(v, mpmath.mpf):
         return "mpmath"
@@ -118,21 +119,21 @@ def common_kind(*xs) -> str:
 def convert_scalar(v, kind: str):
     """One coefficient in the representation of ``kind`` (floats go into SymPy exactly)."""
     if kind == "float":
-        if isinstance(v, sympy.Basic):
+        if is_sympy(v):
             try:
                 return float(v)
             except TypeError as exc:
                 raise KindError(f"cannot turn the symbolic value {v} into a float") from exc
         return float(v)
     if kind == "mpmath":
-        if isinstance(v, sympy.Basic):
+        if is_sympy(v):
             try:
                 return mpmath.mpf(sympy.N(v, mpmath.mp.dps + 5))
             except TypeError as exc:
                 raise KindError(f"cannot turn the symbolic value {v} into an mpf") from exc
         return mpmath.mpf(v)
     # sympy: floats become exact binary rationals, so nothing is rounded on the way in.
-    if isinstance(v, sympy.Basic):
+    if is_sympy(v):
         return v
     if isinstance(v, mpmath.mpf):
         man, exp = v.man_exp
@@ -211,7 +212,11 @@ _FUNCS: dict[str, dict[str, Callable]] = {
         "log": mpmath.log,
         "atan2": mpmath.atan2,
     },
-    "sympy": {
+}
+
+
+def _sympy_funcs() -> dict[str, Callable]:
+    return {
         "sqrt": sympy.sqrt,
         "cos": sympy.cos,
         "sin": sympy.sin,
@@ -219,12 +224,13 @@ _FUNCS: dict[str, dict[str, Callable]] = {
         "exp": sympy.exp,
         "log": sympy.log,
         "atan2": _sym_atan2,
-    },
-}
+    }
 
 
 def call(kind: str, name: str, *args):
     """The elementary function ``name`` (sqrt, cos, sin, tan, exp, log, atan2) of ``kind``."""
+    if kind == "sympy" and "sympy" not in _FUNCS:
+        _FUNCS["sympy"] = _sympy_funcs()  # SymPy imported on first exact use
     f = _FUNCS[kind][name]
     if kind != "float" and any(isinstance(a, np.ndarray) for a in args):
         return np.vectorize(f, otypes=[object])(*args)
@@ -245,3 +251,8 @@ def is_zero(x, kind: str):
 def any_true(mask) -> bool:
     """Whether any entry of a boolean mask (or a bool) is true."""
     return bool(np.any(mask))
+
+
+def cross3(a, b) -> np.ndarray:
+    """The cross product of two 3-vectors of any coefficient kind (an object array)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)

@@ -16,11 +16,16 @@ import math
 
 import mpmath
 import numpy as np
-import sympy
-from sympy.polys.constructor import construct_domain
-from sympy.polys.polyerrors import UnificationFailed
 
-from . import exact
+from .lazy import lazy_module, sympy
+
+exact = lazy_module("screwsym.exact")  # the exact backend's machinery, imported with SymPy on first use
+
+
+def _unification_failed():
+    from sympy.polys.polyerrors import UnificationFailed
+
+    return UnificationFailed
 
 
 class _Clusters:
@@ -290,7 +295,11 @@ class SympyBackend(_Clusters):
     """
 
     kind = "sympy"
-    inf = sympy.oo
+
+    @property
+    def inf(self):
+        return sympy.oo
+
     rtol = 0
 
     def __init__(self, sample=None):
@@ -370,6 +379,8 @@ class SympyBackend(_Clusters):
         if p is not None:
             try:
                 M = np.asarray(M, dtype=object)
+                from sympy.polys.constructor import construct_domain
+
                 dom, _ = construct_domain([sympy.sympify(t) for t in M.flat], extension=True)
                 F = p.factor.domain.unify(dom.get_field())
                 K = exact._Field(p.factor.set_domain(F))
@@ -382,7 +393,7 @@ class SympyBackend(_Clusters):
                             acc = acc + K.mul(K.mul(v[i], K.el(M[i, j])), v[j])
                 q = K.mul(acc.rem(K.f), K.inv(p.s.set_domain(F)))
                 return K.value(q, p.value)
-            except (sympy.PolynomialError, sympy.CoercionFailed, NotImplementedError, UnificationFailed):
+            except (sympy.PolynomialError, sympy.CoercionFailed, NotImplementedError, _unification_failed()):
                 pass
         return exact.simplify(th @ np.asarray(M, dtype=object) @ th)
 
@@ -472,11 +483,6 @@ class SympyBackend(_Clusters):
 
     def is_exact_zero(self, x) -> bool:
         return self.is_zero(x)
-
-
-def cross3(a, b) -> np.ndarray:
-    """The cross product of two 3-vectors of any coefficient kind (an object array)."""
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)
 
 
 def backend_for(kind: str, rtol=None, sample=None):

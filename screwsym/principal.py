@@ -36,7 +36,7 @@ from .dual import Dual, to_kind
 from .errors import InputError
 from .jacobians import from_array
 from .kinds import backend as backend_for
-from .linalg import cross3
+from .kinds import cross3
 from .numbers import format_number, json_number
 
 __all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "Conditioning", "format_number"]

@@ -9,11 +9,11 @@ float, mpmath or SymPy coefficients and leading batch axes, and return :class:`D
 from __future__ import annotations
 
 import numpy as np
-import sympy
 
 from .dual import Dual, atan2, cross, inner
 from .errors import InputError, ShapeError, check_finite, check_shape
 from .kinds import call, coefficient_kind, common_kind, convert, has_symbolic, is_zero
+from .lazy import is_sympy, sympy
 
 __all__ = [
     "screw",
@@ -50,7 +50,7 @@ def _vec3(name: str, x) -> Dual:
 
 
 def _scalar_part(name: str, x):
-    if isinstance(x, sympy.Basic):
+    if is_sympy(x):
         return x
     a = np.asarray(x, dtype=object if has_symbolic(x) else None)
     check_finite(name, a)

@@ -9,11 +9,11 @@ motion ``Â(t)`` is the vector form of ``dÂ/dt Âᵀ``.
 from __future__ import annotations
 
 import numpy as np
-import sympy
 
 from .dual import Dual, identity
 from .errors import InputError, ShapeError, check_finite, check_shape
 from .kinds import call, coefficient_kind, common_kind, convert, has_symbolic, is_zero
+from .lazy import sympy
 
 __all__ = [
     "skew",

@@ -202,3 +202,21 @@ def test_no_import_cycles(package):
     for m in sorted(graph):
         if not state.get(m):
             visit(m, [m])
+
+
+def test_float_cli_work_never_imports_sympy(tmp_path):
+    """Start-up: `screwsym analyze` on a float Jacobian (and the float library) runs without SymPy."""
+    path = tmp_path / "j.json"
+    path.write_text('{"jacobian": [[1,0,0],[0,1,0],[0,0,1],[0,0.2,0],[0,0,0.3],[0.1,0,0]]}')
+    code = (
+        "import sys\n"
+        "from screwsym.cli import main\n"
+        f"assert main(['analyze', {str(path)!r}]) == 0\n"
+        "from screwsym.mechanisms import get\n"
+        "import screwsym\n"
+        "screwsym.analyze(get('ur5').jacobian())\n"
+        "print('sympy' in sys.modules)\n"
+    )
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert res.stdout.strip().splitlines()[-1] == "False"

@@ -11,19 +11,21 @@ implements the :class:`~screwsym.mechanisms.base.Mechanism` protocol (``jacobian
 from __future__ import annotations
 
 import functools
+import importlib
 
 from ..errors import InputError
-from . import hybrid6, rps3, serial
 from .base import ClosedLoop, Mechanism
 from .closed_loop import ClosedLoopMechanism, PassiveSolution
 from .serial import SerialChain
 
+#: name → (module, builder): modules are imported when their mechanism is asked for (the
+#: closed loops' SymPy models are not loaded by float work on other mechanisms)
 _BUILDERS = {
-    "3rps": rps3.build,
-    "hybrid6": hybrid6.build,
-    "rrr": serial.spatial_rrr,
-    "2r": serial.skew_2r,
-    "ur5": serial.ur5,
+    "3rps": ("rps3", "build"),
+    "hybrid6": ("hybrid6", "build"),
+    "rrr": ("serial", "spatial_rrr"),
+    "2r": ("serial", "skew_2r"),
+    "ur5": ("serial", "ur5"),
 }
 NAMES = tuple(_BUILDERS)
 
@@ -32,9 +34,10 @@ NAMES = tuple(_BUILDERS)
 def get(name: str):
     """The built-in mechanism ``name`` (one of :data:`NAMES`), built once and cached."""
     try:
-        return _BUILDERS[name]()
-    except KeyError:
+        module, builder = _BUILDERS[name]
+    except (KeyError, TypeError):
         raise InputError(f"unknown example {name!r}; the built-in mechanisms are: {', '.join(NAMES)}") from None
+    return getattr(importlib.import_module(f"{__name__}.{module}"), builder)()
 
 
 def default_jacobian(name: str, kind: str = "float"):

@@ -19,11 +19,11 @@ from typing import Protocol, runtime_checkable
 
 import mpmath
 import numpy as np
-import sympy
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, KindError, ShapeError, SingularConfigurationError, check_finite
 from ..kinds import backend as backend_for
+from ..lazy import is_sympy
 
 __all__ = [
     "Mechanism",
@@ -92,7 +92,7 @@ def _is_number(x) -> bool:
     if isinstance(x, bool | np.bool_):
         return False
     return isinstance(x, numbers.Real | np.integer | np.floating | mpmath.mpf) or (
-        isinstance(x, sympy.Basic) and x.is_number and x.is_real is not False
+        is_sympy(x) and x.is_number and x.is_real is not False
     )
 
 
@@ -121,7 +121,7 @@ def check_configuration(name: str, x, n: int, *, exact: bool = True, owner: str 
     for i, v in enumerate(items):
         if not _is_number(v):
             raise KindError(f"{name}[{i}]: expected a real number{where}, got {type(v).__name__} {v!r:.40}")
-        if isinstance(v, sympy.Basic) and not exact:
+        if is_sympy(v) and not exact:
             raise KindError(f"{name}[{i}]: expected a float{where} (this mechanism computes in floats), got {v}")
     check_finite(name, np.array(items, dtype=object))
     return items

@@ -14,10 +14,10 @@ from dataclasses import dataclass, field
 
 import mpmath
 import numpy as np
-import sympy
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
+from ..lazy import sympy
 from .base import check_configuration, estimate_generic_ranks
 
 __all__ = ["ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]

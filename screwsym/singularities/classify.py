@@ -5,9 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import sympy
 
 from ..dual import Dual
+from ..lazy import is_sympy, sympy
 from ..numbers import json_number
 from .gain import GainSingularity, gain_twists
 from .loss import LossSingularity, loss_singularity
@@ -128,7 +128,7 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
         passive = tuple(float(x) for x in mech.solve_passive(list(theta)).phi)
-    exact = any(isinstance(x, sympy.Basic) for x in list(theta) + list(passive))
+    exact = any(is_sympy(x) for x in list(theta) + list(passive))
     passive = tuple(passive)
     gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
     loss = None

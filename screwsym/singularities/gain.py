@@ -5,11 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import sympy
 
 from ..dual import Dual
 from ..jacobians import ClosedLoopMechanism
 from ..kinds import backend as backend_for
+from ..lazy import is_sympy, sympy
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,7 @@ def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = N
             ``rtol`` (default 1e-10) relative to ``max|Jηφ|``.
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
-    exact = any(isinstance(x, sympy.Basic) for x in list(theta) + list(phi))
+    exact = any(is_sympy(x) for x in list(theta) + list(phi))
     if exact:
         sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in list(theta) + list(phi)], strict=True))
         _, Jeph = mech.constraint_jacobians()
