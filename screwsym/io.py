@@ -29,12 +29,15 @@ is evaluated.
 
 from __future__ import annotations
 
+import builtins
+import contextvars
 import difflib
 import json
+import keyword
 import math
 import re
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -56,6 +59,11 @@ __all__ = [
     "jacobian_from_json",
     "jacobian_from_toml",
     "parse_text",
+    "SymbolicMechanism",
+    "load_symbolic",
+    "symbolic_from_data",
+    "parse_parameters",
+    "PARAMETER_NAME",
 ]
 
 MAX_BYTES = 2_000_000
@@ -95,7 +103,18 @@ def _tname(x) -> str:
 
 
 def _num(where: str, x) -> float:
-    """A finite real number from parsed data (int or float, never a string or a boolean)."""
+    """A finite real number from parsed data (int or float, never a boolean).
+
+    A string is accepted only when it equals the name of a declared parameter (``[parameters]``),
+    and stands for that parameter's value; any other string is a :class:`KindError` (text is
+    never parsed or evaluated).
+    """
+    if isinstance(x, str):
+        env = _PARAMS.get()
+        if env is not None and x in env:
+            return env[x]
+        declared = f" (declared parameters: {', '.join(env)})" if env else " (no [parameters] are declared)"
+        raise KindError(f"{where}: expected a number or a parameter name, got a string {_short(x)}{declared}")
     if isinstance(x, bool) or not isinstance(x, int | float):
         raise KindError(f"{where}: expected a number, got {_tname(x)} {_short(x)}")
     if isinstance(x, int) and abs(x) >= 10**MAX_DIGITS:
@@ -171,6 +190,94 @@ def _check_depth(x, limit: int = MAX_DEPTH) -> None:
             stack.extend((w, d + 1) for w in v.values())
         elif isinstance(v, list):
             stack.extend((w, d + 1) for w in v)
+
+
+# --------------------------------------------------------------------------- parameters
+
+PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
+"""The whitelist of parameter names: an ASCII identifier of at most 32 characters, no leading ``_``."""
+
+MAX_PARAMETERS = 32
+"""The most parameters of a mechanism file."""
+
+#: Names a parameter may not take: the file's keywords and joint types, the names generated
+#: kernels and derivations use (joint values ``q1…``, ``phi1…``, λ, h, NumPy), Python keywords and
+#: builtins, and SymPy's constant names.
+RESERVED_NAMES = frozenset(
+    {
+        "name", "description", "configuration", "joint", "dh", "screws", "platform", "leg", "parameters",
+        "type", "axis", "point", "pitch", "home", "actuated", "joints", "rows", "joint_types", "convention",
+        "units", "frame", "S", "M", "layout", "jacobian", "revolute", "prismatic", "helical", "spherical",
+        "q", "phi", "theta", "lam", "lambda", "h", "mu", "psi", "np", "numpy", "J", "rtol", "reference",
+        "pi", "E", "I", "oo", "zoo", "nan", "inf", "screwsym_kernels",
+    }  # fmt: skip
+)
+
+_PARAMS: contextvars.ContextVar[dict | None] = contextvars.ContextVar("screwsym_io_parameters", default=None)
+
+
+def _joint_names(data) -> set[str]:
+    names = set()
+    for key in ("joint", "leg"):
+        items = data.get(key)
+        if not isinstance(items, list):
+            continue
+        for it in items:
+            if isinstance(it, dict) and isinstance(it.get("name"), str):
+                names.add(it["name"])
+            if key == "leg" and isinstance(it, dict) and isinstance(it.get("joints"), list):
+                names |= {j["name"] for j in it["joints"] if isinstance(j, dict) and isinstance(j.get("name"), str)}
+    return names
+
+
+def parse_parameters(data, overrides=None) -> dict[str, float]:
+    """The ``[parameters]`` table of parsed data as ``{name: value}`` (file order), with ``overrides``.
+
+    Names must match :data:`PARAMETER_NAME`, must not be in :data:`RESERVED_NAMES`, a Python
+    keyword or builtin, a joint value name (``q1``, ``phi2``, …) or a joint's ``name``; values
+    are finite numbers. ``overrides`` (``{name: number}``, e.g. from ``--param``) may only name
+    declared parameters.
+
+    Raises:
+        InputError, KindError: a bad name, value or override, naming it.
+    """
+    table = data.get("parameters", {}) if isinstance(data, dict) else {}
+    if not isinstance(table, dict):
+        raise KindError(f"parameters: expected a table of name = number, got {_tname(table)}")
+    if len(table) > MAX_PARAMETERS:
+        raise InputError(f"parameters: too many ({len(table)}; at most {MAX_PARAMETERS})")
+    joints = _joint_names(data) if isinstance(data, dict) else set()
+    out: dict[str, float] = {}
+    for k, v in table.items():
+        check_parameter_name(f"parameters.{k}" if isinstance(k, str) else "parameters", k, joints)
+        if isinstance(v, str):
+            raise KindError(f"parameters.{k}: expected a number, got a string {_short(v)}")
+        out[k] = _num(f"parameters.{k}", v)
+    for k, v in (overrides or {}).items():
+        if k not in out:
+            declared = ", ".join(out) if out else "none"
+            raise InputError(f"--param {k}: no such parameter in [parameters] (declared: {declared})")
+        if isinstance(v, str):
+            raise KindError(f"--param {k}: expected a number, got a string {_short(v)}")
+        out[k] = _num(f"--param {k}", v)
+    return out
+
+
+def check_parameter_name(where: str, k, joints=()) -> str:
+    """``k`` if it is an acceptable parameter name (see :func:`parse_parameters`)."""
+    if not isinstance(k, str) or not PARAMETER_NAME.fullmatch(k):
+        raise InputError(
+            f"{where}: a parameter name must be a letter followed by up to 31 letters, digits or _, got {_short(k)}"
+        )
+    if (
+        k in RESERVED_NAMES
+        or keyword.iskeyword(k)
+        or hasattr(builtins, k)
+        or re.fullmatch(r"(q|phi|theta)[0-9]+", k)
+        or k in joints
+    ):
+        raise InputError(f"{where}: {k!r} is reserved (a keyword, a joint or joint-value name, or a builtin name)")
+    return k
 
 
 # --------------------------------------------------------------------------- parsing
@@ -582,17 +689,30 @@ def _urdf(path: Path, text: str, tip: str | None, base: str | None) -> SerialCha
 # --------------------------------------------------------------------------- entry points
 
 
-def mechanism_from_data(data, name: str = "mechanism", source: str = "input"):
-    """A mechanism from parsed JSON/TOML data (see the module docstring for the formats)."""
+def mechanism_from_data(data, name: str = "mechanism", source: str = "input", *, parameters=None):
+    """A mechanism from parsed JSON/TOML data (see the module docstring for the formats).
+
+    ``[parameters]`` names stand for their values: the file's defaults, or ``parameters``
+    (``{name: number}``) where given.
+    """
     if not isinstance(data, dict):
         raise KindError(f"{source}: expected a table/object at the top level, got {_tname(data)}")
     if "jacobian" in data:
+        if parameters:
+            raise InputError("--param: a Jacobian file has no [parameters]")
         J = jacobian_from_json(data)
         nm = _name(data, name)
         return FixedJacobian(nm, Dual(J[:3], J[3:]), _description(data, f"A Jacobian from {source}."))
     _keys(source, data, TOP_KEYS)
-    if "parameters" in data:
-        raise InputError("parameters: named parameters are not supported yet; write the numbers in place of the names")
+    values = parse_parameters(data, parameters)
+    token = _PARAMS.set(values)
+    try:
+        return _build(data, name, source)
+    finally:
+        _PARAMS.reset(token)
+
+
+def _build(data, name: str, source: str):
     kinds = [k for k in ("joint", "dh", "screws", "leg") if k in data]
     if len(kinds) != 1:
         raise InputError(
@@ -606,13 +726,14 @@ def mechanism_from_data(data, name: str = "mechanism", source: str = "input"):
     return {"joint": _joint_tables, "dh": _dh_table, "screws": _screw_list, "leg": _legs}[kinds[0]](data, nm, desc)
 
 
-def load_mechanism(path, *, tip: str | None = None, base: str | None = None):
+def load_mechanism(path, *, tip: str | None = None, base: str | None = None, parameters=None):
     """The mechanism a file describes (``.json``, ``.toml`` or ``.urdf``, by suffix).
 
     Args:
         path: the file.
         tip, base: for a URDF, the links the chain runs between (default: its one leaf and
             its root).
+        parameters: ``{name: number}`` overriding the defaults of the file's ``[parameters]``.
 
     Raises:
         InputError, KindError, ShapeError: the file cannot be read or is not a valid
@@ -622,11 +743,13 @@ def load_mechanism(path, *, tip: str | None = None, base: str | None = None):
     text = _read_text(p)
     suffix = p.suffix.lower()
     if suffix == ".urdf":
+        if parameters:
+            raise InputError("--param: a URDF file has no [parameters]")
         return _urdf(p, text, tip, base)
     if tip is not None or base is not None:
         raise InputError("--tip/--base: only for a URDF file")
     data = parse_text(text, "toml" if suffix == ".toml" else "json", str(p))
-    return mechanism_from_data(data, p.stem, p.name)
+    return mechanism_from_data(data, p.stem, p.name, parameters=parameters)
 
 
 def load_jacobian(path: str):
@@ -638,3 +761,312 @@ def load_jacobian(path: str):
 def jacobian_from_toml(data: dict):
     """The dual Jacobian of a mechanism described by parsed TOML data, at its configuration."""
     return mechanism_from_data(data).jacobian()
+
+
+# --------------------------------------------------------------------------- symbolic mechanisms
+
+
+@dataclass(frozen=True, eq=False)
+class SymbolicMechanism:
+    """A mechanism file read symbolically: its parameters are real SymPy symbols.
+
+    Attributes:
+        name, description: from the file.
+        parameters: the parameter symbols (file order); ``defaults`` their values
+            (``{name: float}``, with any overrides).
+        actuated: joint-value symbols ``q1 … qn`` (a serial chain's joints, a closed loop's
+            actuated joints, in file order); ``passive``: ``phi1 … phim`` of a closed loop.
+        jacobian: the dual Jacobian (3, n) in (actuated, passive, parameters); for a closed loop
+            the equivalent Jacobian of eq. (16), ``X = adj(Jηφ) Jηθ / det Jηφ``.
+        constraints, J_eta_actuated, J_eta_passive: a closed loop's independent loop equations
+            η and their Jacobians at closed configurations (``None`` for a serial chain);
+            ``loop_equations`` all 6 (L − 1) components ``(½ vee(R_D − R_Dᵀ), p_D)``, zero when
+            the loops close.
+        default_configuration: the file's configuration (actuated values), numbers.
+        numeric: the same file read with the defaults substituted (a Mechanism).
+        data, source: the parsed file, for :meth:`at`.
+
+    Joint values are in radians (revolute) and length units (prismatic), whatever ``units``
+    a DH table is written in.
+    """
+
+    name: str
+    description: str
+    parameters: tuple
+    defaults: dict
+    actuated: tuple
+    passive: tuple
+    jacobian: Dual
+    constraints: tuple | None
+    loop_equations: tuple | None
+    J_eta_actuated: object
+    J_eta_passive: object
+    default_configuration: tuple
+    numeric: object
+    data: dict = field(repr=False, default_factory=dict)
+    source: str = "input"
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.actuated)
+
+    @property
+    def n_passive(self) -> int:
+        return len(self.passive)
+
+    @property
+    def is_closed_loop(self) -> bool:
+        return bool(self.passive)
+
+    def at(self, **values):
+        """The numeric mechanism with parameters ``values`` (the others at their defaults)."""
+        return mechanism_from_data(self.data, self.name, self.source, parameters=values)
+
+    def substitutions(self, **values) -> dict:
+        """``{symbol: value}`` for every parameter: ``values`` where given, else the default."""
+        bad = set(values) - set(self.defaults)
+        if bad:
+            raise InputError(f"parameters: unknown {', '.join(sorted(bad))}; declared: {', '.join(self.defaults)}")
+        return {s: values.get(s.name, self.defaults[s.name]) for s in self.parameters}
+
+
+def _sym(x):
+    """A parsed number or declared parameter name as an exact SymPy number or symbol."""
+    import sympy
+
+    if isinstance(x, str):
+        return _PARAMS.get()[x]
+    if isinstance(x, int):
+        return sympy.Integer(x)
+    return sympy.Rational(repr(float(x)))
+
+
+def _svec(v):
+    return np.array([_sym(x) for x in v], dtype=object)
+
+
+def _sunit(v):
+    import sympy
+
+    v = _svec(v)
+    n2 = sympy.expand(sum(x * x for x in v))
+    return v if n2 == 1 else np.array([x / sympy.sqrt(n2) for x in v], dtype=object)
+
+
+def _scross(a, b):
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+        dtype=object,
+    )
+
+
+def _sym_row(t: str, j: dict):
+    w = _sunit(j["axis"])
+    if t == "prismatic":
+        return np.concatenate([np.zeros(3, dtype=object) * 0, w])
+    p = _svec(j["point"])
+    h = _sym(j["pitch"]) if t == "helical" else 0
+    return np.concatenate([w, _scross(p, w) + h * w])
+
+
+def _sym_skew(p):
+    import sympy
+
+    return sympy.Matrix([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+
+
+def _sym_serial(data, q):
+    import sympy
+
+    from .jacobians import dh_jacobian, poe_jacobian
+
+    if "joint" in data:
+        rows = np.array([_sym_row(j["type"], j) for j in data["joint"]], dtype=object)
+        return poe_jacobian(rows, q)
+    if "screws" in data:
+        sc = data["screws"]
+        S = np.array([_svec(r) for r in sc["S"]], dtype=object)
+        if sc.get("frame", "space") == "body":
+            T = sympy.Matrix([[_sym(x) for x in r] for r in sc["M"]])
+            R, p = T[:3, :3], T[:3, 3]
+            A = sympy.zeros(6, 6)
+            A[:3, :3] = R
+            A[3:, 3:] = R
+            A[3:, :3] = _sym_skew(p) * R
+            S = np.array((A * sympy.Matrix(S.tolist()).T).T.tolist(), dtype=object)
+        return poe_jacobian(S, q)
+    dh = data["dh"]
+    tab = np.array([[_sym(x) for x in r] for r in dh["rows"]], dtype=object)
+    n = len(tab)
+    types = dh.get("joint_types", "R" * n).upper()
+    if dh.get("units", "rad") == "deg":
+        tab[:, 1] = tab[:, 1] * sympy.pi / 180
+        tab[:, 3] = tab[:, 3] * sympy.pi / 180
+    return dh_jacobian(tab, q, types, dh.get("convention", "standard"))
+
+
+def _tidy(e):
+    """``e`` expanded with sin² + cos² = 1 applied (:func:`screwsym.trig.reduce_trig`): a canonical form."""
+    from .trig import reduce_trig
+
+    return reduce_trig(e)
+
+
+def _sym_exp(S, t):
+    import sympy
+
+    w, v = sympy.Matrix(list(S[:3])), sympy.Matrix(list(S[3:]))
+    if all(x == 0 for x in w):
+        return sympy.eye(3), v * t
+    K = _sym_skew(w)
+    s, c = sympy.sin(t), sympy.cos(t)
+    R = sympy.eye(3) + s * K + (1 - c) * K * K
+    p = (t * sympy.eye(3) + (1 - c) * K + (t - s) * K * K) * v
+    return R, p
+
+
+def _sym_legs(data, act_syms, pas_syms):
+    """Independent loop equations, their Jacobians and the platform twist of a closed loop of legs."""
+    import sympy
+
+    legs, n_act = [], 0
+    for leg in data["leg"]:
+        out = []
+        for j in leg["joints"]:
+            t = j["type"]
+            if t == "spherical":
+                p = _svec(j["point"])
+                for ax in np.eye(3, dtype=int):
+                    w = np.array([sympy.Integer(int(x)) for x in ax], dtype=object)
+                    out.append((np.concatenate([w, _scross(p, w)]), sympy.Integer(0), False))
+                continue
+            home = _sym(j["home"]) if "home" in j else sympy.Integer(0)
+            act = bool(j.get("actuated", False))
+            out.append((_sym_row(t, j), home, act))
+            n_act += act
+        legs.append(out)
+    # variables in LegMechanism's order: actuated joints, then passive ones, each in file order
+    ia, ip, var = 0, 0, {}
+    for i, leg in enumerate(legs):
+        for k, (_, _, act) in enumerate(leg):
+            if act:
+                var[(i, k)] = act_syms[ia]
+                ia += 1
+    for i, leg in enumerate(legs):
+        for k, (_, _, act) in enumerate(leg):
+            if not act:
+                var[(i, k)] = pas_syms[ip]
+                ip += 1
+    M = sympy.eye(4)
+    if "platform" in data and "home" in data["platform"]:
+        M = sympy.Matrix([[_sym(x) for x in r] for r in data["platform"]["home"]])
+    MR, Mp = M[:3, :3], M[:3, 3]
+    poses, cols = [], []
+    for i, leg in enumerate(legs):
+        R, p = sympy.eye(3), sympy.zeros(3, 1)
+        c = {}
+        for k, (S, home, _) in enumerate(leg):
+            w = R * sympy.Matrix(list(S[:3]))
+            c[var[(i, k)]] = [_tidy(e) for e in list(w) + list(p.cross(w) + R * sympy.Matrix(list(S[3:])))]
+            Rk, pk = _sym_exp(S, var[(i, k)] - home)
+            p = R * pk + p
+            R = R * Rk
+        poses.append((R * MR, R * Mp + p))
+        cols.append(c)
+    R0, p0 = poses[0]
+    eta = []
+    for Ri, pi in poses[1:]:
+        RD = Ri * R0.T
+        pD = pi - RD * p0
+        eta += [(RD[2, 1] - RD[1, 2]) / 2, (RD[0, 2] - RD[2, 0]) / 2, (RD[1, 0] - RD[0, 1]) / 2] + list(pD)
+    # at a closed configuration (D = I) dη along a joint of leg i is its space screw V, along
+    # one of leg 1 it is −V (the loop-closure screw equations)
+    allv = list(act_syms) + list(pas_syms)
+    nv = len(allv)
+    Jeta = sympy.zeros(6 * (len(legs) - 1), nv)
+    for i in range(1, len(legs)):
+        for v, V in cols[i].items():
+            Jeta[6 * (i - 1) : 6 * i, allv.index(v)] += sympy.Matrix(V)
+        for v, V in cols[0].items():
+            Jeta[6 * (i - 1) : 6 * i, allv.index(v)] -= sympy.Matrix(V)
+    keep = [r for r in range(Jeta.rows) if any(sympy.expand(Jeta[r, c]) != 0 for c in range(nv))]
+    if len(keep) != len(pas_syms):
+        raise InputError(
+            f"leg: a symbolic closed loop needs as many non-trivial loop equations as passive joints "
+            f"({len(keep)} equations for {len(pas_syms)} passive joints): loops whose equations are redundant "
+            "other than by identically zero rows (e.g. planar ones) are not derived symbolically"
+        )
+    Jeta = Jeta.extract(keep, list(range(nv)))
+    E = sympy.Matrix([eta[r] for r in keep])
+    Jpw = sympy.zeros(3, nv)
+    Jpv = sympy.zeros(3, nv)
+    for v, V in cols[0].items():
+        j = allv.index(v)
+        Jpw[:, j] = sympy.Matrix(V[:3])
+        Jpv[:, j] = sympy.Matrix(V[3:])
+    n = len(act_syms)
+    return E, Jeta[:, :n], Jeta[:, n:], Jpw, Jpv, tuple(eta)
+
+
+def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, parameters=None) -> SymbolicMechanism:
+    """A mechanism file's data read symbolically (see :class:`SymbolicMechanism`).
+
+    The file is first read numerically (every check of :func:`mechanism_from_data` applies);
+    then the Jacobian is built again with each parameter a real SymPy symbol and every number
+    exact (a decimal ``0.4`` becomes ``2/5``).
+
+    Raises:
+        InputError: as :func:`mechanism_from_data`; a URDF or a JSON Jacobian (no symbolic form).
+    """
+    import sympy
+
+    numeric = mechanism_from_data(data, name, source, parameters=parameters)
+    if isinstance(numeric, FixedJacobian):
+        raise InputError(f"{source}: a Jacobian file has fixed numbers; nothing to derive symbolically")
+    values = parse_parameters(data, parameters)
+    syms = {k: sympy.Symbol(k, real=True) for k in values}
+    token = _PARAMS.set(syms)
+    try:
+        n = numeric.n_inputs
+        q = sympy.symbols(f"q1:{n + 1}", real=True)
+        if numeric.n_passive:
+            m = numeric.n_passive
+            phi = sympy.symbols(f"phi1:{m + 1}", real=True)
+            E, Ea, Ep, Jpw, Jpv, loops = _sym_legs(data, q, phi)
+            adj, det = Ep.adjugate().applyfunc(_tidy), _tidy(Ep.det())
+            X = adj * Ea / det
+            re = (Jpw[:, :n] - Jpw[:, n:] * X).applyfunc(_tidy)
+            du = (Jpv[:, :n] - Jpv[:, n:] * X).applyfunc(_tidy)
+            J = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
+            constraints = tuple(E)
+        else:
+            phi, Ea, Ep, constraints, loops = (), None, None, None, None
+            J = _sym_serial(data, q)
+    finally:
+        _PARAMS.reset(token)
+    return SymbolicMechanism(
+        name=numeric.name,
+        description=numeric.description,
+        parameters=tuple(syms.values()),
+        defaults=dict(values),
+        actuated=tuple(q),
+        passive=tuple(phi),
+        jacobian=J,
+        constraints=constraints,
+        loop_equations=loops,
+        J_eta_actuated=Ea,
+        J_eta_passive=Ep,
+        default_configuration=tuple(float(x) for x in numeric.default_configuration),
+        numeric=numeric,
+        data=data,
+        source=source,
+    )
+
+
+def load_symbolic(path, *, parameters=None) -> SymbolicMechanism:
+    """A ``.toml``/``.json`` mechanism file read symbolically (:func:`symbolic_from_data`)."""
+    p = Path(path)
+    if p.suffix.lower() == ".urdf":
+        raise InputError(f"{p}: a URDF has no [parameters]; symbolic derivation reads .toml and .json files")
+    data = parse_text(_read_text(p), "toml" if p.suffix.lower() == ".toml" else "json", str(p))
+    return symbolic_from_data(data, p.stem, p.name, parameters=parameters)

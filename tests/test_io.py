@@ -278,7 +278,7 @@ def test_scara_generic_ranks_and_regular_pose(capsys):
         (
             '[[joint]]\ntype = "revolute"\naxis = ["1", 0, 0]\npoint = [0, 0, 0]\n',
             KindError,
-            r"joint\[0\].axis\[0\]: expected a number, got a string",
+            r"joint\[0\].axis\[0\]: expected a number or a parameter name, got a string",
         ),
         (
             '[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 0]\nname = 3\n',
@@ -296,7 +296,7 @@ def test_scara_generic_ranks_and_regular_pose(capsys):
             "too large",
         ),
         ('[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 1e400]\n', InputError, "finite"),
-        ("[parameters]\na = 1\n", InputError, "parameters: named parameters are not supported"),
+        ('[parameters]\nq1 = 1\n[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 0]\n', InputError, "reserved"),
         (
             'configuration = [1, 2]\n[dh]\nrows = [[0, 0, 0, 0], [1, 0, 0, 0]]\nconvention = "craig"\n',
             InputError,
