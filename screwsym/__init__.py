@@ -11,5 +11,21 @@ from . import dual, errors, jacobians, screws, se3  # noqa: E402
 from .dual import Dual  # noqa: E402
 from .errors import ScrewsymError  # noqa: E402
 from .principal import Analysis, analyze  # noqa: E402
+from .derive import Derivation, cardan_roots, derive, pitch_formula, principal_pitch_pencil  # noqa: E402
 
-__all__ = ["Dual", "analyze", "Analysis", "ScrewsymError", "dual", "errors", "jacobians", "screws", "se3"]
+__all__ = [
+    "Dual",
+    "analyze",
+    "Analysis",
+    "ScrewsymError",
+    "derive",
+    "Derivation",
+    "cardan_roots",
+    "pitch_formula",
+    "principal_pitch_pencil",
+    "dual",
+    "errors",
+    "jacobians",
+    "screws",
+    "se3",
+]

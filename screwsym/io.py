@@ -778,6 +778,9 @@ class SymbolicMechanism:
             actuated joints, in file order); ``passive``: ``phi1 … phim`` of a closed loop.
         jacobian: the dual Jacobian (3, n) in (actuated, passive, parameters); for a closed loop
             the equivalent Jacobian of eq. (16), ``X = adj(Jηφ) Jηθ / det Jηφ``.
+        numerator, denominator: ``jacobian = numerator / denominator`` with a polynomial
+            numerator (``det Jηφ`` and ``det Jηφ · Jpθ − Jpφ adj(Jηφ) Jηθ`` for a closed loop;
+            the Jacobian and 1 for a serial chain), both in :func:`screwsym.trig.reduce_trig` form.
         constraints, J_eta_actuated, J_eta_passive: a closed loop's independent loop equations
             η and their Jacobians at closed configurations (``None`` for a serial chain);
             ``loop_equations`` all 6 (L − 1) components ``(½ vee(R_D − R_Dᵀ), p_D)``, zero when
@@ -797,6 +800,8 @@ class SymbolicMechanism:
     actuated: tuple
     passive: tuple
     jacobian: Dual
+    numerator: Dual
+    denominator: object
     constraints: tuple | None
     loop_equations: tuple | None
     J_eta_actuated: object
@@ -1038,10 +1043,15 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
             re = (Jpw[:, :n] - Jpw[:, n:] * X).applyfunc(_tidy)
             du = (Jpv[:, :n] - Jpv[:, n:] * X).applyfunc(_tidy)
             J = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
+            AE = adj * Ea
+            nre = (det * Jpw[:, :n] - Jpw[:, n:] * AE).applyfunc(_tidy)
+            ndu = (det * Jpv[:, :n] - Jpv[:, n:] * AE).applyfunc(_tidy)
+            num = Dual(np.array(nre.tolist(), dtype=object), np.array(ndu.tolist(), dtype=object))
             constraints = tuple(E)
         else:
             phi, Ea, Ep, constraints, loops = (), None, None, None, None
-            J = _sym_serial(data, q)
+            J = _sym_serial(data, q).map(_tidy)
+            num, det = J, sympy.Integer(1)
     finally:
         _PARAMS.reset(token)
     return SymbolicMechanism(
@@ -1052,6 +1062,8 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
         actuated=tuple(q),
         passive=tuple(phi),
         jacobian=J,
+        numerator=num,
+        denominator=det,
         constraints=constraints,
         loop_equations=loops,
         J_eta_actuated=Ea,

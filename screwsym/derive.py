@@ -1,0 +1,393 @@
+"""Symbolic derivations for your own mechanism: the dual characteristic polynomial, Cardan's
+roots, the pitch formula, eigenvectors, the h-basis pencil and the singularity conditions.
+
+:func:`derive` takes a symbolic dual Jacobian (a :class:`~screwsym.dual.Dual` of shape
+(3, n), or a (6, n) array with rows [ω; v]), a mechanism file with ``[parameters]``
+(:func:`screwsym.io.load_symbolic`), or a built-in SymPy closed loop, and returns a frozen
+:class:`Derivation`. Everything is a SymPy expression in the joint variables and the
+parameters, in a canonical form (:func:`screwsym.trig.reduce_trig`: ``cos²x = 1 − sin²x``),
+collected by λ (or h) and factored where that is cheap.
+
+The library functions behind it are public: :func:`cardan_roots` (the trigonometric roots of
+a real cubic, one uniform formula for k = 0, 1, 2), :func:`pitch_formula`
+(``h(λ) = −p0(λ) / (2λ p'(λ))``, MATH.md section 3) and :func:`principal_pitch_pencil`
+(``det(g0 − 2h g)``, MATH.md section 4).
+
+For a closed loop (eq. 16) ``Ĵ = N / det Jηφ`` with a polynomial numerator N; the metric,
+polynomial, roots and pencil are derived for N (``ĝ_N = det(Jηφ)² ĝ``): the eigenvalues of ĝ
+are those of ĝ_N divided by ``det(Jηφ)²`` (:attr:`Derivation.scale`), while the pitches, the
+eigenvectors and the roots of the pencil are the same.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import sympy
+
+from .dual import Dual, charpoly
+from .errors import InputError, ShapeError
+from .trig import reduce_trig
+
+__all__ = [
+    "CardanRoots",
+    "Derivation",
+    "LAMBDA",
+    "PITCH",
+    "cardan_roots",
+    "derive",
+    "pitch_formula",
+    "principal_pitch_pencil",
+]
+
+LAMBDA = sympy.Symbol("lambda", real=True)
+"""The eigenvalue symbol λ."""
+PITCH = sympy.Symbol("h", real=True)
+"""The pitch symbol h of the pencil."""
+
+#: Expressions up to this many operations are factored (and the factored form kept if smaller).
+FACTOR_LIMIT = 600
+
+
+def tidy(e, collect_by: Iterable = ()):
+    """``e`` in canonical trigonometric form, factored when cheap, else collected by ``collect_by``."""
+    e = reduce_trig(e)
+    if e.is_number:
+        return e
+    ops = sympy.count_ops(e)
+    if ops <= FACTOR_LIMIT:
+        f = sympy.factor(e)
+        if sympy.count_ops(f) <= ops:
+            return f
+    syms = [s for s in collect_by if e.has(s)]
+    return sympy.collect(e, syms) if syms else e
+
+
+def _poly_in(expr, var, collect_by=()) -> sympy.Expr:
+    """``expr`` as ``Σ c_k var^k`` with each c_k tidied (an unevaluated-looking sum in decreasing powers)."""
+    P = sympy.Poly(sympy.expand(expr), var)
+    terms = [tidy(c, collect_by) * var**k for (k,), c in P.terms()]
+    return sympy.Add(*terms)
+
+
+@dataclass(frozen=True)
+class CardanRoots:
+    """The roots of a real cubic ``λ³ − a1 λ² + a2 λ − a3`` (after division by the leading coefficient).
+
+    With ``λ = a1/3 + μ`` it is ``μ³ − P μ − Q`` (``P = a1²/3 − a2``, ``Q = 2a1³/27 − a1a2/3 + a3``);
+    ``μ = 2√(P/3) cos φ`` turns it into ``2 (P/3)^{3/2} cos 3φ − Q``, so
+
+        ``λ_k = a1/3 + 2√(P/3) cos(ψ/3 − 2πk/3)``, k = 0, 1, 2, ``ψ = acos(3√3 Q / (2 P^{3/2}))``,
+
+    decreasing in k whenever the three roots are real (P ≥ 0, |cos ψ| ≤ 1: always for the
+    eigenvalues of a real symmetric matrix).
+
+    Attributes:
+        a1, a2, a3: the invariants; P, Q, cos_psi: as above.
+        roots: ``(λ0, λ1, λ2)`` as SymPy expressions in the coefficients.
+        form: the same three roots in the symbols ``a_1, P, ψ`` (for display).
+        symbols: ``(a_1, P, ψ)`` of ``form``.
+    """
+
+    a1: sympy.Expr
+    a2: sympy.Expr
+    a3: sympy.Expr
+    P: sympy.Expr
+    Q: sympy.Expr
+    cos_psi: sympy.Expr
+    roots: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
+    form: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
+    symbols: tuple[sympy.Symbol, sympy.Symbol, sympy.Symbol]
+
+    def __iter__(self):
+        return iter(self.roots)
+
+    def __getitem__(self, k):
+        return self.roots[k]
+
+    def __len__(self) -> int:
+        return 3
+
+
+def _trig_roots(shift, P, psi):
+    return tuple(shift + 2 * sympy.sqrt(P / 3) * sympy.cos(psi / 3 - 2 * sympy.pi * k / 3) for k in range(3))
+
+
+def cardan_roots(p, lam: sympy.Symbol = LAMBDA, *, collect_by: Iterable = ()) -> CardanRoots:
+    """Cardan's (Viète's) trigonometric roots of the cubic ``p`` in ``lam`` (see :class:`CardanRoots`).
+
+    Raises:
+        InputError: ``p`` is not a polynomial of degree 3 in ``lam``.
+    """
+    try:
+        poly = sympy.Poly(sympy.expand(p), lam)
+    except sympy.PolynomialError as exc:
+        raise InputError(f"p: expected a polynomial in {lam}, got {p} ({exc})") from None
+    if poly.degree() != 3:
+        raise InputError(f"p: expected a cubic in {lam}, got degree {poly.degree()}")
+    a, b, c, d = (poly.coeff_monomial(lam**k) for k in (3, 2, 1, 0))
+    a1, a2, a3 = tidy(-b / a, collect_by), tidy(c / a, collect_by), tidy(-d / a, collect_by)
+    P = tidy(a1**2 / 3 - a2, collect_by)
+    Q = tidy(2 * a1**3 / 27 - a1 * a2 / 3 + a3, collect_by)
+    cos_psi = 3 * sympy.sqrt(3) * Q / (2 * P ** sympy.Rational(3, 2))
+    roots = _trig_roots(a1 / 3, P, sympy.acos(cos_psi))
+    s_a1, s_P, s_psi = sympy.Symbol("a_1", real=True), sympy.Symbol("P", nonnegative=True), sympy.Symbol("psi")
+    form = _trig_roots(s_a1 / 3, s_P, s_psi)
+    return CardanRoots(a1, a2, a3, P, Q, cos_psi, roots, form, (s_a1, s_P, s_psi))
+
+
+def pitch_formula(p, p0, lam: sympy.Symbol = LAMBDA) -> sympy.Expr:
+    """``h(λ) = −p0(λ) / (2λ p'(λ))``: the pitch of the principal twist of a simple root λ.
+
+    From ``λ0 = −p0(λ)/p'(λ)`` (the dual part of a simple root of ``p + ε p0``) and
+    ``h = λ0 / (2λ)`` (MATH.md section 3).
+    """
+    return -p0 / (2 * lam * sympy.diff(p, lam))
+
+
+def _dual_jacobian(J) -> Dual:
+    if isinstance(J, Dual):
+        if J.ndim != 2 or J.shape[0] != 3:
+            raise ShapeError(f"J: expected a dual (3, n) Jacobian, got shape {J.shape}")
+        return J.to("sympy") if J.kind != "sympy" else J
+    if isinstance(J, sympy.MatrixBase):
+        J = np.array(J.tolist(), dtype=object)
+    a = np.array(J, dtype=object)
+    if a.ndim != 2 or a.shape[0] != 6 or a.shape[1] < 1:
+        raise ShapeError(f"J: expected a (6, n) array with rows [ω; v] or a dual (3, n) Jacobian, got {a.shape}")
+    for x in a.ravel():
+        if isinstance(x, str | bytes):
+            raise InputError("J: strings are not accepted (nothing is parsed); give SymPy expressions or numbers")
+    a = np.vectorize(lambda x: sympy.nsimplify(x, rational=True) if isinstance(x, float) else sympy.sympify(x))(a)
+    return Dual(a[:3].astype(object), a[3:].astype(object))
+
+
+def _metric(N: Dual):
+    Jw = sympy.Matrix(N.re.tolist())
+    Jv = sympy.Matrix(N.du.tolist())
+    g = (Jw.T * Jw).applyfunc(reduce_trig)
+    g0 = (Jw.T * Jv + Jv.T * Jw).applyfunc(reduce_trig)
+    return g, g0
+
+
+def principal_pitch_pencil(J, h: sympy.Symbol = PITCH, *, collect_by: Iterable = ()) -> sympy.Expr:
+    """``det(g0 − 2h g)`` of a symbolic Jacobian, collected by h: its roots are the principal pitches.
+
+    Args:
+        J: a dual (3, n) Jacobian or a (6, n) array [ω; v] (SymPy entries or numbers).
+        h: the pitch symbol.
+    """
+    g, g0 = _metric(_dual_jacobian(J))
+    return _pencil(g, g0, h, collect_by)
+
+
+def _pencil(g, g0, h, collect_by):
+    return _poly_in(reduce_trig((g0 - 2 * h * g).det(method="berkowitz")), h, collect_by)
+
+
+@dataclass(frozen=True)
+class Derivation:
+    """The symbolic results for one mechanism (see :func:`derive`).
+
+    Attributes:
+        name: the mechanism's name.
+        variables: joint-value symbols (actuated), ``passive`` a closed loop's passive ones.
+        parameters: the parameter symbols; ``defaults`` their values (``{name: float}``).
+        jacobian: the dual Jacobian Ĵ (3, n); ``numerator``, ``denominator``: Ĵ = N / den
+            (den = det Jηφ for a closed loop, 1 otherwise).
+        g, g0: the metric ``ĝ_N = g + ε g0`` of the numerator N (``= ĝ`` for a serial chain).
+        scale: ``den²``: eigenvalues of ĝ are those of ĝ_N divided by it.
+        charpoly: ``(p, p0)``, real and dual parts of ``det(λ̂ I − ĝ_N)``, collected by λ.
+        invariants: ``((Re â_k, Du â_k), …)`` for k = 1..n, ``p̂ = Σ (−1)^k â_k λ̂^(n−k)``.
+        generic_rank: the largest k with ``Re â_k`` not identically zero (rank of Jω).
+        cardan: for n ≥ 3 the :class:`CardanRoots` of the residual cubic ``λ³ − â1λ² + â2λ − â3``
+            (the non-zero eigenvalues); ``None`` otherwise.
+        roots: the real roots of p, decreasing (n = 1: â1; n = 2: ``â1/2 ± √(â1²/4 − â2)``;
+            n ≥ 3: Cardan's three, then n − 3 zeros).
+        pitch: ``h(λ) = −p0/(2λp')`` (:func:`pitch_formula`).
+        eigenvectors: ``adj(λI − g)`` (n ≤ 3): every non-zero column at a simple root λ is
+            its eigenvector; ``None`` for n > 3.
+        pencil: ``det(g0 − 2h g)`` collected by h (n ≤ 3; ``None`` otherwise).
+        loss: ``{description: expression}``: each condition holds where the expression vanishes.
+        gain: ``det Jηφ`` for a closed loop (``None`` for a serial chain).
+        lam, h: the symbols λ and h.
+        seconds: the time :func:`derive` took.
+    """
+
+    name: str
+    variables: tuple
+    passive: tuple
+    parameters: tuple
+    defaults: dict
+    jacobian: Dual
+    numerator: Dual
+    denominator: sympy.Expr
+    g: sympy.Matrix
+    g0: sympy.Matrix
+    scale: sympy.Expr
+    charpoly: tuple[sympy.Expr, sympy.Expr]
+    invariants: tuple
+    generic_rank: int
+    cardan: CardanRoots | None
+    roots: tuple
+    pitch: sympy.Expr
+    eigenvectors: sympy.Matrix | None
+    pencil: sympy.Expr | None
+    loss: dict
+    gain: sympy.Expr | None
+    lam: sympy.Symbol = LAMBDA
+    h: sympy.Symbol = PITCH
+    seconds: float = field(default=0.0, compare=False)
+    source: object = field(default=None, repr=False, compare=False)
+
+    @property
+    def n(self) -> int:
+        return self.jacobian.shape[-1]
+
+
+def _from_input(J_or_mechanism, parameters):
+    """``(name, N, den, variables, passive, params, defaults, gain, source)`` of any accepted input."""
+    from .io import SymbolicMechanism, load_symbolic
+    from .mechanisms.closed_loop import ClosedLoopMechanism
+
+    x = J_or_mechanism
+    if isinstance(x, str | Path):
+        if isinstance(x, str) and not Path(x).suffix:
+            from .mechanisms import NAMES, get
+
+            if x in NAMES:
+                return _from_input(get(x), parameters)
+        x = load_symbolic(x, parameters=parameters)
+    if isinstance(x, SymbolicMechanism):
+        gain = reduce_trig(x.denominator) if x.is_closed_loop else None
+        return (
+            x.name,
+            x.numerator,
+            x.denominator,
+            x.actuated,
+            x.passive,
+            x.parameters,
+            dict(x.defaults),
+            gain,
+            x,
+        )
+    if isinstance(x, ClosedLoopMechanism):
+        Eth, Eph = x.constraint_jacobians()
+        Jw, Jv = x.twist_jacobians()
+        n = x.n_actuated
+        adj, det = Eph.adjugate(), Eph.det()
+        AE = adj * Eth
+        re = det * Jw[:, :n] - Jw[:, n:] * AE
+        du = det * Jv[:, :n] - Jv[:, n:] * AE
+        N = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
+        return x.name, N, det, x.actuated, x.passive, (), {}, det, x
+    if hasattr(x, "home_screws") and hasattr(x, "n_joints"):  # a numeric SerialChain
+        from .jacobians import dh_jacobian, poe_jacobian
+
+        q = sympy.symbols(f"q1:{x.n_joints + 1}", real=True)
+
+        def exact(a):
+            return np.vectorize(lambda v: sympy.Rational(repr(float(v))), otypes=[object])(np.asarray(a, float))
+
+        if x.home_screws is not None:
+            J = poe_jacobian(exact(x.home_screws), q)
+        else:
+            J = dh_jacobian(exact(x.dh), q, x.joint_types, x.dh_convention)
+        return x.name, J.map(reduce_trig), sympy.Integer(1), q, (), (), {}, None, x
+    J = _dual_jacobian(x)
+    params = tuple(sorted(parameters or (), key=sympy.default_sort_key))
+    for p in params:
+        if not isinstance(p, sympy.Symbol):
+            raise InputError(f"parameters: expected SymPy symbols, got {p!r}")
+    free = set().union(*(sympy.sympify(e).free_symbols for e in list(J.re.ravel()) + list(J.du.ravel())))
+    variables = tuple(sorted(free - set(params), key=sympy.default_sort_key))
+    return "jacobian", J.map(reduce_trig), sympy.Integer(1), variables, (), params, {}, None, x
+
+
+def derive(J_or_mechanism, *, parameters=None) -> Derivation:
+    """Derive the closed-form screw-theory results of a mechanism or a symbolic Jacobian.
+
+    Args:
+        J_or_mechanism: a symbolic dual Jacobian (3, n) or (6, n) array [ω; v]; a
+            :class:`~screwsym.io.SymbolicMechanism` or the path of a ``.toml``/``.json``
+            mechanism file (its ``[parameters]`` become symbols); a built-in mechanism name or
+            object (a serial chain, or a SymPy closed loop such as ``"3rps"``).
+        parameters: for a Jacobian, the symbols that are parameters (the other free symbols
+            are joint variables; the results are collected by the parameters); for a file,
+            ``{name: value}`` overriding its defaults (the numbers substituted in numeric use).
+
+    Returns:
+        A frozen :class:`Derivation`.
+
+    Raises:
+        InputError, ShapeError: an input that is not one of the above.
+    """
+    t0 = time.perf_counter()
+    name, N, den, variables, passive, params, defaults, gain, src = _from_input(
+        J_or_mechanism, parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None
+    )
+    n = N.shape[-1]
+    lam, h = LAMBDA, PITCH
+    g, g0 = _metric(N)
+    cp = charpoly(Dual(np.array(g.tolist(), dtype=object), np.array(g0.tolist(), dtype=object)))
+    coeffs = [(reduce_trig(sympy.sympify(c.re)), reduce_trig(sympy.sympify(c.du))) for c in cp.coeffs]
+    invariants = tuple(
+        (tidy((-1) ** k * re, params), tidy((-1) ** k * du, params)) for k, (re, du) in enumerate(coeffs) if k
+    )
+    p = sympy.Add(*[tidy(re, params) * lam ** (n - k) for k, (re, _) in enumerate(coeffs)])
+    p0 = sympy.Add(*[tidy(du, params) * lam ** (n - k) for k, (_, du) in enumerate(coeffs)])
+    rank = max([k for k, (re, _) in enumerate(coeffs) if k and re != 0], default=0)
+    cardan = None
+    if n == 1:
+        roots = (invariants[0][0],)
+    elif n == 2:
+        a1, a2 = invariants[0][0], invariants[1][0]
+        disc = tidy(a1**2 / 4 - a2, params)
+        roots = (a1 / 2 + sympy.sqrt(disc), a1 / 2 - sympy.sqrt(disc))
+    else:
+        a1, a2, a3 = (invariants[k][0] for k in range(3))
+        cardan = cardan_roots(lam**3 - a1 * lam**2 + a2 * lam - a3, lam, collect_by=params)
+        roots = tuple(cardan.roots) + (sympy.Integer(0),) * (n - 3)
+    pitch = pitch_formula(p, p0, lam)
+    eigvec = pencil = None
+    if n <= 3:
+        adj = (lam * sympy.eye(n) - g).adjugate()
+        eigvec = adj.applyfunc(lambda e: _poly_in(reduce_trig(e), lam, params))
+        pencil = _pencil(g, g0, h, params)
+    loss = {}
+    if rank >= 1:
+        loss[f"a rotational DOF is lost: Re a{rank} = 0"] = invariants[rank - 1][0]
+    if rank >= 2:
+        loss[f"two rotational DOF are lost: Re a{rank} = Re a{rank - 1} = 0"] = invariants[rank - 2][0]
+    if n <= 6:
+        M = sympy.Matrix(np.concatenate([N.re, N.du]).tolist())
+        loss["a DOF is lost (rank of [Jw; Jv] < n): det(J^T J) = 0"] = tidy((M.T * M).det(method="berkowitz"), params)
+    return Derivation(
+        name=name,
+        variables=tuple(variables),
+        passive=tuple(passive),
+        parameters=tuple(params),
+        defaults=defaults,
+        jacobian=N if den == 1 else N * (1 / den),
+        numerator=N,
+        denominator=den,
+        g=g,
+        g0=g0,
+        scale=den**2,
+        charpoly=(p, p0),
+        invariants=invariants,
+        generic_rank=rank,
+        cardan=cardan,
+        roots=roots,
+        pitch=pitch,
+        eigenvectors=eigvec,
+        pencil=pencil,
+        loss=loss,
+        gain=None if gain is None else tidy(gain, params),
+        seconds=time.perf_counter() - t0,
+        source=src,
+    )
