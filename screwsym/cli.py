@@ -8,6 +8,10 @@
                            a LaTeX report (tables in the paper's layout, figures)
 ``screwsym singularities NAME|FILE [--config ...] [--sweep I LO HI N ...] [--plot PNG]``
                            loss and gain singularities at a configuration, or a sweep
+``screwsym derive FILE [--latex out.tex [--pdf]] [--param NAME=VALUE ...]``
+                           the symbolic derivation of a mechanism file (parameters as symbols)
+``screwsym generate FILE -o my_kernels.py [--param NAME=VALUE ...]``
+                           a NumPy kernel module for that mechanism (jacobian, omega_basis, h_basis)
 
 They print a table, or JSON with ``--json`` (never NaN: ``null``, or ``"inf"``/``"-inf"``).
 Errors are one line on stderr and exit status 2; nothing from an input file is evaluated as
@@ -162,7 +166,83 @@ def _parser():
     rp.add_argument("--pdf", action="store_true", help="also compile it with pdflatex")
     _add_config(rp)
     rp.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+    dv = sub.add_parser("derive", help="derive the closed forms of a mechanism file with [parameters] symbolically")
+    dv.add_argument("file", help="a .toml/.json mechanism file")
+    dv.add_argument("--latex", help="write the derivation as a LaTeX document to this .tex file")
+    dv.add_argument("--pdf", action="store_true", help="with --latex: also compile it with pdflatex")
+    gn = sub.add_parser("generate", help="write a NumPy kernel module for a mechanism file")
+    gn.add_argument("file", help="a .toml/.json mechanism file")
+    gn.add_argument("-o", "--output", required=True, help="the .py module to write")
+    for p in (dv, gn):
+        p.add_argument(
+            "--param", action="append", default=[], metavar="NAME=VALUE", help="override a parameter's default value"
+        )
     return ap
+
+
+def _params(items) -> dict:
+    """``--param NAME=VALUE`` options as ``{name: float}`` (names checked against the file by the loader)."""
+    out = {}
+    for it in items:
+        name, sep, value = it.partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError(f"--param: expected NAME=VALUE, got {it!r}")
+        try:
+            v = float(value)
+        except ValueError:
+            raise InputError(f"--param {name}: expected a number, got {value.strip()!r}") from None
+        if not math.isfinite(v):
+            raise InputError(f"--param {name}: expected a finite number, got {value.strip()!r}")
+        if name in out:
+            raise InputError(f"--param {name}: given twice")
+        out[name] = v
+    return out
+
+
+def _derive(args) -> int:
+    from .derive import derive, latex_document
+    from .io import load_symbolic
+
+    if args.pdf and not args.latex:
+        raise InputError("--pdf: applies to --latex")
+    out = _output_path("--latex", args.latex) if args.latex else None
+    mech = load_symbolic(args.file, parameters=_params(args.param))
+    d = derive(mech)
+    p, p0 = d.charpoly
+    print(f"{d.name}: n = {d.n}, joint variables {', '.join(map(str, d.variables + d.passive))}")
+    print(f"parameters: {', '.join(f'{k} = {v:g}' for k, v in d.defaults.items()) or 'none'}")
+    print(f"p(lambda)  = {p}")
+    print(f"p0(lambda) = {p0}")
+    print(f"derived in {d.seconds:.2f} s")
+    if out is not None:
+        try:
+            out.write_text(latex_document(d, source=Path(args.file).name), encoding="utf-8")
+        except OSError as exc:
+            raise InputError(f"--latex: cannot write {args.latex!r} ({exc.strerror or exc})") from None
+        print(out)
+        if args.pdf:
+            from .latex import compile_pdf
+
+            try:
+                print(compile_pdf(out))
+            except RuntimeError as exc:
+                raise InputError(_one_line(exc)) from None
+    return 0
+
+
+def _generate(args) -> int:
+    from .generate import write_kernel_module
+
+    out = _output_path("-o", args.output)
+    if out.suffix != ".py":
+        raise InputError(f"-o: expected a .py file, got {out.name!r}")
+    try:
+        write_kernel_module(out, args.file, parameters=_params(args.param))
+    except OSError as exc:
+        raise InputError(f"-o: cannot write {args.output!r} ({exc.strerror or exc})") from None
+    print(out)
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -197,6 +277,10 @@ def _main(argv) -> int:
             return _singularities(args)
         if args.cmd == "report":
             return _report(args)
+        if args.cmd == "derive":
+            return _derive(args)
+        if args.cmd == "generate":
+            return _generate(args)
         return _analyze(args)
     except ScrewsymError as exc:
         print(f"screwsym: error: {_one_line(exc)}", file=sys.stderr)

@@ -208,6 +208,7 @@ class Derivation:
             (the non-zero eigenvalues); ``None`` otherwise.
         roots: the real roots of p, decreasing (n = 1: â1; n = 2: ``â1/2 ± √(â1²/4 − â2)``;
             n ≥ 3: Cardan's three, then n − 3 zeros).
+        roots_form: the same in the symbols ``a_1, a_2`` (n ≤ 2) or ``a_1, P, ψ`` (Cardan), for display.
         pitch: ``h(λ) = −p0/(2λp')`` (:func:`pitch_formula`).
         eigenvectors: ``adj(λI − g)`` (n ≤ 3): every non-zero column at a simple root λ is
             its eigenvector; ``None`` for n > 3.
@@ -234,6 +235,7 @@ class Derivation:
     generic_rank: int
     cardan: CardanRoots | None
     roots: tuple
+    roots_form: tuple
     pitch: sympy.Expr
     eigenvectors: sympy.Matrix | None
     pencil: sympy.Expr | None
@@ -328,7 +330,8 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
     """
     t0 = time.perf_counter()
     name, N, den, variables, passive, params, defaults, gain, src = _from_input(
-        J_or_mechanism, parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None
+        J_or_mechanism,
+        parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None,
     )
     n = N.shape[-1]
     lam, h = LAMBDA, PITCH
@@ -342,16 +345,19 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
     p0 = sympy.Add(*[tidy(du, params) * lam ** (n - k) for k, (_, du) in enumerate(coeffs)])
     rank = max([k for k, (re, _) in enumerate(coeffs) if k and re != 0], default=0)
     cardan = None
+    s1, s2 = sympy.Symbol("a_1", real=True), sympy.Symbol("a_2", real=True)
     if n == 1:
-        roots = (invariants[0][0],)
+        roots, form = (invariants[0][0],), (s1,)
     elif n == 2:
         a1, a2 = invariants[0][0], invariants[1][0]
         disc = tidy(a1**2 / 4 - a2, params)
         roots = (a1 / 2 + sympy.sqrt(disc), a1 / 2 - sympy.sqrt(disc))
+        form = (s1 / 2 + sympy.sqrt(s1**2 / 4 - s2), s1 / 2 - sympy.sqrt(s1**2 / 4 - s2))
     else:
         a1, a2, a3 = (invariants[k][0] for k in range(3))
         cardan = cardan_roots(lam**3 - a1 * lam**2 + a2 * lam - a3, lam, collect_by=params)
         roots = tuple(cardan.roots) + (sympy.Integer(0),) * (n - 3)
+        form = tuple(cardan.form) + (sympy.Integer(0),) * (n - 3)
     pitch = pitch_formula(p, p0, lam)
     eigvec = pencil = None
     if n <= 3:
@@ -383,6 +389,7 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         generic_rank=rank,
         cardan=cardan,
         roots=roots,
+        roots_form=form,
         pitch=pitch,
         eigenvectors=eigvec,
         pencil=pencil,
@@ -391,3 +398,191 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         seconds=time.perf_counter() - t0,
         source=src,
     )
+
+
+# --------------------------------------------------------------------------- the LaTeX document
+
+
+def _L(e) -> str:
+    return sympy.latex(e)
+
+
+def _breakable(e, width: int = 90):
+    """``e`` for display: as it is when every term fits a line, else expanded into terms that do."""
+    e = sympy.sympify(e)
+    if len(_L(e)) <= width or all(len(_L(t)) <= width for t in sympy.Add.make_args(e)):
+        return e
+    if e.is_Mul and sum(1 for a in e.args if a.is_Add) == 1:
+        return e  # a coefficient times one sum: equation_lines breaks inside the sum
+    return sympy.expand(e)
+
+
+def _eq(lhs: str, rhs, label: str, *, var=None, note: str = "", before: str = "", max_lines: int = 40) -> dict:
+    from .latex import equation_lines, polynomial_lines
+
+    if var is not None and sympy.sympify(rhs).has(var):
+        lines = polynomial_lines(lhs, rhs, var, width=90)
+        if len(lines) > max_lines:
+            lines = lines[:max_lines] + [r"&\quad + \dots \text{ (%d more lines)}" % (len(lines) - max_lines)]
+    else:
+        lines = equation_lines(lhs, rhs if isinstance(rhs, str) else _breakable(rhs), width=90, max_lines=max_lines)
+    return {"lines": lines, "label": label, "note": note, "text_before": before}
+
+
+def _group(items: list[tuple[str, object]], label: str, before: str = "", max_lines: int = 40) -> dict:
+    """Several short equations in one align (one number), each broken as needed."""
+    from .latex import equation_lines
+
+    lines: list[str] = []
+    for lhs, rhs in items:
+        lines += equation_lines(lhs, _breakable(rhs), width=90, max_lines=max_lines)
+    return {"lines": lines, "label": label, "note": "", "text_before": before}
+
+
+def latex_document(d: Derivation, *, source: str = "") -> str:
+    """The derivation ``d`` as a LaTeX document in the style of the built-in derivation documents.
+
+    Every displayed formula is a field of ``d`` (nothing is typed in); expressions longer than
+    40 lines are cut with a note of how many lines were left out.
+    """
+    from .latex import render_latex
+
+    lam, h, n = d.lam, d.h, d.n
+    closed = d.denominator != 1
+    var_tex = ", ".join(f"${_L(v)}$" for v in d.variables + d.passive)
+    par_tex = ", ".join(f"${_L(sympy.Symbol(k))} = {float(v):g}$" for k, v in d.defaults.items()) or "none"
+    if not d.defaults and d.parameters:
+        par_tex = ", ".join(f"${_L(p)}$" for p in d.parameters)
+    N = d.numerator
+    jw = [(rf"(J_\omega)_{{{i + 1}{j + 1}}}", N.re[i, j]) for j in range(n) for i in range(3)]
+    jv = [(rf"(J_v)_{{{i + 1}{j + 1}}}", N.du[i, j]) for j in range(n) for i in range(3)]
+    setting = [
+        _group(jw, "eq:Jw", before="The rotational part of the Jacobian" + (" numerator $N$:" if closed else ":")),
+        _group(jv, "eq:Jv", before="Its translational part:"),
+    ]
+    if closed:
+        setting.append(
+            _eq(
+                r"\det J_{\eta\varphi}",
+                d.denominator,
+                "eq:detJ",
+                before="The Jacobian is $\\hat J = N / \\det J_{\\eta\\varphi}$ (eq. 16 with the adjugate), with",
+            )
+        )
+    g_items = [(f"g_{{{i + 1}{j + 1}}}", d.g[i, j]) for i in range(n) for j in range(i, n)]
+    g0_items = [(f"g_{{0,{i + 1}{j + 1}}}", d.g0[i, j]) for i in range(n) for j in range(i, n)]
+    metric = [
+        _group(g_items, "eq:g", before="$g = J_\\omega^T J_\\omega$ (upper triangle):"),
+        _group(g0_items, "eq:g0", before="$g_0 = J_\\omega^T J_v + J_v^T J_\\omega$:"),
+    ]
+    p, p0 = d.charpoly
+    poly = [
+        _eq(r"p(\lambda)", p, "eq:p", var=lam),
+        _eq(r"p_0(\lambda)", p0, "eq:p0", var=lam),
+    ]
+    poly += [
+        _group([(rf"\operatorname{{Re}}\hat a_{{{k + 1}}}", a[0])], f"eq:a{k + 1}", max_lines=20)
+        for k, a in enumerate(d.invariants)
+    ]
+    roots = []
+    if d.cardan is not None:
+        c = d.cardan
+        a1, P, psi = c.symbols
+        roots.append(
+            _group(
+                [(rf"\lambda_{{{k}}}", c.form[k]) for k in range(3)],
+                "eq:cardan",
+                before="Cardan's trigonometric roots, one formula for $k = 0, 1, 2$, decreasing in $k$ "
+                "(the three roots are real):",
+            )
+        )
+        roots.append(_group([("a_1", c.a1), ("P", c.P), ("Q", c.Q)], "eq:PQ", before="with"))
+        Qs = sympy.Symbol("Q", real=True)
+        roots.append(_eq(r"\cos\psi", c.cos_psi.subs({c.Q: Qs, c.P: P}, simultaneous=True), "eq:psi"))
+    else:
+        roots.append(
+            _group(
+                [(rf"\lambda_{{{k}}}", r) for k, r in enumerate(d.roots_form)],
+                "eq:roots",
+                before="The roots, decreasing, in the invariants $\\hat a_k$ above:",
+            )
+        )
+    if closed:
+        roots[-1]["note"] = "These are the eigenvalues of $\\hat g_N = (\\det J_{\\eta\\varphi})^2\\hat g$."
+    pf = sympy.Function("p")(lam), sympy.Function("p_0")(lam)
+    pitch = [
+        _eq(
+            "h(\\lambda)",
+            pitch_formula(pf[0], pf[1], lam),
+            "eq:h",
+            note="At a simple root; $h = \\lambda_0/(2\\lambda)$.",
+        ),
+        _eq(r"p'(\lambda)", sympy.diff(p, lam), "eq:dp", var=lam),
+    ]
+    sections = [
+        {
+            "title": "The mechanism and its Jacobian",
+            "text": f"Joint variables {var_tex}; parameters {par_tex}.",
+            "equations": setting,
+        },
+        {"title": "The dual metric", "text": "", "equations": metric},
+        {
+            "title": "The dual characteristic polynomial",
+            "text": "Real part $p$ and dual part $p_0$ of $\\det(\\hat\\lambda I - \\hat g)$, and the invariants "
+            "$\\hat a_k$ ($\\hat p = \\sum_k (-1)^k \\hat a_k \\hat\\lambda^{n-k}$):",
+            "equations": poly,
+        },
+        {"title": "The eigenvalues", "text": "", "equations": roots},
+        {"title": "The pitch formula", "text": "", "equations": pitch},
+    ]
+    if d.eigenvectors is not None:
+        col = [(rf"\theta_{{{i + 1}}}(\lambda)", d.eigenvectors[i, n - 1]) for i in range(n)]
+        sections.append(
+            {
+                "title": "Eigenvectors",
+                "text": "The last column of $\\operatorname{adj}(\\lambda I - g)$, an eigenvector at a simple root "
+                "where it is not zero (any non-zero column is):",
+                "equations": [_group(col, "eq:theta")],
+            }
+        )
+    if d.pencil is not None:
+        text = (
+            "The principal pitches are the roots of:"
+            if d.pencil != 0
+            else (
+                "The pencil vanishes identically (a singular pencil: $g$ and $g_0$ share a null vector, a pure "
+                "translation of infinite pitch); the finite pitches come from the range of $g$."
+            )
+        )
+        sections.append(
+            {
+                "title": "The h-basis pencil",
+                "text": text,
+                "equations": [_eq(r"\det(g_0 - 2hg)", d.pencil, "eq:pencil", var=h)] if d.pencil != 0 else [],
+            }
+        )
+    sing = [_group([("0", e)], f"eq:loss{k}", before=_prose(k_text)) for k, (k_text, e) in enumerate(d.loss.items())]
+    if d.gain is not None:
+        sing.append(
+            _group(
+                [("0", d.gain)],
+                "eq:gain",
+                before="Gain (the passive joints move with the inputs locked): $\\det J_{\\eta\\varphi} = 0$, with",
+            )
+        )
+    sections.append({"title": "Singularity conditions", "text": "", "equations": sing})
+    doc = {
+        "title": f"Principal twists of {d.name}",
+        "source": source or "screwsym.derive",
+        "summary": f"Derived by screwsym.derive ({d.seconds:.1f} s). Every formula below is a field of the derivation.",
+        "sections": sections,
+        "notes": [],
+    }
+    return render_latex("derivation.tex.jinja", doc=doc)
+
+
+def _prose(text: str) -> str:
+    """A loss condition's description with its invariant in math."""
+    import re
+
+    return re.sub(r"Re a(\d)", r"$\\operatorname{Re}\\hat a_{\1}$", text).replace("det(J^T J)", "$\\det(J^TJ)$") + ":"

@@ -1,0 +1,80 @@
+"""Generate a NumPy kernel module for your own mechanism (``screwsym generate FILE -o my_kernels.py``).
+
+:func:`kernel_module` prints a mechanism's symbolic Jacobian (a mechanism file with
+``[parameters]``, :func:`screwsym.io.load_symbolic`) through the same printer, CSE and
+templates as ``generated/`` (:mod:`screwsym.codegen`, the template ``mechanism.py.jinja``),
+formatted with the pinned ruff: the same input gives the same bytes. The module defines
+``jacobian(q, [phi,] **parameters)`` (``(..., 6, n)``, rows [ω; v]), ``omega_basis`` and
+``h_basis`` (``screwsym_kernels``' result types), batched over the leading axes of every
+argument, and imports NumPy and ``screwsym_kernels`` only.
+
+A closed loop's kernel takes the passive values ``phi`` too (they are not solved in the
+kernel), checks that they close the loops and that Jηφ is regular, and evaluates eq. (16)
+as ``Jpθ − Jpφ adj(Jηφ) Jηθ / det Jηφ``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import sympy
+
+from . import codegen
+from .codegen import Block, print_block, render
+
+__all__ = ["kernel_module", "write_kernel_module"]
+
+
+def _r(name: str) -> sympy.Symbol:
+    return sympy.Symbol(name, real=True)
+
+
+def kernel_module(mech, *, source: str | None = None) -> str:
+    """The text of the kernel module of a :class:`~screwsym.io.SymbolicMechanism` (formatted Python)."""
+    n, m = mech.n_inputs, mech.n_passive
+    ctx = dict(
+        name=mech.name,
+        source=source or mech.source,
+        description=" ".join(mech.description.split()) or f"The mechanism {mech.name}.",
+        n=n,
+        m_passive=m,
+        joint_names=[str(s) for s in mech.actuated],
+        passive_names=[str(s) for s in mech.passive],
+        parameter_names=[str(s) for s in mech.parameters],
+        defaults="{" + ", ".join(f"{k!r}: {float(v)!r}" for k, v in mech.defaults.items()) + "}",
+        parameter_doc=", ".join(f"``{k}`` [{float(v)!r}]" for k, v in mech.defaults.items()) or "none",
+    )
+    if m:
+        loops = tuple((f"_l{k}", e) for k, e in enumerate(mech.loop_equations))
+        ctx["loops"] = print_block(
+            Block("loop equations (1/2 vee(R_D - R_D'), p_D) of every leg after the first", loops, "a")
+        )
+        ctx["n_loops"] = len(loops)
+        Ep = mech.J_eta_passive
+        outs = [(f"_e{i}{j}", Ep[i, j]) for i in range(m) for j in range(m)]
+        outs.append(("_det", mech.denominator))
+        ctx["gain"] = print_block(Block("J_eta_phi (independent rows) and its determinant", tuple(outs), "g"))
+        # J = N / det: the numerator's entries times 1/det
+        rd = _r("_rdet")
+        N = mech.numerator
+        outs = [(f"_J{i}{j}", N.re[i, j] * rd) for i in range(3) for j in range(n)]
+        outs += [(f"_J{i + 3}{j}", N.du[i, j] * rd) for i in range(3) for j in range(n)]
+        title = "eq. (16): J = (det(J_eta_phi) Jp_theta - Jp_phi adj(J_eta_phi) J_eta_theta) / det(J_eta_phi)"
+    else:
+        J = mech.jacobian
+        outs = [(f"_J{i}{j}", J.re[i, j]) for i in range(3) for j in range(n)]
+        outs += [(f"_J{i + 3}{j}", J.du[i, j]) for i in range(3) for j in range(n)]
+        title = "the joint screws at q: columns [w; v] of the space Jacobian"
+    ctx["entries"] = print_block(Block(title, tuple(outs), "j"))
+    return codegen.format_python(render("mechanism.py.jinja", **ctx), name=f"{mech.name} kernels")
+
+
+def write_kernel_module(path, source, *, parameters=None) -> Path:
+    """Read the mechanism file ``source`` symbolically and write its kernel module to ``path``."""
+    from .io import load_symbolic
+
+    mech = load_symbolic(source, parameters=parameters)
+    text = kernel_module(mech, source=Path(source).name)
+    p = Path(path)
+    p.write_bytes(text.encode("utf-8"))
+    return p
