@@ -296,7 +296,11 @@ def test_scara_generic_ranks_and_regular_pose(capsys):
             "too large",
         ),
         ('[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 1e400]\n', InputError, "finite"),
-        ('[parameters]\nq1 = 1\n[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 0]\n', InputError, "reserved"),
+        (
+            '[parameters]\nq1 = 1\n[[joint]]\ntype = "revolute"\naxis = [1, 0, 0]\npoint = [0, 0, 0]\n',
+            InputError,
+            "reserved",
+        ),
         (
             'configuration = [1, 2]\n[dh]\nrows = [[0, 0, 0, 0], [1, 0, 0, 0]]\nconvention = "craig"\n',
             InputError,
