@@ -27,27 +27,42 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import sympy
 
 from .dual import Dual, charpoly
 from .errors import InputError, ShapeError
+from .lazy import sympy
 from .trig import reduce_trig
 
 __all__ = [
     "CardanRoots",
     "Derivation",
-    "LAMBDA",
-    "PITCH",
+    "LAMBDA",  # noqa: F822 (made on first use, module __getattr__)
+    "PITCH",  # noqa: F822
     "cardan_roots",
     "derive",
     "pitch_formula",
     "principal_pitch_pencil",
 ]
 
-LAMBDA = sympy.Symbol("lambda", real=True)
-"""The eigenvalue symbol λ."""
-PITCH = sympy.Symbol("h", real=True)
-"""The pitch symbol h of the pencil."""
+_SYMBOLS = {"LAMBDA": ("lambda", "The eigenvalue symbol λ."), "PITCH": ("h", "The pitch symbol h of the pencil.")}
+
+
+def __getattr__(name):
+    # LAMBDA (λ) and PITCH (h), real symbols, made on first use: importing screwsym needs no SymPy
+    if name in _SYMBOLS:
+        value = sympy.Symbol(_SYMBOLS[name][0], real=True)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def _lam(lam=None):
+    return __getattr__("LAMBDA") if lam is None else lam
+
+
+def _h(h=None):
+    return __getattr__("PITCH") if h is None else h
+
 
 #: Expressions up to this many operations are factored (and the factored form kept if smaller).
 FACTOR_LIMIT = 600
@@ -117,12 +132,13 @@ def _trig_roots(shift, P, psi):
     return tuple(shift + 2 * sympy.sqrt(P / 3) * sympy.cos(psi / 3 - 2 * sympy.pi * k / 3) for k in range(3))
 
 
-def cardan_roots(p, lam: sympy.Symbol = LAMBDA, *, collect_by: Iterable = ()) -> CardanRoots:
+def cardan_roots(p, lam: sympy.Symbol | None = None, *, collect_by: Iterable = ()) -> CardanRoots:
     """Cardan's (Viète's) trigonometric roots of the cubic ``p`` in ``lam`` (see :class:`CardanRoots`).
 
     Raises:
         InputError: ``p`` is not a polynomial of degree 3 in ``lam``.
     """
+    lam = _lam(lam)
     try:
         poly = sympy.Poly(sympy.expand(p), lam)
     except sympy.PolynomialError as exc:
@@ -140,12 +156,13 @@ def cardan_roots(p, lam: sympy.Symbol = LAMBDA, *, collect_by: Iterable = ()) ->
     return CardanRoots(a1, a2, a3, P, Q, cos_psi, roots, form, (s_a1, s_P, s_psi))
 
 
-def pitch_formula(p, p0, lam: sympy.Symbol = LAMBDA) -> sympy.Expr:
+def pitch_formula(p, p0, lam: sympy.Symbol | None = None) -> sympy.Expr:
     """``h(λ) = −p0(λ) / (2λ p'(λ))``: the pitch of the principal twist of a simple root λ.
 
     From ``λ0 = −p0(λ)/p'(λ)`` (the dual part of a simple root of ``p + ε p0``) and
     ``h = λ0 / (2λ)`` (MATH.md section 3).
     """
+    lam = _lam(lam)
     return -p0 / (2 * lam * sympy.diff(p, lam))
 
 
@@ -174,13 +191,14 @@ def _metric(N: Dual):
     return g, g0
 
 
-def principal_pitch_pencil(J, h: sympy.Symbol = PITCH, *, collect_by: Iterable = ()) -> sympy.Expr:
+def principal_pitch_pencil(J, h: sympy.Symbol | None = None, *, collect_by: Iterable = ()) -> sympy.Expr:
     """``det(g0 − 2h g)`` of a symbolic Jacobian, collected by h: its roots are the principal pitches.
 
     Args:
         J: a dual (3, n) Jacobian or a (6, n) array [ω; v] (SymPy entries or numbers).
         h: the pitch symbol.
     """
+    h = _h(h)
     g, g0 = _metric(_dual_jacobian(J))
     return _pencil(g, g0, h, collect_by)
 
@@ -241,8 +259,8 @@ class Derivation:
     pencil: sympy.Expr | None
     loss: dict
     gain: sympy.Expr | None
-    lam: sympy.Symbol = LAMBDA
-    h: sympy.Symbol = PITCH
+    lam: sympy.Symbol | None = None
+    h: sympy.Symbol | None = None
     seconds: float = field(default=0.0, compare=False)
     source: object = field(default=None, repr=False, compare=False)
 
@@ -334,7 +352,7 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None,
     )
     n = N.shape[-1]
-    lam, h = LAMBDA, PITCH
+    lam, h = _lam(), _h()
     g, g0 = _metric(N)
     cp = charpoly(Dual(np.array(g.tolist(), dtype=object), np.array(g0.tolist(), dtype=object)))
     coeffs = [(reduce_trig(sympy.sympify(c.re)), reduce_trig(sympy.sympify(c.du))) for c in cp.coeffs]
@@ -395,6 +413,8 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         pencil=pencil,
         loss=loss,
         gain=None if gain is None else tidy(gain, params),
+        lam=lam,
+        h=h,
         seconds=time.perf_counter() - t0,
         source=src,
     )

@@ -17,10 +17,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import sympy
-
 from . import codegen
 from .codegen import Block, print_block, render
+from .lazy import sympy
 
 __all__ = ["kernel_module", "write_kernel_module"]
 

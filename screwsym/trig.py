@@ -10,7 +10,7 @@ Rational functions are reduced in numerator and denominator.
 
 from __future__ import annotations
 
-import sympy
+from .lazy import sympy
 
 __all__ = ["reduce_trig", "trig_generators"]
 
