@@ -46,10 +46,10 @@ def test_long_formulas_are_broken_across_lines():
         for block in re.findall(r"\\begin\{align\}(.*?)\\end\{align\}", body, flags=re.S):
             for line in block.strip().splitlines():
                 assert len(line) < 700, (tex.name, line[:80])
-    # the 3-RPS gain condition is long: it takes many lines, one equation number
+    # the 3-RPS gain condition is long even collected by the leg lengths: several lines, one number
     gain = (GENERATED / "latex" / "singularities.tex").read_text()
     block = gain.split(r"\label{eq:s-rps-gain}")[0].rsplit(r"\begin{align}", 1)[1]
-    assert block.count(r"\nonumber") > 10
+    assert block.count(r"\nonumber") > 4
 
 
 def test_equation_lines_on_a_long_sum():
