@@ -446,7 +446,7 @@ def _eq(lhs: str, rhs, label: str, *, var=None, note: str = "", before: str = ""
             lines = lines[:max_lines] + [r"&\quad + \dots \text{ (%d more lines)}" % (len(lines) - max_lines)]
     else:
         lines = equation_lines(lhs, rhs if isinstance(rhs, str) else _breakable(rhs), width=90, max_lines=max_lines)
-    return {"lines": lines, "label": label, "note": note, "text_before": before}
+    return {"lines": lines, "label": label, "note": note, "text_before": before, "paper": ""}
 
 
 def _group(items: list[tuple[str, object]], label: str, before: str = "", max_lines: int = 40) -> dict:
@@ -456,7 +456,7 @@ def _group(items: list[tuple[str, object]], label: str, before: str = "", max_li
     lines: list[str] = []
     for lhs, rhs in items:
         lines += equation_lines(lhs, _breakable(rhs), width=90, max_lines=max_lines)
-    return {"lines": lines, "label": label, "note": "", "text_before": before}
+    return {"lines": lines, "label": label, "note": "", "text_before": before, "paper": ""}
 
 
 def latex_document(d: Derivation, *, source: str = "") -> str:
