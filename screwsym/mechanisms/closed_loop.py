@@ -20,7 +20,11 @@ from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
 from .base import check_configuration, estimate_generic_ranks
 
-__all__ = ["ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
+__all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
+
+# below this many points a batch is evaluated point by point (the scalar lambdified function):
+# one vectorised evaluation has a fixed cost of ~100 NumPy calls, about eight scalar ones
+_SCALAR_BATCH = 6
 
 
 def twist_from_point_velocities(P: Sequence, dP: Sequence):
@@ -70,6 +74,28 @@ class PassiveSolution:
     phi: np.ndarray
     iterations: int
     residual: float
+
+
+@dataclass(frozen=True)
+class BatchSolution:
+    """Passive solves of a batch (:meth:`ClosedLoopMechanism.solve_passive_batch`).
+
+    Attributes:
+        phi: (N, m) the solutions where ``converged``, the last iterate elsewhere.
+        converged: (N,) the residual reached the tolerance.
+        iterations: (N,) Newton steps taken (for a failed solve: until it was stopped).
+        residual: (N,) the last residual norm.
+        reason: (N,) int8: 0 converged, 1 step limit, 2 Jηφ singular, 3 non-finite, 4 stalled.
+        blocks: ``(Jηθ, Jηφ, Jω, Jv)`` at the solutions, (N, ...) arrays, NaN where not converged
+            (Jω, Jv over all variables, θ then φ).
+    """
+
+    phi: np.ndarray
+    converged: np.ndarray
+    iterations: np.ndarray
+    residual: np.ndarray
+    reason: np.ndarray
+    blocks: tuple
 
 
 @dataclass(eq=False)
@@ -217,6 +243,146 @@ class ClosedLoopMechanism:
         if kind == "mpmath":
             return tuple(mpmath.matrix(m) for m in (eta, Jeth, Jeph, Jw, Jv))
         return tuple(np.array(m, dtype=float) for m in (eta, Jeth, Jeph, Jw, Jv))
+
+    def _numeric_batched(self):
+        """The same lambdified expressions (same CSE) as one flat list of entries, which
+        broadcast over NumPy arrays (constant entries come back as scalars)."""
+        key = ("num", "batched")
+        if key not in self._cache:
+            Jeth, Jeph = self.constraint_jacobians()
+            Jw, Jv = self.twist_jacobians()
+            mats = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
+            flat = [e for M in mats for e in M]
+            shapes = [M.shape for M in mats]
+            f = sympy.lambdify(self.variables, flat, modules="numpy", cse=True)
+            self._cache[key] = (f, shapes)
+        return self._cache[key]
+
+    def evaluate_batch(self, theta, phi) -> tuple[np.ndarray, ...]:
+        """``(η, Jηθ, Jηφ, Jω, Jv)`` at N configurations at once.
+
+        Args:
+            theta: (N, n) actuated values.
+            phi: (N, m) passive values.
+
+        Returns:
+            Arrays (N, m), (N, m, n), (N, m, m), (N, 3, n + m), (N, 3, n + m) (Jω, Jv over all
+            variables, θ then φ). Entries agree with the per-point evaluation to round-off
+            (NumPy's vectorised ``power`` may differ from the scalar one in the last bit).
+        """
+        theta = np.asarray(theta, dtype=float).reshape(-1, self.n_actuated)
+        phi = np.asarray(phi, dtype=float).reshape(-1, self.n_passive)
+        N = len(theta)
+        f, shapes = self._numeric_batched()
+        sizes = [a * b for a, b in shapes]
+        out = np.empty((N, sum(sizes)))
+        X = np.concatenate([theta, phi], axis=1)
+        if N <= _SCALAR_BATCH:
+            g = self._numeric("float")
+            for k in range(N):
+                vals = g(*[float(x) for x in X[k]])
+                out[k] = np.concatenate([np.asarray(v, dtype=float).reshape(-1) for v in vals])
+        else:
+            with np.errstate(all="ignore"):
+                vals = f(*X.T)
+            for j, v in enumerate(vals):
+                out[:, j] = v
+        res, a = [], 0
+        for (r, c), sz in zip(shapes, sizes, strict=True):
+            res.append(out[:, a : a + sz].reshape(N, r, c))
+            a += sz
+        res[0] = res[0][:, :, 0]
+        return tuple(res)
+
+    def solve_passive_batch(
+        self,
+        theta,
+        phi0,
+        *,
+        tol: float = 1e-13,
+        max_iter: int = 60,
+        stall: int | None = None,
+    ) -> BatchSolution:
+        """:meth:`solve_passive` (float) for N configurations at once: batched Newton steps.
+
+        Each point follows the per-point iteration (same residual test, same singularity test
+        ``cond(Jηφ) > 1e14``, same damping of steps to 0.5 rad, same limit ``max_iter``), with
+        every active point's η and Jηφ evaluated in one vectorised call and the steps by
+        ``np.linalg.solve`` on the stack; converged and failed points leave the batch.
+
+        Args:
+            theta: (N, n) actuated values.
+            phi0: (N, m) starts (or (m,) for all).
+            tol: residual tolerance.
+            max_iter: the step limit.
+            stall: also stop a point whose residual has not reached a new minimum for this
+                many steps (None: off, the per-point behaviour).
+        """
+        theta = np.asarray(theta, dtype=float).reshape(-1, self.n_actuated)
+        N, m = len(theta), self.n_passive
+        phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
+        n = self.n_actuated
+        nq = n + m
+        converged = np.zeros(N, dtype=bool)
+        iterations = np.zeros(N, dtype=int)
+        residual = np.full(N, np.inf)
+        reason = np.ones(N, dtype=np.int8)
+        blocks = (
+            np.full((N, m, n), np.nan),
+            np.full((N, m, m), np.nan),
+            np.full((N, 3, nq), np.nan),
+            np.full((N, 3, nq), np.nan),
+        )
+        best = np.full(N, np.inf)
+        since = np.zeros(N, dtype=int)
+        active = np.arange(N)
+        for it in range(1, max_iter + 1):
+            if not len(active):
+                break
+            eta, Jeth, Jeph, Jw, Jv = self.evaluate_batch(theta[active], phi[active])
+            res = np.linalg.norm(eta, axis=1)
+            residual[active] = res
+            iterations[active] = it - 1
+            done = res <= tol
+            if done.any():
+                idx = active[done]
+                converged[idx] = True
+                reason[idx] = 0
+                for dst, src in zip(blocks, (Jeth, Jeph, Jw, Jv), strict=True):
+                    dst[idx] = src[done]
+            keep = ~done
+            finite = np.isfinite(Jeph).all(axis=(1, 2)) & np.isfinite(eta).all(axis=1)
+            reason[active[keep & ~finite]] = 3
+            keep &= finite
+            if keep.any():
+                with np.errstate(all="ignore"):
+                    cond = np.linalg.cond(Jeph[keep])
+                sing = np.zeros(len(active), dtype=bool)
+                sing[np.flatnonzero(keep)[cond > 1e14]] = True
+                reason[active[sing]] = 2
+                keep &= ~sing
+            if stall is not None:
+                better = res < best[active]
+                best[active] = np.where(better, res, best[active])
+                since[active] = np.where(better, 0, since[active] + 1)
+                st = keep & (since[active] >= stall)
+                reason[active[st]] = 4
+                keep &= ~st
+            if not keep.any():
+                active = active[:0]
+                break
+            A, b = Jeph[keep], eta[keep]
+            step = np.linalg.solve(A, b[..., None])[..., 0]
+            big = np.abs(step).max(axis=1)
+            damp = big > 0.5
+            step[damp] *= (0.5 / big[damp])[:, None]
+            new = phi[active[keep]] - step
+            ok = np.isfinite(new).all(axis=1)
+            phi[active[keep]] = new
+            iterations[active[keep]] = it
+            reason[active[keep][~ok]] = 3
+            active = active[keep][ok]
+        return BatchSolution(phi, converged, iterations, residual, reason, blocks)
 
     # -- passive solve --------------------------------------------------------
     def solve_passive(

@@ -204,6 +204,219 @@ def _svals(a):
     return np.linalg.svd(a, compute_uv=False)
 
 
+# --------------------------------------------------------------------------- continuation
+
+
+@dataclass
+class _State:
+    """The continuation's shared state: the per-point arrays and the fill's bookkeeping."""
+
+    shape: tuple
+    config_at: object
+    Jw: np.ndarray
+    Jv: np.ndarray
+    ref: np.ndarray
+    gain_measure: np.ndarray
+    assembled: np.ndarray
+    bar: object
+    phis: dict = field(default_factory=dict)
+    failed_edges: list = field(default_factory=list)
+
+
+def _store(state: _State, pos, Jeth, Jeph, Jwt, Jwp, Jvt, Jvp) -> None:
+    """Eq. (16) and the measures at one assembled point (the per-point path)."""
+    state.gain_measure[pos] = _gain_measure(Jeph)
+    try:
+        X = np.linalg.solve(Jeph, Jeth)
+        state.Jw[pos] = Jwt - Jwp @ X
+        state.Jv[pos] = Jvt - Jvp @ X
+        state.ref[pos] = (
+            max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
+            max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
+        )
+    except np.linalg.LinAlgError:
+        pass
+
+
+def _store_batch(state: _State, positions: list, n: int, Jeth, Jeph, Jw, Jv) -> None:
+    """Eq. (16) and the measures at assembled points, from the blocks of their last Newton
+    evaluation (the same expressions :meth:`jacobian_blocks` evaluates)."""
+    if not positions:
+        return
+    sel = tuple(np.array(positions).T)
+    Jwt, Jwp, Jvt, Jvp = Jw[:, :, :n], Jw[:, :, n:], Jv[:, :, :n], Jv[:, :, n:]
+    rows = np.prod(np.linalg.norm(Jeph, axis=-1), axis=-1)
+    with np.errstate(all="ignore"):
+        g = np.where(rows > 0, np.linalg.det(Jeph) / np.where(rows > 0, rows, 1.0), 0.0)
+    state.gain_measure[sel] = g
+    try:
+        X = np.linalg.solve(Jeph, Jeth)
+    except np.linalg.LinAlgError:  # an exactly singular Jηφ among them: point by point
+        for k, pos in enumerate(positions):
+            try:
+                X1 = np.linalg.solve(Jeph[k], Jeth[k])
+            except np.linalg.LinAlgError:
+                continue
+            state.Jw[pos] = Jwt[k] - Jwp[k] @ X1
+            state.Jv[pos] = Jvt[k] - Jvp[k] @ X1
+            state.ref[pos] = (
+                max(np.abs(Jwt[k]).max(), np.abs(Jwp[k] @ X1).max()),
+                max(np.abs(Jvt[k]).max(), np.abs(Jvp[k] @ X1).max()),
+            )
+        return
+    WX, VX = Jwp @ X, Jvp @ X
+    state.Jw[sel] = Jwt - WX
+    state.Jv[sel] = Jvt - VX
+    state.ref[sel] = np.stack(
+        [
+            np.maximum(np.abs(Jwt).max(axis=(1, 2)), np.abs(WX).max(axis=(1, 2))),
+            np.maximum(np.abs(Jvt).max(axis=(1, 2)), np.abs(VX).max(axis=(1, 2))),
+        ],
+        axis=-1,
+    )
+
+
+def _queue_neighbours(state: _State, pos, phi, queued: set, attempts: dict, out: list) -> None:
+    """Queue the unassembled neighbours of a solved point, starting from its solution."""
+    shape = state.shape
+    for k in range(len(shape)):
+        for step in (-1, 1):
+            nb = list(pos)
+            nb[k] += step
+            nb = tuple(nb)
+            # a point that failed from one neighbour is tried again from another (3 at most)
+            if 0 <= nb[k] < shape[k] and not state.assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
+                queued.add(nb)
+                out.append((nb, phi, pos))
+
+
+def _continue_pointwise(mech, seed, state: _State) -> None:
+    """The flood fill, one ``solve_passive`` per point (a FIFO queue)."""
+    queue = [(seed, None, None)]
+    queued = {seed}
+    attempts: dict = {}
+    head = 0
+    while head < len(queue):
+        pos, start, origin = queue[head]
+        head += 1
+        queued.discard(pos)
+        attempts[pos] = attempts.get(pos, 0) + 1
+        if attempts[pos] == 1:
+            state.bar.update()
+        q = state.config_at(pos)
+        try:
+            sol = mech.solve_passive(list(q), start)
+        except (ConvergenceError, SingularConfigurationError):
+            if origin is not None:
+                state.failed_edges.append((origin, pos, start))
+            continue
+        state.phis[pos] = np.asarray(sol.phi, dtype=float)
+        _store(state, pos, *mech.jacobian_blocks(list(q), sol.phi))
+        state.assembled[pos] = True
+        _queue_neighbours(state, pos, sol.phi, queued, attempts, queue)
+
+
+def _continue_batched(mech, seed, state: _State, *, stall=None) -> None:
+    """The same flood fill by fronts: every item the previous front queued is solved in one
+    batch (their starts are fixed when they are queued), then the front is replayed in queue
+    order (assembled flags, attempts, the next front), exactly as the FIFO queue would."""
+    n = mech.n_inputs
+    guess = (
+        np.asarray([float(x) for x in mech.default_passive_guess], dtype=float) if mech.default_passive_guess else None
+    )
+    front = [(seed, None, None)]
+    queued = {seed}
+    attempts: dict = {}
+    while front:
+        theta = np.array([state.config_at(pos) for pos, _, _ in front])
+        starts = [guess if start is None else start for _, start, _ in front]
+        if any(s is None for s in starts):
+            raise InputError("phi0: this mechanism has no default start; give phi0")
+        sol = mech.solve_passive_batch(theta, np.array(starts, dtype=float), stall=stall)
+        good = np.flatnonzero(sol.converged)
+        _store_batch(state, [front[k][0] for k in good], n, *(b[good] for b in sol.blocks))
+        nxt: list = []
+        for k, (pos, start, origin) in enumerate(front):
+            queued.discard(pos)
+            attempts[pos] = attempts.get(pos, 0) + 1
+            if attempts[pos] == 1:
+                state.bar.update()
+            if not sol.converged[k]:
+                if origin is not None:
+                    state.failed_edges.append((origin, pos, start))
+                continue
+            phi = sol.phi[k].copy()
+            state.phis[pos] = phi
+            state.assembled[pos] = True
+            _queue_neighbours(state, pos, phi, queued, attempts, nxt)
+        front = nxt
+
+
+def _sheet_jumps(state: _State) -> None:
+    """Neighbours on different sheets of the branch (the passive solution jumps between them)
+    straddle a fold too: add the segments between them, from each side towards the other."""
+    phis, shape = state.phis, state.shape
+    steps = [
+        np.abs(phis[a] - phis[b]).max()
+        for a in phis
+        for k in range(len(shape))
+        if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
+    ]
+    if steps:
+        typical = float(np.median(steps))
+        for a in phis:
+            for k in range(len(shape)):
+                b = tuple(a[j] + (j == k) for j in range(len(shape)))
+                if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
+                    state.failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
+
+
+def _bisect_pointwise(mech, edges, state: _State, refine: int, idx, out: list, *, stall=None) -> None:
+    """Where the branch ends on each segment: bisection, continuing from the last solved point
+    (a fold of the branch is a gain singularity: |det Jηφ| → 0 there); rows go to ``out``."""
+    for origin, target, phi0 in edges:
+        q0, q1 = state.config_at(origin), state.config_at(target)
+        lo, hi, phi_lo = 0.0, 1.0, np.asarray(phi0)
+        for _ in range(refine):
+            mid = 0.5 * (lo + hi)
+            try:
+                phi_lo = mech.solve_passive(list(q0 + mid * (q1 - q0)), phi_lo).phi
+                lo = mid
+            except (ConvergenceError, SingularConfigurationError):
+                hi = mid
+        if lo == 1.0:
+            continue  # reached the neighbour: no end of the branch on this segment
+        qb = q0 + lo * (q1 - q0)
+        _, Jeph, *_ = mech.jacobian_blocks(list(qb), phi_lo)
+        out.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
+
+
+def _bisect_batched(mech, edges, state: _State, refine: int, idx, out: list, *, stall=None) -> None:
+    """:func:`_bisect_pointwise` over all segments at once: one batched solve per halving."""
+    if not edges:
+        return
+    q0 = np.array([state.config_at(e[0]) for e in edges])
+    q1 = np.array([state.config_at(e[1]) for e in edges])
+    phi_lo = np.array([np.asarray(e[2], dtype=float) for e in edges])
+    lo, hi = np.zeros(len(edges)), np.ones(len(edges))
+    for _ in range(refine):
+        mid = 0.5 * (lo + hi)
+        sol = mech.solve_passive_batch(q0 + mid[:, None] * (q1 - q0), phi_lo, stall=stall)
+        ok = sol.converged
+        phi_lo[ok] = sol.phi[ok]
+        lo = np.where(ok, mid, lo)
+        hi = np.where(ok, hi, mid)
+    keep = lo != 1.0
+    if not keep.any():
+        return
+    qb = q0[keep] + lo[keep][:, None] * (q1[keep] - q0[keep])
+    _, _, Jeph, _, _ = mech.evaluate_batch(qb, phi_lo[keep])
+    rows = np.prod(np.linalg.norm(Jeph, axis=-1), axis=-1)
+    with np.errstate(all="ignore"):
+        g = np.where(rows > 0, np.linalg.det(Jeph) / np.where(rows > 0, rows, 1.0), 0.0)
+    out.extend([qb[k, i] for i in idx] + [float(g[k])] for k in range(len(qb)))
+
+
 def sweep(
     mech,
     variables: dict[int, np.ndarray] | list[tuple[int, np.ndarray]],
@@ -214,6 +427,8 @@ def sweep(
     expected=None,
     refine: int = 14,
     max_boundary: int = 2000,
+    method: str = "auto",
+    stall: int | None = None,
 ) -> SweepResult:
     """Classify a grid of configurations of a mechanism.
 
@@ -227,11 +442,22 @@ def sweep(
         refine: bisection steps locating where the assembly branch ends between an
             assembled grid point and a neighbour it cannot reach (0: off); the results are
             :attr:`SweepResult.boundary`, with det Jηφ there (→ 0 at a fold: a gain singularity).
+        method: closed loops: ``"batched"`` (Newton steps over whole fronts of the grid at once,
+            :meth:`~screwsym.mechanisms.closed_loop.ClosedLoopMechanism.solve_passive_batch`),
+            ``"pointwise"`` (one ``solve_passive`` per point), or ``"auto"``: batched when the
+            mechanism has a batched solve (:class:`ClosedLoopMechanism` does; leg mechanisms do
+            not). Both visit the points in the same order from the same starts.
+        stall: batched only: also stop a Newton solve whose residual has not reached a new
+            minimum for this many steps (None: off; every failing solve runs the step limit, as
+            the per-point one does, so the two methods give the same branch).
 
-    Closed loops are solved point by point with continuation: a flood fill from the grid
-    point nearest ``base``, each Newton solve starting from an assembled neighbour's
-    solution, so the sweep follows the assembly branch of the base configuration; points
-    it cannot reach are left unassembled. Ĵ (eq. 16) and the DOF counts are then computed
+    Closed loops are solved with continuation: a flood fill from the grid point nearest
+    ``base``, each Newton solve starting from an assembled neighbour's solution, so the sweep
+    follows the assembly branch of the base configuration; points it cannot reach are left
+    unassembled (a point that fails is tried again from another assembled neighbour, three
+    times at most). The batched method solves each front of the fill (the points the
+    previous front queued) in one batch, then replays the front in queue order, so it queues
+    the same points from the same starts as the per-point fill. Ĵ (eq. 16) and the DOF counts are then computed
     for the whole grid at once, through the generated kernels (``omega_basis_ndof``).
     """
     from tqdm.auto import tqdm
@@ -242,11 +468,17 @@ def sweep(
     if isinstance(mech, str):
         mech = get(mech)
     items = list(variables.items()) if isinstance(variables, dict) else list(variables)
+    if method not in ("auto", "batched", "pointwise"):
+        raise InputError(f"method: expected 'auto', 'batched' or 'pointwise', got {method!r}")
+    if stall is not None and (isinstance(stall, bool) or not isinstance(stall, int | np.integer) or stall < 1):
+        raise InputError(f"stall: expected a positive integer or None, got {stall!r}")
     if not 1 <= len(items) <= 2:
         raise InputError("variables: sweep one or two variables")
     idx = tuple(int(i) for i, _ in items)
     vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
     serial = not mech.n_passive
+    if method == "batched" and not serial and not hasattr(mech, "solve_passive_batch"):
+        raise InputError(f"method: {getattr(mech, 'name', 'this mechanism')!r} has no batched solve; use 'pointwise'")
     nvar = mech.n_inputs
     for i in idx:
         if not 0 <= i < nvar:
@@ -288,87 +520,20 @@ def sweep(
                 assembled[pos] = True
                 bar.update()
         else:
-            # continuation: flood-fill from the grid point nearest the base configuration, each
-            # Newton solve starting from an assembled neighbour's solution, so that the whole
-            # sweep stays on the assembly branch of the default configuration
+            use_batch = method == "batched" or (method == "auto" and hasattr(mech, "solve_passive_batch"))
+            state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
             seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
-            queue = [(seed, None, None)]
-            queued = {seed}
-            phis: dict = {}
-            attempts: dict = {}
-            failed_edges = []
-            while queue:
-                pos, start, origin = queue.pop(0)
-                queued.discard(pos)
-                attempts[pos] = attempts.get(pos, 0) + 1
-                if attempts[pos] == 1:
-                    bar.update()
-                q = config_at(pos)
-                try:
-                    sol = mech.solve_passive(list(q), start)
-                except (ConvergenceError, SingularConfigurationError):
-                    if origin is not None:
-                        failed_edges.append((origin, pos, start))
-                    continue
-                phis[pos] = np.asarray(sol.phi, dtype=float)
-                Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(q), sol.phi)
-                gain_measure[pos] = _gain_measure(Jeph)
-                assembled[pos] = True
-                try:
-                    X = np.linalg.solve(Jeph, Jeth)
-                    Jw[pos] = Jwt - Jwp @ X
-                    Jv[pos] = Jvt - Jvp @ X
-                    ref[pos] = (
-                        max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
-                        max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
-                    )
-                except np.linalg.LinAlgError:
-                    pass
-                for k in range(len(shape)):
-                    for step in (-1, 1):
-                        nb = list(pos)
-                        nb[k] += step
-                        nb = tuple(nb)
-                        # a point that failed from one neighbour is tried again from another (3 at most)
-                        if 0 <= nb[k] < shape[k] and not assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
-                            queued.add(nb)
-                            queue.append((nb, sol.phi, pos))
-            # where the branch ends between an assembled point and a neighbour it could not reach:
-            # bisect along the segment, continuing from the last solved point (a fold of the
-            # branch is a gain singularity: |det Jηφ| → 0 there)
-            # neighbours on different sheets of the branch (the passive solution jumps between
-            # them) straddle a fold too: continue from each side towards the other
-            steps = [
-                np.abs(phis[a] - phis[b]).max()
-                for a in phis
-                for k in range(len(shape))
-                if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
-            ]
-            if steps:
-                typical = float(np.median(steps))
-                for a in phis:
-                    for k in range(len(shape)):
-                        b = tuple(a[j] + (j == k) for j in range(len(shape)))
-                        if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
-                            failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
+            if use_batch:
+                _continue_batched(mech, seed, state, stall=stall)
+            else:
+                _continue_pointwise(mech, seed, state)
+            _sheet_jumps(state)
             if refine:
-                for origin, target, phi0 in failed_edges[:max_boundary]:
-                    if assembled[target] and target not in phis:
-                        continue
-                    q0, q1 = config_at(origin), config_at(target)
-                    lo, hi, phi_lo = 0.0, 1.0, np.asarray(phi0)
-                    for _ in range(refine):
-                        mid = 0.5 * (lo + hi)
-                        try:
-                            phi_lo = mech.solve_passive(list(q0 + mid * (q1 - q0)), phi_lo).phi
-                            lo = mid
-                        except (ConvergenceError, SingularConfigurationError):
-                            hi = mid
-                    if lo == 1.0:
-                        continue  # reached the neighbour: no end of the branch on this segment
-                    qb = q0 + lo * (q1 - q0)
-                    _, Jeph, *_ = mech.jacobian_blocks(list(qb), phi_lo)
-                    boundary.append([qb[i] for i in idx] + [_gain_measure(Jeph)])
+                edges = [
+                    e for e in state.failed_edges[:max_boundary] if not (assembled[e[1]] and e[1] not in state.phis)
+                ]
+                bisect = _bisect_batched if use_batch else _bisect_pointwise
+                bisect(mech, edges, state, refine, idx, boundary, stall=stall)
             bar.update(total - bar.n)
     except KeyboardInterrupt:
         # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
