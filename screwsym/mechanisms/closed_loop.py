@@ -302,6 +302,7 @@ class ClosedLoopMechanism:
         tol: float = 1e-13,
         max_iter: int = 60,
         stall: int | None = None,
+        backend: str = "auto",
     ) -> BatchSolution:
         """:meth:`solve_passive` (float) for N configurations at once: batched Newton steps.
 
@@ -317,12 +318,40 @@ class ClosedLoopMechanism:
             max_iter: the step limit.
             stall: also stop a point whose residual has not reached a new minimum for this
                 many steps (None: off, the per-point behaviour).
+            backend: ``"numba"`` (η and Jηφ printed from the CSE'd expressions and compiled, the
+                whole iteration in one compiled loop over the batch), ``"numpy"`` (vectorised
+                lambdified evaluation per step, ``np.linalg.solve`` on the stack), or ``"auto"``
+                (numba when installed).
         """
+        if backend not in ("auto", "numba", "numpy"):
+            raise InputError(f"backend: expected 'auto', 'numba' or 'numpy', got {backend!r}")
         theta = np.asarray(theta, dtype=float).reshape(-1, self.n_actuated)
         N, m = len(theta), self.n_passive
         phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
         n = self.n_actuated
         nq = n + m
+        from . import _newton_jit
+
+        if backend == "numba" or (backend == "auto" and _newton_jit.available()):
+            if "newton_jit" not in self._cache:
+                Jeth, Jeph = self.constraint_jacobians()
+                Jw, Jv = self.twist_jacobians()
+                mats = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
+                self._cache["newton_jit"] = _newton_jit.build(self.variables, mats)
+            phi, converged, iterations, residual, reason = self._cache["newton_jit"](
+                np.ascontiguousarray(theta), np.ascontiguousarray(phi), float(tol), int(max_iter), int(stall or 0)
+            )
+            blocks = (
+                np.full((N, m, n), np.nan),
+                np.full((N, m, m), np.nan),
+                np.full((N, 3, nq), np.nan),
+                np.full((N, 3, nq), np.nan),
+            )
+            if converged.any():
+                _, Jeth, Jeph_, Jw, Jv = self.evaluate_batch(theta[converged], phi[converged])
+                for dst, src in zip(blocks, (Jeth, Jeph_, Jw, Jv), strict=True):
+                    dst[converged] = src
+            return BatchSolution(phi, converged, iterations, residual, reason, blocks)
         converged = np.zeros(N, dtype=bool)
         iterations = np.zeros(N, dtype=int)
         residual = np.full(N, np.inf)

@@ -356,19 +356,30 @@ def _sheet_jumps(state: _State) -> None:
     """Neighbours on different sheets of the branch (the passive solution jumps between them)
     straddle a fold too: add the segments between them, from each side towards the other."""
     phis, shape = state.phis, state.shape
-    steps = [
-        np.abs(phis[a] - phis[b]).max()
-        for a in phis
-        for k in range(len(shape))
-        if (b := tuple(a[j] + (j == k) for j in range(len(shape)))) in phis
-    ]
-    if steps:
-        typical = float(np.median(steps))
-        for a in phis:
-            for k in range(len(shape)):
-                b = tuple(a[j] + (j == k) for j in range(len(shape)))
-                if b in phis and np.abs(phis[a] - phis[b]).max() > max(10 * typical, 0.2):
-                    state.failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
+    if not phis:
+        return
+    m = len(next(iter(phis.values())))
+    grid = np.full(shape + (m,), np.nan)
+    for a, phi in phis.items():
+        grid[a] = phi
+    # the largest change of φ to the next point along each axis (NaN where either is missing)
+    jumps = []
+    for k in range(len(shape)):
+        d = np.full(shape, np.nan)
+        lo = tuple(slice(0, -1) if j == k else slice(None) for j in range(len(shape)))
+        hi = tuple(slice(1, None) if j == k else slice(None) for j in range(len(shape)))
+        d[lo] = np.abs(grid[hi] - grid[lo]).max(axis=-1)
+        jumps.append(d)
+    steps = np.concatenate([d[np.isfinite(d)] for d in jumps])
+    if steps.size:
+        limit = max(10 * float(np.median(steps)), 0.2)
+        big = [np.isfinite(d) & (d > limit) for d in jumps]
+        if any(b.any() for b in big):
+            for a in phis:  # in solve order, as the segments were always listed
+                for k in range(len(shape)):
+                    if big[k][a]:
+                        b = tuple(a[j] + (j == k) for j in range(len(shape)))
+                        state.failed_edges += [(a, b, phis[a]), (b, a, phis[b])]
 
 
 def _bisect_pointwise(mech, edges, state: _State, refine: int, idx, out: list, *, stall=None) -> None:
