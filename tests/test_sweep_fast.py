@@ -1,0 +1,176 @@
+"""The batched continuation of closed-loop sweeps against the per-point one (method="pointwise"),
+and the batched passive solve against per-point Newton and an mpmath residual."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+
+from screwsym.errors import ConvergenceError, InputError, SingularConfigurationError
+from screwsym.io import load_mechanism
+from screwsym.mechanisms import _newton_jit, get
+from screwsym.singularities import sweep
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+BACKENDS = ["numpy"] + (["numba"] if _newton_jit.available() else [])
+
+
+def _assert_same(a, b, refine=14):
+    for k in ("assembled", "rotational", "translational", "self_motion", "loss"):
+        assert np.array_equal(getattr(a, k), getattr(b, k)), k
+    g0, g1 = a.gain_measure, b.gain_measure
+    assert np.array_equal(np.isnan(g0), np.isnan(g1))
+    ok = ~np.isnan(g0)
+    assert np.abs(g0[ok] - g1[ok]).max(initial=0) <= 1e-12
+    for m0, m1 in ((a.rotation_measure, b.rotation_measure), (a.translation_measure, b.translation_measure)):
+        assert np.array_equal(np.isnan(m0), np.isnan(m1))
+        assert np.abs(m0[~np.isnan(m0)] - m1[~np.isnan(m1)]).max(initial=0) <= 1e-10
+    # the branch ends: the same segments, located within the bisection's resolution
+    assert a.boundary.shape == b.boundary.shape
+    if a.boundary.size:
+        spacing = max(float(np.diff(v).max()) for v in a.values)
+        assert np.abs(a.boundary[:, :-1] - b.boundary[:, :-1]).max() <= spacing * 2.0**-refine
+        fold_a, fold_b = np.abs(a.boundary[:, -1]) < 0.05, np.abs(b.boundary[:, -1]) < 0.05
+        assert np.array_equal(fold_a, fold_b)
+
+
+def test_3rps_batched_equals_pointwise_across_the_workspace_edge():
+    """A grid over the built-in report's range: the branch ends inside it (folds), points fail
+    and are retried from other neighbours; both methods give the same map and branch ends."""
+    grid = {0: np.linspace(0.3, 1.8, 16), 1: np.linspace(0.3, 1.8, 14)}
+    fast = sweep("3rps", grid, progress=False, method="batched")
+    slow = sweep("3rps", grid, progress=False, method="pointwise")
+    assert not fast.assembled.all() and fast.assembled.sum() > 100 and len(fast.boundary) > 5
+    assert (np.abs(fast.boundary[:, -1]) < 0.05).any()
+    _assert_same(fast, slow)
+    assert not fast.extra["interrupted"] and not slow.extra["interrupted"]
+
+
+def test_3rps_batched_equals_pointwise_on_other_legs_and_base():
+    mech = get("3rps")
+    grid = {2: np.linspace(0.4, 1.7, 11), 0: np.linspace(0.5, 1.5, 9)}
+    base = [1.1, 0.8, 0.9]
+    _assert_same(
+        sweep(mech, grid, base=base, progress=False, method="batched"),
+        sweep(mech, grid, base=base, progress=False, method="pointwise"),
+    )
+
+
+def test_hybrid6_batched_equals_pointwise():
+    mech = get("hybrid6")
+    base = np.asarray(mech.default_configuration, dtype=float)
+    grid = {0: base[0] + np.linspace(-0.6, 0.6, 7), 3: base[3] + np.linspace(-0.8, 0.8, 6)}
+    fast = sweep(mech, grid, progress=False, method="batched")
+    slow = sweep(mech, grid, progress=False, method="pointwise")
+    assert fast.assembled.sum() > 10
+    _assert_same(fast, slow)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("name", ["3rps", "hybrid6"])
+def test_batched_solve_equals_per_point_newton(name, backend):
+    """Each point: converged iff solve_passive succeeds, the same φ, and η(θ, φ) ≈ 0 evaluated
+    independently at 30 digits (mpmath, not the float code under test)."""
+    mech = get(name)
+    rng = np.random.default_rng(3)
+    base = np.asarray(mech.default_configuration, dtype=float)
+    guess = np.asarray(mech.default_passive_guess, dtype=float)
+    theta = base + rng.uniform(-0.7, 0.7, (40, mech.n_inputs))
+    phi0 = guess + rng.uniform(-0.5, 0.5, (40, mech.n_passive))
+    sol = mech.solve_passive_batch(theta, phi0, backend=backend)
+    n_ok = 0
+    for k in range(len(theta)):
+        try:
+            ref = mech.solve_passive(list(theta[k]), phi0[k])
+        except (ConvergenceError, SingularConfigurationError):
+            assert not sol.converged[k], k
+            continue
+        n_ok += 1
+        assert sol.converged[k], k
+        np.testing.assert_allclose(sol.phi[k], ref.phi, rtol=0, atol=1e-12)
+        assert sol.iterations[k] == ref.iterations
+        with mpmath.workdps(30):
+            eta = mech._eval(theta[k], sol.phi[k], "mpmath")[0]
+            assert float(mpmath.norm(eta)) < 1e-12
+        # the blocks at the solution are those of jacobian_blocks
+        Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = mech.jacobian_blocks(list(theta[k]), sol.phi[k])
+        np.testing.assert_allclose(sol.blocks[1][k], Jeph, rtol=1e-12, atol=1e-14)
+        np.testing.assert_allclose(sol.blocks[2][k], np.concatenate([Jwt, Jwp], axis=1), rtol=1e-12, atol=1e-14)
+    assert 5 <= n_ok < len(theta) or name == "hybrid6"
+    assert not sol.converged[sol.reason != 0].any() and sol.converged[sol.reason == 0].all()
+
+
+def test_failing_solves_stop_early_with_stall():
+    mech = get("3rps")
+    g = np.linspace(0.3, 1.8, 6)
+    theta = np.array([[a, b, 0.75] for a in g for b in g])  # partly outside the workspace
+    guess = np.asarray(mech.default_passive_guess, dtype=float)
+    full = mech.solve_passive_batch(theta, guess)
+    out = full.reason == 1  # ran into the step limit
+    assert out.sum() >= 3 and (full.iterations[out] == 60).all()
+    early = mech.solve_passive_batch(theta, guess, stall=5)
+    assert np.array_equal(early.converged[~out], full.converged[~out])
+    assert not early.converged[out].any()
+    stopped = early.iterations[out] < 60
+    assert stopped.mean() > 0.8 and (early.reason[out][stopped] == 4).all()
+    # and the per-point solve fails there too
+    for k in np.flatnonzero(out):
+        with pytest.raises(ConvergenceError):
+            mech.solve_passive(list(theta[k]), guess)
+
+
+def test_stall_keeps_the_map_on_the_report_grid():
+    """The early stop (no new residual minimum in 30 steps) leaves the 3-RPS map unchanged."""
+    grid = {0: np.linspace(0.3, 1.8, 16), 1: np.linspace(0.3, 1.8, 14)}
+    _assert_same(
+        sweep("3rps", grid, progress=False, method="batched", stall=30),
+        sweep("3rps", grid, progress=False, method="batched"),
+    )
+
+
+def test_legs_mechanism_uses_the_per_point_path():
+    legs = load_mechanism(EXAMPLES / "hybrid6.toml")
+    assert not hasattr(legs, "solve_passive_batch")
+    base = np.asarray(legs.default_configuration, dtype=float)
+    res = sweep(legs, {0: base[0] + np.linspace(-0.05, 0.05, 3)}, progress=False)  # auto: per point
+    assert res.assembled.all()
+    with pytest.raises(InputError, match="method"):
+        sweep(legs, {0: base[:1]}, progress=False, method="batched")
+
+
+@pytest.mark.parametrize("kw", [{"method": "fast"}, {"stall": 0}, {"stall": "10"}, {"stall": True}])
+def test_bad_method_or_stall(kw):
+    with pytest.raises(InputError):
+        sweep("3rps", {0: np.linspace(0.9, 1.1, 3)}, progress=False, **kw)
+
+
+def test_bad_backend():
+    mech = get("3rps")
+    with pytest.raises(InputError, match="backend"):
+        mech.solve_passive_batch([[1, 0.7, 0.8]], mech.default_passive_guess, backend="gpu")
+
+
+def test_an_interrupted_batched_sweep_keeps_whole_fronts(monkeypatch):
+    """Ctrl-C in the middle of the batched fill: the fronts solved so far are returned."""
+    mech = get("3rps")
+    real = type(mech).solve_passive_batch
+    calls = {"n": 0}
+
+    def batch(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == 4:
+            raise KeyboardInterrupt
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(type(mech), "solve_passive_batch", batch)
+    grid = {0: np.linspace(0.8, 1.2, 9), 1: np.linspace(0.5, 0.9, 9)}
+    res = sweep(mech, grid, progress=False, method="batched")
+    assert res.extra["interrupted"]
+    # three fronts from the seed: the points within Manhattan distance 2 of it
+    seed = (int(np.argmin(np.abs(grid[0] - 1.0))), int(np.argmin(np.abs(grid[1] - 2 / 3))))
+    d = np.abs(np.arange(9)[:, None] - seed[0]) + np.abs(np.arange(9)[None, :] - seed[1])
+    assert np.array_equal(res.assembled, d <= 2)
+    assert (res.rotational[res.assembled] == 2).all() and (res.rotational[~res.assembled] == -1).all()
