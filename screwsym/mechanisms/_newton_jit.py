@@ -4,13 +4,23 @@ loop equations: the CSE'd η and Jηφ printed as scalar code, one compiled loop
 Used by :meth:`ClosedLoopMechanism.solve_passive_batch` when numba is installed; the same
 iteration as :meth:`ClosedLoopMechanism.solve_passive` (residual test, ``cond(Jηφ) > 1e14``,
 steps damped to 0.5 rad, the step limit), point by point.
+
+The code is written once per set of loop equations into a module file in the cache folder
+(``$SCREWSYM_CACHE_DIR``, else ``$XDG_CACHE_HOME/screwsym`` or ``~/.cache/screwsym``; a
+temporary folder when that is not writable), named by the hash of its text, and compiled with
+``numba.njit(cache=True)``: the compilation (~10 s, most of it numba's ``linalg``) is paid once
+per machine, not once per process.
 """
 
 from __future__ import annotations
 
-import math
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from pathlib import Path
 
-import numpy as np
 import sympy
 from sympy.printing.pycode import PythonCodePrinter
 
@@ -81,78 +91,117 @@ def _source(variables, mats) -> tuple[str, list[float]]:
     return "\n".join(lines) + "\n", pr.exponents
 
 
+_NEWTON = """
+
+@numba.njit(cache=True)
+def newton(theta, phi0, tol, max_iter, stall, P):
+    # P is an argument, not the global: numba would fold a global's exponents into products
+    N, n = theta.shape
+    m = M
+    phi = phi0.copy()
+    converged = np.zeros(N, dtype=np.bool_)
+    iterations = np.zeros(N, dtype=np.int64)
+    residual = np.full(N, np.inf)
+    reason = np.ones(N, dtype=np.int8)
+    q = np.empty(n + m)
+    e = np.empty(m)
+    J = np.empty((m, m))
+    for k in range(N):
+        for j in range(n):
+            q[j] = theta[k, j]
+        for j in range(m):
+            q[n + j] = phi[k, j]
+        best = np.inf
+        since = 0
+        for it in range(1, max_iter + 1):
+            _ev(q, e, J, P)
+            res = math.sqrt((e * e).sum())
+            residual[k] = res
+            iterations[k] = it - 1
+            if res <= tol:
+                converged[k] = True
+                reason[k] = 0
+                break
+            if not (np.isfinite(e).all() and np.isfinite(J).all()):
+                reason[k] = 3
+                break
+            s = np.linalg.svd(J)[1]
+            if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
+                reason[k] = 2
+                break
+            if stall > 0:
+                if res < best:
+                    best = res
+                    since = 0
+                else:
+                    since += 1
+                    if since >= stall:
+                        reason[k] = 4
+                        break
+            step = np.linalg.solve(J, e)
+            big = np.abs(step).max()
+            if big > 0.5:
+                step = step * (0.5 / big)
+            for j in range(m):
+                q[n + j] -= step[j]
+            iterations[k] = it
+            if not np.isfinite(q[n:]).all():
+                reason[k] = 3
+                break
+        for j in range(m):
+            phi[k, j] = q[n + j]
+    return phi, converged, iterations, residual, reason
+
+
+def solve(theta, phi0, tol, max_iter, stall):
+    return newton(theta, phi0, tol, max_iter, stall, P)
+"""
+
+
+def _cache_dir() -> Path:
+    env = os.environ.get("SCREWSYM_CACHE_DIR")
+    base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "screwsym"
+    d = base / "newton"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        probe = d / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return d
+    except OSError:
+        return Path(tempfile.mkdtemp(prefix="screwsym-newton-"))
+
+
+def module_source(variables, mats) -> str:
+    """The text of the module: ``_ev`` and ``newton`` for these loop equations."""
+    import numba
+
+    ev, exponents = _source(variables, mats)
+    m = mats[0].shape[0]
+    return (
+        f"# screwsym: the compiled passive solve of one mechanism (numba {numba.__version__}); generated, do not edit\n"
+        "import math\n\nimport numba\nimport numpy as np\n\n"
+        f"M = {m}\nP = np.array({[float(x) for x in exponents] + [0.0]!r})\n\n\n"
+        "@numba.njit(cache=True)\n" + ev + _NEWTON
+    )
+
+
 def build(variables, mats):
     """The compiled ``newton(theta, phi, tol, max_iter, stall) -> (phi, converged, iterations,
     residual, reason)`` for the loop equations ``mats = [η, Jηθ, Jηφ, Jω, Jv]`` (``stall`` ≤ 0:
     off)."""
-    import numba
-
-    ns: dict = {"math": math}
-    src, exponents = _source(variables, mats)
-    exec(compile(src, "<screwsym-newton>", "exec"), ns)  # code printed above from SymPy
-    ev = numba.njit(ns["_ev"])
-    m = mats[0].shape[0]
-
-    P = np.array(exponents + [0.0])
-
-    @numba.njit
-    def _newton(theta, phi0, tol, max_iter, stall, P):
-        N, n = theta.shape
-        phi = phi0.copy()
-        converged = np.zeros(N, dtype=np.bool_)
-        iterations = np.zeros(N, dtype=np.int64)
-        residual = np.full(N, np.inf)
-        reason = np.ones(N, dtype=np.int8)
-        q = np.empty(n + m)
-        e = np.empty(m)
-        J = np.empty((m, m))
-        for k in range(N):
-            for j in range(n):
-                q[j] = theta[k, j]
-            for j in range(m):
-                q[n + j] = phi[k, j]
-            best = np.inf
-            since = 0
-            for it in range(1, max_iter + 1):
-                ev(q, e, J, P)
-                res = math.sqrt((e * e).sum())
-                residual[k] = res
-                iterations[k] = it - 1
-                if res <= tol:
-                    converged[k] = True
-                    reason[k] = 0
-                    break
-                if not (np.isfinite(e).all() and np.isfinite(J).all()):
-                    reason[k] = 3
-                    break
-                s = np.linalg.svd(J)[1]
-                if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
-                    reason[k] = 2
-                    break
-                if stall > 0:
-                    if res < best:
-                        best = res
-                        since = 0
-                    else:
-                        since += 1
-                        if since >= stall:
-                            reason[k] = 4
-                            break
-                step = np.linalg.solve(J, e)
-                big = np.abs(step).max()
-                if big > 0.5:
-                    step = step * (0.5 / big)
-                for j in range(m):
-                    q[n + j] -= step[j]
-                iterations[k] = it
-                if not np.isfinite(q[n:]).all():
-                    reason[k] = 3
-                    break
-            for j in range(m):
-                phi[k, j] = q[n + j]
-        return phi, converged, iterations, residual, reason
-
-    def newton(theta, phi0, tol, max_iter, stall):
-        return _newton(theta, phi0, tol, max_iter, stall, P)
-
-    return newton
+    src = module_source(variables, mats)
+    key = hashlib.sha256(src.encode()).hexdigest()[:20]
+    name = f"screwsym_newton_{key}"
+    if name in sys.modules:
+        return sys.modules[name].solve
+    path = _cache_dir() / f"{name}.py"
+    if not path.exists() or path.read_text() != src:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(src)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sys.modules[name] = mod
+    return mod.solve
