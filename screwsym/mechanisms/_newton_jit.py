@@ -94,6 +94,42 @@ def _source(variables, mats) -> tuple[str, list[float]]:
 _NEWTON = """
 
 @numba.njit(cache=True)
+def _surely_regular(J, A):
+    # cond2(J) = s1 / sm <= |J|_F^m / |det J| (sm = |det| / (s1 ... s_(m-1)) >= |det| / s1^(m-1));
+    # det by Gaussian elimination with partial pivoting in the scratch A. True only when that
+    # bound is below 1e12, far from the singularity test's 1e14 even with the rounding of det;
+    # otherwise (or on a zero pivot, an overflow) the SVD decides, as in the per-point solve.
+    m = J.shape[0]
+    fro = 0.0
+    for i in range(m):
+        for j in range(m):
+            A[i, j] = J[i, j]
+            fro += J[i, j] * J[i, j]
+    det = 1.0
+    for c in range(m):
+        p = c
+        big = abs(A[c, c])
+        for r in range(c + 1, m):
+            if abs(A[r, c]) > big:
+                big = abs(A[r, c])
+                p = r
+        if big == 0.0:
+            return False
+        if p != c:
+            for j in range(m):
+                t = A[c, j]
+                A[c, j] = A[p, j]
+                A[p, j] = t
+        det *= A[c, c]
+        for r in range(c + 1, m):
+            f = A[r, c] / A[c, c]
+            for j in range(c, m):
+                A[r, j] -= f * A[c, j]
+    bound = math.sqrt(fro) ** m
+    return math.isfinite(bound) and bound <= 1e12 * abs(det)
+
+
+@numba.njit(cache=True)
 def newton(theta, phi0, tol, max_iter, stall, P):
     # P is an argument, not the global: numba would fold a global's exponents into products
     N, n = theta.shape
@@ -106,6 +142,7 @@ def newton(theta, phi0, tol, max_iter, stall, P):
     q = np.empty(n + m)
     e = np.empty(m)
     J = np.empty((m, m))
+    A = np.empty((m, m))
     for k in range(N):
         for j in range(n):
             q[j] = theta[k, j]
@@ -125,10 +162,11 @@ def newton(theta, phi0, tol, max_iter, stall, P):
             if not (np.isfinite(e).all() and np.isfinite(J).all()):
                 reason[k] = 3
                 break
-            s = np.linalg.svd(J)[1]
-            if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
-                reason[k] = 2
-                break
+            if not _surely_regular(J, A):
+                s = np.linalg.svd(J)[1]
+                if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
+                    reason[k] = 2
+                    break
             if stall > 0:
                 if res < best:
                     best = res
