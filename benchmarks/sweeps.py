@@ -99,6 +99,11 @@ def main(argv=None) -> None:
         f"{'met' if tb <= 10 else 'NOT met'} ({tb:.2f} s)"
     )
     print(f"batched = pointwise on {p}x{p}: {_same(res_bp, res_p)}")
+    if p < n:
+        print(
+            f"(the per-point figure is scaled from {p}x{p}, where the workspace edge (failing solves, bisection) "
+            f"is a larger share of the points than at {n}x{n}: an upper estimate; --pointwise-n {n} measures it)"
+        )
 
 
 if __name__ == "__main__":

@@ -174,3 +174,31 @@ def test_an_interrupted_batched_sweep_keeps_whole_fronts(monkeypatch):
     d = np.abs(np.arange(9)[:, None] - seed[0]) + np.abs(np.arange(9)[None, :] - seed[1])
     assert np.array_equal(res.assembled, d <= 2)
     assert (res.rotational[res.assembled] == 2).all() and (res.rotational[~res.assembled] == -1).all()
+
+
+@pytest.mark.skipif(not _newton_jit.available(), reason="numba is not installed")
+def test_the_compiled_solve_lives_in_the_cache_folder_and_only_our_text_is_imported(tmp_path, monkeypatch):
+    import sys
+
+    import sympy
+
+    monkeypatch.setenv("SCREWSYM_CACHE_DIR", str(tmp_path))
+    mech = get("3rps")
+    Jeth, Jeph = mech.constraint_jacobians()
+    Jw, Jv = mech.twist_jacobians()
+    mats = [sympy.Matrix(mech.constraints), Jeth, Jeph, Jw, Jv]
+    src = _newton_jit.module_source(mech.variables, mats)
+    assert src == _newton_jit.module_source(mech.variables, mats)
+    files = []
+    for name in [k for k in sys.modules if k.startswith("screwsym_newton_")]:
+        monkeypatch.delitem(sys.modules, name)
+    tampered = None
+    for _ in range(2):
+        _newton_jit.build(mech.variables, mats)
+        files = sorted(tmp_path.glob("newton/screwsym_newton_*.py"))
+        assert len(files) == 1 and files[0].read_text() == src
+        if tampered is None:
+            tampered = files[0]
+            tampered.write_text("raise SystemExit('imported a tampered file')\n")
+            for name in [k for k in sys.modules if k.startswith("screwsym_newton_")]:
+                monkeypatch.delitem(sys.modules, name)
