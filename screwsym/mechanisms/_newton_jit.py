@@ -1,0 +1,245 @@
+"""A compiled (numba) batched Newton solve of η(θ, φ) = 0, built per mechanism from its SymPy
+loop equations: the CSE'd η and Jηφ printed as scalar code, one compiled loop over the batch.
+
+Used by :meth:`ClosedLoopMechanism.solve_passive_batch` when numba is installed; the same
+iteration as :meth:`ClosedLoopMechanism.solve_passive` (residual test, ``cond(Jηφ) > 1e14``,
+steps damped to 0.5 rad, the step limit), point by point.
+
+The code is written once per set of loop equations into a module file in the cache folder
+(``$SCREWSYM_CACHE_DIR``, else ``$XDG_CACHE_HOME/screwsym`` or ``~/.cache/screwsym``; a
+temporary folder when that is not writable), named by the hash of its text, and compiled with
+``numba.njit(cache=True)``: the compilation (~10 s, most of it numba's ``linalg``) is paid once
+per machine, not once per process.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import sympy
+from sympy.printing.pycode import PythonCodePrinter
+
+__all__ = ["available", "build"]
+
+
+def available() -> bool:
+    """Whether numba can be imported."""
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class _Printer(PythonCodePrinter):
+    """Python code whose floating-point operations are those of the lambdified NumPy code
+    evaluated on scalars: powers through ``math.pow`` (libm, as NumPy's scalar power), negative
+    integer exponents as floats and square roots as ``sqrt``, exactly as ``NumPyPrinter``."""
+
+    def __init__(self, settings=None):
+        super().__init__(settings)
+        self.exponents: list[float] = []
+
+    def _print_Pow(self, expr, rational=False):
+        if expr.exp.is_integer and expr.exp.is_negative:
+            expr = sympy.Pow(expr.base, expr.exp.evalf(), evaluate=False)
+        if (
+            expr.exp == sympy.S.Half
+            or (expr.is_commutative and -expr.exp is sympy.S.Half)
+            or expr.exp is sympy.S.NegativeOne
+        ):
+            return self._hprint_Pow(expr, rational=rational, sqrt="math.sqrt")
+        # the exponent from a runtime table P: LLVM would turn a constant one into products
+        # (other roundings than libm's pow, which NumPy's scalar power calls)
+        e = float(expr.exp) if expr.exp.is_number else None
+        if e is None:
+            return f"math.pow({self._print(expr.base)}, {self._print(expr.exp)})"
+        if e not in self.exponents:
+            self.exponents.append(e)
+        return f"math.pow({self._print(expr.base)}, P[{self.exponents.index(e)}])"
+
+
+def _source(variables, mats) -> tuple[str, list[float]]:
+    """Scalar code ``_ev(q, e, J, P)`` writing η into e (m,) and Jηφ into J (m, m), and the
+    exponents ``P`` it reads.
+
+    ``mats`` are the matrices the lambdified function evaluates, ``[η, Jηθ, Jηφ, Jω, Jv]``: the
+    common subexpressions are taken over all of them, as ``lambdify(..., cse=True)`` does, so
+    that every value is computed by the same operations in the same order.
+    """
+    from sympy.simplify.cse_main import cse
+
+    cses, reduced = cse(mats, list=False)
+    eta, Jeph = reduced[0], reduced[2]
+    m = eta.shape[0]
+    pr = _Printer({"fully_qualified_modules": True, "standard": "python3"})
+    names = {v: sympy.Symbol(f"_q{k}") for k, v in enumerate(variables)}
+    lines = ["def _ev(q, e, J, P):"]
+    lines += [f"    _q{k} = q[{k}]" for k in range(len(variables))]
+    for sym, ex in cses:
+        lines.append(f"    {sym} = {pr.doprint(ex.xreplace(names))}")
+    for i in range(m):
+        lines.append(f"    e[{i}] = {pr.doprint(sympy.sympify(eta[i, 0]).xreplace(names))}")
+    for i in range(m):
+        for j in range(m):
+            lines.append(f"    J[{i}, {j}] = {pr.doprint(sympy.sympify(Jeph[i, j]).xreplace(names))}")
+    return "\n".join(lines) + "\n", pr.exponents
+
+
+_NEWTON = """
+
+@numba.njit(cache=True)
+def _surely_regular(J, A):
+    # cond2(J) = s1 / sm <= |J|_F^m / |det J| (sm = |det| / (s1 ... s_(m-1)) >= |det| / s1^(m-1));
+    # det by Gaussian elimination with partial pivoting in the scratch A. True only when that
+    # bound is below 1e12, far from the singularity test's 1e14 even with the rounding of det;
+    # otherwise (or on a zero pivot, an overflow) the SVD decides, as in the per-point solve.
+    m = J.shape[0]
+    fro = 0.0
+    for i in range(m):
+        for j in range(m):
+            A[i, j] = J[i, j]
+            fro += J[i, j] * J[i, j]
+    det = 1.0
+    for c in range(m):
+        p = c
+        big = abs(A[c, c])
+        for r in range(c + 1, m):
+            if abs(A[r, c]) > big:
+                big = abs(A[r, c])
+                p = r
+        if big == 0.0:
+            return False
+        if p != c:
+            for j in range(m):
+                t = A[c, j]
+                A[c, j] = A[p, j]
+                A[p, j] = t
+        det *= A[c, c]
+        for r in range(c + 1, m):
+            f = A[r, c] / A[c, c]
+            for j in range(c, m):
+                A[r, j] -= f * A[c, j]
+    bound = math.sqrt(fro) ** m
+    return math.isfinite(bound) and bound <= 1e12 * abs(det)
+
+
+@numba.njit(cache=True)
+def newton(theta, phi0, tol, max_iter, stall, P):
+    # P is an argument, not the global: numba would fold a global's exponents into products
+    N, n = theta.shape
+    m = M
+    phi = phi0.copy()
+    converged = np.zeros(N, dtype=np.bool_)
+    iterations = np.zeros(N, dtype=np.int64)
+    residual = np.full(N, np.inf)
+    reason = np.ones(N, dtype=np.int8)
+    q = np.empty(n + m)
+    e = np.empty(m)
+    J = np.empty((m, m))
+    A = np.empty((m, m))
+    for k in range(N):
+        for j in range(n):
+            q[j] = theta[k, j]
+        for j in range(m):
+            q[n + j] = phi[k, j]
+        best = np.inf
+        since = 0
+        for it in range(1, max_iter + 1):
+            _ev(q, e, J, P)
+            res = math.sqrt((e * e).sum())
+            residual[k] = res
+            iterations[k] = it - 1
+            if res <= tol:
+                converged[k] = True
+                reason[k] = 0
+                break
+            if not (np.isfinite(e).all() and np.isfinite(J).all()):
+                reason[k] = 3
+                break
+            if not _surely_regular(J, A):
+                s = np.linalg.svd(J)[1]
+                if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
+                    reason[k] = 2
+                    break
+            if stall > 0:
+                if res < best:
+                    best = res
+                    since = 0
+                else:
+                    since += 1
+                    if since >= stall:
+                        reason[k] = 4
+                        break
+            step = np.linalg.solve(J, e)
+            big = np.abs(step).max()
+            if big > 0.5:
+                step = step * (0.5 / big)
+            for j in range(m):
+                q[n + j] -= step[j]
+            iterations[k] = it
+            if not np.isfinite(q[n:]).all():
+                reason[k] = 3
+                break
+        for j in range(m):
+            phi[k, j] = q[n + j]
+    return phi, converged, iterations, residual, reason
+
+
+def solve(theta, phi0, tol, max_iter, stall):
+    return newton(theta, phi0, tol, max_iter, stall, P)
+"""
+
+
+def _cache_dir() -> Path:
+    env = os.environ.get("SCREWSYM_CACHE_DIR")
+    base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "screwsym"
+    d = base / "newton"
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        probe = d / f".probe-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+        return d
+    except OSError:
+        return Path(tempfile.mkdtemp(prefix="screwsym-newton-"))
+
+
+def module_source(variables, mats) -> str:
+    """The text of the module: ``_ev`` and ``newton`` for these loop equations."""
+    import numba
+
+    ev, exponents = _source(variables, mats)
+    m = mats[0].shape[0]
+    return (
+        f"# screwsym: the compiled passive solve of one mechanism (numba {numba.__version__}); generated, do not edit\n"
+        "import math\n\nimport numba\nimport numpy as np\n\n"
+        f"M = {m}\nP = np.array({[float(x) for x in exponents] + [0.0]!r})\n\n\n"
+        "@numba.njit(cache=True)\n" + ev + _NEWTON
+    )
+
+
+def build(variables, mats):
+    """The compiled ``newton(theta, phi, tol, max_iter, stall) -> (phi, converged, iterations,
+    residual, reason)`` for the loop equations ``mats = [η, Jηθ, Jηφ, Jω, Jv]`` (``stall`` ≤ 0:
+    off)."""
+    src = module_source(variables, mats)
+    key = hashlib.sha256(src.encode()).hexdigest()[:20]
+    name = f"screwsym_newton_{key}"
+    if name in sys.modules:
+        return sys.modules[name].solve
+    path = _cache_dir() / f"{name}.py"
+    if not path.exists() or path.read_text() != src:
+        tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+        tmp.write_text(src)
+        os.replace(tmp, path)
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    sys.modules[name] = mod
+    return mod.solve
