@@ -365,28 +365,67 @@ def _decide(Jw, Jv, rtol, ref):
     return r, thetas, kinds, repeated
 
 
+def _decide_batch(J, rtol, ref):
+    """:func:`_decide` for a batch ``J`` (K, 6, n) at once (LAPACK on stacks), by rank.
+
+    Rows with a repeated non-zero eigenvalue (rare) go through :func:`_decide` one at a time.
+    Returns ``(theta, kinds, repeated)`` shaped (K, n, n), (K, n), (K, n).
+    """
+    K, _, n = J.shape
+    Jw, Jv = J[:, :3], J[:, 3:]
+    _, s, vt = np.linalg.svd(Jw, full_matrices=True)
+    sig = np.zeros((K, n))
+    sig[:, : s.shape[1]] = s
+    V = vt.transpose(0, 2, 1)
+    r = (sig > policy.rank_tolerance(sig[:, 0], rtol, ref[:, 0])[:, None]).sum(axis=1)
+    lam = sig * sig
+    gaps = (lam[:, :-1] - lam[:, 1:]) <= policy.cluster_tolerance(lam[:, :1], rtol)
+    within = np.arange(n - 1)[None, :] < (r - 1)[:, None]  # both members are screws
+    clustered = (gaps & within).any(axis=1)
+    theta = np.empty((K, n, n))
+    kinds = np.empty((K, n), dtype=np.int8)
+    repeated = np.zeros((K, n), dtype=bool)
+    for k in np.flatnonzero(clustered):
+        _, th, kd, rep = _decide(Jw[k], Jv[k], rtol, ref[k])
+        theta[k], kinds[k], repeated[k] = np.stack(th, -1), kd, rep
+    for rr in np.unique(r[~clustered]):
+        i = np.flatnonzero(~clustered & (r == rr))
+        T = V[i].copy()
+        m = n - rr
+        kd = np.full((len(i), n), KIND_SCREW, dtype=np.int8)
+        if m:
+            N = T[:, :, rr:]
+            B = Jv[i] @ N
+            if m > 1:
+                N = N @ np.linalg.eigh(B.transpose(0, 2, 1) @ B)[1][:, :, ::-1]
+                B = Jv[i] @ N
+            kappa = sig[i, 0] / sig[i, rr - 1] if rr else np.ones(len(i))
+            jv = np.sqrt((Jv[i] * Jv[i]).sum(axis=(1, 2)))
+            tol_s = policy.self_motion_tolerance(jv, kappa, rtol, ref[i, 1])
+            T[:, :, rr:] = N
+            kd[:, rr:] = np.where(np.sqrt((B * B).sum(axis=1)) <= tol_s[:, None], KIND_SELF_MOTION, KIND_TRANSLATION)
+            repeated[i, rr:] = m > 1
+        # the sign convention of _sign: the first entry of largest magnitude is positive
+        big = np.take_along_axis(T, np.abs(T).argmax(axis=1)[:, None, :], axis=1)
+        theta[i] = T * np.where(big < 0, -1.0, 1.0)
+        kinds[i] = kd
+    return theta, kinds, repeated
+
+
 def omega_rows(J, rtol, ref):
-    """The ω-basis of scaled configurations ``J`` (K, 6, n), one at a time (degenerate rows).
+    """The ω-basis of scaled configurations ``J`` (K, 6, n) by the policy's route (degenerate rows),
+    batched by rank (:func:`_decide_batch`).
 
     Returns ``(lam, lam0, pitch, theta, twist, kinds, repeated)`` shaped ``(K, n)``,
     ``(K, n, n)``, ``(K, 6, n)``.
     """
-    K, _, n = J.shape
-    lam, lam0, pitch = np.empty((K, n)), np.empty((K, n)), np.empty((K, n))
-    theta, twist = np.empty((K, n, n)), np.empty((K, 6, n))
-    kinds, repeated = np.empty((K, n), dtype=np.int8), np.empty((K, n), dtype=bool)
-    for k in range(K):
-        Jw, Jv = J[k, :3], J[k, 3:]
-        _, th, kd, rep = _decide(Jw, Jv, rtol, ref[k])
-        T = np.stack(th, -1)
-        W, V = Jw @ T, Jv @ T
-        lam[k] = (W * W).sum(axis=0)
-        lam0[k] = 2.0 * (W * V).sum(axis=0)
-        kd = np.array(kd, dtype=np.int8)
-        screw = kd == KIND_SCREW
-        pitch[k] = np.where(screw, lam0[k] / (2.0 * np.where(screw, lam[k], 1.0)), np.inf)
-        theta[k], twist[k, :3], twist[k, 3:] = T, W, V
-        kinds[k], repeated[k] = kd, rep
+    theta, kinds, repeated = _decide_batch(J, rtol, ref)
+    W, V = J[:, :3] @ theta, J[:, 3:] @ theta
+    lam = (W * W).sum(axis=1)
+    lam0 = 2.0 * (W * V).sum(axis=1)
+    screw = kinds == KIND_SCREW
+    pitch = np.where(screw, lam0 / (2.0 * np.where(screw, lam, 1.0)), np.inf)
+    twist = np.concatenate([W, V], axis=1)
     return lam, lam0, pitch, theta, twist, kinds, repeated
 
 
