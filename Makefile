@@ -66,6 +66,7 @@ check: lint
 bench: $(STAMP)
 	$(PY) -m benchmarks.kernels
 	$(PY) -m benchmarks.exact
+	$(PY) -m benchmarks.sweeps
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info build
