@@ -34,9 +34,9 @@ import numpy as np
 from . import policy
 from .dual import Dual, to_kind
 from .errors import InputError
-from .jacobians import from_array
 from .kinds import backend as backend_for
 from .kinds import cross3
+from .layout import from_array
 from .numbers import format_number, json_number
 
 __all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "Conditioning", "format_number"]

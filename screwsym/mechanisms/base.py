@@ -22,7 +22,6 @@ import numpy as np
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, KindError, ShapeError, SingularConfigurationError, check_finite
-from ..kinds import backend as backend_for
 from ..lazy import is_sympy
 
 __all__ = [
@@ -136,21 +135,14 @@ def full_rank_expectation(n: int) -> tuple[int, int]:
 def dof_counts(J: Dual, scale: tuple | None = None, rtol=None) -> tuple[int, int]:
     """``(r, t)`` of a float dual Jacobian: r = rank Jω, t = rank B (B = Jv N, N = null Jω).
 
-    Ranks are relative to ``scale = (jw_scale, jv_scale)`` (default max|Jω|, max|Jv|) at
-    ``rtol`` (the float backend's default when ``None``), as in
-    :func:`screwsym.singularities.loss_singularity`.
+    The decisions of :func:`screwsym.analyze` itself (:mod:`screwsym.policy`), with ``scale``
+    the reference magnitudes ``(ref_ω, ref_v)`` (a closed loop's terms of eq. 16) and
+    ``rtol`` the policy's round-off default when ``None``.
     """
-    be = backend_for("float", rtol)
-    Jw = np.asarray(J.re, dtype=float)
-    Jv = np.asarray(J.du, dtype=float)
-    sw = be.scale(Jw) if scale is None else scale[0]
-    sv = be.scale(Jv) if scale is None else scale[1]
-    N = be.nullspace(Jw, sw)
-    r = Jw.shape[1] - N.shape[1]
-    if not N.shape[1]:
-        return r, 0
-    U = be.nullspace((Jv @ N).T, sv)
-    return r, 3 - U.shape[1]
+    from ..principal import decide
+
+    _, _, _, dec = decide(J, "float", rtol, scale)
+    return dec.r, sum(k == "translation" for k in dec.kinds)
 
 
 def estimate_generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:

@@ -10,7 +10,7 @@ import numpy as np
 from .. import policy
 from ..dual import Dual
 from ..errors import InputError
-from ..jacobians import from_array
+from ..layout import from_array
 from ..numbers import json_number
 from ..principal import Analysis, analyze
 

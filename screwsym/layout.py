@@ -1,0 +1,39 @@
+"""The layout of a dual Jacobian: ``(..., 6, n)`` arrays with rows [ω; v] ↔ dual ``(..., 3, n)``.
+
+A module of its own (NumPy, the dual algebra and the input checks only), so that the
+analysis (:mod:`screwsym.principal`) does not depend on the mechanism models.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .dual import Dual
+from .errors import InputError, ShapeError, check_finite
+from .kinds import has_symbolic
+
+__all__ = ["from_array", "to_array"]
+
+
+def from_array(J, name: str = "jacobian") -> Dual:
+    """A dual Jacobian from a ``(..., 6, n)`` array with rows [ω; v].
+
+    Raises:
+        ShapeError: not of shape (..., 6, n) with n ≥ 1. InputError: non-finite entries.
+    """
+    if isinstance(J, Dual):
+        if J.shape[-2:-1] != (3,):
+            raise ShapeError(f"{name}: expected a dual Jacobian of shape (..., 3, n), got {J.shape}")
+        return J
+    a = np.array(J, dtype=object) if has_symbolic(J) else np.asarray(J)
+    if a.ndim < 2 or a.shape[-2] != 6 or a.shape[-1] < 1:
+        raise ShapeError(f"{name}: expected shape (..., 6, n) with rows [ω; v] and n ≥ 1, got {a.shape}")
+    if a.dtype.kind not in "fiuO":
+        raise InputError(f"{name}: expected numbers, got dtype {a.dtype}")
+    check_finite(name, a)
+    return Dual(a[..., :3, :], a[..., 3:, :])
+
+
+def to_array(J: Dual) -> np.ndarray:
+    """The ``(..., 6, n)`` array [Jω; Jv] of a dual Jacobian."""
+    return np.concatenate([J.re, J.du], axis=-2)
