@@ -40,6 +40,7 @@ from ._runtime import (  # noqa: E402
     InputError,
     OmegaBasis,
     ShapeError,
+    float_batch,
     h_rows,
     jacobian_batch,
     omega_rows,
@@ -128,16 +129,7 @@ def batch_array(name, x, n):
     Raises:
         ShapeError: wrong trailing shape. InputError: not numeric.
     """
-    if isinstance(x, str | bytes):
-        raise InputError(f"{name}: expected an array of real numbers, got a string")
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"{name}: expected an array of real numbers ({exc})") from None
-    if a.ndim < 2 or a.shape[-2:] != (6, n):
-        raise ShapeError(f"{name}: expected shape (..., 6, {n}), got {a.shape}")
-    batch = a.shape[:-2]
-    return np.ascontiguousarray(a.reshape((-1, 6, n))), batch
+    return float_batch(name, x, (6, n))
 
 
 def reference_array(reference, batch, N):

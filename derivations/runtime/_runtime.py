@@ -39,6 +39,7 @@ __all__ = [
     "OmegaBasis",
     "HBasis",
     "as_batch",
+    "float_batch",
     "jacobian_batch",
     "resolve_rtol",
     "sym_stack",
@@ -131,12 +132,11 @@ def _where(i, batch):
     return tuple(int(k) for k in np.unravel_index(i, batch)) if batch else ()
 
 
-def as_batch(name, x, trailing):
-    """``x`` as a C-contiguous float64 array ``(N, *trailing)`` and the batch shape.
+def float_batch(name, x, trailing):
+    """``x`` as a C-contiguous float64 array ``(N, *trailing)`` and the batch shape (no value checks).
 
     Raises:
-        ShapeError: wrong trailing shape. InputError: not numeric, or non-finite entries
-            (the message names the first bad configuration).
+        ShapeError: wrong trailing shape. InputError: not numeric.
     """
     if isinstance(x, str | bytes):
         raise InputError(f"{name}: expected an array of real numbers, got a string")
@@ -148,7 +148,17 @@ def as_batch(name, x, trailing):
     if a.ndim < len(t) or a.shape[a.ndim - len(t) :] != t:
         raise ShapeError(f"{name}: expected shape (..., {', '.join(map(str, t))}), got {a.shape}")
     batch = a.shape[: a.ndim - len(t)]
-    a = np.ascontiguousarray(a.reshape((-1,) + t))
+    return np.ascontiguousarray(a.reshape((-1,) + t)), batch
+
+
+def as_batch(name, x, trailing):
+    """``x`` as a C-contiguous float64 array ``(N, *trailing)`` and the batch shape.
+
+    Raises:
+        ShapeError: wrong trailing shape. InputError: not numeric, or non-finite entries
+            (the message names the first bad configuration).
+    """
+    a, batch = float_batch(name, x, trailing)
     if a.size and not np.isfinite(a).all():
         bad = ~np.isfinite(a).reshape(a.shape[0], -1).all(axis=1)
         i = int(np.flatnonzero(bad)[0])
