@@ -67,6 +67,7 @@ bench: $(STAMP)
 	$(PY) -m benchmarks.kernels
 	$(PY) -m benchmarks.exact
 	$(PY) -m benchmarks.sweeps
+	$(PY) -m benchmarks.startup
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis .ruff_cache *.egg-info build

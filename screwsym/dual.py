@@ -27,7 +27,6 @@ import numbers
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-import mpmath
 import numpy as np
 
 from .errors import DualDivisionError, InputError, KindError, ShapeError
@@ -43,7 +42,7 @@ from .kinds import (
     is_zero,
     zeros_like,
 )
-from .lazy import is_sympy, sympy
+from .lazy import is_sympy, mpmath, sympy
 
 __all__ = [
     "Dual",

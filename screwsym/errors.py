@@ -63,10 +63,12 @@ def check_finite(name: str, arr) -> None:
     if a.dtype.kind in "iub":
         return
     if a.dtype == object:
-        import mpmath
+        from .lazy import is_mpc, is_mpf
 
         for idx, v in np.ndenumerate(a):
-            if isinstance(v, mpmath.mpf | mpmath.mpc):
+            if is_mpf(v) or is_mpc(v):
+                import mpmath
+
                 if not mpmath.isfinite(v):
                     raise InputError(f"{name}: expected finite numbers, got {v} at index {idx}")
             elif isinstance(v, numbers.Number):

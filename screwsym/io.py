@@ -31,12 +31,10 @@ from __future__ import annotations
 
 import builtins
 import contextvars
-import difflib
 import json
 import keyword
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -90,6 +88,8 @@ def _keys(where: str, table, allowed, required=()) -> None:
         raise KindError(f"{where}: expected a table, got {_tname(table)}")
     for k in table:
         if k not in allowed:
+            import difflib  # only for the error message
+
             near = difflib.get_close_matches(str(k), list(allowed), n=1)
             hint = f" (did you mean {near[0]!r}?)" if near else ""
             raise InputError(f"{where}: unknown key {k!r}{hint}; valid keys: {', '.join(allowed)}")
@@ -384,20 +384,26 @@ def parse_text(text: str, fmt: str, where: str = "input"):
     """Parse JSON or TOML text into plain data with the size and nesting limits applied."""
     if len(text) > MAX_BYTES:
         raise InputError(f"{where}: too large (at most {MAX_BYTES} characters)")
+
+    def toml_error(exc) -> bool:
+        return type(exc).__name__ == "TOMLDecodeError"
+
     try:
         if fmt == "toml":
+            import tomllib  # ~10 ms to import: only when TOML is read
+
             data = tomllib.loads(text)
         else:
             data = json.loads(text, parse_int=_json_int, parse_constant=_json_const)
     except RecursionError:
         raise InputError(f"{where}: nested too deeply (at most {MAX_DEPTH} levels)") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(f"{where}: not valid TOML ({exc})") from None
     except json.JSONDecodeError as exc:
         raise InputError(f"{where}: not valid JSON ({exc.msg} at line {exc.lineno})") from None
     except InputError as exc:
         raise InputError(f"{where}: {exc}") from None
-    except ValueError as exc:  # e.g. an integer too long to convert
+    except ValueError as exc:  # TOML syntax, or e.g. an integer too long to convert
+        if toml_error(exc):
+            raise InputError(f"{where}: not valid TOML ({exc})") from None
         raise InputError(f"{where}: {str(exc).splitlines()[0]}") from None
     _check_depth(data)
     return data

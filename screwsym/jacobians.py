@@ -34,10 +34,9 @@ __all__ = [
     "revolute",
     "prismatic",
     "helical",
-    "twist_from_point_velocities",
-    "ClosedLoopMechanism",
-    "PassiveSolution",
 ]
+# re-exported on first use (module __getattr__ below), not listed for star imports:
+# twist_from_point_velocities, ClosedLoopMechanism, PassiveSolution
 
 
 # --------------------------------------------------------------------------- layout
@@ -234,8 +233,13 @@ def dh_jacobian(dh, q, joint_types: str | None = None, convention: str = "standa
 # --------------------------------------------------------------------------- closed loops
 # (they live in screwsym.mechanisms.closed_loop; re-exported here for compatibility)
 
-from .mechanisms.closed_loop import (  # noqa: E402
-    ClosedLoopMechanism,
-    PassiveSolution,
-    twist_from_point_velocities,
-)
+_CLOSED_LOOP = ("ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities")
+
+
+def __getattr__(name: str):
+    # loaded on first use, so that importing screwsym does not load the closed-loop models
+    if name in _CLOSED_LOOP:
+        from .mechanisms import closed_loop
+
+        return getattr(closed_loop, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

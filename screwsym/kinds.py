@@ -17,11 +17,10 @@ import numbers
 from collections.abc import Callable
 from typing import Literal
 
-import mpmath
 import numpy as np
 
 from .errors import KindError
-from .lazy import is_sympy, sympy
+from .lazy import is_mpc, is_mpf, is_sympy, mpmath, sympy
 
 Kind = Literal["float", "mpmath", "sympy"]
 RANK: dict[str, int] = {"float": 0, "mpmath": 1, "sympy": 2}
@@ -74,9 +73,9 @@ def scalar_kind(v) -> str:
     """The kind of one coefficient (a KindError for complex or non-numeric values)."""
     if is_sympy(v) or isinstance(v, fractions.Fraction):
         return "sympy"
-    if isinstance(v, mpmath.mpf):
+    if is_mpf(v):
         return "mpmath"
-    if isinstance(v, mpmath.mpc) or isinstance(v, complex | np.complexfloating):
+    if is_mpc(v) or isinstance(v, complex | np.complexfloating):
         raise KindError(f"complex coefficients are not supported (got {v!r})")
     if isinstance(v, numbers.Real):
         return "float"
@@ -135,7 +134,7 @@ def convert_scalar(v, kind: str):
     # sympy: floats become exact binary rationals, so nothing is rounded on the way in.
     if is_sympy(v):
         return v
-    if isinstance(v, mpmath.mpf):
+    if is_mpf(v):
         man, exp = v.man_exp
         return sympy.Integer(man) * sympy.Integer(2) ** exp
     if isinstance(v, numbers.Integral):
@@ -203,7 +202,11 @@ _FUNCS: dict[str, dict[str, Callable]] = {
         "log": np.log,
         "atan2": np.arctan2,
     },
-    "mpmath": {
+}
+
+
+def _mpmath_funcs() -> dict[str, Callable]:
+    return {
         "sqrt": mpmath.sqrt,
         "cos": mpmath.cos,
         "sin": mpmath.sin,
@@ -211,8 +214,7 @@ _FUNCS: dict[str, dict[str, Callable]] = {
         "exp": mpmath.exp,
         "log": mpmath.log,
         "atan2": mpmath.atan2,
-    },
-}
+    }
 
 
 def _sympy_funcs() -> dict[str, Callable]:
@@ -229,8 +231,9 @@ def _sympy_funcs() -> dict[str, Callable]:
 
 def call(kind: str, name: str, *args):
     """The elementary function ``name`` (sqrt, cos, sin, tan, exp, log, atan2) of ``kind``."""
-    if kind == "sympy" and "sympy" not in _FUNCS:
-        _FUNCS["sympy"] = _sympy_funcs()  # SymPy imported on first exact use
+    if kind not in _FUNCS:
+        # SymPy and mpmath are imported on first exact or high-precision use
+        _FUNCS[kind] = {"sympy": _sympy_funcs, "mpmath": _mpmath_funcs}[kind]()
     f = _FUNCS[kind][name]
     if kind != "float" and any(isinstance(a, np.ndarray) for a in args):
         return np.vectorize(f, otypes=[object])(*args)

@@ -1,9 +1,10 @@
-"""SymPy on demand: float work never imports it (the CLI starts in a fraction of the time),
-exact and symbolic work does, on first use.
+"""SymPy and mpmath on demand: float work imports neither (the CLI starts in a fraction of the
+time); exact, symbolic and high-precision work does, on first use.
 
-``from .lazy import sympy`` gives a stand-in whose first attribute access imports SymPy and
-caches the attribute; :func:`is_sympy` tells a SymPy value without importing SymPy (no
-SymPy value can exist before SymPy is imported).
+``from .lazy import sympy, mpmath`` gives stand-ins whose first attribute access imports the
+module and caches the attribute; :func:`is_sympy`, :func:`is_mpf` and :func:`is_mpc` tell a
+value of theirs without importing them (no SymPy or mpmath value can exist before its module
+is imported).
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import importlib
 import sys
 import types
 
-__all__ = ["sympy", "is_sympy", "lazy_module"]
+__all__ = ["sympy", "mpmath", "is_sympy", "is_mpf", "is_mpc", "lazy_module"]
 
 
 class _Lazy(types.ModuleType):
@@ -32,9 +33,27 @@ def lazy_module(name: str) -> types.ModuleType:
 
 
 sympy = _Lazy("sympy")
+mpmath = _Lazy("mpmath")
 
 
 def is_sympy(x) -> bool:
     """``x`` is a SymPy object (``isinstance(x, sympy.Basic)``), decided without importing SymPy."""
-    m = sys.modules.get("sympy")
-    return m is not None and not isinstance(m, _Lazy) and isinstance(x, m.Basic)
+    m = _loaded("sympy")
+    return m is not None and isinstance(x, m.Basic)
+
+
+def _loaded(name: str):
+    m = sys.modules.get(name)
+    return None if m is None or isinstance(m, _Lazy) else m
+
+
+def is_mpf(x) -> bool:
+    """``x`` is an ``mpmath.mpf``, decided without importing mpmath."""
+    m = _loaded("mpmath")
+    return m is not None and isinstance(x, m.mpf)
+
+
+def is_mpc(x) -> bool:
+    """``x`` is an ``mpmath.mpc``, decided without importing mpmath."""
+    m = _loaded("mpmath")
+    return m is not None and isinstance(x, m.mpc)

@@ -14,10 +14,9 @@ from __future__ import annotations
 
 import math
 
-import mpmath
 import numpy as np
 
-from .lazy import lazy_module, sympy
+from .lazy import lazy_module, mpmath, sympy
 
 exact = lazy_module("screwsym.exact")  # the exact backend's machinery, imported with SymPy on first use
 
@@ -151,7 +150,10 @@ class MpmathBackend(FloatBackend):
     """mpmath backend at the current working precision; ``rtol`` defaults to 10^(10 − dps)."""
 
     kind = "mpmath"
-    inf = mpmath.inf
+
+    @property
+    def inf(self):
+        return mpmath.inf
 
     def __init__(self, rtol=None):
         self.rtol = rtol if rtol is not None else mpmath.mpf(10) ** (10 - mpmath.mp.dps)

@@ -28,7 +28,6 @@ import json
 import math
 from dataclasses import dataclass, field, replace
 
-import mpmath
 import numpy as np
 
 from . import policy
@@ -37,6 +36,7 @@ from .errors import InputError
 from .kinds import backend as backend_for
 from .kinds import cross3
 from .layout import from_array
+from .lazy import mpmath
 from .numbers import format_number, json_number
 
 __all__ = ["analyze", "Analysis", "OmegaMode", "PrincipalScrew", "Partition", "Conditioning", "format_number"]

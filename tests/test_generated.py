@@ -205,7 +205,8 @@ def test_no_import_cycles(package):
 
 
 def test_float_cli_work_never_imports_sympy(tmp_path):
-    """Start-up: `screwsym analyze` on a float Jacobian (and the float library) runs without SymPy."""
+    """Start-up: `screwsym analyze` on a float Jacobian (and the float library) runs without
+    SymPy, mpmath, tomllib or the closed-loop models (each is loaded on first use)."""
     path = tmp_path / "j.json"
     path.write_text('{"jacobian": [[1,0,0],[0,1,0],[0,0,1],[0,0.2,0],[0,0,0.3],[0.1,0,0]]}')
     code = (
@@ -215,8 +216,9 @@ def test_float_cli_work_never_imports_sympy(tmp_path):
         "from screwsym.mechanisms import get\n"
         "import screwsym\n"
         "screwsym.analyze(get('ur5').jacobian())\n"
-        "print('sympy' in sys.modules)\n"
+        "heavy = ['sympy', 'mpmath', 'tomllib', 'screwsym.mechanisms.closed_loop', 'dask', 'numba']\n"
+        "print([m for m in heavy if m in sys.modules])\n"
     )
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-2000:]
-    assert res.stdout.strip().splitlines()[-1] == "False"
+    assert res.stdout.strip().splitlines()[-1] == "[]"

@@ -15,8 +15,18 @@ import importlib
 
 from ..errors import InputError
 from .base import ClosedLoop, Mechanism
-from .closed_loop import ClosedLoopMechanism, PassiveSolution
 from .serial import SerialChain
+
+#: classes re-exported from submodules loaded on first use (float work on a serial chain
+#: never loads the closed-loop machinery)
+_LAZY = {"ClosedLoopMechanism": "closed_loop", "PassiveSolution": "closed_loop"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: name → (module, builder): modules are imported when their mechanism is asked for (the
 #: closed loops' SymPy models are not loaded by float work on other mechanisms)

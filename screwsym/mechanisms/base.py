@@ -17,12 +17,11 @@ from __future__ import annotations
 import numbers
 from typing import Protocol, runtime_checkable
 
-import mpmath
 import numpy as np
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, KindError, ShapeError, SingularConfigurationError, check_finite
-from ..lazy import is_sympy
+from ..lazy import is_mpf, is_sympy
 
 __all__ = [
     "Mechanism",
@@ -90,8 +89,10 @@ class ClosedLoop(Mechanism, Protocol):
 def _is_number(x) -> bool:
     if isinstance(x, bool | np.bool_):
         return False
-    return isinstance(x, numbers.Real | np.integer | np.floating | mpmath.mpf) or (
-        is_sympy(x) and x.is_number and x.is_real is not False
+    return (
+        isinstance(x, numbers.Real | np.integer | np.floating)
+        or is_mpf(x)
+        or (is_sympy(x) and x.is_number and x.is_real is not False)
     )
 
 

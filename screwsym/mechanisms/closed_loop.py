@@ -12,12 +12,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import mpmath
 import numpy as np
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
-from ..lazy import sympy
+from ..lazy import mpmath, sympy
 from .base import check_configuration, estimate_generic_ranks
 
 __all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import mpmath
 import numpy as np
 
 from .. import policy
 from ..dual import Dual
 from ..errors import InputError
 from ..layout import from_array
+from ..lazy import mpmath
 from ..numbers import json_number
 from ..principal import Analysis, analyze
 
