@@ -8,9 +8,14 @@ formatted with the pinned ruff: the same input gives the same bytes. The module 
 ``h_basis`` (``screwsym_kernels``' result types), batched over the leading axes of every
 argument, and imports NumPy and ``screwsym_kernels`` only.
 
-A closed loop's kernel takes the passive values ``phi`` too (they are not solved in the
-kernel), checks that they close the loops and that Jηφ is regular, and evaluates eq. (16)
-as ``Jpθ − Jpφ adj(Jηφ) Jηθ / det Jηφ``.
+A closed loop's module also solves the loops: ``solve_passive(q, phi0=None, **parameters)`` is
+a batched Newton solve of the independent loop equations η(q, φ) = 0 with their exact
+derivative ∂η/∂φ (printed from the same derivation), by continuation from the file's home
+pose in steps of at most 0.1 of the actuated values, as the library's
+:meth:`~screwsym.mechanisms.legs.LegMechanism.solve_passive` does, so it lands on the same
+assembly branch. ``jacobian(q, phi=None, ...)`` solves φ when it is not given, checks that the
+loops close (and are not a half-turn away) and that Jηφ is regular, and evaluates eq. (16) as
+``Jpθ − Jpφ adj(Jηφ) Jηθ / det Jηφ``.
 """
 
 from __future__ import annotations
@@ -45,10 +50,25 @@ def kernel_module(mech, *, source: str | None = None) -> str:
     )
     if m:
         loops = tuple((f"_l{k}", e) for k, e in enumerate(mech.loop_equations))
+        loops += tuple((f"_t{k}", e) for k, e in enumerate(mech.loop_angles))
         ctx["loops"] = print_block(
-            Block("loop equations (1/2 vee(R_D - R_D'), p_D) of every leg after the first", loops, "a")
+            Block(
+                "loop equations (1/2 vee(R_D - R_D'), p_D) of every leg after the first, and 1 - cos of R_D's angle",
+                loops,
+                "a",
+            )
         )
-        ctx["n_loops"] = len(loops)
+        ctx["n_loops"] = len(mech.loop_equations)
+        ctx["n_angles"] = len(mech.loop_angles)
+        # the Newton solve: the independent loop equations and their exact derivative in phi
+        eta = list(mech.constraints)
+        newton = [(f"_c{i}", e) for i, e in enumerate(eta)]
+        newton += [(f"_d{i}{j}", sympy.diff(e, p)) for i, e in enumerate(eta) for j, p in enumerate(mech.passive)]
+        ctx["newton"] = print_block(Block("independent loop equations eta and d(eta)/d(phi)", tuple(newton), "n"))
+        home = mech.numeric
+        ctx["q_home"] = repr(tuple(float(x) for x in home.home_actuated))
+        ctx["phi_home"] = repr(tuple(float(x) for x in home.default_passive_guess))
+        ctx["length_scale"] = repr(max(1.0, float(home.legs_scale())))
         Ep = mech.J_eta_passive
         outs = [(f"_e{i}{j}", Ep[i, j]) for i in range(m) for j in range(m)]
         outs.append(("_det", mech.denominator))

@@ -861,7 +861,8 @@ class SymbolicMechanism:
         constraints, J_eta_actuated, J_eta_passive: a closed loop's independent loop equations
             η and their Jacobians at closed configurations (``None`` for a serial chain);
             ``loop_equations`` all 6 (L − 1) components ``(½ vee(R_D − R_Dᵀ), p_D)``, zero when
-            the loops close.
+            the loops close; ``loop_angles`` per loop ``(3 − tr R_D)/2 = 1 − cos`` of its closure
+            rotation (zero only when it closes: ½ vee vanishes at a half-turn too).
         default_configuration: the file's configuration (actuated values), numbers.
         numeric: the same file read with the defaults substituted (a Mechanism).
         data, source: the parsed file, for :meth:`at`.
@@ -881,6 +882,7 @@ class SymbolicMechanism:
     denominator: object
     constraints: tuple | None
     loop_equations: tuple | None
+    loop_angles: tuple | None
     J_eta_actuated: object
     J_eta_passive: object
     default_configuration: tuple
@@ -1056,10 +1058,11 @@ def _sym_legs(data, act_syms, pas_syms):
         poses.append((R * MR, R * Mp + p))
         cols.append(c)
     R0, p0 = poses[0]
-    eta = []
+    eta, angles = [], []
     for Ri, pi in poses[1:]:
         RD = Ri * R0.T
         pD = pi - RD * p0
+        angles.append(_tidy((3 - RD.trace()) / 2))  # 1 − cos(angle of R_D): zero only when closed
         eta += [(RD[2, 1] - RD[1, 2]) / 2, (RD[0, 2] - RD[2, 0]) / 2, (RD[1, 0] - RD[0, 1]) / 2] + list(pD)
     # at a closed configuration (D = I) dη along a joint of leg i is its space screw V, along
     # one of leg 1 it is −V (the loop-closure screw equations)
@@ -1087,7 +1090,7 @@ def _sym_legs(data, act_syms, pas_syms):
         Jpw[:, j] = sympy.Matrix(V[:3])
         Jpv[:, j] = sympy.Matrix(V[3:])
     n = len(act_syms)
-    return E, Jeta[:, :n], Jeta[:, n:], Jpw, Jpv, tuple(eta)
+    return E, Jeta[:, :n], Jeta[:, n:], Jpw, Jpv, tuple(eta), tuple(angles)
 
 
 def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, parameters=None) -> SymbolicMechanism:
@@ -1114,7 +1117,7 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
         if numeric.n_passive:
             m = numeric.n_passive
             phi = sympy.symbols(f"phi1:{m + 1}", real=True)
-            E, Ea, Ep, Jpw, Jpv, loops = _sym_legs(data, q, phi)
+            E, Ea, Ep, Jpw, Jpv, loops, angles = _sym_legs(data, q, phi)
             adj, det = Ep.adjugate().applyfunc(_tidy), _tidy(Ep.det())
             X = adj * Ea / det
             re = (Jpw[:, :n] - Jpw[:, n:] * X).applyfunc(_tidy)
@@ -1126,7 +1129,7 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
             num = Dual(np.array(nre.tolist(), dtype=object), np.array(ndu.tolist(), dtype=object))
             constraints = tuple(E)
         else:
-            phi, Ea, Ep, constraints, loops = (), None, None, None, None
+            phi, Ea, Ep, constraints, loops, angles = (), None, None, None, None, None
             J = _sym_serial(data, q).map(_tidy)
             num, det = J, sympy.Integer(1)
     finally:
@@ -1143,6 +1146,7 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
         denominator=det,
         constraints=constraints,
         loop_equations=loops,
+        loop_angles=angles,
         J_eta_actuated=Ea,
         J_eta_passive=Ep,
         default_configuration=tuple(float(x) for x in numeric.default_configuration),

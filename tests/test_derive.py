@@ -281,6 +281,37 @@ def test_closed_loop_kernel_checks_the_loops(files, kernels):
         mod.jacobian([0.1, -0.1], np.array(phi) + 0.1)
 
 
+def test_closed_loop_kernel_solves_the_loops_on_the_library_branch(files, kernels):
+    """jacobian(q) without phi solves the loops (batched Newton by continuation from home): the
+    same branch as the library's solve_passive, the same equivalent Jacobian."""
+    mod, _ = kernels["fivebar"]
+    rng = np.random.default_rng(7)
+    q = rng.uniform(-0.5, 0.5, (40, 2))
+    D = rng.uniform(0.9, 1.2, 40)
+    phi = mod.solve_passive(q, D=D)
+    J = mod.jacobian(q, D=D)
+    assert phi.shape == (40, 3) and J.shape == (40, 6, 2)
+    assert np.array_equal(J, mod.jacobian(q, phi, D=D))
+    for i in range(len(q)):
+        mech = io.load_mechanism(files / "fivebar.toml", parameters={"D": float(D[i])})
+        lib = np.asarray(mech.solve_passive(q[i]).phi)
+        # two solutions of the same loops, each to a residual of 1e-12: the same branch
+        assert np.abs(lib - phi[i]).max() <= 1e-9
+        Jn = mech.jacobian(q[i], list(phi[i]))
+        assert np.abs(np.concatenate([Jn.re, Jn.du]) - J[i]).max() <= 1e-12
+    # a start near the solution converges to it; a point outside the workspace is an error
+    assert np.abs(mod.solve_passive(q[:5], phi[:5] + 0.05, D=D[:5]) - phi[:5]).max() <= 1e-10
+    with pytest.raises(mod.ConvergenceError, match="configuration 1"):
+        mod.solve_passive([[0.1, -0.1], [3.0, -3.0]])
+    with pytest.raises(mod.ConvergenceError):
+        mod.jacobian([3.0, -3.0])
+    # the closure rotation is checked by its angle (1/2 vee(R - R') vanishes at a half-turn):
+    # a half-turn of the last joint gives 1 - cos(pi) = 2
+    turned = np.array(mod.solve_passive([0.1, -0.1])) + [0.0, 0.0, np.pi]
+    with pytest.raises(ValueError, match=r"closure rotation 2\)"):
+        mod.jacobian([0.1, -0.1], turned)
+
+
 def test_generated_module_is_deterministic_and_imports_numpy_only(files, kernels, tmp_path):
     for name in ("r3", "fivebar"):
         _, path = kernels[name]

@@ -191,6 +191,11 @@ class LegMechanism:
         return tuple(self.default_actuated)
 
     @property
+    def home_actuated(self) -> tuple:
+        """The actuated joints' home values (where the passive solve's continuation starts)."""
+        return tuple(self._home[: self._n])
+
+    @property
     def default_passive_guess(self) -> tuple:
         """The passive joints' home values (the start of the passive solve)."""
         return tuple(self._home[self._n :])
