@@ -131,14 +131,46 @@ def test_stall_keeps_the_map_on_the_report_grid():
     )
 
 
-def test_legs_mechanism_uses_the_per_point_path():
-    legs = load_mechanism(EXAMPLES / "hybrid6.toml")
-    assert not hasattr(legs, "solve_passive_batch")
+@pytest.mark.parametrize("name", ["five_bar", "hybrid6", "3rps"])
+def test_legs_batched_solve_equals_the_per_point_solve(name):
+    """A mechanism file's closed loop: the batched Gauss–Newton (from starts, and by
+    continuation from home) against the per-point solve, and its blocks against jacobian_blocks."""
+    legs = load_mechanism(EXAMPLES / f"{name}.toml")
+    rng = np.random.default_rng(3)
+    q = np.asarray(legs.default_configuration) + rng.uniform(-0.15, 0.15, (12, legs.n_inputs))
+    sol = legs.solve_passive_batch(q)
+    starts = np.asarray(legs.default_passive_guess) + rng.uniform(-0.05, 0.05, (12, legs.n_passive))
+    from_starts = legs.solve_passive_batch(q, starts)
+    for i in range(len(q)):
+        for batch, phi0 in ((sol, None), (from_starts, starts[i])):
+            try:
+                ref = np.asarray(legs.solve_passive(q[i], phi0).phi)
+            except (ConvergenceError, SingularConfigurationError):
+                assert not batch.converged[i] and batch.reason[i] != 0
+                continue
+            assert batch.converged[i] and batch.reason[i] == 0
+            assert np.abs(batch.phi[i] - ref).max() <= 1e-12
+            Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = legs.jacobian_blocks(q[i], ref)
+            n = legs.n_inputs
+            for got, want in zip(
+                (b[i] for b in batch.blocks),
+                (Jeth, Jeph, np.hstack([Jwt, Jwp]), np.hstack([Jvt, Jvp])),
+                strict=True,
+            ):
+                assert np.abs(got - want).max() <= 1e-12
+            assert np.isnan(batch.blocks[0][~batch.converged]).all() and n == Jeth.shape[1]
+    assert sol.converged.sum() >= 9
+
+
+def test_legs_mechanism_sweeps_batched_as_per_point():
+    """A mechanism file's closed loop sweeps by fronts (auto) with the same map as per point."""
+    legs = load_mechanism(EXAMPLES / "five_bar.toml")
     base = np.asarray(legs.default_configuration, dtype=float)
-    res = sweep(legs, {0: base[0] + np.linspace(-0.05, 0.05, 3)}, progress=False)  # auto: per point
-    assert res.assembled.all()
-    with pytest.raises(InputError, match="method"):
-        sweep(legs, {0: base[:1]}, progress=False, method="batched")
+    grid = {0: base[0] + np.linspace(-0.6, 0.6, 12), 1: base[1] + np.linspace(-0.6, 0.6, 12)}
+    a = sweep(legs, grid, progress=False, method="pointwise")
+    b = sweep(legs, grid, progress=False)  # auto: batched
+    assert a.assembled.sum() > 60 and (~a.assembled).any() and a.boundary.size  # the edge is in the grid
+    _assert_same(a, b)
 
 
 @pytest.mark.parametrize("kw", [{"method": "fast"}, {"stall": 0}, {"stall": "10"}, {"stall": True}])

@@ -296,7 +296,7 @@ class ClosedLoopMechanism:
     def solve_passive_batch(
         self,
         theta,
-        phi0,
+        phi0=None,
         *,
         tol: float = 1e-13,
         max_iter: int = 60,
@@ -312,7 +312,7 @@ class ClosedLoopMechanism:
 
         Args:
             theta: (N, n) actuated values.
-            phi0: (N, m) starts (or (m,) for all).
+            phi0: (N, m) starts (or (m,) for all; None: the default guess, as :meth:`solve_passive`).
             tol: residual tolerance.
             max_iter: the step limit.
             stall: also stop a point whose residual has not reached a new minimum for this
@@ -326,6 +326,10 @@ class ClosedLoopMechanism:
             raise InputError(f"backend: expected 'auto', 'numba' or 'numpy', got {backend!r}")
         theta = np.asarray(theta, dtype=float).reshape(-1, self.n_actuated)
         N, m = len(theta), self.n_passive
+        if phi0 is None:
+            if not self.default_passive_guess:
+                raise InputError("phi0: this mechanism has no default start; give phi0")
+            phi0 = [float(x) for x in self.default_passive_guess]
         phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
         n = self.n_actuated
         nq = n + m

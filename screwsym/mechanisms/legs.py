@@ -27,7 +27,7 @@ import numpy as np
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
 from .base import check_configuration, estimate_generic_ranks
-from .closed_loop import PassiveSolution
+from .closed_loop import BatchSolution, PassiveSolution
 
 __all__ = ["LegJoint", "LegMechanism", "spherical"]
 
@@ -93,6 +93,33 @@ def _exp(S, t):
     s, c = math.sin(t), math.cos(t)
     R = np.eye(3) + s * K + (1 - c) * K @ K
     p = (t * np.eye(3) + (1 - c) * K + (t - s) * K @ K) @ v
+    return R, p
+
+
+def _skew_batch(w):
+    """``[w]`` for rows ``w`` (N, 3): (N, 3, 3)."""
+    K = np.zeros(w.shape[:-1] + (3, 3))
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -w[..., 2], w[..., 1], -w[..., 0]
+    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = w[..., 2], -w[..., 1], w[..., 0]
+    return K
+
+
+def _vee_skew_batch(A):
+    """``vee(½ (A − Aᵀ))`` of (N, 3, 3): (N, 3)."""
+    return 0.5 * np.stack([A[:, 2, 1] - A[:, 1, 2], A[:, 0, 2] - A[:, 2, 0], A[:, 1, 0] - A[:, 0, 1]], axis=-1)
+
+
+def _exp_batch(S, t):
+    """:func:`_exp` for values ``t`` (N,): ``R`` (N, 3, 3), ``p`` (N, 3)."""
+    w, v = S[:3], S[3:]
+    N = len(t)
+    if not w.any():
+        return np.broadcast_to(np.eye(3), (N, 3, 3)), t[:, None] * v
+    K = _skew(w)
+    K2 = K @ K
+    s, c = np.sin(t)[:, None, None], np.cos(t)[:, None, None]
+    R = np.eye(3) + s * K + (1 - c) * K2
+    p = t[:, None] * v + (1 - c[:, 0]) * (K @ v) + (t[:, None] - s[:, 0]) * (K2 @ v)
     return R, p
 
 
@@ -243,6 +270,190 @@ class LegMechanism:
             Jeta.append(J)
         self._last = (np.concatenate(eta), poses)
         return Jp, np.vstack(Jeta)
+
+    def _evaluate_batch(self, q):
+        """:meth:`_evaluate` for N configurations q (N, n + m): ``(η, Jp, Jη, poses)`` stacked."""
+        N, nv = q.shape[0], self._n + self._m
+        poses, cols = [], []
+        for i, leg in enumerate(self.legs):
+            R, p = np.broadcast_to(np.eye(3), (N, 3, 3)), np.zeros((N, 3))
+            c = {}
+            for k, j in enumerate(leg):
+                S = j.screw
+                w = R @ S[:3]
+                c[self._var[(i, k)]] = np.concatenate([w, np.cross(p, w) + R @ S[3:]], axis=-1)
+                Rk, pk = _exp_batch(S, q[:, self._var[(i, k)]] - j.home)
+                p = (R @ pk[..., None])[..., 0] + p
+                R = R @ Rk
+            poses.append((R @ self._MR, (R @ self._Mp) + p))
+            cols.append(c)
+        Jp = np.zeros((N, 6, nv))
+        for v, V in cols[0].items():
+            Jp[:, :, v] = V
+        R0, p0 = poses[0]
+        eta, Jeta = [], []
+        for i in range(1, len(self.legs)):
+            Ri, pi = poses[i]
+            RD = Ri @ np.swapaxes(R0, -1, -2)
+            pD = pi - (RD @ p0[..., None])[..., 0]
+            eta.append(np.concatenate([_vee_skew_batch(RD), pD], axis=-1))
+            J = np.zeros((N, 6, nv))
+            for v, V in cols[i].items():
+                W = _skew_batch(V[:, :3])
+                J[:, :, v] += np.concatenate([_vee_skew_batch(W @ RD), (W @ pD[..., None])[..., 0] + V[:, 3:]], axis=-1)
+            for v, V in cols[0].items():
+                J[:, :, v] -= np.concatenate(
+                    [_vee_skew_batch(RD @ _skew_batch(V[:, :3])), (RD @ V[:, 3:, None])[..., 0]], axis=-1
+                )
+            Jeta.append(J)
+        return np.concatenate(eta, axis=-1), Jp, np.concatenate(Jeta, axis=-2), poses
+
+    def evaluate_batch(self, theta, phi) -> tuple[np.ndarray, ...]:
+        """``(η, Jηθ, Jηφ, Jω, Jv)`` at N configurations at once, as :meth:`jacobian_blocks`
+        (the loop equations projected onto their range at home; η all 6 (L − 1) of them).
+
+        Args:
+            theta: (N, n) actuated values.
+            phi: (N, m) passive values.
+
+        Returns:
+            Arrays (N, 6 (L − 1)), (N, m, n), (N, m, m), (N, 3, n + m), (N, 3, n + m) (Jω, Jv
+            over all variables, θ then φ); they agree with the per-point evaluation to round-off.
+        """
+        theta = np.asarray(theta, dtype=float).reshape(-1, self._n)
+        phi = np.asarray(phi, dtype=float).reshape(-1, self._m)
+        eta, Jp, Jeta, _ = self._evaluate_batch(np.concatenate([theta, phi], axis=-1))
+        E = self._P.T @ Jeta
+        n = self._n
+        return eta, E[:, :, :n], E[:, :, n:], Jp[:, :3], Jp[:, 3:]
+
+    def solve_passive_batch(
+        self, theta, phi0=None, *, tol=None, max_iter: int = 60, stall: int | None = None
+    ) -> BatchSolution:
+        """:meth:`solve_passive` for N configurations at once: batched Gauss–Newton steps.
+
+        Each point follows the per-point iteration (residual ``|η| ≤ tol``, the closure rotation
+        checked, the singular test ``σ_min(Jηφ) ≤ 1e-12 σ_max``, steps damped to 0.5, at most
+        ``max_iter`` steps), the least-squares steps from the SVD of each Jηφ, so the solutions
+        agree with the per-point ones to round-off. ``phi0=None``: continuation from the home
+        pose per point (steps of at most 0.1 of the actuated values), as :meth:`solve_passive`.
+
+        Args:
+            theta: (N, n) actuated values.
+            phi0: (N, m) starts, (m,) for all, or None (continuation from home).
+            tol: residual tolerance (default 1e-12 times the mechanism's length scale).
+            max_iter: the step limit.
+            stall: also stop a point whose residual has not reached a new minimum for this
+                many steps (None: off, the per-point behaviour).
+
+        Returns:
+            A :class:`~screwsym.mechanisms.closed_loop.BatchSolution` (``reason``: 0 converged,
+            1 step limit or a half-turn, 2 Jηφ singular, 3 non-finite, 4 stalled), its blocks
+            those of :meth:`evaluate_batch` at the solutions.
+        """
+        theta = np.asarray(theta, dtype=float).reshape(-1, self._n)
+        N, n, m = len(theta), self._n, self._m
+        scale = max(1.0, float(np.abs(self.legs_scale())))
+        tol = 1e-12 * scale if tol is None else float(tol)
+        if phi0 is not None:
+            phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
+            return self._newton_batch(theta, phi, tol, max_iter, stall)
+        start = self._home[:n]
+        steps = np.maximum(1, np.ceil(np.abs(theta - start).max(axis=-1, initial=0.0) / 0.1)).astype(int)
+        phi = np.tile(self._home[n:], (N, 1))
+        alive = np.ones(N, dtype=bool)
+        sol = None
+        iterations = np.zeros(N, dtype=int)
+        for k in range(1, int(steps.max(initial=1)) + 1):
+            rows = np.flatnonzero(alive & (steps > k))
+            if rows.size:  # an intermediate step of the continuation
+                t = start + (theta[rows] - start) * (k / steps[rows])[:, None]
+                mid = self._newton_batch(t, phi[rows], 1e-9 * scale, max_iter, stall)
+                phi[rows] = mid.phi
+                iterations[rows] += mid.iterations
+                alive[rows[~mid.converged]] = False
+        # the last step of every point at its own tolerance (the failed ones once more, to report)
+        sol = self._newton_batch(theta, phi, tol, max_iter, stall)
+        conv = sol.converged & alive
+        reason = np.where(alive, sol.reason, np.maximum(sol.reason, 1)).astype(np.int8)
+        reason[conv] = 0
+        blocks = tuple(np.where(conv.reshape((-1,) + (1,) * (b.ndim - 1)), b, np.nan) for b in sol.blocks)
+        return BatchSolution(sol.phi, conv, iterations + sol.iterations, sol.residual, reason, blocks)
+
+    def _newton_batch(self, theta, phi, tol, max_iter, stall) -> BatchSolution:
+        N, n, m = len(theta), self._n, self._m
+        nq = n + m
+        phi = phi.copy()
+        converged = np.zeros(N, dtype=bool)
+        iterations = np.zeros(N, dtype=int)
+        residual = np.full(N, np.inf)
+        reason = np.ones(N, dtype=np.int8)
+        blocks = (
+            np.full((N, m, n), np.nan),
+            np.full((N, m, m), np.nan),
+            np.full((N, 3, nq), np.nan),
+            np.full((N, 3, nq), np.nan),
+        )
+        best = np.full(N, np.inf)
+        since = np.zeros(N, dtype=int)
+        active = np.arange(N)
+        for it in range(max_iter + 1):
+            if not len(active):
+                break
+            with np.errstate(all="ignore"):
+                eta, Jp, Jeta, poses = self._evaluate_batch(np.concatenate([theta[active], phi[active]], axis=-1))
+            res = np.linalg.norm(eta, axis=1)
+            residual[active] = res
+            iterations[active] = it
+            done = res <= tol
+            if done.any():
+                # a closed loop puts every leg's platform at the same rotation (the minimal form
+                # also vanishes at a half-turn)
+                R0 = poses[0][0]
+                closed = np.ones(len(active), dtype=bool)
+                for Ri, _ in poses[1:]:
+                    closed &= np.abs(Ri - R0).max(axis=(1, 2)) < 1e-6
+                good = done & closed
+                idx = active[good]
+                converged[idx] = True
+                reason[idx] = 0
+                E = self._P.T @ Jeta[good]
+                for dst, src in zip(blocks, (E[:, :, :n], E[:, :, n:], Jp[good, :3], Jp[good, 3:]), strict=True):
+                    dst[idx] = src
+            keep = ~done
+            if it == max_iter:
+                break
+            finite = np.isfinite(eta).all(axis=1) & np.isfinite(Jeta).all(axis=(1, 2))
+            reason[active[keep & ~finite]] = 3
+            keep &= finite
+            if stall is not None:
+                better = res < best[active]
+                best[active] = np.where(better, res, best[active])
+                since[active] = np.where(better, 0, since[active] + 1)
+                st = keep & (since[active] >= stall)
+                reason[active[st]] = 4
+                keep &= ~st
+            if not keep.any():
+                break
+            U, sv, Vt = np.linalg.svd(Jeta[keep][:, :, n:], full_matrices=False)
+            regular = sv[:, -1] > 1e-12 * sv[:, 0]
+            reason[active[keep][~regular]] = 2
+            U, sv, Vt = U[regular], sv[regular], Vt[regular]
+            keep[np.flatnonzero(keep)[~regular]] = False
+            if not keep.any():
+                break
+            # the least-squares step from the SVD: V diag(1/σ) Uᵀ η
+            b = eta[keep]
+            step = np.einsum("kji,kj->ki", Vt, np.einsum("kji,kj->ki", U, b) / sv)
+            big = np.abs(step).max(axis=1)
+            damp = big > 0.5
+            step[damp] *= (0.5 / big[damp])[:, None]
+            new = phi[active[keep]] - step
+            ok = np.isfinite(new).all(axis=1)
+            phi[active[keep]] = new
+            reason[active[keep][~ok]] = 3
+            active = active[keep][ok]
+        return BatchSolution(phi, converged, iterations, residual, reason, blocks)
 
     def _full(self, theta, phi):
         q = np.concatenate([np.asarray(theta, float), np.asarray(phi, float)])

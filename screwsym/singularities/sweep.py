@@ -321,18 +321,15 @@ def _continue_batched(mech, seed, state: _State, *, stall=None) -> None:
     batch (their starts are fixed when they are queued), then the front is replayed in queue
     order (assembled flags, attempts, the next front), exactly as the FIFO queue would."""
     n = mech.n_inputs
-    guess = (
-        np.asarray([float(x) for x in mech.default_passive_guess], dtype=float) if mech.default_passive_guess else None
-    )
     front = [(seed, None, None)]
     queued = {seed}
     attempts: dict = {}
     while front:
         theta = np.array([state.config_at(pos) for pos, _, _ in front])
-        starts = [guess if start is None else start for _, start, _ in front]
-        if any(s is None for s in starts):
-            raise InputError("phi0: this mechanism has no default start; give phi0")
-        sol = mech.solve_passive_batch(theta, np.array(starts, dtype=float), stall=stall)
+        # the seed (the first front, alone) from the mechanism's default start, as solve_passive
+        # does it (a leg mechanism: continuation from its home pose); later fronts from neighbours
+        starts = None if front[0][1] is None else np.array([start for _, start, _ in front], dtype=float)
+        sol = mech.solve_passive_batch(theta, starts, stall=stall)
         good = np.flatnonzero(sol.converged)
         _store_batch(state, [front[k][0] for k in good], n, *(b[good] for b in sol.blocks))
         nxt: list = []
@@ -456,8 +453,8 @@ def sweep(
         method: closed loops: ``"batched"`` (Newton steps over whole fronts of the grid at once,
             :meth:`~screwsym.mechanisms.closed_loop.ClosedLoopMechanism.solve_passive_batch`),
             ``"pointwise"`` (one ``solve_passive`` per point), or ``"auto"``: batched when the
-            mechanism has a batched solve (:class:`ClosedLoopMechanism` does; leg mechanisms do
-            not). Both visit the points in the same order from the same starts.
+            mechanism has a batched solve (:class:`ClosedLoopMechanism` and the leg mechanisms of
+            mechanism files do). Both visit the points in the same order from the same starts.
         stall: batched only: also stop a Newton solve whose residual has not reached a new
             minimum for this many steps (None: off; every failing solve runs the step limit, as
             the per-point one does, so the two methods give the same branch).
