@@ -13,10 +13,20 @@ a real cubic, one uniform formula for k = 0, 1, 2), :func:`pitch_formula`
 (``h(λ) = −p0(λ) / (2λ p'(λ))``, MATH.md section 3) and :func:`principal_pitch_pencil`
 (``det(g0 − 2h g)``, MATH.md section 4).
 
-For a closed loop (eq. 16) ``Ĵ = N / det Jηφ`` with a polynomial numerator N; the metric,
-polynomial, roots and pencil are derived for N (``ĝ_N = det(Jηφ)² ĝ``): the eigenvalues of ĝ
-are those of ĝ_N divided by ``det(Jηφ)²`` (:attr:`Derivation.scale`), while the pitches, the
-eigenvectors and the roots of the pencil are the same.
+For a closed loop (eq. 16) ``Ĵ = N / det Jηφ`` with the numerator in adjugate form
+``N = det Jηφ · J′θ − J′φ adj(Jηφ) Jηθ`` (J′ = Jω + εJv over the actuated θ and the passive φ).
+:attr:`Derivation.loop` holds the loop results, explicit in the joint variables: Jηθ, Jηφ,
+``det Jηφ`` (the gain condition), ``adj(Jηφ)`` and N. The metric, polynomial, roots, pitch,
+eigenvectors and pencil are derived for N (``ĝ_N = det(Jηφ)² ĝ``): the eigenvalues of ĝ are
+those of ĝ_N divided by ``det(Jηφ)²`` (:attr:`Derivation.scale`), while the pitches, the
+eigenvectors and the roots of the pencil are the same. By default they are given in *named
+entries* of N: symbols ``W_ij`` (rotational part, row i, column j) and ``V_ij`` (translational
+part) standing for N's entries, with the substitution map :attr:`Derivation.names`
+(``{W_ij: N.re[i, j], …}``); every result is then a polynomial identity in those symbols, exact
+once the map is substituted (:meth:`Derivation.explicit`) or evaluated
+(:meth:`Derivation.evaluate`). ``derive(..., expand=True)`` substitutes the map first and
+expands everything in the joint variables instead (exact too, but it can take very long:
+for the 3-RPS more than 15 minutes, against about a second named).
 """
 
 from __future__ import annotations
@@ -34,8 +44,11 @@ from .lazy import sympy
 from .trig import reduce_trig
 
 __all__ = [
+    "AdjugateForm",
     "CardanRoots",
     "Derivation",
+    "LoopResults",
+    "adjugate_form",
     "LAMBDA",  # noqa: F822 (made on first use, module __getattr__)
     "PITCH",  # noqa: F822
     "cardan_roots",
@@ -105,7 +118,7 @@ class CardanRoots:
         a1, a2, a3: the invariants; P, Q, cos_psi: as above.
         roots: ``(λ0, λ1, λ2)`` as SymPy expressions in the coefficients.
         form: the same three roots in the symbols ``a_1, P, ψ`` (for display).
-        symbols: ``(a_1, P, ψ)`` of ``form``.
+        symbols: ``(a_1, P, ψ)`` of ``form``; cos_psi_form: ``cos ψ`` in the symbols ``Q`` and ``P``.
     """
 
     a1: sympy.Expr
@@ -117,6 +130,7 @@ class CardanRoots:
     roots: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
     form: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
     symbols: tuple[sympy.Symbol, sympy.Symbol, sympy.Symbol]
+    cos_psi_form: sympy.Expr | None = None
 
     def __iter__(self):
         return iter(self.roots)
@@ -149,11 +163,17 @@ def cardan_roots(p, lam: sympy.Symbol | None = None, *, collect_by: Iterable = (
     a1, a2, a3 = tidy(-b / a, collect_by), tidy(c / a, collect_by), tidy(-d / a, collect_by)
     P = tidy(a1**2 / 3 - a2, collect_by)
     Q = tidy(2 * a1**3 / 27 - a1 * a2 / 3 + a3, collect_by)
-    cos_psi = 3 * sympy.sqrt(3) * Q / (2 * P ** sympy.Rational(3, 2))
+    cos_psi = _cos_psi(Q, P)
     roots = _trig_roots(a1 / 3, P, sympy.acos(cos_psi))
     s_a1, s_P, s_psi = sympy.Symbol("a_1", real=True), sympy.Symbol("P", nonnegative=True), sympy.Symbol("psi")
     form = _trig_roots(s_a1 / 3, s_P, s_psi)
-    return CardanRoots(a1, a2, a3, P, Q, cos_psi, roots, form, (s_a1, s_P, s_psi))
+    return CardanRoots(
+        a1, a2, a3, P, Q, cos_psi, roots, form, (s_a1, s_P, s_psi), _cos_psi(sympy.Symbol("Q", real=True), s_P)
+    )
+
+
+def _cos_psi(Q, P):
+    return 3 * sympy.sqrt(3) * Q / (2 * P ** sympy.Rational(3, 2))
 
 
 def pitch_formula(p, p0, lam: sympy.Symbol | None = None) -> sympy.Expr:
@@ -208,6 +228,30 @@ def _pencil(g, g0, h, collect_by):
 
 
 @dataclass(frozen=True)
+class LoopResults:
+    """A closed loop's eq. (16), explicit in the joint variables (and the parameters).
+
+    Attributes:
+        J_eta_actuated, J_eta_passive: ``Jηθ = ∂η/∂θ`` (m × n) and ``Jηφ = ∂η/∂φ`` (m × m).
+        det: ``det Jηφ``: the gain condition (the passive joints move with the inputs locked where
+            it vanishes) and the denominator of Ĵ.
+        adjugate: ``adj(Jηφ)``, so that ``Jηφ⁻¹ = adj(Jηφ) / det Jηφ``.
+        J_omega, J_v: the end effector's twist Jacobians ``J′ = Jω + εJv`` over (θ, φ),
+            3 × (n + m) (a built-in SymPy loop; ``None`` for a mechanism file, whose legs give N
+            directly).
+        numerator: ``N = det Jηφ · J′θ − J′φ adj(Jηφ) Jηθ`` (a Dual, 3 × n): ``Ĵ = N / det Jηφ``.
+    """
+
+    J_eta_actuated: sympy.Matrix
+    J_eta_passive: sympy.Matrix
+    det: sympy.Expr
+    adjugate: sympy.Matrix
+    J_omega: sympy.Matrix | None
+    J_v: sympy.Matrix | None
+    numerator: Dual
+
+
+@dataclass(frozen=True)
 class Derivation:
     """The symbolic results for one mechanism (see :func:`derive`).
 
@@ -235,6 +279,10 @@ class Derivation:
         gain: ``det Jηφ`` for a closed loop (``None`` for a serial chain).
         lam, h: the symbols λ and h.
         seconds: the time :func:`derive` took.
+        loop: a closed loop's :class:`LoopResults` (``None`` for a serial chain).
+        names: ``{W_ij: N.re[i, j], V_ij: N.du[i, j]}``: what the named entries of N stand for
+            (empty when nothing is named: a serial chain, or ``expand=True``). ``numerator``,
+            ``g``, ``g0`` and every result after them are then in these symbols.
     """
 
     name: str
@@ -263,14 +311,32 @@ class Derivation:
     h: sympy.Symbol | None = None
     seconds: float = field(default=0.0, compare=False)
     source: object = field(default=None, repr=False, compare=False)
+    loop: LoopResults | None = None
+    names: dict = field(default_factory=dict)
 
     @property
     def n(self) -> int:
         return self.jacobian.shape[-1]
 
+    def explicit(self, expr):
+        """``expr`` with the named entries of N replaced by what they stand for (:attr:`names`)."""
+        return sympy.sympify(expr).xreplace(self.names) if self.names else sympy.sympify(expr)
+
+    def evaluate(self, expr, values: dict, *, digits: int = 30):
+        """``expr`` at ``values`` (``{symbol: number}`` for the joint variables and parameters).
+
+        The named entries are evaluated first (each explicit entry at ``values``, to ``digits``
+        digits), then ``expr`` at those numbers: cheap even where the explicit form is huge.
+        Returns a SymPy number (complex only where the expression is, e.g. outside the domain
+        of a root).
+        """
+        vals = {sympy.sympify(k): sympy.Float(v, digits) if isinstance(v, float) else v for k, v in values.items()}
+        named = {k: sympy.N(v.xreplace(vals), digits) for k, v in self.names.items()}
+        return sympy.N(sympy.sympify(expr).xreplace(named).xreplace(vals), digits)
+
 
 def _from_input(J_or_mechanism, parameters):
-    """``(name, N, den, variables, passive, params, defaults, gain, source)`` of any accepted input."""
+    """``(name, N, den, variables, passive, params, defaults, loop, source)`` of any accepted input."""
     from .io import SymbolicMechanism, load_symbolic
     from .mechanisms.closed_loop import ClosedLoopMechanism
 
@@ -283,7 +349,18 @@ def _from_input(J_or_mechanism, parameters):
                 return _from_input(get(x), parameters)
         x = load_symbolic(x, parameters=parameters)
     if isinstance(x, SymbolicMechanism):
-        gain = reduce_trig(x.denominator) if x.is_closed_loop else None
+        loop = None
+        if x.is_closed_loop:
+            Eph = sympy.Matrix(x.J_eta_passive)
+            loop = LoopResults(
+                sympy.Matrix(x.J_eta_actuated),
+                Eph,
+                reduce_trig(x.denominator),
+                Eph.adjugate().applyfunc(reduce_trig),
+                None,
+                None,
+                x.numerator,
+            )
         return (
             x.name,
             x.numerator,
@@ -292,19 +369,23 @@ def _from_input(J_or_mechanism, parameters):
             x.passive,
             x.parameters,
             dict(x.defaults),
-            gain,
+            loop,
             x,
         )
     if isinstance(x, ClosedLoopMechanism):
         Eth, Eph = x.constraint_jacobians()
         Jw, Jv = x.twist_jacobians()
         n = x.n_actuated
-        adj, det = Eph.adjugate(), Eph.det()
+        # the loop equations in canonical form (cheap: they are small), Ĵ's numerator unexpanded
+        Eth, Eph = Eth.applyfunc(reduce_trig), Eph.applyfunc(reduce_trig)
+        adj = Eph.adjugate().applyfunc(reduce_trig)
+        det = reduce_trig(Eph.det(method="berkowitz"))
         AE = adj * Eth
         re = det * Jw[:, :n] - Jw[:, n:] * AE
         du = det * Jv[:, :n] - Jv[:, n:] * AE
         N = Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
-        return x.name, N, det, x.actuated, x.passive, (), {}, det, x
+        loop = LoopResults(Eth, Eph, det, adj, Jw, Jv, N)
+        return x.name, N, det, x.actuated, x.passive, (), {}, loop, x
     if hasattr(x, "home_screws") and hasattr(x, "n_joints"):  # a numeric SerialChain
         from .jacobians import dh_jacobian, poe_jacobian
 
@@ -328,7 +409,95 @@ def _from_input(J_or_mechanism, parameters):
     return "jacobian", J.map(reduce_trig), sympy.Integer(1), variables, (), params, {}, None, x
 
 
-def derive(J_or_mechanism, *, parameters=None) -> Derivation:
+@dataclass(frozen=True)
+class AdjugateForm:
+    """Eq. (16) in adjugate form as matrix expressions (for display and numeric checks).
+
+    ``Ĵ = N / Δ``, ``N = Δ J′θ − J′φ adj(Jηφ) Jηθ``, ``Δ = det Jηφ``, with J′ = Jω + εJv split
+    into its actuated columns J′θ (3 × n) and passive columns J′φ (3 × m).
+
+    Attributes:
+        numerator, jacobian: N and N / Δ (SymPy matrix expressions).
+        symbols: ``{"Delta", "Jp_actuated", "Jp_passive", "adj", "J_eta_actuated", "J_eta_passive"}``:
+            the matrix symbols, to substitute numbers (:meth:`evaluate`).
+    """
+
+    numerator: object
+    jacobian: object
+    symbols: dict
+
+    def evaluate(self, J_eta_actuated, J_eta_passive, Jp_actuated, Jp_passive) -> np.ndarray:
+        """N / Δ with numeric blocks (complex or dual parts stacked as you give them)."""
+        Eph = np.asarray(J_eta_passive, dtype=float)
+        Delta = float(np.linalg.det(Eph))
+        adj = Delta * np.linalg.inv(Eph)
+        sub = {
+            self.symbols["Delta"]: Delta,
+            self.symbols["adj"]: sympy.Matrix(adj),
+            self.symbols["J_eta_actuated"]: sympy.Matrix(np.asarray(J_eta_actuated, dtype=float)),
+            self.symbols["Jp_actuated"]: sympy.Matrix(np.asarray(Jp_actuated, dtype=float)),
+            self.symbols["Jp_passive"]: sympy.Matrix(np.asarray(Jp_passive, dtype=float)),
+        }
+        return np.array(sympy.Matrix(self.jacobian.xreplace(sub).doit()).evalf(), dtype=float)
+
+
+def adjugate_form(n: int, m: int, *, actuated: str = r"\theta", passive: str = r"\varphi") -> AdjugateForm:
+    """Eq. (16) ``Ĵ = (Δ J′θ − J′φ adj(Jηφ) Jηθ) / Δ`` for n actuated and m passive joints.
+
+    ``actuated``, ``passive``: the LaTeX names of the two sets of variables (the 3-RPS: ``l``, ``\theta``).
+    """
+    Delta = sympy.Symbol(r"\Delta")
+    Jpa = sympy.MatrixSymbol(rf"J'_{{{actuated}}}", 3, n)
+    Jpp = sympy.MatrixSymbol(rf"J'_{{{passive}}}", 3, m)
+    adj = sympy.MatrixSymbol(rf"\operatorname{{adj}}(J_{{\eta {passive}}})", m, m)
+    Ea = sympy.MatrixSymbol(rf"J_{{\eta {actuated}}}", m, n)
+    Ep = sympy.MatrixSymbol(rf"J_{{\eta {passive}}}", m, m)
+    num = sympy.MatAdd(sympy.MatMul(Delta, Jpa), -sympy.MatMul(Jpp, adj, Ea))
+    symbols = {
+        "Delta": Delta,
+        "Jp_actuated": Jpa,
+        "Jp_passive": Jpp,
+        "adj": adj,
+        "J_eta_actuated": Ea,
+        "J_eta_passive": Ep,
+    }
+    return AdjugateForm(num, sympy.MatMul(1 / Delta, num), symbols)
+
+
+def _named_numerator(N: Dual, taken: set) -> tuple[Dual, dict]:
+    """N with each non-constant entry replaced by a symbol ``W_ij`` (Jω part) or ``V_ij`` (Jv part).
+
+    Returns the named Dual and ``{symbol: entry}``. A name that is already a symbol of the
+    mechanism gets a prefix (``NW_ij``) so that it never captures one.
+    """
+    names: dict = {}
+    taken = {str(t) for t in taken}
+    prefix = "" if not any(str(t)[:2] in ("W_", "V_") for t in taken) else "N"
+    parts = []
+    for letter, part in (("W", N.re), ("V", N.du)):
+        out = np.empty(part.shape, dtype=object)
+        for (i, j), e in np.ndenumerate(part):
+            e = sympy.sympify(e)
+            if e.is_number:
+                out[i, j] = e
+                continue
+            sym = sympy.Symbol(f"{prefix}{letter}_{i + 1}{j + 1}", real=True)
+            names[sym] = e
+            out[i, j] = sym
+        parts.append(out)
+    return Dual(parts[0], parts[1]), names
+
+
+def _loop_rank(src, n: int) -> int | None:
+    """The rank of Jω on the loop near the mechanism's default configuration (numeric), if known."""
+    mech = getattr(src, "numeric", src)
+    try:
+        return int(mech.generic_ranks()[0])
+    except Exception:  # noqa: BLE001 (no numeric model, or no closed default configuration: use the symbolic rank)
+        return None
+
+
+def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivation:
     """Derive the closed-form screw-theory results of a mechanism or a symbolic Jacobian.
 
     Args:
@@ -339,18 +508,29 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         parameters: for a Jacobian, the symbols that are parameters (the other free symbols
             are joint variables; the results are collected by the parameters); for a file,
             ``{name: value}`` overriding its defaults (the numbers substituted in numeric use).
+        expand: for a closed loop, derive in the joint variables directly (substituting the
+            named entries of N first) instead of in the named entries ``W_ij``, ``V_ij``
+            (:attr:`Derivation.names`). Exact both ways; the expanded form can be very slow
+            (the 3-RPS: more than 15 minutes; named: about a second). No effect on a serial chain.
 
     Returns:
-        A frozen :class:`Derivation`.
+        A frozen :class:`Derivation`. For a closed loop in named form, ``generic_rank`` is the
+        numeric rank of Jω on the loop near the default configuration (the named polynomials
+        cannot know the loop's identities), and :meth:`Derivation.evaluate` gives any result at
+        numbers.
 
     Raises:
         InputError, ShapeError: an input that is not one of the above.
     """
     t0 = time.perf_counter()
-    name, N, den, variables, passive, params, defaults, gain, src = _from_input(
+    name, N, den, variables, passive, params, defaults, loop, src = _from_input(
         J_or_mechanism,
         parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None,
     )
+    gain = None if loop is None else loop.det
+    names: dict = {}
+    if loop is not None and not expand:
+        N, names = _named_numerator(N, set(variables) | set(passive) | set(params))
     n = N.shape[-1]
     lam, h = _lam(), _h()
     g, g0 = _metric(N)
@@ -362,6 +542,8 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
     p = sympy.Add(*[tidy(re, params) * lam ** (n - k) for k, (re, _) in enumerate(coeffs)])
     p0 = sympy.Add(*[tidy(du, params) * lam ** (n - k) for k, (_, du) in enumerate(coeffs)])
     rank = max([k for k, (re, _) in enumerate(coeffs) if k and re != 0], default=0)
+    if names:
+        rank = min(rank, _loop_rank(src, n) or rank)
     cardan = None
     s1, s2 = sympy.Symbol("a_1", real=True), sympy.Symbol("a_2", real=True)
     if n == 1:
@@ -417,6 +599,8 @@ def derive(J_or_mechanism, *, parameters=None) -> Derivation:
         h=h,
         seconds=time.perf_counter() - t0,
         source=src,
+        loop=loop,
+        names=names,
     )
 
 
@@ -473,13 +657,39 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
     par_tex = ", ".join(f"${_L(sympy.Symbol(k))} = {float(v):g}$" for k, v in d.defaults.items()) or "none"
     if not d.defaults and d.parameters:
         par_tex = ", ".join(f"${_L(p)}$" for p in d.parameters)
-    N = d.numerator
-    jw = [(rf"(J_\omega)_{{{i + 1}{j + 1}}}", N.re[i, j]) for j in range(n) for i in range(3)]
-    jv = [(rf"(J_v)_{{{i + 1}{j + 1}}}", N.du[i, j]) for j in range(n) for i in range(3)]
-    setting = [
-        _group(jw, "eq:Jw", before="The rotational part of the Jacobian" + (" numerator $N$:" if closed else ":")),
-        _group(jv, "eq:Jv", before="Its translational part:"),
-    ]
+    N = d.explicit(sympy.Matrix(d.numerator.re.tolist())), d.explicit(sympy.Matrix(d.numerator.du.tolist()))
+    jw = [(rf"(J_\omega)_{{{i + 1}{j + 1}}}", N[0][i, j]) for j in range(n) for i in range(3)]
+    jv = [(rf"(J_v)_{{{i + 1}{j + 1}}}", N[1][i, j]) for j in range(n) for i in range(3)]
+    setting = []
+    if d.loop is not None:
+        m = d.loop.J_eta_passive.shape[0]
+        Ea, Ep = d.loop.J_eta_actuated, d.loop.J_eta_passive
+        eth = [(rf"(J_{{\eta\theta}})_{{{i + 1}{j + 1}}}", Ea[i, j]) for i in range(m) for j in range(n)]
+        eph = [(rf"(J_{{\eta\varphi}})_{{{i + 1}{j + 1}}}", Ep[i, j]) for i in range(m) for j in range(m)]
+        setting += [
+            _group(eth, "eq:Jeth", before="The loop equations' Jacobians, actuated:"),
+            _group(eph, "eq:Jeph", before="and passive:"),
+        ]
+    if d.names:
+        short = all(len(_L(v)) <= 4000 for v in d.names.values())
+        text = (
+            "The numerator $N$ of eq. (16) in adjugate form (the results below are in its named entries "
+            "$W_{ij}$, $V_{ij}$"
+            + ("; they stand for):" if short else "; their explicit forms are too long to print: Derivation.names):")
+        )
+        m = d.loop.J_eta_passive.shape[0]
+        form = adjugate_form(n, m, actuated=r"\theta", passive=r"\varphi")
+        setting.append(_group([(r"W + \varepsilon V", form.numerator)], "eq:named", before=text))
+        if short:
+            setting += [
+                _group([(_L(k), v) for k, v in d.names.items() if str(k).lstrip("N")[0] == "W"], "eq:Jw", max_lines=20),
+                _group([(_L(k), v) for k, v in d.names.items() if str(k).lstrip("N")[0] == "V"], "eq:Jv", max_lines=20),
+            ]
+    else:
+        setting += [
+            _group(jw, "eq:Jw", before="The rotational part of the Jacobian" + (" numerator $N$:" if closed else ":")),
+            _group(jv, "eq:Jv", before="Its translational part:"),
+        ]
     if closed:
         setting.append(
             _eq(
@@ -517,8 +727,7 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
             )
         )
         roots.append(_group([("a_1", c.a1), ("P", c.P), ("Q", c.Q)], "eq:PQ", before="with"))
-        Qs = sympy.Symbol("Q", real=True)
-        roots.append(_eq(r"\cos\psi", c.cos_psi.subs({c.Q: Qs, c.P: P}, simultaneous=True), "eq:psi"))
+        roots.append(_eq(r"\cos\psi", c.cos_psi_form, "eq:psi"))
     else:
         roots.append(
             _group(

@@ -157,7 +157,11 @@ def _values(d, q, phi, params):
     return {k: sympy.Float(v, 30) for k, v in sub.items()}
 
 
-def _num(e, sub):
+def _num(e, sub, d=None):
+    """``e`` at ``sub``; a closed loop's named entries W_ij, V_ij are evaluated through ``d.names``."""
+    if d is not None and d.names:
+        named = {k: sympy.N(v.subs(sub), 30) for k, v in d.names.items()}
+        e = sympy.sympify(e).subs(named)
     return complex(sympy.N(sympy.sympify(e).subs(sub), 30))
 
 
@@ -181,7 +185,7 @@ def test_roots_and_pitch_formula_against_numbers(files, derived, name):
         _, phi, J = _numeric(files, name, q, params)
         sub = _values(d, q, phi, params)
         scale = _num(d.scale, sub).real
-        lam = [_num(r, sub) for r in d.roots]
+        lam = [_num(r, sub, d) for r in d.roots]
         assert all(abs(x.imag) < 1e-20 for x in lam)
         lam = np.array([x.real for x in lam]) / scale
         g = J.re.T @ J.re
@@ -193,8 +197,66 @@ def test_roots_and_pitch_formula_against_numbers(files, derived, name):
             if mode.kind != "screw":
                 continue
             k = int(np.argmin(np.abs(lam - float(mode.eigenvalue[0]))))
-            h = _num(d.pitch.subs(d.lam, sympy.Float(lam[k] * scale, 30)).subs(sub), {}).real
+            h = _num(d.pitch.subs(d.lam, sympy.Float(lam[k] * scale, 30)), sub, d).real
             assert abs(h - float(mode.pitch)) <= 1e-12 * max(1.0, abs(h))
+
+
+def test_closed_loop_named_entries_and_loop_results(files, derived):
+    """The five-bar in named entries: N's symbols stand for its explicit entries, the loop results
+    are eq. (16)'s pieces, and expand=True gives the same polynomial once the names are substituted."""
+    d = derived["fivebar"]
+    assert d.names and d.loop is not None and d.gain is not None
+    assert all(str(k)[0] in "WV" for k in d.names)
+    lp = d.loop
+    m = lp.J_eta_passive.shape[0]
+    assert (lp.J_eta_passive * lp.adjugate - lp.det * sympy.eye(m)).applyfunc(sympy.simplify) == sympy.zeros(m, m)
+    e = derive(files / "fivebar.toml", expand=True)
+    assert not e.names and e.loop is not None
+    # the same polynomials: an identity in the joint variables (any values, closed loops or not)
+    rnd = np.random.default_rng(5)
+    for _ in range(2):
+        syms = e.variables + e.passive + e.parameters
+        sub = {s: sympy.Float(x, 30) for s, x in zip(syms, rnd.uniform(-1, 1, len(syms)), strict=True)}
+        for k in range(2):
+            x = complex(d.evaluate(d.charpoly[k].subs(d.lam, sympy.Rational(3, 7)), sub))
+            y = complex(sympy.N(e.charpoly[k].subs(e.lam, sympy.Rational(3, 7)).subs(sub), 30))
+            assert abs(x - y) <= 1e-20 * max(1.0, abs(y))
+
+
+def test_derive_3rps_named_against_analyze():
+    """derive("3rps") (the built-in SymPy loop, named entries) at the paper's configuration
+    (MATH.md section 6) against screwsym.analyze on the float model: λ, pitches, det Jηφ, the
+    eigenvector of λ1 and the finite root of the h-basis pencil."""
+    from screwsym.mechanisms import get
+
+    d = derive("3rps")
+    m = get("3rps")
+    l = [1.0, 2 / 3, 3 / 4]
+    phi = m.solve_passive(l).phi
+    J = m.jacobian(l, phi)
+    a = analyze(J, scale=m.reference_scale(l, phi))
+    vals = dict(zip(d.variables, l, strict=True)) | dict(zip(d.passive, phi, strict=True))
+    scale = float(d.evaluate(d.scale, vals))
+    Jeth, Jeph = m.jacobian_blocks(l, phi)[:2]
+    assert abs(float(d.evaluate(d.gain, vals)) - np.linalg.det(Jeph)) <= 1e-12 * abs(np.linalg.det(Jeph))
+    lam = [complex(d.evaluate(r, vals)) for r in d.roots]
+    assert max(abs(x.imag) for x in lam) <= 1e-20
+    lam = np.array([x.real for x in lam])
+    want = np.array([float(mo.eigenvalue[0]) for mo in a.omega_basis])
+    assert np.abs(lam / scale - want).max() <= 1e-12 * want[0]
+    assert d.generic_rank == 2  # the third root is 0 on the loop (a pure translation)
+    for k in range(2):
+        h = float(d.evaluate(d.pitch.subs(d.lam, sympy.Float(lam[k], 30)), vals))
+        assert abs(h - float(a.pitches[k])) <= 1e-12
+    # the eigenvector of λ1: a non-zero column of adj(λ1 I − g) is parallel to analyze's joint rates
+    adj = d.eigenvectors.subs(d.lam, sympy.Float(lam[0], 30))
+    col = np.array([float(d.evaluate(adj[i, 2], vals)) for i in range(3)])
+    theta = np.array([float(x) for x in a.omega_basis[0].joint_rates])
+    assert np.linalg.norm(np.cross(col / np.linalg.norm(col), theta / np.linalg.norm(theta))) <= 1e-10
+    # the pencil vanishes at the finite principal pitch (g is singular: the others are infinite)
+    hf = float(a.h_pitches[0])
+    at = [abs(float(d.evaluate(d.pencil.subs(d.h, x), vals))) for x in (hf, hf + 0.1)]
+    assert at[0] <= 1e-10 * at[1]
 
 
 def test_cardan_uniform_form_and_library_functions():
