@@ -24,17 +24,50 @@ _VARPHI = {
 }
 
 
-def eq(lhs: str, rhs, label: str, note: str = "", before: str = "", width: int = 90, var=None, paper: str = "") -> dict:
-    """One numbered display; ``paper`` names the paper's equation it corresponds to (``"(9)"``)."""
-    if isinstance(rhs, sympy.Basic):
-        rhs = rhs.xreplace(_VARPHI)  # one angle symbol everywhere: \varphi
-    lines = polynomial_lines(lhs, rhs, var, width=width) if var is not None else equation_lines(lhs, rhs, width=width)
-    return {"lines": lines, "label": label, "note": note, "text_before": before, "paper": paper}
+def display_lines(d: dict) -> list[str]:
+    """The align lines of one display, printed from its expression (``d["expr"]``) by the shared
+    printer: :func:`screwsym.latex.polynomial_lines` when a variable is given, one line in the
+    order the expression was built when ``style`` is given (SymPy printer options, e.g.
+    ``{"order": "none"}``), else :func:`screwsym.latex.equation_lines`."""
+    expr = d["expr"]
+    if isinstance(expr, sympy.Basic):
+        expr = expr.xreplace(_VARPHI)  # one angle symbol everywhere: \varphi
+    elif isinstance(expr, sympy.MatrixBase):
+        expr = sympy.ImmutableMatrix(expr).xreplace(_VARPHI)
+    if d["style"] is not None:
+        return [f"{d['lhs']} &= {L(expr, **d['style'])}"]
+    if d["var"] is not None:
+        return polynomial_lines(d["lhs"], expr, d["var"], width=d["width"])
+    return equation_lines(d["lhs"], expr, width=d["width"])
 
 
-def _raw(expr) -> str:
-    """An unevaluated expression's LaTeX in the order it was built (derived, never typed)."""
-    return L(expr, order="none")
+def eq(
+    lhs: str,
+    rhs,
+    label: str,
+    note: str = "",
+    before: str = "",
+    width: int = 90,
+    var=None,
+    paper: str = "",
+    style: dict | None = None,
+) -> dict:
+    """One numbered display of a derived expression; ``paper`` names the paper's equation (``"(9)"``).
+
+    ``lhs`` is a name (the quantity displayed); ``rhs`` must be a SymPy expression or matrix (never
+    text): the display is printed from it (:func:`display_lines`), and the dict keeps it so that a
+    test can print it again and compare.
+    """
+    if isinstance(rhs, list | tuple):
+        rhs = sympy.Matrix(rhs)
+    if not isinstance(rhs, sympy.Basic | sympy.MatrixBase):
+        raise TypeError(f"{label}: a display must be a SymPy expression, got {type(rhs).__name__}")
+    d = {"lhs": lhs, "expr": rhs, "var": var, "width": width, "style": style}
+    d |= {"lines": display_lines(d), "label": label, "note": note, "text_before": before, "paper": paper}
+    return d
+
+
+_RAW = {"order": "none"}
 
 
 def _poly_in(var, names: list[str], coeffs) -> sympy.Expr:
@@ -43,8 +76,8 @@ def _poly_in(var, names: list[str], coeffs) -> sympy.Expr:
     return sympy.Add(*[sympy.Symbol(nm) * var ** (n - k) for k, nm in enumerate(names)])
 
 
-def _matrix(M) -> str:
-    return L(sympy.Matrix(M))
+def _matrix(M) -> sympy.Matrix:
+    return sympy.Matrix(M)
 
 
 def doc_one_two_dof() -> dict:
@@ -144,60 +177,130 @@ def doc_three_dof() -> dict:
         "h = N/(λp') in the named coefficients",
     )
 
-    def tex(e) -> str:
-        return L(e.xreplace({}), order="none") if not isinstance(e, str) else e
-
     defect = sympy.factor(pr.a0_h_defect).subs(fm.H_def, H_).subs(fm.S_def, S_)
+    kappa = (S_ / 3) ** sympy.Rational(3, 2)
+    cos_over = pr.cos_phi / kappa
+    check(sympy.simplify(cos_over - fm.cos_psi) == 0, "the printed cos φ over κ is cos ψ")
+    sin_named = pr.sin_phi.subs(fm.S_def, S_)
+    sin_over = sympy.sqrt(sympy.expand(sin_named**2 / kappa**2))
+    check(
+        sympy.simplify(sin_over.subs(S_, fm.S_def) ** 2 - (1 - fm.cos_psi.subs(S_, fm.S_def) ** 2)) == 0,
+        "the printed sin φ over κ is sin ψ",
+    )
+    norm2 = sympy.factor(pr.pair_norm_squared).subs(fm.S_def, S_)
+    check(sympy.expand(norm2.subs(S_, fm.S_def) - pr.pair_norm_squared) == 0, "printed pair norm in S")
+    a2p, a1p, a0p = pr.a_named
+    q2_gap = sympy.expand(pr.a[0] - pr.p0_coefficients[0])
+    check(q2_gap == 0 and pr.a2_fits_p0, "a2 is q2")
+    ratio = sympy.cancel(-t.charpoly_dual / (lam * sympy.diff(t.charpoly_real, lam)) / t.pitch)
+    check(ratio == 2 and pr.all_p0_gives_2h, "the p0 scale doubles the pitch")
+    fixed = sympy.Matrix(printed._printed_eigenvector(lam, *t.symbols["c"], swap=True, shift=-1))
+    ev_col = sympy.Matrix(list(t.eigenvector))
+    check(
+        sympy.simplify(fixed[0] * ev_col[2] - ev_col[0]) == 0 and sympy.simplify(fixed[1] * ev_col[2] - ev_col[1]) == 0,
+        "the corrected printed eigenvector is the adjugate column over its last entry",
+    )
+    fixed = fixed.applyfunc(lambda e: sympy.factor(e.subs(lam, 1 + presentation.MU)))
     notes = [
         {
-            "text": "Eq. (10), the phase. The print gives the pair $\\cos\\varphi = c_{12}c_{23}c_{31}$, "
-            "$\\sin\\varphi = \\sqrt{S^3/27 - c_{12}^2c_{23}^2c_{31}^2}$ (the OCR loses the radical). "
-            "As printed, $\\cos^2\\varphi + \\sin^2\\varphi = S^3/27$, not 1. Read literally "
-            "($\\varphi = \\arccos(c_{12}c_{23}c_{31})$) the roots are "
-            + ("right" if pr.literal_roots_ok else "wrong")
-            + " at random cosines. Read as the direction of the pair, whose common factor is $(S/3)^{3/2}$, "
-            + ("it is exactly" if pr.pair_is_scaled_psi else "it is not")
-            + " Cardan's phase: $(\\cos\\varphi, \\sin\\varphi) = (S/3)^{3/2}(\\cos\\psi, \\sin\\psi)$, and the roots "
-            "are " + ("exact" if pr.pair_roots_ok else "wrong") + ". This second reading is the one tested "
-            "and used; the missing normalisation may be an OCR loss rather than a misprint.",
-            "equations": [],
+            "text": "Eq. (10), the phase. The print gives the pair (the OCR loses the radical)",
+            "equations": [
+                eq(r"\cos\varphi^{\mathrm{print}}", pr.cos_phi, "eq:3dof-print-cos", paper="(10)"),
+                eq(r"\sin\varphi^{\mathrm{print}}", sin_named, "eq:3dof-print-sin", paper="(10)"),
+                eq(
+                    r"\cos^2\varphi^{\mathrm{print}} + \sin^2\varphi^{\mathrm{print}}",
+                    norm2,
+                    "eq:3dof-print-norm",
+                    before="and, as printed, its squared norm is not 1:",
+                ),
+                eq(
+                    r"\kappa",
+                    kappa,
+                    "eq:3dof-kappa",
+                    before="Read literally (the angle from the printed cosine alone) the roots are "
+                    + ("right" if pr.literal_roots_ok else "wrong")
+                    + " at random cosines. Read as the direction of the pair, both members carry the common factor",
+                ),
+                eq(r"\cos\varphi^{\mathrm{print}}/\kappa", cos_over, "eq:3dof-print-cos-k"),
+                eq(
+                    r"\sin\varphi^{\mathrm{print}}/\kappa",
+                    sin_over,
+                    "eq:3dof-print-sin-k",
+                    note="These are "
+                    + ("exactly" if pr.pair_is_scaled_psi else "not")
+                    + " the cosine and sine of Cardan's $\\psi$ (eq. $\\ref{eq:3dof-psi}$, checked), and with this "
+                    "angle the roots are " + ("exact" if pr.pair_roots_ok else "wrong") + ". This second reading is "
+                    "the one tested and used; the missing normalisation may be an OCR loss rather than a misprint.",
+                ),
+            ],
         },
         {
-            "text": "Eqs. (11)-(12), the constant coefficient. The printed $a_0$ has the $H$-term "
-            "$H(S - 4c_{12}c_{23}c_{31})$; its distance terms (read with $s_{ij}$, which the OCR drops) are those "
-            "of $p_0$, but the derived constant coefficient $q_0$ of $p_0$ (eq. $\\ref{eq:3dof-q0}$) "
-            "differs from $a_0$ by",
-            "equations": [eq(r"q_0 - a_0", defect, "eq:3dof-a0-defect", paper="(12)")],
+            "text": "Eqs. (11)-(12), the constant coefficient. The printed $a_0$, its distance terms read with the "
+            "sines $s_{ij}$ that the OCR drops:",
+            "equations": [
+                eq(r"a_0^{\mathrm{print}}", a0p, "eq:3dof-print-a0", paper="(12)"),
+                eq(
+                    r"q_0 - a_0^{\mathrm{print}}",
+                    defect,
+                    "eq:3dof-a0-defect",
+                    before="Its distance terms are those of the derived constant coefficient $q_0$ of $p_0$ "
+                    "(eq. $\\ref{eq:3dof-q0}$), but its $H$-term is not:",
+                ),
+            ],
         },
         {
-            "text": "Eqs. (11)-(12), the scale. The denominator of eq. (11) is $\\lambda p'(\\lambda)$ and "
-            "$h = -p_0/(2\\lambda p')$, so the numerator must be $p_0/2$. The printed $a_2 = -2H$ "
-            + ("equals" if pr.a2_fits_p0 else "does not equal")
-            + " $q_2$ and the distance terms of $a_0$ "
-            + ("equal" if pr.a0_distance_fits_p0 else "do not equal")
-            + " those of $q_0$ (scale $p_0$), while $a_1$ "
-            + ("fits" if pr.a1_fits_half_p0 else "does not fit")
-            + " $q_1/2$ (scale $p_0/2$) up to the distance terms it lacks altogether:",
-            "equations": [eq(r"a_1 - \tfrac12 q_1", pr.a1_defect, "eq:3dof-a1-defect", paper="(12)")],
-            "after": "With every $a_k$ at the scale $p_0$, eq. (11) gives "
-            + ("$2h$" if pr.all_p0_gives_2h else "not $2h$")
-            + f" identically. As printed (eqs. 11-12) it is off by {pr.printed_pitch_error:.3g} at a random "
-            f"configuration; with $a_k = q_k/2$ it is off by {pr.corrected_pitch_error:.1g}. The OCR shows $a_1$ "
-            "linear in the cosines; only the quadratic reading $H(2 - S) + h_1c_{23}^2 + h_2c_{31}^2 + h_3c_{12}^2$ "
-            "fits, so that is taken as an OCR loss.",
+            "text": "Eqs. (11)-(12), the scale. The denominator of eq. (11) is that of eq. $\\ref{eq:3dof-h}$, whose "
+            "numerator $N$ is half of $p_0$, with a change of sign. The printed $a_2$ and $a_1$:",
+            "equations": [
+                eq(r"a_2^{\mathrm{print}}", a2p, "eq:3dof-print-a2", paper="(12)"),
+                eq(r"a_1^{\mathrm{print}}", a1p, "eq:3dof-print-a1", paper="(12)"),
+                eq(
+                    r"a_2^{\mathrm{print}} - q_2",
+                    q2_gap,
+                    "eq:3dof-a2-gap",
+                    before="The first fits $p_0$ itself, as the distance terms of $a_0$ do:",
+                ),
+                eq(
+                    r"a_1^{\mathrm{print}} - \tfrac12 q_1",
+                    pr.a1_defect,
+                    "eq:3dof-a1-defect",
+                    before="while $a_1$ "
+                    + ("fits" if pr.a1_fits_half_p0 else "does not fit")
+                    + " half of $q_1$ up to the distance terms it lacks altogether:",
+                ),
+                eq(
+                    r"\frac{-p_0(\lambda)}{\lambda p'(\lambda)}\Big/ h(\lambda)",
+                    ratio,
+                    "eq:3dof-2h",
+                    before="With every coefficient at the scale of $p_0$, eq. (11) gives twice the pitch identically:",
+                ),
+            ],
+            "after": f"As printed (eqs. 11-12) the pitch is off by {pr.printed_pitch_error:.3g} at a random "
+            f"configuration; with every coefficient at half the scale of $p_0$ it is off by "
+            f"{pr.corrected_pitch_error:.1g}. The OCR shows $a_1$ linear in the cosines; only the quadratic reading "
+            "displayed above fits, so that is taken as an OCR loss.",
         },
         {
-            "text": "The eigenvector (printed after eq. 12) has its first two components swapped and "
-            "$(1 + \\lambda_i)$ where the adjugate (eq. $\\ref{eq:3dof-v}$) has $(\\lambda_i - 1)$. Residual "
-            "$|g\\theta - \\lambda\\theta|/|\\theta|$ at a root, random cosines: as printed "
+            "text": "The eigenvector (printed after eq. 12) has its first two components swapped, and the shift of "
+            "$\\lambda_i$ in it has the wrong sign (the adjugate of eq. $\\ref{eq:3dof-v}$ has the opposite one). "
+            "Residual of the eigen-equation over the vector's norm at a root, random cosines: as printed "
             f"{pr.eigenvector_residuals['printed']:.3g}; swap fixed only {pr.eigenvector_residuals['swap fixed']:.3g}; "
             f"sign fixed only {pr.eigenvector_residuals['sign fixed']:.3g}; both fixed "
             f"{pr.eigenvector_residuals['both']:.1g}. The printed vector:",
-            "equations": [eq(r"\theta_i^{\mathrm{print}}", _matrix(list(pr.eigenvector)), "eq:3dof-v-print")],
+            "equations": [
+                eq(r"\theta_i^{\mathrm{print}}", _matrix(list(pr.eigenvector)), "eq:3dof-v-print"),
+                eq(
+                    r"\theta_i^{\mathrm{fixed}}",
+                    fixed,
+                    "eq:3dof-v-fixed",
+                    before="With both corrections, in $\\mu$ as eq. $\\ref{eq:3dof-v}$:",
+                    note="It is the adjugate column over its last entry (checked).",
+                ),
+            ],
         },
     ]
     roots = [
-        eq(rf"\lambda_{{{k}}}", _raw(r), f"eq:3dof-root{k}", paper="(10)" if k == 2 else "")
+        eq(rf"\lambda_{{{k}}}", r, f"eq:3dof-root{k}", paper="(10)" if k == 2 else "", style=_RAW)
         for k, r in enumerate(fm.roots)
     ]
     return {
@@ -238,7 +341,13 @@ def doc_three_dof() -> dict:
                 "$2(S/3)^{3/2}\\cos\\psi - 2c_{12}c_{13}c_{23}$ (checked), so the three real roots, $k = 0, 1, 2$, are "
                 "in one form:",
                 "equations": [
-                    eq(r"\psi", L(sympy.acos(fm.cos_psi), inv_trig_style="full"), "eq:3dof-psi", paper="(10)")
+                    eq(
+                        r"\psi",
+                        sympy.acos(fm.cos_psi),
+                        "eq:3dof-psi",
+                        paper="(10)",
+                        style={"inv_trig_style": "full"},
+                    )
                 ]
                 + roots
                 + [],
@@ -266,7 +375,7 @@ def doc_n_dof() -> dict:
     a1, a2, a3, a4 = ex.coefficients
 
     def dual(x):
-        return _raw(sympy.Add(x[0], sympy.Mul(x[1], ex.eps, evaluate=False), evaluate=False))
+        return sympy.Add(x[0], sympy.Mul(x[1], ex.eps, evaluate=False), evaluate=False)
 
     return {
         "title": "Principal twists of n-degree-of-freedom motions",
@@ -292,27 +401,32 @@ def doc_n_dof() -> dict:
                     eq(r"J_v", _matrix(ex.jacobian_du), "eq:ndof-Jv"),
                     eq(
                         r"\det(\hat\lambda I - \hat g)",
-                        _raw(ex.factored),
+                        ex.factored,
                         "eq:ndof-factor",
+                        style=_RAW,
                         paper="(13)",
-                        before="The dual Faddeev-LeVerrier recursion gives $\\hat a_4 = " + dual(a4) + "$ and",
+                        before="The dual Faddeev-LeVerrier recursion gives",
                     ),
+                    eq(r"\hat a_4", dual(a4), "eq:ndof-a4", style=_RAW),
                     eq(
                         r"\sum_i\langle\hat J_i, \hat J_i\rangle",
                         dual(ex.trace),
                         "eq:ndof-a1",
+                        style=_RAW,
                         note="equal to $\\hat a_1$ (checked).",
                     ),
                     eq(
                         r"\sum_{i<j}\langle\hat J_i\times\hat J_j, \hat J_i\times\hat J_j\rangle",
                         dual(ex.cauchy_binet[0]),
                         "eq:ndof-a2",
+                        style=_RAW,
                         note="equal to $\\hat a_2$ (checked).",
                     ),
                     eq(
                         r"\sum_{i<j<k}\det[\hat J_i\,\hat J_j\,\hat J_k]^2",
                         dual(ex.cauchy_binet[1]),
                         "eq:ndof-a3",
+                        style=_RAW,
                         note="equal to $\\hat a_3$ (checked).",
                     ),
                 ],
@@ -341,10 +455,11 @@ def doc_h_basis() -> dict:
                 "text": "",
                 "equations": [
                     eq(r"\det(g_0 - 2h\,g)", p.pencil, "eq:h-pencil", var=p.h),
+                    eq(r"h_a", p.named_roots[1], "eq:h-roots-a", before="Its roots, in Ball's $p_0$ and $m$:"),
                     eq(
-                        r"h_{a,b}",
-                        r"p_0 \pm m",
-                        "eq:h-roots",
+                        r"h_b",
+                        p.named_roots[0],
+                        "eq:h-roots-b",
                         note="The roots equal the cylindroid's "
                         + _holds(p.matches_cylindroid, "the 2-DOF pencil equals the cylindroid", "(checked)."),
                     ),
@@ -366,7 +481,17 @@ def doc_h_basis() -> dict:
                 "text": "$T_1$: the eigenvectors $q_i$ of $g$; $T_2 = \\Lambda^{-1/2}$, so that $T^T g\\,T = I$; "
                 "$T_3$: the "
                 "eigenvectors of $C = T_2T_1^Tg_0T_1T_2$, whose eigenvalues are $2h$.",
-                "equations": [eq(r"C_{ij}", r"\frac{q_i^T g_0\, q_j}{\sqrt{\lambda_i\lambda_j}}", "eq:h-C")],
+                "equations": [
+                    eq(
+                        "C",
+                        h_basis.named_reduction(3).C,
+                        "eq:h-C",
+                        note="By block multiplication, $q_i$ the unit eigenvectors of $g$ and $\\lambda_i$ its "
+                        "eigenvalues; "
+                        + _holds(h_basis.named_reduction(3).checked, "C in q_i", "equal to the expanded entries the ")
+                        + "kernels evaluate (checked).",
+                    )
+                ],
             },
             {
                 "title": "A pure translation in the system",
@@ -454,7 +579,8 @@ def doc_symmetric_eigen() -> dict:
                     eq("u", _matrix(list(oc.u)), "eq:e-u"),
                     eq("w", _matrix(list(oc.w)), "eq:e-w"),
                     eq("t", jr.tangent, "eq:e-t"),
-                    eq(r"e_1, e_2", r"a - t\,b,\quad d + t\,b", "eq:e-eig"),
+                    eq("e_1", jr.eigenvalues[0], "eq:e-eig1", before="The eigenvalues of the $2\\times2$ block:"),
+                    eq("e_2", jr.eigenvalues[1], "eq:e-eig2"),
                 ],
             }
         ],
@@ -463,28 +589,155 @@ def doc_symmetric_eigen() -> dict:
 
 
 def doc_rps3() -> dict:
-    r = rps3.rps3()
-    eqs = [eq(rf"\eta_{i + 1}", c, f"eq:r-eta{i + 1}") for i, c in enumerate(presentation.rps3_constraints())]
-    eqs += [
-        eq(rf"J_{{\eta\theta}}[{i + 1},{j + 1}]", r.J_eta_passive[i, j], f"eq:r-jp{i}{j}")
-        for i in range(3)
-        for j in range(3)
-        if r.J_eta_passive[i, j] != 0
+    import numpy as np
+
+    from screwsym.mechanisms import get
+
+    f = rps3.rps3_forms()
+    pts = [eq(rf"S_{i + 1}", f.points[i], f"eq:r-S{i + 1}", width=70) for i in range(3)]
+    legs = [eq(rf"u_{i + 1}", f.u[i], f"eq:r-u{i + 1}") for i in range(3)]
+    legs += [eq(rf"w_{i + 1}", f.w[i], f"eq:r-w{i + 1}") for i in range(3)]
+    eta = [eq(rf"\eta_{i + 1}", e, f"eq:r-eta{i + 1}") for i, e in enumerate(f.eta)]
+    alpha = [eq(sympy.latex(k), v, f"eq:r-alpha{str(k)[-3:-1]}") for k, v in f.alpha.items()]
+    beta = [eq(sympy.latex(k), v, f"eq:r-beta{str(k)[-3:-1]}") for k, v in f.beta.items()]
+    twist = [eq(k, f.vectors[k], f"eq:r-vec-{k}") for k in "ab"]
+    twist += [eq(k, e, f"eq:r-vec-{k}") for k, e in f.cross_defs]
+    twist += [eq(lhs, e, f"eq:r-loop{k}") for k, (lhs, e) in enumerate(f.on_loop)]
+    twist += [
+        eq(
+            "A",
+            f.A,
+            "eq:r-A",
+            before="On the loop, then, the three-point formula of the model is linear in the velocities of the "
+            "points, with",
+        ),
+        eq("B", f.B, "eq:r-B"),
+        eq(r"\omega", f.omega_rule, "eq:r-omega"),
     ]
-    pts = [eq(rf"S_{i + 1}", _matrix(list(P)), f"eq:r-S{i + 1}", width=70) for i, P in enumerate(r.points)]
+    cols_w = [eq(lhs, e, f"eq:r-Jw{j}") for j, (lhs, e) in enumerate(f.J_omega_cols)]
+    cols_v = [eq(lhs, e, f"eq:r-Jv{j}") for j, (lhs, e) in enumerate(f.J_v_cols)]
+    # at the paper's configuration: the passive angles and Ĵ, eq. (16) evaluated from the blocks above
+    m = get("3rps")
+    l = [1.0, 2.0 / 3.0, 3.0 / 4.0]
+    th = m.solve_passive(l).phi
+    vals = f.values(l, th)
+    Jw = np.array([[float(x) for x in sympy.Matrix(e.xreplace(vals).doit())] for _, e in f.J_omega_cols]).T
+    Jv = np.array([[float(x) for x in sympy.Matrix(e.xreplace(vals).doit())] for _, e in f.J_v_cols]).T
+    Ea = np.array(f.J_eta_l.xreplace(vals), dtype=float)
+    Eb = np.array(f.J_eta_theta.xreplace(vals), dtype=float)
+    Jhat_w = f.form.evaluate(Ea, Eb, Jw[:, :3], Jw[:, 3:])
+    Jhat_v = f.form.evaluate(Ea, Eb, Jv[:, :3], Jv[:, 3:])
+    J = m.jacobian(l, th)
+    check(np.abs(Jhat_w - J.re).max() <= 1e-12 and np.abs(Jhat_v - J.du).max() <= 1e-12, "Ĵ at the paper's l")
+
+    def num(a, digits=6):
+        return sympy.Matrix(np.asarray(a, dtype=float)).applyfunc(lambda x: sympy.Float(float(x), digits))
+
+    pr = printed.printed_rps3()
+    bad = ", ".join(f"the {'dual' if part else 'real'} part's component {i + 1}" for part, i in pr.misprinted)
     return {
         "title": "The 3-RPS specialised",
         "source": "derivations/rps3.py",
         "summary": (
-            "Base circumradius 1, platform circumradius 1/2 (MATH.md section 6). The equivalent dual "
-            "Jacobian is eq. (16) with the adjugate of $J_{\\eta\\theta}$; its entries are evaluated by the "
-            "kernel rps3_jacobian from the blocks below."
+            "Base circumradius 1, platform circumradius 1/2 (MATH.md section 6). The leg lengths $l_i$ are actuated, "
+            "the R-joint angles $\\theta_i$ passive: the paper's $J_{\\eta\\theta}$ and $J_{\\eta\\varphi}$ of "
+            "eq. (16) are $J_{\\eta l}$ and $J_{\\eta\\theta}$ here. Short names $s_i$ and $c_i$ are the sine and "
+            "cosine of $\\theta_i$; every display is computed by derivations/rps3.py from the mechanism model "
+            "(screwsym.mechanisms.rps3) and checked against it; the kernel rps3\\_jacobian evaluates the same "
+            "blocks."
         ),
         "sections": [
             {"title": "The platform points", "text": "", "equations": pts},
-            {"title": "Constraints and their passive Jacobian", "text": "", "equations": eqs},
+            {
+                "title": "Leg directions",
+                "text": "The derivatives of the points along their leg length and along their angle (over the length):",
+                "equations": legs,
+            },
+            {
+                "title": "The loop equations",
+                "text": "The platform is rigid: the squared sides minus their length squared, grouped by the legs:",
+                "equations": eta,
+            },
+            {
+                "title": "The loop Jacobians, named",
+                "text": "Their Jacobians in the named entries (zero entries omitted):",
+                "equations": [
+                    eq(r"J_{\eta l}", f.J_eta_l, "eq:r-Jel"),
+                    *alpha,
+                    eq(r"J_{\eta\theta}", f.J_eta_theta, "eq:r-Jet"),
+                    *beta,
+                    eq(
+                        r"\Delta",
+                        f.det,
+                        "eq:r-det",
+                        before="The determinant of the passive one (a gain singularity where it vanishes, "
+                        "paper section 4.2) and its adjugate:",
+                    ),
+                    eq(
+                        r"\operatorname{adj}(J_{\eta\theta})",
+                        f.adjugate,
+                        "eq:r-adj",
+                        note="The determinant in the leg lengths and angles is the gain condition of the "
+                        "singularities document.",
+                    ),
+                ],
+            },
+            {
+                "title": "The platform twist",
+                "text": "The model fixes the platform by its three points; with the two sides",
+                "equations": twist,
+            },
+            {
+                "title": "The twist Jacobians",
+                "text": "Only leg $i$'s point moves with $l_i$ and $\\theta_i$, so the columns of $J_\\omega$ and "
+                "$J_v$ over the six variables are (cross-product matrices written with a subscript cross):",
+                "equations": cols_w + cols_v,
+            },
+            {
+                "title": "The equivalent Jacobian",
+                "text": "Eq. (16) in adjugate form, with the actuated and passive columns of the dual Jacobian "
+                "above, named by the variables:",
+                "equations": [
+                    eq(r"\hat J", f.form.jacobian, "eq:r-Jhat", paper="(16)"),
+                ],
+            },
+            {
+                "title": "At the paper's configuration",
+                "text": "The leg lengths and the solved passive angles, and the equivalent Jacobian from the "
+                "displays above, evaluated (checked against the model's numeric Jacobian):",
+                "equations": [
+                    eq("l", num(l), "eq:r-l-num"),
+                    eq(r"\theta", num(th), "eq:r-th-num"),
+                    eq(r"\hat J_\omega", num(Jhat_w), "eq:r-Jw-num"),
+                    eq(r"\hat J_v", num(Jhat_v), "eq:r-Jv-num"),
+                ],
+            },
         ],
-        "notes": [],
+        "notes": [
+            {
+                "text": "The table of section 5, the first principal twist. Printed (real part, dual part):",
+                "equations": [
+                    eq(r"\omega_1^{\mathrm{print}}", num(pr.printed[0]), "eq:r-V1w-print"),
+                    eq(r"v_1^{\mathrm{print}}", num(pr.printed[1]), "eq:r-V1v-print"),
+                    eq(
+                        r"v_1",
+                        num(pr.computed[1]),
+                        "eq:r-V1v",
+                        before="Computed (eq. 16 from the float model at the configuration above, the eigenvector of "
+                        "the largest eigenvalue of $g$ by NumPy; the real part agrees with the print to its five "
+                        "decimals):",
+                    ),
+                ],
+                "after": f"Only {bad} differs by more than the print's rounding: the print has "
+                f"{pr.printed[1][0]:.5f}, the model {pr.computed[1][0]:.6f}. The print's own numbers side with the "
+                f"model: its eigenvalue's dual part (twice the dot product of the parts) is "
+                f"{printed.PRINTED_RPS3_LAMBDA1[1]:.5f}, and the printed twist gives "
+                f"{pr.lambda0['printed']:.5f}, the corrected one {pr.lambda0['corrected']:.5f}; its pitch is "
+                f"{printed.PRINTED_RPS3_H1:.6f}, and the printed twist gives {pr.pitch['printed']:.6f}, the "
+                f"corrected one {pr.pitch['corrected']:.6f}. So the entry is a "
+                f"misprint of {pr.corrected[1][0]:.5f}.",
+            }
+        ],
     }
 
 

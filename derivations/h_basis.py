@@ -38,6 +38,7 @@ class TwoDofPencil:
     matches_cylindroid: bool
     p0: sympy.Expr
     m: sympy.Expr
+    named_roots: tuple[sympy.Expr, sympy.Expr] = ()
 
 
 @functools.cache
@@ -63,7 +64,22 @@ def two_dof_pencil() -> TwoDofPencil:
             cs = {sympy.cos(phi): (1 - t**2) / (1 + t**2), sympy.sin(phi): 2 * t / (1 + t**2)}
             e = (prod - pencil.subs(on)).rewrite(sympy.cos).subs(cs)
             ok &= sympy.simplify(e) == 0
-    return TwoDofPencil(h, pencil, tuple(roots), cyl, bool(ok), p0, m)
+    # the roots in Ball's p0 and m: the quadratic formula for the monic pencil h² + βh + γ is
+    # −β/2 ± √(β²/4 − γ); −β/2 is p0 and β²/4 − γ is m² (checked at rational points of the circle)
+    mon = sympy.Poly(pencil.subs(on), h).monic()
+    beta, gamma = mon.coeff_monomial(h), mon.coeff_monomial(1)
+    for t in (sympy.Rational(1, 3), sympy.Rational(2, 7), sympy.Rational(5, 4)):
+        cs = {sympy.cos(phi): (1 - t**2) / (1 + t**2), sympy.sin(phi): 2 * t / (1 + t**2)}
+        cs |= {sympy.cot(phi): cs[sympy.cos(phi)] / cs[sympy.sin(phi)]}
+        ok &= sympy.simplify((-beta / 2 - p0).subs(cs)) == 0
+        ok &= sympy.simplify((beta**2 / 4 - gamma - m**2).subs(cs)) == 0
+    B, G = sympy.symbols("beta gamma", real=True)
+    P0, M = sympy.Symbol("p_0", real=True), sympy.Symbol("m", positive=True)
+    formula = sympy.solve(h**2 + B * h + G, h)
+    named = tuple(
+        sorted((sympy.simplify(r.subs({B: -2 * P0, G: P0**2 - M**2})) for r in formula), key=sympy.default_sort_key)
+    )
+    return TwoDofPencil(h, pencil, tuple(roots), cyl, bool(ok), p0, m, named)
 
 
 @dataclass(frozen=True)
@@ -144,3 +160,43 @@ def rank_deficient() -> RankDeficient:
     # and the pencil has degree 1 in h: one finite root
     deg = sympy.Poly(sympy.expand((g0 - 2 * sympy.Symbol("t") * g).det()), sympy.Symbol("t")).degree()
     return RankDeficient(sympy.simplify(h), x, bool(res == sympy.zeros(3, 1) and deg == 1))
+
+
+@dataclass(frozen=True)
+class NamedReduction:
+    """``C = T2 T1ᵀ g0 T1 T2`` with T1 = [q1 … qn] (the unit eigenvectors of g as matrix symbols) and
+    T2 = diag(λi^(−1/2)): the entries ``qiᵀ g0 qj / √(λiλj)`` by block multiplication, checked
+    equal to :func:`reduction`'s expanded C at random numbers."""
+
+    C: sympy.Matrix
+    checked: bool
+
+
+@functools.cache
+def named_reduction(n: int = 3) -> NamedReduction:
+    import random
+
+    q = [sympy.MatrixSymbol(f"q_{i + 1}", n, 1) for i in range(n)]
+    G0 = sympy.MatrixSymbol("g_0", n, n)
+    lam = sympy.symbols(f"lambda_1:{n + 1}", positive=True)
+    T1 = sympy.BlockMatrix([q])
+    inner = sympy.block_collapse(T1.T * G0 * T1)
+    t2 = [1 / sympy.sqrt(x) for x in lam]
+    C = sympy.Matrix(n, n, lambda i, j: t2[i] * inner.blocks[i, j] * t2[j])
+    r = reduction(n)
+    rnd = random.Random(24)
+    ok = True
+    for _ in range(2):
+        Qv = sympy.Matrix(n, n, lambda i, j: sympy.Rational(rnd.randint(-9, 9), 7))
+        Gv = sympy.Matrix(n, n, lambda i, j: sympy.Rational(rnd.randint(-9, 9), 5))
+        Gv = Gv + Gv.T
+        lv = [sympy.Rational(rnd.randint(1, 9), 4) for _ in range(n)]
+        sub = {sympy.Symbol(f"q{i}{j}", real=True): Qv[i, j] for i in range(n) for j in range(n)}
+        sub |= {sympy.Symbol(f"gd{i}{j}", real=True): Gv[i, j] for i in range(n) for j in range(i, n)}
+        sub |= {sympy.Symbol(f"l{k}", positive=True): lv[k] for k in range(n)}
+        msub = {q[k]: Qv[:, k] for k in range(n)} | {G0: Gv} | dict(zip(lam, lv, strict=True))
+        mine = sympy.Matrix(C.xreplace(msub).applyfunc(lambda e: sympy.Matrix(e.doit())[0, 0] if e.is_Matrix else e))
+        mine = mine.applyfunc(lambda e: sympy.sympify(e.doit()))
+        mine = mine.applyfunc(lambda e: e[0, 0] if hasattr(e, "shape") else e)
+        ok &= (mine - r.C.xreplace(sub)).applyfunc(sympy.nsimplify) == sympy.zeros(n, n)
+    return NamedReduction(C, bool(ok))

@@ -41,7 +41,7 @@ class PrintedThreeDof:
         pair_is_scaled_psi: ``(cos φ, sin φ) = (S/3)^{3/2} (cos ψ, sin ψ)`` exactly.
         literal_roots_ok: the literal reading ``φ = arccos(c12c23c31)`` gives roots of eq. (9).
         pair_roots_ok: the pair's direction ``φ = atan2(sin φ, cos φ)`` gives roots of eq. (9).
-        a: the printed ``(a2, a1, a0)``.
+        a: the printed ``(a2, a1, a0)``; a_named: the same in the symbols H and S, as printed.
         p0_coefficients: the derived ``(p0[λ²], p0[λ], p0[1])``.
         a0_h_defect: derived ``p0[1]`` minus printed ``a0``, distance terms cancelling: ``H(S − 2)``.
         a1_defect: printed ``a1`` minus ``p0[λ]/2``: the distance terms ``−Σ cij dij sij``.
@@ -61,6 +61,7 @@ class PrintedThreeDof:
     literal_roots_ok: bool
     pair_roots_ok: bool
     a: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
+    a_named: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
     p0_coefficients: tuple[sympy.Expr, sympy.Expr, sympy.Expr]
     a0_h_defect: sympy.Expr
     a1_defect: sympy.Expr
@@ -133,6 +134,20 @@ def printed_three_dof() -> PrintedThreeDof:
         + 2 * d13 * s13 * (c12 * c23 - c13)
         + 2 * d23 * s23 * (c12 * c13 - c23)
     )
+    # the same printed coefficients in the invariants H and S as symbols (for display, as printed)
+    from .presentation import H as Hs
+    from .presentation import S as Ss_
+
+    a_named = (
+        -2 * Hs,
+        Hs * (2 - Ss_) + h1 * c23**2 + h2 * c13**2 + h3 * c12**2,
+        Hs * (Ss_ - 4 * c12 * c23 * c13)
+        + 2 * d12 * s12 * (c23 * c13 - c12)
+        + 2 * d13 * s13 * (c12 * c23 - c13)
+        + 2 * d23 * s23 * (c12 * c13 - c23),
+    )
+    for x, y in zip(a_named, (a2, a1, a0), strict=True):
+        check(sympy.expand(x.subs({Hs: H, Ss_: S}) - y) == 0, "printed a_k in H, S")
     P0 = sympy.Poly(t.charpoly_dual, lam)
     q2, q1, q0 = (sympy.expand(P0.coeff_monomial(lam**k)) for k in (2, 1, 0))
     dist = {d12: 0, d13: 0, d23: 0}
@@ -188,6 +203,7 @@ def printed_three_dof() -> PrintedThreeDof:
         literal_roots_ok=bool(literal_ok),
         pair_roots_ok=bool(pair_ok),
         a=(a2, a1, a0),
+        a_named=a_named,
         p0_coefficients=(q2, q1, q0),
         a0_h_defect=a0_h_defect,
         a1_defect=a1_defect,
@@ -199,4 +215,78 @@ def printed_three_dof() -> PrintedThreeDof:
         corrected_pitch_error=abs(h_fixed - h_true),
         eigenvector=_printed_eigenvector(lam, c12, c13, c23, swap=False, shift=1),
         eigenvector_residuals=res,
+    )
+
+
+# --------------------------------------------------------------------------- the 3-RPS table (section 5)
+
+#: The paper's table for the 3-RPS at l = (1, 2/3, 3/4) (MATH.md section 6), as printed: λ̂1 and the
+#: first principal twist V1 = ω + ε v, and its pitch.
+PRINTED_RPS3_L = (1.0, 2.0 / 3.0, 3.0 / 4.0)
+PRINTED_RPS3_LAMBDA1 = (3.92612, -0.91996)
+PRINTED_RPS3_V1 = ((1.61698, -1.11205, 0.27354), (0.59693, 1.14580, -0.55239))
+PRINTED_RPS3_H1 = -0.117159
+
+
+@dataclass(frozen=True)
+class PrintedRps3:
+    """The printed V1 against the float 3-RPS model (eq. 16 from screwsym.mechanisms, eigenvector of
+    g by NumPy), and against the print's own λ0 = 2 ω·v and pitch h = ω·v / ω·ω.
+
+    Attributes:
+        printed, computed: V1 as ``(ω, v)`` (the computed one with the sign of the printed ω).
+        misprinted: the entries ``(part, index)`` whose printed value differs from the computed one
+            by more than the print's rounding (half a unit in the fifth decimal).
+        corrected: the printed V1 with those entries rounded from the computed values.
+        lambda0, pitch: ``{"printed": …, "corrected": …}``: 2 ω·v and ω·v / ω·ω of each V1.
+    """
+
+    printed: tuple
+    computed: tuple
+    misprinted: tuple
+    corrected: tuple
+    lambda0: dict
+    pitch: dict
+
+
+@functools.cache
+def printed_rps3() -> PrintedRps3:
+    import numpy as np
+
+    from screwsym.mechanisms import get
+
+    m = get("3rps")
+    l = list(PRINTED_RPS3_L)
+    phi = m.solve_passive(l).phi
+    J = m.jacobian(l, phi)
+    w, V = np.linalg.eigh(J.re.T @ J.re)
+    th = V[:, np.argmax(w)]
+    om, v = J.re @ th, J.du @ th
+    if om @ np.array(PRINTED_RPS3_V1[0]) < 0:
+        om, v = -om, -v
+    computed = (tuple(float(x) for x in om), tuple(float(x) for x in v))
+    bad = tuple(
+        (part, i)
+        for part in (0, 1)
+        for i in range(3)
+        if abs(PRINTED_RPS3_V1[part][i] - computed[part][i]) > 0.5e-5 + 1e-12
+    )
+    corr = [list(PRINTED_RPS3_V1[0]), list(PRINTED_RPS3_V1[1])]
+    for part, i in bad:
+        corr[part][i] = round(computed[part][i], 5)
+    corrected = (tuple(corr[0]), tuple(corr[1]))
+
+    def lam0(V1):
+        return 2 * float(np.dot(V1[0], V1[1]))
+
+    def pitch(V1):
+        return float(np.dot(V1[0], V1[1]) / np.dot(V1[0], V1[0]))
+
+    return PrintedRps3(
+        PRINTED_RPS3_V1,
+        computed,
+        bad,
+        corrected,
+        {"printed": lam0(PRINTED_RPS3_V1), "corrected": lam0(corrected)},
+        {"printed": pitch(PRINTED_RPS3_V1), "corrected": pitch(corrected)},
     )
