@@ -377,6 +377,10 @@ def doc_n_dof() -> dict:
     def dual(x):
         return sympy.Add(x[0], sympy.Mul(x[1], ex.eps, evaluate=False), evaluate=False)
 
+    from .metric import unit_screw_metric
+
+    um3 = unit_screw_metric(3)
+    unit_trace = dual((um3.g.trace(), sympy.factor(um3.g0.trace())))
     return {
         "title": "Principal twists of n-degree-of-freedom motions",
         "source": "derivations/n_dof.py",
@@ -433,9 +437,12 @@ def doc_n_dof() -> dict:
             }
         ],
         "notes": [
-            "Eq. (13) writes the residual cubic with coefficients $a_{n-1}, a_{n-2}, a_{n-3}$; here they are "
-            "$-\\hat a_1$, $\\hat a_2$, $-\\hat a_3$. The print's $a_{n-1} = -n$ is the real part only: the dual "
-            "trace is $n + 2\\varepsilon\\sum_i h_i$ for unit screws."
+            {
+                "text": "Eq. (13) writes the residual cubic's coefficients with the signs of the odd ones opposite to "
+                "the invariants here, and prints the first as minus the number of joints: that is its real part "
+                "only. For unit screws the dual trace, here for three, is",
+                "equations": [eq(r"\operatorname{tr}\hat g", unit_trace, "eq:ndof-trace", paper="(13)", style=_RAW)],
+            }
         ],
     }
 

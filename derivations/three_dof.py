@@ -19,13 +19,19 @@ Derived (and checked) here:
 * eigenvectors: the columns of adj(λI − g); the third is
   ``(c12 c23 + c13(λ − 1), c12 c13 + c23(λ − 1), (λ − 1)² − c12²)``.
 
-What the printed (OCR'd) eqs. (10)–(12) get wrong, established here: the phase of eq. (10)
-is printed as ``cos φ = c12 c23 c31`` without the normalisation ``3√3/S^{3/2}`` (only the
-normalised value is a cosine, and only it gives roots of eq. 9); the eigenvector is printed
-with ``(1 + λi)`` where the adjugate has ``(λi − 1)`` (the printed vector is not an
-eigenvector: ``paper_eigenvector_residual`` below is far from 0); ``a1`` of eq. (12) is
-printed linear in the cosines, while the derived coefficient ``N1`` is quadratic in them and
-carries the distance terms ``−Σ cij dij sij``.
+What the printed (OCR'd) eqs. (10)–(12) get wrong is established in :mod:`derivations.printed`
+(each finding tested in ``tests/test_documents.py``): eq. (10)'s pair ``cos φ = c12 c23 c31``,
+``sin φ = √(S³/27 − c12²c23²c31²)`` is not normalised, so read literally (φ from the cosine alone)
+it gives wrong roots, while read as the direction of the pair (common factor ``(S/3)^{3/2}``) it is
+Cardan's ψ and the roots are exact — that reading is tested, and the missing normalisation may be
+an OCR loss; eq. (12)'s ``a0`` has the H-term ``H(S − 4c12c23c31)``, which differs from the derived
+one by ``H(S − 2)``; ``a2`` and ``a0`` are at the scale of p0 while ``a1`` and eq. (11)'s
+denominator ``λp'`` fit p0/2, so eq. (11) as printed gives 2h; ``a1`` lacks the distance terms
+``−Σ cij dij sij`` (the OCR shows it linear in the cosines, but only the reading with squares,
+``H(2 − S) + h1c23² + h2c31² + h3c12²``, fits the derivation, so the linear look is taken as an OCR
+loss, not a claim of the print); and the eigenvector is printed with its first two components
+swapped and ``(1 + λi)`` where the adjugate has ``(λi − 1)`` (``paper_eigenvector_residual`` below
+is far from 0).
 """
 
 from __future__ import annotations

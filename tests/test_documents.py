@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import random
 
+import numpy as np
+import pytest
 import sympy
 
 from derivations import presentation
@@ -71,5 +73,190 @@ def test_documents_have_d_numbers_paper_references_and_no_math_in_titles():
     for ref in ("(9)", "(10)", "(11)", "(12)"):
         assert rf"cf.\ paper eq.~{ref}" in three
     assert "Where the print differs" in three and "H \\left(S - 2\\right)" in three
-    # n_dof: no typed-in formula; its displays are computed numbers
-    assert r"\hat a_2" not in docs["n_dof.tex"].split(r"\begin{align}", 1)[1].split(r"\end{document}")[0].split("&=")[0]
+
+
+def _displays(doc: dict) -> list[dict]:
+    out = [e for sec in doc["sections"] for e in sec["equations"]]
+    return out + [e for n in doc["notes"] if isinstance(n, dict) for e in n["equations"]]
+
+
+def _inline_math(text: str) -> list[str]:
+    return text.split("$")[1::2]
+
+
+def test_every_display_is_printed_from_a_derived_expression():
+    """No typed-in formula: each display holds a SymPy expression, and printing it again with the
+    shared printer gives exactly the lines in the document; the document has no other display."""
+    from derivations.documents import DOCS, display_lines, documents
+
+    docs = documents()
+    for name, build in DOCS.items():
+        doc = build()
+        shown = _displays(doc)
+        assert shown, name
+        for d in shown:
+            assert isinstance(d["expr"], sympy.Basic | sympy.MatrixBase), (name, d["label"])
+            assert display_lines(d) == d["lines"], (name, d["label"])
+            assert all(line in docs[name] for line in d["lines"]), (name, d["label"])
+        assert docs[name].count(r"\begin{align}") == len(shown), name
+        assert "\\[" not in docs[name] and "\\begin{equation" not in docs[name], name
+        # "Where the print differs" names symbols in its prose; every formula there is a display
+        for n in doc["notes"]:
+            texts = [n] if isinstance(n, str) else [n["text"], n.get("after", "")]
+            texts += [] if isinstance(n, str) else [d["text_before"] + d["note"] for d in n["equations"]]
+            for t in texts:
+                for m in _inline_math(t):
+                    assert not any(r in m for r in ("=", r"\ne", "<", ">", r"\le", r"\ge")), (name, m)
+
+
+def test_a_display_of_text_is_refused():
+    from derivations.documents import eq
+
+    with pytest.raises(TypeError, match="SymPy expression"):
+        eq("h", r"p_0 \pm m", "eq:x")
+
+
+def test_the_print_differs_section_is_complete():
+    from derivations.documents import documents
+
+    docs = documents()
+    three = docs["three_dof.tex"].split(r"\section{Where the print differs}")[1]
+    for label in ("eq:3dof-print-cos", "eq:3dof-kappa", "eq:3dof-a0-defect", "eq:3dof-a1-defect", "eq:3dof-2h"):
+        assert rf"\label{{{label}}}" in three, label
+    assert "eq:3dof-v-print" in three and "eq:3dof-v-fixed" in three
+    assert "second reading is the one tested" in three
+    rps = docs["rps3.tex"].split(r"\section{Where the print differs}")[1]
+    assert "0.59693" in rps and "misprint of 0.59698" in rps
+
+
+def test_n_dof_document_shows_the_characteristic_polynomial_of_its_jacobian():
+    """The n_dof document's displayed factorisation is det(λ̂I − ĝ) of its displayed Jacobian,
+    computed here independently (SymPy determinant, ε² = 0)."""
+    from derivations.documents import documents
+
+    ex = presentation.n_dof_example()
+    tex = documents()["n_dof.tex"]
+    assert sympy.latex(sympy.ImmutableMatrix(ex.jacobian_re)) in tex
+    assert sympy.latex(sympy.ImmutableMatrix(ex.jacobian_du)) in tex
+    lam, eps = sympy.Symbol("x"), sympy.Symbol("e")
+    Jw, Jv = sympy.Matrix(ex.jacobian_re), sympy.Matrix(ex.jacobian_du)
+    G = Jw.T * Jw + eps * (Jw.T * Jv + Jv.T * Jw)
+    ref = sympy.expand((lam * sympy.eye(4) - G).det(method="berkowitz"))
+    ref = ref.subs(eps**2, 0).subs(eps**3, 0).subs(eps**4, 0)
+    ref = sympy.expand(ref).coeff(eps, 0) + eps * sympy.expand(ref).coeff(eps, 1)
+    shown = sympy.expand(ex.factored.xreplace({ex.lam: lam, ex.eps: eps}).doit())
+    assert sympy.expand(shown - ref) == 0
+    assert sympy.latex(ex.factored, order="none") in tex
+    # and the displayed invariants are those of the polynomial: â1 is minus the λ³ coefficient
+    assert sympy.expand(ref).coeff(lam, 3) == -(ex.coefficients[0][0] + eps * ex.coefficients[0][1])
+
+
+# ---------------------------------------------------------------------------- the 3-RPS document
+
+
+def _platform_twist_fd(m, l, h=1e-5):
+    """Ĵ by central differences of the loop closure: re-solve θ at l ± h e_j, the platform frame
+    from its three points, ω from Ṙ Rᵀ and v = Ṡ1 + S1 × ω."""
+    from screwsym.mechanisms.rps3 import spherical_joint_points
+
+    L = sympy.symbols("l1:4")
+    T = sympy.symbols("t1:4")
+    pts = sympy.lambdify((L, T), [list(p) for p in spherical_joint_points(L, T)])
+
+    th0 = m.solve_passive(l).phi
+
+    def frame(lv):
+        th = m.solve_passive(lv, th0).phi
+        P = np.array(pts(lv, th), dtype=float)
+        e1 = (P[1] - P[0]) / np.linalg.norm(P[1] - P[0])
+        e3 = np.cross(P[1] - P[0], P[2] - P[0])
+        e3 /= np.linalg.norm(e3)
+        return np.column_stack([e1, np.cross(e3, e1), e3]), P[0]
+
+    R0, S0 = frame(l)
+    Jw, Jv = np.zeros((3, 3)), np.zeros((3, 3))
+    for j in range(3):
+        dl = np.eye(3)[j] * h
+        (Rp, Sp), (Rm, Sm) = frame(np.add(l, dl)), frame(np.subtract(l, dl))
+        W = (Rp - Rm) / (2 * h) @ R0.T
+        w = np.array([W[2, 1], W[0, 2], W[1, 0]])
+        Jw[:, j] = w
+        Jv[:, j] = (Sp - Sm) / (2 * h) + np.cross(S0, w)
+    return Jw, Jv
+
+
+@pytest.mark.parametrize("l", [[1.0, 2 / 3, 3 / 4], [1.1, 0.9, 0.8]])
+def test_rps3_document_expressions_match_the_model(l):
+    """The 3-RPS document's displays, evaluated at a configuration, against the float model
+    (screwsym.mechanisms: its numeric Jacobian blocks) and against finite differences of the loop
+    closure (η for its Jacobians, the platform pose for eq. 16's Ĵ)."""
+    from derivations.rps3 import rps3_forms
+    from screwsym.mechanisms import get
+
+    f = rps3_forms()
+    m = get("3rps")
+    th = m.solve_passive(l).phi
+    vals = f.values(l, th)
+    Eth, Eph, Jwt, Jwp, Jvt, Jvp = m.jacobian_blocks(l, th)
+
+    def num(e):
+        return np.array(sympy.Matrix(e.xreplace(vals).doit()).evalf(), dtype=float).ravel()
+
+    Jw = np.column_stack([num(e) for _, e in f.J_omega_cols])
+    Jv = np.column_stack([num(e) for _, e in f.J_v_cols])
+    assert np.abs(Jw - np.hstack([Jwt, Jwp])).max() <= 1e-12
+    assert np.abs(Jv - np.hstack([Jvt, Jvp])).max() <= 1e-12
+    # η and its Jacobians by central differences of the displayed η (in l, s, c)
+    eta = sympy.lambdify((sympy.symbols("l1:4", positive=True), f.s, f.c), list(f.eta))
+
+    def eta_at(lv, tv):
+        return np.array(eta(lv, np.sin(tv), np.cos(tv)), dtype=float)
+
+    assert np.abs(eta_at(l, th)).max() <= 1e-12
+    Ea = np.array(f.J_eta_l.xreplace(vals), dtype=float)
+    Eb = np.array(f.J_eta_theta.xreplace(vals), dtype=float)
+    h = 1e-6
+    for j in range(3):
+        d = np.eye(3)[j] * h
+        assert np.abs((eta_at(np.add(l, d), th) - eta_at(np.subtract(l, d), th)) / (2 * h) - Ea[:, j]).max() < 1e-8
+        assert np.abs((eta_at(l, th + d) - eta_at(l, th - d)) / (2 * h) - Eb[:, j]).max() < 1e-8
+    assert abs(float(f.det.xreplace(vals)) - np.linalg.det(Eb)) <= 1e-12 * abs(np.linalg.det(Eb))
+    adj = np.array(f.adjugate.xreplace(vals), dtype=float)
+    assert np.abs(adj - np.linalg.det(Eb) * np.linalg.inv(Eb)).max() <= 1e-12
+    # the values on the loop that the displays of A and B use
+    av, bv = (np.array(vals[f.matrix_symbols[k]], dtype=float).ravel() for k in "ab")
+    assert [av @ av, bv @ bv, av @ bv] == pytest.approx([0.75, 0.75, 0.375], abs=1e-12)
+    # eq. (16) in adjugate form from the displayed blocks, against the finite-difference twist
+    Jhw = f.form.evaluate(Ea, Eb, Jw[:, :3], Jw[:, 3:])
+    Jhv = f.form.evaluate(Ea, Eb, Jv[:, :3], Jv[:, 3:])
+    fw, fv = _platform_twist_fd(m, l)
+    assert np.abs(Jhw - fw).max() < 1e-7 and np.abs(Jhv - fv).max() < 1e-7
+
+
+def test_rps3_table_v1_misprint():
+    """The paper's V1 (MATH.md section 6) against screwsym.analyze on the float 3-RPS: only the dual
+    part's first component differs beyond the print's rounding, and the print's own λ0 and pitch
+    fit the computed value 0.59698, not the printed 0.59693."""
+    from derivations.printed import PRINTED_RPS3_H1, PRINTED_RPS3_LAMBDA1, PRINTED_RPS3_V1, printed_rps3
+    from screwsym import analyze
+    from screwsym.mechanisms import get
+
+    m = get("3rps")
+    l = [1.0, 2 / 3, 3 / 4]
+    th = m.solve_passive(l).phi
+    a = analyze(m.jacobian(l, th), scale=m.reference_scale(l, th))
+    V = a.omega_basis[0].twist
+    w, v = np.array(V.re, dtype=float), np.array(V.du, dtype=float)
+    if w @ np.array(PRINTED_RPS3_V1[0]) < 0:
+        w, v = -w, -v
+    off = [(p, i) for p, x in ((0, w), (1, v)) for i in range(3) if abs(x[i] - PRINTED_RPS3_V1[p][i]) > 0.5e-5]
+    assert off == [(1, 0)]
+    assert round(v[0], 5) == 0.59698
+    r = printed_rps3()
+    assert r.misprinted == ((1, 0),) and r.corrected[1][0] == 0.59698
+    wp, vp = np.array(PRINTED_RPS3_V1[0]), np.array(PRINTED_RPS3_V1[1])
+    vc = vp.copy()
+    vc[0] = 0.59698
+    # the printed λ0 = 2 ω·v and pitch ω·v/ω·ω: within rounding for the corrected entry, not for the printed
+    assert abs(2 * wp @ vc - PRINTED_RPS3_LAMBDA1[1]) < 2e-5 < abs(2 * wp @ vp - PRINTED_RPS3_LAMBDA1[1])
+    assert abs(wp @ vc / (wp @ wp) - PRINTED_RPS3_H1) < 2e-6 < abs(wp @ vp / (wp @ wp) - PRINTED_RPS3_H1)
