@@ -17,8 +17,12 @@ Modules:
 * :mod:`.h_basis` — the h-basis for 2 and 3 DOF (generalized eigenproblem, T1 T2 T3).
 * :mod:`.symmetric_eigen` — the stable eigen-solver steps the kernels use (deviatoric
   Cardan root, adjugate eigenvector, orthonormal completion, 2×2 Jacobi rotation).
-* :mod:`.rps3` — the 3-RPS specialised: its equivalent Jacobian and ĝ in (l, θ).
+* :mod:`.rps3` — the 3-RPS specialised: its equivalent Jacobian and ĝ in (l, θ), and the
+  named forms its document shows (:func:`.rps3.rps3_forms`).
 * :mod:`.singularities` — loss conditions for 2, 3 and n DOF and the 3-RPS.
+* :mod:`.printed` — the paper's printed formulas and 3-RPS table entries, compared with the
+  derivations; :mod:`.presentation`, :mod:`.grouping` — the documents' regrouped forms (checked).
+* :mod:`.documents` — the LaTeX documents: every display printed from a derived expression.
 """
 
 

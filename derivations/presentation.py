@@ -10,12 +10,13 @@ and ``S = c12² + c13² + c23²``; the regrouped expression is expanded back and
 from __future__ import annotations
 
 import functools
-from collections import defaultdict
 from dataclasses import dataclass
 
 import sympy
 
 from . import check
+from .grouping import _name_sums
+from .grouping import grouped as _grouped
 from .three_dof import three_dof
 
 H = sympy.Symbol("H", real=True)
@@ -31,44 +32,9 @@ def _names():
     return {H: h1 + h2 + h3, S: c12**2 + c13**2 + c23**2}
 
 
-def _name_sums(e, names):
-    for sym, val in names.items():
-        e = e.subs(val, sym)
-    return e
-
-
 def grouped(expr, outer, names=None):
-    """``expr`` collected by the monomials in ``outer``, coefficients factored, equal coefficients merged.
-
-    Returns an unevaluated sum of products (coefficient × monomial sum) in which the sums named
-    in ``names`` (default: H and S) appear as their symbols; checked equal to ``expr``.
-    """
-    names = _names() if names is None else names
-    P = sympy.Poly(sympy.expand(expr), *outer)
-    buckets: dict = defaultdict(list)
-    order: list = []
-    for mon, c in P.terms():
-        f = sympy.factor(c)
-        m = sympy.Mul(*[g**k for g, k in zip(outer, mon, strict=True)])
-        key, m = (-f, -m) if f.could_extract_minus_sign() else (f, m)
-        if key not in buckets:
-            order.append(key)
-        buckets[key].append(m)
-    terms = []
-    for f in order:
-        s = _name_sums(sympy.Add(*buckets[f]), names)
-        f = _name_sums(f, names)
-        num, rest = f.as_coeff_Mul()
-        if s.is_Add and num != 1:
-            terms.append(sympy.Mul(num, rest, s, evaluate=False))
-        elif s.is_Add and rest != 1:
-            terms.append(sympy.Mul(rest, s, evaluate=False))
-        else:
-            terms.append(f * s)
-    out = sympy.Add(*terms, evaluate=False)
-    back = out.subs(names)
-    check(sympy.expand(back - expr) == 0, "grouped form equals the expanded one")
-    return out
+    """:func:`derivations.grouping.grouped` with H and S named by default."""
+    return _grouped(expr, outer, _names() if names is None else names)
 
 
 def _cardan_root(k):

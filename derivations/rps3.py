@@ -194,7 +194,7 @@ def rps3_forms() -> Rps3Forms:
     pts = tuple(P.applyfunc(sc) for P in r.points)
     u = tuple(pts[i].diff(l[i]) for i in range(3))
     w = tuple((r.points[i].diff(th[i]) / l[i]).applyfunc(sc) for i in range(3))
-    from .presentation import grouped
+    from .grouping import grouped
 
     eta = tuple(grouped(unit(sc(e)), l, names={}) for e in r.constraints)
     for e, g in zip(eta, r.constraints, strict=True):
