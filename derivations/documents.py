@@ -14,6 +14,7 @@ import sympy
 from screwsym.latex import equation_lines, polynomial_lines, render_latex
 
 from . import check, h_basis, n_dof, one_two_dof, presentation, printed, rps3, singularities, symmetric_eigen, three_dof
+from .metric import unit_screw_metric
 
 L = sympy.latex
 
@@ -22,6 +23,12 @@ _VARPHI = {
     sympy.Symbol("phi", real=True): sympy.Symbol("varphi", real=True),
     sympy.Symbol("phi", positive=True): sympy.Symbol("varphi", positive=True),
 }
+
+
+def _pretty_dual_root(e):
+    """p'(λ) for the derivative of the function p in the dual-root rule (display only)."""
+    lam = one_two_dof.dual_root().lam
+    return e.xreplace({sympy.Derivative(sympy.Function("p")(lam), lam): sympy.Function(r"p^{\prime}")(lam)})
 
 
 def display_lines(d: dict) -> list[str]:
@@ -83,17 +90,17 @@ def _matrix(M) -> sympy.Matrix:
 def doc_one_two_dof() -> dict:
     o = one_two_dof.one_dof()
     t = one_two_dof.two_dof()
-    from .metric import unit_screw_metric
 
     um = unit_screw_metric(2)
+    dr = one_two_dof.dual_root()
     l1, l2 = t.eigenvalues
     return {
         "title": "Principal twists of one- and two-degree-of-freedom motions",
         "source": "derivations/one_two_dof.py",
         "summary": (
             "The dual metric of unit screws, its dual characteristic polynomial, roots, eigenvectors "
-            "and pitches, derived with screwsym's dual algebra; $c = \\cos\\varphi_{12}$, "
-            "$s = \\sin\\varphi_{12}$, $d = d_{12}$ (angle and distance along the common normal)."
+            "and pitches, derived with screwsym's dual algebra; $c$ and $s$ are the cosine and sine of the angle "
+            "$\\varphi_{12}$ and $d$ the distance $d_{12}$ between the axes (along their common normal)."
         ),
         "sections": [
             {
@@ -118,7 +125,7 @@ def doc_one_two_dof() -> dict:
             },
             {
                 "title": "The dual characteristic polynomial",
-                "text": "Real part $p$ and dual part $p_0$ of $\\det(\\hat\\lambda I - \\hat g)$:",
+                "text": "Real part $p$ and dual part $p_0$ of the characteristic polynomial of $\\hat g$:",
                 "equations": [
                     eq(r"p(\lambda)", t.charpoly_real, "eq:2dof-p", var=t.lam),
                     eq(r"p_0(\lambda)", t.charpoly_dual, "eq:2dof-p0", var=t.lam),
@@ -126,9 +133,12 @@ def doc_one_two_dof() -> dict:
             },
             {
                 "title": "Roots, eigenvectors and pitches",
-                "text": "$\\lambda_0 = -p_0(\\lambda)/p'(\\lambda)$, which equals $\\theta^T g_0\\theta$ for the "
-                "unit eigenvector (checked).",
+                "text": "The dual part of a simple root, from the first-order expansion in $\\varepsilon$ (derived "
+                "for any polynomial), equals the quadratic form of $g_0$ at the unit eigenvector (checked); the pitch "
+                "follows from eq. (3):",
                 "equations": [
+                    eq(r"\lambda_0", _pretty_dual_root(dr.dual_part), "eq:2dof-lam0"),
+                    eq("h", _pretty_dual_root(dr.pitch), "eq:2dof-h"),
                     eq(r"\hat\lambda_1", l1[0] + sympy.Symbol(r"\varepsilon") * l1[1], "eq:2dof-l1"),
                     eq(r"\hat\lambda_2", l2[0] + sympy.Symbol(r"\varepsilon") * l2[1], "eq:2dof-l2"),
                     eq(r"\theta_1", _matrix(list(t.eigenvectors[0])), "eq:2dof-v1"),
@@ -140,7 +150,7 @@ def doc_one_two_dof() -> dict:
                         t.half_angle[0],
                         "eq:2dof-half1",
                         paper="(8)",
-                        before="In the half angle ($c = \\cos\\varphi$, $s = \\sin\\varphi$):",
+                        before="In the half angle of $\\varphi$ (with $c$ and $s$ its cosine and sine):",
                     ),
                     eq(
                         r"h_2",
@@ -161,10 +171,10 @@ def doc_three_dof() -> dict:
     t = three_dof.three_dof()
     fm = presentation.three_dof_forms()
     pr = printed.printed_three_dof()
-    from .metric import unit_screw_metric
 
     um = unit_screw_metric(3)
     lam = t.lam
+    dr = one_two_dof.dual_root()
     names = {presentation.S: fm.S_def, presentation.H: fm.H_def}
     qn = [r"q_{2}", r"q_{1}", r"q_{0}"]
     nn = [r"N_{2}", r"N_{1}", r"N_{0}"]
@@ -308,8 +318,9 @@ def doc_three_dof() -> dict:
         "source": "derivations/three_dof.py",
         "summary": (
             "Three unit screws with pitches $h_i$, cosines $c_{ij}$, sines $s_{ij}$ and distances $d_{ij}$ "
-            "($i < j$; the paper's $c_{31}$ is $c_{13}$ here). All formulas below are computed by the derivation "
-            "(derivations/three_dof.py, grouped by derivations/presentation.py and checked equal to the expanded "
+            "($i$ before $j$; the paper's $c_{31}$ is $c_{13}$ here). All formulas below are computed by the "
+            "derivation (derivations/three_dof.py, grouped by derivations/presentation.py and checked equal to the "
+            "expanded "
             "results), in the invariants $S$ and $H$ of eqs. ($\\ref{eq:3dof-S}$) and ($\\ref{eq:3dof-H}$)."
         ),
         "sections": [
@@ -325,8 +336,8 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "The dual characteristic polynomial",
-                "text": "$\\det(\\hat\\lambda I - \\hat g) = p(\\lambda) + \\varepsilon\\,p_0(\\lambda)$, "
-                "with $\\hat\\lambda = \\lambda + \\varepsilon\\lambda_0$ expanded to first order. Its real part "
+                "text": "The characteristic polynomial of $\\hat g$ has the real part $p$ and the dual part $p_0$ "
+                "(the dual part of the root enters to first order, eq. $\\ref{eq:3dof-lam0}$). Its real part "
                 + _holds(t.eq9_holds, "3-DOF eq. (9)", "is the paper's eq. (9) (checked):"),
                 "equations": [
                     eq(r"p(\lambda)", fm.p, "eq:3dof-p", var=lam, paper="(9)"),
@@ -337,31 +348,44 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "Cardan's trigonometric roots",
-                "text": "With $\\mu = 2\\sqrt{S/3}\\cos(\\psi/3)$ the depressed cubic becomes "
-                "$2(S/3)^{3/2}\\cos\\psi - 2c_{12}c_{13}c_{23}$ (checked), so the three real roots, $k = 0, 1, 2$, are "
-                "in one form:",
+                "text": "Viete's substitution turns the depressed cubic (eq. $\\ref{eq:3dof-depressed}$) into a "
+                "cosine of the angle $\\psi$ (checked):",
                 "equations": [
+                    eq(r"\mu", fm.viete_mu, "eq:3dof-viete-mu"),
+                    eq(r"p(1 + \mu)", fm.viete_cubic, "eq:3dof-viete"),
                     eq(
                         r"\psi",
                         sympy.acos(fm.cos_psi),
                         "eq:3dof-psi",
                         paper="(10)",
                         style={"inv_trig_style": "full"},
-                    )
+                        note="So the three real roots, one for each $k$ of 0, 1 and 2, are in one form:",
+                    ),
                 ]
                 + roots
                 + [],
             },
             {
                 "title": "Dual parts and pitches",
-                "text": "$\\lambda_0 = -p_0(\\lambda)/p'(\\lambda)$ and $h = \\lambda_0/(2\\lambda)$; "
-                "with $N = -p_0/2 = N_2\\lambda^2 + N_1\\lambda + N_0$:",
-                "equations": [eq(r"h(\lambda)", h_form, "eq:3dof-h", paper="(11)")]
+                "text": "The dual part of a simple root, from the first-order expansion in $\\varepsilon$ (derived "
+                "for any polynomial), and the pitch from eq. (3):",
+                "equations": [
+                    eq(r"\lambda_0", _pretty_dual_root(dr.dual_part), "eq:3dof-lam0"),
+                    eq("h", _pretty_dual_root(dr.pitch_in_p), "eq:3dof-h-p"),
+                    eq(
+                        r"h(\lambda)",
+                        h_form,
+                        "eq:3dof-h",
+                        paper="(11)",
+                        before="With $N$ minus half of $p_0$, in its coefficients:",
+                    ),
+                ]
                 + [eq(n, c, f"eq:3dof-N{2 - k}", paper="(12)") for k, (n, c) in enumerate(zip(nn, fm.N, strict=True))],
             },
             {
                 "title": "Eigenvectors",
-                "text": "The third column of $\\operatorname{adj}(\\lambda I - g)$, in $\\mu = \\lambda - 1$:",
+                "text": "The third column of the adjugate of the characteristic matrix of $g$, in the shifted "
+                "variable $\\mu$ of eq. $\\ref{eq:3dof-depressed}$:",
                 "equations": [eq(r"\theta(\lambda)", _matrix(list(fm.eigenvector)), "eq:3dof-v")],
             },
         ],
@@ -377,29 +401,30 @@ def doc_n_dof() -> dict:
     def dual(x):
         return sympy.Add(x[0], sympy.Mul(x[1], ex.eps, evaluate=False), evaluate=False)
 
-    from .metric import unit_screw_metric
-
     um3 = unit_screw_metric(3)
     unit_trace = dual((um3.g.trace(), sympy.factor(um3.g0.trace())))
     return {
         "title": "Principal twists of n-degree-of-freedom motions",
         "source": "derivations/n_dof.py",
         "summary": (
-            "Cauchy-Binet over the dual numbers: the principal $k$-minors of $\\hat g = \\hat J^T\\hat J$ are sums of "
-            "squared $k$-minors of the $3 \\times n$ matrix $\\hat J$, so they vanish for $k > 3$ and the "
-            "characteristic polynomial is $\\hat\\lambda^{n-3}$ times a residual dual cubic "
-            "$\\hat\\lambda^3 - \\hat a_1\\hat\\lambda^2 + \\hat a_2\\hat\\lambda - \\hat a_3$, with "
-            "$\\hat a_1 = \\sum_i\\langle\\hat J_i, \\hat J_i\\rangle$, "
-            "$\\hat a_2 = \\sum_{i<j}\\langle\\hat J_i\\times\\hat J_j, \\hat J_i\\times\\hat J_j\\rangle$ and "
-            "$\\hat a_3 = \\sum_{i<j<k}\\det[\\hat J_i\\,\\hat J_j\\,\\hat J_k]^2$. The derivation checks this exactly "
-            f"on random rational Jacobians for $n = {', '.join(map(str, nd.checked_n))}$ "
-            + ("and, for $n = 3$, $\\hat a_3 = \\det\\hat g$ symbolically." if nd.a3_is_det_for_n3 else ".")
+            "Cauchy-Binet over the dual numbers: the principal minors of order $k$ of $\\hat g$ are sums of "
+            "squared minors of order $k$ of $\\hat J$, which has three rows, so they vanish beyond the third "
+            "order and the characteristic polynomial is a power of $\\hat\\lambda$ times a residual dual cubic "
+            "(eq. $\\ref{eq:ndof-factor}$). Its coefficients are the dual trace, the sum over pairs of columns of "
+            "their squared dual cross products, and the sum over triples of their squared dual determinants "
+            "(eqs. $\\ref{eq:ndof-a1}$ to $\\ref{eq:ndof-a3}$). The derivation checks this exactly on random "
+            f"rational Jacobians with {', '.join(map(str, nd.checked_n[:-1]))} and {nd.checked_n[-1]} columns "
+            + (
+                "and, for three, that the last coefficient is the determinant of $\\hat g$ symbolically."
+                if nd.a3_is_det_for_n3
+                else "."
+            )
             + " The displays below are one of those checks, computed."
         ),
         "sections": [
             {
                 "title": "The factorisation on a checked example",
-                "text": "A rational $3 \\times 4$ dual Jacobian (seeded, from the derivation's check):",
+                "text": "A rational dual Jacobian with four columns (seeded, from the derivation's check):",
                 "equations": [
                     eq(r"J_\omega", _matrix(ex.jacobian_re), "eq:ndof-Jw"),
                     eq(r"J_v", _matrix(ex.jacobian_du), "eq:ndof-Jv"),
@@ -454,8 +479,8 @@ def doc_h_basis() -> dict:
     return {
         "title": "The h-basis: Ball's principal screws",
         "source": "derivations/h_basis.py",
-        "summary": "Stationary pitches of $\\theta^T g_0\\theta / (2\\theta^T g\\theta)$: the roots of $\\det(g_0 - "
-        "2h\\,g) = 0$.",
+        "summary": "The principal pitches are the stationary values of the pitch of the twist of the joint rates "
+        "$\\theta$: the roots of the pencil of $g_0$ and $g$ below.",
         "sections": [
             {
                 "title": "Two degrees of freedom",
@@ -476,19 +501,30 @@ def doc_h_basis() -> dict:
             },
             {
                 "title": "Three degrees of freedom",
-                "text": "$\\det(g_0 - 2h\\,g) = c_3h^3 + c_2h^2 + c_1h + c_0$ for three unit screws"
-                + (" ($c_3 = -8\\det g$, checked):" if p3.leading_is_det else ":"),
+                "text": "For three unit screws:",
                 "equations": [
+                    eq(r"\det(g_0 - 2h\,g)", _poly_in(p3.h, ["c_3", "c_2", "c_1", "c_0"], p3.coefficients), "eq:h3"),
+                    eq(
+                        r"c_3 + 8\det g",
+                        sympy.expand(p3.coefficients[0] + 8 * unit_screw_metric(3).g.det()),
+                        "eq:h3-lead",
+                        note=_holds(p3.leading_is_det, "c3 = -8 det g", "(checked)"),
+                    ),
+                ]
+                + [
                     eq(rf"c_{3 - k}", c, f"eq:h3-c{3 - k}")
                     for k, c in enumerate(presentation.pencil_forms().coefficients)
                 ],
             },
             {
                 "title": "The reduction to normal form (paper section 2.4)",
-                "text": "$T_1$: the eigenvectors $q_i$ of $g$; $T_2 = \\Lambda^{-1/2}$, so that $T^T g\\,T = I$; "
-                "$T_3$: the "
-                "eigenvectors of $C = T_2T_1^Tg_0T_1T_2$, whose eigenvalues are $2h$.",
+                "text": "$T_1$ has the unit eigenvectors $q_i$ of $g$ as columns, $\\Lambda$ holds the eigenvalues "
+                "$\\lambda_i$, and $T_2$ scales the columns so that $g$ becomes the identity; $T_3$ holds the "
+                "eigenvectors of $C$, the product of $T_2$, the transpose of $T_1$, $g_0$, $T_1$ and $T_2$, whose "
+                "eigenvalues are twice the principal pitches:",
                 "equations": [
+                    eq("T_2", h_basis.named_reduction(3).T2, "eq:h-T2"),
+                    eq(r"T_2\Lambda T_2", h_basis.named_reduction(3).normalised, "eq:h-T2-unit"),
                     eq(
                         "C",
                         h_basis.named_reduction(3).C,
@@ -497,23 +533,30 @@ def doc_h_basis() -> dict:
                         "eigenvalues; "
                         + _holds(h_basis.named_reduction(3).checked, "C in q_i", "equal to the expanded entries the ")
                         + "kernels evaluate (checked).",
-                    )
+                    ),
                 ],
             },
             {
                 "title": "A pure translation in the system",
-                "text": "In the eigenbasis of $g = \\operatorname{diag}(l_1, l_2, 0)$, $g_0 = [A, b; b^T, 0]$ "
-                "($z^Tg_0z = 0$ "
-                "because $J_\\omega z = 0$). If $b \\ne 0$ there is one finite pitch and a $-\\infty/+\\infty$ pair:",
+                "text": "In the eigenbasis of $g$, the null direction $z$ last; the corner of $g_0$ vanishes because "
+                "the rotation of $z$ does:",
                 "equations": [
+                    eq("g", rd.g, "eq:h-rank2-g"),
+                    eq(
+                        "g_0",
+                        rd.g0,
+                        "eq:h-rank2-g0",
+                        note="If $b$ is not zero there is one finite pitch and a pair of infinite ones of "
+                        "opposite signs:",
+                    ),
                     eq("h", rd.pitch, "eq:h-rank2"),
                     eq(r"\theta", _matrix(list(rd.theta)), "eq:h-rank2-theta", width=70),
                 ],
             },
         ],
         "notes": [
-            "The paper's 3-RPS h-basis prints $\\pm2.86\\times10^7$ for two pitches: they are exactly infinite ($g$ is "
-            "singular); screwsym reports $-\\infty/+\\infty$ with the limiting translation."
+            "The paper's 3-RPS h-basis prints two pitches of magnitude $2.86\\times10^7$ and opposite signs: they are "
+            "exactly infinite ($g$ is singular); screwsym reports them as infinite, with the limiting translation."
         ],
     }
 
@@ -530,7 +573,12 @@ def doc_singularities() -> dict:
                 "title": "Two and three degrees of freedom",
                 "text": "",
                 "equations": [
-                    eq(r"\operatorname{Re}\det\hat g\ (n=2)", c2.real_det, "eq:s-2", note="$= \\sin^2\\varphi_{12}$."),
+                    eq(
+                        r"\operatorname{Re}\det\hat g\ (n=2)",
+                        c2.real_det,
+                        "eq:s-2",
+                        note="The squared sine of $\\varphi_{12}$.",
+                    ),
                     eq(
                         r"\operatorname{Re}\hat a_3\ (n=3)",
                         c3.a3[0],
@@ -549,7 +597,7 @@ def doc_singularities() -> dict:
             {
                 "title": "The 3-RPS: gain",
                 "text": "$\\det J_{\\eta\\theta}$ in the leg lengths $l_i$ and the passive angles $\\theta_i$, "
-                "collected by the $l_i$ with $s_i = \\sin\\theta_i$, $c_i = \\cos\\theta_i$. "
+                "collected by the $l_i$, with $s_i$ and $c_i$ the sine and cosine of $\\theta_i$. "
                 "The rotation and translation conditions in $(l, \\theta)$ ($\\operatorname{Re}\\hat a_2$ and "
                 "$|J_vz|^2$, derivations.singularities.rps3_conditions) are too large to print usefully.",
                 "equations": [eq(r"\det J_{\eta\theta}", presentation.rps3_gain_form(), "eq:s-rps-gain")],
@@ -568,7 +616,7 @@ def doc_symmetric_eigen() -> dict:
         "source": "derivations/symmetric_eigen.py",
         "summary": (
             "Shift by the mean, scale, take the best separated Cardan root, its adjugate eigenvector, "
-            "deflate with an orthonormal completion, finish with a $2\\times2$ Jacobi rotation."
+            "deflate with an orthonormal completion, finish with a two-by-two Jacobi rotation."
         ),
         "sections": [
             {
@@ -586,7 +634,7 @@ def doc_symmetric_eigen() -> dict:
                     eq("u", _matrix(list(oc.u)), "eq:e-u"),
                     eq("w", _matrix(list(oc.w)), "eq:e-w"),
                     eq("t", jr.tangent, "eq:e-t"),
-                    eq("e_1", jr.eigenvalues[0], "eq:e-eig1", before="The eigenvalues of the $2\\times2$ block:"),
+                    eq("e_1", jr.eigenvalues[0], "eq:e-eig1", before="The eigenvalues of the two-by-two block:"),
                     eq("e_2", jr.eigenvalues[1], "eq:e-eig2"),
                 ],
             }

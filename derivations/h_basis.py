@@ -140,6 +140,8 @@ class RankDeficient:
     pitch: sympy.Expr
     theta: sympy.Matrix
     checked: bool
+    g: sympy.Matrix = None
+    g0: sympy.Matrix = None
 
 
 @functools.cache
@@ -159,7 +161,7 @@ def rank_deficient() -> RankDeficient:
     res = ((g0 - 2 * h * g) * x).applyfunc(lambda e: sympy.simplify(sympy.together(e)))
     # and the pencil has degree 1 in h: one finite root
     deg = sympy.Poly(sympy.expand((g0 - 2 * sympy.Symbol("t") * g).det()), sympy.Symbol("t")).degree()
-    return RankDeficient(sympy.simplify(h), x, bool(res == sympy.zeros(3, 1) and deg == 1))
+    return RankDeficient(sympy.simplify(h), x, bool(res == sympy.zeros(3, 1) and deg == 1), g, g0)
 
 
 @dataclass(frozen=True)
@@ -170,6 +172,8 @@ class NamedReduction:
 
     C: sympy.Matrix
     checked: bool
+    T2: sympy.Matrix = None
+    normalised: sympy.Matrix = None
 
 
 @functools.cache
@@ -199,4 +203,8 @@ def named_reduction(n: int = 3) -> NamedReduction:
         mine = mine.applyfunc(lambda e: sympy.sympify(e.doit()))
         mine = mine.applyfunc(lambda e: e[0, 0] if hasattr(e, "shape") else e)
         ok &= (mine - r.C.xreplace(sub)).applyfunc(sympy.nsimplify) == sympy.zeros(n, n)
-    return NamedReduction(C, bool(ok))
+    # T2 turns g = T1 Λ T1ᵀ into the identity: T2 T1ᵀ g T1 T2 = T2 Λ T2
+    T2 = sympy.diag(*t2)
+    normalised = T2 * sympy.diag(*lam) * T2
+    ok &= normalised == sympy.eye(n)
+    return NamedReduction(C, bool(ok), T2, normalised)

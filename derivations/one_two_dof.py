@@ -133,3 +133,39 @@ def two_dof() -> TwoDof:
         bool(ok_q),
         {"h1": h1, "h2": h2, "c": c, "s": s, "d": d, "phi": phi},
     )
+
+
+@dataclass(frozen=True)
+class DualRoot:
+    """The dual part of a simple root and the pitch, derived for any ``p̂ = p + ε p0``.
+
+    ``p(λ + ελ0) + ε p0(λ + ελ0)`` to first order in ε (Taylor, ε² = 0) is
+    ``p(λ) + ε (p0(λ) + p'(λ) λ0)``: at a root of p the ε-part vanishes for ``λ0 = −p0/p'``.
+    ``λ̂ = |ω|²(1 + 2εh)`` (eq. 3) gives ``h = λ0/(2λ)``; together ``h = −p0/(2λp')``.
+
+    Attributes:
+        lam, lam0: the symbols λ, λ0; p, p0: the functions p(λ), p0(λ).
+        dual_part: ``λ0`` solved from the ε-part.
+        pitch: ``h`` solved from ``λ + ελ0 = λ(1 + 2εh)``.
+        pitch_in_p: ``pitch`` with ``dual_part`` substituted.
+    """
+
+    lam: sympy.Symbol
+    lam0: sympy.Symbol
+    p: sympy.Expr
+    p0: sympy.Expr
+    dual_part: sympy.Expr
+    pitch: sympy.Expr
+    pitch_in_p: sympy.Expr
+
+
+@functools.cache
+def dual_root() -> DualRoot:
+    lam = sympy.Symbol("lambda", real=True)
+    lam0, eps, h = sympy.symbols("lambda_0 epsilon h", real=True)
+    p, p0 = sympy.Function("p"), sympy.Function("p_0")
+    expansion = sympy.series(p(lam + eps * lam0) + eps * p0(lam + eps * lam0), eps, 0, 2).removeO()
+    dual = sympy.expand(expansion.doit()).coeff(eps, 1)
+    (l0,) = sympy.solve(dual, lam0)
+    (hh,) = sympy.solve(sympy.expand(lam + eps * lam0 - lam * (1 + 2 * eps * h)).coeff(eps, 1), h)
+    return DualRoot(lam, lam0, p(lam), p0(lam), l0, hh, hh.subs(lam0, l0))

@@ -65,6 +65,8 @@ class ThreeDofForms:
         p0: the dual part, coefficients grouped (λ², λ, 1).
         N: ``N = −p0/2`` coefficients grouped (N2, N1, N0).
         eigenvector: the third adjugate column in μ = λ − 1.
+        viete_mu: Viète's substitution ``μ = 2√(S/3) cos(ψ/3)``; viete_cubic: the depressed cubic after
+            it, ``2(S/3)^{3/2} cos ψ − 2c12c13c23`` (checked, with cos ψ = 4cos³(ψ/3) − 3cos(ψ/3)).
     """
 
     p: sympy.Expr
@@ -77,6 +79,8 @@ class ThreeDofForms:
     p0: tuple[sympy.Expr, ...]
     N: tuple[sympy.Expr, ...]
     eigenvector: tuple[sympy.Expr, ...]
+    viete_mu: sympy.Expr = None
+    viete_cubic: sympy.Expr = None
 
 
 @functools.cache
@@ -128,7 +132,12 @@ def three_dof_forms() -> ThreeDofForms:
     N = (grouped(N2, outer_h), grouped(N1, c), grouped(N0, outer_h))
     ev = tuple(sympy.collect(sympy.expand(e.subs(lam, 1 + MU)), MU) for e in t.eigenvector)
     check(all(sympy.expand(a.subs(MU, lam - 1) - b) == 0 for a, b in zip(ev, t.eigenvector, strict=True)), "θ in μ")
-    return ThreeDofForms(p, depressed, names[S], names[H], cos_psi, roots, ok, p0, N, ev)
+    viete_mu = 2 * sympy.sqrt(S / 3) * sympy.cos(PSI / 3)
+    viete_cubic = 2 * (S / 3) ** sympy.Rational(3, 2) * sympy.cos(PSI) - 2 * c12 * c13 * c23
+    x = sympy.Symbol("x", real=True)
+    gap = (depressed.subs(MU, viete_mu) - viete_cubic).subs(PSI, 3 * x)
+    check(sympy.simplify(sympy.expand_trig(sympy.expand(gap))) == 0, "Viète's substitution")
+    return ThreeDofForms(p, depressed, names[S], names[H], cos_psi, roots, ok, p0, N, ev, viete_mu, viete_cubic)
 
 
 @dataclass(frozen=True)

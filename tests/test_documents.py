@@ -6,6 +6,7 @@ eigen-equation g v = λ v evaluated directly."""
 from __future__ import annotations
 
 import random
+import re
 
 import numpy as np
 import pytest
@@ -100,13 +101,37 @@ def test_every_display_is_printed_from_a_derived_expression():
             assert all(line in docs[name] for line in d["lines"]), (name, d["label"])
         assert docs[name].count(r"\begin{align}") == len(shown), name
         assert "\\[" not in docs[name] and "\\begin{equation" not in docs[name], name
-        # "Where the print differs" names symbols in its prose; every formula there is a display
-        for n in doc["notes"]:
-            texts = [n] if isinstance(n, str) else [n["text"], n.get("after", "")]
-            texts += [] if isinstance(n, str) else [d["text_before"] + d["note"] for d in n["equations"]]
-            for t in texts:
-                for m in _inline_math(t):
-                    assert not any(r in m for r in ("=", r"\ne", "<", ">", r"\le", r"\ge")), (name, m)
+        # the prose names symbols only: every formula (a relation, an operator) is a display
+        for where, text in _prose(doc):
+            for m in _inline_math(text):
+                m = re.sub(r"\\ref\{[^}]*\}", "", m)
+                if _NUMBER.fullmatch(m.strip()):
+                    continue
+                assert not any(op in m for op in _OPERATORS), (name, where, m)
+
+
+_OPERATORS = ("=", "<", ">", r"\le", r"\ge", r"\ne", "+", "-", "/", r"\frac", r"\sum", r"\sqrt", r"\pm", r"\times")
+_NUMBER = re.compile(r"[-+]?\d+(\.\d+)?(\\times10\^\{?-?\d+\}?)?")
+
+
+def _prose(doc: dict):
+    yield "summary", doc["summary"]
+    for sec in doc["sections"]:
+        yield sec["title"], sec["title"] + " " + sec["text"]
+        for d in sec["equations"]:
+            yield d["label"], d["text_before"] + " " + d["note"]
+    for n in doc["notes"]:
+        if isinstance(n, str):
+            yield "note", n
+            continue
+        yield "note", n["text"] + " " + n.get("after", "")
+        for d in n["equations"]:
+            yield d["label"], d["text_before"] + " " + d["note"]
+
+
+def test_the_prose_check_can_fail():
+    assert any(op in "h = p_0" for op in _OPERATORS) and _NUMBER.fullmatch(r"2.86\times10^7")
+    assert not _NUMBER.fullmatch("p_0 + m")
 
 
 def test_a_display_of_text_is_refused():
