@@ -31,6 +31,7 @@ for the 3-RPS more than 15 minutes, against about a second named).
 
 from __future__ import annotations
 
+import contextvars
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, field
@@ -79,6 +80,10 @@ def _h(h=None):
 
 #: Expressions up to this many operations are factored (and the factored form kept if smaller).
 FACTOR_LIMIT = 600
+#: The same for polynomials in a closed loop's named entries W_ij, V_ij (generic polynomials in
+#: many symbols: factoring them is slow and rarely shortens them).
+NAMED_FACTOR_LIMIT = 120
+_factor_limit = contextvars.ContextVar("factor_limit", default=FACTOR_LIMIT)
 
 
 def tidy(e, collect_by: Iterable = ()):
@@ -87,7 +92,7 @@ def tidy(e, collect_by: Iterable = ()):
     if e.is_number:
         return e
     ops = sympy.count_ops(e)
-    if ops <= FACTOR_LIMIT:
+    if ops <= _factor_limit.get():
         f = sympy.factor(e)
         if sympy.count_ops(f) <= ops:
             return f
@@ -223,8 +228,47 @@ def principal_pitch_pencil(J, h: sympy.Symbol | None = None, *, collect_by: Iter
     return _pencil(g, g0, h, collect_by)
 
 
-def _pencil(g, g0, h, collect_by):
+def _pencil(g, g0, h, collect_by, *, polynomial: bool = False):
+    if polynomial:  # entries polynomial in their symbols (named entries): determinant by sparse Poly arithmetic
+        return _poly_in_terms(_poly_det(g0 - 2 * h * g), h, collect_by)
     return _poly_in(reduce_trig((g0 - 2 * h * g).det(method="berkowitz")), h, collect_by)
+
+
+def _poly_det(M) -> sympy.Poly:
+    """``det M`` as a Poly in the free symbols of the (polynomial) entries: Laplace expansion on
+    sparse polynomials, with no symbolic expansion of products."""
+    gens = sorted(set().union(*(sympy.sympify(e).free_symbols for e in M)), key=sympy.default_sort_key)
+    P = [[sympy.Poly(M[i, j], *gens) for j in range(M.cols)] for i in range(M.rows)]
+
+    def det(rows, cols):
+        if len(rows) == 1:
+            return P[rows[0]][cols[0]]
+        out = None
+        for k, c in enumerate(cols):
+            if P[rows[0]][c].is_zero:
+                continue
+            t = P[rows[0]][c] * det(rows[1:], cols[:k] + cols[k + 1 :])
+            t = t if k % 2 == 0 else -t
+            out = t if out is None else out + t
+        return out if out is not None else sympy.Poly(0, *gens)
+
+    return det(list(range(M.rows)), list(range(M.cols)))
+
+
+def _poly_in_terms(P: sympy.Poly, var, collect_by=()) -> sympy.Expr:
+    """A Poly collected by ``var`` (``Σ c_k var^k``, c_k tidied), without expanding an expression."""
+    if var not in P.gens:
+        return tidy(P.as_expr(), collect_by)
+    i = P.gens.index(var)
+    rest = P.gens[:i] + P.gens[i + 1 :]
+    groups: dict = {}
+    for mon, c in P.terms():
+        groups.setdefault(mon[i], {})[mon[:i] + mon[i + 1 :]] = c
+    terms = []
+    for k in sorted(groups, reverse=True):
+        coeff = sympy.Poly.from_dict(groups[k], *rest).as_expr() if rest else next(iter(groups[k].values()))
+        terms.append(tidy(coeff, collect_by) * var**k)
+    return sympy.Add(*terms)
 
 
 @dataclass(frozen=True)
@@ -313,6 +357,7 @@ class Derivation:
     source: object = field(default=None, repr=False, compare=False)
     loop: LoopResults | None = None
     names: dict = field(default_factory=dict)
+    _named_values: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n(self) -> int:
@@ -331,7 +376,11 @@ class Derivation:
         of a root).
         """
         vals = {sympy.sympify(k): sympy.Float(v, digits) if isinstance(v, float) else v for k, v in values.items()}
-        named = {k: sympy.N(v.xreplace(vals), digits) for k, v in self.names.items()}
+        key = (digits, tuple(sorted((str(k), str(v)) for k, v in vals.items())))
+        if key not in self._named_values:  # the named entries at these values, once
+            self._named_values.clear()
+            self._named_values[key] = {k: sympy.N(v.xreplace(vals), digits) for k, v in self.names.items()}
+        named = self._named_values[key]
         return sympy.N(sympy.sympify(expr).xreplace(named).xreplace(vals), digits)
 
 
@@ -527,10 +576,18 @@ def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivati
         J_or_mechanism,
         parameters if not isinstance(parameters, dict) or isinstance(J_or_mechanism, str | Path) else None,
     )
-    gain = None if loop is None else loop.det
+    gain = None if loop is None else tidy(loop.det, params)
     names: dict = {}
     if loop is not None and not expand:
         N, names = _named_numerator(N, set(variables) | set(passive) | set(params))
+    token = _factor_limit.set(NAMED_FACTOR_LIMIT if names else FACTOR_LIMIT)
+    try:
+        return _derive(t0, name, N, den, variables, passive, params, defaults, loop, src, gain, names)
+    finally:
+        _factor_limit.reset(token)
+
+
+def _derive(t0, name, N, den, variables, passive, params, defaults, loop, src, gain, names) -> Derivation:
     n = N.shape[-1]
     lam, h = _lam(), _h()
     g, g0 = _metric(N)
@@ -563,7 +620,7 @@ def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivati
     if n <= 3:
         adj = (lam * sympy.eye(n) - g).adjugate()
         eigvec = adj.applyfunc(lambda e: _poly_in(reduce_trig(e), lam, params))
-        pencil = _pencil(g, g0, h, params)
+        pencil = _pencil(g, g0, h, params, polynomial=bool(names))
     loss = {}
     if rank >= 1:
         loss[f"a rotational DOF is lost: Re a{rank} = 0"] = invariants[rank - 1][0]
@@ -571,7 +628,9 @@ def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivati
         loss[f"two rotational DOF are lost: Re a{rank} = Re a{rank - 1} = 0"] = invariants[rank - 2][0]
     if n <= 6:
         M = sympy.Matrix(np.concatenate([N.re, N.du]).tolist())
-        loss["a DOF is lost (rank of [Jw; Jv] < n): det(J^T J) = 0"] = tidy((M.T * M).det(method="berkowitz"), params)
+        MtM = M.T * M
+        full = tidy(_poly_det(MtM).as_expr() if names else MtM.det(method="berkowitz"), params)
+        loss["a DOF is lost (rank of [Jw; Jv] < n): det(J^T J) = 0"] = full
     return Derivation(
         name=name,
         variables=tuple(variables),
@@ -594,7 +653,7 @@ def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivati
         eigenvectors=eigvec,
         pencil=pencil,
         loss=loss,
-        gain=None if gain is None else tidy(gain, params),
+        gain=gain,
         lam=lam,
         h=h,
         seconds=time.perf_counter() - t0,

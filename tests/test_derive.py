@@ -237,8 +237,13 @@ def test_derive_3rps_named_against_analyze():
     a = analyze(J, scale=m.reference_scale(l, phi))
     vals = dict(zip(d.variables, l, strict=True)) | dict(zip(d.passive, phi, strict=True))
     scale = float(d.evaluate(d.scale, vals))
-    Jeth, Jeph = m.jacobian_blocks(l, phi)[:2]
+    Jeph = m.jacobian_blocks(l, phi)[1]
     assert abs(float(d.evaluate(d.gain, vals)) - np.linalg.det(Jeph)) <= 1e-12 * abs(np.linalg.det(Jeph))
+    # the named entries stand for N = det Jηφ · Ĵ (the model's Ĵ: Jηφ⁻¹ by np.linalg.solve)
+    Nre = np.array([[float(d.evaluate(x, vals)) for x in row] for row in d.numerator.re])
+    Ndu = np.array([[float(d.evaluate(x, vals)) for x in row] for row in d.numerator.du])
+    assert np.abs(Nre / scale**0.5 * np.sign(np.linalg.det(Jeph)) - J.re).max() <= 1e-12
+    assert np.abs(Ndu / scale**0.5 * np.sign(np.linalg.det(Jeph)) - J.du).max() <= 1e-12
     lam = [complex(d.evaluate(r, vals)) for r in d.roots]
     assert max(abs(x.imag) for x in lam) <= 1e-20
     lam = np.array([x.real for x in lam])
