@@ -508,7 +508,11 @@ def doc_h_basis() -> dict:
                         r"c_3 + 8\det g",
                         sympy.expand(p3.coefficients[0] + 8 * unit_screw_metric(3).g.det()),
                         "eq:h3-lead",
-                        note=_holds(p3.leading_is_det, "c3 = -8 det g", "(checked)"),
+                        note=_holds(
+                            p3.leading_is_det,
+                            "c3 = -8 det g",
+                            "The leading coefficient is minus eight times the determinant of $g$ (checked).",
+                        ),
                     ),
                 ]
                 + [
@@ -698,7 +702,7 @@ def doc_rps3() -> dict:
             "the R-joint angles $\\theta_i$ passive: the paper's $J_{\\eta\\theta}$ and $J_{\\eta\\varphi}$ of "
             "eq. (16) are $J_{\\eta l}$ and $J_{\\eta\\theta}$ here. Short names $s_i$ and $c_i$ are the sine and "
             "cosine of $\\theta_i$; every display is computed by derivations/rps3.py from the mechanism model "
-            "(screwsym.mechanisms.rps3) and checked against it; the kernel rps3\\_jacobian evaluates the same "
+            "(screwsym.mechanisms.rps3) and checked against it; the kernel rps3_jacobian evaluates the same "
             "blocks."
         ),
         "sections": [

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from .dual import Dual, charpoly
-from .errors import InputError, ShapeError
+from .errors import InputError, ScrewsymError, ShapeError
 from .lazy import sympy
 from .trig import reduce_trig
 
@@ -540,9 +540,11 @@ def _named_numerator(N: Dual, taken: set) -> tuple[Dual, dict]:
 def _loop_rank(src, n: int) -> int | None:
     """The rank of Jω on the loop near the mechanism's default configuration (numeric), if known."""
     mech = getattr(src, "numeric", src)
+    if not hasattr(mech, "generic_ranks"):
+        return None
     try:
         return int(mech.generic_ranks()[0])
-    except Exception:  # noqa: BLE001 (no numeric model, or no closed default configuration: use the symbolic rank)
+    except ScrewsymError:  # the default configuration does not close the loops: keep the symbolic rank
         return None
 
 
