@@ -210,17 +210,37 @@ def test_closed_loop_named_entries_and_loop_results(files, derived):
     lp = d.loop
     m = lp.J_eta_passive.shape[0]
     assert (lp.J_eta_passive * lp.adjugate - lp.det * sympy.eye(m)).applyfunc(sympy.simplify) == sympy.zeros(m, m)
-    e = derive(files / "fivebar.toml", expand=True)
-    assert not e.names and e.loop is not None
-    # the same polynomials: an identity in the joint variables (any values, closed loops or not)
-    rnd = np.random.default_rng(5)
-    for _ in range(2):
-        syms = e.variables + e.passive + e.parameters
-        sub = {s: sympy.Float(x, 30) for s, x in zip(syms, rnd.uniform(-1, 1, len(syms)), strict=True)}
-        for k in range(2):
-            x = complex(d.evaluate(d.charpoly[k].subs(d.lam, sympy.Rational(3, 7)), sub))
-            y = complex(sympy.N(e.charpoly[k].subs(e.lam, sympy.Rational(3, 7)).subs(sub), 30))
-            assert abs(x - y) <= 1e-20 * max(1.0, abs(y))
+
+
+def test_expand_gives_the_named_results_explicitly():
+    """A small SymPy closed loop (one actuated, one passive joint): expand=True derives in the joint
+    variables, and the named form with its map substituted is the same polynomial, exactly."""
+    from screwsym.mechanisms.closed_loop import ClosedLoopMechanism
+    from screwsym.trig import reduce_trig
+
+    t, f = sympy.symbols("t f", real=True)
+    c, s_ = sympy.cos(t + f), sympy.sin(t + f)
+    mech = ClosedLoopMechanism(
+        name="toy",
+        actuated=(t,),
+        passive=(f,),
+        constraints=(sympy.sin(f) - sympy.sin(t) / 2,),
+        rotation=sympy.Matrix([[c, -s_, 0], [s_, c, 0], [0, 0, 1]]),
+        position=sympy.Matrix([sympy.cos(t) + sympy.cos(f), sympy.sin(f), sympy.sin(t)]),
+        default_actuated=(sympy.Rational(1, 3),),
+        default_passive_guess=(0.2,),
+    )
+    d, e = derive(mech), derive(mech, expand=True)
+    assert d.names and not e.names and d.loop is not None and e.loop is not None
+    for k in range(2):
+        assert reduce_trig(d.explicit(d.charpoly[k]) - e.charpoly[k]) == 0
+    assert reduce_trig(d.explicit(d.pencil) - e.pencil) == 0
+    # and both against the numbers: λ of the float model at a closed configuration
+    phi = mech.solve_passive([0.4]).phi
+    J = mech.jacobian([0.4], phi)
+    vals = {t: 0.4, f: float(phi[0])}
+    lam = float(d.evaluate(d.roots[0], vals) / d.evaluate(d.scale, vals))
+    assert abs(lam - float(J.re[:, 0] @ J.re[:, 0])) <= 1e-12
 
 
 def test_derive_3rps_named_against_analyze():
