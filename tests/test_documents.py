@@ -61,10 +61,14 @@ def test_uniform_cardan_roots_are_the_roots_of_the_cubic():
         assert max(abs(a - b) for a, b in zip(mine, ref, strict=True)) < 1e-12
 
 
-def test_documents_have_d_numbers_paper_references_and_no_math_in_titles():
+@pytest.fixture(scope="module")
+def docs():
     from derivations.documents import documents
 
-    docs = documents()
+    return documents()
+
+
+def test_documents_have_d_numbers_paper_references_and_no_math_in_titles(docs):
     for name, tex in docs.items():
         assert r"\renewcommand{\theequation}{D\arabic{equation}}" in tex, name
         for title in tex.split(r"\section{")[1:]:
@@ -85,12 +89,11 @@ def _inline_math(text: str) -> list[str]:
     return text.split("$")[1::2]
 
 
-def test_every_display_is_printed_from_a_derived_expression():
+def test_every_display_is_printed_from_a_derived_expression(docs):
     """No typed-in formula: each display holds a SymPy expression, and printing it again with the
     shared printer gives exactly the lines in the document; the document has no other display."""
-    from derivations.documents import DOCS, display_lines, documents
+    from derivations.documents import DOCS, display_lines
 
-    docs = documents()
     for name, build in DOCS.items():
         doc = build()
         shown = _displays(doc)
@@ -141,10 +144,7 @@ def test_a_display_of_text_is_refused():
         eq("h", r"p_0 \pm m", "eq:x")
 
 
-def test_the_print_differs_section_is_complete():
-    from derivations.documents import documents
-
-    docs = documents()
+def test_the_print_differs_section_is_complete(docs):
     three = docs["three_dof.tex"].split(r"\section{Where the print differs}")[1]
     for label in ("eq:3dof-print-cos", "eq:3dof-kappa", "eq:3dof-a0-defect", "eq:3dof-a1-defect", "eq:3dof-2h"):
         assert rf"\label{{{label}}}" in three, label
@@ -154,13 +154,11 @@ def test_the_print_differs_section_is_complete():
     assert "0.59693" in rps and "misprint of 0.59698" in rps
 
 
-def test_n_dof_document_shows_the_characteristic_polynomial_of_its_jacobian():
+def test_n_dof_document_shows_the_characteristic_polynomial_of_its_jacobian(docs):
     """The n_dof document's displayed factorisation is det(λ̂I − ĝ) of its displayed Jacobian,
     computed here independently (SymPy determinant, ε² = 0)."""
-    from derivations.documents import documents
-
     ex = presentation.n_dof_example()
-    tex = documents()["n_dof.tex"]
+    tex = docs["n_dof.tex"]
     assert sympy.latex(sympy.ImmutableMatrix(ex.jacobian_re)) in tex
     assert sympy.latex(sympy.ImmutableMatrix(ex.jacobian_du)) in tex
     lam, eps = sympy.Symbol("x"), sympy.Symbol("e")
