@@ -26,7 +26,7 @@ part) standing for N's entries, with the substitution map :attr:`Derivation.name
 once the map is substituted (:meth:`Derivation.explicit`) or evaluated
 (:meth:`Derivation.evaluate`). ``derive(..., expand=True)`` substitutes the map first and
 expands everything in the joint variables instead (exact too, but it can take very long:
-for the 3-RPS more than 15 minutes, against about a second named).
+for the 3-RPS it is the path that did not finish in 15 minutes (issue 15), against about 6 s named).
 """
 
 from __future__ import annotations
@@ -562,7 +562,7 @@ def derive(J_or_mechanism, *, parameters=None, expand: bool = False) -> Derivati
         expand: for a closed loop, derive in the joint variables directly (substituting the
             named entries of N first) instead of in the named entries ``W_ij``, ``V_ij``
             (:attr:`Derivation.names`). Exact both ways; the expanded form can be very slow
-            (the 3-RPS: more than 15 minutes; named: about a second). No effect on a serial chain.
+            (the 3-RPS: not finished in 15 minutes, issue 15; named: about 6 s). No effect on a serial chain.
 
     Returns:
         A frozen :class:`Derivation`. For a closed loop in named form, ``generic_rank`` is the
