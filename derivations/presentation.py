@@ -10,12 +10,13 @@ and ``S = c12² + c13² + c23²``; the regrouped expression is expanded back and
 from __future__ import annotations
 
 import functools
-from collections import defaultdict
 from dataclasses import dataclass
 
 import sympy
 
 from . import check
+from .grouping import _name_sums
+from .grouping import grouped as _grouped
 from .three_dof import three_dof
 
 H = sympy.Symbol("H", real=True)
@@ -31,44 +32,9 @@ def _names():
     return {H: h1 + h2 + h3, S: c12**2 + c13**2 + c23**2}
 
 
-def _name_sums(e, names):
-    for sym, val in names.items():
-        e = e.subs(val, sym)
-    return e
-
-
 def grouped(expr, outer, names=None):
-    """``expr`` collected by the monomials in ``outer``, coefficients factored, equal coefficients merged.
-
-    Returns an unevaluated sum of products (coefficient × monomial sum) in which the sums named
-    in ``names`` (default: H and S) appear as their symbols; checked equal to ``expr``.
-    """
-    names = _names() if names is None else names
-    P = sympy.Poly(sympy.expand(expr), *outer)
-    buckets: dict = defaultdict(list)
-    order: list = []
-    for mon, c in P.terms():
-        f = sympy.factor(c)
-        m = sympy.Mul(*[g**k for g, k in zip(outer, mon, strict=True)])
-        key, m = (-f, -m) if f.could_extract_minus_sign() else (f, m)
-        if key not in buckets:
-            order.append(key)
-        buckets[key].append(m)
-    terms = []
-    for f in order:
-        s = _name_sums(sympy.Add(*buckets[f]), names)
-        f = _name_sums(f, names)
-        num, rest = f.as_coeff_Mul()
-        if s.is_Add and num != 1:
-            terms.append(sympy.Mul(num, rest, s, evaluate=False))
-        elif s.is_Add and rest != 1:
-            terms.append(sympy.Mul(rest, s, evaluate=False))
-        else:
-            terms.append(f * s)
-    out = sympy.Add(*terms, evaluate=False)
-    back = out.subs(names)
-    check(sympy.expand(back - expr) == 0, "grouped form equals the expanded one")
-    return out
+    """:func:`derivations.grouping.grouped` with H and S named by default."""
+    return _grouped(expr, outer, _names() if names is None else names)
 
 
 def _cardan_root(k):
@@ -99,6 +65,8 @@ class ThreeDofForms:
         p0: the dual part, coefficients grouped (λ², λ, 1).
         N: ``N = −p0/2`` coefficients grouped (N2, N1, N0).
         eigenvector: the third adjugate column in μ = λ − 1.
+        viete_mu: Viète's substitution ``μ = 2√(S/3) cos(ψ/3)``; viete_cubic: the depressed cubic after
+            it, ``2(S/3)^{3/2} cos ψ − 2c12c13c23`` (checked, with cos ψ = 4cos³(ψ/3) − 3cos(ψ/3)).
     """
 
     p: sympy.Expr
@@ -111,6 +79,8 @@ class ThreeDofForms:
     p0: tuple[sympy.Expr, ...]
     N: tuple[sympy.Expr, ...]
     eigenvector: tuple[sympy.Expr, ...]
+    viete_mu: sympy.Expr = None
+    viete_cubic: sympy.Expr = None
 
 
 @functools.cache
@@ -162,7 +132,12 @@ def three_dof_forms() -> ThreeDofForms:
     N = (grouped(N2, outer_h), grouped(N1, c), grouped(N0, outer_h))
     ev = tuple(sympy.collect(sympy.expand(e.subs(lam, 1 + MU)), MU) for e in t.eigenvector)
     check(all(sympy.expand(a.subs(MU, lam - 1) - b) == 0 for a, b in zip(ev, t.eigenvector, strict=True)), "θ in μ")
-    return ThreeDofForms(p, depressed, names[S], names[H], cos_psi, roots, ok, p0, N, ev)
+    viete_mu = 2 * sympy.sqrt(S / 3) * sympy.cos(PSI / 3)
+    viete_cubic = 2 * (S / 3) ** sympy.Rational(3, 2) * sympy.cos(PSI) - 2 * c12 * c13 * c23
+    x = sympy.Symbol("x", real=True)
+    gap = (depressed.subs(MU, viete_mu) - viete_cubic).subs(PSI, 3 * x)
+    check(sympy.simplify(sympy.expand_trig(sympy.expand(gap))) == 0, "Viète's substitution")
+    return ThreeDofForms(p, depressed, names[S], names[H], cos_psi, roots, ok, p0, N, ev, viete_mu, viete_cubic)
 
 
 @dataclass(frozen=True)

@@ -157,7 +157,11 @@ def _values(d, q, phi, params):
     return {k: sympy.Float(v, 30) for k, v in sub.items()}
 
 
-def _num(e, sub):
+def _num(e, sub, d=None):
+    """``e`` at ``sub``; a closed loop's named entries W_ij, V_ij are evaluated through ``d.names``."""
+    if d is not None and d.names:
+        named = {k: sympy.N(v.subs(sub), 30) for k, v in d.names.items()}
+        e = sympy.sympify(e).subs(named)
     return complex(sympy.N(sympy.sympify(e).subs(sub), 30))
 
 
@@ -181,7 +185,7 @@ def test_roots_and_pitch_formula_against_numbers(files, derived, name):
         _, phi, J = _numeric(files, name, q, params)
         sub = _values(d, q, phi, params)
         scale = _num(d.scale, sub).real
-        lam = [_num(r, sub) for r in d.roots]
+        lam = [_num(r, sub, d) for r in d.roots]
         assert all(abs(x.imag) < 1e-20 for x in lam)
         lam = np.array([x.real for x in lam]) / scale
         g = J.re.T @ J.re
@@ -193,8 +197,91 @@ def test_roots_and_pitch_formula_against_numbers(files, derived, name):
             if mode.kind != "screw":
                 continue
             k = int(np.argmin(np.abs(lam - float(mode.eigenvalue[0]))))
-            h = _num(d.pitch.subs(d.lam, sympy.Float(lam[k] * scale, 30)).subs(sub), {}).real
+            h = _num(d.pitch.subs(d.lam, sympy.Float(lam[k] * scale, 30)), sub, d).real
             assert abs(h - float(mode.pitch)) <= 1e-12 * max(1.0, abs(h))
+
+
+def test_closed_loop_named_entries_and_loop_results(files, derived):
+    """The five-bar in named entries: N's symbols stand for its explicit entries, the loop results
+    are eq. (16)'s pieces, and expand=True gives the same polynomial once the names are substituted."""
+    d = derived["fivebar"]
+    assert d.names and d.loop is not None and d.gain is not None
+    assert all(str(k)[0] in "WV" for k in d.names)
+    lp = d.loop
+    m = lp.J_eta_passive.shape[0]
+    assert (lp.J_eta_passive * lp.adjugate - lp.det * sympy.eye(m)).applyfunc(sympy.simplify) == sympy.zeros(m, m)
+
+
+def test_expand_gives_the_named_results_explicitly():
+    """A small SymPy closed loop (one actuated, one passive joint): expand=True derives in the joint
+    variables, and the named form with its map substituted is the same polynomial, exactly."""
+    from screwsym.mechanisms.closed_loop import ClosedLoopMechanism
+    from screwsym.trig import reduce_trig
+
+    t, f = sympy.symbols("t f", real=True)
+    c, s_ = sympy.cos(t + f), sympy.sin(t + f)
+    mech = ClosedLoopMechanism(
+        name="toy",
+        actuated=(t,),
+        passive=(f,),
+        constraints=(sympy.sin(f) - sympy.sin(t) / 2,),
+        rotation=sympy.Matrix([[c, -s_, 0], [s_, c, 0], [0, 0, 1]]),
+        position=sympy.Matrix([sympy.cos(t) + sympy.cos(f), sympy.sin(f), sympy.sin(t)]),
+        default_actuated=(sympy.Rational(1, 3),),
+        default_passive_guess=(0.2,),
+    )
+    d, e = derive(mech), derive(mech, expand=True)
+    assert d.names and not e.names and d.loop is not None and e.loop is not None
+    for k in range(2):
+        assert reduce_trig(d.explicit(d.charpoly[k]) - e.charpoly[k]) == 0
+    assert reduce_trig(d.explicit(d.pencil) - e.pencil) == 0
+    # and both against the numbers: λ of the float model at a closed configuration
+    phi = mech.solve_passive([0.4]).phi
+    J = mech.jacobian([0.4], phi)
+    vals = {t: 0.4, f: float(phi[0])}
+    lam = float(d.evaluate(d.roots[0], vals) / d.evaluate(d.scale, vals))
+    assert abs(lam - float(J.re[:, 0] @ J.re[:, 0])) <= 1e-12
+
+
+def test_derive_3rps_named_against_analyze():
+    """derive("3rps") (the built-in SymPy loop, named entries) at the paper's configuration
+    (MATH.md section 6) against screwsym.analyze on the float model: λ, pitches, det Jηφ, the
+    eigenvector of λ1 and the finite root of the h-basis pencil."""
+    from screwsym.mechanisms import get
+
+    d = derive("3rps")
+    m = get("3rps")
+    l = [1.0, 2 / 3, 3 / 4]
+    phi = m.solve_passive(l).phi
+    J = m.jacobian(l, phi)
+    a = analyze(J, scale=m.reference_scale(l, phi))
+    vals = dict(zip(d.variables, l, strict=True)) | dict(zip(d.passive, phi, strict=True))
+    scale = float(d.evaluate(d.scale, vals))
+    Jeph = m.jacobian_blocks(l, phi)[1]
+    assert abs(float(d.evaluate(d.gain, vals)) - np.linalg.det(Jeph)) <= 1e-12 * abs(np.linalg.det(Jeph))
+    # the named entries stand for N = det Jηφ · Ĵ (the model's Ĵ: Jηφ⁻¹ by np.linalg.solve)
+    Nre = np.array([[float(d.evaluate(x, vals)) for x in row] for row in d.numerator.re])
+    Ndu = np.array([[float(d.evaluate(x, vals)) for x in row] for row in d.numerator.du])
+    assert np.abs(Nre / scale**0.5 * np.sign(np.linalg.det(Jeph)) - J.re).max() <= 1e-12
+    assert np.abs(Ndu / scale**0.5 * np.sign(np.linalg.det(Jeph)) - J.du).max() <= 1e-12
+    lam = [complex(d.evaluate(r, vals)) for r in d.roots]
+    assert max(abs(x.imag) for x in lam) <= 1e-20
+    lam = np.array([x.real for x in lam])
+    want = np.array([float(mo.eigenvalue[0]) for mo in a.omega_basis])
+    assert np.abs(lam / scale - want).max() <= 1e-12 * want[0]
+    assert d.generic_rank == 2  # the third root is 0 on the loop (a pure translation)
+    for k in range(2):
+        h = float(d.evaluate(d.pitch.subs(d.lam, sympy.Float(lam[k], 30)), vals))
+        assert abs(h - float(a.pitches[k])) <= 1e-12
+    # the eigenvector of λ1: a non-zero column of adj(λ1 I − g) is parallel to analyze's joint rates
+    adj = d.eigenvectors.subs(d.lam, sympy.Float(lam[0], 30))
+    col = np.array([float(d.evaluate(adj[i, 2], vals)) for i in range(3)])
+    theta = np.array([float(x) for x in a.omega_basis[0].joint_rates])
+    assert np.linalg.norm(np.cross(col / np.linalg.norm(col), theta / np.linalg.norm(theta))) <= 1e-10
+    # the pencil vanishes at the finite principal pitch (g is singular: the others are infinite)
+    hf = float(a.h_pitches[0])
+    at = [abs(float(d.evaluate(d.pencil.subs(d.h, x), vals))) for x in (hf, hf + 0.1)]
+    assert at[0] <= 1e-10 * at[1]
 
 
 def test_cardan_uniform_form_and_library_functions():
