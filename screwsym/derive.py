@@ -715,7 +715,7 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
     lam, h, n = d.lam, d.h, d.n
     closed = d.denominator != 1
     var_tex = ", ".join(f"${_L(v)}$" for v in d.variables + d.passive)
-    par_tex = ", ".join(f"${_L(sympy.Symbol(k))} = {float(v):g}$" for k, v in d.defaults.items()) or "none"
+    par_tex = ", ".join(f"${_L(sympy.Symbol(k))}$ (default {float(v):g})" for k, v in d.defaults.items()) or "none"
     if not d.defaults and d.parameters:
         par_tex = ", ".join(f"${_L(p)}$" for p in d.parameters)
     N = d.explicit(sympy.Matrix(d.numerator.re.tolist())), d.explicit(sympy.Matrix(d.numerator.du.tolist()))
@@ -757,14 +757,15 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
                 r"\det J_{\eta\varphi}",
                 d.denominator,
                 "eq:detJ",
-                before="The Jacobian is $\\hat J = N / \\det J_{\\eta\\varphi}$ (eq. 16 with the adjugate), with",
+                before="The Jacobian $\\hat J$ is $N$ divided by $\\det J_{\\eta\\varphi}$ (eq. 16 in adjugate form), "
+                "with",
             )
         )
     g_items = [(f"g_{{{i + 1}{j + 1}}}", d.g[i, j]) for i in range(n) for j in range(i, n)]
     g0_items = [(f"g_{{0,{i + 1}{j + 1}}}", d.g0[i, j]) for i in range(n) for j in range(i, n)]
     metric = [
-        _group(g_items, "eq:g", before="$g = J_\\omega^T J_\\omega$ (upper triangle):"),
-        _group(g0_items, "eq:g0", before="$g_0 = J_\\omega^T J_v + J_v^T J_\\omega$:"),
+        _group(g_items, "eq:g", before="The real part $g$ of the dual metric $\\hat g$ (upper triangle):"),
+        _group(g0_items, "eq:g0", before="Its dual part $g_0$ (upper triangle):"),
     ]
     p, p0 = d.charpoly
     poly = [
@@ -783,7 +784,7 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
             _group(
                 [(rf"\lambda_{{{k}}}", c.form[k]) for k in range(3)],
                 "eq:cardan",
-                before="Cardan's trigonometric roots, one formula for $k = 0, 1, 2$, decreasing in $k$ "
+                before="Cardan's trigonometric roots, one formula for the three values of $k$, decreasing in $k$ "
                 "(the three roots are real):",
             )
         )
@@ -798,14 +799,14 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
             )
         )
     if closed:
-        roots[-1]["note"] = "These are the eigenvalues of $\\hat g_N = (\\det J_{\\eta\\varphi})^2\\hat g$."
+        roots[-1]["note"] = "These are the eigenvalues of $\\hat g$ times the square of $\\det J_{\\eta\\varphi}$."
     pf = sympy.Function("p")(lam), sympy.Function("p_0")(lam)
     pitch = [
         _eq(
             "h(\\lambda)",
             pitch_formula(pf[0], pf[1], lam),
             "eq:h",
-            note="At a simple root; $h = \\lambda_0/(2\\lambda)$.",
+            note="At a simple root $\\lambda$: the pitch of its principal twist.",
         ),
         _eq(r"p'(\lambda)", sympy.diff(p, lam), "eq:dp", var=lam),
     ]
@@ -818,8 +819,8 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
         {"title": "The dual metric", "text": "", "equations": metric},
         {
             "title": "The dual characteristic polynomial",
-            "text": "Real part $p$ and dual part $p_0$ of $\\det(\\hat\\lambda I - \\hat g)$, and the invariants "
-            "$\\hat a_k$ ($\\hat p = \\sum_k (-1)^k \\hat a_k \\hat\\lambda^{n-k}$):",
+            "text": "The real part $p$ and the dual part $p_0$ of the characteristic polynomial of $\\hat g$, and "
+            "its coefficients, the invariants $\\hat a_k$ (from the highest power down, with alternating signs):",
             "equations": poly,
         },
         {"title": "The eigenvalues", "text": "", "equations": roots},
@@ -830,8 +831,8 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
         sections.append(
             {
                 "title": "Eigenvectors",
-                "text": "The last column of $\\operatorname{adj}(\\lambda I - g)$, an eigenvector at a simple root "
-                "where it is not zero (any non-zero column is):",
+                "text": "The last column of the adjugate of the characteristic matrix of $g$, an eigenvector at a "
+                "simple root where it is not zero (any non-zero column is):",
                 "equations": [_group(col, "eq:theta")],
             }
         )
@@ -857,7 +858,8 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
             _group(
                 [("0", d.gain)],
                 "eq:gain",
-                before="Gain (the passive joints move with the inputs locked): $\\det J_{\\eta\\varphi} = 0$, with",
+                before="Gain (the passive joints move with the inputs locked) where "
+                "$\\det J_{\\eta\\varphi}$ vanishes, with",
             )
         )
     sections.append({"title": "Singularity conditions", "text": "", "equations": sing})
@@ -868,11 +870,20 @@ def latex_document(d: Derivation, *, source: str = "") -> str:
         "sections": sections,
         "notes": [],
     }
-    return render_latex("derivation.tex.jinja", doc=doc)
+    import re
+
+    # the passive symbols phi_k print as \phi; the documents write \varphi throughout
+    return re.sub(r"\\phi(?![A-Za-z])", r"\\varphi", render_latex("derivation.tex.jinja", doc=doc))
 
 
 def _prose(text: str) -> str:
-    """A loss condition's description with its invariant in math."""
+    """A loss condition's description in words, its invariants as symbols (the condition itself is
+    the display that follows)."""
     import re
 
-    return re.sub(r"Re a(\d)", r"$\\operatorname{Re}\\hat a_{\1}$", text).replace("det(J^T J)", "$\\det(J^TJ)$") + ":"
+    what, cond = text.split(": ", 1)
+    terms = [t.strip() for t in cond.split("=")[:-1]]  # "Re a3 = Re a2 = 0": the terms that vanish
+    sym = [re.sub(r"Re a(\d)", r"$\\operatorname{Re}\\hat a_{\1}$", t) for t in terms]
+    sym = [t.replace("det(J^T J)", "$\\det(J^TJ)$") for t in sym]
+    what = what.replace("(rank of [Jw; Jv] < n)", "(the rank of $[J_\\omega; J_v]$ drops below $n$)")
+    return f"{what} where {' and '.join(sym)} {'vanish' if len(sym) > 1 else 'vanishes'}:"

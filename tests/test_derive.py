@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import re
 import sys
 
 import numpy as np
@@ -425,6 +426,13 @@ def test_latex_export(files, derived, tmp_path, name):
     assert cli.main(args) == 0
     tex = out.read_text()
     assert "\\begin{align}" in tex and "Cardan" in tex if name == "r3" else "\\det J_{\\eta\\varphi}" in tex
+    # as in the built-in documents: the prose names symbols only (every formula is a display of a
+    # field of the derivation), and one symbol for the passive angles
+    body = tex.split("\\begin{document}", 1)[1]
+    prose = re.sub(r"\\begin\{align\}.*?\\end\{align\}", "", body, flags=re.S)
+    for m in prose.split("$")[1::2]:
+        assert not any(op in m for op in ("=", "<", ">", "+", "-", "/", r"\frac", r"\sum", r"\le", r"\ge")), m
+    assert "\\phi" not in tex and ("\\varphi_{1}" in tex) == (name == "fivebar")
     if tex_engine() is None:
         pytest.skip("no pdflatex: the document was written but not compiled")
     assert (tmp_path / f"{name}.pdf").stat().st_size > 0
