@@ -277,18 +277,18 @@ def test_sweep_counts_equal_classify_at_every_grid_point(name):
 
 
 def test_an_interrupted_sweep_keeps_what_it_has(monkeypatch):
-    """Ctrl-C during a sweep: the points classified so far are returned, flagged as interrupted."""
+    """Ctrl-C during a sweep: the chunks classified so far are returned, flagged as interrupted."""
     mech = get("ur5")
     calls = {"n": 0}
-    real = type(mech).jacobian
+    real = type(mech).jacobian_batch
 
-    def jacobian(self, *args, **kwargs):
+    def jacobian_batch(self, *args, **kwargs):
         calls["n"] += 1
-        if calls["n"] == 4:
+        if calls["n"] == 3:
             raise KeyboardInterrupt
         return real(self, *args, **kwargs)
 
-    monkeypatch.setattr(type(mech), "jacobian", jacobian)
-    res = sweep(mech, {1: np.linspace(-1, 1, 10)}, progress=False, expected=(3, 3))
+    monkeypatch.setattr(type(mech), "jacobian_batch", jacobian_batch)
+    res = sweep(mech, {1: np.linspace(-1, 1, 10)}, progress=False, expected=(3, 3), chunks=3)
     assert res.extra["interrupted"]
-    assert res.assembled.sum() == 3 and (res.rotational[:3] >= 0).all() and (res.rotational[3:] == -1).all()
+    assert res.assembled.sum() == 6 and (res.rotational[:6] >= 0).all() and (res.rotational[6:] == -1).all()

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..dual import Dual
-from ..errors import InputError
+from ..errors import InputError, KindError, ShapeError, check_finite
 from ..jacobians import DH_CONVENTIONS, dh_jacobian, poe_jacobian
 from .base import check_configuration, estimate_generic_ranks, reject_passive
 
@@ -76,6 +76,66 @@ class SerialChain:
             J = dh_jacobian(self.dh, q, self.joint_types, self.dh_convention)
         return J.to(kind) if kind != "float" and J.kind == "float" else J
 
+    def jacobian_batch(self, q) -> np.ndarray:
+        """The space Jacobians at a batch of joint values, vectorised: ``q`` of shape ``(..., n)``
+        gives ``(..., 6, n)`` float rows ``[ω; v]``, the frame and conventions of :meth:`jacobian`
+        (``Jω`` = ``jacobian(q).re``, ``Jv`` = ``.du``), to round-off.
+
+        Raises:
+            KindError: ``q`` is not a float array (strings, objects, SymPy: use :meth:`jacobian`).
+            ShapeError: the last axis is not ``n``. InputError: a non-finite value.
+        """
+        n = self.n_joints
+        a = np.asarray(q)
+        if a.dtype.kind not in "fiu" or a.dtype.kind == "b":
+            raise KindError(f"q: expected a float array of joint values for {self.name}, got dtype {a.dtype}")
+        if a.ndim == 0 or a.shape[-1] != n:
+            raise ShapeError(f"q: expected joint values of shape (..., {n}) for {self.name}, got shape {a.shape}")
+        a = a.astype(float, copy=False)
+        check_finite("q", a)
+        return _poe_batch(self._screw_rows(), a) if self.home_screws is not None else self._dh_batch(a)
+
+    def _screw_rows(self) -> np.ndarray:
+        S = np.asarray(self.home_screws, dtype=float)
+        if S.ndim != 2 or S.shape[1] != 6:
+            raise ShapeError(f"home_screws: expected an (n, 6) array of [ω; v] rows, got shape {S.shape}")
+        return S
+
+    def _dh_batch(self, q: np.ndarray) -> np.ndarray:
+        """The DH chain's frames composed over the batch; column i is the screw about z of frame
+        i (standard) or i + 1 (modified), as :func:`~screwsym.jacobians.dh_jacobian`."""
+        tab = np.asarray(self.dh, dtype=float)
+        types = self.joint_types or "R" * len(tab)
+        modified = self.dh_convention == "modified"
+        batch = q.shape[:-1]
+        R = np.broadcast_to(np.eye(3), batch + (3, 3)).copy()
+        p = np.zeros(batch + (3,))
+        out = np.empty(batch + (6, len(tab)))
+        for i, (a, alpha, d, theta) in enumerate(tab):
+            if not modified:
+                _dh_column(out, i, types[i], R, p)
+            if types[i] == "R":
+                theta = theta + q[..., i]
+            else:
+                d = d + q[..., i]
+            c, s = np.cos(theta), np.sin(theta)
+            ca, sa = np.cos(alpha), np.sin(alpha)
+            c, s = np.broadcast_arrays(c, s, d)[:2]
+            d = np.broadcast_to(d, c.shape)
+            zero, one = np.zeros_like(c), np.ones_like(c)
+            if modified:
+                L = np.stack([c, -s, zero, s * ca, c * ca, -sa * one, s * sa, c * sa, ca * one], -1)
+                t = np.stack([a * one, -sa * d, ca * d], -1)
+            else:
+                L = np.stack([c, -s * ca, s * sa, s, c * ca, -c * sa, zero, sa * one, ca * one], -1)
+                t = np.stack([a * c, a * s, d], -1)
+            L = L.reshape(c.shape + (3, 3))
+            p = p + np.einsum("...ij,...j->...i", R, t)
+            R = R @ L
+            if modified:
+                _dh_column(out, i, types[i], R, p)
+        return out
+
     def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
         """``(max|Jω|, max|Jv|)`` of Ĵ at ``config``: the magnitudes its ranks are decided against."""
         J = self.jacobian(config, passive)
@@ -85,6 +145,46 @@ class SerialChain:
         """The generic ``(r0, t0)``: the largest ranks near the default configuration
         (:func:`~screwsym.mechanisms.base.estimate_generic_ranks`)."""
         return estimate_generic_ranks(self, samples=samples, seed=seed, spread=spread)
+
+
+def _dh_column(out: np.ndarray, i: int, jt: str, R: np.ndarray, p: np.ndarray) -> None:
+    """Column i of a DH Jacobian: the unit screw along z of the frame (R, p): revolute (z, p × z),
+    prismatic (0, z)."""
+    z = R[..., :, 2]
+    if jt == "R":
+        out[..., :3, i] = z
+        out[..., 3:, i] = np.cross(p, z)
+    else:
+        out[..., :3, i] = 0.0
+        out[..., 3:, i] = z
+
+
+def _poe_batch(S: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Column i = Ad(e^{[S1]q1} ⋯ e^{[S(i−1)]q(i−1)}) S_i over a batch (Lynch & Park, eq. 5.11), with
+    the exponential of :func:`~screwsym.se3.exp_twist`: R = I + sin q [ω] + (1 − cos q)[ω]²,
+    p = (I q + (1 − cos q)[ω] + (q − sin q)[ω]²) v (|ω| = 1, or ω = 0 and |v| = 1)."""
+    batch = q.shape[:-1]
+    n = len(S)
+    out = np.empty(batch + (6, n))
+    R = np.broadcast_to(np.eye(3), batch + (3, 3)).copy()
+    p = np.zeros(batch + (3,))
+    eye = np.eye(3)
+    for i in range(n):
+        w, v = S[i, :3], S[i, 3:]
+        Rw = R @ w
+        out[..., :3, i] = Rw
+        out[..., 3:, i] = np.cross(p, Rw) + R @ v
+        if i == n - 1:
+            break
+        W = np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+        W2 = W @ W
+        t = q[..., i, None, None]
+        c, s = np.cos(t), np.sin(t)
+        E = eye + s * W + (1 - c) * W2
+        G = eye * t + (1 - c) * W + (t - s) * W2
+        p = p + np.einsum("...ij,...j->...i", R, G @ v)
+        R = R @ E
+    return out
 
 
 def spatial_rrr() -> SerialChain:

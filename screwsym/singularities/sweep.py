@@ -125,8 +125,63 @@ class SweepResult:
         "translation_measure",
     )
 
+    @classmethod
+    def load(cls, path) -> SweepResult:
+        """A sweep written by :meth:`save` or by ``sweep(..., out=path)``.
+
+        A ``.zarr`` store opens lazily: the per-point arrays are dask arrays reading the store
+        chunk by chunk when computed (``np.asarray(a)``, ``a.compute()``, ``a[...].compute()``);
+        a ``.npz`` file is read into memory.
+
+        Raises:
+            InputError: not a sweep written by screwsym, or another suffix.
+        """
+        path = Path(path)
+        suffix = path.suffix.lower()
+        if suffix == ".zarr":
+            from .chunked import open_store
+
+            st = open_store(path)
+            a = st["attrs"]
+            return cls(
+                name=a["name"],
+                variables=tuple(a["variables"]),
+                values=st["values"],
+                base=tuple(a["base"]),
+                expected=tuple(a["expected"]),
+                boundary=st["boundary"],
+                extra={
+                    "labels": list(a.get("labels") or []),
+                    "interrupted": bool(a.get("interrupted", False)),
+                    "chunks": tuple(a["chunks"]),
+                    "store": str(path),
+                    "complete": bool(a.get("complete", False)),
+                },
+                **st["arrays"],
+            )
+        if suffix != ".npz":
+            raise InputError(f"path: expected a .zarr store or a .npz file, got {path.name!r}")
+        try:
+            with np.load(path, allow_pickle=False) as f:
+                d = len(f["variables"])
+                return cls(
+                    name=str(f["name"]) if "name" in f else path.stem,
+                    variables=tuple(int(i) for i in f["variables"]),
+                    values=tuple(f[f"grid{k}"] for k in range(d)),
+                    base=tuple(float(x) for x in f["base"]),
+                    expected=tuple(int(x) for x in f["expected"]),
+                    boundary=f["boundary"],
+                    extra={"labels": [str(x) for x in f["labels"]], "interrupted": False},
+                    **{k: f[k] for k in cls._POINT_FIELDS if k != "loss"},
+                )
+        except (OSError, KeyError, ValueError) as exc:
+            raise InputError(f"path: {path.name!r} is not a sweep written by screwsym ({exc})") from None
+
     def save(self, path) -> list:
-        """Write the per-point data and the branch ends to ``path`` (``.npz`` or ``.csv``).
+        """Write the per-point data and the branch ends to ``path`` (``.npz``, ``.csv`` or ``.zarr``).
+
+        ``.zarr``: a directory store, one chunked array per per-point field, the grids and the
+        branch ends (:meth:`load` opens it lazily).
 
         ``.npz``: arrays ``grid0`` (``grid1``), the per-point arrays of the grid's shape,
         ``variables``, ``base``, ``expected`` and ``boundary`` (K, v + 1). ``.csv``: one row per
@@ -147,6 +202,25 @@ class SweepResult:
         cols = [f"x{k}" for k in range(len(self.values))]
         b = np.asarray(self.boundary, float).reshape(-1, len(self.values) + 1)
         suffix = path.suffix.lower()
+        if suffix == ".zarr":
+            from . import chunked as C
+
+            C.check_out(path)
+            shape = tuple(len(v) for v in self.values)
+            chunk_shape = C.normalize_chunks(self.extra.get("chunks"), shape)
+            attrs = {
+                "name": self.name,
+                "variables": [int(i) for i in self.variables],
+                "labels": labels,
+                "base": [float(x) for x in self.base],
+                "expected": [int(x) for x in self.expected],
+                "chunks": list(chunk_shape),
+            }
+            C.create_store(path, shape, chunk_shape, attrs, self.values)
+            for blk in C.blocks(shape, chunk_shape):
+                C.write_block(str(path), blk, {f: np.asarray(getattr(self, f)[blk]) for f in C.FIELDS})
+            C.finish_store(path, b, {"interrupted": bool(self.extra.get("interrupted", False))})
+            return [path]
         if suffix == ".npz":
             buf = _io.BytesIO()
             arrays = {f"grid{k}": np.asarray(v, float) for k, v in enumerate(self.values)}
@@ -154,6 +228,7 @@ class SweepResult:
             arrays.update(
                 variables=np.asarray(self.variables, int),
                 labels=np.asarray(labels, dtype="U"),
+                name=np.asarray(self.name, dtype="U"),
                 base=np.asarray(self.base, float),
                 expected=np.asarray(self.expected, int),
                 boundary=b,
@@ -161,7 +236,7 @@ class SweepResult:
             np.savez(buf, **arrays)
             return [atomic_write(path, buf.getvalue())]
         if suffix != ".csv":
-            raise InputError(f"sweep output: expected a .npz or .csv file, got {path.name!r}")
+            raise InputError(f"sweep output: expected a .npz, .csv or .zarr path, got {path.name!r}")
 
         def cell(x):
             if isinstance(x, bool | np.bool_):
@@ -179,11 +254,9 @@ class SweepResult:
 
         header = [f"{c}:{lab}" if lab else c for c, lab in zip(cols, labels, strict=False)]
         rows = []
-        for pos in np.ndindex(*self.assembled.shape):
-            rows.append(
-                [self.values[k][pos[k]] for k in range(len(self.values))]
-                + [getattr(self, f)[pos] for f in self._POINT_FIELDS]
-            )
+        fields = {f: np.asarray(getattr(self, f)) for f in self._POINT_FIELDS}
+        for pos in np.ndindex(*fields["assembled"].shape):
+            rows.append([self.values[k][pos[k]] for k in range(len(self.values))] + [fields[f][pos] for f in fields])
         main = table(header + list(self._POINT_FIELDS), rows)
         bpath = path.with_name(path.stem + "-boundary.csv")
         brows = [list(r[:-1]) + [r[-1], bool(np.isfinite(r[-1]) and abs(r[-1]) < 0.05)] for r in b]
@@ -221,6 +294,8 @@ class _State:
     bar: object
     phis: dict = field(default_factory=dict)
     failed_edges: list = field(default_factory=list)
+    allowed: np.ndarray | None = None
+    """Where the fill may go (None: the whole grid); the chunk-boundary lines of a chunked fill."""
 
 
 def _store(state: _State, pos, Jeth, Jeph, Jwt, Jwp, Jvt, Jvp) -> None:
@@ -285,16 +360,25 @@ def _queue_neighbours(state: _State, pos, phi, queued: set, attempts: dict, out:
             nb[k] += step
             nb = tuple(nb)
             # a point that failed from one neighbour is tried again from another (3 at most)
-            if 0 <= nb[k] < shape[k] and not state.assembled[nb] and nb not in queued and attempts.get(nb, 0) < 3:
+            # (all coordinates checked: a chunk's fill starts from sources just outside it)
+            if (
+                all(0 <= nb[j] < shape[j] for j in range(len(shape)))
+                and not state.assembled[nb]
+                and nb not in queued
+                and attempts.get(nb, 0) < 3
+                and (state.allowed is None or state.allowed[nb])
+            ):
                 queued.add(nb)
                 out.append((nb, phi, pos))
 
 
 def _continue_pointwise(mech, seed, state: _State) -> None:
     """The flood fill, one ``solve_passive`` per point (a FIFO queue)."""
-    queue = [(seed, None, None)]
-    queued = {seed}
-    attempts: dict = {}
+    _fill_pointwise(mech, state, [(seed, None, None)], {seed}, {})
+
+
+def _fill_pointwise(mech, state: _State, queue: list, queued: set, attempts: dict, *, stall=None) -> None:
+    """The loop of :func:`_continue_pointwise` from a given queue."""
     head = 0
     while head < len(queue):
         pos, start, origin = queue[head]
@@ -320,13 +404,15 @@ def _continue_batched(mech, seed, state: _State, *, stall=None) -> None:
     """The same flood fill by fronts: every item the previous front queued is solved in one
     batch (their starts are fixed when they are queued), then the front is replayed in queue
     order (assembled flags, attempts, the next front), exactly as the FIFO queue would."""
+    _fill_batched(mech, state, [(seed, None, None)], {seed}, {}, stall=stall)
+
+
+def _fill_batched(mech, state: _State, front: list, queued: set, attempts: dict, *, stall=None) -> None:
+    """The loop of :func:`_continue_batched` from a given front (items ``(pos, start, origin)``)."""
     n = mech.n_inputs
     guess = (
         np.asarray([float(x) for x in mech.default_passive_guess], dtype=float) if mech.default_passive_guess else None
     )
-    front = [(seed, None, None)]
-    queued = {seed}
-    attempts: dict = {}
     while front:
         theta = np.array([state.config_at(pos) for pos, _, _ in front])
         starts = [guess if start is None else start for _, start, _ in front]
@@ -428,6 +514,206 @@ def _bisect_batched(mech, edges, state: _State, refine: int, idx, out: list, *, 
     out.extend([qb[k, i] for i in idx] + [float(g[k])] for k in range(len(qb)))
 
 
+class _NoBar:
+    def update(self, n: int = 1) -> None:
+        pass
+
+
+@dataclass(frozen=True)
+class _ClosedTask:
+    """What every chunk of a closed-loop sweep needs."""
+
+    mech: object
+    base: np.ndarray
+    idx: tuple
+    values: tuple
+    stall: int | None
+    batched: bool
+
+
+def _closed_block(task: _ClosedTask, item) -> dict:
+    """Continue the fill inside one chunk from its sources: assembled points (inside the chunk
+    or next to it) with their φ; the chunk's earlier assembled points and attempts are given."""
+    block, assembled0, attempts0, sources = item
+    offset = tuple(b.start for b in block)
+    shape = tuple(b.stop - b.start for b in block)
+    n = task.mech.n_inputs
+
+    def config_at(pos):
+        q = task.base.copy()
+        for k, i in enumerate(task.idx):
+            q[i] = task.values[k][pos[k] + offset[k]]
+        return q
+
+    state = _State(
+        shape,
+        config_at,
+        np.full(shape + (3, n), np.nan),
+        np.full(shape + (3, n), np.nan),
+        np.full(shape + (2,), np.nan),
+        np.full(shape, np.nan),
+        assembled0.copy(),
+        _NoBar(),
+    )
+    attempts = {tuple(int(x) for x in p): int(attempts0[tuple(p)]) for p in np.argwhere(attempts0 > 0)}
+    queued: set = set()
+    front: list = []
+    for pos, phi in sources:
+        _queue_neighbours(state, pos, phi, queued, attempts, front)
+    (_fill_batched if task.batched else _fill_pointwise)(task.mech, state, front, queued, attempts, stall=task.stall)
+    after = np.zeros(shape, dtype=np.int16)
+    for p, a in attempts.items():
+        after[p] = a
+    new = list(state.phis)
+    sel = tuple(np.array(new, dtype=int).reshape(-1, len(shape)).T)
+
+    def glob(p):
+        return tuple(int(p[k]) + offset[k] for k in range(len(shape)))
+
+    return {
+        "block": block,
+        "points": int(((after > 0) & (attempts0 == 0)).sum()),
+        "new": [glob(p) for p in new],
+        "phi": [state.phis[p] for p in new],
+        "Jw": state.Jw[sel],
+        "Jv": state.Jv[sel],
+        "ref": state.ref[sel],
+        "gain": state.gain_measure[sel],
+        "attempts": after,
+        "failed": [(glob(o), glob(p), start) for o, p, start in state.failed_edges],
+    }
+
+
+def _continue_chunked(mech, seed, state: _State, task: _ClosedTask, chunk_shape: tuple, sched) -> None:
+    """The fill in chunks. First, in-process, the chunk-boundary grid lines (the points with at
+    least d − 1 coordinates on a chunk's first index) from the base point; then every chunk
+    continues from the assembled points on or next to it; rounds repeat while a chunk's new
+    points reach an unassembled neighbour in another chunk."""
+    from .chunked import blocks, run_blocks
+
+    shape = state.shape
+    d = len(shape)
+    fill = _fill_batched if task.batched else _fill_pointwise
+    attempts: dict = {}
+    if d == 1:  # a line has no boundary lines to seed from: it is filled in-process
+        fill(mech, state, [(seed, None, None)], {seed}, attempts, stall=task.stall)
+        return
+    on_start = np.zeros(shape, dtype=int)
+    for k, (m, c) in enumerate(zip(shape, chunk_shape, strict=True)):
+        on_start += (np.arange(m) % c == 0).reshape((1,) * k + (-1,) + (1,) * (d - k - 1))
+    state.allowed = on_start >= d - 1
+    if state.allowed[seed]:
+        fill(mech, state, [(seed, None, None)], {seed}, attempts, stall=task.stall)
+    else:  # the base point inside a chunk: the box from the chunk's corner to it joins it to the lines
+        c = tuple(seed[k] // chunk_shape[k] * chunk_shape[k] for k in range(d))
+        state.allowed[tuple(slice(c[k], seed[k] + 1) for k in range(d))] = True
+        fill(mech, state, [(seed, None, None)], {seed}, attempts, stall=task.stall)
+    state.allowed = None
+    grid_blocks = blocks(shape, chunk_shape)
+    per_axis = [-(-m // c) for m, c in zip(shape, chunk_shape, strict=True)]
+    new_points = list(state.phis)
+    while new_points:
+        sources: dict = {}
+        for p in new_points:
+            for k in range(d):
+                for step in (-1, 1):
+                    nb = list(p)
+                    nb[k] += step
+                    nb = tuple(nb)
+                    if 0 <= nb[k] < shape[k] and not state.assembled[nb] and attempts.get(nb, 0) < 3:
+                        c = tuple(nb[j] // chunk_shape[j] for j in range(d))
+                        sources.setdefault(c, {}).setdefault(p, state.phis[p])
+        items = []
+        for c in sorted(sources):
+            block = grid_blocks[int(np.ravel_multi_index(c, per_axis))]
+            off = tuple(b.start for b in block)
+            a0 = np.zeros(tuple(b.stop - b.start for b in block), dtype=np.int16)
+            for p, a in attempts.items():
+                if all(block[j].start <= p[j] < block[j].stop for j in range(d)):
+                    a0[tuple(p[j] - off[j] for j in range(d))] = a
+            src = [(tuple(p[j] - off[j] for j in range(d)), phi) for p, phi in sources[c].items()]
+            items.append((block, state.assembled[block].copy(), a0, src))
+        results: list = []
+        run_blocks(_closed_block, task, items, sched, state.bar, results.append)
+        results.sort(key=lambda r: tuple(b.start for b in r["block"]))
+        new_points = []
+        for r in results:
+            block = r["block"]
+            off = tuple(b.start for b in block)
+            for p in map(tuple, np.argwhere(r["attempts"] > 0)):
+                attempts[tuple(int(p[j]) + off[j] for j in range(d))] = int(r["attempts"][p])
+            for k, p in enumerate(r["new"]):
+                state.phis[p] = r["phi"][k]
+                state.assembled[p] = True
+                state.Jw[p], state.Jv[p], state.ref[p] = r["Jw"][k], r["Jv"][k], r["ref"][k]
+                state.gain_measure[p] = r["gain"][k]
+            state.failed_edges += r["failed"]
+            new_points += r["new"]
+
+
+def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, out_path, labels) -> SweepResult:
+    """A serial chain's grid, block by block (:func:`~screwsym.singularities.chunked.serial_block`)."""
+    from . import chunked as C
+
+    shape = tuple(len(v) for v in vals)
+    chunk_shape = C.normalize_chunks(chunks, shape)
+    block_list = C.blocks(shape, chunk_shape)
+    store = out_path if out_path is not None and out_path.suffix.lower() == ".zarr" else None
+    attrs = {
+        "name": str(getattr(mech, "name", "")),
+        "variables": [int(i) for i in idx],
+        "labels": labels,
+        "base": [float(x) for x in base],
+        "expected": [int(x) for x in exp],
+        "chunks": list(chunk_shape),
+    }
+    arrays = None
+    if store is not None:
+        C.create_store(store, shape, chunk_shape, attrs, vals)
+    else:
+        arrays = {
+            "assembled": np.zeros(shape, dtype=bool),
+            "rotational": np.full(shape, -1, dtype=int),
+            "translational": np.full(shape, -1, dtype=int),
+            "self_motion": np.full(shape, -1, dtype=int),
+            "rotation_measure": np.full(shape, np.nan),
+            "translation_measure": np.full(shape, np.nan),
+        }
+
+    def sink(r):
+        if arrays is not None:
+            for k, v in r["data"].items():
+                arrays[k][r["block"]] = v
+
+    task = C.SerialTask(mech, base, idx, vals, tuple(exp), rtol, str(store) if store is not None else None)
+    interrupted = False
+    try:
+        with C.connect(scheduler) as sched:
+            C.run_blocks(C.serial_block, task, block_list, sched, bar, sink)
+    except KeyboardInterrupt:
+        interrupted = True
+    bar.close()
+    extra = {"labels": labels, "interrupted": interrupted, "chunks": chunk_shape}
+    d = len(idx)
+    if store is not None:
+        C.finish_store(store, np.zeros((0, d + 1)), {"interrupted": interrupted})
+        return SweepResult.load(store)
+    res = SweepResult(
+        name=getattr(mech, "name", ""),
+        variables=idx,
+        values=vals,
+        base=tuple(base),
+        expected=tuple(exp),
+        gain_measure=np.full(shape, np.nan),
+        boundary=np.zeros((0, d + 1)),
+        extra=extra,
+        **arrays,
+    )
+    if out_path is not None:
+        res.save(out_path)
+    return res
+
+
 def sweep(
     mech,
     variables: dict[int, np.ndarray] | list[tuple[int, np.ndarray]],
@@ -440,16 +726,22 @@ def sweep(
     max_boundary: int = 2000,
     method: str = "auto",
     stall: int | None = None,
+    scheduler=None,
+    chunks=None,
+    out=None,
 ) -> SweepResult:
     """Classify a grid of configurations of a mechanism.
 
     Args:
         mech: a name, a serial chain or a closed-loop mechanism.
-        variables: ``{index: values}`` for one or two swept actuated (joint) variables.
+        variables: ``{index: values}`` for the swept actuated (joint) variables: any number of
+            them (at most ``n_inputs``); the result's arrays have the grid's shape, one axis per
+            variable in this order.
         base: the configuration of the other variables (default: the default one).
         rtol: the rank tolerance of the DOF counts (default: the policy's round-off level, as
             :func:`classify`).
-        progress: show a progress bar (default: when there are more than 2000 points).
+        progress: show a progress bar (default: when there are more than 2000 points); it
+            advances chunk by chunk.
         refine: bisection steps locating where the assembly branch ends between an
             assembled grid point and a neighbour it cannot reach (0: off); the results are
             :attr:`SweepResult.boundary`, with det Jηφ there (→ 0 at a fold: a gain singularity).
@@ -461,6 +753,23 @@ def sweep(
         stall: batched only: also stop a Newton solve whose residual has not reached a new
             minimum for this many steps (None: off; every failing solve runs the step limit, as
             the per-point one does, so the two methods give the same branch).
+        scheduler: where the chunks run: ``None`` (in this process, one chunk after another; no
+            Dask needed), ``"threads"`` or ``"processes"`` (Dask's local schedulers), a
+            ``distributed.Client``, or a scheduler address ``"tcp://host:port"`` (connected for
+            the sweep, then closed).
+        chunks: the chunk lengths along the grid axes: ``None``/``"auto"`` (about 65,536 points
+            a chunk), one int for every axis, or one int per swept variable.
+        out: ``None``, a ``.zarr`` directory or a ``.npz`` file. Zarr: every chunk is written to
+            the store as it is classified (from the workers: the path must be visible to them),
+            and the result's per-point arrays are lazy dask arrays reading the store, so a map
+            never needs to fit in memory (:meth:`SweepResult.load` opens it again). ``.npz``:
+            the map is gathered in memory, chunk by chunk, and written at the end (about 40
+            bytes a point; prefer Zarr for large maps).
+
+    Serial chains: each chunk builds its configurations, the batched Jacobian
+    (:meth:`~screwsym.mechanisms.serial.SerialChain.jacobian_batch`) and runs the generated
+    kernels. Every point's arithmetic is independent of the others in its chunk, so the result
+    is the same (bit for bit) for every scheduler and chunking.
 
     Closed loops are solved with continuation: a flood fill from the grid point nearest
     ``base``, each Newton solve starting from an assembled neighbour's solution, so the sweep
@@ -470,30 +779,59 @@ def sweep(
     previous front queued) in one batch, then replays the front in queue order, so it queues
     the same points from the same starts as the per-point fill. Ĵ (eq. 16) and the DOF counts are then computed
     for the whole grid at once, through the generated kernels (``omega_basis_ndof``).
+
+    Closed loops with a ``scheduler`` (two or more variables): the chunk-boundary grid lines
+    (the points with all but at most one coordinate on a chunk's first index) are filled
+    first, in this process, from the base point; then every chunk continues the fill from the
+    assembled points on or next to it, in parallel, and rounds repeat while a chunk reaches a
+    neighbouring chunk's unassembled points. A point's Newton start may then come from another
+    neighbour than in the in-process fill: the result differs only where that changes the
+    solution, i.e. where the branch is ambiguous (near folds, where two sheets of solutions
+    meet, or where a point is only reached after three failed attempts). Bisection, eq. (16)
+    and the counts run in this process; ``out`` is written at the end.
     """
     from tqdm.auto import tqdm
 
     from ..mechanisms import get
     from ..mechanisms.base import check_configuration
+    from .chunked import check_out, check_scheduler, normalize_chunks
 
     if isinstance(mech, str):
         mech = get(mech)
-    items = list(variables.items()) if isinstance(variables, dict) else list(variables)
+    if isinstance(variables, dict):
+        items = list(variables.items())
+    else:
+        try:
+            items = [tuple(x) for x in variables]
+        except TypeError:
+            raise InputError("variables: expected {index: values} or (index, values) pairs") from None
+        if any(len(x) != 2 for x in items):
+            raise InputError("variables: expected {index: values} or (index, values) pairs")
     if method not in ("auto", "batched", "pointwise"):
         raise InputError(f"method: expected 'auto', 'batched' or 'pointwise', got {method!r}")
     if stall is not None and (isinstance(stall, bool) or not isinstance(stall, int | np.integer) or stall < 1):
         raise InputError(f"stall: expected a positive integer or None, got {stall!r}")
-    if not 1 <= len(items) <= 2:
-        raise InputError("variables: sweep one or two variables")
-    idx = tuple(int(i) for i, _ in items)
-    vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
-    serial = not mech.n_passive
-    if method == "batched" and not serial and not hasattr(mech, "solve_passive_batch"):
-        raise InputError(f"method: {getattr(mech, 'name', 'this mechanism')!r} has no batched solve; use 'pointwise'")
+    scheduler = check_scheduler(scheduler)
+    out_path = check_out(out)
     nvar = mech.n_inputs
+    if not 1 <= len(items) <= nvar:
+        raise InputError(f"variables: sweep between 1 and {nvar} variables, got {len(items)}")
+    for i, _ in items:
+        if isinstance(i, bool | np.bool_) or not isinstance(i, int | np.integer):
+            raise InputError(f"variables: expected integer indices, got {i!r}")
+    idx = tuple(int(i) for i, _ in items)
     for i in idx:
         if not 0 <= i < nvar:
             raise InputError(f"variables: index {i} outside 0..{nvar - 1}")
+    if len(set(idx)) != len(idx):
+        raise InputError(f"variables: an index given twice in {list(idx)}")
+    vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
+    for i, v in zip(idx, vals, strict=True):
+        if not v.size or not np.isfinite(v).all():
+            raise InputError(f"variables: the values of variable {i} must be finite, at least one")
+    serial = not mech.n_passive
+    if method == "batched" and not serial and not hasattr(mech, "solve_passive_batch"):
+        raise InputError(f"method: {getattr(mech, 'name', 'this mechanism')!r} has no batched solve; use 'pointwise'")
     base = np.asarray(
         [
             float(x)
@@ -503,10 +841,27 @@ def sweep(
         ]
     )
     shape = tuple(len(v) for v in vals)
+    chunk_shape = normalize_chunks(chunks, shape)
     total = int(np.prod(shape))
     exp = expected if expected is not None else mech.generic_ranks()
     show = progress if progress is not None else total > 2000
     n = nvar
+    labels = [str((mech.variables if not serial else range(n))[i]) for i in idx]
+    bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
+    if serial:
+        return _serial_sweep(
+            mech,
+            idx,
+            vals,
+            base,
+            exp,
+            rtol,
+            bar,
+            scheduler=scheduler,
+            chunks=chunk_shape,
+            out_path=out_path,
+            labels=labels,
+        )
     Jw = np.full(shape + (3, n), np.nan)
     Jv = np.full(shape + (3, n), np.nan)
     ref = np.full(shape + (2,), np.nan)
@@ -519,67 +874,47 @@ def sweep(
             q[i] = vals[k][pos[k]]
         return q
 
-    bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
     boundary: list = []
     interrupted = False
     try:
-        if serial:
-            for pos in np.ndindex(shape):
-                J = mech.jacobian(list(config_at(pos)))
-                Jw[pos], Jv[pos] = J.re, J.du
-                ref[pos] = (np.abs(J.re).max(), np.abs(J.du).max())
-                assembled[pos] = True
-                bar.update()
+        use_batch = method == "batched" or (method == "auto" and hasattr(mech, "solve_passive_batch"))
+        state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
+        seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
+        if scheduler is not None:
+            from .chunked import connect
+
+            task = _ClosedTask(mech, base, idx, vals, stall, use_batch)
+            with connect(scheduler) as sched:
+                _continue_chunked(mech, seed, state, task, chunk_shape, sched)
+        elif use_batch:
+            _continue_batched(mech, seed, state, stall=stall)
         else:
-            use_batch = method == "batched" or (method == "auto" and hasattr(mech, "solve_passive_batch"))
-            state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
-            seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
-            if use_batch:
-                _continue_batched(mech, seed, state, stall=stall)
-            else:
-                _continue_pointwise(mech, seed, state)
-            _sheet_jumps(state)
-            if refine:
-                edges = [
-                    e for e in state.failed_edges[:max_boundary] if not (assembled[e[1]] and e[1] not in state.phis)
-                ]
-                bisect = _bisect_batched if use_batch else _bisect_pointwise
-                bisect(mech, edges, state, refine, idx, boundary, stall=stall)
-            bar.update(total - bar.n)
+            _continue_pointwise(mech, seed, state)
+        _sheet_jumps(state)
+        if refine:
+            edges = [e for e in state.failed_edges[:max_boundary] if not (assembled[e[1]] and e[1] not in state.phis)]
+            bisect = _bisect_batched if use_batch else _bisect_pointwise
+            bisect(mech, edges, state, refine, idx, boundary, stall=stall)
+        bar.update(total - bar.n)
     except KeyboardInterrupt:
         # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
         interrupted = True
     bar.close()
     gain_tol = rtol if rtol is not None else 1e-12
-    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > gain_tol if not serial else True)
+    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > gain_tol)
     rot = np.full(shape, -1, dtype=int)
     tra = np.full(shape, -1, dtype=int)
     slf = np.full(shape, -1, dtype=int)
     rot_m = np.full(shape, np.nan)
     tra_m = np.full(shape, np.nan)
     if ok.any():
-        A = Jw[ok]
-        V = Jv[ok]
-        R = ref[ok]
-        r0, t0 = exp
-        # the measures: the r0-th singular value of Jω, and the t0-th of B = Jv N with N the
-        # last n − r0 right singular vectors of Jω (continuous across the grid)
-        _, sw, vt = np.linalg.svd(A, full_matrices=True)
-        if r0 >= 1:
-            rot_m[ok] = sw[:, r0 - 1] / R[:, 0]
-        if t0 >= 1 and n > r0:
-            N = vt[:, r0:, :].transpose(0, 2, 1)
-            sb = _svals(V @ N)
-            tra_m[ok] = (sb[:, t0 - 1] if sb.shape[1] >= t0 else np.zeros(len(A))) / R[:, 1]
-        # the DOF counts through the generated kernels: the policy's decisions, with the same
-        # reference magnitudes (eq. 16's terms) as classify()
-        import screwsym_kernels as K
+        from .chunked import classify_points
 
-        kinds = K.omega_basis_ndof(np.concatenate([A, V], axis=-2), rtol=rtol, reference=R).kinds
-        rot[ok] = (kinds == K.KIND_SCREW).sum(axis=-1)
-        tra[ok] = (kinds == K.KIND_TRANSLATION).sum(axis=-1)
-        slf[ok] = (kinds == K.KIND_SELF_MOTION).sum(axis=-1)
-    return SweepResult(
+        # the DOF counts with the same reference magnitudes (eq. 16's terms) as classify()
+        c = classify_points(Jw[ok], Jv[ok], ref[ok], exp, rtol)
+        rot[ok], tra[ok], slf[ok] = c["rotational"], c["translational"], c["self_motion"]
+        rot_m[ok], tra_m[ok] = c["rotation_measure"], c["translation_measure"]
+    res = SweepResult(
         name=getattr(mech, "name", ""),
         variables=idx,
         values=vals,
@@ -589,12 +924,14 @@ def sweep(
         rotational=rot,
         translational=tra,
         self_motion=slf,
-        gain_measure=gain_measure if not serial else np.full(shape, np.nan),
+        gain_measure=gain_measure,
         rotation_measure=rot_m,
         translation_measure=tra_m,
         boundary=np.array(boundary, dtype=float).reshape(-1, len(idx) + 1),
-        extra={
-            "labels": [str((mech.variables if not serial else range(n))[i]) for i in idx],
-            "interrupted": interrupted,
-        },
+        extra={"labels": labels, "interrupted": interrupted, "chunks": chunk_shape},
     )
+    if out_path is not None:
+        res.save(out_path)
+        if out_path.suffix.lower() == ".zarr":
+            return SweepResult.load(out_path)
+    return res

@@ -1,0 +1,320 @@
+"""Chunked sweeps: the grid split into blocks, each classified on its own (in-process, on a local
+Dask scheduler, or on a ``distributed`` cluster), the blocks written straight to a Zarr store.
+
+Nothing here imports dask, distributed or zarr at import time: :func:`~screwsym.singularities.sweep`
+without ``scheduler`` and ``out`` never imports them.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+
+TARGET_POINTS = 1 << 16
+"""Points per chunk when ``chunks`` is not given (about 20 MB of Jacobians for a 6-joint arm)."""
+
+SCHEDULERS = ("threads", "processes")
+_ADDRESS = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s/:]+(:\d{1,5})?/?$")
+
+# the per-point fields of a stored sweep: (dtype, fill value)
+FIELDS = {
+    "assembled": ("bool", False),
+    "rotational": ("int8", -1),
+    "translational": ("int8", -1),
+    "self_motion": ("int8", -1),
+    "gain_measure": ("float64", np.nan),
+    "rotation_measure": ("float64", np.nan),
+    "translation_measure": ("float64", np.nan),
+}
+STORE_FORMAT = "screwsym-sweep/1"
+
+
+# --------------------------------------------------------------------------- arguments
+
+
+def normalize_chunks(chunks, shape: tuple) -> tuple[int, ...]:
+    """One chunk length per grid axis (a regular grid of blocks, the last ones possibly shorter).
+
+    ``None``/``"auto"``: about :data:`TARGET_POINTS` points per block, splitting the leading axes
+    first; an int: that length along every axis; a sequence: one length per swept variable.
+
+    Raises:
+        InputError: anything else (names the argument and what was expected).
+    """
+    d = len(shape)
+    if chunks is None or (isinstance(chunks, str) and chunks == "auto"):
+        out = [1] * d
+        left = TARGET_POINTS
+        for k in range(d - 1, -1, -1):
+            out[k] = max(1, min(shape[k], left))
+            left = max(1, left // out[k])
+        return tuple(out)
+    if isinstance(chunks, bool | np.bool_) or isinstance(chunks, str | bytes | float | dict):
+        raise InputError(f"chunks: expected None, 'auto', a positive int or {d} positive ints, got {chunks!r}")
+    if isinstance(chunks, int | np.integer):
+        chunks = (int(chunks),) * d
+    try:
+        items = list(chunks)
+    except TypeError:
+        raise InputError(f"chunks: expected None, 'auto', an int or {d} ints, got {chunks!r}") from None
+    if len(items) != d or any(isinstance(c, bool | np.bool_) or not isinstance(c, int | np.integer) for c in items):
+        raise InputError(f"chunks: expected {d} positive ints (one chunk length per swept variable), got {chunks!r}")
+    if any(c < 1 for c in items):
+        raise InputError(f"chunks: chunk lengths must be ≥ 1, got {chunks!r}")
+    return tuple(min(int(c), s) for c, s in zip(items, shape, strict=True))
+
+
+def blocks(shape: tuple, chunks: tuple) -> list[tuple[slice, ...]]:
+    """The blocks of the grid in C order (the last axis fastest), as tuples of slices."""
+    ranges = [[slice(j, min(j + c, s)) for j in range(0, s, c)] for s, c in zip(shape, chunks, strict=True)]
+    return [tuple(b) for b in itertools.product(*ranges)]
+
+
+def check_scheduler(scheduler):
+    """``None``, ``"threads"``, ``"processes"``, a ``distributed.Client`` or an address.
+
+    Raises:
+        InputError: another value (a string that is neither a scheduler name nor an address
+            ``scheme://host[:port]``, or an object that is not a Client).
+    """
+    if scheduler is None:
+        return None
+    if isinstance(scheduler, str):
+        if scheduler in SCHEDULERS or _ADDRESS.match(scheduler):
+            return scheduler
+        raise InputError(
+            f"scheduler: expected None, 'threads', 'processes', a distributed.Client or an address "
+            f"like 'tcp://host:8786', got {scheduler!r}"
+        )
+    if type(scheduler).__name__ == "Client" and type(scheduler).__module__.startswith("distributed"):
+        return scheduler
+    raise InputError(
+        f"scheduler: expected None, 'threads', 'processes', a distributed.Client or an address, "
+        f"got {type(scheduler).__name__}"
+    )
+
+
+def check_out(out) -> Path | None:
+    """``None``, a ``.zarr`` directory or a ``.npz`` file.
+
+    Raises:
+        InputError: another suffix, a missing parent folder, or an existing path that is not a
+            sweep store (it is never deleted).
+    """
+    if out is None:
+        return None
+    if not isinstance(out, str | Path):
+        raise InputError(f"out: expected None or a path ending in .zarr or .npz, got {type(out).__name__}")
+    path = Path(out)
+    suffix = path.suffix.lower()
+    if suffix not in (".zarr", ".npz"):
+        raise InputError(f"out: expected a path ending in .zarr (chunked, lazily read) or .npz, got {path.name!r}")
+    if not path.parent.is_dir():
+        raise InputError(f"out: the folder {str(path.parent)!r} does not exist")
+    if suffix == ".zarr" and path.exists():
+        if not path.is_dir() or not _is_sweep_store(path):
+            raise InputError(f"out: {str(path)!r} exists and is not a sweep store of screwsym; not replacing it")
+    return path
+
+
+def _is_sweep_store(path: Path) -> bool:
+    import json
+
+    try:
+        meta = json.loads((path / "zarr.json").read_text())
+    except (OSError, ValueError):
+        return False
+    return meta.get("attributes", {}).get("format") == STORE_FORMAT
+
+
+# --------------------------------------------------------------------------- the store
+
+
+def create_store(path: Path, shape: tuple, chunks: tuple, attrs: dict, values) -> None:
+    """An empty sweep store: one array per per-point field (chunked as the sweep), the grids."""
+    import zarr
+
+    g = zarr.open_group(str(path), mode="w")
+    g.attrs.update({**attrs, "format": STORE_FORMAT, "complete": False})
+    for name, (dtype, fill) in FIELDS.items():
+        g.create_array(name, shape=shape, chunks=chunks, dtype=dtype, fill_value=fill)
+    for k, v in enumerate(values):
+        g.create_array(f"grid{k}", shape=v.shape, dtype="float64")[...] = v
+
+
+def write_block(path: str, block: tuple, data: dict) -> None:
+    """Write one block's per-point fields into the store (a block is one Zarr chunk: no two
+    writers share a chunk)."""
+    import zarr
+
+    g = zarr.open_group(path, mode="r+")
+    for name, a in data.items():
+        g[name][block] = a
+
+
+def finish_store(path: Path, boundary: np.ndarray, extra: dict) -> None:
+    import zarr
+
+    g = zarr.open_group(str(path), mode="r+")
+    g.create_array("boundary", shape=boundary.shape, dtype="float64", overwrite=True)[...] = boundary
+    g.attrs.update({**extra, "complete": True})
+
+
+def open_store(path) -> dict:
+    """The store's fields as lazy dask arrays (read chunk by chunk on demand) and its attributes."""
+    import dask.array as da
+    import zarr
+
+    path = Path(path)
+    if not path.is_dir() or not _is_sweep_store(path):
+        raise InputError(f"path: {str(path)!r} is not a sweep store written by screwsym (a .zarr directory)")
+    g = zarr.open_group(str(path), mode="r")
+    attrs = g.attrs.asdict()
+    arrays = {name: da.from_zarr(str(path), component=name) for name in FIELDS}
+    d = len(attrs["variables"])
+    values = tuple(np.asarray(g[f"grid{k}"][...]) for k in range(d))
+    boundary = np.asarray(g["boundary"][...]) if "boundary" in g else np.zeros((0, d + 1))
+    return {"attrs": attrs, "arrays": arrays, "values": values, "boundary": boundary}
+
+
+# --------------------------------------------------------------------------- serial blocks
+
+
+def classify_points(A: np.ndarray, V: np.ndarray, R: np.ndarray, expected, rtol) -> dict:
+    """The DOF counts and the measures of Ĵ = A + εV (m, 3, n) with reference magnitudes R (m, 2).
+
+    The measures: the r0-th singular value of Jω, and the t0-th of B = Jv N with N the last
+    n − r0 right singular vectors of Jω; the counts through the generated kernels
+    (``omega_basis_ndof``): the policy's decisions, as :func:`~screwsym.singularities.classify`.
+    """
+    import screwsym_kernels as K
+
+    m, n = len(A), A.shape[-1]
+    r0, t0 = expected
+    rot_m = np.full(m, np.nan)
+    tra_m = np.full(m, np.nan)
+    _, sw, vt = np.linalg.svd(A, full_matrices=True)
+    if r0 >= 1:
+        rot_m = sw[:, r0 - 1] / R[:, 0]
+    if t0 >= 1 and n > r0:
+        N = vt[:, r0:, :].transpose(0, 2, 1)
+        sb = np.linalg.svd(V @ N, compute_uv=False)
+        tra_m = (sb[:, t0 - 1] if sb.shape[1] >= t0 else np.zeros(m)) / R[:, 1]
+    kinds = K.omega_basis_ndof(np.concatenate([A, V], axis=-2), rtol=rtol, reference=R).kinds
+    return {
+        "rotational": (kinds == K.KIND_SCREW).sum(axis=-1),
+        "translational": (kinds == K.KIND_TRANSLATION).sum(axis=-1),
+        "self_motion": (kinds == K.KIND_SELF_MOTION).sum(axis=-1),
+        "rotation_measure": rot_m,
+        "translation_measure": tra_m,
+    }
+
+
+@dataclass(frozen=True)
+class SerialTask:
+    """What every block of a serial sweep needs (pickled once per task: small)."""
+
+    mech: object
+    base: np.ndarray
+    idx: tuple
+    values: tuple
+    expected: tuple
+    rtol: float | None
+    store: str | None = None
+
+
+def serial_block(task: SerialTask, block: tuple) -> dict:
+    """Classify one block: its configurations, the batched Jacobian, the kernels. With a store
+    the block is written there and only its size comes back; else its arrays (block shape)."""
+    sub = [task.values[k][block[k]] for k in range(len(block))]
+    shape = tuple(len(v) for v in sub)
+    Q = np.empty(shape + (len(task.base),))
+    Q[...] = task.base
+    for k, i in enumerate(task.idx):
+        Q[..., i] = sub[k].reshape((1,) * k + (-1,) + (1,) * (len(shape) - k - 1))
+    n = Q.shape[-1]
+    if hasattr(task.mech, "jacobian_batch"):
+        J = task.mech.jacobian_batch(Q.reshape(-1, n))
+    else:  # a serial mechanism without the vectorised Jacobian: point by point
+        Js = [task.mech.jacobian(list(q)) for q in Q.reshape(-1, n)]
+        J = np.array([np.concatenate([np.asarray(j.re, float), np.asarray(j.du, float)]) for j in Js]).reshape(-1, 6, n)
+    A, V = J[:, :3, :], J[:, 3:, :]
+    R = np.stack([np.abs(A).max(axis=(1, 2)), np.abs(V).max(axis=(1, 2))], axis=-1)
+    data = {k: v.reshape(shape) for k, v in classify_points(A, V, R, task.expected, task.rtol).items()}
+    data["assembled"] = np.ones(shape, dtype=bool)
+    if task.store is not None:
+        write_block(task.store, block, data)
+        return {"block": block, "points": int(np.prod(shape))}
+    return {"block": block, "points": int(np.prod(shape)), "data": data}
+
+
+# --------------------------------------------------------------------------- running blocks
+
+
+def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
+    """Run ``fn(task, item)`` for every item on ``scheduler`` (None, ``"threads"``,
+    ``"processes"`` or a connected ``distributed.Client``); each result goes to ``sink`` as it
+    arrives and the progress bar advances by its ``"points"``, so the caller holds one block of
+    results at a time (distributed) or only the blocks' small summaries (with a store)."""
+    if scheduler is None:
+        for it in items:
+            r = fn(task, it)
+            sink(r)
+            bar.update(r["points"])
+        return
+    if isinstance(scheduler, str):
+        import dask
+        from dask.callbacks import Callback
+
+        parts = [dask.delayed(fn, pure=False)(task, it) for it in items]
+
+        def posttask(key, result, dsk, state, worker_id):
+            if isinstance(result, dict) and "points" in result:
+                bar.update(result["points"])
+
+        with Callback(posttask=posttask):
+            results = dask.compute(*parts, scheduler=scheduler)
+        for r in results:
+            sink(r)
+        return
+    from distributed import as_completed
+
+    # the task object is sent once, not once per block
+    [shared] = scheduler.scatter([task], broadcast=True, hash=False)
+    futures = [scheduler.submit(fn, shared, it, pure=False) for it in items]
+    for fut in as_completed(futures):
+        r = fut.result()
+        fut.release()
+        sink(r)
+        bar.update(r["points"])
+
+
+class connect:
+    """``with connect(scheduler) as s``: ``s`` is None, a local scheduler's name or a Client
+    (connected to an address for the duration, and closed after)."""
+
+    def __init__(self, scheduler):
+        self.scheduler = scheduler
+        self.own = None
+
+    def __enter__(self):
+        s = self.scheduler
+        if not isinstance(s, str) or s in SCHEDULERS:
+            return s
+        from distributed import Client
+
+        try:
+            self.own = Client(s, timeout="10s", set_as_default=False)
+        except (OSError, TimeoutError) as exc:
+            raise InputError(f"scheduler: cannot connect to {s!r}: {exc}") from None
+        return self.own
+
+    def __exit__(self, *exc):
+        if self.own is not None:
+            self.own.close()
