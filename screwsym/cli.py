@@ -155,13 +155,26 @@ def _parser():
         nargs=4,
         action="append",
         metavar=("INDEX", "LO", "HI", "N"),
-        help="sweep variable INDEX (0-based) over N values in [LO, HI]; give once or twice",
+        help="sweep variable INDEX (0-based) over N values in [LO, HI]; give once per swept variable",
     )
-    sg.add_argument("--plot", help="with --sweep: write the singular sets to this image (PNG or PDF)")
+    sg.add_argument("--plot", help="with --sweep (one or two variables): write the singular sets to this image")
     sg.add_argument(
         "--out",
-        help="with --sweep: write the per-point data and the located folds to FILE.npz, or FILE.csv "
-        "(the folds in FILE-boundary.csv)",
+        help="with --sweep: write the per-point data and the located folds to FILE.npz, FILE.csv "
+        "(the folds in FILE-boundary.csv) or DIR.zarr (written chunk by chunk as the sweep runs)",
+    )
+    sg.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="with --sweep: run the chunks on a Dask scheduler: tcp://HOST:PORT (a distributed cluster), "
+        "'threads' or 'processes' (default: in this process)",
+    )
+    sg.add_argument(
+        "--chunks",
+        type=int,
+        nargs="+",
+        metavar="N",
+        help="with --sweep: chunk length along every swept variable (one N), or one N per variable",
     )
     sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance")
     sg.add_argument("--json", action="store_true", help="print JSON")
@@ -369,6 +382,8 @@ def _singularities(args) -> int:
         raise InputError("--plot: applies to --sweep")
     if args.out and not args.sweep:
         raise InputError("--out: applies to --sweep")
+    if (args.scheduler or args.chunks) and not args.sweep:
+        raise InputError(f"{'--scheduler' if args.scheduler else '--chunks'}: applies to --sweep")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
     if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
@@ -381,14 +396,15 @@ def _singularities(args) -> int:
             raise InputError("--sweep: a Jacobian file has no configuration to sweep")
         if args.passive:
             raise InputError("--passive: not with --sweep (the passive values are solved at every point)")
-        if len(args.sweep) > 2:
-            raise InputError("--sweep: give one or two variables")
+        if args.plot and len(args.sweep) > 2:
+            raise InputError("--plot: draws one or two swept variables")
         plot = _output_path("--plot", args.plot) if args.plot else None
         if plot is not None and plot.suffix.lower() not in (".png", ".pdf"):
             raise InputError(f"--plot: expected a .png or .pdf file, got {plot.name!r}")
         data_out = _output_path("--out", args.out) if args.out else None
-        if data_out is not None and data_out.suffix.lower() not in (".npz", ".csv"):
-            raise InputError(f"--out: expected a .npz or .csv file, got {data_out.name!r}")
+        if data_out is not None and data_out.suffix.lower() not in (".npz", ".csv", ".zarr"):
+            raise InputError(f"--out: expected a .npz or .csv file or a .zarr directory, got {data_out.name!r}")
+        store = data_out if data_out is not None and data_out.suffix.lower() == ".zarr" else None
         variables = {}
         for idx, lo, hi, n in args.sweep:
             try:
@@ -403,7 +419,18 @@ def _singularities(args) -> int:
                 raise InputError(f"--sweep: variable {i} given twice")
             variables[i] = np.linspace(a, b, k)
         kw = {"rtol": args.rtol} if args.rtol is not None else {}
-        res = sweep(mech, variables, base=args.config, progress=not args.json, expected=expected, **kw)
+        if args.chunks:
+            kw["chunks"] = args.chunks[0] if len(args.chunks) == 1 else tuple(args.chunks)
+        res = sweep(
+            mech,
+            variables,
+            base=args.config,
+            progress=not args.json,
+            expected=expected,
+            scheduler=args.scheduler,
+            out=store,
+            **kw,
+        )
         summary = {
             "name": res.name,
             "interrupted": bool(res.extra.get("interrupted")),
@@ -422,7 +449,9 @@ def _singularities(args) -> int:
             except OSError as exc:
                 raise InputError(f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
             summary["plot"] = args.plot
-        if data_out is not None:
+        if store is not None:
+            summary["out"] = [str(store)]
+        elif data_out is not None:
             try:
                 summary["out"] = [str(p) for p in res.save(data_out)]
             except OSError as exc:
@@ -444,13 +473,24 @@ def _singularities(args) -> int:
 
 
 def _finite_range(a):
+    if hasattr(a, "dask"):  # a map in a Zarr store: reduced chunk by chunk
+        import dask.array as da
+
+        f = da.where(da.isfinite(a), a, np.nan)
+        with np.errstate(invalid="ignore"):
+            import warnings
+
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                lo, hi = (float(x) for x in da.compute(da.nanmin(f), da.nanmax(f)))
+        return None if not math.isfinite(lo) else [lo, hi]
     a = np.asarray(a)[np.isfinite(a)]
     return None if a.size == 0 else [float(a.min()), float(a.max())]
 
 
 def _finite_min(a):
-    a = np.asarray(a)[np.isfinite(a)]
-    return None if a.size == 0 else float(a.min())
+    r = _finite_range(a)
+    return None if r is None else r[0]
 
 
 if __name__ == "__main__":  # pragma: no cover

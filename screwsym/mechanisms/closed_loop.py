@@ -129,6 +129,13 @@ class ClosedLoopMechanism:
     default_passive_guess: tuple = ()
     _cache: dict = field(default_factory=dict, repr=False)
 
+    def __getstate__(self) -> dict:
+        """Pickled without the compiled Newton loop (a function of a module generated in this
+        process's cache folder; another process, e.g. a Dask worker, rebuilds it from the cache)."""
+        state = self.__dict__.copy()
+        state["_cache"] = {k: v for k, v in self._cache.items() if k != "newton_jit"}
+        return state
+
     def __post_init__(self):
         self.actuated = tuple(self.actuated)
         self.passive = tuple(self.passive)

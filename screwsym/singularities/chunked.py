@@ -153,9 +153,8 @@ def write_block(path: str, block: tuple, data: dict) -> None:
     writers share a chunk)."""
     import zarr
 
-    g = zarr.open_group(path, mode="r+")
     for name, a in data.items():
-        g[name][block] = a
+        zarr.open_array(f"{path}/{name}", mode="r+")[block] = a
 
 
 def finish_store(path: Path, boundary: np.ndarray, extra: dict) -> None:
