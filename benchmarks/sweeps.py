@@ -1,7 +1,7 @@
 """Closed-loop sweeps: the 3-RPS map of the built-in report (legs 0 and 1 over 0.3..1.8), batched
-continuation against the per-point one.
+continuation against the per-point one; and a UR5 workspace map on a two-worker Dask cluster.
 
-    python -m benchmarks.sweeps [--n 200] [--pointwise-n 40]
+    python -m benchmarks.sweeps [--n 200] [--pointwise-n 40] [--ur5 30] [--only-ur5]
 
 Times ``sweep("3rps", ...)`` on an n×n grid with the batched continuation (the default), the
 per-point continuation (``method="pointwise"``) on the smaller grid, scaled to n×n by its cost
@@ -14,7 +14,10 @@ generated kernels, one call per sweep) is reported apart from the continuation. 
 from __future__ import annotations
 
 import argparse
+import resource
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import screwsym_kernels as K
@@ -67,11 +70,101 @@ def _same(a, b) -> str:
     return f"{'yes' if same else 'NO'} (assembled, DOF counts); boundary rows {len(a.boundary)}, max |Δ| {db:.3g}"
 
 
+def _peak_rss_mb() -> float:
+    """This process's peak resident set size so far, MB: Linux's VmHWM (reset when a process
+    execs, so a spawned worker's own peak), else ``getrusage`` ``ru_maxrss`` (which a spawned
+    process inherits from its parent on Linux)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _cluster(tuned: bool):
+    """A two-worker LocalCluster (worker processes, one thread each). ``tuned``: each worker's
+    numba kernels on one thread (NUMBA_NUM_THREADS=1: two workers, two cores) and glibc's own
+    malloc trimming: Dask's nanny sets MALLOC_TRIM_THRESHOLD_=65536 in its workers by default,
+    which turns every large NumPy temporary of a chunk into fresh page faults."""
+    import dask
+    from distributed import LocalCluster
+
+    env = {"NUMBA_NUM_THREADS": "1"} if tuned else {}
+    key = "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_"
+    with dask.config.set({key: None} if tuned else {}):
+        return LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40, env=env
+        )
+
+
+def _on_cluster(grid, pts: int, tuned: bool, zarr: bool) -> float:
+    from distributed import Client
+
+    label = "tuned workers" if tuned else "Dask's default workers"
+    with _cluster(tuned) as cl, Client(cl) as client:
+        client.run(lambda: sweep("ur5", {1: [0.0, 0.1]}, progress=False))  # warm up: load the kernels
+        warm = client.run(_peak_rss_mb)
+        with tempfile.TemporaryDirectory() as d:
+            out = Path(d) / "ur5.zarr" if zarr else None
+            rss0 = _peak_rss_mb()
+            t = time.perf_counter()
+            res = sweep("ur5", grid, progress=False, scheduler=client, out=out)
+            dt = time.perf_counter() - t
+            rss = _peak_rss_mb()
+            workers = client.run(_peak_rss_mb)
+            loss = int(res.loss.sum().compute() if zarr else res.loss.sum())
+            size = sum(f.stat().st_size for f in out.rglob("*") if f.is_file()) if zarr else 0
+            del res
+    where = f"into Zarr ({size / 1e6:.1f} MB on disk)" if zarr else "into memory"
+    print(
+        f"  distributed, {label}, {where}: {dt:6.2f} s  {pts / dt:9,.0f} points/s  {loss:,} loss points; "
+        f"peak RSS: client {rss:.0f} MB ({rss0:.0f} before), workers "
+        + ", ".join(f"{v:.0f}" for v in workers.values())
+        + " MB ("
+        + ", ".join(f"{v:.0f}" for v in warm.values())
+        + " MB warmed up, before the map)"
+    )
+    return dt
+
+
+def ur5_map(m: int = 30) -> None:
+    """The UR5 workspace singularity map over joints 1–4 (m points each over [−π, π], the others at
+    the default configuration) through ``sweep(..., scheduler=client)`` on two-worker
+    LocalClusters, beside the same map in-process (``scheduler=None``: one chunk after another,
+    the kernels on numba's threads). Peak memory is each process's peak resident set size
+    (:func:`_peak_rss_mb`): the client's over its whole life (it includes the warm-up), each
+    worker's since it started (the workers are started here, so it includes the imports and
+    the kernels)."""
+    grid = {i: np.linspace(-np.pi, np.pi, m) for i in (1, 2, 3, 4)}
+    pts = m**4
+    print(f"UR5 workspace map, joints 1-4 x {m} points = {pts:,} configurations (chunks of ~65,536 points)")
+    sweep("ur5", {i: v[:3] for i, v in grid.items()}, progress=False)  # warm-up: compile/load the kernels
+    td = _on_cluster(grid, pts, tuned=True, zarr=False)
+    _on_cluster(grid, pts, tuned=True, zarr=True)
+    tdd = _on_cluster(grid, pts, tuned=False, zarr=False)
+    t = time.perf_counter()
+    resi = sweep("ur5", grid, progress=False)
+    ti = time.perf_counter() - t
+    print(
+        f"  in-process (scheduler=None): {ti:6.2f} s  {pts / ti:9,.0f} points/s  {int(resi.loss.sum()):,} loss "
+        f"points; peak RSS {_peak_rss_mb():.0f} MB"
+    )
+    print(f"  in-process time / distributed time: {ti / td:.2f} (tuned workers), {ti / tdd:.2f} (default workers)")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=200, help="grid size of the batched map (n×n)")
     ap.add_argument("--pointwise-n", type=int, default=40, help="grid size of the per-point run")
+    ap.add_argument("--ur5", type=int, default=30, help="points per joint of the UR5 map (m**4 points; 0: skip)")
+    ap.add_argument("--only-ur5", action="store_true", help="only the UR5 map")
     args = ap.parse_args(argv)
+    if args.ur5:
+        ur5_map(args.ur5)
+    if args.only_ur5:
+        return
     mech = get("3rps")
     n, p = args.n, args.pointwise_n
 
