@@ -254,6 +254,28 @@ def test_3rps_chunked_fill_equals_the_in_process_fill_where_the_branch_is_unambi
     assert np.abs(a.gain_measure[ok] - b.gain_measure[ok]).max() <= 1e-12
 
 
+def test_3rps_sweep_over_all_three_legs():
+    """Closed loops in N-D too: a 3-variable grid has the grid's shape, the chunked fill equals
+    the in-process one there, and at assembled points the counts are classify()'s (solving the
+    passive joints afresh at that point, from the default start)."""
+    from screwsym.singularities import classify
+
+    grid = {0: np.linspace(0.7, 1.1, 4), 1: np.linspace(0.8, 1.2, 3), 2: np.linspace(0.75, 1.05, 3)}
+    a = sweep("3rps", grid, progress=False)
+    b = sweep("3rps", grid, progress=False, scheduler="threads", chunks=2)
+    assert a.rotational.shape == (4, 3, 3) and a.assembled.sum() >= 30
+    for f in ("assembled", "rotational", "translational", "self_motion"):
+        assert np.array_equal(getattr(a, f), getattr(b, f)), f
+    ok = np.argwhere(a.assembled & (a.rotational >= 0))
+    for pos in map(tuple, ok[[0, len(ok) // 2, -1]]):
+        L = classify("3rps", [float(grid[k][pos[k]]) for k in range(3)]).loss
+        assert (a.rotational[pos], a.translational[pos], a.self_motion[pos]) == (
+            L.rotational,
+            L.translational,
+            L.self_motion,
+        )
+
+
 # --------------------------------------------------------------------------- arguments, imports
 
 

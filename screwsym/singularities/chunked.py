@@ -57,6 +57,7 @@ def normalize_chunks(chunks, shape: tuple) -> tuple[int, ...]:
         return tuple(out)
     if isinstance(chunks, bool | np.bool_) or isinstance(chunks, str | bytes | float | dict):
         raise InputError(f"chunks: expected None, 'auto', a positive int or {d} positive ints, got {chunks!r}")
+    given = chunks
     if isinstance(chunks, int | np.integer):
         chunks = (int(chunks),) * d
     try:
@@ -66,7 +67,7 @@ def normalize_chunks(chunks, shape: tuple) -> tuple[int, ...]:
     if len(items) != d or any(isinstance(c, bool | np.bool_) or not isinstance(c, int | np.integer) for c in items):
         raise InputError(f"chunks: expected {d} positive ints (one chunk length per swept variable), got {chunks!r}")
     if any(c < 1 for c in items):
-        raise InputError(f"chunks: chunk lengths must be ≥ 1, got {chunks!r}")
+        raise InputError(f"chunks: chunk lengths must be ≥ 1, got {given!r}")
     return tuple(min(int(c), s) for c, s in zip(items, shape, strict=True))
 
 

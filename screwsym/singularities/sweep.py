@@ -236,7 +236,7 @@ class SweepResult:
             np.savez(buf, **arrays)
             return [atomic_write(path, buf.getvalue())]
         if suffix != ".csv":
-            raise InputError(f"sweep output: expected a .npz, .csv or .zarr path, got {path.name!r}")
+            raise InputError(f"sweep output: expected a .npz or .csv file or a .zarr directory, got {path.name!r}")
 
         def cell(x):
             if isinstance(x, bool | np.bool_):
