@@ -298,6 +298,13 @@ def test_bad_scheduler_chunks_and_out_are_input_errors(kwargs, match):
         sweep("ur5", {0: [0.0, 0.1], 1: [0.0], 2: [0.0, 1.0]}, progress=False, **kwargs)
 
 
+def test_an_address_nobody_listens_at_is_an_input_error():
+    dask = pytest.importorskip("dask")
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        with pytest.raises(InputError, match=r"scheduler: cannot connect to 'tcp://127\.0\.0\.1:9'"):
+            sweep("ur5", {0: [0.0, 0.1]}, progress=False, scheduler="tcp://127.0.0.1:9")
+
+
 def test_out_never_replaces_a_folder_that_is_not_a_sweep_store(tmp_path):
     d = tmp_path / "keep.zarr"
     d.mkdir()

@@ -307,10 +307,12 @@ class connect:
         s = self.scheduler
         if not isinstance(s, str) or s in SCHEDULERS:
             return s
+        import dask
         from distributed import Client
 
         try:
-            self.own = Client(s, timeout="10s", set_as_default=False)
+            timeout = dask.config.get("distributed.comm.timeouts.connect")
+            self.own = Client(s, timeout=timeout, set_as_default=False)
         except (OSError, TimeoutError) as exc:
             raise InputError(f"scheduler: cannot connect to {s!r}: {exc}") from None
         return self.own

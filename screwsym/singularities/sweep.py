@@ -756,11 +756,12 @@ def sweep(
         scheduler: where the chunks run: ``None`` (in this process, one chunk after another; no
             Dask needed), ``"threads"`` or ``"processes"`` (Dask's local schedulers), a
             ``distributed.Client``, or a scheduler address ``"tcp://host:port"`` (connected for
-            the sweep, then closed). Dask's nanny starts its workers with
-            ``MALLOC_TRIM_THRESHOLD_=65536``, which makes every large NumPy temporary of a chunk
-            fresh pages (measured: chunks 2–3× slower); start the workers with it unset
-            (``dask.config.set({"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_":
-            None})`` before the cluster) and, with one thread per worker, ``NUMBA_NUM_THREADS=1``.
+            the sweep, then closed; waiting Dask's ``distributed.comm.timeouts.connect``).
+            Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which makes
+            every large NumPy temporary of a chunk fresh pages (measured: chunks 2–3× slower);
+            start the workers with it unset (Dask's config key
+            ``distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_`` set to None before the
+            cluster starts) and, with one thread per worker, ``NUMBA_NUM_THREADS=1``.
         chunks: the chunk lengths along the grid axes: ``None``/``"auto"`` (about 65,536 points
             a chunk), one int for every axis, or one int per swept variable.
         out: ``None``, a ``.zarr`` directory or a ``.npz`` file. Zarr: every chunk is written to
