@@ -139,7 +139,10 @@ def ur5_map(m: int = 30) -> None:
     the kernels)."""
     grid = {i: np.linspace(-np.pi, np.pi, m) for i in (1, 2, 3, 4)}
     pts = m**4
-    print(f"UR5 workspace map, joints 1-4 x {m} points = {pts:,} configurations (chunks of ~65,536 points)")
+    from screwsym.singularities.chunked import normalize_chunks
+
+    ch = normalize_chunks(None, (m,) * 4)
+    print(f"UR5 workspace map, joints 1-4 x {m} points = {pts:,} configurations (chunks {ch}: {np.prod(ch):,} points)")
     sweep("ur5", {i: v[:3] for i, v in grid.items()}, progress=False)  # warm-up: compile/load the kernels
     td = _on_cluster(grid, pts, tuned=True, zarr=False)
     _on_cluster(grid, pts, tuned=True, zarr=True)

@@ -16,8 +16,9 @@ import numpy as np
 
 from ..errors import InputError
 
-TARGET_POINTS = 1 << 16
-"""Points per chunk when ``chunks`` is not given (about 20 MB of Jacobians for a 6-joint arm)."""
+TARGET_POINTS = 1 << 14
+"""Points per chunk at most when ``chunks`` is not given: a 6-joint arm's chunk peaks at about 45 MB
+of temporaries (the kernels' included), and is as fast per point as larger ones."""
 
 SCHEDULERS = ("threads", "processes")
 _ADDRESS = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s/:]+(:\d{1,5})?/?$")

@@ -757,12 +757,14 @@ def sweep(
             Dask needed), ``"threads"`` or ``"processes"`` (Dask's local schedulers), a
             ``distributed.Client``, or a scheduler address ``"tcp://host:port"`` (connected for
             the sweep, then closed; waiting Dask's ``distributed.comm.timeouts.connect``).
-            Dask's nanny starts its workers with ``MALLOC_TRIM_THRESHOLD_=65536``, which makes
-            every large NumPy temporary of a chunk fresh pages (measured: chunks 2–3× slower);
-            start the workers with it unset (Dask's config key
+            With one thread per worker, give the workers ``NUMBA_NUM_THREADS=1`` (the kernels'
+            threads would oversubscribe the cores). Dask's nanny starts its workers with
+            ``MALLOC_TRIM_THRESHOLD_=65536``; with chunks of 54,000 points that made chunks up to
+            2.5× slower here (large temporaries turned into fresh pages), with the default
+            chunks no difference was measured (Dask's config key
             ``distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_`` set to None before the
-            cluster starts) and, with one thread per worker, ``NUMBA_NUM_THREADS=1``.
-        chunks: the chunk lengths along the grid axes: ``None``/``"auto"`` (about 65,536 points
+            cluster starts leaves glibc's default).
+        chunks: the chunk lengths along the grid axes: ``None``/``"auto"`` (at most 16,384 points
             a chunk), one int for every axis, or one int per swept variable.
         out: ``None``, a ``.zarr`` directory or a ``.npz`` file. Zarr: every chunk is written to
             the store as it is classified (from the workers: the path must be visible to them),
