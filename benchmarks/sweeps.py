@@ -83,6 +83,12 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
+def _cpu_seconds() -> float:
+    """CPU time (user + system) of this process so far, all its threads."""
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+
+
 def _cluster(tuned: bool):
     """A two-worker LocalCluster (worker processes, one thread each). ``tuned``: each worker's
     numba kernels on one thread (NUMBA_NUM_THREADS=1: two workers, two cores) and glibc's own
@@ -109,9 +115,11 @@ def _on_cluster(grid, pts: int, tuned: bool, zarr: bool) -> float:
         with tempfile.TemporaryDirectory() as d:
             out = Path(d) / "ur5.zarr" if zarr else None
             rss0 = _peak_rss_mb()
+            cpu0 = client.run(_cpu_seconds)
             t = time.perf_counter()
             res = sweep("ur5", grid, progress=False, scheduler=client, out=out)
             dt = time.perf_counter() - t
+            cpu = sum(client.run(_cpu_seconds).values()) - sum(cpu0.values())
             rss = _peak_rss_mb()
             workers = client.run(_peak_rss_mb)
             loss = int(res.loss.sum().compute() if zarr else res.loss.sum())
@@ -120,6 +128,7 @@ def _on_cluster(grid, pts: int, tuned: bool, zarr: bool) -> float:
     where = f"into Zarr ({size / 1e6:.1f} MB on disk)" if zarr else "into memory"
     print(
         f"  distributed, {label}, {where}: {dt:6.2f} s  {pts / dt:9,.0f} points/s  {loss:,} loss points; "
+        f"the workers' CPU time {cpu:.1f} s ({cpu / dt:.2f} cores busy); "
         f"peak RSS: client {rss:.0f} MB ({rss0:.0f} before), workers "
         + ", ".join(f"{v:.0f}" for v in workers.values())
         + " MB ("
@@ -147,12 +156,14 @@ def ur5_map(m: int = 30) -> None:
     td = _on_cluster(grid, pts, tuned=True, zarr=False)
     _on_cluster(grid, pts, tuned=True, zarr=True)
     tdd = _on_cluster(grid, pts, tuned=False, zarr=False)
+    cpu0 = _cpu_seconds()
     t = time.perf_counter()
     resi = sweep("ur5", grid, progress=False)
     ti = time.perf_counter() - t
+    cpu = _cpu_seconds() - cpu0
     print(
         f"  in-process (scheduler=None): {ti:6.2f} s  {pts / ti:9,.0f} points/s  {int(resi.loss.sum()):,} loss "
-        f"points; peak RSS {_peak_rss_mb():.0f} MB"
+        f"points; CPU time {cpu:.1f} s ({cpu / ti:.2f} cores busy); peak RSS {_peak_rss_mb():.0f} MB"
     )
     print(f"  in-process time / distributed time: {ti / td:.2f} (tuned workers), {ti / tdd:.2f} (default workers)")
 
