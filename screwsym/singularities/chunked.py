@@ -289,11 +289,14 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
     # the task object is sent once, not once per block
     [shared] = scheduler.scatter([task], broadcast=True, hash=False)
     futures = [scheduler.submit(fn, shared, it, pure=False) for it in items]
-    for fut in as_completed(futures):
-        r = fut.result()
-        fut.release()
-        sink(r)
-        bar.update(r["points"])
+    try:
+        for fut in as_completed(futures):
+            r = fut.result()
+            fut.release()
+            sink(r)
+            bar.update(r["points"])
+    finally:  # interrupted (Ctrl-C) or failed: the chunks not yet run are cancelled
+        scheduler.cancel([f for f in futures if not f.done()])
 
 
 class connect:

@@ -609,6 +609,9 @@ def _continue_chunked(mech, seed, state: _State, task: _ClosedTask, chunk_shape:
         state.allowed[tuple(slice(c[k], seed[k] + 1) for k in range(d))] = True
         fill(mech, state, [(seed, None, None)], {seed}, attempts, stall=task.stall)
     state.allowed = None
+    tried = np.zeros(shape, dtype=np.int16)  # the attempts per point, as an array
+    for p, a in attempts.items():
+        tried[p] = a
     grid_blocks = blocks(shape, chunk_shape)
     per_axis = [-(-m // c) for m, c in zip(shape, chunk_shape, strict=True)]
     new_points = list(state.phis)
@@ -620,28 +623,21 @@ def _continue_chunked(mech, seed, state: _State, task: _ClosedTask, chunk_shape:
                     nb = list(p)
                     nb[k] += step
                     nb = tuple(nb)
-                    if 0 <= nb[k] < shape[k] and not state.assembled[nb] and attempts.get(nb, 0) < 3:
+                    if 0 <= nb[k] < shape[k] and not state.assembled[nb] and tried[nb] < 3:
                         c = tuple(nb[j] // chunk_shape[j] for j in range(d))
                         sources.setdefault(c, {}).setdefault(p, state.phis[p])
         items = []
         for c in sorted(sources):
             block = grid_blocks[int(np.ravel_multi_index(c, per_axis))]
             off = tuple(b.start for b in block)
-            a0 = np.zeros(tuple(b.stop - b.start for b in block), dtype=np.int16)
-            for p, a in attempts.items():
-                if all(block[j].start <= p[j] < block[j].stop for j in range(d)):
-                    a0[tuple(p[j] - off[j] for j in range(d))] = a
             src = [(tuple(p[j] - off[j] for j in range(d)), phi) for p, phi in sources[c].items()]
-            items.append((block, state.assembled[block].copy(), a0, src))
+            items.append((block, state.assembled[block].copy(), tried[block].copy(), src))
         results: list = []
         run_blocks(_closed_block, task, items, sched, state.bar, results.append)
         results.sort(key=lambda r: tuple(b.start for b in r["block"]))
         new_points = []
         for r in results:
-            block = r["block"]
-            off = tuple(b.start for b in block)
-            for p in map(tuple, np.argwhere(r["attempts"] > 0)):
-                attempts[tuple(int(p[j]) + off[j] for j in range(d))] = int(r["attempts"][p])
+            tried[r["block"]] = r["attempts"]
             for k, p in enumerate(r["new"]):
                 state.phis[p] = r["phi"][k]
                 state.assembled[p] = True
