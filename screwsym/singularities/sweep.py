@@ -681,7 +681,8 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
             for k, v in r["data"].items():
                 arrays[k][r["block"]] = v
 
-    task = C.SerialTask(mech, base, idx, vals, tuple(exp), rtol, str(store) if store is not None else None)
+    # the workers open the store by its absolute path (they may run in another folder)
+    task = C.SerialTask(mech, base, idx, vals, tuple(exp), rtol, str(store.resolve()) if store is not None else None)
     interrupted = False
     try:
         with C.connect(scheduler) as sched:
