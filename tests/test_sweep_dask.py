@@ -199,7 +199,7 @@ def test_npz_output_and_the_progress_bar_follows_the_chunks(tmp_path, monkeypatc
     _assert_identical(res, ur5_inprocess)
 
 
-def test_cli_sweep_with_scheduler_chunks_and_zarr(client, tmp_path, capsys):
+def test_cli_sweep_with_scheduler_chunks_and_zarr(client, tmp_path, capsys, ur5_inprocess):
     from screwsym.cli import main
 
     out = tmp_path / "m.zarr"
@@ -209,7 +209,7 @@ def test_cli_sweep_with_scheduler_chunks_and_zarr(client, tmp_path, capsys):
     import json
 
     d = json.loads(capsys.readouterr().out)
-    ref = sweep("ur5", UR5_GRID, base=UR5_BASE, progress=False)
+    ref = ur5_inprocess
     assert d["points"] == 225 and d["loss"] == int(ref.loss.sum()) and d["out"] == [str(out)]
     assert np.array_equal(np.asarray(d["sweep"]["translational"]), ref.translational)
     _assert_identical(SweepResult.load(out), ref)
