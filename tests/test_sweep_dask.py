@@ -162,6 +162,11 @@ def test_scheduler_by_address_and_zarr_output_round_trip_lazily(client, ur5_inpr
     _assert_identical(again, ur5_inprocess)
     assert again.extra["complete"] and again.values[2].tolist() == UR5_GRID[4].tolist()
     assert (again.name, again.variables, again.expected) == ("ur5", (1, 2, 4, 3), (3, 3))
+    with pytest.raises(InputError, match="is the store this result reads"):
+        again.save(path)
+    copy = tmp_path / "copy.zarr"
+    again.save(copy)
+    _assert_identical(SweepResult.load(copy), ur5_inprocess)
     # the arrays read the store when computed: a value changed there shows through
     import zarr
 

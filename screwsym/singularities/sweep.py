@@ -206,6 +206,8 @@ class SweepResult:
             from . import chunked as C
 
             C.check_out(path)
+            if self.extra.get("store") and Path(self.extra["store"]).resolve() == path.resolve():
+                raise InputError(f"path: {path.name!r} is the store this result reads; save it elsewhere")
             shape = tuple(len(v) for v in self.values)
             chunk_shape = C.normalize_chunks(self.extra.get("chunks"), shape)
             attrs = {
