@@ -128,6 +128,15 @@ class ClosedLoopMechanism:
     default_passive_guess: tuple = ()
     _cache: dict = field(default_factory=dict, repr=False)
 
+    def __getstate__(self) -> dict:
+        """Pickled without its caches: the compiled Newton loop (a function of a module generated
+        in this process's cache folder) and the lambdified evaluations (their globals hold SymPy
+        and mpmath numbers that do not all pickle). Another process, e.g. a Dask worker, rebuilds
+        them on first use (the compiled loop from the disk cache)."""
+        state = self.__dict__.copy()
+        state["_cache"] = {}
+        return state
+
     def __post_init__(self):
         self.actuated = tuple(self.actuated)
         self.passive = tuple(self.passive)
