@@ -168,17 +168,41 @@ def ur5_map(m: int = 30) -> None:
     print(f"  in-process time / distributed time: {ti / td:.2f} (tuned workers), {ti / tdd:.2f} (default workers)")
 
 
+def legs_maps(n: int = 25) -> None:
+    """Closed loops from mechanism files (``[[leg]]``): the batched fronts against the per-point fill."""
+    from screwsym.io import load_mechanism
+
+    root = Path(__file__).resolve().parents[1] / "examples"
+    print(f"mechanism-file closed loops, {n}x{n} over ±0.6 about the file's configuration (actuated 0 and 1)")
+    for name in ("five_bar", "3rps"):
+        mech = load_mechanism(root / f"{name}.toml")
+        q0 = np.asarray(mech.default_configuration, dtype=float)
+        grid = {k: q0[k] + np.linspace(-0.6, 0.6, n) for k in (0, 1)}
+        out = {}
+        for method in ("pointwise", "batched"):
+            t = time.perf_counter()
+            out[method] = (sweep(mech, grid, progress=False, method=method), time.perf_counter() - t)
+        (a, ta), (b, tb) = out["pointwise"], out["batched"]
+        print(
+            f"  {name:9s} pointwise {ta:6.2f} s  batched {tb:6.2f} s  ({ta / tb:.1f}x); "
+            f"{int(a.assembled.sum())} assembled; batched = pointwise: {_same(b, a)}"
+        )
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=200, help="grid size of the batched map (n×n)")
     ap.add_argument("--pointwise-n", type=int, default=40, help="grid size of the per-point run")
     ap.add_argument("--ur5", type=int, default=30, help="points per joint of the UR5 map (m**4 points; 0: skip)")
     ap.add_argument("--only-ur5", action="store_true", help="only the UR5 map")
+    ap.add_argument("--legs", type=int, default=25, help="grid size of the mechanism-file maps (n×n; 0: skip)")
     args = ap.parse_args(argv)
     if args.ur5:
         ur5_map(args.ur5)
     if args.only_ur5:
         return
+    if args.legs:
+        legs_maps(args.legs)
     mech = get("3rps")
     n, p = args.n, args.pointwise_n
 
