@@ -35,6 +35,7 @@ RUNTIME_SOURCES = {
     "_ndof.py": ROOT / "derivations" / "runtime" / "_ndof.py",
     "_policy.py": ROOT / "screwsym" / "policy.py",
     "_compiled.py": ROOT / "derivations" / "runtime" / "_compiled.py",
+    "_ndof_numba.py": ROOT / "derivations" / "runtime" / "_ndof_numba.py",
 }
 
 

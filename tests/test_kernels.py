@@ -427,6 +427,49 @@ def test_omega_basis_ndof_ur5_singular_and_rank_deficient_rows():
         K.omega_basis_6dof(np.zeros((6, 5)))
 
 
+def _svd_jacobian(rng, n, sigma, jv_scale=1.0):
+    """A (6, n) Jacobian whose Jω has the singular values ``sigma`` (random singular vectors)."""
+    U = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+    V = np.linalg.qr(rng.standard_normal((n, 3)))[0]
+    return np.concatenate([U @ np.diag(sigma) @ V.T, jv_scale * rng.standard_normal((3, n))])
+
+
+@pytest.mark.parametrize("n", [4, 5, 6])
+def test_omega_basis_ndof_decisions_near_the_thresholds_are_the_librarys(n):
+    """Rows within a factor 2 of a threshold (rank, repeated eigenvalue, self-motion) take the
+    policy's per-row route: their kinds and repeated flags are those of the library's
+    per-point ``analyze``, whichever backend, with and without a reference magnitude."""
+    rng = np.random.default_rng([5, n])
+    rtol = 32 * n * EPS
+    rows, scales = [], []
+    for f in (0.5, 1.5, 3.0):  # σ3 at f·(rtol·ref_ω): below, within the margin, above it
+        rows.append(_svd_jacobian(rng, n, [1.0, 0.6, 0.1]))
+        scales.append((0.1 / (f * rtol), 0.0))
+    for f in (0.5, 1.5, 3.0):  # a gap λ1 − λ2 at f·rtol·λ1
+        s1 = np.sqrt(1.0 - f * rtol)
+        rows.append(_svd_jacobian(rng, n, [1.0, s1, 0.3]))
+        scales.append((0.0, 0.0))
+    for f in (0.5, 1.5, 3.0):  # a translation |Jv θ| at f·(the self-motion tolerance)
+        J = _svd_jacobian(rng, n, [1.0, 0.6, 0.3])
+        Nb = np.linalg.svd(J[:3])[2][3:].T  # null space of Jω
+        J[3:] = J[3:] - (J[3:] @ Nb[:, :1]) @ Nb[:, :1].T  # Jv kills the first null direction
+        jv = np.linalg.norm(J[3:])
+        J[3:] += (f * rtol * jv / 0.3) * rng.standard_normal((3, 1)) @ Nb[:, :1].T / np.sqrt(3)
+        rows.append(J)
+        scales.append((0.0, 0.0))
+    code = {"screw": 0, "translation": 1, "self-motion": 2}
+    kern = {4: K.omega_basis_4dof, 5: K.omega_basis_5dof, 6: K.omega_basis_6dof}[n]
+    for J, sc in zip(rows, scales, strict=True):
+        res = kern(J[None], reference=np.array(sc)[None])
+        a = analyze(J, scale=sc)
+        assert [int(x) for x in res.kinds[0]] == [code[m.kind] for m in a.omega_basis]
+        assert [bool(x) for x in res.repeated[0]] == [bool(m.repeated) for m in a.omega_basis]
+        sm = res.kinds[0] == K.KIND_SELF_MOTION
+        assert np.abs(res.twists[0][:, sm]).max(initial=0.0) <= 1e-12 * max(1.0, sc[0])
+        lam = [float(m.eigenvalue[0]) for m, kd in zip(a.omega_basis, res.kinds[0], strict=True) if kd == 0]
+        assert np.allclose(res.eigenvalues[0][res.kinds[0] == K.KIND_SCREW], lam, rtol=1e-12, atol=0)
+
+
 @settings(max_examples=60, deadline=None)
 @given(st.integers(min_value=-230, max_value=230), st.integers(0, 2**32 - 1))
 def test_kernels_are_scale_invariant_over_the_whole_range(e, seed):
@@ -480,7 +523,7 @@ def _degenerate_batch(rng, n):
     return np.stack(rows)
 
 
-@pytest.mark.parametrize("n", [2, 3, 6])
+@pytest.mark.parametrize("n", [2, 3, 4, 5, 6])
 def test_backends_agree(n):
     """numba and NumPy kernels: identical kinds, repeated flags, finite flags and the same values
     to a few ε (relative to each configuration's scale) on random and degenerate batches."""
@@ -489,7 +532,8 @@ def test_backends_agree(n):
     Js = _degenerate_batch(rng, n)
     Js = np.concatenate([Js, rng.standard_normal((5000, 6, n))])  # the parallel driver too
     scale = np.abs(Js).reshape(len(Js), -1).max(axis=1)
-    kern = {2: K.omega_basis_2dof, 3: K.omega_basis_3dof, 6: K.omega_basis_6dof}[n]
+    kern = {2: K.omega_basis_2dof, 3: K.omega_basis_3dof, 4: K.omega_basis_4dof, 5: K.omega_basis_5dof}
+    kern = kern.get(n, K.omega_basis_6dof)
     a, b = kern(Js, backend="numpy"), kern(Js, backend="numba")
     assert np.array_equal(a.kinds, b.kinds) and np.array_equal(a.repeated, b.repeated)
     assert (a.kinds != K.KIND_SCREW).any() and a.repeated.any()  # the batch has degenerate rows

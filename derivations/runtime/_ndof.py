@@ -4,7 +4,15 @@ module supplies ``M = JωJωᵀ`` per n (its ``_m_n``) and calls :func:`omega_ba
 Copied verbatim by ``derivations.build`` into ``screwsym_kernels/_ndof.py``; NumPy only.
 The non-zero eigenvalues of g are those of the 3 × 3 ``M``, ``θ = Jωᵀu/√μ``, and the null
 space of Jω is completed by a Householder QR; rows the policy does not let through (rank
-below 3, repeated eigenvalues) take ``_runtime.omega_rows``.
+below 3, repeated eigenvalues, a self-motion) take ``_runtime.omega_rows``.
+
+The closed form decides nothing near a threshold: a row takes it only when every decision
+holds with the margin :data:`MARGIN` (``σ3 > 2·rtol·max(σ1, ref_ω)``, eigenvalue gaps
+``> 2·rtol·μ1``, every ``|Jv N y| > 2·`` the self-motion tolerance, and ``σ3/σ1 >``
+``CLOSED_FORM_RATIO``), far beyond the closed form's round-off, so its decisions (rank 3,
+distinct eigenvalues, translations) are the policy's on LAPACK's singular values too. Every
+other row takes the policy's per-row route. The compiled twin (``_ndof_numba``) applies the
+same gates to the same quantities: both backends route the same rows the same way.
 """
 
 import numpy as np
@@ -14,19 +22,22 @@ from ._policy import cluster_tolerance, rank_tolerance, self_motion_tolerance
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
-    KIND_SELF_MOTION,
     KIND_TRANSLATION,
     OmegaBasis,
     ShapeError,
     canonical_sign,
     check_columns,
+    closed_form_ok,
     components,
     jacobian_batch,
     omega_rows,
     resolve_rtol,
 )
 
-__all__ = ["omega_basis_any"]
+__all__ = ["omega_basis_any", "MARGIN"]
+
+#: The closed form takes a row only when each decision holds by this factor (see the module docstring).
+MARGIN = 2.0
 
 
 def _m_any(X):
@@ -53,7 +64,8 @@ def omega_basis_any(jacobian, rtol, reference, n, mfun=_m_any):
         s = slice(start, start + CHUNK)
         X = components(J[s])
         check_columns("jacobian", X, start, batch)
-        _chunk(J[s], X, n, rtol, ref[s], mfun, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
+        with np.errstate(divide="ignore", over="ignore", invalid="ignore"):
+            _chunk(J[s], X, n, rtol, ref[s], mfun, lam[s], lam0[s], pitch[s], theta[s], twist[s], kinds[s], repeated[s])
     # undo the power-of-two scaling of each configuration (exact)
     return OmegaBasis(
         np.ldexp(lam, 2 * e[:, None]).reshape(batch + (n,)),
@@ -66,59 +78,74 @@ def omega_basis_any(jacobian, rtol, reference, n, mfun=_m_any):
     )
 
 
+def _translations(T):
+    """Eigenvectors (columns, decreasing eigenvalues) of a stack ``T`` (K, m, m), closed forms for m ≤ 3."""
+    m = T.shape[-1]
+    if m == 1:
+        return np.ones((len(T), 1, 1))
+    if m == 2:
+        o = eigh2(T[:, 0, 0], T[:, 0, 1], T[:, 1, 1])
+        return np.stack([np.stack(o[2:4], -1), np.stack(o[4:6], -1)], -1)
+    if m == 3:
+        o = eigh3(T[:, 0, 0], T[:, 0, 1], T[:, 0, 2], T[:, 1, 1], T[:, 1, 2], T[:, 2, 2])
+        return np.stack([np.stack(o[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
+    return np.linalg.eigh(T)[1][:, :, ::-1]
+
+
+def _closed_form(J, i, mu, U, n, rtol, ref):
+    """The closed form on the rows ``i`` past gate 1; returns the rows past gates 2 and 3, their θ and twists."""
+    if not len(i):
+        return i, None, None
+    Jw, Jv = J[i, :3, :], J[i, 3:, :]
+    Th = (Jw.transpose(0, 2, 1) @ U[i]) / np.sqrt(mu[i])[:, None, :]  # θ = Jωᵀu/√μ, (K, n, 3)
+    # gate 2: rank 3 from the singular values σ = |Jωθ| (with the margin), resolved by the closed form
+    W = Jw @ Th
+    sv = np.sqrt((W * W).sum(axis=1))
+    ok = (sv[:, 2] > MARGIN * rank_tolerance(sv[:, 0], rtol, ref[i, 0])) & closed_form_ok(sv[:, 2], sv[:, 0])
+    i, Jw, Jv, Th, sv = i[ok], Jw[ok], Jv[ok], Th[ok], sv[ok]
+    if not len(i):
+        return i, None, None
+    # the null space of Jω: complete the orthonormal θ1..θ3 (Householder QR)
+    Nb = np.linalg.qr(Th, mode="complete")[0][:, :, 3:]  # (K, n, n − 3)
+    B = Jv @ Nb  # translations Jv N (3 × (n − 3))
+    Th = np.concatenate([Th, Nb @ _translations(B.transpose(0, 2, 1) @ B)], axis=-1)  # (K, n, n)
+    sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
+    Th = Th * sg[:, None, :]
+    V = J[i] @ Th  # twists Ĵθ; every value follows from them
+    # gate 3: every |Jv θ| of a translation above the self-motion tolerance (with the margin)
+    vn = np.sqrt((V[:, 3:, 3:] * V[:, 3:, 3:]).sum(axis=1))
+    jv_norm = np.sqrt((Jv * Jv).sum(axis=(1, 2)))
+    tol_s = self_motion_tolerance(jv_norm, sv[:, 0] / sv[:, 2], rtol, ref[i, 1])
+    ok = (vn > MARGIN * tol_s[:, None]).all(axis=1)
+    return i[ok], Th[ok], V[ok]
+
+
 def _chunk(J, X, n, rtol, ref, mfun, lam, lam0, pitch, theta, twist, kinds, repeated):
     (m00, m01, m02, m11, m12, m22), _ = mfun(X)
     ev = eigh3(m00, m01, m02, m11, m12, m22)
     mu = np.stack(ev[:3], -1)  # (K, 3) decreasing: the non-zero eigenvalues of g
     U = np.stack([np.stack(ev[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)  # (K, 3, 3)
-    # the policy: rank from the singular values of Jω (LAPACK, not √μ), distinct eigenvalues
-    sv = np.linalg.svd(J[:, :3, :], compute_uv=False)
-    full = sv[:, 2] > rank_tolerance(sv[:, 0], rtol, ref[:, 0])
-    full &= ((mu[:, :-1] - mu[:, 1:]) > cluster_tolerance(mu[:, :1], rtol)).all(axis=1)
-    if not full.all():
-        i = np.flatnonzero(~full)
-        out = omega_rows(J[i], rtol, ref[i])
-        lam[i], lam0[i], pitch[i], theta[i], twist[i], kinds[i], repeated[i] = out
-    i = np.flatnonzero(full)
+    # gate 1: distinct eigenvalues (with the margin), μ3 > 0
+    fast = ((mu[:, :-1] - mu[:, 1:]) > MARGIN * cluster_tolerance(mu[:, :1], rtol)).all(axis=1) & (mu[:, 2] > 0)
+    i, Th, V = _closed_form(J, np.flatnonzero(fast), mu, U, n, rtol, ref)
+    rest = np.ones(len(J), dtype=bool)
+    rest[i] = False
+    if rest.any():
+        # rank below 3, repeated eigenvalues, self-motions, or near a threshold: the policy's per-row route
+        r = np.flatnonzero(rest)
+        out = omega_rows(J[r], rtol, ref[r])
+        lam[r], lam0[r], pitch[r], theta[r], twist[r], kinds[r], repeated[r] = out
     if not len(i):
         return
-    Jw, Jv = J[i, :3, :], J[i, 3:, :]
-    mu, U, sv = mu[i], U[i], sv[i]
-    Th = (Jw.transpose(0, 2, 1) @ U) / np.sqrt(mu)[:, None, :]  # θ = Jωᵀu/√μ, (K, n, 3)
-    # the null space of Jω: complete the orthonormal θ1..θ3 (Householder QR)
-    Q = np.linalg.qr(Th, mode="complete")[0]
-    Nb = Q[:, :, 3:]  # (K, n, n − 3)
-    B = Jv @ Nb  # translations Jv N (3 × (n − 3))
-    T = B.transpose(0, 2, 1) @ B
-    m = n - 3
-    if m == 1:
-        Y = np.ones((len(i), 1, 1))
-    elif m == 2:
-        o = eigh2(T[:, 0, 0], T[:, 0, 1], T[:, 1, 1])
-        Y = np.stack([np.stack(o[2:4], -1), np.stack(o[4:6], -1)], -1)
-    elif m == 3:
-        o = eigh3(T[:, 0, 0], T[:, 0, 1], T[:, 0, 2], T[:, 1, 1], T[:, 1, 2], T[:, 2, 2])
-        Y = np.stack([np.stack(o[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
-    else:
-        Y = np.linalg.eigh(T)[1][:, :, ::-1]
-    Tn = Nb @ Y
-    Th = np.concatenate([Th, Tn], axis=-1)  # (K, n, n)
-    sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
-    Th = Th * sg[:, None, :]
-    V = J[i] @ Th  # twists Ĵθ; every value follows from them
     ww = (V[:, :3] * V[:, :3]).sum(axis=1)
     dual = 2.0 * (V[:, :3] * V[:, 3:]).sum(axis=1)  # λ0 = θᵀg0θ = 2 (Jωθ)·(Jvθ)
     lam[i] = ww
     lam0[i] = dual
     pitch[i, :3] = dual[:, :3] / (2.0 * ww[:, :3])
     pitch[i, 3:] = np.inf
-    # |Jv θ| of each translation against the policy's self-motion tolerance
-    vn = np.sqrt((V[:, 3:, 3:] * V[:, 3:, 3:]).sum(axis=1))
-    jv_norm = np.sqrt((Jv * Jv).sum(axis=(1, 2)))
-    selfm = vn <= self_motion_tolerance(jv_norm, sv[:, 0] / sv[:, 2], rtol, ref[i, 1])[:, None]
     theta[i] = Th
     twist[i] = V
     kinds[i, :3] = KIND_SCREW
-    kinds[i, 3:] = np.where(selfm, KIND_SELF_MOTION, KIND_TRANSLATION)
+    kinds[i, 3:] = KIND_TRANSLATION
     repeated[i, :3] = False
-    repeated[i, 3:] = m > 1
+    repeated[i, 3:] = n - 3 > 1

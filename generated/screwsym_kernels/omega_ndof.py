@@ -22,7 +22,7 @@ from ._runtime import use_numba, write_out
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_basis_ndof"]
 
 #: whether the compiled twins (``_compiled_ndof``) are generated
-_COMPILED = False
+_COMPILED = True
 
 
 def omega_basis_ndof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
