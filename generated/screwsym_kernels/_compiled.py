@@ -50,7 +50,10 @@ from ._runtime import (  # noqa: E402
 
 __all__ = [
     "jit",
+    "ijit",
     "pjit",
+    "PARALLEL_CHUNK",
+    "run_rows",
     "frexp_exponent",
     "pow2",
     "prange",
@@ -71,9 +74,14 @@ __all__ = [
 #: The JIT settings of every compiled function: cached on disk, IEEE arithmetic (no fastmath),
 #: NumPy's error model (x/0 is inf, as in the NumPy kernels, not ZeroDivisionError).
 jit = numba.njit(cache=True, error_model="numpy")
+#: The small helpers: the same, inlined into their callers (numba IR inlining: no call per use).
+ijit = numba.njit(cache=True, error_model="numpy", inline="always")
 #: The batch drivers: the same, with a ``prange`` loop over the rows on every core.
 pjit = numba.njit(cache=True, error_model="numpy", parallel=True)
 prange = numba.prange
+#: Rows per chunk of the parallel drivers, handed out to the threads as they come free (dynamic
+#: scheduling: a core slowed by other work takes fewer), instead of one equal share each.
+PARALLEL_CHUNK = 8192
 
 
 @intrinsic
@@ -100,7 +108,7 @@ def _float(typingctx, b):
     return types.float64(types.int64), codegen
 
 
-@jit
+@ijit
 def frexp_exponent(x):
     """``math.frexp(x)[1]`` for a finite x (0 for 0) from the exponent bits (libm's frexp is a call)."""
     b = (_bits(x) >> 52) & 0x7FF
@@ -109,7 +117,7 @@ def frexp_exponent(x):
     return b - 1022
 
 
-@jit
+@ijit
 def pow2(e):
     """``2.0**e`` exactly (``math.ldexp(1.0, e)``), by the exponent bits where 2**e is a normal float."""
     if -1022 <= e <= 1023:
@@ -122,6 +130,19 @@ ROW_OK, ROW_DEGENERATE, ROW_NONFINITE, ROW_RANGE, ROW_ZERO_COLUMN = 0, 1, 2, 3, 
 
 #: Batches smaller than this run on one thread (the threads' start-up costs more than it saves).
 PARALLEL_MIN = 4096
+
+
+def run_rows(parallel, serial, N, *args, rows_per_item=1):
+    """Run a compiled batch driver: ``parallel`` (a ``prange`` loop, in chunks of
+    :data:`PARALLEL_CHUNK` rows) for ``N >= PARALLEL_MIN`` rows, else ``serial``."""
+    if N < PARALLEL_MIN:
+        serial(*args)
+        return
+    old = numba.set_parallel_chunksize(max(1, PARALLEL_CHUNK // rows_per_item))
+    try:
+        parallel(*args)
+    finally:
+        numba.set_parallel_chunksize(old)
 
 
 def batch_array(name, x, n):

@@ -5,7 +5,9 @@
 
 The same printed steps of ``derivations/symmetric_eigen.py`` as ``_eigen.py`` (one CSE per
 step, shared), in scalar form: the same operations in the same order, so a compiled kernel
-and its NumPy twin agree to the last bits but for the libm of ``arccos``/``cos``.
+and its NumPy twin agree to the last bits but for the libm of ``arccos``/``cos``. (The
+division by the power of two ``k`` is a multiplication by ``1/k`` where both are normal:
+the same exact result. Choices are selects, not branches.)
 Imported only by the compiled kernels (never by ``import screwsym_kernels``).
 """
 
@@ -20,8 +22,13 @@ __all__ = ["eigh2", "eigh3"]
 def eigh2(a, b, d):
     """Eigen-decomposition of ``[[a, b], [b, d]]``: ``(l0, l1, q00, q10, q01, q11)``, ``l0 ≥ l1``."""
     k = max(max(abs(a), abs(b)), abs(d))
-    k = pow2(frexp_exponent(k))
-    a, b, d = a / k, b / k, d / k
+    ek = frexp_exponent(k)
+    k = pow2(ek)
+    if -1021 <= ek <= 1021:  # 1/k exact: multiply (the same result as the division)
+        ki = pow2(-ek)
+        a, b, d = a * ki, b * ki, d * ki
+    else:
+        a, b, d = a / k, b / k, d / k
     # -- step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a) (ops: 15)
     _qg0 = a - d
     _qden0 = np.sqrt((_qg0 * _qg0) + 4.0 * (b * b)) + np.abs(_qg0)
@@ -37,9 +44,16 @@ def eigh2(a, b, d):
 
     e1 = e1 * k
     e2 = e2 * k
-    if d >= a:  # then e2 = d + t b is the larger eigenvalue
-        return e2, e1, sn, cs, cs, -sn
-    return e1, e2, cs, -sn, sn, cs
+    up = d >= a  # then e2 = d + t b is the larger eigenvalue
+    nsn = -sn
+    return (
+        (e2 if up else e1),
+        (e1 if up else e2),
+        (sn if up else cs),
+        (cs if up else nsn),
+        (cs if up else sn),
+        (nsn if up else cs),
+    )
 
 
 @jit
@@ -50,8 +64,13 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         ``(l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22)`` with ``l0 ≥ l1 ≥ l2``.
     """
     k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
-    k = pow2(frexp_exponent(k))
-    a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
+    ek = frexp_exponent(k)
+    k = pow2(ek)
+    if -1021 <= ek <= 1021:  # 1/k exact: multiply (the same result as the division)
+        ki = pow2(-ek)
+        a00, a01, a02, a11, a12, a22 = a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki
+    else:
+        a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
     # -- step 1: shift by the mean eigenvalue m = tr A/3; p2 = tr(B^2)/2 as a sum of squares (ops: 30)
     _s0 = (1.0 / 3.0) * a00
     _s1 = (1.0 / 3.0) * a11
@@ -123,12 +142,13 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     nb = (_j3 * _j3) + _j7 + _j8
     nc = (_j5 * _j5) + _j6 + _j8
 
-    if nc > (nb if nb > na else na):
-        nv, v0, v1, v2 = nc, xc0, xc1, xc2
-    elif nb > na:
-        nv, v0, v1, v2 = nb, xb0, xb1, xb2
-    else:
-        nv, v0, v1, v2 = na, xa0, xa1, xa2
+    nb_gt = nb > na
+    nab = nb if nb_gt else na
+    nc_gt = nc > nab
+    nv = nc if nc_gt else nab
+    v0 = xc0 if nc_gt else (xb0 if nb_gt else xa0)
+    v1 = xc1 if nc_gt else (xb1 if nb_gt else xa1)
+    v2 = xc2 if nc_gt else (xb2 if nb_gt else xa2)
     inv = 1.0 / np.sqrt(nv)  # nv >= 3 in normalised units: the root is separated by >= sqrt(3)
     v0 = v0 * inv
     v1 = v1 * inv
@@ -165,6 +185,21 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     k0 = p01 * u0 + p11 * w0
     k1 = p01 * u1 + p11 * w1
     k2 = p01 * u2 + p11 * w2
-    if top:  # (mu, e_hi, e_lo)
-        return (m + s * mu) * k, (m + s * e_hi) * k, (m + s * e_lo) * k, v0, v1, v2, h0, h1, h2, k0, k1, k2
-    return (m + s * e_hi) * k, (m + s * e_lo) * k, (m + s * mu) * k, h0, h1, h2, k0, k1, k2, v0, v1, v2
+    # order: top -> (mu, e_hi, e_lo), else (e_hi, e_lo, mu)
+    x0 = mu if top else e_hi
+    x1 = e_hi if top else e_lo
+    x2 = e_lo if top else mu
+    return (
+        (m + s * x0) * k,
+        (m + s * x1) * k,
+        (m + s * x2) * k,
+        v0 if top else h0,
+        v1 if top else h1,
+        v2 if top else h2,
+        h0 if top else k0,
+        h1 if top else k1,
+        h2 if top else k2,
+        k0 if top else v0,
+        k1 if top else v1,
+        k2 if top else v2,
+    )

@@ -14,7 +14,6 @@ import numpy as np
 
 from . import h_basis as _numpy
 from ._compiled import (
-    PARALLEL_MIN,
     ROW_DEGENERATE,
     ROW_NONFINITE,
     ROW_OK,
@@ -29,14 +28,13 @@ from ._compiled import (
     pow2,
     prange,
     reference_array,
+    run_rows,
 )
 from ._compiled_eigen import eigh2, eigh3
 from ._policy import SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
-
-INF_MAX = float(np.finfo(np.float64).max)
 
 
 def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -52,7 +50,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, 2)
     status = np.empty(N, np.int8)
-    (_h_basis_2dof_parallel if N >= PARALLEL_MIN else _h_basis_2dof_serial)(J, rtol, ref, *bufs, status)
+    run_rows(_h_basis_2dof_parallel, _h_basis_2dof_serial, N, J, rtol, ref, *bufs, status)
     return finish_h(bufs, out, status, batch, 2, J, rtol, reference, ref, _numpy.h_basis_2dof, jacobian)
 
 
@@ -70,7 +68,6 @@ def _h_basis_2dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 
 @jit
 def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds):
-    big = 0.0
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x10 = J[k, 1, 0]
@@ -83,54 +80,37 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     x41 = J[k, 4, 1]
     x50 = J[k, 5, 0]
     x51 = J[k, 5, 1]
-    a = abs(x00)
-    if not a <= INF_MAX:  # inf or nan
+    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+    nf = (
+        x00 * 0.0
+        + x01 * 0.0
+        + x10 * 0.0
+        + x11 * 0.0
+        + x20 * 0.0
+        + x21 * 0.0
+        + x30 * 0.0
+        + x31 * 0.0
+        + x40 * 0.0
+        + x41 * 0.0
+        + x50 * 0.0
+        + x51 * 0.0
+    )
+    if nf != 0.0:
         return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x01)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x10)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x11)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x20)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x21)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x30)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x31)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x40)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x41)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x50)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x51)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
+    big = max(
+        abs(x00),
+        abs(x01),
+        abs(x10),
+        abs(x11),
+        abs(x20),
+        abs(x21),
+        abs(x30),
+        abs(x31),
+        abs(x40),
+        abs(x41),
+        abs(x50),
+        abs(x51),
+    )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -364,7 +344,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, 3)
     status = np.empty(N, np.int8)
-    (_h_basis_3dof_parallel if N >= PARALLEL_MIN else _h_basis_3dof_serial)(J, rtol, ref, *bufs, status)
+    run_rows(_h_basis_3dof_parallel, _h_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
     return finish_h(bufs, out, status, batch, 3, J, rtol, reference, ref, _numpy.h_basis_3dof, jacobian)
 
 
@@ -382,7 +362,6 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 
 @jit
 def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds):
-    big = 0.0
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -401,78 +380,49 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     x50 = J[k, 5, 0]
     x51 = J[k, 5, 1]
     x52 = J[k, 5, 2]
-    a = abs(x00)
-    if not a <= INF_MAX:  # inf or nan
+    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+    nf = (
+        x00 * 0.0
+        + x01 * 0.0
+        + x02 * 0.0
+        + x10 * 0.0
+        + x11 * 0.0
+        + x12 * 0.0
+        + x20 * 0.0
+        + x21 * 0.0
+        + x22 * 0.0
+        + x30 * 0.0
+        + x31 * 0.0
+        + x32 * 0.0
+        + x40 * 0.0
+        + x41 * 0.0
+        + x42 * 0.0
+        + x50 * 0.0
+        + x51 * 0.0
+        + x52 * 0.0
+    )
+    if nf != 0.0:
         return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x01)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x02)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x10)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x11)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x12)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x20)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x21)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x22)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x30)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x31)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x32)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x40)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x41)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x42)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x50)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x51)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x52)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
+    big = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x30),
+        abs(x31),
+        abs(x32),
+        abs(x40),
+        abs(x41),
+        abs(x42),
+        abs(x50),
+        abs(x51),
+        abs(x52),
+    )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
     e = frexp_exponent(big)

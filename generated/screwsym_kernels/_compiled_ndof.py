@@ -16,7 +16,6 @@ import numpy as np
 
 from . import omega_ndof as _numpy
 from ._compiled import (
-    PARALLEL_MIN,
     ROW_NONFINITE,
     ROW_RANGE,
     ROW_ZERO_COLUMN,
@@ -29,6 +28,7 @@ from ._compiled import (
     pow2,
     prange,
     reference_array,
+    run_rows,
 )
 from ._compiled_eigen import eigh3
 from ._ndof_numba import finisher, scratch
@@ -37,7 +37,6 @@ from ._runtime import resolve_rtol
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof"]
 
-INF_MAX = float(np.finfo(np.float64).max)
 #: Rows per task of the parallel driver (each task allocates its work arrays once).
 TASK = 1024
 
@@ -56,7 +55,7 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 4)
     status = np.empty(N, np.int8)
-    (_omega_basis_4dof_parallel if N >= PARALLEL_MIN else _omega_basis_4dof_serial)(J, rtol, ref, *bufs, status)
+    run_rows(_omega_basis_4dof_parallel, _omega_basis_4dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
     return finish_omega(bufs, out, status, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
 
 
@@ -85,7 +84,6 @@ def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
-    big = 0.0
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -110,102 +108,61 @@ def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     x51 = J[k, 5, 1]
     x52 = J[k, 5, 2]
     x53 = J[k, 5, 3]
-    a = abs(x00)
-    if not a <= INF_MAX:  # inf or nan
+    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+    nf = (
+        x00 * 0.0
+        + x01 * 0.0
+        + x02 * 0.0
+        + x03 * 0.0
+        + x10 * 0.0
+        + x11 * 0.0
+        + x12 * 0.0
+        + x13 * 0.0
+        + x20 * 0.0
+        + x21 * 0.0
+        + x22 * 0.0
+        + x23 * 0.0
+        + x30 * 0.0
+        + x31 * 0.0
+        + x32 * 0.0
+        + x33 * 0.0
+        + x40 * 0.0
+        + x41 * 0.0
+        + x42 * 0.0
+        + x43 * 0.0
+        + x50 * 0.0
+        + x51 * 0.0
+        + x52 * 0.0
+        + x53 * 0.0
+    )
+    if nf != 0.0:
         return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x01)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x02)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x03)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x10)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x11)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x12)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x13)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x20)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x21)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x22)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x23)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x30)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x31)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x32)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x33)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x40)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x41)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x42)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x43)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x50)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x51)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x52)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x53)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
+    big = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+        abs(x30),
+        abs(x31),
+        abs(x32),
+        abs(x33),
+        abs(x40),
+        abs(x41),
+        abs(x42),
+        abs(x43),
+        abs(x50),
+        abs(x51),
+        abs(x52),
+        abs(x53),
+    )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -314,7 +271,7 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 5)
     status = np.empty(N, np.int8)
-    (_omega_basis_5dof_parallel if N >= PARALLEL_MIN else _omega_basis_5dof_serial)(J, rtol, ref, *bufs, status)
+    run_rows(_omega_basis_5dof_parallel, _omega_basis_5dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
     return finish_omega(bufs, out, status, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
 
 
@@ -343,7 +300,6 @@ def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
-    big = 0.0
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -374,126 +330,73 @@ def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     x52 = J[k, 5, 2]
     x53 = J[k, 5, 3]
     x54 = J[k, 5, 4]
-    a = abs(x00)
-    if not a <= INF_MAX:  # inf or nan
+    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+    nf = (
+        x00 * 0.0
+        + x01 * 0.0
+        + x02 * 0.0
+        + x03 * 0.0
+        + x04 * 0.0
+        + x10 * 0.0
+        + x11 * 0.0
+        + x12 * 0.0
+        + x13 * 0.0
+        + x14 * 0.0
+        + x20 * 0.0
+        + x21 * 0.0
+        + x22 * 0.0
+        + x23 * 0.0
+        + x24 * 0.0
+        + x30 * 0.0
+        + x31 * 0.0
+        + x32 * 0.0
+        + x33 * 0.0
+        + x34 * 0.0
+        + x40 * 0.0
+        + x41 * 0.0
+        + x42 * 0.0
+        + x43 * 0.0
+        + x44 * 0.0
+        + x50 * 0.0
+        + x51 * 0.0
+        + x52 * 0.0
+        + x53 * 0.0
+        + x54 * 0.0
+    )
+    if nf != 0.0:
         return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x01)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x02)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x03)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x04)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x10)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x11)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x12)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x13)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x14)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x20)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x21)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x22)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x23)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x24)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x30)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x31)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x32)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x33)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x34)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x40)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x41)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x42)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x43)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x44)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x50)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x51)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x52)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x53)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x54)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
+    big = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x04),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x14),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+        abs(x24),
+        abs(x30),
+        abs(x31),
+        abs(x32),
+        abs(x33),
+        abs(x34),
+        abs(x40),
+        abs(x41),
+        abs(x42),
+        abs(x43),
+        abs(x44),
+        abs(x50),
+        abs(x51),
+        abs(x52),
+        abs(x53),
+        abs(x54),
+    )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -622,7 +525,7 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 6)
     status = np.empty(N, np.int8)
-    (_omega_basis_6dof_parallel if N >= PARALLEL_MIN else _omega_basis_6dof_serial)(J, rtol, ref, *bufs, status)
+    run_rows(_omega_basis_6dof_parallel, _omega_basis_6dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
     return finish_omega(bufs, out, status, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
 
 
@@ -651,7 +554,6 @@ def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
-    big = 0.0
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -688,150 +590,85 @@ def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     x53 = J[k, 5, 3]
     x54 = J[k, 5, 4]
     x55 = J[k, 5, 5]
-    a = abs(x00)
-    if not a <= INF_MAX:  # inf or nan
+    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+    nf = (
+        x00 * 0.0
+        + x01 * 0.0
+        + x02 * 0.0
+        + x03 * 0.0
+        + x04 * 0.0
+        + x05 * 0.0
+        + x10 * 0.0
+        + x11 * 0.0
+        + x12 * 0.0
+        + x13 * 0.0
+        + x14 * 0.0
+        + x15 * 0.0
+        + x20 * 0.0
+        + x21 * 0.0
+        + x22 * 0.0
+        + x23 * 0.0
+        + x24 * 0.0
+        + x25 * 0.0
+        + x30 * 0.0
+        + x31 * 0.0
+        + x32 * 0.0
+        + x33 * 0.0
+        + x34 * 0.0
+        + x35 * 0.0
+        + x40 * 0.0
+        + x41 * 0.0
+        + x42 * 0.0
+        + x43 * 0.0
+        + x44 * 0.0
+        + x45 * 0.0
+        + x50 * 0.0
+        + x51 * 0.0
+        + x52 * 0.0
+        + x53 * 0.0
+        + x54 * 0.0
+        + x55 * 0.0
+    )
+    if nf != 0.0:
         return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x01)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x02)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x03)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x04)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x05)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x10)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x11)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x12)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x13)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x14)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x15)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x20)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x21)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x22)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x23)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x24)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x25)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x30)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x31)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x32)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x33)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x34)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x35)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x40)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x41)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x42)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x43)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x44)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x45)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x50)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x51)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x52)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x53)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x54)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
-    a = abs(x55)
-    if not a <= INF_MAX:  # inf or nan
-        return ROW_NONFINITE
-    big = a if a > big else big
+    big = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x04),
+        abs(x05),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x14),
+        abs(x15),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+        abs(x24),
+        abs(x25),
+        abs(x30),
+        abs(x31),
+        abs(x32),
+        abs(x33),
+        abs(x34),
+        abs(x35),
+        abs(x40),
+        abs(x41),
+        abs(x42),
+        abs(x43),
+        abs(x44),
+        abs(x45),
+        abs(x50),
+        abs(x51),
+        abs(x52),
+        abs(x53),
+        abs(x54),
+        abs(x55),
+    )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
     e = frexp_exponent(big)
