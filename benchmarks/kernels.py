@@ -7,7 +7,7 @@ baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use eve
 Then the measured accuracy of each kernel and backend against mpmath (50 digits) over the
 seeded families, in multiples of ε. Not a test: nothing here fails.
 
-    python -m benchmarks.kernels [--n 1000000] [--repeat 3] [--scipy-rows 10000] [--no-accuracy]
+    python -m benchmarks.kernels [--n 1000000] [--repeat 3] [--scipy-rows 10000] [--threads T] [--no-accuracy]
 """
 
 from __future__ import annotations
@@ -128,50 +128,60 @@ def latency(f, repeat=2000, rounds=7):
 
 
 _COLD = """
-import time, numpy as np
+import sys, time, numpy as np
+n = int(sys.argv[1])
 t = time.perf_counter()
 import screwsym_kernels as K
-K.omega_basis_3dof(np.random.default_rng(0).standard_normal((8, 6, 3)), backend="numba")
+K.omega_basis_ndof(np.random.default_rng(0).standard_normal((8, 6, n)), backend="numba")
 print(time.perf_counter() - t)
 """
 
 
-def cold_first_call(cache_dir):
+def cold_first_call(cache_dir, n=3):
     """Seconds of a new process's first compiled call (import, numba import, JIT or cache load)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    res = subprocess.run([sys.executable, "-c", _COLD], env=env, capture_output=True, text=True, check=True)
+    res = subprocess.run([sys.executable, "-c", _COLD, str(n)], env=env, capture_output=True, text=True, check=True)
     return float(res.stdout.strip().splitlines()[-1])
 
 
-def speed(N, repeat, scipy_rows):
+def _load():
+    return "load average " + ", ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def speed(N, repeat, scipy_rows, threads=None):
+    import numba
+
+    if threads:
+        numba.set_num_threads(threads)
     rng = np.random.default_rng(0)
     J3 = rng.standard_normal((N, 6, 3))
     J6 = rng.standard_normal((N, 6, 6))
     floor = _floor_kernel()
-    numba_omega = lambda J: K.omega_basis_3dof(J, backend="numba")  # noqa: E731
-    numpy_omega = lambda J: K.omega_basis_3dof(J, backend="numpy")  # noqa: E731
-    numba_h = lambda J: K.h_basis_3dof(J, backend="numba")  # noqa: E731
-    numpy_h = lambda J: K.h_basis_3dof(J, backend="numpy")  # noqa: E731
+    o3 = K.omega_basis_3dof(J3, backend="numba")
     routes = [
-        ("omega numba", numba_omega, J3),
-        ("omega numpy", numpy_omega, J3),
+        ("omega numba", lambda J: K.omega_basis_3dof(J, backend="numba"), J3),
+        ("omega numba out=", lambda J: K.omega_basis_3dof(J, backend="numba", out=o3 if len(J) == N else None), J3),
+        ("omega numpy", lambda J: K.omega_basis_3dof(J, backend="numpy"), J3),
         ("LAPACK omega", lapack_omega, J3),
         ("floor", floor, J3),
-        ("h numba", numba_h, J3),
-        ("h numpy", numpy_h, J3),
+        ("h numba", lambda J: K.h_basis_3dof(J, backend="numba"), J3),
+        ("h numpy", lambda J: K.h_basis_3dof(J, backend="numpy"), J3),
         ("Cholesky+eigh", cholesky_h, J3),
-        ("omega6", lambda J: K.omega_basis_6dof(J), J6),
+        ("omega6 numba", lambda J: K.omega_basis_6dof(J, backend="numba"), J6),
         ("eigh g6", eigh_g6, J6),
     ]
-    print(f"speed at N = {N:,}: medians of {repeat} interleaved rounds, seconds (numba threads: ", end="")
-    import numba
-
-    print(f"{numba.get_num_threads()}, cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.2f})")
+    nt = numba.get_num_threads()
+    print(f"speed at N = {N:,}: medians of {repeat} interleaved rounds (numba threads: {nt}, ", end="")
+    print(f"cores: {os.cpu_count()}; {_load()} at the start)")
     t = interleaved(routes, repeat)
     for name, _, _ in routes:
-        print(f"  {name:<14} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f} ns/configuration")
+        print(f"  {name:<17} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f} ns/configuration")
     t_scipy = statistics.median([_timed(scipy_loop_h, J3[:scipy_rows]) for _ in range(3)]) * (N / scipy_rows)
-    print(f"  {'scipy loop':<14} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
+    print(f"  {'scipy loop':<17} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
+    o6 = K.omega_basis_6dof(J6[: N // 10], backend="numpy")  # the NumPy 6-DOF route, on a tenth
+    t6n = statistics.median([_timed(lambda J: K.omega_basis_6dof(J, backend="numpy"), J6[: N // 10]) for _ in range(2)])
+    print(f"  {'omega6 numpy':<17} {t6n * 10:9.4f} s  (measured on {N // 10:,} rows, scaled linearly)")
+    del o6
     # N = 1 latency after warm-up
     j1 = J3[0]
     g1 = j1[:3].T @ j1[:3]
@@ -185,22 +195,35 @@ def speed(N, repeat, scipy_rows):
         f"{lat_np * 1e6:.2f} µs, numpy.linalg.eigh(3x3) {lat_e * 1e6:.2f} µs"
     )
     with tempfile.TemporaryDirectory() as tmp:
-        cold = cold_first_call(tmp)
-        warm = cold_first_call(tmp)
-    print(f"  first call in a new process: {cold:.1f} s cold (JIT compile), {warm:.2f} s with the disk cache")
+        cold, warm = cold_first_call(tmp), cold_first_call(tmp)
+    with tempfile.TemporaryDirectory() as tmp:
+        cold6, warm6 = cold_first_call(tmp, 6), cold_first_call(tmp, 6)
+    ns = {k: v / N * 1e9 for k, v in t.items()}
+    # (quantity, baseline ns, kernel ns, target): ratio = baseline ÷ kernel must reach ``target``
+    # (``1/3``: the kernel within 3× of the baseline)
     rows = [
-        ("ω-basis 3-DOF vs LAPACK route", t["LAPACK omega"] / t["omega numba"], ">= 10"),
-        ("  (NumPy backend vs LAPACK route)", t["LAPACK omega"] / t["omega numpy"], ""),
-        ("h-basis 3-DOF vs Cholesky+eigh", t["Cholesky+eigh"] / t["h numba"], ">= 10"),
-        ("h-basis 3-DOF vs scipy eigh(a, b) loop", t_scipy / t["h numba"], ">= 100"),
-        ("6-DOF ω-basis vs eigh of 6x6 g", t["eigh g6"] / t["omega6"], ">= 5"),
-        ("ω-basis / streaming floor (time ratio)", t["omega numba"] / t["floor"], "<= 3"),
-        ("N = 1 latency / eigh(3x3)", lat_k / lat_e, "<= 3"),
-        ("N = 1 latency with out= / eigh(3x3)", lat_o / lat_e, "<= 3"),
+        ("ω-basis 3-DOF vs LAPACK route", ns["LAPACK omega"], ns["omega numba"], 10),
+        ("  (NumPy backend vs LAPACK route)", ns["LAPACK omega"], ns["omega numpy"], None),
+        ("h-basis 3-DOF vs Cholesky+eigh", ns["Cholesky+eigh"], ns["h numba"], 10),
+        ("h-basis 3-DOF vs scipy eigh(a, b) loop", t_scipy / N * 1e9, ns["h numba"], 100),
+        ("6-DOF ω-basis vs eigh of 6x6 g", ns["eigh g6"], ns["omega6 numba"], 5),
+        ("  (NumPy 6-DOF vs eigh of 6x6 g)", ns["eigh g6"], t6n * 10 / N * 1e9, None),
+        ("ω-basis 3-DOF vs the streaming floor", ns["floor"], ns["omega numba"], 1 / 3),
+        ("N = 1 ω-basis vs one eigh(3x3)", lat_e * 1e9, lat_k * 1e9, 1 / 3),
+        ("N = 1 ω-basis with out= vs one eigh(3x3)", lat_e * 1e9, lat_o * 1e9, 1 / 3),
     ]
-    print(f"\n{'ratio at N = ' + format(N, ','):<42} {'measured':>9}  target")
-    for name, r, target in rows:
-        print(f"  {name:<40} {r:9.2f}  {target}")
+    print(f"\nissue-14 ratios at N = {N:,}: baseline ÷ kernel (numba threads {nt}; {_load()} at the end)")
+    print(f"  {'':<42} {'baseline ns':>12} {'kernel ns':>10} {'ratio':>8}  {'target':<8} met")
+    for name, base, kern, target in rows:
+        r = base / kern
+        tgt = "" if target is None else (f">= {target:g}" if target >= 1 else f">= 1/{1 / target:g}")
+        met = "" if target is None else ("yes" if r >= target else "no")
+        print(f"  {name:<42} {base:12.1f} {kern:10.1f} {r:8.2f}  {tgt:<8} {met}")
+    print(f"  ω-basis with out= (no fresh output pages): {ns['omega numba out=']:.1f} ns/configuration")
+    print(
+        f"  first compiled call in a new process: ω 3-DOF {cold:.1f} s cold (JIT), {warm:.2f} s from the disk cache; "
+        f"ω 6-DOF {cold6:.1f} s cold, {warm6:.2f} s cached"
+    )
 
 
 def _timed(f, x):
@@ -282,8 +305,9 @@ def main(argv=None):
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--scipy-rows", type=int, default=10_000)
     ap.add_argument("--no-accuracy", action="store_true")
+    ap.add_argument("--threads", type=int, default=None, help="numba threads (default: every core)")
     args = ap.parse_args(argv)
-    speed(args.n, args.repeat, args.scipy_rows)
+    speed(args.n, args.repeat, args.scipy_rows, args.threads)
     memory(args.n)
     if not args.no_accuracy:
         for backend in ("numpy", "numba"):
