@@ -567,3 +567,25 @@ def test_out_buffers_and_backend_argument():
         K.omega_basis_3dof(J, backend="cuda")
     with pytest.raises(InputError, match="out"):
         K.h_basis_3dof(J, out=first)
+
+
+@pytest.mark.parametrize("n", [4, 6])
+def test_ndof_backends_raise_the_same_errors_and_fill_out(n):
+    """The compiled n-DOF kernel raises the NumPy kernel's own errors and writes into ``out=``."""
+    pytest.importorskip("numba")
+    kern = {4: K.omega_basis_4dof, 6: K.omega_basis_6dof}[n]
+    J = np.random.default_rng([8, n]).standard_normal((5, 6, n))
+    for k, (i, j, x) in enumerate([(1, 1, np.nan), (1, 1, 1e200), (slice(None), 2, 0.0)]):
+        X = J.copy()
+        X[3 - k, i, j] = x
+        msgs = []
+        for b in ("numpy", "numba"):
+            with pytest.raises(InputError) as exc:
+                kern(X, backend=b)
+            msgs.append(str(exc.value))
+        assert msgs[0] == msgs[1] and f"({3 - k},)" in msgs[0]
+    out = kern(J, backend="numba")
+    assert kern(2.0 * J, backend="numba", out=out) is out
+    ref = kern(J, backend="numpy")
+    assert np.array_equal(out.kinds, ref.kinds)
+    assert np.allclose(out.eigenvalues, 4 * ref.eigenvalues, rtol=1e-12, atol=1e-12 * ref.eigenvalues.max())
