@@ -132,15 +132,16 @@ PARALLEL_MIN = 4096
 
 def run_rows(parallel, serial, N, *args, rows_per_item=1):
     """Run a compiled batch driver: ``parallel`` (a ``prange`` loop, in chunks of
-    :data:`PARALLEL_CHUNK` rows) for ``N >= PARALLEL_MIN`` rows, else ``serial``."""
+    :data:`PARALLEL_CHUNK` rows) for ``N >= PARALLEL_MIN`` rows, else ``serial`` (which returns
+    the largest row status itself). Returns the largest row status (:data:`ROW_OK` for none)."""
     if N < PARALLEL_MIN:
-        serial(*args)
-        return
+        return serial(*args)
     old = numba.set_parallel_chunksize(max(1, PARALLEL_CHUNK // rows_per_item))
     try:
         parallel(*args)
     finally:
         numba.set_parallel_chunksize(old)
+    return int(args[-1].max())
 
 
 def batch_array(name, x, n):
@@ -153,10 +154,13 @@ def batch_array(name, x, n):
     return float_batch(name, x, (6, n))
 
 
+_NO_REFERENCE = np.zeros((1, 2))  # read only by the kernels
+
+
 def reference_array(reference, batch, N):
     """The unscaled reference magnitudes ``(N, 2)``, or ``(1, 2)`` zeros when ``reference`` is None."""
     if reference is None:
-        return np.zeros((1, 2))
+        return _NO_REFERENCE
     r = np.asarray(reference, dtype=np.float64)
     if r.shape[-1:] != (2,):
         raise ShapeError(f"reference: expected shape (..., 2) (of Jω and of Jv), got {r.shape}")
@@ -199,9 +203,9 @@ def h_buffers(out, batch, N, n):
     return _buffers(out, HBasis, specs, batch, N)
 
 
-def _check_status(status, numpy_kernel, jacobian, rtol, reference):
+def _check_status(status, worst, numpy_kernel, jacobian, rtol, reference):
     """Rows flagged as input errors: the NumPy kernel raises its own error on the input."""
-    if status.max() >= ROW_NONFINITE:
+    if worst >= ROW_NONFINITE:
         numpy_kernel(jacobian, rtol=rtol, reference=reference, backend="numpy")
         raise InputError("jacobian: invalid configuration (non-finite, out of range or an all-zero column)")
     return np.flatnonzero(status == ROW_DEGENERATE)
@@ -212,10 +216,10 @@ def _degenerate(J, i, n, reference, ref):
     return Js, e, refs
 
 
-def finish_omega(bufs, out, status, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
+def finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
     """Errors, the degenerate rows through ``_runtime.omega_rows`` (the NumPy kernels' route), the result."""
-    if status.size:
-        i = _check_status(status, numpy_kernel, jacobian, rtol, reference)
+    if worst != ROW_OK:
+        i = _check_status(status, worst, numpy_kernel, jacobian, rtol, reference)
         if i.size:
             lam, lam0, pitch, theta, twist, kinds, repeated = bufs
             Js, e, refs = _degenerate(J, i, n, reference, ref)
@@ -233,10 +237,10 @@ def finish_omega(bufs, out, status, batch, n, J, rtol, reference, ref, numpy_ker
     return OmegaBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
 
 
-def finish_h(bufs, out, status, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
+def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
     """Errors, the degenerate rows through ``_runtime.h_rows`` (the NumPy kernels' route), the result."""
-    if status.size:
-        i = _check_status(status, numpy_kernel, jacobian, rtol, reference)
+    if worst != ROW_OK:
+        i = _check_status(status, worst, numpy_kernel, jacobian, rtol, reference)
         if i.size:
             pitch, theta, twist, direction, point, finite, kinds = bufs
             Js, e, refs = _degenerate(J, i, n, reference, ref)

@@ -50,14 +50,18 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, 2)
     status = np.empty(N, np.int8)
-    run_rows(_h_basis_2dof_parallel, _h_basis_2dof_serial, N, J, rtol, ref, *bufs, status)
-    return finish_h(bufs, out, status, batch, 2, J, rtol, reference, ref, _numpy.h_basis_2dof, jacobian)
+    worst = run_rows(_h_basis_2dof_parallel, _h_basis_2dof_serial, N, J, rtol, ref, *bufs, status)
+    return finish_h(bufs, out, status, worst, batch, 2, J, rtol, reference, ref, _numpy.h_basis_2dof, jacobian)
 
 
 @jit
 def _h_basis_2dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
+        st = _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit
@@ -344,14 +348,18 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, 3)
     status = np.empty(N, np.int8)
-    run_rows(_h_basis_3dof_parallel, _h_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
-    return finish_h(bufs, out, status, batch, 3, J, rtol, reference, ref, _numpy.h_basis_3dof, jacobian)
+    worst = run_rows(_h_basis_3dof_parallel, _h_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
+    return finish_h(bufs, out, status, worst, batch, 3, J, rtol, reference, ref, _numpy.h_basis_3dof, jacobian)
 
 
 @jit
 def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
+        st = _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit

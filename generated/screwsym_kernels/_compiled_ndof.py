@@ -55,8 +55,10 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 4)
     status = np.empty(N, np.int8)
-    run_rows(_omega_basis_4dof_parallel, _omega_basis_4dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
-    return finish_omega(bufs, out, status, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
+    worst = run_rows(
+        _omega_basis_4dof_parallel, _omega_basis_4dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+    )
+    return finish_omega(bufs, out, status, worst, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
 
 
 _finish_4 = finisher(4)
@@ -65,10 +67,12 @@ _finish_4 = finisher(4)
 @jit
 def _omega_basis_4dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     S, E, A, Nb, B = scratch(4)
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _omega_basis_4dof_row(
-            J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
-        )
+        st = _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit
@@ -271,8 +275,10 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 5)
     status = np.empty(N, np.int8)
-    run_rows(_omega_basis_5dof_parallel, _omega_basis_5dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
-    return finish_omega(bufs, out, status, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
+    worst = run_rows(
+        _omega_basis_5dof_parallel, _omega_basis_5dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+    )
+    return finish_omega(bufs, out, status, worst, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
 
 
 _finish_5 = finisher(5)
@@ -281,10 +287,12 @@ _finish_5 = finisher(5)
 @jit
 def _omega_basis_5dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     S, E, A, Nb, B = scratch(5)
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _omega_basis_5dof_row(
-            J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
-        )
+        st = _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit
@@ -525,8 +533,10 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 6)
     status = np.empty(N, np.int8)
-    run_rows(_omega_basis_6dof_parallel, _omega_basis_6dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK)
-    return finish_omega(bufs, out, status, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
+    worst = run_rows(
+        _omega_basis_6dof_parallel, _omega_basis_6dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+    )
+    return finish_omega(bufs, out, status, worst, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
 
 
 _finish_6 = finisher(6)
@@ -535,10 +545,12 @@ _finish_6 = finisher(6)
 @jit
 def _omega_basis_6dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     S, E, A, Nb, B = scratch(6)
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _omega_basis_6dof_row(
-            J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
-        )
+        st = _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit

@@ -52,14 +52,18 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 2)
     status = np.empty(N, np.int8)
-    run_rows(_omega_basis_2dof_parallel, _omega_basis_2dof_serial, N, J, rtol, ref, *bufs, status)
-    return finish_omega(bufs, out, status, batch, 2, J, rtol, reference, ref, _numpy.omega_basis_2dof, jacobian)
+    worst = run_rows(_omega_basis_2dof_parallel, _omega_basis_2dof_serial, N, J, rtol, ref, *bufs, status)
+    return finish_omega(bufs, out, status, worst, batch, 2, J, rtol, reference, ref, _numpy.omega_basis_2dof, jacobian)
 
 
 @jit
 def _omega_basis_2dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
+        st = _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit
@@ -239,14 +243,18 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 3)
     status = np.empty(N, np.int8)
-    run_rows(_omega_basis_3dof_parallel, _omega_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
-    return finish_omega(bufs, out, status, batch, 3, J, rtol, reference, ref, _numpy.omega_basis_3dof, jacobian)
+    worst = run_rows(_omega_basis_3dof_parallel, _omega_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
+    return finish_omega(bufs, out, status, worst, batch, 3, J, rtol, reference, ref, _numpy.omega_basis_3dof, jacobian)
 
 
 @jit
 def _omega_basis_3dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    worst = 0
     for k in range(J.shape[0]):
-        status[k] = _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
+        st = _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
+        status[k] = st
+        worst = max(worst, st)
+    return worst
 
 
 @pjit
