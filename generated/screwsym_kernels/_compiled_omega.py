@@ -6,7 +6,8 @@
 The same printed blocks (``derivations/metric.py``, ``derivations/symmetric_eigen.py``,
 ``derivations/one_two_dof.py``, ``derivations/three_dof.py``) in scalar form, one
 configuration at a time in a ``prange`` loop over the batch (``_compiled``: cached on
-disk, no fastmath). Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
+disk, no fastmath; the row function is inlined into both drivers: about 10% less time per
+row for about 2 s more compilation, once per machine). Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
 ``_runtime.omega_rows``, as in the NumPy kernels: the decisions are the policy's.
 Called by ``omega_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
@@ -23,6 +24,7 @@ from ._compiled import (
     batch_array,
     finish_omega,
     frexp_exponent,
+    ijit,
     jit,
     omega_buffers,
     pjit,
@@ -72,7 +74,7 @@ def _omega_basis_2dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
         status[k] = _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
-@jit
+@ijit
 def _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
@@ -263,7 +265,7 @@ def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
         status[k] = _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
-@jit
+@ijit
 def _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
