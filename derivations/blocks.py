@@ -221,13 +221,16 @@ def rps3_blocks() -> dict[str, codegen.PrintedBlock]:
 
 
 @functools.cache
-def residual_matrix_block(n: int) -> codegen.PrintedBlock:
-    """M = Jω Jωᵀ (derivations.n_dof.residual_cubic_matrix) and max|g| = max_j |Jω,j|²."""
+def residual_matrix_block(n: int, gmax: bool = True) -> codegen.PrintedBlock:
+    """M = Jω Jωᵀ (derivations.n_dof.residual_cubic_matrix) and max|g| = max_j |Jω,j|²
+    (``gmax=False``: without it, for the compiled row, which scales by its own reference)."""
     rc = n_dof.residual_cubic_matrix(4)
     check(rc.same_charpoly, "rc.same_charpoly")
     Jw = codegen.matrix_symbols("w", 3, n)
     M = (Jw * Jw.T).applyfunc(sympy.expand)
     outs = [(f"m{i}{j}", M[i, j]) for i in range(3) for j in range(i, 3)]
+    if not gmax:
+        return print_block(Block("M = Jw Jw' (3 x 3)", tuple(outs), "m"))
     norms = [Jw[:, j].dot(Jw[:, j]) for j in range(n)]
     outs.append(("gmax", sympy.Max(*norms)))
     return print_block(Block("M = Jw Jw' (3 x 3) and max|g| = max_j |Jw_j|^2", tuple(outs), "m"))

@@ -109,7 +109,7 @@ def _ndof(n: int) -> Kernel:
     return Kernel(
         f"omega_basis_{n}dof",
         (n_dof.residual_cubic_matrix, symmetric_eigen.deviatoric_cubic),
-        lambda: dict(block=blocks.residual_matrix_block(n)),
+        lambda: dict(block=blocks.residual_matrix_block(n), scalar_block=blocks.residual_matrix_block(n, gmax=False)),
         n,
     )
 

@@ -540,6 +540,8 @@ def test_backends_agree(n):
     assert np.array_equal(np.isinf(a.pitches), np.isinf(b.pitches))
     # eigenvalues are well conditioned; eigenvectors, dual parts and twists within ε·‖g‖/gap
     lam = a.eigenvalues[:, : min(n, 3)]
+    if n > 3:  # the screws' eigenvectors are conditioned by their gap to the null space (λ = 0) too
+        lam = np.concatenate([lam, np.zeros((len(lam), 1))], axis=1)
     gap = np.abs(np.diff(lam, axis=1)).min(axis=1, initial=np.inf) / lam[:, 0] if n > 1 else 1.0
     cond = 1.0 + 1.0 / np.maximum(gap, 1e-300)
     s2 = scale**2

@@ -210,26 +210,13 @@ def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
         rw = ref[0, 0] * s
         rv = ref[0, 1] * s
 
-    # -- M = Jw Jw' (3 x 3) and max|g| = max_j |Jw_j|^2 (ops: 53)
-    _m0 = w00 * w00
-    _m1 = w01 * w01
-    _m2 = w02 * w02
-    _m3 = w03 * w03
-    _m4 = w10 * w10
-    _m5 = w11 * w11
-    _m6 = w12 * w12
-    _m7 = w13 * w13
-    _m8 = w20 * w20
-    _m9 = w21 * w21
-    _m10 = w22 * w22
-    _m11 = w23 * w23
-    m00 = _m0 + _m1 + _m2 + _m3
+    # -- M = Jw Jw' (3 x 3) (ops: 42)
+    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03)
     m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13
     m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23
-    m11 = _m4 + _m5 + _m6 + _m7
+    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13)
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23
-    m22 = _m10 + _m11 + _m8 + _m9
-    gmax = np.maximum(np.maximum(np.maximum(_m0 + _m4 + _m8, _m1 + _m5 + _m9), _m10 + _m2 + _m6), _m11 + _m3 + _m7)
+    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23)
 
     E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
         m00, m01, m02, m11, m12, m22
@@ -456,32 +443,13 @@ def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
         rw = ref[0, 0] * s
         rv = ref[0, 1] * s
 
-    # -- M = Jw Jw' (3 x 3) and max|g| = max_j |Jw_j|^2 (ops: 68)
-    _m0 = w00 * w00
-    _m1 = w01 * w01
-    _m2 = w02 * w02
-    _m3 = w03 * w03
-    _m4 = w04 * w04
-    _m5 = w10 * w10
-    _m6 = w11 * w11
-    _m7 = w12 * w12
-    _m8 = w13 * w13
-    _m9 = w14 * w14
-    _m10 = w20 * w20
-    _m11 = w21 * w21
-    _m12 = w22 * w22
-    _m13 = w23 * w23
-    _m14 = w24 * w24
-    m00 = _m0 + _m1 + _m2 + _m3 + _m4
+    # -- M = Jw Jw' (3 x 3) (ops: 54)
+    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04)
     m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14
     m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24
-    m11 = _m5 + _m6 + _m7 + _m8 + _m9
+    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14)
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24
-    m22 = _m10 + _m11 + _m12 + _m13 + _m14
-    gmax = np.maximum(
-        np.maximum(np.maximum(np.maximum(_m0 + _m10 + _m5, _m1 + _m11 + _m6), _m12 + _m2 + _m7), _m13 + _m3 + _m8),
-        _m14 + _m4 + _m9,
-    )
+    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24)
 
     E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
         m00, m01, m02, m11, m12, m22
@@ -740,40 +708,13 @@ def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
         rw = ref[0, 0] * s
         rv = ref[0, 1] * s
 
-    # -- M = Jw Jw' (3 x 3) and max|g| = max_j |Jw_j|^2 (ops: 83)
-    _m0 = w00 * w00
-    _m1 = w01 * w01
-    _m2 = w02 * w02
-    _m3 = w03 * w03
-    _m4 = w04 * w04
-    _m5 = w05 * w05
-    _m6 = w10 * w10
-    _m7 = w11 * w11
-    _m8 = w12 * w12
-    _m9 = w13 * w13
-    _m10 = w14 * w14
-    _m11 = w15 * w15
-    _m12 = w20 * w20
-    _m13 = w21 * w21
-    _m14 = w22 * w22
-    _m15 = w23 * w23
-    _m16 = w24 * w24
-    _m17 = w25 * w25
-    m00 = _m0 + _m1 + _m2 + _m3 + _m4 + _m5
+    # -- M = Jw Jw' (3 x 3) (ops: 66)
+    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04) + (w05 * w05)
     m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14 + w05 * w15
     m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24 + w05 * w25
-    m11 = _m10 + _m11 + _m6 + _m7 + _m8 + _m9
+    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14) + (w15 * w15)
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24 + w15 * w25
-    m22 = _m12 + _m13 + _m14 + _m15 + _m16 + _m17
-    gmax = np.maximum(
-        np.maximum(
-            np.maximum(
-                np.maximum(np.maximum(_m0 + _m12 + _m6, _m1 + _m13 + _m7), _m10 + _m16 + _m4), _m11 + _m17 + _m5
-            ),
-            _m14 + _m2 + _m8,
-        ),
-        _m15 + _m3 + _m9,
-    )
+    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24) + (w25 * w25)
 
     E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
         m00, m01, m02, m11, m12, m22
