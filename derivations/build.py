@@ -57,7 +57,34 @@ def python_files() -> dict[str, str]:
     # the compiled (numba) modules are imported on first use of backend="numba", not by __init__
     eager = [(m.name, list(m.exported)) for m in registry.MODULES if m.exported and not m.compiled]
     files[f"{PACKAGE}/__init__.py"] = render("package_init.py.jinja", modules=eager)
-    return {k: codegen.format_python(v, name=k) for k, v in files.items()}
+    return with_numba_cache_key({k: codegen.format_python(v, name=k) for k, v in files.items()})
+
+
+#: The trailing line of every compiled module (see :func:`with_numba_cache_key`).
+CACHE_KEY_LINE = "# numba cache key (a hash of all compiled modules of the package): "
+
+
+def compiled_modules(files: dict[str, str]) -> list[str]:
+    """The package's modules that numba compiles (``_compiled*.py``, ``*_numba.py``)."""
+    return sorted(k for k in files if Path(k).name.startswith("_compiled") or k.endswith("_numba.py"))
+
+
+def with_numba_cache_key(files: dict[str, str]) -> dict[str, str]:
+    """``files`` with one trailing line added to every compiled module: a hash of all of them.
+
+    numba's disk cache checks only the file of the function it compiles (its modification time
+    and size), not the modules that function calls: after an update that changed only a callee
+    (e.g. ``_ndof_numba.py``), a stale compiled caller would be loaded. With the hash in every
+    compiled module, a change in any of them changes all of them, so all are recompiled.
+    """
+    import hashlib
+
+    names = compiled_modules(files)
+    key = hashlib.sha256("\0".join(f"{k}\0{files[k]}" for k in names).encode("utf-8")).hexdigest()[:20]
+    out = dict(files)
+    for k in names:
+        out[k] = files[k] + CACHE_KEY_LINE + key + "\n"
+    return out
 
 
 REPORTS = ("3rps", "hybrid6", "ur5", "rrr", "2r")
