@@ -1093,6 +1093,11 @@ def _sym_legs(data, act_syms, pas_syms):
     return E, Jeta[:, :n], Jeta[:, n:], Jpw, Jpv, tuple(eta), tuple(angles)
 
 
+#: The most passive joints a closed loop may have for symbolic derivation (the m×m Jηφ's determinant
+#: and adjugate, with trigonometric entries, take well under a second at 6 and do not finish at 12).
+MAX_SYMBOLIC_PASSIVE = 6
+
+
 def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, parameters=None) -> SymbolicMechanism:
     """A mechanism file's data read symbolically (see :class:`SymbolicMechanism`).
 
@@ -1101,13 +1106,23 @@ def symbolic_from_data(data, name: str = "mechanism", source: str = "input", *, 
     exact (a decimal ``0.4`` becomes ``2/5``).
 
     Raises:
-        InputError: as :func:`mechanism_from_data`; a URDF or a JSON Jacobian (no symbolic form).
+        InputError: as :func:`mechanism_from_data`; a URDF or a JSON Jacobian (no symbolic form);
+            a closed loop with more than :data:`MAX_SYMBOLIC_PASSIVE` passive joints.
     """
     import sympy
 
     numeric = mechanism_from_data(data, name, source, parameters=parameters)
     if isinstance(numeric, FixedJacobian):
         raise InputError(f"{source}: a Jacobian file has fixed numbers; nothing to derive symbolically")
+    m = numeric.n_passive
+    if m > MAX_SYMBOLIC_PASSIVE:
+        raise InputError(
+            f"{source}: a closed loop with {m} passive joints: its symbolic eq. (16) needs the determinant and "
+            f"adjugate of a {m}×{m} Jηφ of trigonometric polynomials, which does not finish; symbolic derivation "
+            f"takes at most {MAX_SYMBOLIC_PASSIVE} passive joints. A model with fewer passive variables derives in "
+            "seconds (e.g. the built-in '3rps', the platform pose eliminated: screwsym.derive('3rps')); numeric "
+            "analysis, sweeps and reports work on this file as it is"
+        )
     values = parse_parameters(data, parameters)
     syms = {k: sympy.Symbol(k, real=True) for k in values}
     token = _PARAMS.set(syms)

@@ -438,6 +438,18 @@ def test_latex_export(files, derived, tmp_path, name):
     assert (tmp_path / f"{name}.pdf").stat().st_size > 0
 
 
+def test_big_spatial_loops_are_refused_at_once(tmp_path, capsys):
+    """examples/3rps.toml has 12 passive joints: its symbolic eq. (16) would not finish (the
+    12×12 adjugate), so derive and generate say so at once instead of running for ever."""
+    from pathlib import Path
+
+    f = Path(__file__).resolve().parents[1] / "examples" / "3rps.toml"
+    with pytest.raises(InputError, match="12 passive joints"):
+        derive(str(f))
+    assert cli.main(["generate", str(f), "-o", str(tmp_path / "k.py")]) == 2
+    assert "at most 6 passive joints" in capsys.readouterr().err and not (tmp_path / "k.py").exists()
+
+
 def test_cli_param_override(files, tmp_path, capsys):
     out = tmp_path / "k.py"
     assert cli.main(["generate", str(files / "r3.toml"), "-o", str(out), "--param", "L1=2.5"]) == 0
