@@ -540,6 +540,20 @@ def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = No
         if ax.get_legend_handles_labels()[0]:
             # below the axes, not over the sets it explains
             ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=7, frameon=False)
+        else:  # nothing singular in the grid: its extent, and say so rather than leave an empty frame
+            ax.set_xlim(float(result.values[0][0]), float(result.values[0][-1]))
+            ax.set_ylim(float(result.values[1][0]), float(result.values[1][-1]))
+            what = "assembled everywhere on the base's branch\n" if np.isfinite(result.gain_measure).any() else ""
+            ax.text(
+                0.5,
+                0.5,
+                f"{what}no singular set on this {X.shape[0]}×{X.shape[1]} grid",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+                fontsize=9,
+                color="0.3",
+            )
     ax.set_title(plain_text(title or f"{result.name}: singular sets"))
     if len(result.values) == 1:
         fig.tight_layout()
