@@ -7,8 +7,10 @@ without ``scheduler`` and ``out`` never imports them.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import re
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -257,6 +259,43 @@ def serial_block(task: SerialTask, block: tuple) -> dict:
 
 # --------------------------------------------------------------------------- running blocks
 
+_WARM: set = set()
+
+
+@contextlib.contextmanager
+def _compile_lock():
+    """An exclusive lock shared by every process and thread of this machine (``flock`` on a file
+    in the temporary folder; none where ``fcntl`` is missing)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover (Windows)
+        yield
+        return
+    with open(Path(tempfile.gettempdir()) / "screwsym-numba-cache.lock", "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def _first_locked(fn, task, item):
+    """``fn(task, item)``; a process's first block of ``fn`` under :func:`_compile_lock`.
+
+    The first block compiles, or loads from numba's disk caches, every kernel its path calls.
+    Workers that start together would otherwise write the same cache files at once, and a
+    process can then load another overload's machine code (seen as wrong kinds from a 6-DOF
+    kernel after a two-worker sweep). Later blocks take the same path with the same argument
+    types, so they only run cached code and need no lock.
+    """
+    key = getattr(fn, "__qualname__", repr(fn))
+    if key in _WARM:
+        return fn(task, item)
+    with _compile_lock():
+        out = fn(task, item)
+    _WARM.add(key)
+    return out
+
 
 def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
     """Run ``fn(task, item)`` for every item on ``scheduler`` (None, ``"threads"``,
@@ -273,7 +312,7 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
         import dask
         from dask.callbacks import Callback
 
-        parts = [dask.delayed(fn, pure=False)(task, it) for it in items]
+        parts = [dask.delayed(_first_locked, pure=False)(fn, task, it) for it in items]
 
         def posttask(key, result, dsk, state, worker_id):
             if isinstance(result, dict) and "points" in result:
@@ -288,7 +327,7 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
 
     # the task object is sent once, not once per block
     [shared] = scheduler.scatter([task], broadcast=True, hash=False)
-    futures = [scheduler.submit(fn, shared, it, pure=False) for it in items]
+    futures = [scheduler.submit(_first_locked, fn, shared, it, pure=False) for it in items]
     try:
         for fut in as_completed(futures):
             r = fut.result()
