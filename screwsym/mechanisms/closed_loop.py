@@ -97,6 +97,27 @@ class BatchSolution:
     blocks: tuple
 
 
+def nan_blocks(N: int, n: int, m: int) -> tuple:
+    """The blocks of a :class:`BatchSolution` before any point converged: ``(Jηθ, Jηφ, Jω, Jv)`` NaN."""
+    return (
+        np.full((N, m, n), np.nan),
+        np.full((N, m, m), np.nan),
+        np.full((N, 3, n + m), np.nan),
+        np.full((N, 3, n + m), np.nan),
+    )
+
+
+def stop_stalled(res, best, since, active, keep, stall: int, reason) -> None:
+    """Batched Newton: drop from ``keep`` (and mark reason 4) the active points whose residual
+    ``res`` has not reached a new minimum for ``stall`` steps; ``best``/``since`` are updated."""
+    better = res < best[active]
+    best[active] = np.where(better, res, best[active])
+    since[active] = np.where(better, 0, since[active] + 1)
+    st = keep & (since[active] >= stall)
+    reason[active[st]] = 4
+    keep &= ~st
+
+
 @dataclass(eq=False)
 class ClosedLoopMechanism:
     """A parallel or hybrid manipulator (paper appendix A).
@@ -341,7 +362,6 @@ class ClosedLoopMechanism:
             phi0 = [float(x) for x in self.default_passive_guess]
         phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
         n = self.n_actuated
-        nq = n + m
         from . import _newton_jit
 
         if backend == "numba" or (backend == "auto" and _newton_jit.available()):
@@ -353,12 +373,7 @@ class ClosedLoopMechanism:
             phi, converged, iterations, residual, reason = self._cache["newton_jit"](
                 np.ascontiguousarray(theta), np.ascontiguousarray(phi), float(tol), int(max_iter), int(stall or 0)
             )
-            blocks = (
-                np.full((N, m, n), np.nan),
-                np.full((N, m, m), np.nan),
-                np.full((N, 3, nq), np.nan),
-                np.full((N, 3, nq), np.nan),
-            )
+            blocks = nan_blocks(N, n, m)
             if converged.any():
                 _, Jeth, Jeph_, Jw, Jv = self.evaluate_batch(theta[converged], phi[converged])
                 for dst, src in zip(blocks, (Jeth, Jeph_, Jw, Jv), strict=True):
@@ -368,12 +383,7 @@ class ClosedLoopMechanism:
         iterations = np.zeros(N, dtype=int)
         residual = np.full(N, np.inf)
         reason = np.ones(N, dtype=np.int8)
-        blocks = (
-            np.full((N, m, n), np.nan),
-            np.full((N, m, m), np.nan),
-            np.full((N, 3, nq), np.nan),
-            np.full((N, 3, nq), np.nan),
-        )
+        blocks = nan_blocks(N, n, m)
         best = np.full(N, np.inf)
         since = np.zeros(N, dtype=int)
         active = np.arange(N)
@@ -403,12 +413,7 @@ class ClosedLoopMechanism:
                 reason[active[sing]] = 2
                 keep &= ~sing
             if stall is not None:
-                better = res < best[active]
-                best[active] = np.where(better, res, best[active])
-                since[active] = np.where(better, 0, since[active] + 1)
-                st = keep & (since[active] >= stall)
-                reason[active[st]] = 4
-                keep &= ~st
+                stop_stalled(res, best, since, active, keep, stall, reason)
             if not keep.any():
                 active = active[:0]
                 break

@@ -27,7 +27,7 @@ import numpy as np
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
 from .base import check_configuration, estimate_generic_ranks
-from .closed_loop import BatchSolution, PassiveSolution
+from .closed_loop import BatchSolution, PassiveSolution, nan_blocks, stop_stalled
 
 __all__ = ["LegJoint", "LegMechanism", "spherical"]
 
@@ -382,18 +382,12 @@ class LegMechanism:
 
     def _newton_batch(self, theta, phi, tol, max_iter, stall) -> BatchSolution:
         N, n, m = len(theta), self._n, self._m
-        nq = n + m
         phi = phi.copy()
         converged = np.zeros(N, dtype=bool)
         iterations = np.zeros(N, dtype=int)
         residual = np.full(N, np.inf)
         reason = np.ones(N, dtype=np.int8)
-        blocks = (
-            np.full((N, m, n), np.nan),
-            np.full((N, m, m), np.nan),
-            np.full((N, 3, nq), np.nan),
-            np.full((N, 3, nq), np.nan),
-        )
+        blocks = nan_blocks(N, n, m)
         best = np.full(N, np.inf)
         since = np.zeros(N, dtype=int)
         active = np.arange(N)
@@ -427,12 +421,7 @@ class LegMechanism:
             reason[active[keep & ~finite]] = 3
             keep &= finite
             if stall is not None:
-                better = res < best[active]
-                best[active] = np.where(better, res, best[active])
-                since[active] = np.where(better, 0, since[active] + 1)
-                st = keep & (since[active] >= stall)
-                reason[active[st]] = 4
-                keep &= ~st
+                stop_stalled(res, best, since, active, keep, stall, reason)
             if not keep.any():
                 break
             U, sv, Vt = np.linalg.svd(Jeta[keep][:, :, n:], full_matrices=False)
