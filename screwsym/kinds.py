@@ -188,53 +188,21 @@ def zeros_like(x):
     return convert_scalar(0, scalar_kind(x))
 
 
-def _sym_atan2(y, x):
-    return sympy.atan2(y, x)
-
-
-_FUNCS: dict[str, dict[str, Callable]] = {
-    "float": {
-        "sqrt": np.sqrt,
-        "cos": np.cos,
-        "sin": np.sin,
-        "tan": np.tan,
-        "exp": np.exp,
-        "log": np.log,
-        "atan2": np.arctan2,
-    },
-}
-
-
-def _mpmath_funcs() -> dict[str, Callable]:
-    return {
-        "sqrt": mpmath.sqrt,
-        "cos": mpmath.cos,
-        "sin": mpmath.sin,
-        "tan": mpmath.tan,
-        "exp": mpmath.exp,
-        "log": mpmath.log,
-        "atan2": mpmath.atan2,
-    }
-
-
-def _sympy_funcs() -> dict[str, Callable]:
-    return {
-        "sqrt": sympy.sqrt,
-        "cos": sympy.cos,
-        "sin": sympy.sin,
-        "tan": sympy.tan,
-        "exp": sympy.exp,
-        "log": sympy.log,
-        "atan2": _sym_atan2,
-    }
+#: The modules of each kind's elementary functions (SymPy and mpmath imported on first use),
+#: and the names that differ from the common ones (sqrt, cos, sin, tan, exp, log, atan2).
+_MODULES = {"float": np, "mpmath": mpmath, "sympy": sympy}
+_ALIASES = {"float": {"atan2": "arctan2"}}
+_NAMES = ("sqrt", "cos", "sin", "tan", "exp", "log", "atan2")
+_FUNCS: dict[tuple[str, str], Callable] = {}
 
 
 def call(kind: str, name: str, *args):
     """The elementary function ``name`` (sqrt, cos, sin, tan, exp, log, atan2) of ``kind``."""
-    if kind not in _FUNCS:
-        # SymPy and mpmath are imported on first exact or high-precision use
-        _FUNCS[kind] = {"sympy": _sympy_funcs, "mpmath": _mpmath_funcs}[kind]()
-    f = _FUNCS[kind][name]
+    f = _FUNCS.get((kind, name))
+    if f is None:
+        if name not in _NAMES:
+            raise KeyError(name)
+        f = _FUNCS[kind, name] = getattr(_MODULES[kind], _ALIASES.get(kind, {}).get(name, name))
     if kind != "float" and any(isinstance(a, np.ndarray) for a in args):
         return np.vectorize(f, otypes=[object])(*args)
     return f(*args)
