@@ -43,6 +43,13 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
         prefix="s",
     )
     cubic = Block("step 2: r = det(C)/2 of the normalised C = B/s", (("r", dc.half_det),), prefix="r")
+    it = symmetric_eigen.root_iteration()
+    root = Block(
+        "step 2: the start of mu* in [sqrt 3, 2], the root of mu^3 - 3 mu - 2 |r| (a polynomial in ra = |r|)",
+        (("mu", it.start),),
+        prefix="n",
+    )
+    newton = Block("step 2: a Newton step on mu^3 - 3 mu - 2 ra", (("mu", it.newton),), prefix="n")
     # step 3: adjugate columns of C - mu I written in x_ii = c_ii - mu (the cross products of rows)
     c00, c01, c02, c11, c12, c22 = dc.normalised
     mu = _S("mu")
@@ -102,6 +109,8 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
     blocks = dict(
         shift=shift,
         cubic=cubic,
+        root=root,
+        newton=newton,
         diagonal=diag,
         adjugate=adjb,
         completion=comp,
@@ -109,7 +118,7 @@ def eigen_blocks() -> dict[str, codegen.PrintedBlock]:
         jacobi2=jac,
         rotation2=rot,
     )
-    return {k: print_block(v) for k, v in blocks.items()}
+    return {k: print_block(v) for k, v in blocks.items()} | {"newton_steps": it.steps}
 
 
 @functools.cache

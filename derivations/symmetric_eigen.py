@@ -10,11 +10,18 @@ kernels instead derive and chain these steps, each stable:
    ``p2 = ½ tr B²`` (derived as minus the linear coefficient of det(μI − B)), scale
    ``s = √(p2/3)``, ``C = B/s``. Then det(μI − C) = μ³ − 3μ − 2r with ``r = det(C)/2``:
    the characteristic polynomial in normalised units.
-2. **The best separated root** by Viète's substitution μ = 2 cos φ (the identity
-   4cos³φ − 3cos φ = cos 3φ is checked symbolically here): ``μk = 2 cos(acos(r)/3 − 2πk/3)``.
-   For r ≥ 0 the largest root (k = 0) is at distance ≥ √3 from the other two, for r < 0
-   the smallest: the chosen root is always well separated in normalised units, and its
-   derivative with respect to r is bounded (≤ 1/3), so it is accurate to a few ulps.
+2. **The best separated root** (:func:`root_iteration`). Viète's substitution μ = 2 cos φ
+   (the identity 4cos³φ − 3cos φ = cos 3φ is checked symbolically here) gives the roots
+   ``μk = 2 cos(acos(r)/3 − 2πk/3)``. For r ≥ 0 the largest root (k = 0) is at distance ≥ √3
+   from the other two, for r < 0 the smallest: the chosen root is always well separated in
+   normalised units, and by the symmetry μ → −μ, r → −r it is ``sgn(r) μ*(|r|)`` with μ* the
+   root in [√3, 2] of μ³ − 3μ − 2|r|. The kernels compute μ* without ``acos``/``cos`` (which
+   have no vector form): a degree-4 polynomial in |r| (error ≤ 2e-5, bounded here on a dense
+   grid plus the Lipschitz bound between its points), then two Newton steps (quadratic
+   convergence, constant ≤ 0.87 on [√3 − 1e-3, 2]: the error after them is far below an ulp;
+   checked here against mpmath). Its derivative with respect to r is bounded (≤ 1/3), so it
+   is accurate to a few ulps, and all of it is arithmetic, so the compiled kernels run it in
+   SIMD lanes, several configurations at once.
 3. **Its eigenvector** as the adjugate column of ``C − μI`` of largest norm
    (:func:`adjugate_columns`; for a symmetric matrix the columns are the cross products of
    its rows). With a gap ≥ √3 this is accurate to O(ε).
@@ -114,6 +121,79 @@ def deviatoric_cubic() -> DeviatoricCubic:
     check(sympy.expand(p2_shifted.subs(back) - p2) == 0, "sympy.expand(p2_shifted.subs(back) - p2) == 0")
     scale = sympy.sqrt(sympy.Symbol("p2", positive=True) / 3)
     return DeviatoricCubic(a, mean, p2, p2_shifted, bs, scale, c, sympy.expand(r), roots, cubic)
+
+
+@dataclass(frozen=True)
+class RootIteration:
+    """Step 2 without trigonometry: ``μ* ∈ [√3, 2]`` solving ``μ³ − 3μ − 2ρ = 0`` for ρ = |r| ∈ [0, 1].
+
+    Attributes:
+        rho: the symbol ``ra`` (ρ = |r|).
+        start: the starting value, a polynomial in ρ (Horner form, exact rational coefficients).
+        newton: one Newton step ``μ − f(μ)/f'(μ)`` in the symbols ``mu`` and ``ra`` (derived from f).
+        steps: how many Newton steps the kernels take.
+        start_error: the verified bound on ``|start − μ*|`` over [0, 1].
+        final_ulps: the largest error of the float iteration over the checked points, in ulps of μ*.
+    """
+
+    rho: sympy.Symbol
+    start: sympy.Expr
+    newton: sympy.Expr
+    steps: int
+    start_error: float
+    final_ulps: float
+
+
+#: The starting polynomial's coefficients (the degree-4 Chebyshev interpolant of μ*(ρ) on [0, 1],
+#: rounded to 9 digits; only its verified error bound matters).
+_START = ("1.73206086", "0.332823440", "-0.0918438700", "0.0350243800", "-0.00807080000")
+_NEWTON_STEPS = 2
+
+
+@functools.cache
+def root_iteration() -> RootIteration:
+    """Derive the Newton step from the normalised cubic and verify start bound and convergence."""
+    import mpmath
+    import numpy as np
+
+    mu, ra = sympy.Symbol("mu", real=True), sympy.Symbol("ra", real=True)
+    f = mu**3 - 3 * mu - 2 * ra
+    # f in Horner form (no power: the same products in every backend), the step checked against f/f'
+    newton = mu - (mu * (mu**2 - 3) - 2 * ra) / (3 * mu**2 - 3)
+    check(sympy.simplify(newton - (mu - f / sympy.diff(f, mu))) == 0, "newton == mu - f/f'")
+    coeffs = [sympy.Rational(c) for c in _START]
+    start = sympy.horner(sum(c * ra**i for i, c in enumerate(coeffs)), ra)
+    # the start's error on a dense grid (the root from its trigonometric form, accurate to ~1e-16),
+    # and between grid points by the Lipschitz bound |d(start - μ*)/dρ| <= |start'| + |μ*'| <= 1
+    n = 1 << 20
+    x = np.linspace(0.0, 1.0, n + 1)
+    p = np.polynomial.Polynomial([float(c) for c in coeffs])
+    grid = float(np.abs(p(x) - 2.0 * np.cos(np.arccos(x) / 3.0)).max())
+    dp = float(np.abs(p.deriv()(x)).max())
+    check(dp + 1.0 / 3.0 <= 1.0, "dp + 1.0 / 3.0 <= 1.0")  # μ*' = 2/(3μ² − 3) <= 1/3 on [√3, 2]
+    bound = grid + 1e-16 + 0.5 / n
+    check(bound <= 2e-5, "bound <= 2e-5")
+    # Newton: e' = f''(ξ)/(2 f'(μ)) e² with f''/(2f') = μ/(μ² − 1) <= K on [√3 − 1e-3, 2] (f' > 0 there)
+    K = 1.7310508075688772 / (1.7310508075688772**2 - 1)
+    check(K <= 0.87, "K <= 0.87")
+    e = bound
+    for _ in range(_NEWTON_STEPS):
+        e = K * e * e
+    check(e <= 1e-20, "e <= 1e-20")  # far below an ulp of μ* (≈ 2.2e-16)
+    # the float iteration, as the kernels run it, against mpmath's root at 50 digits
+    step = sympy.lambdify((mu, ra), newton, "math")
+    start_f = sympy.lambdify(ra, start, "math")
+    worst = 0.0
+    mpmath.mp.dps = 50
+    pts = [i / 256 for i in range(257)] + [1e-300, 1e-17, 1 - 2**-52, 0.5 + 2**-53, 0.9999999]
+    for r in pts:
+        m = start_f(r)
+        for _ in range(_NEWTON_STEPS):
+            m = step(m, r)
+        exact = mpmath.findroot(lambda z, r=r: z**3 - 3 * z - 2 * mpmath.mpf(r), 2 * mpmath.cos(mpmath.acos(r) / 3))
+        worst = max(worst, float(abs(m - exact)) / float(np.spacing(float(exact))))
+    check(worst <= 2.0, "worst <= 2.0")
+    return RootIteration(ra, start, newton, _NEWTON_STEPS, bound, worst)
 
 
 @dataclass(frozen=True)

@@ -5,17 +5,27 @@
 
 The same printed steps of ``derivations/symmetric_eigen.py`` as ``_eigen.py`` (one CSE per
 step, shared), in scalar form: the same operations in the same order, so a compiled kernel
-and its NumPy twin agree to the last bits but for the libm of ``arccos``/``cos``. (The
-division by the power of two ``k`` is a multiplication by ``1/k`` where both are normal:
-the same exact result. Choices are selects, not branches.)
+and its NumPy twin agree to the last bit (no libm call: the root of step 2 is a polynomial
+and Newton steps). (The division by the power of two ``k`` is a multiplication by ``1/k``
+where both are normal: the same exact result. Choices are selects, not branches.)
+
+:func:`eigh3_lanes` runs the same steps over a block of configurations laid out in lanes
+(``buf[field * BLOCK + i]``, structure of arrays): branch-free, so LLVM vectorises the loop
+(4 configurations per AVX2 instruction) and the block's eigen-solves overlap instead of
+waiting on each other's divisions and square roots. Its results are bit-identical to
+:func:`eigh3`'s; a lane whose matrix has no normal power-of-two scale (zero, subnormal or
+huge entries) is flagged for :func:`eigh3`.
 Imported only by the compiled kernels (never by ``import screwsym_kernels``).
 """
 
 import numpy as np
 
-from ._compiled import frexp_exponent, jit, pow2
+from ._compiled import _bits, _float, frexp_exponent, ijit, jit, pow2
 
-__all__ = ["eigh2", "eigh3"]
+__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes"]
+
+#: Configurations per block of the lane layout (``buf[field * BLOCK + i]``).
+BLOCK = 64
 
 
 @jit
@@ -29,6 +39,21 @@ def eigh2(a, b, d):
         a, b, d = a * ki, b * ki, d * ki
     else:
         a, b, d = a / k, b / k, d / k
+    return _eigh2_scaled(a, b, d, k)
+
+
+@ijit
+def _eigh2_unit(a, b, d):
+    """:func:`eigh2` for a matrix whose largest entry is 0 or normal and within 2**±1021 (as the
+    deflated block of a normalised 3x3 always is): the same scaling by the exponent bits, no branch."""
+    k = max(max(abs(a), abs(b)), abs(d))
+    ek = ((_bits(k) >> 52) & 0x7FF) - 1022
+    ki = _float((1023 - ek) << 52)
+    return _eigh2_scaled(a * ki, b * ki, d * ki, _float((ek + 1023) << 52))
+
+
+@ijit
+def _eigh2_scaled(a, b, d, k):
     # -- step 5: Jacobi rotation, t = tan of the angle (the smaller root; 0/0 only at b = 0 = d - a) (ops: 15)
     _qg0 = a - d
     _qden0 = np.sqrt((_qg0 * _qg0) + 4.0 * (b * b)) + np.abs(_qg0)
@@ -71,6 +96,46 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         a00, a01, a02, a11, a12, a22 = a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki
     else:
         a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
+    return _eigh3_scaled(a00, a01, a02, a11, a12, a22, k)
+
+
+@ijit
+def eigh3_lanes(buf, n, src, dst, flag):
+    """:func:`eigh3` on lanes ``i < n`` of ``buf``: the matrix's upper entries in fields
+    ``src .. src+5``, the 12 results into fields ``dst .. dst+11``, and 1.0 into field ``flag``
+    where the lane needs :func:`eigh3` itself (its largest entry is 0 or not normal within
+    2**±1021; its results here are then meaningless), else 0.0."""
+    for i in range(n):
+        a00 = buf[src * BLOCK + i]
+        a01 = buf[(src + 1) * BLOCK + i]
+        a02 = buf[(src + 2) * BLOCK + i]
+        a11 = buf[(src + 3) * BLOCK + i]
+        a12 = buf[(src + 4) * BLOCK + i]
+        a22 = buf[(src + 5) * BLOCK + i]
+        k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
+        ek = ((_bits(k) >> 52) & 0x7FF) - 1022
+        ok = (ek >= -1021) & (ek <= 1021)
+        eb = ek if ok else 0
+        ki = _float((1023 - eb) << 52)
+        r = _eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, _float((eb + 1023) << 52))
+        buf[dst * BLOCK + i] = r[0]
+        buf[(dst + 1) * BLOCK + i] = r[1]
+        buf[(dst + 2) * BLOCK + i] = r[2]
+        buf[(dst + 3) * BLOCK + i] = r[3]
+        buf[(dst + 4) * BLOCK + i] = r[4]
+        buf[(dst + 5) * BLOCK + i] = r[5]
+        buf[(dst + 6) * BLOCK + i] = r[6]
+        buf[(dst + 7) * BLOCK + i] = r[7]
+        buf[(dst + 8) * BLOCK + i] = r[8]
+        buf[(dst + 9) * BLOCK + i] = r[9]
+        buf[(dst + 10) * BLOCK + i] = r[10]
+        buf[(dst + 11) * BLOCK + i] = r[11]
+        buf[flag * BLOCK + i] = 0.0 if ok else 1.0
+
+
+@ijit
+def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
+    """Steps 1-5 for the entries already divided by the power of two ``k`` (results times k)."""
     # -- step 1: shift by the mean eigenvalue m = tr A/3; p2 = tr(B^2)/2 as a sum of squares (ops: 30)
     _s0 = (1.0 / 3.0) * a00
     _s1 = (1.0 / 3.0) * a11
@@ -110,9 +175,23 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     )
 
     r = min(max(r, -1.0), 1.0)
-    phi = np.arccos(r) * (1.0 / 3.0)
-    top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest
-    mu = 2.0 * np.cos(phi if top else phi + 2.0 * np.pi / 3.0)
+    top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest (-mu* of |r|)
+    ra = abs(r)
+    # -- step 2: the start of mu* in [sqrt 3, 2], the root of mu^3 - 3 mu - 2 |r| (a polynomial in ra = |r|) (ops: 13)
+    mu = ra * (
+        ra * (ra * ((1751219.0 / 50000000.0) - (20177.0 / 2500000.0) * ra) + (-9184387.0 / 100000000.0))
+        + (4160293.0 / 12500000.0)
+    ) + (86603043.0 / 50000000.0)
+
+    # -- step 2: a Newton step on mu^3 - 3 mu - 2 ra (ops: 9)
+    _n0 = mu * mu
+    mu = mu - (mu * (_n0 - 3.0) - 2.0 * ra) / (3.0 * _n0 - 3.0)
+
+    # -- step 2: a Newton step on mu^3 - 3 mu - 2 ra (ops: 9)
+    _n0 = mu * mu
+    mu = mu - (mu * (_n0 - 3.0) - 2.0 * ra) / (3.0 * _n0 - 3.0)
+
+    mu = mu if top else -mu
     # -- step 3: the diagonal of C - mu I (ops: 4)
     _h0 = -mu
     x00 = _h0 + c00
@@ -177,7 +256,7 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         + w2 * (c02 * w0 + c12 * w1 + c22 * w2)
     )
 
-    e_hi, e_lo, p00, p10, p01, p11 = eigh2(d11, d12, d22)
+    e_hi, e_lo, p00, p10, p01, p11 = _eigh2_unit(d11, d12, d22)
     # the deflated pair's eigenvectors in 3-space: h for e_hi, k for e_lo
     h0 = p00 * u0 + p10 * w0
     h1 = p00 * u1 + p10 * w1
@@ -203,4 +282,4 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 521adf12365cfcd733a8

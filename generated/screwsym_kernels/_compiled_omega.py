@@ -7,7 +7,10 @@ The same printed blocks (``derivations/metric.py``, ``derivations/symmetric_eige
 ``derivations/one_two_dof.py``, ``derivations/three_dof.py``) in scalar form, one
 configuration at a time in a ``prange`` loop over the batch (``_compiled``: cached on
 disk, no fastmath; the row function is inlined into both drivers: about 10% less time per
-row for about 2 s more compilation, once per machine). Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
+row for about 2 s more compilation, once per machine). The 3-DOF kernel works in blocks of
+``BLOCK`` configurations: each row's checks and metric (scalar), then the block's 3x3
+eigen-solves in SIMD lanes (``_compiled_eigen.eigh3_lanes``, bit-identical to ``eigh3``), then
+each row's twists, values and decisions (scalar). Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
 ``_runtime.omega_rows``, as in the NumPy kernels: the decisions are the policy's.
 Called by ``omega_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
@@ -33,7 +36,7 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import eigh2, eigh3
+from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
 from ._policy import SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
@@ -245,28 +248,57 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, 3)
     status = np.empty(N, np.int8)
-    worst = run_rows(_omega_basis_3dof_parallel, _omega_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
+    worst = run_rows(
+        _omega_basis_3dof_parallel, _omega_basis_3dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK
+    )
     return finish_omega(bufs, out, status, worst, batch, 3, J, rtol, reference, ref, _numpy.omega_basis_3dof, jacobian)
 
 
 @jit
 def _omega_basis_3dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    N = J.shape[0]
+    buf = np.empty(_NF * BLOCK)
+    for k0 in range(0, N, BLOCK):
+        _omega_basis_3dof_block(
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
+        )
     worst = 0
-    for k in range(J.shape[0]):
-        st = _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
-        status[k] = st
-        worst = max(worst, st)
+    for k in range(N):
+        worst = max(worst, status[k])
     return worst
 
 
 @pjit
 def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
-    for k in prange(J.shape[0]):
-        status[k] = _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated)
+    N = J.shape[0]
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
+        buf = np.empty(_NF * BLOCK)
+        _omega_basis_3dof_block(
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
+        )
+
+
+#: The lane fields of a block: gr (6), gd (6), the scale exponent, the reference, eigh3's 12
+#: results and its flag.
+_GR, _GD, _E, _RW, _EIG, _FLAG, _NF = 0, 6, 12, 13, 14, 26, 27
 
 
 @ijit
-def _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
+def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
+    n = k1 - k0
+    for i in range(n):
+        status[k0 + i] = _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
+    eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _omega_basis_3dof_tail(
+                J, k0 + i, rtol, lam, lam0, pitch, theta, twist, kinds, repeated, buf, i
+            )
+
+
+@ijit
+def _omega_basis_3dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -375,7 +407,69 @@ def _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
-    l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
+    buf[0 * BLOCK + i] = gr00
+    buf[1 * BLOCK + i] = gr01
+    buf[2 * BLOCK + i] = gr02
+    buf[3 * BLOCK + i] = gr11
+    buf[4 * BLOCK + i] = gr12
+    buf[5 * BLOCK + i] = gr22
+    buf[6 * BLOCK + i] = gd00
+    buf[7 * BLOCK + i] = gd01
+    buf[8 * BLOCK + i] = gd02
+    buf[9 * BLOCK + i] = gd11
+    buf[10 * BLOCK + i] = gd12
+    buf[11 * BLOCK + i] = gd22
+    buf[_E * BLOCK + i] = e
+    buf[_RW * BLOCK + i] = rw
+    return ROW_OK
+
+
+@ijit
+def _omega_basis_3dof_tail(J, k, rtol, lam, lam0, pitch, theta, twist, kinds, repeated, buf, i):
+    e = np.int64(buf[_E * BLOCK + i])
+    rw = buf[_RW * BLOCK + i]
+    s = pow2(-e)
+    w00 = J[k, 0, 0] * s
+    v00 = J[k, 3, 0] * s
+    w01 = J[k, 0, 1] * s
+    v01 = J[k, 3, 1] * s
+    w02 = J[k, 0, 2] * s
+    v02 = J[k, 3, 2] * s
+    w10 = J[k, 1, 0] * s
+    v10 = J[k, 4, 0] * s
+    w11 = J[k, 1, 1] * s
+    v11 = J[k, 4, 1] * s
+    w12 = J[k, 1, 2] * s
+    v12 = J[k, 4, 2] * s
+    w20 = J[k, 2, 0] * s
+    v20 = J[k, 5, 0] * s
+    w21 = J[k, 2, 1] * s
+    v21 = J[k, 5, 1] * s
+    w22 = J[k, 2, 2] * s
+    v22 = J[k, 5, 2] * s
+    gd00 = buf[6 * BLOCK + i]
+    gd01 = buf[7 * BLOCK + i]
+    gd02 = buf[8 * BLOCK + i]
+    gd11 = buf[9 * BLOCK + i]
+    gd12 = buf[10 * BLOCK + i]
+    gd22 = buf[11 * BLOCK + i]
+    if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+        l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(
+            buf[i], buf[BLOCK + i], buf[2 * BLOCK + i], buf[3 * BLOCK + i], buf[4 * BLOCK + i], buf[5 * BLOCK + i]
+        )
+    else:
+        l0 = buf[(_EIG + 0) * BLOCK + i]
+        l1 = buf[(_EIG + 1) * BLOCK + i]
+        l2 = buf[(_EIG + 2) * BLOCK + i]
+        q00 = buf[(_EIG + 3) * BLOCK + i]
+        q10 = buf[(_EIG + 4) * BLOCK + i]
+        q20 = buf[(_EIG + 5) * BLOCK + i]
+        q01 = buf[(_EIG + 6) * BLOCK + i]
+        q11 = buf[(_EIG + 7) * BLOCK + i]
+        q21 = buf[(_EIG + 8) * BLOCK + i]
+        q02 = buf[(_EIG + 9) * BLOCK + i]
+        q12 = buf[(_EIG + 10) * BLOCK + i]
+        q22 = buf[(_EIG + 11) * BLOCK + i]
     # sign convention: the entry of largest magnitude of each θ is positive
     _p = q20
     _a = abs(_p)
@@ -522,4 +616,4 @@ def _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     twist[k, 2, 2] = om2_2 * s1
     twist[k, 5, 2] = vel2_2 * s1
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 521adf12365cfcd733a8

@@ -108,9 +108,23 @@ def eigh3(a00, a01, a02, a11, a12, a22):
     )
 
     r = np.clip(r, -1.0, 1.0)
-    phi = np.arccos(r) * (1.0 / 3.0)
-    top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest
-    mu = 2.0 * np.cos(np.where(top, phi, phi + 2.0 * np.pi / 3.0))
+    top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest (-mu* of |r|)
+    ra = np.abs(r)
+    # -- step 2: the start of mu* in [sqrt 3, 2], the root of mu^3 - 3 mu - 2 |r| (a polynomial in ra = |r|) (ops: 13)
+    mu = ra * (
+        ra * (ra * ((1751219.0 / 50000000.0) - (20177.0 / 2500000.0) * ra) + (-9184387.0 / 100000000.0))
+        + (4160293.0 / 12500000.0)
+    ) + (86603043.0 / 50000000.0)
+
+    # -- step 2: a Newton step on mu^3 - 3 mu - 2 ra (ops: 9)
+    _n0 = mu * mu
+    mu = mu - (mu * (_n0 - 3.0) - 2.0 * ra) / (3.0 * _n0 - 3.0)
+
+    # -- step 2: a Newton step on mu^3 - 3 mu - 2 ra (ops: 9)
+    _n0 = mu * mu
+    mu = mu - (mu * (_n0 - 3.0) - 2.0 * ra) / (3.0 * _n0 - 3.0)
+
+    mu = np.where(top, mu, -mu)
     # -- step 3: the diagonal of C - mu I (ops: 4)
     _h0 = -mu
     x00 = _h0 + c00
