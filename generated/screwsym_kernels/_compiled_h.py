@@ -5,7 +5,11 @@
 
 The same printed blocks (``derivations/h_basis.py``: the reduction ``T = T1 T2 T3``, with
 the stable eigen-solver of ``derivations/symmetric_eigen.py``) in scalar form, one
-configuration at a time in a ``prange`` loop (``_compiled``). Rows where Jω has not full
+configuration at a time in a ``prange`` loop (``_compiled``). The 3-DOF kernel works in
+blocks of ``BLOCK`` configurations: checks and metric per row, the block's first 3x3
+eigen-solves (g) in SIMD lanes (``_compiled_eigen.eigh3_lanes``, bit-identical to ``eigh3``),
+the policy and the reduction per row, the second eigen-solves (C) in lanes, then the screws
+per row. Rows where Jω has not full
 column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in the NumPy
 kernels. Called by ``h_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
@@ -23,6 +27,7 @@ from ._compiled import (
     finish_h,
     frexp_exponent,
     h_buffers,
+    ijit,
     jit,
     pjit,
     pow2,
@@ -30,7 +35,7 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import eigh2, eigh3
+from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
 from ._policy import SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
@@ -165,6 +170,7 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     V21 = v21
     w21 = W21 * dc1
     v21 = V21 * dc1
+
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 42)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -183,6 +189,7 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
         return ROW_DEGENERATE
     rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
+
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 39)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -348,28 +355,57 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, 3)
     status = np.empty(N, np.int8)
-    worst = run_rows(_h_basis_3dof_parallel, _h_basis_3dof_serial, N, J, rtol, ref, *bufs, status)
+    worst = run_rows(_h_basis_3dof_parallel, _h_basis_3dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
     return finish_h(bufs, out, status, worst, batch, 3, J, rtol, reference, ref, _numpy.h_basis_3dof, jacobian)
 
 
 @jit
 def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    N = J.shape[0]
+    buf = np.empty(_NF * BLOCK)
+    for k0 in range(0, N, BLOCK):
+        _h_basis_3dof_block(
+            J, k0, min(N, k0 + BLOCK), rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf
+        )
     worst = 0
-    for k in range(J.shape[0]):
-        st = _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
-        status[k] = st
-        worst = max(worst, st)
+    for k in range(N):
+        worst = max(worst, status[k])
     return worst
 
 
 @pjit
 def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
-    for k in prange(J.shape[0]):
-        status[k] = _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds)
+    N = J.shape[0]
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
+        buf = np.empty(_NF * BLOCK)
+        _h_basis_3dof_block(
+            J, k0, min(N, k0 + BLOCK), rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf
+        )
 
 
-@jit
-def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, kinds):
+#: The lane fields of a block: gr (6), gd (6), the scale exponent, the first eigen-solve (12) and
+#: its flag, C (6), the second eigen-solve (12) and its flag, rs (3).
+_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _NF = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48
+
+
+@ijit
+def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf):
+    n = k1 - k0
+    for i in range(n):
+        status[k0 + i] = _h_basis_3dof_head(J, k0 + i, buf, i)
+    eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _h_basis_3dof_mid(J, k0 + i, rtol, buf, i)
+    eigh3_lanes(buf, n, _CC, _EIGC, _FLAGC)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _h_basis_3dof_tail(J, k0 + i, pitch, theta, twist, direction, point, finite, kinds, buf, i)
+
+
+@ijit
+def _h_basis_3dof_head(J, k, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -503,6 +539,7 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     V22 = v22
     w22 = W22 * dc2
     v22 = V22 * dc2
+
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
     gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -517,7 +554,128 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
     gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
 
-    l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(gr00, gr01, gr02, gr11, gr12, gr22)
+    buf[(_GR + 0) * BLOCK + i] = gr00
+    buf[(_GR + 1) * BLOCK + i] = gr01
+    buf[(_GR + 2) * BLOCK + i] = gr02
+    buf[(_GR + 3) * BLOCK + i] = gr11
+    buf[(_GR + 4) * BLOCK + i] = gr12
+    buf[(_GR + 5) * BLOCK + i] = gr22
+    buf[(_GD + 0) * BLOCK + i] = gd00
+    buf[(_GD + 1) * BLOCK + i] = gd01
+    buf[(_GD + 2) * BLOCK + i] = gd02
+    buf[(_GD + 3) * BLOCK + i] = gd11
+    buf[(_GD + 4) * BLOCK + i] = gd12
+    buf[(_GD + 5) * BLOCK + i] = gd22
+    buf[_E * BLOCK + i] = e
+    return ROW_OK
+
+
+@ijit
+def _h_basis_3dof_mid(J, k, rtol, buf, i):
+    e = np.int64(buf[_E * BLOCK + i])
+    s = pow2(-e)
+    w00 = J[k, 0, 0] * s
+    v00 = J[k, 3, 0] * s
+    w01 = J[k, 0, 1] * s
+    v01 = J[k, 3, 1] * s
+    w02 = J[k, 0, 2] * s
+    v02 = J[k, 3, 2] * s
+    w10 = J[k, 1, 0] * s
+    v10 = J[k, 4, 0] * s
+    w11 = J[k, 1, 1] * s
+    v11 = J[k, 4, 1] * s
+    w12 = J[k, 1, 2] * s
+    v12 = J[k, 4, 2] * s
+    w20 = J[k, 2, 0] * s
+    v20 = J[k, 5, 0] * s
+    w21 = J[k, 2, 1] * s
+    v21 = J[k, 5, 1] * s
+    w22 = J[k, 2, 2] * s
+    v22 = J[k, 5, 2] * s
+    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
+    ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
+    dc0 = pow2(-ec0)
+    ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
+    dc1 = pow2(-ec1)
+    ec2 = frexp_exponent(max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22))))
+    dc2 = pow2(-ec2)
+    W00 = w00
+    V00 = v00
+    w00 = W00 * dc0
+    v00 = V00 * dc0
+    W01 = w01
+    V01 = v01
+    w01 = W01 * dc1
+    v01 = V01 * dc1
+    W02 = w02
+    V02 = v02
+    w02 = W02 * dc2
+    v02 = V02 * dc2
+    W10 = w10
+    V10 = v10
+    w10 = W10 * dc0
+    v10 = V10 * dc0
+    W11 = w11
+    V11 = v11
+    w11 = W11 * dc1
+    v11 = V11 * dc1
+    W12 = w12
+    V12 = v12
+    w12 = W12 * dc2
+    v12 = V12 * dc2
+    W20 = w20
+    V20 = v20
+    w20 = W20 * dc0
+    v20 = V20 * dc0
+    W21 = w21
+    V21 = v21
+    w21 = W21 * dc1
+    v21 = V21 * dc1
+    W22 = w22
+    V22 = v22
+    w22 = W22 * dc2
+    v22 = V22 * dc2
+
+    if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+        l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(
+            buf[(_GR + 0) * BLOCK + i],
+            buf[(_GR + 1) * BLOCK + i],
+            buf[(_GR + 2) * BLOCK + i],
+            buf[(_GR + 3) * BLOCK + i],
+            buf[(_GR + 4) * BLOCK + i],
+            buf[(_GR + 5) * BLOCK + i],
+        )
+        buf[(_EIG + 0) * BLOCK + i] = l0
+        buf[(_EIG + 1) * BLOCK + i] = l1
+        buf[(_EIG + 2) * BLOCK + i] = l2
+        buf[(_EIG + 3) * BLOCK + i] = q00
+        buf[(_EIG + 4) * BLOCK + i] = q10
+        buf[(_EIG + 5) * BLOCK + i] = q20
+        buf[(_EIG + 6) * BLOCK + i] = q01
+        buf[(_EIG + 7) * BLOCK + i] = q11
+        buf[(_EIG + 8) * BLOCK + i] = q21
+        buf[(_EIG + 9) * BLOCK + i] = q02
+        buf[(_EIG + 10) * BLOCK + i] = q12
+        buf[(_EIG + 11) * BLOCK + i] = q22
+    else:
+        l0 = buf[(_EIG + 0) * BLOCK + i]
+        l1 = buf[(_EIG + 1) * BLOCK + i]
+        l2 = buf[(_EIG + 2) * BLOCK + i]
+        q00 = buf[(_EIG + 3) * BLOCK + i]
+        q10 = buf[(_EIG + 4) * BLOCK + i]
+        q20 = buf[(_EIG + 5) * BLOCK + i]
+        q01 = buf[(_EIG + 6) * BLOCK + i]
+        q11 = buf[(_EIG + 7) * BLOCK + i]
+        q21 = buf[(_EIG + 8) * BLOCK + i]
+        q02 = buf[(_EIG + 9) * BLOCK + i]
+        q12 = buf[(_EIG + 10) * BLOCK + i]
+        q22 = buf[(_EIG + 11) * BLOCK + i]
+    gd00 = buf[(_GD + 0) * BLOCK + i]
+    gd01 = buf[(_GD + 1) * BLOCK + i]
+    gd02 = buf[(_GD + 2) * BLOCK + i]
+    gd11 = buf[(_GD + 3) * BLOCK + i]
+    gd12 = buf[(_GD + 4) * BLOCK + i]
+    gd22 = buf[(_GD + 5) * BLOCK + i]
     # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
     sv0 = np.sqrt(
         (w00 * q00 + w01 * q10 + w02 * q20) ** 2
@@ -541,6 +699,7 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs2 = 1.0 / sv2  # 1/√λ with λ = |Jωq|² (accurate when small)
+
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 148)
     _c0 = rs0 * rs0
     _c1 = gd01 * q00
@@ -632,7 +791,130 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
         + _c31 * gd02 * q22
     )
 
-    e0, e1, e2, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(cc00, cc01, cc02, cc11, cc12, cc22)
+    buf[(_RS + 0) * BLOCK + i] = rs0
+    buf[(_RS + 1) * BLOCK + i] = rs1
+    buf[(_RS + 2) * BLOCK + i] = rs2
+    buf[(_CC + 0) * BLOCK + i] = cc00
+    buf[(_CC + 1) * BLOCK + i] = cc01
+    buf[(_CC + 2) * BLOCK + i] = cc02
+    buf[(_CC + 3) * BLOCK + i] = cc11
+    buf[(_CC + 4) * BLOCK + i] = cc12
+    buf[(_CC + 5) * BLOCK + i] = cc22
+    return ROW_OK
+
+
+@ijit
+def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kinds, buf, i):
+    e = np.int64(buf[_E * BLOCK + i])
+    s = pow2(-e)
+    w00 = J[k, 0, 0] * s
+    v00 = J[k, 3, 0] * s
+    w01 = J[k, 0, 1] * s
+    v01 = J[k, 3, 1] * s
+    w02 = J[k, 0, 2] * s
+    v02 = J[k, 3, 2] * s
+    w10 = J[k, 1, 0] * s
+    v10 = J[k, 4, 0] * s
+    w11 = J[k, 1, 1] * s
+    v11 = J[k, 4, 1] * s
+    w12 = J[k, 1, 2] * s
+    v12 = J[k, 4, 2] * s
+    w20 = J[k, 2, 0] * s
+    v20 = J[k, 5, 0] * s
+    w21 = J[k, 2, 1] * s
+    v21 = J[k, 5, 1] * s
+    w22 = J[k, 2, 2] * s
+    v22 = J[k, 5, 2] * s
+    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
+    ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
+    dc0 = pow2(-ec0)
+    ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
+    dc1 = pow2(-ec1)
+    ec2 = frexp_exponent(max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22))))
+    dc2 = pow2(-ec2)
+    W00 = w00
+    V00 = v00
+    w00 = W00 * dc0
+    v00 = V00 * dc0
+    W01 = w01
+    V01 = v01
+    w01 = W01 * dc1
+    v01 = V01 * dc1
+    W02 = w02
+    V02 = v02
+    w02 = W02 * dc2
+    v02 = V02 * dc2
+    W10 = w10
+    V10 = v10
+    w10 = W10 * dc0
+    v10 = V10 * dc0
+    W11 = w11
+    V11 = v11
+    w11 = W11 * dc1
+    v11 = V11 * dc1
+    W12 = w12
+    V12 = v12
+    w12 = W12 * dc2
+    v12 = V12 * dc2
+    W20 = w20
+    V20 = v20
+    w20 = W20 * dc0
+    v20 = V20 * dc0
+    W21 = w21
+    V21 = v21
+    w21 = W21 * dc1
+    v21 = V21 * dc1
+    W22 = w22
+    V22 = v22
+    w22 = W22 * dc2
+    v22 = V22 * dc2
+
+    q00 = buf[((_EIG + 3) + 0) * BLOCK + i]
+    q10 = buf[((_EIG + 3) + 1) * BLOCK + i]
+    q20 = buf[((_EIG + 3) + 2) * BLOCK + i]
+    q01 = buf[((_EIG + 3) + 3) * BLOCK + i]
+    q11 = buf[((_EIG + 3) + 4) * BLOCK + i]
+    q21 = buf[((_EIG + 3) + 5) * BLOCK + i]
+    q02 = buf[((_EIG + 3) + 6) * BLOCK + i]
+    q12 = buf[((_EIG + 3) + 7) * BLOCK + i]
+    q22 = buf[((_EIG + 3) + 8) * BLOCK + i]
+    rs0 = buf[(_RS + 0) * BLOCK + i]
+    rs1 = buf[(_RS + 1) * BLOCK + i]
+    rs2 = buf[(_RS + 2) * BLOCK + i]
+    if buf[_FLAGC * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+        e0, e1, e2, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(
+            buf[(_CC + 0) * BLOCK + i],
+            buf[(_CC + 1) * BLOCK + i],
+            buf[(_CC + 2) * BLOCK + i],
+            buf[(_CC + 3) * BLOCK + i],
+            buf[(_CC + 4) * BLOCK + i],
+            buf[(_CC + 5) * BLOCK + i],
+        )
+        buf[(_EIGC + 0) * BLOCK + i] = e0
+        buf[(_EIGC + 1) * BLOCK + i] = e1
+        buf[(_EIGC + 2) * BLOCK + i] = e2
+        buf[(_EIGC + 3) * BLOCK + i] = y00
+        buf[(_EIGC + 4) * BLOCK + i] = y10
+        buf[(_EIGC + 5) * BLOCK + i] = y20
+        buf[(_EIGC + 6) * BLOCK + i] = y01
+        buf[(_EIGC + 7) * BLOCK + i] = y11
+        buf[(_EIGC + 8) * BLOCK + i] = y21
+        buf[(_EIGC + 9) * BLOCK + i] = y02
+        buf[(_EIGC + 10) * BLOCK + i] = y12
+        buf[(_EIGC + 11) * BLOCK + i] = y22
+    else:
+        e0 = buf[(_EIGC + 0) * BLOCK + i]
+        e1 = buf[(_EIGC + 1) * BLOCK + i]
+        e2 = buf[(_EIGC + 2) * BLOCK + i]
+        y00 = buf[(_EIGC + 3) * BLOCK + i]
+        y10 = buf[(_EIGC + 4) * BLOCK + i]
+        y20 = buf[(_EIGC + 5) * BLOCK + i]
+        y01 = buf[(_EIGC + 6) * BLOCK + i]
+        y11 = buf[(_EIGC + 7) * BLOCK + i]
+        y21 = buf[(_EIGC + 8) * BLOCK + i]
+        y02 = buf[(_EIGC + 9) * BLOCK + i]
+        y12 = buf[(_EIGC + 10) * BLOCK + i]
+        y22 = buf[(_EIGC + 11) * BLOCK + i]
     # -- theta = T1 T2 T3: the principal screws' joint rates (unnormalised) (ops: 54)
     _b0 = rs0 * y00
     _b1 = rs1 * y10
@@ -860,4 +1142,4 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 521adf12365cfcd733a8
+# numba cache key (a hash of all compiled modules of the package): 31ccdbf3fa13cc35b9bd

@@ -183,4 +183,4 @@ def finisher(n):
         return ROW_OK
 
     return finish_row
-# numba cache key (a hash of all compiled modules of the package): 521adf12365cfcd733a8
+# numba cache key (a hash of all compiled modules of the package): 31ccdbf3fa13cc35b9bd
