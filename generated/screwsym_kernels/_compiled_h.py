@@ -1142,4 +1142,4 @@ def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kind
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 31ccdbf3fa13cc35b9bd
+# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0

@@ -3,11 +3,13 @@
 # Do not edit by hand: run `make generate` (the sources are under derivations/).
 """The ω-basis of n-DOF dual Jacobians, n > 3: the route of ``omega_ndof.py`` compiled.
 
-Per configuration, in a ``prange`` loop over the batch (``_compiled``: cached on disk, no
-fastmath): the row checked and scaled, ``M = JωJωᵀ`` printed from ``derivations/n_dof.py``
-and solved by the compiled closed form of ``derivations/symmetric_eigen.py``, then
-``_ndof_numba.finisher(n)`` (θ, the null space, the translations, the twists) with the gates
-of ``_ndof``. Rows it flags :data:`ROW_DEGENERATE` go through ``_runtime.omega_rows``, as in
+In blocks of ``BLOCK`` configurations, a ``prange`` loop over the blocks (``_compiled``:
+cached on disk, no fastmath): each row checked and scaled and ``M = JωJωᵀ`` printed from
+``derivations/n_dof.py``; the block's eigen-solves of M by the compiled closed form of
+``derivations/symmetric_eigen.py`` in SIMD lanes (``eigh3_lanes``, bit-identical to
+``eigh3``); ``_ndof_numba.finisher(n)``'s front per row (θ, the null space; for n = 6 the
+3x3 BᵀB of the translations, whose eigen-solves run in lanes too), then its back per row
+(the translations, the twists), with the gates of ``_ndof``. Rows it flags :data:`ROW_DEGENERATE` go through ``_runtime.omega_rows``, as in
 the NumPy kernels. Called by ``omega_ndof.py`` with ``backend="numba"`` (the default when
 numba is importable).
 """
@@ -17,11 +19,13 @@ import numpy as np
 from . import omega_ndof as _numpy
 from ._compiled import (
     ROW_NONFINITE,
+    ROW_OK,
     ROW_RANGE,
     ROW_ZERO_COLUMN,
     batch_array,
     finish_omega,
     frexp_exponent,
+    ijit,
     jit,
     omega_buffers,
     pjit,
@@ -30,15 +34,16 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import eigh3
+from ._compiled_eigen import BLOCK, eigh3, eigh3_lanes
 from ._ndof_numba import finisher, scratch
 from ._policy import SCALE_MAX, SCALE_MIN
 from ._runtime import resolve_rtol
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof"]
 
-#: Rows per task of the parallel driver (each task allocates its work arrays once).
-TASK = 1024
+#: The lane fields of a block: M (6), the scale exponent, the references, M's eigen-solve (12) and
+#: its flag, σ1 and σ3, BᵀB (6; n = 6), its eigen-solve (12) and its flag.
+_M, _E, _RW, _RV, _EIG, _FLAG, _SV0, _SV2, _BB, _Y, _FLAGY, _NF = 0, 6, 7, 8, 9, 21, 22, 23, 24, 30, 42, 43
 
 
 def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -56,38 +61,147 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     bufs, out = omega_buffers(out, batch, N, 4)
     status = np.empty(N, np.int8)
     worst = run_rows(
-        _omega_basis_4dof_parallel, _omega_basis_4dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+        _omega_basis_4dof_parallel, _omega_basis_4dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK
     )
     return finish_omega(bufs, out, status, worst, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
 
 
-_finish_4 = finisher(4)
+_front_4, _back_4 = finisher(4)
 
 
 @jit
 def _omega_basis_4dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    N = J.shape[0]
     S, E, A, Nb, B = scratch(4)
+    buf = np.empty(_NF * BLOCK)
+    for k0 in range(0, N, BLOCK):
+        _omega_basis_4dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
     worst = 0
-    for k in range(J.shape[0]):
-        st = _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
-        status[k] = st
-        worst = max(worst, st)
+    for k in range(N):
+        worst = max(worst, status[k])
     return worst
 
 
 @pjit
 def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    for t in prange((N + TASK - 1) // TASK):
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
         S, E, A, Nb, B = scratch(4)
-        for k in range(t * TASK, min(N, (t + 1) * TASK)):
-            status[k] = _omega_basis_4dof_row(
-                J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
+        buf = np.empty(_NF * BLOCK)
+        _omega_basis_4dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
+
+
+@ijit
+def _omega_basis_4dof_block(
+    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
+):
+    n = k1 - k0
+    for i in range(n):
+        status[k0 + i] = _omega_basis_4dof_head(J, k0 + i, ref, buf, i, S[i])
+    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+                (
+                    E[3, 0],
+                    E[3, 1],
+                    E[3, 2],
+                    E[0, 0],
+                    E[1, 0],
+                    E[2, 0],
+                    E[0, 1],
+                    E[1, 1],
+                    E[2, 1],
+                    E[0, 2],
+                    E[1, 2],
+                    E[2, 2],
+                ) = eigh3(
+                    buf[i],
+                    buf[BLOCK + i],
+                    buf[2 * BLOCK + i],
+                    buf[3 * BLOCK + i],
+                    buf[4 * BLOCK + i],
+                    buf[5 * BLOCK + i],
+                )
+            else:
+                E[3, 0] = buf[_EIG * BLOCK + i]
+                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+                for c in range(3):
+                    for r in range(3):
+                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            st, sv0, sv2 = _front_4(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
+            status[k0 + i] = st
+            buf[_SV0 * BLOCK + i] = sv0
+            buf[_SV2 * BLOCK + i] = sv2
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _back_4(
+                S[i],
+                Nb[i],
+                buf,
+                i,
+                _Y,
+                _FLAGY,
+                buf[_SV0 * BLOCK + i],
+                buf[_SV2 * BLOCK + i],
+                rtol,
+                buf[_RV * BLOCK + i],
+                np.int64(buf[_E * BLOCK + i]),
+                k0 + i,
+                lam,
+                lam0,
+                pitch,
+                theta,
+                twist,
+                kinds,
+                repeated,
             )
 
 
-@jit
-def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
+@ijit
+def _omega_basis_4dof_head(J, k, ref, buf, i, S):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -218,9 +332,15 @@ def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23)
 
-    E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
-        m00, m01, m02, m11, m12, m22
-    )
+    buf[i] = m00
+    buf[BLOCK + i] = m01
+    buf[2 * BLOCK + i] = m02
+    buf[3 * BLOCK + i] = m11
+    buf[4 * BLOCK + i] = m12
+    buf[5 * BLOCK + i] = m22
+    buf[_E * BLOCK + i] = e
+    buf[_RW * BLOCK + i] = rw
+    buf[_RV * BLOCK + i] = rv
     S[0, 0] = w00
     S[3, 0] = v00
     S[0, 1] = w01
@@ -245,7 +365,7 @@ def _omega_basis_4dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     S[5, 2] = v22
     S[2, 3] = w23
     S[5, 3] = v23
-    return _finish_4(S, E, A, Nb, B, rtol, rw, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated)
+    return ROW_OK
 
 
 def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -263,38 +383,147 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
     bufs, out = omega_buffers(out, batch, N, 5)
     status = np.empty(N, np.int8)
     worst = run_rows(
-        _omega_basis_5dof_parallel, _omega_basis_5dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+        _omega_basis_5dof_parallel, _omega_basis_5dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK
     )
     return finish_omega(bufs, out, status, worst, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
 
 
-_finish_5 = finisher(5)
+_front_5, _back_5 = finisher(5)
 
 
 @jit
 def _omega_basis_5dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    N = J.shape[0]
     S, E, A, Nb, B = scratch(5)
+    buf = np.empty(_NF * BLOCK)
+    for k0 in range(0, N, BLOCK):
+        _omega_basis_5dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
     worst = 0
-    for k in range(J.shape[0]):
-        st = _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
-        status[k] = st
-        worst = max(worst, st)
+    for k in range(N):
+        worst = max(worst, status[k])
     return worst
 
 
 @pjit
 def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    for t in prange((N + TASK - 1) // TASK):
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
         S, E, A, Nb, B = scratch(5)
-        for k in range(t * TASK, min(N, (t + 1) * TASK)):
-            status[k] = _omega_basis_5dof_row(
-                J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
+        buf = np.empty(_NF * BLOCK)
+        _omega_basis_5dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
+
+
+@ijit
+def _omega_basis_5dof_block(
+    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
+):
+    n = k1 - k0
+    for i in range(n):
+        status[k0 + i] = _omega_basis_5dof_head(J, k0 + i, ref, buf, i, S[i])
+    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+                (
+                    E[3, 0],
+                    E[3, 1],
+                    E[3, 2],
+                    E[0, 0],
+                    E[1, 0],
+                    E[2, 0],
+                    E[0, 1],
+                    E[1, 1],
+                    E[2, 1],
+                    E[0, 2],
+                    E[1, 2],
+                    E[2, 2],
+                ) = eigh3(
+                    buf[i],
+                    buf[BLOCK + i],
+                    buf[2 * BLOCK + i],
+                    buf[3 * BLOCK + i],
+                    buf[4 * BLOCK + i],
+                    buf[5 * BLOCK + i],
+                )
+            else:
+                E[3, 0] = buf[_EIG * BLOCK + i]
+                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+                for c in range(3):
+                    for r in range(3):
+                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            st, sv0, sv2 = _front_5(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
+            status[k0 + i] = st
+            buf[_SV0 * BLOCK + i] = sv0
+            buf[_SV2 * BLOCK + i] = sv2
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _back_5(
+                S[i],
+                Nb[i],
+                buf,
+                i,
+                _Y,
+                _FLAGY,
+                buf[_SV0 * BLOCK + i],
+                buf[_SV2 * BLOCK + i],
+                rtol,
+                buf[_RV * BLOCK + i],
+                np.int64(buf[_E * BLOCK + i]),
+                k0 + i,
+                lam,
+                lam0,
+                pitch,
+                theta,
+                twist,
+                kinds,
+                repeated,
             )
 
 
-@jit
-def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
+@ijit
+def _omega_basis_5dof_head(J, k, ref, buf, i, S):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -451,9 +680,15 @@ def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24)
 
-    E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
-        m00, m01, m02, m11, m12, m22
-    )
+    buf[i] = m00
+    buf[BLOCK + i] = m01
+    buf[2 * BLOCK + i] = m02
+    buf[3 * BLOCK + i] = m11
+    buf[4 * BLOCK + i] = m12
+    buf[5 * BLOCK + i] = m22
+    buf[_E * BLOCK + i] = e
+    buf[_RW * BLOCK + i] = rw
+    buf[_RV * BLOCK + i] = rv
     S[0, 0] = w00
     S[3, 0] = v00
     S[0, 1] = w01
@@ -484,7 +719,7 @@ def _omega_basis_5dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     S[5, 3] = v23
     S[2, 4] = w24
     S[5, 4] = v24
-    return _finish_5(S, E, A, Nb, B, rtol, rw, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated)
+    return ROW_OK
 
 
 def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -502,38 +737,148 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
     bufs, out = omega_buffers(out, batch, N, 6)
     status = np.empty(N, np.int8)
     worst = run_rows(
-        _omega_basis_6dof_parallel, _omega_basis_6dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=TASK
+        _omega_basis_6dof_parallel, _omega_basis_6dof_serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK
     )
     return finish_omega(bufs, out, status, worst, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
 
 
-_finish_6 = finisher(6)
+_front_6, _back_6 = finisher(6)
 
 
 @jit
 def _omega_basis_6dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    N = J.shape[0]
     S, E, A, Nb, B = scratch(6)
+    buf = np.empty(_NF * BLOCK)
+    for k0 in range(0, N, BLOCK):
+        _omega_basis_6dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
     worst = 0
-    for k in range(J.shape[0]):
-        st = _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B)
-        status[k] = st
-        worst = max(worst, st)
+    for k in range(N):
+        worst = max(worst, status[k])
     return worst
 
 
 @pjit
 def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    for t in prange((N + TASK - 1) // TASK):
+    for b in prange((N + BLOCK - 1) // BLOCK):
+        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
         S, E, A, Nb, B = scratch(6)
-        for k in range(t * TASK, min(N, (t + 1) * TASK)):
-            status[k] = _omega_basis_6dof_row(
-                J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B
+        buf = np.empty(_NF * BLOCK)
+        _omega_basis_6dof_block(
+            J,
+            k0,
+            min(N, k0 + BLOCK),
+            rtol,
+            ref,
+            lam,
+            lam0,
+            pitch,
+            theta,
+            twist,
+            kinds,
+            repeated,
+            status,
+            buf,
+            S,
+            E,
+            A,
+            Nb,
+            B,
+        )
+
+
+@ijit
+def _omega_basis_6dof_block(
+    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
+):
+    n = k1 - k0
+    for i in range(n):
+        status[k0 + i] = _omega_basis_6dof_head(J, k0 + i, ref, buf, i, S[i])
+    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
+                (
+                    E[3, 0],
+                    E[3, 1],
+                    E[3, 2],
+                    E[0, 0],
+                    E[1, 0],
+                    E[2, 0],
+                    E[0, 1],
+                    E[1, 1],
+                    E[2, 1],
+                    E[0, 2],
+                    E[1, 2],
+                    E[2, 2],
+                ) = eigh3(
+                    buf[i],
+                    buf[BLOCK + i],
+                    buf[2 * BLOCK + i],
+                    buf[3 * BLOCK + i],
+                    buf[4 * BLOCK + i],
+                    buf[5 * BLOCK + i],
+                )
+            else:
+                E[3, 0] = buf[_EIG * BLOCK + i]
+                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+                for c in range(3):
+                    for r in range(3):
+                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            st, sv0, sv2 = _front_6(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
+            status[k0 + i] = st
+            buf[_SV0 * BLOCK + i] = sv0
+            buf[_SV2 * BLOCK + i] = sv2
+    eigh3_lanes(buf, n, _BB, _Y, _FLAGY)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK:
+            status[k0 + i] = _back_6(
+                S[i],
+                Nb[i],
+                buf,
+                i,
+                _Y,
+                _FLAGY,
+                buf[_SV0 * BLOCK + i],
+                buf[_SV2 * BLOCK + i],
+                rtol,
+                buf[_RV * BLOCK + i],
+                np.int64(buf[_E * BLOCK + i]),
+                k0 + i,
+                lam,
+                lam0,
+                pitch,
+                theta,
+                twist,
+                kinds,
+                repeated,
             )
 
 
-@jit
-def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, S, E, A, Nb, B):
+@ijit
+def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -716,9 +1061,15 @@ def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24 + w15 * w25
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24) + (w25 * w25)
 
-    E[3, 0], E[3, 1], E[3, 2], E[0, 0], E[1, 0], E[2, 0], E[0, 1], E[1, 1], E[2, 1], E[0, 2], E[1, 2], E[2, 2] = eigh3(
-        m00, m01, m02, m11, m12, m22
-    )
+    buf[i] = m00
+    buf[BLOCK + i] = m01
+    buf[2 * BLOCK + i] = m02
+    buf[3 * BLOCK + i] = m11
+    buf[4 * BLOCK + i] = m12
+    buf[5 * BLOCK + i] = m22
+    buf[_E * BLOCK + i] = e
+    buf[_RW * BLOCK + i] = rw
+    buf[_RV * BLOCK + i] = rv
     S[0, 0] = w00
     S[3, 0] = v00
     S[0, 1] = w01
@@ -755,5 +1106,5 @@ def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     S[5, 4] = v24
     S[2, 5] = w25
     S[5, 5] = v25
-    return _finish_6(S, E, A, Nb, B, rtol, rw, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated)
-# numba cache key (a hash of all compiled modules of the package): 31ccdbf3fa13cc35b9bd
+    return ROW_OK
+# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0

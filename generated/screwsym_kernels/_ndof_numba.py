@@ -20,8 +20,8 @@ NumPy kernel; the decisions of the rows that pass are the policy's by that margi
 
 import numpy as np
 
-from ._compiled import ROW_DEGENERATE, ROW_OK, jit, pow2
-from ._compiled_eigen import eigh2, eigh3
+from ._compiled import ROW_DEGENERATE, ROW_OK, ijit, jit, pow2
+from ._compiled_eigen import BLOCK, eigh2, eigh3
 from ._ndof import MARGIN
 from ._runtime import CLOSED_FORM_RATIO, KIND_SCREW, KIND_TRANSLATION
 
@@ -30,24 +30,34 @@ __all__ = ["finisher", "scratch"]
 
 @jit
 def scratch(n):
-    """Per-thread work arrays of :func:`finish_row`: S (6, n) the scaled row, E (4, 3) μ and u,
-    A (n, 3) the Householder vectors, Nb (n, n − 3) the null space, B (3, n − 3)."""
-    return np.empty((6, n)), np.empty((4, 3)), np.empty((n, 3)), np.empty((n, n - 3)), np.empty((3, n - 3))
+    """Per-block work arrays of :func:`front` and :func:`back`: S (BLOCK, 6, n) the scaled rows,
+    E (4, 3) μ and u, A (n, 3) the Householder vectors, Nb (BLOCK, n, n − 3) the null spaces,
+    B (3, n − 3)."""
+    return (
+        np.empty((BLOCK, 6, n)),
+        np.empty((4, 3)),
+        np.empty((n, 3)),
+        np.empty((BLOCK, n, n - 3)),
+        np.empty((3, n - 3)),
+    )
 
 
 def finisher(n):
-    """:func:`finish_row` for ``n`` joints (a compile-time constant: the loops over n unroll)."""
+    """:func:`front` and :func:`back` for ``n`` joints (a compile-time constant: the loops over n
+    unroll). Between them, for n = 6, the block's 3x3 eigen-solves of BᵀB run in SIMD lanes."""
     m = n - 3
 
-    @jit
-    def finish_row(S, E, A, Nb, B, rtol, rw, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated):
-        """The ω-basis of the scaled configuration ``S`` (6, n) from ``E`` (rows 0–2: the unit
-        eigenvectors u of M as columns, row 3: its eigenvalues μ, decreasing); writes row ``k`` of
-        the outputs (unscaled by ``2**e``) and returns :data:`ROW_OK`, or :data:`ROW_DEGENERATE`."""
+    @ijit
+    def front(S, E, A, Nb, B, rtol, rw, k, theta, buf, lane, bb):
+        """Gates 1–2, θ1..θ3 and the null space N of the scaled configuration ``S`` (6, n) from ``E``
+        (rows 0–2: the unit eigenvectors u of M as columns, row 3: its eigenvalues μ, decreasing),
+        into ``theta[k]`` and ``Nb``. The translations' basis: for n − 3 = 3 the entries of
+        BᵀB (B = Jv N) go to lanes ``bb .. bb+5`` of ``buf`` (lane ``lane``) for ``eigh3_lanes``; for
+        n − 3 < 3 the columns 3.. of θ are finished here. Returns ``(status, σ1, σ3)``."""
         mu0, mu1, mu2 = E[3, 0], E[3, 1], E[3, 2]
         # gate 1: distinct eigenvalues (with the margin), μ3 > 0
         if not ((mu0 - mu1) > MARGIN * (rtol * mu0) and (mu1 - mu2) > MARGIN * (rtol * mu0) and mu2 > 0):
-            return ROW_DEGENERATE
+            return ROW_DEGENERATE, 0.0, 0.0
         T = theta[k]
         # θ = Jωᵀu/√μ and σ = |Jωθ|
         sv0 = sv2 = 0.0
@@ -67,9 +77,9 @@ def finisher(n):
                 sv2 = np.sqrt(ss)
         # gate 2: rank 3 (with the margin), resolved by the closed form
         if not (sv2 > MARGIN * (rtol * (sv0 if (sv0 >= rw or sv0 != sv0) else rw))):
-            return ROW_DEGENERATE
+            return ROW_DEGENERATE, 0.0, 0.0
         if not (sv2 > CLOSED_FORM_RATIO * sv0):
-            return ROW_DEGENERATE
+            return ROW_DEGENERATE, 0.0, 0.0
         # the null space of Jω: Householder reflections H0 H1 H2 of θ1..θ3, N = H0 H1 H2 [0; I]
         for i in range(n):
             for c in range(3):
@@ -113,16 +123,16 @@ def finisher(n):
                     x += S[3 + i, j] * Nb[j, t]
                 B[i, t] = x
         if m == 1:
-            for i in range(n):
-                T[i, 3] = Nb[i, 0]
+            for r in range(n):
+                T[r, 3] = Nb[r, 0]
         elif m == 2:
             b00 = B[0, 0] * B[0, 0] + B[1, 0] * B[1, 0] + B[2, 0] * B[2, 0]
             b01 = B[0, 0] * B[0, 1] + B[1, 0] * B[1, 1] + B[2, 0] * B[2, 1]
             b11 = B[0, 1] * B[0, 1] + B[1, 1] * B[1, 1] + B[2, 1] * B[2, 1]
             _, _, y00, y10, y01, y11 = eigh2(b00, b01, b11)
-            for i in range(n):
-                T[i, 3] = Nb[i, 0] * y00 + Nb[i, 1] * y10
-                T[i, 4] = Nb[i, 0] * y01 + Nb[i, 1] * y11
+            for r in range(n):
+                T[r, 3] = Nb[r, 0] * y00 + Nb[r, 1] * y10
+                T[r, 4] = Nb[r, 0] * y01 + Nb[r, 1] * y11
         else:
             b00 = B[0, 0] * B[0, 0] + B[1, 0] * B[1, 0] + B[2, 0] * B[2, 0]
             b01 = B[0, 0] * B[0, 1] + B[1, 0] * B[1, 1] + B[2, 0] * B[2, 1]
@@ -130,11 +140,45 @@ def finisher(n):
             b11 = B[0, 1] * B[0, 1] + B[1, 1] * B[1, 1] + B[2, 1] * B[2, 1]
             b12 = B[0, 1] * B[0, 2] + B[1, 1] * B[1, 2] + B[2, 1] * B[2, 2]
             b22 = B[0, 2] * B[0, 2] + B[1, 2] * B[1, 2] + B[2, 2] * B[2, 2]
-            _, _, _, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(b00, b01, b02, b11, b12, b22)
-            for i in range(n):
-                T[i, 3] = Nb[i, 0] * y00 + Nb[i, 1] * y10 + Nb[i, 2] * y20
-                T[i, 4] = Nb[i, 0] * y01 + Nb[i, 1] * y11 + Nb[i, 2] * y21
-                T[i, 5] = Nb[i, 0] * y02 + Nb[i, 1] * y12 + Nb[i, 2] * y22
+            buf[bb * BLOCK + lane] = b00
+            buf[(bb + 1) * BLOCK + lane] = b01
+            buf[(bb + 2) * BLOCK + lane] = b02
+            buf[(bb + 3) * BLOCK + lane] = b11
+            buf[(bb + 4) * BLOCK + lane] = b12
+            buf[(bb + 5) * BLOCK + lane] = b22
+        return ROW_OK, sv0, sv2
+
+    @ijit
+    def back(S, Nb, buf, lane, y, yflag, sv0, sv2, rtol, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated):
+        """The rest of row ``k`` after :func:`front`: for n − 3 = 3 the translations from the
+        eigenvectors in lanes ``y .. y+11`` (:func:`eigh3` itself where lane ``yflag`` says so,
+        on the entries :func:`front` stored just before them), the sign convention, gate 3 and
+        the outputs (unscaled by ``2**e``). Returns :data:`ROW_OK` or :data:`ROW_DEGENERATE`."""
+        T = theta[k]
+        if m == 3:
+            if buf[yflag * BLOCK + lane] != 0.0:
+                _, _, _, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(
+                    buf[(y - 6) * BLOCK + lane],
+                    buf[(y - 5) * BLOCK + lane],
+                    buf[(y - 4) * BLOCK + lane],
+                    buf[(y - 3) * BLOCK + lane],
+                    buf[(y - 2) * BLOCK + lane],
+                    buf[(y - 1) * BLOCK + lane],
+                )
+            else:
+                y00 = buf[(y + 3) * BLOCK + lane]
+                y10 = buf[(y + 4) * BLOCK + lane]
+                y20 = buf[(y + 5) * BLOCK + lane]
+                y01 = buf[(y + 6) * BLOCK + lane]
+                y11 = buf[(y + 7) * BLOCK + lane]
+                y21 = buf[(y + 8) * BLOCK + lane]
+                y02 = buf[(y + 9) * BLOCK + lane]
+                y12 = buf[(y + 10) * BLOCK + lane]
+                y22 = buf[(y + 11) * BLOCK + lane]
+            for r in range(n):
+                T[r, 3] = Nb[r, 0] * y00 + Nb[r, 1] * y10 + Nb[r, 2] * y20
+                T[r, 4] = Nb[r, 0] * y01 + Nb[r, 1] * y11 + Nb[r, 2] * y21
+                T[r, 5] = Nb[r, 0] * y02 + Nb[r, 1] * y12 + Nb[r, 2] * y22
         # sign convention: the first entry of largest magnitude of each θ is positive
         for c in range(n):
             p = T[0, c]
@@ -182,5 +226,5 @@ def finisher(n):
             twist[k, 5, c] = p2 * s1
         return ROW_OK
 
-    return finish_row
-# numba cache key (a hash of all compiled modules of the package): 31ccdbf3fa13cc35b9bd
+    return front, back
+# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
