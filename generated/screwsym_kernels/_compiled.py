@@ -258,4 +258,4 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
-# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
+# numba cache key (a hash of all compiled modules of the package): 99097b1845eba79c444d

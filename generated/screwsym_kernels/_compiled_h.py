@@ -389,7 +389,7 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 _GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _NF = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48
 
 
-@ijit
+@jit
 def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf):
     n = k1 - k0
     for i in range(n):
@@ -1142,4 +1142,4 @@ def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kind
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
+# numba cache key (a hash of all compiled modules of the package): 99097b1845eba79c444d

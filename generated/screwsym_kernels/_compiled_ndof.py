@@ -132,7 +132,7 @@ def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
         )
 
 
-@ijit
+@jit
 def _omega_basis_4dof_block(
     J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
 ):
@@ -454,7 +454,7 @@ def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
         )
 
 
-@ijit
+@jit
 def _omega_basis_5dof_block(
     J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
 ):
@@ -808,7 +808,7 @@ def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
         )
 
 
-@ijit
+@jit
 def _omega_basis_6dof_block(
     J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
 ):
@@ -1107,4 +1107,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
+# numba cache key (a hash of all compiled modules of the package): 99097b1845eba79c444d

@@ -284,7 +284,7 @@ def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 _GR, _GD, _E, _RW, _EIG, _FLAG, _NF = 0, 6, 12, 13, 14, 26, 27
 
 
-@ijit
+@jit
 def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
     for i in range(n):
@@ -616,4 +616,4 @@ def _omega_basis_3dof_tail(J, k, rtol, lam, lam0, pitch, theta, twist, kinds, re
     twist[k, 2, 2] = om2_2 * s1
     twist[k, 5, 2] = vel2_2 * s1
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
+# numba cache key (a hash of all compiled modules of the package): 99097b1845eba79c444d

@@ -227,4 +227,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): c6da04bfa629fd48efe0
+# numba cache key (a hash of all compiled modules of the package): 99097b1845eba79c444d
