@@ -336,3 +336,37 @@ def test_float_work_and_in_process_sweeps_never_import_dask_distributed_or_zarr(
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.strip().splitlines()[-1] == "[]"
+
+
+def _client_peak(fn) -> int:
+    """The peak of this process's Python allocations (NumPy's included) while ``fn()`` runs."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_chunked_closed_loop_sweep_keeps_no_full_grid_arrays_on_the_client(client, tmp_path):
+    """The 3-RPS over 100×100 in 4 chunks on the two workers, into a Zarr store: the client's
+    peak allocation grows from a 10×10 sweep by less than one full-grid Ĵ (Jω and Jv, 144 bytes
+    a point: 1.44 MB) would take; the chunk-boundary lines are all it holds of the grid (396
+    points). (Before, it held Ĵ, the measures and every φ of the grid: 68 MB more.)"""
+    lo = {0: np.linspace(0.6, 1.3, 10), 1: np.linspace(0.6, 1.3, 10)}
+    hi = {0: np.linspace(0.6, 1.3, 100), 1: np.linspace(0.6, 1.3, 100)}
+    sweep("3rps", lo, progress=False, scheduler=client, chunks=5, out=tmp_path / "warm.zarr")
+    small = _client_peak(lambda: sweep("3rps", lo, progress=False, scheduler=client, chunks=5, out=tmp_path / "a.zarr"))
+    res = []
+    big = _client_peak(
+        lambda: res.append(sweep("3rps", hi, progress=False, scheduler=client, chunks=50, out=tmp_path / "b.zarr"))
+    )
+    full_jhat = 100 * 100 * 2 * 3 * 3 * 8
+    assert big - small < full_jhat, (small, big)
+    # the map is all there: a fifth of its points from each end of the continuation checked
+    ref = sweep("3rps", {0: hi[0][::20], 1: hi[1][::20]}, progress=False)
+    r = res[0]
+    for f in ("assembled", "rotational", "translational", "self_motion"):
+        assert np.array_equal(np.asarray(getattr(r, f))[::20, ::20], getattr(ref, f)), f
