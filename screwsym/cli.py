@@ -404,7 +404,8 @@ def _singularities(args) -> int:
         data_out = _output_path("--out", args.out) if args.out else None
         if data_out is not None and data_out.suffix.lower() not in (".npz", ".csv", ".zarr"):
             raise InputError(f"--out: expected a .npz or .csv file or a .zarr directory, got {data_out.name!r}")
-        store = data_out if data_out is not None and data_out.suffix.lower() == ".zarr" else None
+        # .zarr and .npz are written by the sweep, chunk by chunk (.csv from the result)
+        store = data_out if data_out is not None and data_out.suffix.lower() in (".zarr", ".npz") else None
         variables = {}
         for idx, lo, hi, n in args.sweep:
             try:

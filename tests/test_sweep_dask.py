@@ -370,3 +370,85 @@ def test_chunked_closed_loop_sweep_keeps_no_full_grid_arrays_on_the_client(clien
     r = res[0]
     for f in ("assembled", "rotational", "translational", "self_motion"):
         assert np.array_equal(np.asarray(getattr(r, f))[::20, ::20], getattr(ref, f)), f
+
+
+def test_exact_median_by_radix_selection_equals_numpy_median(monkeypatch):
+    """The sheet-jump rule's median over a stored map, read in passes (forced through the
+    16-bit radix passes by a small candidate limit): np.median of all the values at once."""
+    import importlib
+
+    S = importlib.import_module("screwsym.singularities.sweep")
+    rng = np.random.default_rng(3)
+    parts = [rng.exponential(0.05, k) for k in (1000, 1, 2500, 0, 777)]
+    parts.append(np.full(300, parts[0][5]))  # ties across the candidates
+    parts.append(np.zeros(40))
+    monkeypatch.setattr(S, "_SELECT_LIMIT", 16)
+    for sel in (parts, parts[:3], parts[1:2], [np.array([0.5, 0.25])]):
+        assert S._exact_median(lambda sel=sel: iter(sel)) == np.median(np.concatenate(sel))
+    assert S._exact_median(lambda: iter([np.zeros(0)])) is None
+
+
+def test_npz_loads_with_numpy_and_equals_the_in_process_sweep(tmp_path, ur5_inprocess):
+    """Serial and closed-loop sweeps into .npz (a temporary store, streamed): numpy.load reads
+    every array, equal to the in-process sweep (serial: bit for bit; closed loop: the same chunked
+    sweep without out); the result and SweepResult.load memory-map the large arrays."""
+    path = tmp_path / "ur5.npz"
+    res = sweep("ur5", UR5_GRID, base=UR5_BASE, progress=False, scheduler="threads", chunks=(2, 3, 2, 3), out=path)
+    _assert_identical(res, ur5_inprocess)
+    with np.load(path, allow_pickle=False) as f:
+        for name in FIELDS:
+            assert np.array_equal(f[name], getattr(ur5_inprocess, name), equal_nan=f[name].dtype.kind == "f"), name
+        assert f["labels"].tolist() == ["1", "2", "4", "3"] and f["grid2"].tolist() == UR5_GRID[4].tolist()
+        assert f["boundary"].shape == (0, 5) and f["expected"].tolist() == [3, 3]
+    assert not list(tmp_path.glob(".screwsym-sweep-*"))  # the temporary store is gone
+    grid = {0: np.linspace(0.3, 1.8, 16), 1: np.linspace(0.3, 1.8, 16)}
+    a = sweep("3rps", grid, progress=False, scheduler="threads", chunks=(5, 6))
+    b = sweep("3rps", grid, progress=False, scheduler="threads", chunks=(5, 6), out=tmp_path / "3rps.npz")
+    with np.load(tmp_path / "3rps.npz", allow_pickle=False) as f:
+        for name in FIELDS + ("gain_measure",):
+            assert np.array_equal(f[name], getattr(a, name), equal_nan=f[name].dtype.kind == "f"), name
+        assert np.array_equal(f["boundary"], a.boundary) and len(a.boundary)
+    _assert_identical(b, a)
+    assert not list(tmp_path.glob(".screwsym-sweep-*"))
+
+
+def test_npz_from_a_store_streams_in_slabs(tmp_path):
+    """A 1000×2000 store (2,000,000 points: 16 MB a float field, 46 MB for the map) written to
+    .npz: the peak allocation stays under 4 slabs (8 MB; reading a slab from Zarr takes about 3),
+    where gathering the map first, as before, took the whole map and its .npz bytes (199 MB).
+    numpy.load reads back every value, ``loss`` the counts' rule."""
+    import screwsym.singularities.chunked as C
+
+    shape, chunks = (1000, 2000), (100, 2000)
+    store = tmp_path / "big.zarr"
+    attrs = {"name": "synthetic", "variables": [0, 1], "labels": ["a", "b"], "base": [0.0, 0.0], "expected": [2, 1]}
+    C.create_store(store, shape, chunks, {**attrs, "chunks": list(chunks)}, (np.arange(1000.0), np.arange(2000.0)))
+
+    def block_data(blk):
+        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(2000), indexing="ij")
+        return {
+            "assembled": (i + j) % 3 > 0,
+            "rotational": ((i * 7 + j) % 4 - 1).astype(np.int8),
+            "translational": ((i + j * 5) % 3 - 1).astype(np.int8),
+            "self_motion": ((i * j) % 2).astype(np.int8),
+            "gain_measure": np.sin(i * 0.01 + j * 1e-3),
+            "rotation_measure": np.where(j % 7 == 0, np.nan, i * 1e-3 - j),
+            "translation_measure": np.cos(i * j * 1e-6),
+        }
+
+    for blk in C.blocks(shape, chunks):
+        C.write_block(str(store), blk, block_data(blk))
+    C.finish_store(store, np.array([[1.5, 2.5, 0.01]]), {"interrupted": False})
+    out = tmp_path / "big.npz"
+    peak = _client_peak(lambda: C.store_to_npz(store, out))
+    assert peak < 4 * C.SLAB_BYTES, peak
+    with np.load(out, allow_pickle=False) as f:
+        assert f["name"].item() == "synthetic" and f["boundary"].tolist() == [[1.5, 2.5, 0.01]]
+        for blk in C.blocks(shape, chunks)[::3]:
+            want = block_data(blk)
+            for name, v in want.items():
+                assert np.array_equal(f[name][blk], v, equal_nan=v.dtype.kind == "f"), name
+            rot, tra, slf = want["rotational"], want["translational"], want["self_motion"]
+            assert np.array_equal(f["loss"][blk], (rot >= 0) & ((rot < 2) | (tra < 1) | (slf > 0)))
+    res = SweepResult.load(out)
+    assert isinstance(res.gain_measure, np.memmap) and res.values[1].shape == (2000,)

@@ -186,6 +186,125 @@ def open_store(path) -> dict:
     return {"attrs": attrs, "arrays": arrays, "values": values, "boundary": boundary}
 
 
+SLAB_BYTES = 1 << 21
+"""The part of an array :func:`store_to_npz` reads at once, at most (2 MB; reading it from Zarr
+takes about three times that, the compressed chunks and their decoded copies included)."""
+
+
+def _slabs(shape: tuple, itemsize: int, chunks: tuple | None = None):
+    """Index tuples cutting an array of ``shape`` into consecutive C-order slabs of at most
+    :data:`SLAB_BYTES` (at least one element along the axis that is cut; whole chunks along it
+    when a chunk fits, so no chunk is decoded twice)."""
+    rest, j = 1, len(shape)
+    while j > 0 and rest * shape[j - 1] * itemsize <= SLAB_BYTES:
+        rest *= shape[j - 1]
+        j -= 1
+    if j == 0:
+        yield ()
+        return
+    axis = j - 1
+    step = max(1, SLAB_BYTES // (rest * itemsize))
+    if chunks is not None and step >= chunks[axis]:
+        step -= step % chunks[axis]
+    for lead in np.ndindex(*shape[:axis]):
+        for s in range(0, shape[axis], step):
+            yield lead + (slice(s, min(s + step, shape[axis])),)
+
+
+def store_to_npz(store: Path, path: Path) -> Path:
+    """Write a finished sweep store as a ``.npz`` file (the layout of :meth:`SweepResult.save`,
+    uncompressed members), array by array and slab by slab: the zip members are written as
+    streams, each with its ``.npy`` header first, so about one slab is in memory at a time.
+    ``loss`` is computed slab by slab from the counts. The file is replaced atomically."""
+    import contextlib
+    import os
+    import zipfile
+
+    import zarr
+    from numpy.lib import format as npy
+
+    g = zarr.open_group(str(store), mode="r")
+    a = g.attrs.asdict()
+    d = len(a["variables"])
+    r0, t0 = (int(x) for x in a["expected"])
+    shape = tuple(g["assembled"].shape)
+    counts = [g["rotational"], g["translational"], g["self_motion"]]
+
+    def loss(idx):
+        rot, tra, slf = (np.asarray(c[idx]) for c in counts)
+        return (rot >= 0) & ((rot < r0) | (tra < t0) | (slf > 0))
+
+    streamed = {f: (np.dtype(dt), lambda idx, f=f: np.asarray(g[f][idx])) for f, (dt, _) in FIELDS.items()}
+    streamed["loss"] = (np.dtype(bool), loss)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name[:80] + ".", suffix=".tmp")
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+
+            def small(name, arr):
+                with zf.open(name + ".npy", "w", force_zip64=True) as fh:
+                    npy.write_array(fh, np.asarray(arr), allow_pickle=False)
+
+            for k in range(d):
+                small(f"grid{k}", np.asarray(g[f"grid{k}"][...], dtype=float))
+            for name, (dtype, read) in streamed.items():
+                with zf.open(name + ".npy", "w", force_zip64=True) as fh:
+                    header = {"descr": npy.dtype_to_descr(dtype), "fortran_order": False, "shape": shape}
+                    npy.write_array_header_2_0(fh, header)
+                    # the same slabs for every field (loss holds three counts and temporaries)
+                    for idx in _slabs(shape, 8, tuple(g["assembled"].chunks)):
+                        fh.write(np.ascontiguousarray(read(idx), dtype=dtype).data)
+            small("variables", np.asarray(a["variables"], int))
+            small("labels", np.asarray([str(x) for x in a.get("labels") or []], dtype="U"))
+            small("name", np.asarray(a["name"], dtype="U"))
+            small("base", np.asarray(a["base"], float))
+            small("expected", np.asarray(a["expected"], int))
+            small(
+                "boundary",
+                np.asarray(g["boundary"][...], float).reshape(-1, d + 1) if "boundary" in g else np.zeros((0, d + 1)),
+            )
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def read_npz(path: Path) -> dict:
+    """The members of a ``.npz`` file by name: the large uncompressed ones memory-mapped
+    (read-only, read from the file as they are used), the others read."""
+    import struct
+    import zipfile
+
+    from numpy.lib import format as npy
+
+    out = {}
+    with zipfile.ZipFile(path) as zf, open(path, "rb") as raw:
+        for info in zf.infolist():
+            name = info.filename[:-4] if info.filename.endswith(".npy") else info.filename
+            if info.compress_type != zipfile.ZIP_STORED or info.file_size < 1 << 16:
+                with zf.open(info) as fh:
+                    out[name] = npy.read_array(fh, allow_pickle=False)
+                continue
+            raw.seek(info.header_offset)
+            local = raw.read(30)
+            n, e = struct.unpack("<HH", local[26:30])
+            raw.seek(info.header_offset + 30 + n + e)
+            version = npy.read_magic(raw)
+            if version not in ((1, 0), (2, 0)):
+                with zf.open(info) as fh:
+                    out[name] = npy.read_array(fh, allow_pickle=False)
+                continue
+            read = npy.read_array_header_1_0 if version == (1, 0) else npy.read_array_header_2_0
+            shape, fortran, dtype = read(raw)
+            if dtype.hasobject:
+                raise ValueError(f"{info.filename}: an object array")
+            order = "F" if fortran else "C"
+            out[name] = np.memmap(path, dtype=dtype, mode="r", offset=raw.tell(), shape=shape, order=order)
+    return out
+
+
 # --------------------------------------------------------------------------- serial blocks
 
 

@@ -131,7 +131,8 @@ class SweepResult:
 
         A ``.zarr`` store opens lazily: the per-point arrays are dask arrays reading the store
         chunk by chunk when computed (``np.asarray(a)``, ``a.compute()``, ``a[...].compute()``);
-        a ``.npz`` file is read into memory.
+        a ``.npz`` file's large uncompressed arrays are memory-mapped (read-only ``np.memmap``,
+        read from the file as they are used), its small or compressed ones read.
 
         Raises:
             InputError: not a sweep written by screwsym, or another suffix.
@@ -161,20 +162,24 @@ class SweepResult:
             )
         if suffix != ".npz":
             raise InputError(f"path: expected a .zarr store or a .npz file, got {path.name!r}")
+        import zipfile
+
+        from .chunked import read_npz
+
         try:
-            with np.load(path, allow_pickle=False) as f:
-                d = len(f["variables"])
-                return cls(
-                    name=str(f["name"]) if "name" in f else path.stem,
-                    variables=tuple(int(i) for i in f["variables"]),
-                    values=tuple(f[f"grid{k}"] for k in range(d)),
-                    base=tuple(float(x) for x in f["base"]),
-                    expected=tuple(int(x) for x in f["expected"]),
-                    boundary=f["boundary"],
-                    extra={"labels": [str(x) for x in f["labels"]], "interrupted": False},
-                    **{k: f[k] for k in cls._POINT_FIELDS if k != "loss"},
-                )
-        except (OSError, KeyError, ValueError) as exc:
+            f = read_npz(path)
+            d = len(f["variables"])
+            return cls(
+                name=str(f["name"]) if "name" in f else path.stem,
+                variables=tuple(int(i) for i in f["variables"]),
+                values=tuple(f[f"grid{k}"] for k in range(d)),
+                base=tuple(float(x) for x in f["base"]),
+                expected=tuple(int(x) for x in f["expected"]),
+                boundary=f["boundary"],
+                extra={"labels": [str(x) for x in f["labels"]], "interrupted": False},
+                **{k: f[k] for k in cls._POINT_FIELDS if k != "loss"},
+            )
+        except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
             raise InputError(f"path: {path.name!r} is not a sweep written by screwsym ({exc})") from None
 
     def save(self, path) -> list:
@@ -223,6 +228,10 @@ class SweepResult:
                 C.write_block(str(path), blk, {f: np.asarray(getattr(self, f)[blk]) for f in C.FIELDS})
             C.finish_store(path, b, {"interrupted": bool(self.extra.get("interrupted", False))})
             return [path]
+        if suffix == ".npz" and self.extra.get("store"):  # from the store, slab by slab
+            from .chunked import store_to_npz
+
+            return [store_to_npz(Path(self.extra["store"]), path)]
         if suffix == ".npz":
             buf = _io.BytesIO()
             arrays = {f"grid{k}": np.asarray(v, float) for k, v in enumerate(self.values)}
@@ -872,7 +881,7 @@ def _closed_chunked_sweep(
         if tmp is None:
             return SweepResult.load(store)
         if out_path is not None:
-            return _store_to_npz(store, out_path)
+            return _store_to_npz(store, out_path, {"interrupted": interrupted, "chunks": chunk_shape})
         lazy = SweepResult.load(store)
         types = {"assembled": bool, "rotational": int, "translational": int, "self_motion": int}
         arrays = {f: np.asarray(getattr(lazy, f)).astype(types.get(f, float)) for f in C.FIELDS}
@@ -891,10 +900,15 @@ def _closed_chunked_sweep(
             shutil.rmtree(tmp, ignore_errors=True)
 
 
-def _store_to_npz(store: Path, path: Path) -> SweepResult:
-    """Write a finished sweep store as a ``.npz`` file; the result read from it."""
-    SweepResult.load(store).save(path)
-    return SweepResult.load(path)
+def _store_to_npz(store: Path, path: Path, extra: dict) -> SweepResult:
+    """Write a finished sweep store as a ``.npz`` file, slab by slab; the result read from it
+    (memory-mapped), with ``extra`` (interrupted, chunks) added."""
+    from .chunked import store_to_npz
+
+    store_to_npz(store, path)
+    res = SweepResult.load(path)
+    res.extra.update(extra)
+    return res
 
 
 def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shape: tuple, sched, bar) -> list:
@@ -1002,7 +1016,29 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
     shape = tuple(len(v) for v in vals)
     chunk_shape = C.normalize_chunks(chunks, shape)
     block_list = C.blocks(shape, chunk_shape)
-    store = out_path if out_path is not None and out_path.suffix.lower() == ".zarr" else None
+    tmp = None
+    if out_path is not None and out_path.suffix.lower() == ".npz":  # a temporary store next to it, then streamed
+        import tempfile
+
+        tmp = Path(tempfile.mkdtemp(prefix=".screwsym-sweep-", dir=out_path.parent))
+    store = out_path if tmp is None else tmp / "map.zarr"
+    store = store.resolve() if store is not None else None
+    try:
+        return _serial_blocks(
+            mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels
+        )
+    finally:
+        if tmp is not None:
+            import shutil
+
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels):
+    """:func:`_serial_sweep` into ``store`` (None: in memory)."""
+    from . import chunked as C
+
+    shape = tuple(len(v) for v in vals)
     attrs = {
         "name": str(getattr(mech, "name", "")),
         "variables": [int(i) for i in idx],
@@ -1042,6 +1078,8 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
     d = len(idx)
     if store is not None:
         C.finish_store(store, np.zeros((0, d + 1)), {"interrupted": interrupted})
+        if out_path.suffix.lower() == ".npz":
+            return _store_to_npz(store, out_path, extra)
         return SweepResult.load(store)
     res = SweepResult(
         name=getattr(mech, "name", ""),
@@ -1054,8 +1092,6 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
         extra=extra,
         **arrays,
     )
-    if out_path is not None:
-        res.save(out_path)
     return res
 
 
@@ -1115,8 +1151,9 @@ def sweep(
             the store as it is classified (from the workers: the path must be visible to them),
             and the result's per-point arrays are lazy dask arrays reading the store, so a map
             never needs to fit in memory (:meth:`SweepResult.load` opens it again). ``.npz``:
-            the map is gathered in memory, chunk by chunk, and written at the end (about 40
-            bytes a point; prefer Zarr for large maps).
+            the chunks go to a temporary Zarr store next to the file (deleted after), which is
+            then streamed into the ``.npz`` array by array, in slabs of at most 2 MB; the
+            result memory-maps the file (:meth:`SweepResult.load`).
 
     Serial chains: each chunk builds its configurations, the batched Jacobian
     (:meth:`~screwsym.mechanisms.serial.SerialChain.jacobian_batch`) and runs the generated
