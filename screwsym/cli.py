@@ -374,7 +374,7 @@ def _report(args) -> int:
 
 def _singularities(args) -> int:
     from .io import FixedJacobian
-    from .singularities import classify, sweep
+    from .singularities import SweepResult, classify, sweep
 
     mech = resolve(args.target, tip=args.tip, base=args.base)
     _check_config_options(mech, args)
@@ -419,6 +419,12 @@ def _singularities(args) -> int:
             if i in variables:
                 raise InputError(f"--sweep: variable {i} given twice")
             variables[i] = np.linspace(a, b, k)
+        total = math.prod(len(v) for v in variables.values())
+        if args.json and total > SweepResult.TO_DICT_MAX_POINTS:
+            raise InputError(
+                f"--json: the map has {total:,} points, more than {SweepResult.TO_DICT_MAX_POINTS:,} for JSON lists; "
+                f"write it with --out MAP.zarr or MAP.npz instead"
+            )
         kw = {"rtol": args.rtol} if args.rtol is not None else {}
         if args.chunks:
             kw["chunks"] = args.chunks[0] if len(args.chunks) == 1 else tuple(args.chunks)

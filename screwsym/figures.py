@@ -470,8 +470,10 @@ def _draw_chains(ax, pts, values, color, label, **kw) -> bool:
     return True
 
 
-def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = None):
+def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = None, note: str | None = None):
     """Draw the singular sets of a :class:`~screwsym.singularities.SweepResult` (PNG/PDF by suffix).
+
+    ``note``: a line of small text under the figure (e.g. that the grid was downsampled).
 
     One variable: the measures against it, and the located branch ends as vertical lines.
     Two variables: the region assembled on the base's branch (grey), the gain singularity
@@ -556,9 +558,11 @@ def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = No
             )
     ax.set_title(plain_text(title or f"{result.name}: singular sets"))
     if len(result.values) == 1:
-        fig.tight_layout()
+        fig.tight_layout(rect=(0, 0.04, 1, 1) if note else None)
     else:
         fig.subplots_adjust(left=0.11, right=0.97, top=0.93, bottom=0.3)
+    if note:
+        fig.text(0.01, 0.01, plain_text(note), fontsize=7, color="0.3", ha="left", va="bottom")
     from .latex import atomic_write
 
     path = Path(path)

@@ -452,3 +452,81 @@ def test_npz_from_a_store_streams_in_slabs(tmp_path):
             assert np.array_equal(f["loss"][blk], (rot >= 0) & ((rot < 2) | (tra < 1) | (slf > 0)))
     res = SweepResult.load(out)
     assert isinstance(res.gain_measure, np.memmap) and res.values[1].shape == (2000,)
+
+
+def _synthetic_store(path, shape, chunks, block_data):
+    """A finished sweep store of ``shape`` with the per-point fields ``block_data(block)``."""
+    import screwsym.singularities.chunked as C
+
+    attrs = {"name": "synthetic", "variables": [0, 1], "labels": ["a", "b"], "base": [0.0, 0.0], "expected": [2, 1]}
+    grids = tuple(np.linspace(-1.0, 1.0, n) for n in shape)
+    C.create_store(path, shape, chunks, {**attrs, "chunks": list(chunks)}, grids)
+    for blk in C.blocks(shape, chunks):
+        C.write_block(str(path), blk, block_data(blk))
+    C.finish_store(path, np.array([[0.1, 0.2, 0.01]]), {"interrupted": False})
+    return grids
+
+
+def test_to_dict_refuses_maps_above_its_limit_unless_asked(tmp_path, ur5_inprocess, capsys):
+    import screwsym.singularities.chunked as C
+
+    big = tmp_path / "big.zarr"
+    C.create_store(big, (1001, 1000), (100, 1000), {"name": "b", "variables": [0, 1], "labels": [], "base": [0, 0],
+                   "expected": [2, 1], "chunks": [100, 1000]}, (np.arange(1001.0), np.arange(1000.0)))  # fmt: skip
+    C.finish_store(big, np.zeros((0, 3)), {})
+    with pytest.raises(InputError, match=r"max_points: the map has 1,001,000 points, more than max_points=1,000,000"):
+        SweepResult.load(big).to_dict()
+    with pytest.raises(InputError, match="pass max_points=None"):
+        ur5_inprocess.to_dict(max_points=224)
+    d = ur5_inprocess.to_dict(max_points=None)
+    assert d == ur5_inprocess.to_dict(max_points=225) and np.array_equal(d["loss"], ur5_inprocess.loss)
+    from screwsym.cli import main
+
+    argv = ["singularities", "ur5", "--sweep", "1", "-1", "1", "100", "--sweep", "2", "-1", "1", "100"]
+    assert main([*argv, "--sweep", "3", "-1", "1", "101", "--json"]) == 2  # refused before sweeping
+    assert "--json: the map has 1,010,000 points" in capsys.readouterr().err
+
+
+def test_plot_of_a_large_store_draws_a_strided_view_and_says_so(tmp_path, monkeypatch):
+    """A 3000×1300 store (109 MB of per-point data): the figure (600×500 pixels) is drawn from
+    one point in 5 along the first axis and one in 3 along the second (600×434), read from the
+    store at those points, with a note saying so; drawing it peaks under the map's own size
+    (drawing the whole map from memory took 304 MB for a 1500×1300 one). A grid within the
+    pixels is drawn whole, without a note."""
+    import screwsym.figures as F
+
+    def block_data(blk):
+        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(1300), indexing="ij")
+        return {
+            "assembled": (i - 1400) ** 2 + (j - 600) ** 2 < 500**2,
+            "rotational": np.where(i % 400 < 5, 1, 2).astype(np.int8),
+            "translational": np.ones(i.shape, np.int8),
+            "self_motion": np.zeros(i.shape, np.int8),
+            "gain_measure": (i - 1500) / 1500.0,
+            "rotation_measure": np.abs(np.sin(i * 0.00785)),
+            "translation_measure": (j - 650) / 650.0,
+        }
+
+    store = tmp_path / "big.zarr"
+    grids = _synthetic_store(store, (3000, 1300), (100, 1300), block_data)
+    res = SweepResult.load(store)
+    small = sweep("ur5", {1: np.linspace(-1, 1, 40), 2: np.linspace(-1, 1, 30)}, progress=False)
+    small.plot(tmp_path / "s.png")  # matplotlib imported and warm
+    seen = []
+    draw = F.sweep_figure
+    monkeypatch.setattr(F, "sweep_figure", lambda r, path, **kw: seen.append((r, kw["note"])))
+    res.plot(tmp_path / "f.png")
+    small.plot(tmp_path / "s.png")
+    (view, note), (whole, no_note) = seen
+    assert [len(v) for v in view.values] == [600, 434] and np.array_equal(view.values[1], grids[1][::3])
+    assert np.array_equal(view.gain_measure, block_data((slice(0, 3000),))["gain_measure"][::5, ::3])
+    assert isinstance(view.assembled, np.ndarray) and np.array_equal(view.loss, np.asarray(res.loss)[::5, ::3])
+    assert note == (
+        "downsampled for the figure: one point in 5 along a, one point in 3 along b "
+        "(600×434 of the 3000×1300 grid points drawn)"
+    )
+    assert whole is small and no_note is None
+    monkeypatch.setattr(F, "sweep_figure", draw)
+    peak = _client_peak(lambda: res.plot(tmp_path / "f.png"))
+    assert peak < 3000 * 1300 * 28, peak
+    assert (tmp_path / "f.png").stat().st_size > 1000

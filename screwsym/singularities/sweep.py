@@ -60,19 +60,69 @@ class SweepResult:
         return ok & ((self.rotational < r0) | (self.translational < t0) | (self.self_motion > 0))
 
     def plot(self, path, *, title: str | None = None, dpi: int | None = None):
-        """Draw the singular sets (:func:`screwsym.figures.sweep_figure`; PNG/PDF by suffix)."""
-        from ..figures import sweep_figure
+        """Draw the singular sets (:func:`screwsym.figures.sweep_figure`; PNG/PDF by suffix).
 
-        return sweep_figure(self, path, title=title, dpi=dpi)
+        A grid with more points along an axis than the figure has pixels (600 × 500 at the
+        default dpi) is drawn from every s-th point along that axis (the smallest s that fits),
+        read chunk by chunk from a store, and the figure says so in a note under it; the
+        located branch ends are drawn in full.
+        """
+        from ..figures import DPI, sweep_figure
 
-    def to_dict(self) -> dict:
+        view, note = self._figure_view(dpi or DPI)
+        return sweep_figure(view, path, title=title, dpi=dpi, note=note)
+
+    def _figure_view(self, dpi: int) -> tuple[SweepResult, str | None]:
+        """The result strided to the figure's pixels (one or two axes) and the note saying so;
+        a store's arrays read at the strided points only."""
+        from dataclasses import replace
+
+        from ..figures import FIGSIZE
+
+        shape = tuple(len(v) for v in self.values)
+        if len(shape) > 2:
+            return self, None
+        pixels = (int(FIGSIZE[0] * dpi), int(FIGSIZE[1] * dpi))
+        steps = tuple(max(1, -(-n // p)) for n, p in zip(shape, pixels, strict=False))
+        lazy = not isinstance(self.assembled, np.ndarray)
+        if all(s == 1 for s in steps) and not lazy:
+            return self, None
+        sl = tuple(slice(None, None, s) for s in steps)
+        arrays = {f: np.asarray(getattr(self, f)[sl]) for f in self._POINT_FIELDS if f != "loss"}
+        view = replace(self, values=tuple(v[s] for v, s in zip(self.values, sl, strict=True)), **arrays)
+        if all(s == 1 for s in steps):
+            return view, None
+        labels = [str(x) for x in (self.extra.get("labels") or [f"q{i}" for i in self.variables])]
+        every = ", ".join(f"one point in {s} along {lab}" for s, lab in zip(steps, labels, strict=False))
+        kept, full = ("×".join(str(x) for x in sh) for sh in ([len(v) for v in view.values], shape))
+        return view, f"downsampled for the figure: {every} ({kept} of the {full} grid points drawn)"
+
+    TO_DICT_MAX_POINTS = 1_000_000
+    """:meth:`to_dict` refuses larger maps unless asked (its nested lists take about 300 bytes a
+    point: 300 MB here)."""
+
+    def to_dict(self, *, max_points: int | None = TO_DICT_MAX_POINTS) -> dict:
         """The per-point data and the located branch ends, JSON-ready (NaN → ``None``).
 
         ``grid`` has one list of values per swept variable; the per-point arrays
         (``assembled``, ``rotational``, ``translational``, ``self_motion``, ``loss`` and the three
         measures) are nested lists of the grid's shape (first index: first variable).
         ``boundary`` rows are ``{"at": [values...], "gain_measure": m, "fold": |m| < 0.05}``.
+
+        Args:
+            max_points: refuse a map of more points (default :attr:`TO_DICT_MAX_POINTS`,
+                1,000,000); None: no limit (the whole map is read into memory, as lists).
+
+        Raises:
+            InputError: the map has more than ``max_points`` points.
         """
+        total = int(np.prod([len(v) for v in self.values]))
+        if max_points is not None and total > max_points:
+            raise InputError(
+                f"max_points: the map has {total:,} points, more than max_points={max_points:,} "
+                f"(as nested lists about {total * 300 / 1e6:,.0f} MB); pass max_points=None to build it anyway, "
+                f"or keep it as arrays (save it as .zarr or .npz)"
+            )
 
         def arr(a):
             a = np.asarray(a)
