@@ -19,6 +19,7 @@ writes a status per row: :data:`ROW_OK`, :data:`ROW_DEGENERATE` (the policy's pe
 error (then the NumPy kernel is called on the input to raise its own, identical, error).
 """
 
+import contextlib
 import math
 import os
 import tempfile
@@ -54,6 +55,8 @@ __all__ = [
     "pjit",
     "PARALLEL_CHUNK",
     "run_rows",
+    "first_call",
+    "cache_lock",
     "frexp_exponent",
     "pow2",
     "prange",
@@ -132,15 +135,68 @@ ROW_OK, ROW_DEGENERATE, ROW_NONFINITE, ROW_RANGE, ROW_ZERO_COLUMN = 0, 1, 2, 3, 
 PARALLEL_MIN = 4096
 
 
+def _lock_path():
+    """The lock file in numba's cache folder (``NUMBA_CACHE_DIR``, else the ``__pycache__``
+    folder next to this module, where numba writes the kernels' cache files)."""
+    folder = numba.config.CACHE_DIR or os.path.join(os.path.dirname(os.path.abspath(__file__)), "__pycache__")
+    return os.path.join(folder, "screwsym_kernels.lock")
+
+
+@contextlib.contextmanager
+def cache_lock(path):
+    """An exclusive ``flock`` on the file ``path`` (created, with its folder): every process and
+    thread of the machine taking it waits for the others. No lock where ``fcntl`` is missing
+    (Windows) or the file cannot be opened (a read-only folder: nothing is cached there either)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover (Windows)
+        yield
+        return
+    try:
+        os.makedirs(os.path.dirname(path), exist_ok=True)
+        fh = open(path, "a")  # noqa: SIM115 - closed below, after the lock is released
+    except OSError:
+        yield
+        return
+    with fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+_CALLED = set()  # the ids of the dispatchers this process has called once (module-level: they live on)
+
+
+def first_call(dispatcher, *args):
+    """``dispatcher(*args)``; this process's first call of each dispatcher under :func:`cache_lock`.
+
+    The first call compiles the dispatcher (and the functions it calls) or loads them from
+    numba's disk cache, and writes the cache files. Processes starting together would otherwise
+    write the same files at once, and one can then load another's half-written machine code
+    (seen as wrong kinds from a 6-DOF kernel after a two-worker sweep). The kernels convert
+    their inputs to one set of types, so later calls run the loaded code: a set lookup.
+    """
+    key = id(dispatcher)
+    if key in _CALLED:
+        return dispatcher(*args)
+    with cache_lock(_lock_path()):
+        out = dispatcher(*args)
+    _CALLED.add(key)
+    return out
+
+
 def run_rows(parallel, serial, N, *args, rows_per_item=1):
     """Run a compiled batch driver: ``parallel`` (a ``prange`` loop, in chunks of
     :data:`PARALLEL_CHUNK` rows) for ``N >= PARALLEL_MIN`` rows, else ``serial`` (which returns
-    the largest row status itself). Returns the largest row status (:data:`ROW_OK` for none)."""
+    the largest row status itself). Returns the largest row status (:data:`ROW_OK` for none).
+    Each driver's first call in a process runs under the cache lock (:func:`first_call`)."""
     if N < PARALLEL_MIN:
-        return serial(*args)
+        return first_call(serial, *args)
     old = numba.set_parallel_chunksize(max(1, PARALLEL_CHUNK // rows_per_item))
     try:
-        parallel(*args)
+        first_call(parallel, *args)
     finally:
         numba.set_parallel_chunksize(old)
     return int(args[-1].max())
@@ -258,4 +314,4 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

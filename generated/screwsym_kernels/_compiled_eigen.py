@@ -203,4 +203,4 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

@@ -860,4 +860,4 @@ def _h_basis_3dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

@@ -756,4 +756,4 @@ def _omega_basis_6dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     S[2, 5] = w25
     S[5, 5] = v25
     return _finish_6(S, E, A, Nb, B, rtol, rw, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated)
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

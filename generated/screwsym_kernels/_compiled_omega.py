@@ -522,4 +522,4 @@ def _omega_basis_3dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     twist[k, 2, 2] = om2_2 * s1
     twist[k, 5, 2] = vel2_2 * s1
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

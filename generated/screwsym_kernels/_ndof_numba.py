@@ -183,4 +183,4 @@ def finisher(n):
         return ROW_OK
 
     return finish_row
-# numba cache key (a hash of all compiled modules of the package): 72f7c26787a54f165984
+# numba cache key (a hash of all compiled modules of the package): 0ed4bc279ac16856d42d

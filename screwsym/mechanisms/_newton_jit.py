@@ -241,5 +241,26 @@ def build(variables, mats):
     spec = importlib.util.spec_from_file_location(name, path)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
+    mod.solve = _first_locked(mod.solve, path.parent / "numba-cache.lock")
     sys.modules[name] = mod
     return mod.solve
+
+
+def _first_locked(solve, lock):
+    """``solve``, its first call in this process under an flock on ``lock`` (next to the module
+    and numba's cache of it): processes starting together do not write the cache files at once
+    (as the kernels' own first calls, ``screwsym_kernels._compiled.first_call``)."""
+    from screwsym_kernels._compiled import cache_lock
+
+    done = []
+
+    def call(*args):
+        if done:
+            return solve(*args)
+        with cache_lock(str(lock)):
+            out = solve(*args)
+        done.append(True)
+        return out
+
+    call.__doc__ = solve.__doc__
+    return call

@@ -216,7 +216,6 @@ def store_to_npz(store: Path, path: Path) -> Path:
     uncompressed members), array by array and slab by slab: the zip members are written as
     streams, each with its ``.npy`` header first, so about one slab is in memory at a time.
     ``loss`` is computed slab by slab from the counts. The file is replaced atomically."""
-    import contextlib
     import os
     import zipfile
 
@@ -378,49 +377,16 @@ def serial_block(task: SerialTask, block: tuple) -> dict:
 
 # --------------------------------------------------------------------------- running blocks
 
-_WARM: set = set()
-
-
-@contextlib.contextmanager
-def _compile_lock():
-    """An exclusive lock shared by every process and thread of this machine (``flock`` on a file
-    in the temporary folder; none where ``fcntl`` is missing)."""
-    try:
-        import fcntl
-    except ImportError:  # pragma: no cover (Windows)
-        yield
-        return
-    with open(Path(tempfile.gettempdir()) / "screwsym-numba-cache.lock", "a") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
-            fcntl.flock(fh, fcntl.LOCK_UN)
-
-
-def _first_locked(fn, task, item):
-    """``fn(task, item)``; a process's first block of ``fn`` under :func:`_compile_lock`.
-
-    The first block compiles, or loads from numba's disk caches, every kernel its path calls.
-    Workers that start together would otherwise write the same cache files at once, and a
-    process can then load another overload's machine code (seen as wrong kinds from a 6-DOF
-    kernel after a two-worker sweep). Later blocks take the same path with the same argument
-    types, so they only run cached code and need no lock.
-    """
-    key = getattr(fn, "__qualname__", repr(fn))
-    if key in _WARM:
-        return fn(task, item)
-    with _compile_lock():
-        out = fn(task, item)
-    _WARM.add(key)
-    return out
-
 
 def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
     """Run ``fn(task, item)`` for every item on ``scheduler`` (None, ``"threads"``,
     ``"processes"`` or a connected ``distributed.Client``); each result goes to ``sink`` as it
     arrives and the progress bar advances by its ``"points"``, so the caller holds one block of
-    results at a time (distributed) or only the blocks' small summaries (with a store)."""
+    results at a time (distributed) or only the blocks' small summaries (with a store).
+
+    Workers starting together do not write numba's cache files at once: the compiled kernels
+    and the closed loops' compiled Newton solve take a machine-wide lock around their first
+    call in each process (``screwsym_kernels._compiled.first_call``)."""
     if scheduler is None:
         for it in items:
             r = fn(task, it)
@@ -431,7 +397,7 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
         import dask
         from dask.callbacks import Callback
 
-        parts = [dask.delayed(_first_locked, pure=False)(fn, task, it) for it in items]
+        parts = [dask.delayed(fn, pure=False)(task, it) for it in items]
 
         def posttask(key, result, dsk, state, worker_id):
             if isinstance(result, dict) and "points" in result:
@@ -446,7 +412,7 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
 
     # the task object is sent once, not once per block
     [shared] = scheduler.scatter([task], broadcast=True, hash=False)
-    futures = [scheduler.submit(_first_locked, fn, shared, it, pure=False) for it in items]
+    futures = [scheduler.submit(fn, shared, it, pure=False) for it in items]
     try:
         for fut in as_completed(futures):
             r = fut.result()

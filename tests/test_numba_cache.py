@@ -1,0 +1,131 @@
+"""numba's on-disk cache across processes: every compiled kernel's first call in a process runs
+under a machine-wide flock in numba's cache folder (screwsym_kernels._compiled.first_call), so
+processes starting together do not write the same cache files at once. The lock logic, that the
+kernels' call path takes it, and two processes compiling one kernel at once on a fresh
+NUMBA_CACHE_DIR, both (and a third, loading their cache) with the NumPy kernel's results."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+numba = pytest.importorskip("numba")
+C = pytest.importorskip("screwsym_kernels._compiled")
+
+
+def _held(path) -> bool:
+    """Whether another open file description holds an flock on ``path``."""
+    import fcntl
+
+    with open(path, "a") as fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            return True
+        fcntl.flock(fh, fcntl.LOCK_UN)
+        return False
+
+
+def test_first_call_holds_the_lock_in_the_cache_folder_once_per_function(tmp_path, monkeypatch):
+    pytest.importorskip("fcntl")
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path / "cache"))
+    lock = tmp_path / "cache" / "screwsym_kernels.lock"
+    assert C._lock_path() == str(lock)
+    seen = []
+
+    def f(x):
+        seen.append(_held(lock))
+        return 2 * x
+
+    def g(x):
+        seen.append(_held(lock))
+        return x + 1
+
+    assert (C.first_call(f, 3), C.first_call(f, 4), C.first_call(g, 1), C.first_call(g, 1)) == (6, 8, 2, 2)
+    assert seen == [True, False, True, False]  # locked at each function's first call only
+    assert lock.exists() and not _held(lock)
+
+    # a failing first call releases the lock and is not counted as done
+    def h():
+        seen.append(_held(lock))
+        raise ValueError("boom")
+
+    for _ in range(2):
+        with pytest.raises(ValueError, match="boom"):
+            C.first_call(h)
+    assert seen[-2:] == [True, True] and not _held(lock)
+    # a folder that cannot be created: no lock, the call still runs
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with C.cache_lock(str(blocker / "sub" / "x.lock")):
+        pass
+
+
+def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
+    K = pytest.importorskip("screwsym_kernels")
+    entered = []
+
+    @contextlib.contextmanager
+    def recording(path):
+        entered.append(path)
+        yield
+
+    monkeypatch.setattr(C, "cache_lock", recording)
+    monkeypatch.setattr(C, "_CALLED", set())
+    J = np.random.default_rng(1).standard_normal((7, 6, 2))
+    a = K.omega_basis_2dof(J, backend="numba")
+    b = K.omega_basis_2dof(J, backend="numba")
+    assert entered == [C._lock_path()]  # the serial driver, once
+    big = np.random.default_rng(2).standard_normal((C.PARALLEL_MIN, 6, 2))
+    K.omega_basis_2dof(big, backend="numba")
+    assert len(entered) == 2  # the parallel driver: its own first call
+    assert np.array_equal(a.kinds, b.kinds)
+
+
+_CHILD = """
+import json, sys
+import numpy as np
+import screwsym_kernels as K
+J = np.random.default_rng(5).standard_normal((64, 6, 2))
+J[:8, :, 1] = 2.5 * J[:8, :, 0]  # degenerate rows: a self-motion each
+r = K.omega_basis_2dof(J, backend="numba")
+print(json.dumps({"kinds": r.kinds.tolist(), "eigenvalues": r.eigenvalues.tolist()}))
+"""
+
+
+def test_two_processes_compiling_a_kernel_at_once_on_a_fresh_cache_both_compute_it(tmp_path):
+    """Both start together on an empty NUMBA_CACHE_DIR (one compiles and writes the cache under
+    the lock, the other waits and loads it); then a third loads the cache. All three: the NumPy
+    kernel's kinds, the eigenvalues to 1e-12 relative."""
+    K = pytest.importorskip("screwsym_kernels")
+    cache = tmp_path / "numba-cache"
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(cache)}
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), str(ROOT / "generated"), env.get("PYTHONPATH", "")])
+
+    def start():
+        return subprocess.Popen([sys.executable, "-c", _CHILD], cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+
+    procs = [start(), start()]
+    outs = [p.communicate(timeout=300)[0] for p in procs]
+    outs.append(
+        subprocess.run([sys.executable, "-c", _CHILD], cwd=ROOT, env=env, capture_output=True, text=True).stdout
+    )
+    J = np.random.default_rng(5).standard_normal((64, 6, 2))
+    J[:8, :, 1] = 2.5 * J[:8, :, 0]
+    ref = K.omega_basis_2dof(J, backend="numpy")
+    assert (ref.kinds == K.KIND_SELF_MOTION).any()
+    for out in outs:
+        got = json.loads(out.strip().splitlines()[-1])
+        assert np.array_equal(np.array(got["kinds"]), ref.kinds)
+        lam = np.array(got["eigenvalues"])
+        assert np.abs(lam - ref.eigenvalues).max() <= 1e-12 * np.abs(ref.eigenvalues).max()
+    assert (cache / "screwsym_kernels.lock").exists()
+    assert list(cache.rglob("*.nbi")) and list(cache.rglob("*.nbc"))
