@@ -2,6 +2,7 @@
 continuation against the per-point one; and a UR5 workspace map on a two-worker Dask cluster.
 
     python -m benchmarks.sweeps [--n 200] [--pointwise-n 40] [--ur5 30] [--only-ur5]
+    python -m benchmarks.sweeps --memory 200    # the client's memory in chunked sweeps
 
 Times ``sweep("3rps", ...)`` on an n×n grid with the batched continuation (the default), the
 per-point continuation (``method="pointwise"``) on the smaller grid, scaled to n×n by its cost
@@ -189,6 +190,52 @@ def legs_maps(n: int = 25) -> None:
         )
 
 
+def memory_maps(n: int = 200) -> None:
+    """The client's memory in chunked sweeps: the peak of its Python allocations (tracemalloc,
+    NumPy's included; the workers are other processes) while sweeping, on a two-worker
+    LocalCluster: the 3-RPS n×n (legs 0 and 1 over 0.6..1.3, chunks of n/2 × n/2) into Zarr, into
+    .npz and into memory; the UR5 over joints 1 and 2 (n·10 × n·5 points) into .npz. Each after a
+    small warm-up sweep of the same kind (imports, kernels)."""
+    import tracemalloc
+
+    from distributed import Client
+
+    def peak(fn):
+        tracemalloc.start()
+        try:
+            t = time.perf_counter()
+            fn()
+            return tracemalloc.get_traced_memory()[1], time.perf_counter() - t
+        finally:
+            tracemalloc.stop()
+
+    v = np.linspace(0.6, 1.3, n)
+    u = {1: np.linspace(-np.pi, np.pi, 10 * n), 2: np.linspace(-np.pi, np.pi, 5 * n)}
+    print("client memory (tracemalloc peak) of chunked sweeps on a two-worker LocalCluster")
+    with _cluster(True) as cl, Client(cl) as client, tempfile.TemporaryDirectory() as d:
+        small = {0: v[:: max(1, n // 10)], 1: v[:: max(1, n // 10)]}
+        for out in ("w.zarr", "w.npz", None):
+            sweep("3rps", small, progress=False, scheduler=client, chunks=5, out=Path(d) / out if out else None)
+        for out in ("m.zarr", "m.npz", None):
+            b, dt = peak(
+                lambda out=out: sweep(
+                    "3rps", {0: v, 1: v}, progress=False, scheduler=client, chunks=n // 2,
+                    out=Path(d) / out if out else None,
+                )
+            )  # fmt: skip
+            print(
+                f"  3-RPS {n}x{n} ({n * n:,} points) into {out or 'memory'}: "
+                f"{b / 1e6:7.2f} MB  {b / n**2:6.0f} B/point  {dt:6.1f} s"
+            )
+        sweep("ur5", {1: u[1][:20], 2: u[2][:20]}, progress=False, scheduler=client, out=Path(d) / "w2.npz")
+        pts = len(u[1]) * len(u[2])
+        b, dt = peak(lambda: sweep("ur5", u, progress=False, scheduler=client, out=Path(d) / "u.npz"))
+        print(
+            f"  UR5 {len(u[1])}x{len(u[2])} ({pts:,} points) into .npz: "
+            f"{b / 1e6:7.2f} MB  {b / pts:6.0f} B/point  {dt:6.1f} s"
+        )
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=200, help="grid size of the batched map (n×n)")
@@ -196,7 +243,11 @@ def main(argv=None) -> None:
     ap.add_argument("--ur5", type=int, default=30, help="points per joint of the UR5 map (m**4 points; 0: skip)")
     ap.add_argument("--only-ur5", action="store_true", help="only the UR5 map")
     ap.add_argument("--legs", type=int, default=25, help="grid size of the mechanism-file maps (n×n; 0: skip)")
+    ap.add_argument("--memory", type=int, default=0, help="only the client-memory figures, on an NxN 3-RPS map")
     args = ap.parse_args(argv)
+    if args.memory:
+        memory_maps(args.memory)
+        return
     if args.ur5:
         ur5_map(args.ur5)
     if args.only_ur5:
