@@ -336,3 +336,197 @@ def test_float_work_and_in_process_sweeps_never_import_dask_distributed_or_zarr(
     res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert res.returncode == 0, res.stderr[-2000:]
     assert res.stdout.strip().splitlines()[-1] == "[]"
+
+
+def _client_peak(fn) -> int:
+    """The peak of this process's Python allocations (NumPy's included) while ``fn()`` runs."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+
+
+def test_chunked_closed_loop_sweep_keeps_no_full_grid_arrays_on_the_client(client, tmp_path):
+    """The 3-RPS over 100×100 in 4 chunks on the two workers, into a Zarr store: the client's
+    peak allocation grows from a 10×10 sweep by less than one full-grid Ĵ (Jω and Jv, 144 bytes
+    a point: 1.44 MB) would take; the chunk-boundary lines are all it holds of the grid (396
+    points). (Before, it held Ĵ, the measures and every φ of the grid: 68 MB more.)"""
+    lo = {0: np.linspace(0.6, 1.3, 10), 1: np.linspace(0.6, 1.3, 10)}
+    hi = {0: np.linspace(0.6, 1.3, 100), 1: np.linspace(0.6, 1.3, 100)}
+    sweep("3rps", lo, progress=False, scheduler=client, chunks=5, out=tmp_path / "warm.zarr")
+    small = _client_peak(lambda: sweep("3rps", lo, progress=False, scheduler=client, chunks=5, out=tmp_path / "a.zarr"))
+    res = []
+    big = _client_peak(
+        lambda: res.append(sweep("3rps", hi, progress=False, scheduler=client, chunks=50, out=tmp_path / "b.zarr"))
+    )
+    full_jhat = 100 * 100 * 2 * 3 * 3 * 8
+    assert big - small < full_jhat, (small, big)
+    # the map is all there: a fifth of its points from each end of the continuation checked
+    ref = sweep("3rps", {0: hi[0][::20], 1: hi[1][::20]}, progress=False)
+    r = res[0]
+    for f in ("assembled", "rotational", "translational", "self_motion"):
+        assert np.array_equal(np.asarray(getattr(r, f))[::20, ::20], getattr(ref, f)), f
+
+
+def test_exact_median_by_radix_selection_equals_numpy_median(monkeypatch):
+    """The sheet-jump rule's median over a stored map, read in passes (forced through the
+    16-bit radix passes by a small candidate limit): np.median of all the values at once."""
+    import importlib
+
+    S = importlib.import_module("screwsym.singularities.sweep")
+    rng = np.random.default_rng(3)
+    parts = [rng.exponential(0.05, k) for k in (1000, 1, 2500, 0, 777)]
+    parts.append(np.full(300, parts[0][5]))  # ties across the candidates
+    parts.append(np.zeros(40))
+    monkeypatch.setattr(S, "_SELECT_LIMIT", 16)
+    for sel in (parts, parts[:3], parts[1:2], [np.array([0.5, 0.25])]):
+        assert S._exact_median(lambda sel=sel: iter(sel)) == np.median(np.concatenate(sel))
+    assert S._exact_median(lambda: iter([np.zeros(0)])) is None
+
+
+def test_npz_loads_with_numpy_and_equals_the_in_process_sweep(tmp_path, ur5_inprocess):
+    """Serial and closed-loop sweeps into .npz (a temporary store, streamed): numpy.load reads
+    every array, equal to the in-process sweep (serial: bit for bit; closed loop: the same chunked
+    sweep without out); the result and SweepResult.load memory-map the large arrays."""
+    path = tmp_path / "ur5.npz"
+    res = sweep("ur5", UR5_GRID, base=UR5_BASE, progress=False, scheduler="threads", chunks=(2, 3, 2, 3), out=path)
+    _assert_identical(res, ur5_inprocess)
+    with np.load(path, allow_pickle=False) as f:
+        for name in FIELDS:
+            assert np.array_equal(f[name], getattr(ur5_inprocess, name), equal_nan=f[name].dtype.kind == "f"), name
+        assert f["labels"].tolist() == ["1", "2", "4", "3"] and f["grid2"].tolist() == UR5_GRID[4].tolist()
+        assert f["boundary"].shape == (0, 5) and f["expected"].tolist() == [3, 3]
+    assert not list(tmp_path.glob(".screwsym-sweep-*"))  # the temporary store is gone
+    grid = {0: np.linspace(0.3, 1.8, 16), 1: np.linspace(0.3, 1.8, 16)}
+    a = sweep("3rps", grid, progress=False, scheduler="threads", chunks=(5, 6))
+    b = sweep("3rps", grid, progress=False, scheduler="threads", chunks=(5, 6), out=tmp_path / "3rps.npz")
+    with np.load(tmp_path / "3rps.npz", allow_pickle=False) as f:
+        for name in FIELDS + ("gain_measure",):
+            assert np.array_equal(f[name], getattr(a, name), equal_nan=f[name].dtype.kind == "f"), name
+        assert np.array_equal(f["boundary"], a.boundary) and len(a.boundary)
+    _assert_identical(b, a)
+    assert not list(tmp_path.glob(".screwsym-sweep-*"))
+
+
+def test_npz_from_a_store_streams_in_slabs(tmp_path):
+    """A 1000×2000 store (2,000,000 points: 16 MB a float field, 46 MB for the map) written to
+    .npz: the peak allocation stays under 4 slabs (8 MB; reading a slab from Zarr takes about 3),
+    where gathering the map first, as before, took the whole map and its .npz bytes (199 MB).
+    numpy.load reads back every value, ``loss`` the counts' rule."""
+    import screwsym.singularities.chunked as C
+
+    shape, chunks = (1000, 2000), (100, 2000)
+    store = tmp_path / "big.zarr"
+    attrs = {"name": "synthetic", "variables": [0, 1], "labels": ["a", "b"], "base": [0.0, 0.0], "expected": [2, 1]}
+    C.create_store(store, shape, chunks, {**attrs, "chunks": list(chunks)}, (np.arange(1000.0), np.arange(2000.0)))
+
+    def block_data(blk):
+        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(2000), indexing="ij")
+        return {
+            "assembled": (i + j) % 3 > 0,
+            "rotational": ((i * 7 + j) % 4 - 1).astype(np.int8),
+            "translational": ((i + j * 5) % 3 - 1).astype(np.int8),
+            "self_motion": ((i * j) % 2).astype(np.int8),
+            "gain_measure": np.sin(i * 0.01 + j * 1e-3),
+            "rotation_measure": np.where(j % 7 == 0, np.nan, i * 1e-3 - j),
+            "translation_measure": np.cos(i * j * 1e-6),
+        }
+
+    for blk in C.blocks(shape, chunks):
+        C.write_block(str(store), blk, block_data(blk))
+    C.finish_store(store, np.array([[1.5, 2.5, 0.01]]), {"interrupted": False})
+    out = tmp_path / "big.npz"
+    peak = _client_peak(lambda: C.store_to_npz(store, out))
+    assert peak < 4 * C.SLAB_BYTES, peak
+    with np.load(out, allow_pickle=False) as f:
+        assert f["name"].item() == "synthetic" and f["boundary"].tolist() == [[1.5, 2.5, 0.01]]
+        for blk in C.blocks(shape, chunks)[::3]:
+            want = block_data(blk)
+            for name, v in want.items():
+                assert np.array_equal(f[name][blk], v, equal_nan=v.dtype.kind == "f"), name
+            rot, tra, slf = want["rotational"], want["translational"], want["self_motion"]
+            assert np.array_equal(f["loss"][blk], (rot >= 0) & ((rot < 2) | (tra < 1) | (slf > 0)))
+    res = SweepResult.load(out)
+    assert isinstance(res.gain_measure, np.memmap) and res.values[1].shape == (2000,)
+
+
+def _synthetic_store(path, shape, chunks, block_data):
+    """A finished sweep store of ``shape`` with the per-point fields ``block_data(block)``."""
+    import screwsym.singularities.chunked as C
+
+    attrs = {"name": "synthetic", "variables": [0, 1], "labels": ["a", "b"], "base": [0.0, 0.0], "expected": [2, 1]}
+    grids = tuple(np.linspace(-1.0, 1.0, n) for n in shape)
+    C.create_store(path, shape, chunks, {**attrs, "chunks": list(chunks)}, grids)
+    for blk in C.blocks(shape, chunks):
+        C.write_block(str(path), blk, block_data(blk))
+    C.finish_store(path, np.array([[0.1, 0.2, 0.01]]), {"interrupted": False})
+    return grids
+
+
+def test_to_dict_refuses_maps_above_its_limit_unless_asked(tmp_path, ur5_inprocess, capsys):
+    import screwsym.singularities.chunked as C
+
+    big = tmp_path / "big.zarr"
+    C.create_store(big, (1001, 1000), (100, 1000), {"name": "b", "variables": [0, 1], "labels": [], "base": [0, 0],
+                   "expected": [2, 1], "chunks": [100, 1000]}, (np.arange(1001.0), np.arange(1000.0)))  # fmt: skip
+    C.finish_store(big, np.zeros((0, 3)), {})
+    with pytest.raises(InputError, match=r"max_points: the map has 1,001,000 points, more than max_points=1,000,000"):
+        SweepResult.load(big).to_dict()
+    with pytest.raises(InputError, match="pass max_points=None"):
+        ur5_inprocess.to_dict(max_points=224)
+    d = ur5_inprocess.to_dict(max_points=None)
+    assert d == ur5_inprocess.to_dict(max_points=225) and np.array_equal(d["loss"], ur5_inprocess.loss)
+    from screwsym.cli import main
+
+    argv = ["singularities", "ur5", "--sweep", "1", "-1", "1", "100", "--sweep", "2", "-1", "1", "100"]
+    assert main([*argv, "--sweep", "3", "-1", "1", "101", "--json"]) == 2  # refused before sweeping
+    assert "--json: the map has 1,010,000 points" in capsys.readouterr().err
+
+
+def test_plot_of_a_large_store_draws_a_strided_view_and_says_so(tmp_path, monkeypatch):
+    """A 3000×1300 store (109 MB of per-point data): the figure (600×500 pixels) is drawn from
+    one point in 5 along the first axis and one in 3 along the second (600×434), read from the
+    store at those points, with a note saying so; drawing it peaks under the map's own size
+    (drawing the whole map from memory took 304 MB for a 1500×1300 one). A grid within the
+    pixels is drawn whole, without a note."""
+    import screwsym.figures as F
+
+    def block_data(blk):
+        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(1300), indexing="ij")
+        return {
+            "assembled": (i - 1400) ** 2 + (j - 600) ** 2 < 500**2,
+            "rotational": np.where(i % 400 < 5, 1, 2).astype(np.int8),
+            "translational": np.ones(i.shape, np.int8),
+            "self_motion": np.zeros(i.shape, np.int8),
+            "gain_measure": (i - 1500) / 1500.0,
+            "rotation_measure": np.abs(np.sin(i * 0.00785)),
+            "translation_measure": (j - 650) / 650.0,
+        }
+
+    store = tmp_path / "big.zarr"
+    grids = _synthetic_store(store, (3000, 1300), (100, 1300), block_data)
+    res = SweepResult.load(store)
+    small = sweep("ur5", {1: np.linspace(-1, 1, 40), 2: np.linspace(-1, 1, 30)}, progress=False)
+    small.plot(tmp_path / "s.png")  # matplotlib imported and warm
+    seen = []
+    draw = F.sweep_figure
+    monkeypatch.setattr(F, "sweep_figure", lambda r, path, **kw: seen.append((r, kw["note"])))
+    res.plot(tmp_path / "f.png")
+    small.plot(tmp_path / "s.png")
+    (view, note), (whole, no_note) = seen
+    assert [len(v) for v in view.values] == [600, 434] and np.array_equal(view.values[1], grids[1][::3])
+    assert np.array_equal(view.gain_measure, block_data((slice(0, 3000),))["gain_measure"][::5, ::3])
+    assert isinstance(view.assembled, np.ndarray) and np.array_equal(view.loss, np.asarray(res.loss)[::5, ::3])
+    assert note == (
+        "downsampled for the figure: one point in 5 along a, one point in 3 along b "
+        "(600×434 of the 3000×1300 grid points drawn)"
+    )
+    assert whole is small and no_note is None
+    monkeypatch.setattr(F, "sweep_figure", draw)
+    peak = _client_peak(lambda: res.plot(tmp_path / "f.png"))
+    assert peak < 3000 * 1300 * 28, peak
+    assert (tmp_path / "f.png").stat().st_size > 1000
