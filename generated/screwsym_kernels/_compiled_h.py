@@ -385,8 +385,9 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the first eigen-solve (12) and
-#: its flag, C (6), the second eigen-solve (12) and its flag, rs (3).
-_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _NF = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48
+#: its flag, C (6), the second eigen-solve (12) and its flag, rs (3), the column-scaled Jω (9), the
+#: policy's verdict (1.0: degenerate).
+_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _W, _DEG, _NF = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48, 57, 58
 
 
 @jit
@@ -396,8 +397,21 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
         status[k0 + i] = _h_basis_3dof_head(J, k0 + i, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _h_basis_3dof_mid(J, k0 + i, rtol, buf, i)
+        if status[k0 + i] == ROW_OK and buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes
+            r = eigh3(
+                buf[_GR * BLOCK + i],
+                buf[(_GR + 1) * BLOCK + i],
+                buf[(_GR + 2) * BLOCK + i],
+                buf[(_GR + 3) * BLOCK + i],
+                buf[(_GR + 4) * BLOCK + i],
+                buf[(_GR + 5) * BLOCK + i],
+            )
+            for j in range(12):
+                buf[(_EIG + j) * BLOCK + i] = r[j]
+    _h_basis_3dof_mid_lanes(buf, n, rtol)
+    for i in range(n):
+        if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
+            status[k0 + i] = ROW_DEGENERATE
     eigh3_lanes(buf, n, _CC, _EIGC, _FLAGC)
     for i in range(n):
         if status[k0 + i] == ROW_OK:
@@ -567,240 +581,168 @@ def _h_basis_3dof_head(J, k, buf, i):
     buf[(_GD + 4) * BLOCK + i] = gd12
     buf[(_GD + 5) * BLOCK + i] = gd22
     buf[_E * BLOCK + i] = e
+    buf[(_W + 0) * BLOCK + i] = w00
+    buf[(_W + 1) * BLOCK + i] = w01
+    buf[(_W + 2) * BLOCK + i] = w02
+    buf[(_W + 3) * BLOCK + i] = w10
+    buf[(_W + 4) * BLOCK + i] = w11
+    buf[(_W + 5) * BLOCK + i] = w12
+    buf[(_W + 6) * BLOCK + i] = w20
+    buf[(_W + 7) * BLOCK + i] = w21
+    buf[(_W + 8) * BLOCK + i] = w22
     return ROW_OK
 
 
 @ijit
-def _h_basis_3dof_mid(J, k, rtol, buf, i):
-    e = np.int64(buf[_E * BLOCK + i])
-    s = pow2(-e)
-    w00 = J[k, 0, 0] * s
-    v00 = J[k, 3, 0] * s
-    w01 = J[k, 0, 1] * s
-    v01 = J[k, 3, 1] * s
-    w02 = J[k, 0, 2] * s
-    v02 = J[k, 3, 2] * s
-    w10 = J[k, 1, 0] * s
-    v10 = J[k, 4, 0] * s
-    w11 = J[k, 1, 1] * s
-    v11 = J[k, 4, 1] * s
-    w12 = J[k, 1, 2] * s
-    v12 = J[k, 4, 2] * s
-    w20 = J[k, 2, 0] * s
-    v20 = J[k, 5, 0] * s
-    w21 = J[k, 2, 1] * s
-    v21 = J[k, 5, 1] * s
-    w22 = J[k, 2, 2] * s
-    v22 = J[k, 5, 2] * s
-    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
-    ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
-    dc0 = pow2(-ec0)
-    ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
-    dc1 = pow2(-ec1)
-    ec2 = frexp_exponent(max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22))))
-    dc2 = pow2(-ec2)
-    W00 = w00
-    V00 = v00
-    w00 = W00 * dc0
-    v00 = V00 * dc0
-    W01 = w01
-    V01 = v01
-    w01 = W01 * dc1
-    v01 = V01 * dc1
-    W02 = w02
-    V02 = v02
-    w02 = W02 * dc2
-    v02 = V02 * dc2
-    W10 = w10
-    V10 = v10
-    w10 = W10 * dc0
-    v10 = V10 * dc0
-    W11 = w11
-    V11 = v11
-    w11 = W11 * dc1
-    v11 = V11 * dc1
-    W12 = w12
-    V12 = v12
-    w12 = W12 * dc2
-    v12 = V12 * dc2
-    W20 = w20
-    V20 = v20
-    w20 = W20 * dc0
-    v20 = V20 * dc0
-    W21 = w21
-    V21 = v21
-    w21 = W21 * dc1
-    v21 = V21 * dc1
-    W22 = w22
-    V22 = v22
-    w22 = W22 * dc2
-    v22 = V22 * dc2
-
-    if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-        l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(
-            buf[(_GR + 0) * BLOCK + i],
-            buf[(_GR + 1) * BLOCK + i],
-            buf[(_GR + 2) * BLOCK + i],
-            buf[(_GR + 3) * BLOCK + i],
-            buf[(_GR + 4) * BLOCK + i],
-            buf[(_GR + 5) * BLOCK + i],
+def _h_basis_3dof_mid_lanes(buf, n, rtol):
+    """The policy and the reduction on lanes ``i < n`` (branch-free: vectorised); the verdict into
+    field ``_DEG`` (the rows it flags are degenerate), rs and C into their fields."""
+    for i in range(n):
+        w00 = buf[(_W + 0) * BLOCK + i]
+        w01 = buf[(_W + 1) * BLOCK + i]
+        w02 = buf[(_W + 2) * BLOCK + i]
+        w10 = buf[(_W + 3) * BLOCK + i]
+        w11 = buf[(_W + 4) * BLOCK + i]
+        w12 = buf[(_W + 5) * BLOCK + i]
+        w20 = buf[(_W + 6) * BLOCK + i]
+        w21 = buf[(_W + 7) * BLOCK + i]
+        w22 = buf[(_W + 8) * BLOCK + i]
+        q00 = buf[(_EIG + 3 + 0) * BLOCK + i]
+        q10 = buf[(_EIG + 3 + 1) * BLOCK + i]
+        q20 = buf[(_EIG + 3 + 2) * BLOCK + i]
+        q01 = buf[(_EIG + 3 + 3) * BLOCK + i]
+        q11 = buf[(_EIG + 3 + 4) * BLOCK + i]
+        q21 = buf[(_EIG + 3 + 5) * BLOCK + i]
+        q02 = buf[(_EIG + 3 + 6) * BLOCK + i]
+        q12 = buf[(_EIG + 3 + 7) * BLOCK + i]
+        q22 = buf[(_EIG + 3 + 8) * BLOCK + i]
+        gd00 = buf[(_GD + 0) * BLOCK + i]
+        gd01 = buf[(_GD + 1) * BLOCK + i]
+        gd02 = buf[(_GD + 2) * BLOCK + i]
+        gd11 = buf[(_GD + 3) * BLOCK + i]
+        gd12 = buf[(_GD + 4) * BLOCK + i]
+        gd22 = buf[(_GD + 5) * BLOCK + i]
+        # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
+        sv0 = np.sqrt(
+            (w00 * q00 + w01 * q10 + w02 * q20) ** 2
+            + (w10 * q00 + w11 * q10 + w12 * q20) ** 2
+            + (w20 * q00 + w21 * q10 + w22 * q20) ** 2
         )
-        buf[(_EIG + 0) * BLOCK + i] = l0
-        buf[(_EIG + 1) * BLOCK + i] = l1
-        buf[(_EIG + 2) * BLOCK + i] = l2
-        buf[(_EIG + 3) * BLOCK + i] = q00
-        buf[(_EIG + 4) * BLOCK + i] = q10
-        buf[(_EIG + 5) * BLOCK + i] = q20
-        buf[(_EIG + 6) * BLOCK + i] = q01
-        buf[(_EIG + 7) * BLOCK + i] = q11
-        buf[(_EIG + 8) * BLOCK + i] = q21
-        buf[(_EIG + 9) * BLOCK + i] = q02
-        buf[(_EIG + 10) * BLOCK + i] = q12
-        buf[(_EIG + 11) * BLOCK + i] = q22
-    else:
-        l0 = buf[(_EIG + 0) * BLOCK + i]
-        l1 = buf[(_EIG + 1) * BLOCK + i]
-        l2 = buf[(_EIG + 2) * BLOCK + i]
-        q00 = buf[(_EIG + 3) * BLOCK + i]
-        q10 = buf[(_EIG + 4) * BLOCK + i]
-        q20 = buf[(_EIG + 5) * BLOCK + i]
-        q01 = buf[(_EIG + 6) * BLOCK + i]
-        q11 = buf[(_EIG + 7) * BLOCK + i]
-        q21 = buf[(_EIG + 8) * BLOCK + i]
-        q02 = buf[(_EIG + 9) * BLOCK + i]
-        q12 = buf[(_EIG + 10) * BLOCK + i]
-        q22 = buf[(_EIG + 11) * BLOCK + i]
-    gd00 = buf[(_GD + 0) * BLOCK + i]
-    gd01 = buf[(_GD + 1) * BLOCK + i]
-    gd02 = buf[(_GD + 2) * BLOCK + i]
-    gd11 = buf[(_GD + 3) * BLOCK + i]
-    gd12 = buf[(_GD + 4) * BLOCK + i]
-    gd22 = buf[(_GD + 5) * BLOCK + i]
-    # the policy: Jω of full column rank, its singular values σ = |Jωq| (not √λ)
-    sv0 = np.sqrt(
-        (w00 * q00 + w01 * q10 + w02 * q20) ** 2
-        + (w10 * q00 + w11 * q10 + w12 * q20) ** 2
-        + (w20 * q00 + w21 * q10 + w22 * q20) ** 2
-    )
-    sv1 = np.sqrt(
-        (w00 * q01 + w01 * q11 + w02 * q21) ** 2
-        + (w10 * q01 + w11 * q11 + w12 * q21) ** 2
-        + (w20 * q01 + w21 * q11 + w22 * q21) ** 2
-    )
-    sv2 = np.sqrt(
-        (w00 * q02 + w01 * q12 + w02 * q22) ** 2
-        + (w10 * q02 + w11 * q12 + w12 * q22) ** 2
-        + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
-    )
-    if not (sv2 > rtol * (sv0 if (sv0 >= 0.0 or sv0 != sv0) else 0.0)):
-        return ROW_DEGENERATE
-    if not (sv2 > CLOSED_FORM_RATIO * sv0):
-        return ROW_DEGENERATE
-    rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
-    rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
-    rs2 = 1.0 / sv2  # 1/√λ with λ = |Jωq|² (accurate when small)
+        sv1 = np.sqrt(
+            (w00 * q01 + w01 * q11 + w02 * q21) ** 2
+            + (w10 * q01 + w11 * q11 + w12 * q21) ** 2
+            + (w20 * q01 + w21 * q11 + w22 * q21) ** 2
+        )
+        sv2 = np.sqrt(
+            (w00 * q02 + w01 * q12 + w02 * q22) ** 2
+            + (w10 * q02 + w11 * q12 + w12 * q22) ** 2
+            + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
+        )
+        ok = (sv2 > rtol * (sv0 if (sv0 >= 0.0 or sv0 != sv0) else 0.0)) & (sv2 > CLOSED_FORM_RATIO * sv0)
+        buf[_DEG * BLOCK + i] = 0.0 if ok else 1.0
+        rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
+        rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
+        rs2 = 1.0 / sv2  # 1/√λ with λ = |Jωq|² (accurate when small)
+        # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 148)
+        _c0 = rs0 * rs0
+        _c1 = gd01 * q00
+        _c2 = 2.0 * _c0
+        _c3 = _c2 * q10
+        _c4 = gd02 * q00
+        _c5 = gd12 * q20
+        _c6 = rs0 * rs1
+        _c7 = _c6 * q01
+        _c8 = gd00 * q00
+        _c9 = _c6 * q11
+        _c10 = gd01 * q10
+        _c11 = _c6 * q21
+        _c12 = gd02 * q20
+        _c13 = gd11 * q10
+        _c14 = gd12 * q10
+        _c15 = gd22 * q20
+        _c16 = rs0 * rs2
+        _c17 = _c16 * q02
+        _c18 = _c16 * q12
+        _c19 = _c16 * q22
+        _c20 = rs1 * rs1
+        _c21 = gd01 * q01
+        _c22 = 2.0 * _c20
+        _c23 = _c22 * q11
+        _c24 = gd02 * q01
+        _c25 = gd12 * q21
+        _c26 = rs1 * rs2
+        _c27 = _c26 * q02
+        _c28 = _c26 * q12
+        _c29 = _c26 * q22
+        _c30 = rs2 * rs2
+        _c31 = 2.0 * _c30 * q02
+        cc00 = (
+            _c0 * gd00 * (q00 * q00)
+            + _c0 * gd11 * (q10 * q10)
+            + _c0 * gd22 * (q20 * q20)
+            + _c1 * _c3
+            + _c2 * _c4 * q20
+            + _c3 * _c5
+        )
+        cc01 = (
+            _c1 * _c9
+            + _c10 * _c7
+            + _c11 * _c14
+            + _c11 * _c15
+            + _c11 * _c4
+            + _c12 * _c7
+            + _c13 * _c9
+            + _c5 * _c9
+            + _c7 * _c8
+        )
+        cc02 = (
+            _c1 * _c18
+            + _c10 * _c17
+            + _c12 * _c17
+            + _c13 * _c18
+            + _c14 * _c19
+            + _c15 * _c19
+            + _c17 * _c8
+            + _c18 * _c5
+            + _c19 * _c4
+        )
+        cc11 = (
+            _c20 * gd00 * (q01 * q01)
+            + _c20 * gd11 * (q11 * q11)
+            + _c20 * gd22 * (q21 * q21)
+            + _c21 * _c23
+            + _c22 * _c24 * q21
+            + _c23 * _c25
+        )
+        cc12 = (
+            _c21 * _c28
+            + _c24 * _c29
+            + _c25 * _c28
+            + _c27 * gd00 * q01
+            + _c27 * gd01 * q11
+            + _c27 * gd02 * q21
+            + _c28 * gd11 * q11
+            + _c29 * gd12 * q11
+            + _c29 * gd22 * q21
+        )
+        cc22 = (
+            _c30 * gd00 * (q02 * q02)
+            + _c30 * gd11 * (q12 * q12)
+            + 2.0 * _c30 * gd12 * q12 * q22
+            + _c30 * gd22 * (q22 * q22)
+            + _c31 * gd01 * q12
+            + _c31 * gd02 * q22
+        )
 
-    # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 148)
-    _c0 = rs0 * rs0
-    _c1 = gd01 * q00
-    _c2 = 2.0 * _c0
-    _c3 = _c2 * q10
-    _c4 = gd02 * q00
-    _c5 = gd12 * q20
-    _c6 = rs0 * rs1
-    _c7 = _c6 * q01
-    _c8 = gd00 * q00
-    _c9 = _c6 * q11
-    _c10 = gd01 * q10
-    _c11 = _c6 * q21
-    _c12 = gd02 * q20
-    _c13 = gd11 * q10
-    _c14 = gd12 * q10
-    _c15 = gd22 * q20
-    _c16 = rs0 * rs2
-    _c17 = _c16 * q02
-    _c18 = _c16 * q12
-    _c19 = _c16 * q22
-    _c20 = rs1 * rs1
-    _c21 = gd01 * q01
-    _c22 = 2.0 * _c20
-    _c23 = _c22 * q11
-    _c24 = gd02 * q01
-    _c25 = gd12 * q21
-    _c26 = rs1 * rs2
-    _c27 = _c26 * q02
-    _c28 = _c26 * q12
-    _c29 = _c26 * q22
-    _c30 = rs2 * rs2
-    _c31 = 2.0 * _c30 * q02
-    cc00 = (
-        _c0 * gd00 * (q00 * q00)
-        + _c0 * gd11 * (q10 * q10)
-        + _c0 * gd22 * (q20 * q20)
-        + _c1 * _c3
-        + _c2 * _c4 * q20
-        + _c3 * _c5
-    )
-    cc01 = (
-        _c1 * _c9
-        + _c10 * _c7
-        + _c11 * _c14
-        + _c11 * _c15
-        + _c11 * _c4
-        + _c12 * _c7
-        + _c13 * _c9
-        + _c5 * _c9
-        + _c7 * _c8
-    )
-    cc02 = (
-        _c1 * _c18
-        + _c10 * _c17
-        + _c12 * _c17
-        + _c13 * _c18
-        + _c14 * _c19
-        + _c15 * _c19
-        + _c17 * _c8
-        + _c18 * _c5
-        + _c19 * _c4
-    )
-    cc11 = (
-        _c20 * gd00 * (q01 * q01)
-        + _c20 * gd11 * (q11 * q11)
-        + _c20 * gd22 * (q21 * q21)
-        + _c21 * _c23
-        + _c22 * _c24 * q21
-        + _c23 * _c25
-    )
-    cc12 = (
-        _c21 * _c28
-        + _c24 * _c29
-        + _c25 * _c28
-        + _c27 * gd00 * q01
-        + _c27 * gd01 * q11
-        + _c27 * gd02 * q21
-        + _c28 * gd11 * q11
-        + _c29 * gd12 * q11
-        + _c29 * gd22 * q21
-    )
-    cc22 = (
-        _c30 * gd00 * (q02 * q02)
-        + _c30 * gd11 * (q12 * q12)
-        + 2.0 * _c30 * gd12 * q12 * q22
-        + _c30 * gd22 * (q22 * q22)
-        + _c31 * gd01 * q12
-        + _c31 * gd02 * q22
-    )
-
-    buf[(_RS + 0) * BLOCK + i] = rs0
-    buf[(_RS + 1) * BLOCK + i] = rs1
-    buf[(_RS + 2) * BLOCK + i] = rs2
-    buf[(_CC + 0) * BLOCK + i] = cc00
-    buf[(_CC + 1) * BLOCK + i] = cc01
-    buf[(_CC + 2) * BLOCK + i] = cc02
-    buf[(_CC + 3) * BLOCK + i] = cc11
-    buf[(_CC + 4) * BLOCK + i] = cc12
-    buf[(_CC + 5) * BLOCK + i] = cc22
-    return ROW_OK
+        buf[(_RS + 0) * BLOCK + i] = rs0
+        buf[(_RS + 1) * BLOCK + i] = rs1
+        buf[(_RS + 2) * BLOCK + i] = rs2
+        buf[(_CC + 0) * BLOCK + i] = cc00
+        buf[(_CC + 1) * BLOCK + i] = cc01
+        buf[(_CC + 2) * BLOCK + i] = cc02
+        buf[(_CC + 3) * BLOCK + i] = cc11
+        buf[(_CC + 4) * BLOCK + i] = cc12
+        buf[(_CC + 5) * BLOCK + i] = cc22
 
 
 @ijit
@@ -1142,4 +1084,4 @@ def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kind
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 1cf875a9dfb68f8efb46
+# numba cache key (a hash of all compiled modules of the package): b580a4129eb149be4424

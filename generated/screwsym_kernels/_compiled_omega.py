@@ -616,4 +616,4 @@ def _omega_basis_3dof_tail(J, k, rtol, lam, lam0, pitch, theta, twist, kinds, re
     twist[k, 2, 2] = om2_2 * s1
     twist[k, 5, 2] = vel2_2 * s1
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 1cf875a9dfb68f8efb46
+# numba cache key (a hash of all compiled modules of the package): b580a4129eb149be4424
