@@ -520,6 +520,9 @@ def _degenerate_batch(rng, n):
     d[:, -1] = d[:, 0]  # a self-motion
     rows.append(d)
     rows += [rows[0] * 2.0**-400, rows[1] * 1e140]
+    tiny = rng.standard_normal((6, n))
+    tiny[:3] *= 2.0**-520  # g is subnormal: the lanes flag it and eigh3 itself takes it
+    rows.append(tiny)
     return np.stack(rows)
 
 
@@ -530,7 +533,9 @@ def test_backends_agree(n):
     pytest.importorskip("numba")
     rng = np.random.default_rng([21, n])
     Js = _degenerate_batch(rng, n)
-    Js = np.concatenate([Js, rng.standard_normal((5000, 6, n))])  # the parallel driver too
+    # the degenerate rows straddle the compiled kernels' block boundary (64), and the batch takes
+    # the parallel driver; the serial driver (small batches) is compared below
+    Js = np.concatenate([rng.standard_normal((61, 6, n)), Js, rng.standard_normal((5000, 6, n))])
     scale = np.abs(Js).reshape(len(Js), -1).max(axis=1)
     kern = {2: K.omega_basis_2dof, 3: K.omega_basis_3dof, 4: K.omega_basis_4dof, 5: K.omega_basis_5dof}
     kern = kern.get(n, K.omega_basis_6dof)
@@ -551,11 +556,56 @@ def test_backends_agree(n):
         assert (d <= 64 * EPS * n * s * cond).all()
     if n <= 3:
         hk = K.h_basis_3dof if n == 3 else K.h_basis_2dof
-        ha, hb = hk(Js, backend="numpy"), hk(Js, backend="numba")
+        # not the row with Jω 2**-520 times Jv: |Jωθ|² underflows there and both backends' per-row
+        # route gives NaN pitches (a known limit: Jω and Jv would need their own power-of-two scales)
+        keep = np.ones(len(Js), bool)
+        keep[61 + len(_degenerate_batch(np.random.default_rng([21, n]), n)) - 1] = False
+        ha, hb = hk(Js[keep], backend="numpy"), hk(Js[keep], backend="numba")
         assert np.array_equal(ha.kinds, hb.kinds) and np.array_equal(ha.finite, hb.finite)
         f = ha.finite
         assert np.array_equal(ha.pitches[~f], hb.pitches[~f])
         assert np.abs(ha.pitches[f] - hb.pitches[f]).max() <= 1e-9 * max(1.0, np.abs(ha.pitches[f]).max())
+    # the serial driver (a batch below the parallel threshold) gives the parallel driver's rows
+    small = Js[: 61 + 130]
+    c = kern(small, backend="numba")
+    for x, y in zip(c, b, strict=True):
+        assert np.array_equal(x, y[: len(small)], equal_nan=x.dtype.kind == "f")
+
+
+def test_eigen_lanes_and_backends_bit_identical():
+    """The compiled eigen-solver on SIMD lanes equals the scalar one bit for bit, and (no libm
+    call in it: the cubic's root is a polynomial and Newton steps) the NumPy one too; the lanes
+    flag exactly the matrices without a normal power-of-two scale."""
+    pytest.importorskip("numba")
+    from screwsym_kernels import _compiled_eigen as ce
+    from screwsym_kernels import _eigen
+
+    rng = np.random.default_rng(44)
+    A = rng.standard_normal((250, 3, 3))
+    A = A + A.transpose(0, 2, 1)
+    R = np.linalg.qr(rng.standard_normal((3, 3)))[0]
+    special = [np.zeros((3, 3)), np.eye(3), np.diag([1.0, 1.0, 1 + 1e-15]), R @ np.diag([2.0, 2.0, -1.0]) @ R.T]
+    special += [np.full((3, 3), 1e-310), A[0] * 1e300, A[1] * 2.0**-1021, A[2] * 2.0**1021]
+    A = np.concatenate([A, np.stack(special)])
+    up = np.stack([A[:, 0, 0], A[:, 0, 1], A[:, 0, 2], A[:, 1, 1], A[:, 1, 2], A[:, 2, 2]])
+    n = ce.BLOCK
+    for start in range(0, len(A), n):
+        m = min(n, len(A) - start)
+        buf = np.full(19 * n, np.nan)
+        buf[: 6 * n].reshape(6, n)[:, :m] = up[:, start : start + m]
+        ce.eigh3_lanes(buf, m, 0, 6, 18)
+        for i in range(m):
+            a = A[start + i]
+            k = np.abs(a).max()
+            normal = k > 0 and 2.0**-1022 <= k < 2.0**1021  # exponent within ±1021
+            assert (buf[18 * n + i] == 0.0) == normal, (start + i, k)
+            if normal:
+                lanes = buf[6 * n + i : 18 * n : n]
+                scalar = np.array(ce.eigh3(*up[:, start + i]))
+                assert np.array_equal(lanes, scalar), start + i
+    scalar = np.array([ce.eigh3(*u) for u in up.T]).T
+    vector = np.array(_eigen.eigh3(*up))
+    assert np.array_equal(scalar, vector, equal_nan=True)
 
 
 def test_out_buffers_and_backend_argument():

@@ -1084,4 +1084,4 @@ def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kind
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): b580a4129eb149be4424
+# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c

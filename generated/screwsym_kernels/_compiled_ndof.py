@@ -1107,4 +1107,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): b580a4129eb149be4424
+# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c

@@ -20,6 +20,7 @@ import numpy as np
 from . import omega_basis as _numpy
 from ._compiled import (
     ROW_DEGENERATE,
+    _float,
     ROW_NONFINITE,
     ROW_OK,
     ROW_RANGE,
@@ -280,8 +281,24 @@ def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the reference, eigh3's 12
-#: results and its flag.
-_GR, _GD, _E, _RW, _EIG, _FLAG, _NF = 0, 6, 12, 13, 14, 26, 27
+#: results and its flag, the scaled row (w, v: 18), the policy's verdict (1.0: degenerate), then
+#: the results: λ (3), λ0 (3), pitch (3), θ (9, row-major), twists (18, row-major).
+_GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _NF = (
+    0,
+    6,
+    12,
+    13,
+    14,
+    26,
+    27,
+    45,
+    46,
+    49,
+    52,
+    55,
+    64,
+    82,
+)
 
 
 @jit
@@ -291,10 +308,35 @@ def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist
         status[k0 + i] = _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _omega_basis_3dof_tail(
-                J, k0 + i, rtol, lam, lam0, pitch, theta, twist, kinds, repeated, buf, i
+        if status[k0 + i] == ROW_OK and buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes
+            r = eigh3(
+                buf[_GR * BLOCK + i],
+                buf[(_GR + 1) * BLOCK + i],
+                buf[(_GR + 2) * BLOCK + i],
+                buf[(_GR + 3) * BLOCK + i],
+                buf[(_GR + 4) * BLOCK + i],
+                buf[(_GR + 5) * BLOCK + i],
             )
+            for j in range(12):
+                buf[(_EIG + j) * BLOCK + i] = r[j]
+    _omega_basis_3dof_lanes(buf, n, rtol)
+    for i in range(n):
+        k = k0 + i
+        if status[k] == ROW_OK:
+            if buf[_DEG * BLOCK + i] != 0.0:
+                status[k] = ROW_DEGENERATE
+            else:
+                for c in range(3):
+                    lam[k, c] = buf[(_LAM + c) * BLOCK + i]
+                    lam0[k, c] = buf[(_LAM0 + c) * BLOCK + i]
+                    pitch[k, c] = buf[(_PITCH + c) * BLOCK + i]
+                    kinds[k, c] = 0
+                    repeated[k, c] = False
+                    for r in range(3):
+                        theta[k, r, c] = buf[(_THETA + 3 * r + c) * BLOCK + i]
+                for r in range(6):
+                    for c in range(3):
+                        twist[k, r, c] = buf[(_TWIST + 3 * r + c) * BLOCK + i]
 
 
 @ijit
@@ -421,43 +463,58 @@ def _omega_basis_3dof_head(J, k, ref, buf, i):
     buf[11 * BLOCK + i] = gd22
     buf[_E * BLOCK + i] = e
     buf[_RW * BLOCK + i] = rw
+    buf[(_WV + 0) * BLOCK + i] = w00
+    buf[(_WV + 1) * BLOCK + i] = v00
+    buf[(_WV + 2) * BLOCK + i] = w01
+    buf[(_WV + 3) * BLOCK + i] = v01
+    buf[(_WV + 4) * BLOCK + i] = w02
+    buf[(_WV + 5) * BLOCK + i] = v02
+    buf[(_WV + 6) * BLOCK + i] = w10
+    buf[(_WV + 7) * BLOCK + i] = v10
+    buf[(_WV + 8) * BLOCK + i] = w11
+    buf[(_WV + 9) * BLOCK + i] = v11
+    buf[(_WV + 10) * BLOCK + i] = w12
+    buf[(_WV + 11) * BLOCK + i] = v12
+    buf[(_WV + 12) * BLOCK + i] = w20
+    buf[(_WV + 13) * BLOCK + i] = v20
+    buf[(_WV + 14) * BLOCK + i] = w21
+    buf[(_WV + 15) * BLOCK + i] = v21
+    buf[(_WV + 16) * BLOCK + i] = w22
+    buf[(_WV + 17) * BLOCK + i] = v22
     return ROW_OK
 
 
 @ijit
-def _omega_basis_3dof_tail(J, k, rtol, lam, lam0, pitch, theta, twist, kinds, repeated, buf, i):
-    e = np.int64(buf[_E * BLOCK + i])
-    rw = buf[_RW * BLOCK + i]
-    s = pow2(-e)
-    w00 = J[k, 0, 0] * s
-    v00 = J[k, 3, 0] * s
-    w01 = J[k, 0, 1] * s
-    v01 = J[k, 3, 1] * s
-    w02 = J[k, 0, 2] * s
-    v02 = J[k, 3, 2] * s
-    w10 = J[k, 1, 0] * s
-    v10 = J[k, 4, 0] * s
-    w11 = J[k, 1, 1] * s
-    v11 = J[k, 4, 1] * s
-    w12 = J[k, 1, 2] * s
-    v12 = J[k, 4, 2] * s
-    w20 = J[k, 2, 0] * s
-    v20 = J[k, 5, 0] * s
-    w21 = J[k, 2, 1] * s
-    v21 = J[k, 5, 1] * s
-    w22 = J[k, 2, 2] * s
-    v22 = J[k, 5, 2] * s
-    gd00 = buf[6 * BLOCK + i]
-    gd01 = buf[7 * BLOCK + i]
-    gd02 = buf[8 * BLOCK + i]
-    gd11 = buf[9 * BLOCK + i]
-    gd12 = buf[10 * BLOCK + i]
-    gd22 = buf[11 * BLOCK + i]
-    if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-        l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3(
-            buf[i], buf[BLOCK + i], buf[2 * BLOCK + i], buf[3 * BLOCK + i], buf[4 * BLOCK + i], buf[5 * BLOCK + i]
-        )
-    else:
+def _omega_basis_3dof_lanes(buf, n, rtol):
+    """Signs, twists, values and the policy's verdict on lanes ``i < n`` (branch-free:
+    vectorised), from the scaled rows and their eigen-solves; the results into their fields."""
+    for i in range(n):
+        e = np.int64(buf[_E * BLOCK + i])
+        rw = buf[_RW * BLOCK + i]
+        w00 = buf[(_WV + 0) * BLOCK + i]
+        v00 = buf[(_WV + 1) * BLOCK + i]
+        w01 = buf[(_WV + 2) * BLOCK + i]
+        v01 = buf[(_WV + 3) * BLOCK + i]
+        w02 = buf[(_WV + 4) * BLOCK + i]
+        v02 = buf[(_WV + 5) * BLOCK + i]
+        w10 = buf[(_WV + 6) * BLOCK + i]
+        v10 = buf[(_WV + 7) * BLOCK + i]
+        w11 = buf[(_WV + 8) * BLOCK + i]
+        v11 = buf[(_WV + 9) * BLOCK + i]
+        w12 = buf[(_WV + 10) * BLOCK + i]
+        v12 = buf[(_WV + 11) * BLOCK + i]
+        w20 = buf[(_WV + 12) * BLOCK + i]
+        v20 = buf[(_WV + 13) * BLOCK + i]
+        w21 = buf[(_WV + 14) * BLOCK + i]
+        v21 = buf[(_WV + 15) * BLOCK + i]
+        w22 = buf[(_WV + 16) * BLOCK + i]
+        v22 = buf[(_WV + 17) * BLOCK + i]
+        gd00 = buf[(_GD + 0) * BLOCK + i]
+        gd01 = buf[(_GD + 1) * BLOCK + i]
+        gd02 = buf[(_GD + 2) * BLOCK + i]
+        gd11 = buf[(_GD + 3) * BLOCK + i]
+        gd12 = buf[(_GD + 4) * BLOCK + i]
+        gd22 = buf[(_GD + 5) * BLOCK + i]
         l0 = buf[(_EIG + 0) * BLOCK + i]
         l1 = buf[(_EIG + 1) * BLOCK + i]
         l2 = buf[(_EIG + 2) * BLOCK + i]
@@ -470,150 +527,142 @@ def _omega_basis_3dof_tail(J, k, rtol, lam, lam0, pitch, theta, twist, kinds, re
         q02 = buf[(_EIG + 9) * BLOCK + i]
         q12 = buf[(_EIG + 10) * BLOCK + i]
         q22 = buf[(_EIG + 11) * BLOCK + i]
-    # sign convention: the entry of largest magnitude of each θ is positive
-    _p = q20
-    _a = abs(_p)
-    if abs(q10) >= _a:
-        _p = q10
+        # sign convention: the entry of largest magnitude of each θ is positive
+        _p = q20
         _a = abs(_p)
-    if abs(q00) >= _a:
-        _p = q00
+        if abs(q10) >= _a:
+            _p = q10
+            _a = abs(_p)
+        if abs(q00) >= _a:
+            _p = q00
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        t00 = q00 * sg
+        t10 = q10 * sg
+        t20 = q20 * sg
+        _p = q21
         _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    t00 = q00 * sg
-    t10 = q10 * sg
-    t20 = q20 * sg
-    _p = q21
-    _a = abs(_p)
-    if abs(q11) >= _a:
-        _p = q11
+        if abs(q11) >= _a:
+            _p = q11
+            _a = abs(_p)
+        if abs(q01) >= _a:
+            _p = q01
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        t01 = q01 * sg
+        t11 = q11 * sg
+        t21 = q21 * sg
+        _p = q22
         _a = abs(_p)
-    if abs(q01) >= _a:
-        _p = q01
-        _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    t01 = q01 * sg
-    t11 = q11 * sg
-    t21 = q21 * sg
-    _p = q22
-    _a = abs(_p)
-    if abs(q12) >= _a:
-        _p = q12
-        _a = abs(_p)
-    if abs(q02) >= _a:
-        _p = q02
-        _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    t02 = q02 * sg
-    t12 = q12 * sg
-    t22 = q22 * sg
-    # -- dual parts lam0 = theta' g0 theta and principal twists J theta = w + eps v (ops: 145)
-    _d0 = 2.0 * t00
-    _d1 = 2.0 * gd12
-    _d2 = 2.0 * t01
-    _d3 = 2.0 * t02
-    dual0 = (
-        _d0 * gd01 * t10
-        + _d0 * gd02 * t20
-        + _d1 * t10 * t20
-        + gd00 * (t00 * t00)
-        + gd11 * (t10 * t10)
-        + gd22 * (t20 * t20)
-    )
-    om0_0 = t00 * w00 + t10 * w01 + t20 * w02
-    om1_0 = t00 * w10 + t10 * w11 + t20 * w12
-    om2_0 = t00 * w20 + t10 * w21 + t20 * w22
-    vel0_0 = t00 * v00 + t10 * v01 + t20 * v02
-    vel1_0 = t00 * v10 + t10 * v11 + t20 * v12
-    vel2_0 = t00 * v20 + t10 * v21 + t20 * v22
-    dual1 = (
-        _d1 * t11 * t21
-        + _d2 * gd01 * t11
-        + _d2 * gd02 * t21
-        + gd00 * (t01 * t01)
-        + gd11 * (t11 * t11)
-        + gd22 * (t21 * t21)
-    )
-    om0_1 = t01 * w00 + t11 * w01 + t21 * w02
-    om1_1 = t01 * w10 + t11 * w11 + t21 * w12
-    om2_1 = t01 * w20 + t11 * w21 + t21 * w22
-    vel0_1 = t01 * v00 + t11 * v01 + t21 * v02
-    vel1_1 = t01 * v10 + t11 * v11 + t21 * v12
-    vel2_1 = t01 * v20 + t11 * v21 + t21 * v22
-    dual2 = (
-        _d1 * t12 * t22
-        + _d3 * gd01 * t12
-        + _d3 * gd02 * t22
-        + gd00 * (t02 * t02)
-        + gd11 * (t12 * t12)
-        + gd22 * (t22 * t22)
-    )
-    om0_2 = t02 * w00 + t12 * w01 + t22 * w02
-    om1_2 = t02 * w10 + t12 * w11 + t22 * w12
-    om2_2 = t02 * w20 + t12 * w21 + t22 * w22
-    vel0_2 = t02 * v00 + t12 * v01 + t22 * v02
-    vel1_2 = t02 * v10 + t12 * v11 + t22 * v12
-    vel2_2 = t02 * v20 + t12 * v21 + t22 * v22
+        if abs(q12) >= _a:
+            _p = q12
+            _a = abs(_p)
+        if abs(q02) >= _a:
+            _p = q02
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        t02 = q02 * sg
+        t12 = q12 * sg
+        t22 = q22 * sg
+        # -- dual parts lam0 = theta' g0 theta and principal twists J theta = w + eps v (ops: 145)
+        _d0 = 2.0 * t00
+        _d1 = 2.0 * gd12
+        _d2 = 2.0 * t01
+        _d3 = 2.0 * t02
+        dual0 = (
+            _d0 * gd01 * t10
+            + _d0 * gd02 * t20
+            + _d1 * t10 * t20
+            + gd00 * (t00 * t00)
+            + gd11 * (t10 * t10)
+            + gd22 * (t20 * t20)
+        )
+        om0_0 = t00 * w00 + t10 * w01 + t20 * w02
+        om1_0 = t00 * w10 + t10 * w11 + t20 * w12
+        om2_0 = t00 * w20 + t10 * w21 + t20 * w22
+        vel0_0 = t00 * v00 + t10 * v01 + t20 * v02
+        vel1_0 = t00 * v10 + t10 * v11 + t20 * v12
+        vel2_0 = t00 * v20 + t10 * v21 + t20 * v22
+        dual1 = (
+            _d1 * t11 * t21
+            + _d2 * gd01 * t11
+            + _d2 * gd02 * t21
+            + gd00 * (t01 * t01)
+            + gd11 * (t11 * t11)
+            + gd22 * (t21 * t21)
+        )
+        om0_1 = t01 * w00 + t11 * w01 + t21 * w02
+        om1_1 = t01 * w10 + t11 * w11 + t21 * w12
+        om2_1 = t01 * w20 + t11 * w21 + t21 * w22
+        vel0_1 = t01 * v00 + t11 * v01 + t21 * v02
+        vel1_1 = t01 * v10 + t11 * v11 + t21 * v12
+        vel2_1 = t01 * v20 + t11 * v21 + t21 * v22
+        dual2 = (
+            _d1 * t12 * t22
+            + _d3 * gd01 * t12
+            + _d3 * gd02 * t22
+            + gd00 * (t02 * t02)
+            + gd11 * (t12 * t12)
+            + gd22 * (t22 * t22)
+        )
+        om0_2 = t02 * w00 + t12 * w01 + t22 * w02
+        om1_2 = t02 * w10 + t12 * w11 + t22 * w12
+        om2_2 = t02 * w20 + t12 * w21 + t22 * w22
+        vel0_2 = t02 * v00 + t12 * v01 + t22 * v02
+        vel1_2 = t02 * v10 + t12 * v11 + t22 * v12
+        vel2_2 = t02 * v20 + t12 * v21 + t22 * v22
 
-    # every value from the twist Ĵθ: λ = |ω|², λ0 = 2 ω·v (= θᵀg0θ)
-    ww0 = om0_0 * om0_0 + om1_0 * om1_0 + om2_0 * om2_0
-    ww1 = om0_1 * om0_1 + om1_1 * om1_1 + om2_1 * om2_1
-    ww2 = om0_2 * om0_2 + om1_2 * om1_2 + om2_2 * om2_2
-    # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
-    smin = np.sqrt(ww2)
-    smax = np.sqrt(ww0)
-    if not (smin > rtol * (smax if (smax >= rw or smax != smax) else rw)):
-        return ROW_DEGENERATE
-    if not (smin > CLOSED_FORM_RATIO * smax):
-        return ROW_DEGENERATE
-    if not ((l0 - l1) > rtol * l0):
-        return ROW_DEGENERATE
-    if not ((l1 - l2) > rtol * l0):
-        return ROW_DEGENERATE
-    # undo the power-of-two scaling (exact)
-    s1 = pow2(e)
-    s2 = pow2(2 * e)
-    lam[k, 0] = ww0 * s2
-    lam0[k, 0] = dual0 * s2
-    pitch[k, 0] = dual0 / (2.0 * ww0)
-    kinds[k, 0] = 0
-    repeated[k, 0] = False
-    theta[k, 0, 0] = t00
-    theta[k, 1, 0] = t10
-    theta[k, 2, 0] = t20
-    twist[k, 0, 0] = om0_0 * s1
-    twist[k, 3, 0] = vel0_0 * s1
-    twist[k, 1, 0] = om1_0 * s1
-    twist[k, 4, 0] = vel1_0 * s1
-    twist[k, 2, 0] = om2_0 * s1
-    twist[k, 5, 0] = vel2_0 * s1
-    lam[k, 1] = ww1 * s2
-    lam0[k, 1] = dual1 * s2
-    pitch[k, 1] = dual1 / (2.0 * ww1)
-    kinds[k, 1] = 0
-    repeated[k, 1] = False
-    theta[k, 0, 1] = t01
-    theta[k, 1, 1] = t11
-    theta[k, 2, 1] = t21
-    twist[k, 0, 1] = om0_1 * s1
-    twist[k, 3, 1] = vel0_1 * s1
-    twist[k, 1, 1] = om1_1 * s1
-    twist[k, 4, 1] = vel1_1 * s1
-    twist[k, 2, 1] = om2_1 * s1
-    twist[k, 5, 1] = vel2_1 * s1
-    lam[k, 2] = ww2 * s2
-    lam0[k, 2] = dual2 * s2
-    pitch[k, 2] = dual2 / (2.0 * ww2)
-    kinds[k, 2] = 0
-    repeated[k, 2] = False
-    theta[k, 0, 2] = t02
-    theta[k, 1, 2] = t12
-    theta[k, 2, 2] = t22
-    twist[k, 0, 2] = om0_2 * s1
-    twist[k, 3, 2] = vel0_2 * s1
-    twist[k, 1, 2] = om1_2 * s1
-    twist[k, 4, 2] = vel1_2 * s1
-    twist[k, 2, 2] = om2_2 * s1
-    twist[k, 5, 2] = vel2_2 * s1
-    return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): b580a4129eb149be4424
+        # every value from the twist Ĵθ: λ = |ω|², λ0 = 2 ω·v (= θᵀg0θ)
+        ww0 = om0_0 * om0_0 + om1_0 * om1_0 + om2_0 * om2_0
+        ww1 = om0_1 * om0_1 + om1_1 * om1_1 + om2_1 * om2_1
+        ww2 = om0_2 * om0_2 + om1_2 * om1_2 + om2_2 * om2_2
+        # regular rows (the policy): Jω of full column rank (σ = |Jωθ|) and distinct eigenvalues
+        smin = np.sqrt(ww2)
+        smax = np.sqrt(ww0)
+        ok = (
+            (smin > rtol * (smax if (smax >= rw or smax != smax) else rw))
+            & (smin > CLOSED_FORM_RATIO * smax)
+            & ((l0 - l1) > rtol * l0)
+            & ((l1 - l2) > rtol * l0)
+        )
+        buf[_DEG * BLOCK + i] = 0.0 if ok else 1.0
+        # undo the power-of-two scaling (exact; |e| <= 500 in the accepted range: normal powers)
+        s1 = _float((e + 1023) << 52)
+        s2 = _float((2 * e + 1023) << 52)
+        buf[(_LAM + 0) * BLOCK + i] = ww0 * s2
+        buf[(_LAM0 + 0) * BLOCK + i] = dual0 * s2
+        buf[(_PITCH + 0) * BLOCK + i] = dual0 / (2.0 * ww0)
+        buf[(_THETA + 0) * BLOCK + i] = t00
+        buf[(_THETA + 3) * BLOCK + i] = t10
+        buf[(_THETA + 6) * BLOCK + i] = t20
+        buf[(_TWIST + 0) * BLOCK + i] = om0_0 * s1
+        buf[(_TWIST + 9) * BLOCK + i] = vel0_0 * s1
+        buf[(_TWIST + 3) * BLOCK + i] = om1_0 * s1
+        buf[(_TWIST + 12) * BLOCK + i] = vel1_0 * s1
+        buf[(_TWIST + 6) * BLOCK + i] = om2_0 * s1
+        buf[(_TWIST + 15) * BLOCK + i] = vel2_0 * s1
+        buf[(_LAM + 1) * BLOCK + i] = ww1 * s2
+        buf[(_LAM0 + 1) * BLOCK + i] = dual1 * s2
+        buf[(_PITCH + 1) * BLOCK + i] = dual1 / (2.0 * ww1)
+        buf[(_THETA + 1) * BLOCK + i] = t01
+        buf[(_THETA + 4) * BLOCK + i] = t11
+        buf[(_THETA + 7) * BLOCK + i] = t21
+        buf[(_TWIST + 1) * BLOCK + i] = om0_1 * s1
+        buf[(_TWIST + 10) * BLOCK + i] = vel0_1 * s1
+        buf[(_TWIST + 4) * BLOCK + i] = om1_1 * s1
+        buf[(_TWIST + 13) * BLOCK + i] = vel1_1 * s1
+        buf[(_TWIST + 7) * BLOCK + i] = om2_1 * s1
+        buf[(_TWIST + 16) * BLOCK + i] = vel2_1 * s1
+        buf[(_LAM + 2) * BLOCK + i] = ww2 * s2
+        buf[(_LAM0 + 2) * BLOCK + i] = dual2 * s2
+        buf[(_PITCH + 2) * BLOCK + i] = dual2 / (2.0 * ww2)
+        buf[(_THETA + 2) * BLOCK + i] = t02
+        buf[(_THETA + 5) * BLOCK + i] = t12
+        buf[(_THETA + 8) * BLOCK + i] = t22
+        buf[(_TWIST + 2) * BLOCK + i] = om0_2 * s1
+        buf[(_TWIST + 11) * BLOCK + i] = vel0_2 * s1
+        buf[(_TWIST + 5) * BLOCK + i] = om1_2 * s1
+        buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
+        buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
+        buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
+# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c
