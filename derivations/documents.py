@@ -611,15 +611,23 @@ def doc_singularities() -> dict:
     }
 
 
+def _sci(x: float) -> str:
+    """A bound such as 1.1e-05 in words for prose: "1.1 times ten to the minus 5"."""
+    m, e = f"{x:.1e}".split("e")
+    return f"{m} times ten to the minus {abs(int(e))}" if int(e) < 0 else f"{m} times ten to the {int(e)}"
+
+
 def doc_symmetric_eigen() -> dict:
     dc = symmetric_eigen.deviatoric_cubic()
+    it = symmetric_eigen.root_iteration()
     jr = symmetric_eigen.jacobi_rotation()
     oc = symmetric_eigen.orthonormal_completion()
     return {
         "title": "The stable closed-form symmetric eigen-solver of the kernels",
         "source": "derivations/symmetric_eigen.py",
         "summary": (
-            "Shift by the mean, scale, take the best separated Cardan root, its adjugate eigenvector, "
+            "Shift by the mean, scale, take the best separated Cardan root (by Newton steps from a "
+            "polynomial start), its adjugate eigenvector, "
             "deflate with an orthonormal completion, finish with a two-by-two Jacobi rotation."
         ),
         "sections": [
@@ -634,6 +642,36 @@ def doc_symmetric_eigen() -> dict:
                     eq(r"\det(\mu I - C)", dc.charpoly_normalised, "eq:e-cubic"),
                 ]
                 + [eq(rf"\mu_{k}", x, f"eq:e-mu{k}") for k, x in enumerate(dc.roots)]
+                + [
+                    eq(
+                        r"\mu_{\mathrm{start}}",
+                        it.start.subs(it.rho, sympy.Symbol(r"\rho")),
+                        "eq:e-mu-start",
+                        before=(
+                            "The kernels compute the best separated root without trigonometry, as "
+                            "the sign of $r$ times the root in the interval from the square root of "
+                            "three to two of the cubic in $\\rho$, the absolute value of $r$. They "
+                            "start from this polynomial, whose error over the interval is at most "
+                            + _sci(it.start_error)
+                            + ":"
+                        ),
+                    ),
+                    eq(
+                        r"\mu_{j+1}",
+                        it.newton.subs(
+                            {it.rho: sympy.Symbol(r"\rho"), sympy.Symbol("mu", real=True): sympy.Symbol(r"\mu_{j}")}
+                        ),
+                        "eq:e-mu-newton",
+                        before=f"and take {it.steps} Newton steps on the cubic, each",
+                        note=(
+                            "After them the float result is within "
+                            + f"{it.final_ulps:.2f}"
+                            + " units in the last place of the root computed by mpmath at 50 digits "
+                            "at the checked points: every operation is arithmetic, so the compiled "
+                            "kernels run it in SIMD lanes."
+                        ),
+                    ),
+                ]
                 + [
                     eq("u", _matrix(list(oc.u)), "eq:e-u"),
                     eq("w", _matrix(list(oc.w)), "eq:e-w"),
