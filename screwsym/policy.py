@@ -25,7 +25,10 @@ The decisions, for ``n`` joints (README, "How decisions are made"):
   choice of eigenvectors inside it (they diagonalise g0 there), never a reported value.
 * **Scale**: a configuration is accepted when its largest entry lies in
   [:data:`SCALE_MIN`, :data:`SCALE_MAX`]; inside, it is scaled by the power of two at its
-  largest entry (exact), so results do not depend on the scale at all.
+  largest entry (exact), so results do not depend on the scale at all. Its rotational part
+  Jω must be zero or have its largest entry at least :data:`ROTATION_MIN` times the
+  configuration's (below that, |Jωθ|² underflows in float arithmetic: such a Jacobian needs
+  another unit of length, which scales Jv alone).
 
 Reported values always follow from the twist ``Ĵθ = ω + ε v`` of the chosen θ:
 ``λ = |ω|²``, ``λ0 = 2 ω·v``, pitch ``λ0/(2λ)`` for a screw and ``+inf`` for a translation
@@ -38,6 +41,7 @@ __all__ = [
     "EPS",
     "SCALE_MIN",
     "SCALE_MAX",
+    "ROTATION_MIN",
     "default_rtol",
     "resolve_rtol",
     "rank_tolerance",
@@ -46,6 +50,8 @@ __all__ = [
     "cluster_tolerance",
     "scale_exponent",
     "in_range",
+    "rotation_in_range",
+    "rotation_message",
 ]
 
 #: Machine epsilon of float64.
@@ -55,6 +61,9 @@ EPS = float(np.finfo(np.float64).eps)
 #: stay normal floats inside (1e-150² · n and 1e150² · n do not under- or overflow).
 SCALE_MIN = 1e-150
 SCALE_MAX = 1e150
+#: The smallest accepted ratio of the largest entry of Jω to the configuration's largest entry
+#: (unless Jω is zero): |Jωθ|² of a scaled configuration stays a normal float.
+ROTATION_MIN = 1e-150
 
 #: Multiple of ``max(n, 3) · eps`` that is the default relative tolerance.
 ROUNDOFF_FACTOR = 32
@@ -125,3 +134,19 @@ def scale_exponent(largest):
 def in_range(largest):
     """The configurations whose largest entry is accepted (see :data:`SCALE_MIN`)."""
     return (largest >= SCALE_MIN) & (largest <= SCALE_MAX)
+
+
+def rotation_in_range(rotation_largest, largest):
+    """The configurations whose Jω is accepted: zero, or its largest entry at least
+    :data:`ROTATION_MIN` times the configuration's largest entry."""
+    return (rotation_largest == 0) | (rotation_largest >= ROTATION_MIN * largest)
+
+
+def rotation_message(subject: str, rotation_largest: float, largest: float) -> str:
+    """The error for a configuration whose Jω is below :data:`ROTATION_MIN` of its largest entry
+    (``subject`` names it: ``"configuration (3,)"``, ``"the Jacobian"``)."""
+    return (
+        f"{subject} has a rotational part Jω whose largest entry {rotation_largest:.3g} is "
+        f"below {ROTATION_MIN:.0e} of the configuration's largest entry {largest:.3g} (|Jωθ|² would "
+        "underflow); express Jv in another unit of length"
+    )

@@ -314,7 +314,8 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
 
     Raises:
         ShapeError: J is not (..., 6, n). InputError: non-finite entries, an all-zero
-            column, a float configuration whose largest entry is outside 1e-150..1e150.
+            column, a float configuration whose largest entry is outside 1e-150..1e150 or
+            whose Jω is not zero but below 1e-150 of that entry (:mod:`screwsym.policy`).
     """
     source = from_array(J).kind if not isinstance(J, Dual) else J.kind
     Jd, k = _coerce_jacobian(J, kind, dps)
@@ -448,6 +449,12 @@ def _prepare(J: Dual, kind: str, rtol, ref, sample=None):
                 f"J: the largest entry is {float(big):.3g}; float analyses accept 1e-150..1e150 "
                 "(rescale the Jacobian, or use kind='mpmath')"
             )
+        if kind == "float" and Jw.size:
+            wbig = float(max(abs(x) for x in Jw.ravel()))
+            if not policy.rotation_in_range(wbig, float(big)):
+                raise InputError(
+                    "J: " + policy.rotation_message("the Jacobian", wbig, float(big)) + " (or use kind='mpmath')"
+                )
         e = int(policy.scale_exponent(float(big))) if kind == "float" else int(mpmath.frexp(big)[1])
         Jw = be.ldexp(Jw, -e)
         Jv = be.ldexp(Jv, -e)

@@ -7,6 +7,7 @@ orthonormal to 1e-13, dual parts ≤ 16 ε‖g0‖(1 + 2‖g‖/gap).
 
 from __future__ import annotations
 
+import importlib.util
 import math
 
 import mpmath
@@ -520,9 +521,9 @@ def _degenerate_batch(rng, n):
     d[:, -1] = d[:, 0]  # a self-motion
     rows.append(d)
     rows += [rows[0] * 2.0**-400, rows[1] * 1e140]
-    tiny = rng.standard_normal((6, n))
-    tiny[:3] *= 2.0**-520  # g is subnormal: the lanes flag it and eigh3 itself takes it
-    rows.append(tiny)
+    still = rng.standard_normal((6, n))
+    still[:3] = 0.0  # Jω = 0 (pure translations): g = 0, which the lanes flag for eigh3 itself
+    rows.append(still)
     return np.stack(rows)
 
 
@@ -547,7 +548,11 @@ def test_backends_agree(n):
     lam = a.eigenvalues[:, : min(n, 3)]
     if n > 3:  # the screws' eigenvectors are conditioned by their gap to the null space (λ = 0) too
         lam = np.concatenate([lam, np.zeros((len(lam), 1))], axis=1)
-    gap = np.abs(np.diff(lam, axis=1)).min(axis=1, initial=np.inf) / lam[:, 0] if n > 1 else 1.0
+    gap = 1.0
+    if n > 1:  # relative gaps (1 where g = 0: Jω = 0, every mode a translation)
+        top = lam[:, 0]
+        gaps = np.abs(np.diff(lam, axis=1)).min(axis=1, initial=np.inf)
+        gap = np.divide(gaps, top, out=np.ones_like(top), where=top > 0)
     cond = 1.0 + 1.0 / np.maximum(gap, 1e-300)
     s2 = scale**2
     assert (np.abs(a.eigenvalues - b.eigenvalues).max(axis=1) <= 16 * EPS * s2 * n).all()
@@ -556,11 +561,7 @@ def test_backends_agree(n):
         assert (d <= 64 * EPS * n * s * cond).all()
     if n <= 3:
         hk = K.h_basis_3dof if n == 3 else K.h_basis_2dof
-        # not the row with Jω 2**-520 times Jv: |Jωθ|² underflows there and both backends' per-row
-        # route gives NaN pitches (a known limit: Jω and Jv would need their own power-of-two scales)
-        keep = np.ones(len(Js), bool)
-        keep[61 + len(_degenerate_batch(np.random.default_rng([21, n]), n)) - 1] = False
-        ha, hb = hk(Js[keep], backend="numpy"), hk(Js[keep], backend="numba")
+        ha, hb = hk(Js, backend="numpy"), hk(Js, backend="numba")
         assert np.array_equal(ha.kinds, hb.kinds) and np.array_equal(ha.finite, hb.finite)
         f = ha.finite
         assert np.array_equal(ha.pitches[~f], hb.pitches[~f])
@@ -606,6 +607,33 @@ def test_eigen_lanes_and_backends_bit_identical():
     scalar = np.array([ce.eigh3(*u) for u in up.T]).T
     vector = np.array(_eigen.eigh3(*up))
     assert np.array_equal(scalar, vector, equal_nan=True)
+
+
+@pytest.mark.parametrize("n", [2, 3, 6])
+def test_tiny_rotational_part_is_refused_not_nan(n):
+    """Jω below 1e-150 of the configuration's largest entry (not zero): |Jωθ|² would underflow and
+    the pitches come out NaN; every kernel, both backends, and the library refuse it, naming it."""
+    from screwsym import errors
+
+    rng = np.random.default_rng([9, n])
+    J = rng.standard_normal((4, 6, n))
+    J[2, :3] *= 2.0**-520
+    kernels = [K.omega_basis_ndof] + ([K.h_basis_3dof if n == 3 else K.h_basis_2dof] if n <= 3 else [])
+    backends = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+    for kern in kernels:
+        msgs = set()
+        for b in backends:
+            with pytest.raises(InputError, match="rotational part") as exc:
+                kern(J, backend=b)
+            msgs.add(str(exc.value))
+        assert len(msgs) == 1 and "(2,)" in msgs.pop()
+    with pytest.raises(errors.InputError, match="rotational part"):
+        analyze(J[2])
+    J[2, :3] = 0.0  # a zero Jω is accepted: rank(Jv) translations, the rest self-motions
+    for kern in kernels:
+        for b in backends:
+            r = kern(J, backend=b)
+            assert (r.kinds[2] != K.KIND_SCREW).all() and (r.kinds[2] == K.KIND_TRANSLATION).sum() == min(n, 3)
 
 
 def test_out_buffers_and_backend_argument():

@@ -176,7 +176,8 @@ def jacobian_batch(name, x, n, reference=None, lo=policy.SCALE_MIN, hi=policy.SC
 
     Raises:
         ShapeError, InputError: as :func:`as_batch`; a configuration whose largest entry is
-        outside ``lo..hi`` (1e-150..1e150), naming it.
+        outside ``lo..hi`` (1e-150..1e150), or whose Jω is not zero but below
+        ``policy.ROTATION_MIN`` of its largest entry, naming it.
     """
     J, batch = as_batch(name, x, (6, n))
     N = J.shape[0]
@@ -188,6 +189,11 @@ def jacobian_batch(name, x, n, reference=None, lo=policy.SCALE_MIN, hi=policy.SC
             f"{name}: configuration {_where(i, batch)} has largest entry {big[i]:.3g}, outside the accepted "
             f"{lo:.0e}..{hi:.0e}; rescale it"
         )
+    wbig = np.abs(J[:, :3]).reshape(N, -1).max(axis=1) if N else np.zeros(0)
+    low = ~policy.rotation_in_range(wbig, big)
+    if low.any():
+        i = int(np.flatnonzero(low)[0])
+        raise InputError(f"{name}: " + policy.rotation_message(f"configuration {_where(i, batch)}", wbig[i], big[i]))
     e = np.frexp(big)[1].astype(np.int64)
     J = np.ldexp(J, -e[:, None, None])
     if reference is None:

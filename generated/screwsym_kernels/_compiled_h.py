@@ -36,7 +36,7 @@ from ._compiled import (
     run_rows,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
-from ._policy import SCALE_MAX, SCALE_MIN
+from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
@@ -121,6 +121,9 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
         abs(x51),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
+        return ROW_RANGE
+    wbig = max(abs(x00), abs(x01), abs(x10), abs(x11), abs(x20), abs(x21))
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
@@ -482,6 +485,9 @@ def _h_basis_3dof_head(J, k, buf, i):
         abs(x52),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
+        return ROW_RANGE
+    wbig = max(abs(x00), abs(x01), abs(x02), abs(x10), abs(x11), abs(x12), abs(x20), abs(x21), abs(x22))
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
@@ -1084,4 +1090,4 @@ def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kind
     direction[k, 2, 2] = dir2_2
     point[k, 2, 2] = pt2_2
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c
+# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c

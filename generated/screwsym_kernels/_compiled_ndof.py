@@ -36,7 +36,7 @@ from ._compiled import (
 )
 from ._compiled_eigen import BLOCK, eigh3, eigh3_lanes
 from ._ndof_numba import finisher, scratch
-from ._policy import SCALE_MAX, SCALE_MIN
+from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import resolve_rtol
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof"]
@@ -282,6 +282,22 @@ def _omega_basis_4dof_head(J, k, ref, buf, i, S):
         abs(x53),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
+        return ROW_RANGE
+    wbig = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+    )
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
@@ -622,6 +638,25 @@ def _omega_basis_5dof_head(J, k, ref, buf, i, S):
         abs(x54),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
+        return ROW_RANGE
+    wbig = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x04),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x14),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+        abs(x24),
+    )
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
@@ -996,6 +1031,28 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
+    wbig = max(
+        abs(x00),
+        abs(x01),
+        abs(x02),
+        abs(x03),
+        abs(x04),
+        abs(x05),
+        abs(x10),
+        abs(x11),
+        abs(x12),
+        abs(x13),
+        abs(x14),
+        abs(x15),
+        abs(x20),
+        abs(x21),
+        abs(x22),
+        abs(x23),
+        abs(x24),
+        abs(x25),
+    )
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
+        return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
     w00 = x00 * s
@@ -1107,4 +1164,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c
+# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c

@@ -38,7 +38,7 @@ from ._compiled import (
     run_rows,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
-from ._policy import SCALE_MAX, SCALE_MIN
+from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
@@ -124,6 +124,9 @@ def _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
         abs(x51),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
+        return ROW_RANGE
+    wbig = max(abs(x00), abs(x01), abs(x10), abs(x11), abs(x20), abs(x21))
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
@@ -404,6 +407,9 @@ def _omega_basis_3dof_head(J, k, ref, buf, i):
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
+    wbig = max(abs(x00), abs(x01), abs(x02), abs(x10), abs(x11), abs(x12), abs(x20), abs(x21), abs(x22))
+    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
+        return ROW_RANGE
     e = frexp_exponent(big)
     s = pow2(-e)
     w00 = x00 * s
@@ -665,4 +671,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c
+# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c

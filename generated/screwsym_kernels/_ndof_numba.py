@@ -227,4 +227,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): 8f25e82f2a556e09a93c
+# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c
