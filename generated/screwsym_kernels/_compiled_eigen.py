@@ -282,4 +282,4 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c
+# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e

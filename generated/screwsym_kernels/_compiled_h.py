@@ -19,6 +19,7 @@ import numpy as np
 from . import h_basis as _numpy
 from ._compiled import (
     ROW_DEGENERATE,
+    _float,
     ROW_NONFINITE,
     ROW_OK,
     ROW_RANGE,
@@ -389,8 +390,11 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the first eigen-solve (12) and
 #: its flag, C (6), the second eigen-solve (12) and its flag, rs (3), the column-scaled Jω (9), the
-#: policy's verdict (1.0: degenerate).
-_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _W, _DEG, _NF = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48, 57, 58
+#: policy's verdict (1.0: degenerate),
+_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _W, _DEG = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48, 57
+#: then the row-scaled W, V (18), the column scales (3), and the results: pitches (3), θ (9),
+#: twists (18), directions (9), points (9), all row-major.
+_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _NF = 58, 76, 79, 82, 91, 109, 118, 127
 
 
 @jit
@@ -417,8 +421,33 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
             status[k0 + i] = ROW_DEGENERATE
     eigh3_lanes(buf, n, _CC, _EIGC, _FLAGC)
     for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _h_basis_3dof_tail(J, k0 + i, pitch, theta, twist, direction, point, finite, kinds, buf, i)
+        if status[k0 + i] == ROW_OK and buf[_FLAGC * BLOCK + i] != 0.0:  # no normal scale for the lanes
+            r = eigh3(
+                buf[_CC * BLOCK + i],
+                buf[(_CC + 1) * BLOCK + i],
+                buf[(_CC + 2) * BLOCK + i],
+                buf[(_CC + 3) * BLOCK + i],
+                buf[(_CC + 4) * BLOCK + i],
+                buf[(_CC + 5) * BLOCK + i],
+            )
+            for j in range(12):
+                buf[(_EIGC + j) * BLOCK + i] = r[j]
+    _h_basis_3dof_screw_lanes(buf, n)
+    for i in range(n):
+        k = k0 + i
+        if status[k] == ROW_OK:
+            for c in range(3):
+                h = buf[(_PITCH + c) * BLOCK + i]
+                pitch[k, c] = h
+                finite[k, c] = np.isfinite(h)
+                kinds[k, c] = 0
+                for r in range(3):
+                    theta[k, r, c] = buf[(_THETA + 3 * r + c) * BLOCK + i]
+                    direction[k, r, c] = buf[(_DIR + 3 * r + c) * BLOCK + i]
+                    point[k, r, c] = buf[(_POINT + 3 * r + c) * BLOCK + i]
+            for r in range(6):
+                for c in range(3):
+                    twist[k, r, c] = buf[(_TWIST + 3 * r + c) * BLOCK + i]
 
 
 @ijit
@@ -588,14 +617,35 @@ def _h_basis_3dof_head(J, k, buf, i):
     buf[(_GD + 5) * BLOCK + i] = gd22
     buf[_E * BLOCK + i] = e
     buf[(_W + 0) * BLOCK + i] = w00
+    buf[(_WV + 0) * BLOCK + i] = W00
+    buf[(_WV + 9) * BLOCK + i] = V00
     buf[(_W + 1) * BLOCK + i] = w01
+    buf[(_WV + 1) * BLOCK + i] = W01
+    buf[(_WV + 10) * BLOCK + i] = V01
     buf[(_W + 2) * BLOCK + i] = w02
+    buf[(_WV + 2) * BLOCK + i] = W02
+    buf[(_WV + 11) * BLOCK + i] = V02
     buf[(_W + 3) * BLOCK + i] = w10
+    buf[(_WV + 3) * BLOCK + i] = W10
+    buf[(_WV + 12) * BLOCK + i] = V10
     buf[(_W + 4) * BLOCK + i] = w11
+    buf[(_WV + 4) * BLOCK + i] = W11
+    buf[(_WV + 13) * BLOCK + i] = V11
     buf[(_W + 5) * BLOCK + i] = w12
+    buf[(_WV + 5) * BLOCK + i] = W12
+    buf[(_WV + 14) * BLOCK + i] = V12
     buf[(_W + 6) * BLOCK + i] = w20
+    buf[(_WV + 6) * BLOCK + i] = W20
+    buf[(_WV + 15) * BLOCK + i] = V20
     buf[(_W + 7) * BLOCK + i] = w21
+    buf[(_WV + 7) * BLOCK + i] = W21
+    buf[(_WV + 16) * BLOCK + i] = V21
     buf[(_W + 8) * BLOCK + i] = w22
+    buf[(_WV + 8) * BLOCK + i] = W22
+    buf[(_WV + 17) * BLOCK + i] = V22
+    buf[(_DC + 0) * BLOCK + i] = dc0
+    buf[(_DC + 1) * BLOCK + i] = dc1
+    buf[(_DC + 2) * BLOCK + i] = dc2
     return ROW_OK
 
 
@@ -752,342 +802,256 @@ def _h_basis_3dof_mid_lanes(buf, n, rtol):
 
 
 @ijit
-def _h_basis_3dof_tail(J, k, pitch, theta, twist, direction, point, finite, kinds, buf, i):
-    e = np.int64(buf[_E * BLOCK + i])
-    s = pow2(-e)
-    w00 = J[k, 0, 0] * s
-    v00 = J[k, 3, 0] * s
-    w01 = J[k, 0, 1] * s
-    v01 = J[k, 3, 1] * s
-    w02 = J[k, 0, 2] * s
-    v02 = J[k, 3, 2] * s
-    w10 = J[k, 1, 0] * s
-    v10 = J[k, 4, 0] * s
-    w11 = J[k, 1, 1] * s
-    v11 = J[k, 4, 1] * s
-    w12 = J[k, 1, 2] * s
-    v12 = J[k, 4, 2] * s
-    w20 = J[k, 2, 0] * s
-    v20 = J[k, 5, 0] * s
-    w21 = J[k, 2, 1] * s
-    v21 = J[k, 5, 1] * s
-    w22 = J[k, 2, 2] * s
-    v22 = J[k, 5, 2] * s
-    # columns scaled by powers of two (exact): the pencil of J·D has the same screws
-    ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
-    dc0 = pow2(-ec0)
-    ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
-    dc1 = pow2(-ec1)
-    ec2 = frexp_exponent(max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22))))
-    dc2 = pow2(-ec2)
-    W00 = w00
-    V00 = v00
-    w00 = W00 * dc0
-    v00 = V00 * dc0
-    W01 = w01
-    V01 = v01
-    w01 = W01 * dc1
-    v01 = V01 * dc1
-    W02 = w02
-    V02 = v02
-    w02 = W02 * dc2
-    v02 = V02 * dc2
-    W10 = w10
-    V10 = v10
-    w10 = W10 * dc0
-    v10 = V10 * dc0
-    W11 = w11
-    V11 = v11
-    w11 = W11 * dc1
-    v11 = V11 * dc1
-    W12 = w12
-    V12 = v12
-    w12 = W12 * dc2
-    v12 = V12 * dc2
-    W20 = w20
-    V20 = v20
-    w20 = W20 * dc0
-    v20 = V20 * dc0
-    W21 = w21
-    V21 = v21
-    w21 = W21 * dc1
-    v21 = V21 * dc1
-    W22 = w22
-    V22 = v22
-    w22 = W22 * dc2
-    v22 = V22 * dc2
-
-    q00 = buf[((_EIG + 3) + 0) * BLOCK + i]
-    q10 = buf[((_EIG + 3) + 1) * BLOCK + i]
-    q20 = buf[((_EIG + 3) + 2) * BLOCK + i]
-    q01 = buf[((_EIG + 3) + 3) * BLOCK + i]
-    q11 = buf[((_EIG + 3) + 4) * BLOCK + i]
-    q21 = buf[((_EIG + 3) + 5) * BLOCK + i]
-    q02 = buf[((_EIG + 3) + 6) * BLOCK + i]
-    q12 = buf[((_EIG + 3) + 7) * BLOCK + i]
-    q22 = buf[((_EIG + 3) + 8) * BLOCK + i]
-    rs0 = buf[(_RS + 0) * BLOCK + i]
-    rs1 = buf[(_RS + 1) * BLOCK + i]
-    rs2 = buf[(_RS + 2) * BLOCK + i]
-    if buf[_FLAGC * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-        e0, e1, e2, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(
-            buf[(_CC + 0) * BLOCK + i],
-            buf[(_CC + 1) * BLOCK + i],
-            buf[(_CC + 2) * BLOCK + i],
-            buf[(_CC + 3) * BLOCK + i],
-            buf[(_CC + 4) * BLOCK + i],
-            buf[(_CC + 5) * BLOCK + i],
-        )
-        buf[(_EIGC + 0) * BLOCK + i] = e0
-        buf[(_EIGC + 1) * BLOCK + i] = e1
-        buf[(_EIGC + 2) * BLOCK + i] = e2
-        buf[(_EIGC + 3) * BLOCK + i] = y00
-        buf[(_EIGC + 4) * BLOCK + i] = y10
-        buf[(_EIGC + 5) * BLOCK + i] = y20
-        buf[(_EIGC + 6) * BLOCK + i] = y01
-        buf[(_EIGC + 7) * BLOCK + i] = y11
-        buf[(_EIGC + 8) * BLOCK + i] = y21
-        buf[(_EIGC + 9) * BLOCK + i] = y02
-        buf[(_EIGC + 10) * BLOCK + i] = y12
-        buf[(_EIGC + 11) * BLOCK + i] = y22
-    else:
-        e0 = buf[(_EIGC + 0) * BLOCK + i]
-        e1 = buf[(_EIGC + 1) * BLOCK + i]
-        e2 = buf[(_EIGC + 2) * BLOCK + i]
+def _h_basis_3dof_screw_lanes(buf, n):
+    """The screws on lanes ``i < n`` (branch-free: vectorised): joint rates back from the two
+    eigen-solves, unit θ with the sign convention, twists, axes and points, into their fields."""
+    for i in range(n):
+        e = np.int64(buf[_E * BLOCK + i])
+        w00 = buf[(_WV + 0) * BLOCK + i]
+        v00 = buf[(_WV + 9) * BLOCK + i]
+        w01 = buf[(_WV + 1) * BLOCK + i]
+        v01 = buf[(_WV + 10) * BLOCK + i]
+        w02 = buf[(_WV + 2) * BLOCK + i]
+        v02 = buf[(_WV + 11) * BLOCK + i]
+        w10 = buf[(_WV + 3) * BLOCK + i]
+        v10 = buf[(_WV + 12) * BLOCK + i]
+        w11 = buf[(_WV + 4) * BLOCK + i]
+        v11 = buf[(_WV + 13) * BLOCK + i]
+        w12 = buf[(_WV + 5) * BLOCK + i]
+        v12 = buf[(_WV + 14) * BLOCK + i]
+        w20 = buf[(_WV + 6) * BLOCK + i]
+        v20 = buf[(_WV + 15) * BLOCK + i]
+        w21 = buf[(_WV + 7) * BLOCK + i]
+        v21 = buf[(_WV + 16) * BLOCK + i]
+        w22 = buf[(_WV + 8) * BLOCK + i]
+        v22 = buf[(_WV + 17) * BLOCK + i]
+        dc0 = buf[(_DC + 0) * BLOCK + i]
+        rs0 = buf[(_RS + 0) * BLOCK + i]
+        dc1 = buf[(_DC + 1) * BLOCK + i]
+        rs1 = buf[(_RS + 1) * BLOCK + i]
+        dc2 = buf[(_DC + 2) * BLOCK + i]
+        rs2 = buf[(_RS + 2) * BLOCK + i]
+        q00 = buf[(_EIG + 3) * BLOCK + i]
         y00 = buf[(_EIGC + 3) * BLOCK + i]
+        q10 = buf[(_EIG + 4) * BLOCK + i]
         y10 = buf[(_EIGC + 4) * BLOCK + i]
+        q20 = buf[(_EIG + 5) * BLOCK + i]
         y20 = buf[(_EIGC + 5) * BLOCK + i]
+        e0 = buf[(_EIGC + 0) * BLOCK + i]
+        q01 = buf[(_EIG + 6) * BLOCK + i]
         y01 = buf[(_EIGC + 6) * BLOCK + i]
+        q11 = buf[(_EIG + 7) * BLOCK + i]
         y11 = buf[(_EIGC + 7) * BLOCK + i]
+        q21 = buf[(_EIG + 8) * BLOCK + i]
         y21 = buf[(_EIGC + 8) * BLOCK + i]
+        e1 = buf[(_EIGC + 1) * BLOCK + i]
+        q02 = buf[(_EIG + 9) * BLOCK + i]
         y02 = buf[(_EIGC + 9) * BLOCK + i]
+        q12 = buf[(_EIG + 10) * BLOCK + i]
         y12 = buf[(_EIGC + 10) * BLOCK + i]
+        q22 = buf[(_EIG + 11) * BLOCK + i]
         y22 = buf[(_EIGC + 11) * BLOCK + i]
-    # -- theta = T1 T2 T3: the principal screws' joint rates (unnormalised) (ops: 54)
-    _b0 = rs0 * y00
-    _b1 = rs1 * y10
-    _b2 = rs2 * y20
-    _b3 = rs0 * y01
-    _b4 = rs1 * y11
-    _b5 = rs2 * y21
-    _b6 = rs0 * y02
-    _b7 = rs1 * y12
-    _b8 = rs2 * y22
-    th00 = _b0 * q00 + _b1 * q01 + _b2 * q02
-    th10 = _b0 * q10 + _b1 * q11 + _b2 * q12
-    th20 = _b0 * q20 + _b1 * q21 + _b2 * q22
-    th01 = _b3 * q00 + _b4 * q01 + _b5 * q02
-    th11 = _b3 * q10 + _b4 * q11 + _b5 * q12
-    th21 = _b3 * q20 + _b4 * q21 + _b5 * q22
-    th02 = _b6 * q00 + _b7 * q01 + _b8 * q02
-    th12 = _b6 * q10 + _b7 * q11 + _b8 * q12
-    th22 = _b6 * q20 + _b7 * q21 + _b8 * q22
+        e2 = buf[(_EIGC + 2) * BLOCK + i]
+        # -- theta = T1 T2 T3: the principal screws' joint rates (unnormalised) (ops: 54)
+        _b0 = rs0 * y00
+        _b1 = rs1 * y10
+        _b2 = rs2 * y20
+        _b3 = rs0 * y01
+        _b4 = rs1 * y11
+        _b5 = rs2 * y21
+        _b6 = rs0 * y02
+        _b7 = rs1 * y12
+        _b8 = rs2 * y22
+        th00 = _b0 * q00 + _b1 * q01 + _b2 * q02
+        th10 = _b0 * q10 + _b1 * q11 + _b2 * q12
+        th20 = _b0 * q20 + _b1 * q21 + _b2 * q22
+        th01 = _b3 * q00 + _b4 * q01 + _b5 * q02
+        th11 = _b3 * q10 + _b4 * q11 + _b5 * q12
+        th21 = _b3 * q20 + _b4 * q21 + _b5 * q22
+        th02 = _b6 * q00 + _b7 * q01 + _b8 * q02
+        th12 = _b6 * q10 + _b7 * q11 + _b8 * q12
+        th22 = _b6 * q20 + _b7 * q21 + _b8 * q22
 
-    pitch[k, 0] = 0.5 * e0
-    finite[k, 0] = np.isfinite(0.5 * e0)
-    kinds[k, 0] = 0
-    pitch[k, 1] = 0.5 * e1
-    finite[k, 1] = np.isfinite(0.5 * e1)
-    kinds[k, 1] = 0
-    pitch[k, 2] = 0.5 * e2
-    finite[k, 2] = np.isfinite(0.5 * e2)
-    kinds[k, 2] = 0
-    # back to the joint rates of J: θ = D θ̃
-    th00 = th00 * dc0
-    th01 = th01 * dc0
-    th02 = th02 * dc0
-    th10 = th10 * dc1
-    th11 = th11 * dc1
-    th12 = th12 * dc1
-    th20 = th20 * dc2
-    th21 = th21 * dc2
-    th22 = th22 * dc2
-    # unit θ with the sign convention
-    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
-    _p = th20
-    _a = abs(_p)
-    if abs(th10) >= _a:
-        _p = th10
+        buf[(_PITCH + 0) * BLOCK + i] = 0.5 * e0
+        buf[(_PITCH + 1) * BLOCK + i] = 0.5 * e1
+        buf[(_PITCH + 2) * BLOCK + i] = 0.5 * e2
+        # back to the joint rates of J: θ = D θ̃
+        th00 = th00 * dc0
+        th01 = th01 * dc0
+        th02 = th02 * dc0
+        th10 = th10 * dc1
+        th11 = th11 * dc1
+        th12 = th12 * dc1
+        th20 = th20 * dc2
+        th21 = th21 * dc2
+        th22 = th22 * dc2
+        # unit θ with the sign convention
+        nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
+        _p = th20
         _a = abs(_p)
-    if abs(th00) >= _a:
-        _p = th00
+        if abs(th10) >= _a:
+            _p = th10
+            _a = abs(_p)
+        if abs(th00) >= _a:
+            _p = th00
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        sg = sg * nrm
+        t00 = th00 * sg
+        buf[(_THETA + 0) * BLOCK + i] = t00
+        t10 = th10 * sg
+        buf[(_THETA + 3) * BLOCK + i] = t10
+        t20 = th20 * sg
+        buf[(_THETA + 6) * BLOCK + i] = t20
+        nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11 + th21 * th21)
+        _p = th21
         _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    sg = sg * nrm
-    t00 = th00 * sg
-    theta[k, 0, 0] = t00
-    t10 = th10 * sg
-    theta[k, 1, 0] = t10
-    t20 = th20 * sg
-    theta[k, 2, 0] = t20
-    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11 + th21 * th21)
-    _p = th21
-    _a = abs(_p)
-    if abs(th11) >= _a:
-        _p = th11
+        if abs(th11) >= _a:
+            _p = th11
+            _a = abs(_p)
+        if abs(th01) >= _a:
+            _p = th01
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        sg = sg * nrm
+        t01 = th01 * sg
+        buf[(_THETA + 1) * BLOCK + i] = t01
+        t11 = th11 * sg
+        buf[(_THETA + 4) * BLOCK + i] = t11
+        t21 = th21 * sg
+        buf[(_THETA + 7) * BLOCK + i] = t21
+        nrm = 1.0 / np.sqrt(th02 * th02 + th12 * th12 + th22 * th22)
+        _p = th22
         _a = abs(_p)
-    if abs(th01) >= _a:
-        _p = th01
-        _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    sg = sg * nrm
-    t01 = th01 * sg
-    theta[k, 0, 1] = t01
-    t11 = th11 * sg
-    theta[k, 1, 1] = t11
-    t21 = th21 * sg
-    theta[k, 2, 1] = t21
-    nrm = 1.0 / np.sqrt(th02 * th02 + th12 * th12 + th22 * th22)
-    _p = th22
-    _a = abs(_p)
-    if abs(th12) >= _a:
-        _p = th12
-        _a = abs(_p)
-    if abs(th02) >= _a:
-        _p = th02
-        _a = abs(_p)
-    sg = -1.0 if _p < 0 else 1.0
-    sg = sg * nrm
-    t02 = th02 * sg
-    theta[k, 0, 2] = t02
-    t12 = th12 * sg
-    theta[k, 1, 2] = t12
-    t22 = th22 * sg
-    theta[k, 2, 2] = t22
-    w00 = W00
-    v00 = V00
-    w01 = W01
-    v01 = V01
-    w02 = W02
-    v02 = V02
-    w10 = W10
-    v10 = V10
-    w11 = W11
-    v11 = V11
-    w12 = W12
-    v12 = V12
-    w20 = W20
-    v20 = V20
-    w21 = W21
-    v21 = V21
-    w22 = W22
-    v22 = V22
-    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
-    _xden0 = (
-        ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
-        + ((t00 * w10 + t10 * w11 + t20 * w12) * (t00 * w10 + t10 * w11 + t20 * w12))
-        + ((t00 * w20 + t10 * w21 + t20 * w22) * (t00 * w20 + t10 * w21 + t20 * w22))
-    )
-    _xden1 = (
-        ((t01 * w00 + t11 * w01 + t21 * w02) * (t01 * w00 + t11 * w01 + t21 * w02))
-        + ((t01 * w10 + t11 * w11 + t21 * w12) * (t01 * w10 + t11 * w11 + t21 * w12))
-        + ((t01 * w20 + t11 * w21 + t21 * w22) * (t01 * w20 + t11 * w21 + t21 * w22))
-    )
-    _xden2 = (
-        ((t02 * w00 + t12 * w01 + t22 * w02) * (t02 * w00 + t12 * w01 + t22 * w02))
-        + ((t02 * w10 + t12 * w11 + t22 * w12) * (t02 * w10 + t12 * w11 + t22 * w12))
-        + ((t02 * w20 + t12 * w21 + t22 * w22) * (t02 * w20 + t12 * w21 + t22 * w22))
-    )
-    _x0 = t00 * w00 + t10 * w01 + t20 * w02
-    _x1 = t00 * w10 + t10 * w11 + t20 * w12
-    _x2 = t00 * w20 + t10 * w21 + t20 * w22
-    _x3 = t00 * v00 + t10 * v01 + t20 * v02
-    _x4 = t00 * v10 + t10 * v11 + t20 * v12
-    _x5 = t00 * v20 + t10 * v21 + t20 * v22
-    _x6 = t01 * w00 + t11 * w01 + t21 * w02
-    _x7 = t01 * w10 + t11 * w11 + t21 * w12
-    _x8 = t01 * w20 + t11 * w21 + t21 * w22
-    _x9 = t01 * v00 + t11 * v01 + t21 * v02
-    _x10 = t01 * v10 + t11 * v11 + t21 * v12
-    _x11 = t01 * v20 + t11 * v21 + t21 * v22
-    _x12 = t02 * w00 + t12 * w01 + t22 * w02
-    _x13 = t02 * w10 + t12 * w11 + t22 * w12
-    _x14 = t02 * w20 + t12 * w21 + t22 * w22
-    _x15 = t02 * v00 + t12 * v01 + t22 * v02
-    _x16 = t02 * v10 + t12 * v11 + t22 * v12
-    _x17 = t02 * v20 + t12 * v21 + t22 * v22
-    _x18 = 1.0 if _xden0 == 0 else _xden0
-    _x19 = 1 / np.sqrt(_x18)
-    _x20 = 1 / _x18
-    _x21 = 1.0 if _xden1 == 0 else _xden1
-    _x22 = 1 / np.sqrt(_x21)
-    _x23 = 1 / _x21
-    _x24 = 1.0 if _xden2 == 0 else _xden2
-    _x25 = 1 / np.sqrt(_x24)
-    _x26 = 1 / _x24
-    om0_0 = _x0
-    om1_0 = _x1
-    om2_0 = _x2
-    vel0_0 = _x3
-    vel1_0 = _x4
-    vel2_0 = _x5
-    om0_1 = _x6
-    om1_1 = _x7
-    om2_1 = _x8
-    vel0_1 = _x9
-    vel1_1 = _x10
-    vel2_1 = _x11
-    om0_2 = _x12
-    om1_2 = _x13
-    om2_2 = _x14
-    vel0_2 = _x15
-    vel1_2 = _x16
-    vel2_2 = _x17
-    dir0_0 = _x0 * _x19
-    dir1_0 = _x1 * _x19
-    dir2_0 = _x19 * _x2
-    pt0_0 = _x20 * (_x1 * _x5 - _x2 * _x4)
-    pt1_0 = _x20 * (-_x0 * _x5 + _x2 * _x3)
-    pt2_0 = _x20 * (_x0 * _x4 - _x1 * _x3)
-    dir0_1 = _x22 * _x6
-    dir1_1 = _x22 * _x7
-    dir2_1 = _x22 * _x8
-    pt0_1 = _x23 * (-_x10 * _x8 + _x11 * _x7)
-    pt1_1 = _x23 * (-_x11 * _x6 + _x8 * _x9)
-    pt2_1 = _x23 * (_x10 * _x6 - _x7 * _x9)
-    dir0_2 = _x12 * _x25
-    dir1_2 = _x13 * _x25
-    dir2_2 = _x14 * _x25
-    pt0_2 = _x26 * (_x13 * _x17 - _x14 * _x16)
-    pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
-    pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
+        if abs(th12) >= _a:
+            _p = th12
+            _a = abs(_p)
+        if abs(th02) >= _a:
+            _p = th02
+            _a = abs(_p)
+        sg = -1.0 if _p < 0 else 1.0
+        sg = sg * nrm
+        t02 = th02 * sg
+        buf[(_THETA + 2) * BLOCK + i] = t02
+        t12 = th12 * sg
+        buf[(_THETA + 5) * BLOCK + i] = t12
+        t22 = th22 * sg
+        buf[(_THETA + 8) * BLOCK + i] = t22
+        # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
+        _xden0 = (
+            ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
+            + ((t00 * w10 + t10 * w11 + t20 * w12) * (t00 * w10 + t10 * w11 + t20 * w12))
+            + ((t00 * w20 + t10 * w21 + t20 * w22) * (t00 * w20 + t10 * w21 + t20 * w22))
+        )
+        _xden1 = (
+            ((t01 * w00 + t11 * w01 + t21 * w02) * (t01 * w00 + t11 * w01 + t21 * w02))
+            + ((t01 * w10 + t11 * w11 + t21 * w12) * (t01 * w10 + t11 * w11 + t21 * w12))
+            + ((t01 * w20 + t11 * w21 + t21 * w22) * (t01 * w20 + t11 * w21 + t21 * w22))
+        )
+        _xden2 = (
+            ((t02 * w00 + t12 * w01 + t22 * w02) * (t02 * w00 + t12 * w01 + t22 * w02))
+            + ((t02 * w10 + t12 * w11 + t22 * w12) * (t02 * w10 + t12 * w11 + t22 * w12))
+            + ((t02 * w20 + t12 * w21 + t22 * w22) * (t02 * w20 + t12 * w21 + t22 * w22))
+        )
+        _x0 = t00 * w00 + t10 * w01 + t20 * w02
+        _x1 = t00 * w10 + t10 * w11 + t20 * w12
+        _x2 = t00 * w20 + t10 * w21 + t20 * w22
+        _x3 = t00 * v00 + t10 * v01 + t20 * v02
+        _x4 = t00 * v10 + t10 * v11 + t20 * v12
+        _x5 = t00 * v20 + t10 * v21 + t20 * v22
+        _x6 = t01 * w00 + t11 * w01 + t21 * w02
+        _x7 = t01 * w10 + t11 * w11 + t21 * w12
+        _x8 = t01 * w20 + t11 * w21 + t21 * w22
+        _x9 = t01 * v00 + t11 * v01 + t21 * v02
+        _x10 = t01 * v10 + t11 * v11 + t21 * v12
+        _x11 = t01 * v20 + t11 * v21 + t21 * v22
+        _x12 = t02 * w00 + t12 * w01 + t22 * w02
+        _x13 = t02 * w10 + t12 * w11 + t22 * w12
+        _x14 = t02 * w20 + t12 * w21 + t22 * w22
+        _x15 = t02 * v00 + t12 * v01 + t22 * v02
+        _x16 = t02 * v10 + t12 * v11 + t22 * v12
+        _x17 = t02 * v20 + t12 * v21 + t22 * v22
+        _x18 = 1.0 if _xden0 == 0 else _xden0
+        _x19 = 1 / np.sqrt(_x18)
+        _x20 = 1 / _x18
+        _x21 = 1.0 if _xden1 == 0 else _xden1
+        _x22 = 1 / np.sqrt(_x21)
+        _x23 = 1 / _x21
+        _x24 = 1.0 if _xden2 == 0 else _xden2
+        _x25 = 1 / np.sqrt(_x24)
+        _x26 = 1 / _x24
+        om0_0 = _x0
+        om1_0 = _x1
+        om2_0 = _x2
+        vel0_0 = _x3
+        vel1_0 = _x4
+        vel2_0 = _x5
+        om0_1 = _x6
+        om1_1 = _x7
+        om2_1 = _x8
+        vel0_1 = _x9
+        vel1_1 = _x10
+        vel2_1 = _x11
+        om0_2 = _x12
+        om1_2 = _x13
+        om2_2 = _x14
+        vel0_2 = _x15
+        vel1_2 = _x16
+        vel2_2 = _x17
+        dir0_0 = _x0 * _x19
+        dir1_0 = _x1 * _x19
+        dir2_0 = _x19 * _x2
+        pt0_0 = _x20 * (_x1 * _x5 - _x2 * _x4)
+        pt1_0 = _x20 * (-_x0 * _x5 + _x2 * _x3)
+        pt2_0 = _x20 * (_x0 * _x4 - _x1 * _x3)
+        dir0_1 = _x22 * _x6
+        dir1_1 = _x22 * _x7
+        dir2_1 = _x22 * _x8
+        pt0_1 = _x23 * (-_x10 * _x8 + _x11 * _x7)
+        pt1_1 = _x23 * (-_x11 * _x6 + _x8 * _x9)
+        pt2_1 = _x23 * (_x10 * _x6 - _x7 * _x9)
+        dir0_2 = _x12 * _x25
+        dir1_2 = _x13 * _x25
+        dir2_2 = _x14 * _x25
+        pt0_2 = _x26 * (_x13 * _x17 - _x14 * _x16)
+        pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
+        pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
 
-    s1 = pow2(e)
-    twist[k, 0, 0] = om0_0 * s1
-    twist[k, 3, 0] = vel0_0 * s1
-    direction[k, 0, 0] = dir0_0
-    point[k, 0, 0] = pt0_0
-    twist[k, 1, 0] = om1_0 * s1
-    twist[k, 4, 0] = vel1_0 * s1
-    direction[k, 1, 0] = dir1_0
-    point[k, 1, 0] = pt1_0
-    twist[k, 2, 0] = om2_0 * s1
-    twist[k, 5, 0] = vel2_0 * s1
-    direction[k, 2, 0] = dir2_0
-    point[k, 2, 0] = pt2_0
-    twist[k, 0, 1] = om0_1 * s1
-    twist[k, 3, 1] = vel0_1 * s1
-    direction[k, 0, 1] = dir0_1
-    point[k, 0, 1] = pt0_1
-    twist[k, 1, 1] = om1_1 * s1
-    twist[k, 4, 1] = vel1_1 * s1
-    direction[k, 1, 1] = dir1_1
-    point[k, 1, 1] = pt1_1
-    twist[k, 2, 1] = om2_1 * s1
-    twist[k, 5, 1] = vel2_1 * s1
-    direction[k, 2, 1] = dir2_1
-    point[k, 2, 1] = pt2_1
-    twist[k, 0, 2] = om0_2 * s1
-    twist[k, 3, 2] = vel0_2 * s1
-    direction[k, 0, 2] = dir0_2
-    point[k, 0, 2] = pt0_2
-    twist[k, 1, 2] = om1_2 * s1
-    twist[k, 4, 2] = vel1_2 * s1
-    direction[k, 1, 2] = dir1_2
-    point[k, 1, 2] = pt1_2
-    twist[k, 2, 2] = om2_2 * s1
-    twist[k, 5, 2] = vel2_2 * s1
-    direction[k, 2, 2] = dir2_2
-    point[k, 2, 2] = pt2_2
-    return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c
+        s1 = _float((e + 1023) << 52)  # 2**e (|e| <= 500 in the accepted range: a normal power)
+        buf[(_TWIST + 0) * BLOCK + i] = om0_0 * s1
+        buf[(_TWIST + 9) * BLOCK + i] = vel0_0 * s1
+        buf[(_DIR + 0) * BLOCK + i] = dir0_0
+        buf[(_POINT + 0) * BLOCK + i] = pt0_0
+        buf[(_TWIST + 3) * BLOCK + i] = om1_0 * s1
+        buf[(_TWIST + 12) * BLOCK + i] = vel1_0 * s1
+        buf[(_DIR + 3) * BLOCK + i] = dir1_0
+        buf[(_POINT + 3) * BLOCK + i] = pt1_0
+        buf[(_TWIST + 6) * BLOCK + i] = om2_0 * s1
+        buf[(_TWIST + 15) * BLOCK + i] = vel2_0 * s1
+        buf[(_DIR + 6) * BLOCK + i] = dir2_0
+        buf[(_POINT + 6) * BLOCK + i] = pt2_0
+        buf[(_TWIST + 1) * BLOCK + i] = om0_1 * s1
+        buf[(_TWIST + 10) * BLOCK + i] = vel0_1 * s1
+        buf[(_DIR + 1) * BLOCK + i] = dir0_1
+        buf[(_POINT + 1) * BLOCK + i] = pt0_1
+        buf[(_TWIST + 4) * BLOCK + i] = om1_1 * s1
+        buf[(_TWIST + 13) * BLOCK + i] = vel1_1 * s1
+        buf[(_DIR + 4) * BLOCK + i] = dir1_1
+        buf[(_POINT + 4) * BLOCK + i] = pt1_1
+        buf[(_TWIST + 7) * BLOCK + i] = om2_1 * s1
+        buf[(_TWIST + 16) * BLOCK + i] = vel2_1 * s1
+        buf[(_DIR + 7) * BLOCK + i] = dir2_1
+        buf[(_POINT + 7) * BLOCK + i] = pt2_1
+        buf[(_TWIST + 2) * BLOCK + i] = om0_2 * s1
+        buf[(_TWIST + 11) * BLOCK + i] = vel0_2 * s1
+        buf[(_DIR + 2) * BLOCK + i] = dir0_2
+        buf[(_POINT + 2) * BLOCK + i] = pt0_2
+        buf[(_TWIST + 5) * BLOCK + i] = om1_2 * s1
+        buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
+        buf[(_DIR + 5) * BLOCK + i] = dir1_2
+        buf[(_POINT + 5) * BLOCK + i] = pt1_2
+        buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
+        buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
+        buf[(_DIR + 8) * BLOCK + i] = dir2_2
+        buf[(_POINT + 8) * BLOCK + i] = pt2_2
+# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e

@@ -1164,4 +1164,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c
+# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e

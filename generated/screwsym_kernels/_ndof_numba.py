@@ -227,4 +227,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): 0ae474706ffdffc0d31c
+# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
