@@ -22,7 +22,7 @@ import numpy as np
 
 from ._compiled import _bits, _float, frexp_exponent, ijit, jit, pow2
 
-__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes"]
+__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged"]
 
 #: Configurations per block of the lane layout (``buf[field * BLOCK + i]``).
 BLOCK = 64
@@ -131,6 +131,24 @@ def eigh3_lanes(buf, n, src, dst, flag):
         buf[(dst + 10) * BLOCK + i] = r[10]
         buf[(dst + 11) * BLOCK + i] = r[11]
         buf[flag * BLOCK + i] = 0.0 if ok else 1.0
+
+
+@ijit
+def eigh3_flagged(buf, n, src, dst, flag, status, k0, ok):
+    """After :func:`eigh3_lanes`: the lanes it flagged whose row ``k0 + i`` still has status
+    ``ok``, solved by :func:`eigh3` itself into the same fields (rare: a zero or subnormal g)."""
+    for i in range(n):
+        if status[k0 + i] == ok and buf[flag * BLOCK + i] != 0.0:
+            r = eigh3(
+                buf[src * BLOCK + i],
+                buf[(src + 1) * BLOCK + i],
+                buf[(src + 2) * BLOCK + i],
+                buf[(src + 3) * BLOCK + i],
+                buf[(src + 4) * BLOCK + i],
+                buf[(src + 5) * BLOCK + i],
+            )
+            for j in range(12):
+                buf[(dst + j) * BLOCK + i] = r[j]
 
 
 @ijit
@@ -282,4 +300,4 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
+# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44

@@ -36,7 +36,7 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
+from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
@@ -403,35 +403,13 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
     for i in range(n):
         status[k0 + i] = _h_basis_3dof_head(J, k0 + i, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK and buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes
-            r = eigh3(
-                buf[_GR * BLOCK + i],
-                buf[(_GR + 1) * BLOCK + i],
-                buf[(_GR + 2) * BLOCK + i],
-                buf[(_GR + 3) * BLOCK + i],
-                buf[(_GR + 4) * BLOCK + i],
-                buf[(_GR + 5) * BLOCK + i],
-            )
-            for j in range(12):
-                buf[(_EIG + j) * BLOCK + i] = r[j]
+    eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _h_basis_3dof_mid_lanes(buf, n, rtol)
     for i in range(n):
         if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
             status[k0 + i] = ROW_DEGENERATE
     eigh3_lanes(buf, n, _CC, _EIGC, _FLAGC)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK and buf[_FLAGC * BLOCK + i] != 0.0:  # no normal scale for the lanes
-            r = eigh3(
-                buf[_CC * BLOCK + i],
-                buf[(_CC + 1) * BLOCK + i],
-                buf[(_CC + 2) * BLOCK + i],
-                buf[(_CC + 3) * BLOCK + i],
-                buf[(_CC + 4) * BLOCK + i],
-                buf[(_CC + 5) * BLOCK + i],
-            )
-            for j in range(12):
-                buf[(_EIGC + j) * BLOCK + i] = r[j]
+    eigh3_flagged(buf, n, _CC, _EIGC, _FLAGC, status, k0, ROW_OK)
     _h_basis_3dof_screw_lanes(buf, n)
     for i in range(n):
         k = k0 + i
@@ -1054,4 +1032,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
+# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44

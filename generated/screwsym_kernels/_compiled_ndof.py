@@ -34,7 +34,7 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import BLOCK, eigh3, eigh3_lanes
+from ._compiled_eigen import BLOCK, eigh3_flagged, eigh3_lanes
 from ._ndof_numba import finisher, scratch
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import resolve_rtol
@@ -140,37 +140,15 @@ def _omega_basis_4dof_block(
     for i in range(n):
         status[k0 + i] = _omega_basis_4dof_head(J, k0 + i, ref, buf, i, S[i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     for i in range(n):
         if status[k0 + i] == ROW_OK:
-            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-                (
-                    E[3, 0],
-                    E[3, 1],
-                    E[3, 2],
-                    E[0, 0],
-                    E[1, 0],
-                    E[2, 0],
-                    E[0, 1],
-                    E[1, 1],
-                    E[2, 1],
-                    E[0, 2],
-                    E[1, 2],
-                    E[2, 2],
-                ) = eigh3(
-                    buf[i],
-                    buf[BLOCK + i],
-                    buf[2 * BLOCK + i],
-                    buf[3 * BLOCK + i],
-                    buf[4 * BLOCK + i],
-                    buf[5 * BLOCK + i],
-                )
-            else:
-                E[3, 0] = buf[_EIG * BLOCK + i]
-                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-                for c in range(3):
-                    for r in range(3):
-                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            E[3, 0] = buf[_EIG * BLOCK + i]
+            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+            for c in range(3):
+                for r in range(3):
+                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
             st, sv0, sv2 = _front_4(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
             status[k0 + i] = st
             buf[_SV0 * BLOCK + i] = sv0
@@ -183,7 +161,6 @@ def _omega_basis_4dof_block(
                 buf,
                 i,
                 _Y,
-                _FLAGY,
                 buf[_SV0 * BLOCK + i],
                 buf[_SV2 * BLOCK + i],
                 rtol,
@@ -478,37 +455,15 @@ def _omega_basis_5dof_block(
     for i in range(n):
         status[k0 + i] = _omega_basis_5dof_head(J, k0 + i, ref, buf, i, S[i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     for i in range(n):
         if status[k0 + i] == ROW_OK:
-            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-                (
-                    E[3, 0],
-                    E[3, 1],
-                    E[3, 2],
-                    E[0, 0],
-                    E[1, 0],
-                    E[2, 0],
-                    E[0, 1],
-                    E[1, 1],
-                    E[2, 1],
-                    E[0, 2],
-                    E[1, 2],
-                    E[2, 2],
-                ) = eigh3(
-                    buf[i],
-                    buf[BLOCK + i],
-                    buf[2 * BLOCK + i],
-                    buf[3 * BLOCK + i],
-                    buf[4 * BLOCK + i],
-                    buf[5 * BLOCK + i],
-                )
-            else:
-                E[3, 0] = buf[_EIG * BLOCK + i]
-                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-                for c in range(3):
-                    for r in range(3):
-                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            E[3, 0] = buf[_EIG * BLOCK + i]
+            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+            for c in range(3):
+                for r in range(3):
+                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
             st, sv0, sv2 = _front_5(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
             status[k0 + i] = st
             buf[_SV0 * BLOCK + i] = sv0
@@ -521,7 +476,6 @@ def _omega_basis_5dof_block(
                 buf,
                 i,
                 _Y,
-                _FLAGY,
                 buf[_SV0 * BLOCK + i],
                 buf[_SV2 * BLOCK + i],
                 rtol,
@@ -851,42 +805,21 @@ def _omega_basis_6dof_block(
     for i in range(n):
         status[k0 + i] = _omega_basis_6dof_head(J, k0 + i, ref, buf, i, S[i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     for i in range(n):
         if status[k0 + i] == ROW_OK:
-            if buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes: eigh3 itself
-                (
-                    E[3, 0],
-                    E[3, 1],
-                    E[3, 2],
-                    E[0, 0],
-                    E[1, 0],
-                    E[2, 0],
-                    E[0, 1],
-                    E[1, 1],
-                    E[2, 1],
-                    E[0, 2],
-                    E[1, 2],
-                    E[2, 2],
-                ) = eigh3(
-                    buf[i],
-                    buf[BLOCK + i],
-                    buf[2 * BLOCK + i],
-                    buf[3 * BLOCK + i],
-                    buf[4 * BLOCK + i],
-                    buf[5 * BLOCK + i],
-                )
-            else:
-                E[3, 0] = buf[_EIG * BLOCK + i]
-                E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-                E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-                for c in range(3):
-                    for r in range(3):
-                        E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
+            E[3, 0] = buf[_EIG * BLOCK + i]
+            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
+            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
+            for c in range(3):
+                for r in range(3):
+                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
             st, sv0, sv2 = _front_6(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
             status[k0 + i] = st
             buf[_SV0 * BLOCK + i] = sv0
             buf[_SV2 * BLOCK + i] = sv2
     eigh3_lanes(buf, n, _BB, _Y, _FLAGY)
+    eigh3_flagged(buf, n, _BB, _Y, _FLAGY, status, k0, ROW_OK)
     for i in range(n):
         if status[k0 + i] == ROW_OK:
             status[k0 + i] = _back_6(
@@ -895,7 +828,6 @@ def _omega_basis_6dof_block(
                 buf,
                 i,
                 _Y,
-                _FLAGY,
                 buf[_SV0 * BLOCK + i],
                 buf[_SV2 * BLOCK + i],
                 rtol,
@@ -1164,4 +1096,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
+# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44

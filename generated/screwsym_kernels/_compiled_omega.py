@@ -37,7 +37,7 @@ from ._compiled import (
     reference_array,
     run_rows,
 )
-from ._compiled_eigen import BLOCK, eigh2, eigh3, eigh3_lanes
+from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
@@ -310,18 +310,7 @@ def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist
     for i in range(n):
         status[k0 + i] = _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK and buf[_FLAG * BLOCK + i] != 0.0:  # no normal scale for the lanes
-            r = eigh3(
-                buf[_GR * BLOCK + i],
-                buf[(_GR + 1) * BLOCK + i],
-                buf[(_GR + 2) * BLOCK + i],
-                buf[(_GR + 3) * BLOCK + i],
-                buf[(_GR + 4) * BLOCK + i],
-                buf[(_GR + 5) * BLOCK + i],
-            )
-            for j in range(12):
-                buf[(_EIG + j) * BLOCK + i] = r[j]
+    eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _omega_basis_3dof_lanes(buf, n, rtol)
     for i in range(n):
         k = k0 + i
@@ -671,4 +660,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
+# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44

@@ -21,7 +21,7 @@ NumPy kernel; the decisions of the rows that pass are the policy's by that margi
 import numpy as np
 
 from ._compiled import ROW_DEGENERATE, ROW_OK, ijit, jit, pow2
-from ._compiled_eigen import BLOCK, eigh2, eigh3
+from ._compiled_eigen import BLOCK, eigh2
 from ._ndof import MARGIN
 from ._runtime import CLOSED_FORM_RATIO, KIND_SCREW, KIND_TRANSLATION
 
@@ -149,32 +149,22 @@ def finisher(n):
         return ROW_OK, sv0, sv2
 
     @ijit
-    def back(S, Nb, buf, lane, y, yflag, sv0, sv2, rtol, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated):
+    def back(S, Nb, buf, lane, y, sv0, sv2, rtol, rv, e, k, lam, lam0, pitch, theta, twist, kinds, repeated):
         """The rest of row ``k`` after :func:`front`: for n − 3 = 3 the translations from the
-        eigenvectors in lanes ``y .. y+11`` (:func:`eigh3` itself where lane ``yflag`` says so,
-        on the entries :func:`front` stored just before them), the sign convention, gate 3 and
-        the outputs (unscaled by ``2**e``). Returns :data:`ROW_OK` or :data:`ROW_DEGENERATE`."""
+        eigen-solve in lanes ``y .. y+11`` (``eigh3_lanes``, then ``eigh3_flagged``), the sign
+        convention, gate 3 and the outputs (unscaled by ``2**e``). Returns :data:`ROW_OK` or
+        :data:`ROW_DEGENERATE`."""
         T = theta[k]
         if m == 3:
-            if buf[yflag * BLOCK + lane] != 0.0:
-                _, _, _, y00, y10, y20, y01, y11, y21, y02, y12, y22 = eigh3(
-                    buf[(y - 6) * BLOCK + lane],
-                    buf[(y - 5) * BLOCK + lane],
-                    buf[(y - 4) * BLOCK + lane],
-                    buf[(y - 3) * BLOCK + lane],
-                    buf[(y - 2) * BLOCK + lane],
-                    buf[(y - 1) * BLOCK + lane],
-                )
-            else:
-                y00 = buf[(y + 3) * BLOCK + lane]
-                y10 = buf[(y + 4) * BLOCK + lane]
-                y20 = buf[(y + 5) * BLOCK + lane]
-                y01 = buf[(y + 6) * BLOCK + lane]
-                y11 = buf[(y + 7) * BLOCK + lane]
-                y21 = buf[(y + 8) * BLOCK + lane]
-                y02 = buf[(y + 9) * BLOCK + lane]
-                y12 = buf[(y + 10) * BLOCK + lane]
-                y22 = buf[(y + 11) * BLOCK + lane]
+            y00 = buf[(y + 3) * BLOCK + lane]
+            y10 = buf[(y + 4) * BLOCK + lane]
+            y20 = buf[(y + 5) * BLOCK + lane]
+            y01 = buf[(y + 6) * BLOCK + lane]
+            y11 = buf[(y + 7) * BLOCK + lane]
+            y21 = buf[(y + 8) * BLOCK + lane]
+            y02 = buf[(y + 9) * BLOCK + lane]
+            y12 = buf[(y + 10) * BLOCK + lane]
+            y22 = buf[(y + 11) * BLOCK + lane]
             for r in range(n):
                 T[r, 3] = Nb[r, 0] * y00 + Nb[r, 1] * y10 + Nb[r, 2] * y20
                 T[r, 4] = Nb[r, 0] * y01 + Nb[r, 1] * y11 + Nb[r, 2] * y21
@@ -227,4 +217,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): c737c06f82107993672e
+# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
