@@ -57,6 +57,8 @@ __all__ = [
     "cache_lock",
     "frexp_exponent",
     "pow2",
+    "pow2_normal",
+    "exponent_normal",
     "prange",
     "ROW_OK",
     "ROW_DEGENERATE",
@@ -124,6 +126,20 @@ def pow2(e):
     if -1022 <= e <= 1023:
         return _float(np.int64(e + 1023) << 52)
     return math.ldexp(1.0, e)
+
+
+@ijit
+def pow2_normal(e):
+    """``2.0**e`` for ``-1022 <= e <= 1023`` (a normal power), from the exponent bits with no
+    branch: the form SIMD lanes use (:func:`pow2` covers every e)."""
+    return _float((np.int64(e) + 1023) << 52)
+
+
+@ijit
+def exponent_normal(x):
+    """``math.frexp(x)[1]`` for a normal ``x >= 0`` (-1022 for 0 and subnormals), from the
+    exponent bits with no branch (:func:`frexp_exponent` covers every x)."""
+    return ((_bits(x) >> 52) & 0x7FF) - 1022
 
 
 #: Row status codes written by the compiled kernels.

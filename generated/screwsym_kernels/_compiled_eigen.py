@@ -20,7 +20,7 @@ Imported only by the compiled kernels (never by ``import screwsym_kernels``).
 
 import numpy as np
 
-from ._compiled import _bits, _float, frexp_exponent, ijit, jit, pow2
+from ._compiled import exponent_normal, frexp_exponent, ijit, jit, pow2, pow2_normal
 
 __all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged"]
 
@@ -47,9 +47,9 @@ def _eigh2_unit(a, b, d):
     """:func:`eigh2` for a matrix whose largest entry is 0 or normal and within 2**±1021 (as the
     deflated block of a normalised 3x3 always is): the same scaling by the exponent bits, no branch."""
     k = max(max(abs(a), abs(b)), abs(d))
-    ek = ((_bits(k) >> 52) & 0x7FF) - 1022
-    ki = _float((1023 - ek) << 52)
-    return _eigh2_scaled(a * ki, b * ki, d * ki, _float((ek + 1023) << 52))
+    ek = exponent_normal(k)
+    ki = pow2_normal(-ek)
+    return _eigh2_scaled(a * ki, b * ki, d * ki, pow2_normal(ek))
 
 
 @ijit
@@ -113,11 +113,11 @@ def eigh3_lanes(buf, n, src, dst, flag):
         a12 = buf[(src + 4) * BLOCK + i]
         a22 = buf[(src + 5) * BLOCK + i]
         k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
-        ek = ((_bits(k) >> 52) & 0x7FF) - 1022
+        ek = exponent_normal(k)
         ok = (ek >= -1021) & (ek <= 1021)
         eb = ek if ok else 0
-        ki = _float((1023 - eb) << 52)
-        r = _eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, _float((eb + 1023) << 52))
+        ki = pow2_normal(-eb)
+        r = _eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, pow2_normal(eb))
         buf[dst * BLOCK + i] = r[0]
         buf[(dst + 1) * BLOCK + i] = r[1]
         buf[(dst + 2) * BLOCK + i] = r[2]
@@ -300,4 +300,4 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
+# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6

@@ -19,7 +19,6 @@ import numpy as np
 from . import h_basis as _numpy
 from ._compiled import (
     ROW_DEGENERATE,
-    _float,
     ROW_NONFINITE,
     ROW_OK,
     ROW_RANGE,
@@ -32,6 +31,7 @@ from ._compiled import (
     jit,
     pjit,
     pow2,
+    pow2_normal,
     prange,
     reference_array,
     run_rows,
@@ -995,7 +995,7 @@ def _h_basis_3dof_screw_lanes(buf, n):
         pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
         pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
 
-        s1 = _float((e + 1023) << 52)  # 2**e (|e| <= 500 in the accepted range: a normal power)
+        s1 = pow2_normal(e)  # 2**e (|e| <= 500 in the accepted range: a normal power)
         buf[(_TWIST + 0) * BLOCK + i] = om0_0 * s1
         buf[(_TWIST + 9) * BLOCK + i] = vel0_0 * s1
         buf[(_DIR + 0) * BLOCK + i] = dir0_0
@@ -1032,4 +1032,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
+# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6

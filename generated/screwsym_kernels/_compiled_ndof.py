@@ -1096,4 +1096,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
+# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6

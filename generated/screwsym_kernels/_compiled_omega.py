@@ -20,7 +20,6 @@ import numpy as np
 from . import omega_basis as _numpy
 from ._compiled import (
     ROW_DEGENERATE,
-    _float,
     ROW_NONFINITE,
     ROW_OK,
     ROW_RANGE,
@@ -33,6 +32,7 @@ from ._compiled import (
     omega_buffers,
     pjit,
     pow2,
+    pow2_normal,
     prange,
     reference_array,
     run_rows,
@@ -622,8 +622,8 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         )
         buf[_DEG * BLOCK + i] = 0.0 if ok else 1.0
         # undo the power-of-two scaling (exact; |e| <= 500 in the accepted range: normal powers)
-        s1 = _float((e + 1023) << 52)
-        s2 = _float((2 * e + 1023) << 52)
+        s1 = pow2_normal(e)
+        s2 = pow2_normal(2 * e)
         buf[(_LAM + 0) * BLOCK + i] = ww0 * s2
         buf[(_LAM0 + 0) * BLOCK + i] = dual0 * s2
         buf[(_PITCH + 0) * BLOCK + i] = dual0 / (2.0 * ww0)
@@ -660,4 +660,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
+# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6

@@ -217,4 +217,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): 12748537e333ef7baa44
+# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
