@@ -609,6 +609,61 @@ def test_eigen_lanes_and_backends_bit_identical():
     assert np.array_equal(scalar, vector, equal_nan=True)
 
 
+@pytest.mark.parametrize("n", [2, 3])
+def test_h_basis_column_with_subnormal_largest_entry(n):
+    """A column whose largest entry is subnormal: its power-of-two scale 2**-e overflows, but the
+    screws are J·A-invariant, so they are the mpmath pencil's, finite. (It once gave the compiled
+    kernel inf entries, and its degenerate route sent a NaN matrix to NumPy's SVD, which never
+    returned: a hang ends this run with a traceback instead.)"""
+    import faulthandler
+
+    faulthandler.dump_traceback_later(900, exit=True)
+    try:
+        rng = np.random.default_rng([77, n])
+        J = rng.standard_normal((70, 6, n))  # 70 rows: past the compiled lanes' block of 64
+        # largest entries in [1/2, 1): the kernels' power-of-two row scale is 1 (a scale below 1
+        # rounds subnormal entries, an absolute error below 2**-1074 of the configuration's scale)
+        J = J * np.ldexp(1.0, -np.frexp(np.abs(J).max(axis=(1, 2)))[1])[:, None, None]
+        J[64, :, 0] *= 1e-310
+        J[65, :, 1] *= 2.0**-1060
+        J[66, :, n - 1] *= 2.0**-1070
+        if n == 3:  # and a pure translation: the degenerate route (n = 2: Jω would be below 1e-150)
+            J[67, :, 0] *= 2.0**-1060
+            J[67, :3, 2] = 0.0
+        kern = K.h_basis_3dof if n == 3 else K.h_basis_2dof
+        h = kern(J)
+        assert np.isfinite(h.joint_rates).all() and np.isfinite(h.directions).all()
+        assert np.allclose(np.linalg.norm(h.joint_rates, axis=-2), 1.0, rtol=0, atol=1e-14)
+        # unit axes (not the rows 64-66: their unit θ makes every twist subnormal, |ω|² underflows
+        # in the closed form's axes and they come out 0; the degenerate route scales the twist)
+        screw = h.kinds != K.KIND_SELF_MOTION
+        screw[64:67] = False
+        assert np.allclose(np.linalg.norm(h.directions, axis=-2)[screw], 1.0, rtol=0, atol=1e-14)
+        for r, j, k in ((64, 0, 1030), (65, 1, 1060), (66, n - 1, 1070)):
+            # the mpmath pencil of J·A, A = diag(..., 2**k at j, ...) (exact), and θ = Aθ'/|Aθ'|
+            Ja = J[r].copy()
+            Ja[:, j] *= 2.0 ** (k // 2)
+            Ja[:, j] *= 2.0 ** (k - k // 2)
+            assert np.abs(Ja[:, j]).max() >= 0.01
+            pitches, theta_a = reference_h(Ja)
+            theta = np.empty_like(theta_a)
+            for c in range(n):
+                x = [mpmath.ldexp(mpmath.mpf(t), k if i == j else 0) for i, t in enumerate(theta_a[:, c])]
+                nrm = mpmath.sqrt(sum(t * t for t in x))
+                theta[:, c] = [float(t / nrm) for t in x]
+            assert (h.kinds[r] == K.KIND_SCREW).all()
+            assert np.abs(h.pitches[r] - pitches).max() <= 1e-9 * max(1.0, np.abs(pitches).max())
+            for c in range(n):
+                t, u = h.joint_rates[r][:, c], theta[:, c]
+                assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
+        if n == 3:  # the degenerate row (finite above): the NumPy route's decisions and pitches
+            h2 = kern(J[67], backend="numpy")
+            assert np.array_equal(h.kinds[67], h2.kinds) and (h2.kinds == K.KIND_TRANSLATION).any()
+            assert np.array_equal(h.pitches[67], h2.pitches)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
+
+
 @pytest.mark.parametrize("n", [2, 3, 6])
 def test_tiny_rotational_part_is_refused_not_nan(n):
     """Jω below 1e-150 of the configuration's largest entry (not zero): |Jωθ|² would underflow and

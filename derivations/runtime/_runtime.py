@@ -464,13 +464,17 @@ def h_rows(J, rtol, ref):
             w, v = J[k, :3] @ th, J[k, 3:] @ th
             pitch[k, c], theta[k, :, c], kinds[k, c] = h, th, kd
             twist[k, :3, c], twist[k, 3:, c] = w, v
+            # the axis from the twist scaled by a power of two (exact; the axis and point do not
+            # change): |w|² of a tiny twist would underflow (an inf direction)
             if np.isfinite(h):
-                ww = w @ w
-                direction[k, :, c] = w / np.sqrt(ww)
-                point[k, :, c] = np.cross(w, v) / ww
+                e = np.frexp(np.abs(w).max())[1]
+                ws, vs = np.ldexp(w, -e), np.ldexp(v, -e)
+                ww = ws @ ws
+                direction[k, :, c] = ws / np.sqrt(ww)
+                point[k, :, c] = np.cross(ws, vs) / ww
             else:
-                vn = np.sqrt(v @ v)
-                direction[k, :, c] = 0.0 if kd == KIND_SELF_MOTION else v / vn
+                vs = np.ldexp(v, -np.frexp(np.abs(v).max())[1])
+                direction[k, :, c] = 0.0 if kd == KIND_SELF_MOTION else vs / np.sqrt(vs @ vs)
                 point[k, :, c] = np.nan
     return pitch, theta, twist, direction, point, kinds
 
@@ -481,8 +485,11 @@ def _h_one(Jw, Jv, rtol, ref):
     selfm = [th for th, kd in zip(thetas, kinds, strict=True) if kd == KIND_SELF_MOTION]
     t = n - r - len(selfm)
     big = np.abs(np.concatenate([Jw, Jv])).max(axis=0)
-    D = np.ldexp(1.0, -np.frexp(big)[1])
-    Jwt, Jvt = Jw * D, Jv * D
+    e = np.frexp(big)[1]
+    # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; D, for
+    # θ = D θ̃ before θ is normalised, is D / max D: at most 1, finite)
+    Jwt, Jvt = np.ldexp(Jw, -e), np.ldexp(Jv, -e)
+    D = np.ldexp(1.0, e.min() - e)
     _, s, vt = np.linalg.svd(Jwt, full_matrices=True)
     sig = np.zeros(n)
     sig[: len(s)] = s

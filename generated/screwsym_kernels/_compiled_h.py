@@ -14,6 +14,8 @@ column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in
 kernels. Called by ``h_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
 
+import math
+
 import numpy as np
 
 from . import h_basis as _numpy
@@ -24,6 +26,7 @@ from ._compiled import (
     ROW_RANGE,
     ROW_ZERO_COLUMN,
     batch_array,
+    exponent_normal,
     finish_h,
     frexp_exponent,
     h_buffers,
@@ -39,6 +42,9 @@ from ._compiled import (
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
+
+#: The smallest normal float64 (a column maximum below it is subnormal: no normal scale).
+NORMAL_MIN = 2.2250738585072014e-308
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
 
@@ -91,39 +97,15 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     x50 = J[k, 5, 0]
     x51 = J[k, 5, 1]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
+    nf = (((x00 * 0.0 + x01 * 0.0) + x10 * 0.0) + ((x11 * 0.0 + x20 * 0.0) + x21 * 0.0)) + (
+        ((x30 * 0.0 + x31 * 0.0) + x40 * 0.0) + ((x41 * 0.0 + x50 * 0.0) + x51 * 0.0)
     )
     if nf != 0.0:
         return ROW_NONFINITE
-    big = max(
-        abs(x00),
-        abs(x01),
-        abs(x10),
-        abs(x11),
-        abs(x20),
-        abs(x21),
-        abs(x30),
-        abs(x31),
-        abs(x40),
-        abs(x41),
-        abs(x50),
-        abs(x51),
-    )
+    wbig = max(max(max(abs(x00), abs(x01)), abs(x10)), max(max(abs(x11), abs(x20)), abs(x21)))
+    big = max(wbig, max(max(max(abs(x30), abs(x31)), abs(x40)), max(max(abs(x41), abs(x50)), abs(x51))))
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(abs(x00), abs(x01), abs(x10), abs(x11), abs(x20), abs(x21))
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -147,33 +129,36 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
 
     # columns scaled by powers of two (exact): the pencil of J·D has the same screws
     ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
-    dc0 = pow2(-ec0)
     ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
-    dc1 = pow2(-ec1)
+    # (exact: ldexp, as 2**-ec overflows for a column whose largest entry is subnormal; dc, for
+    # θ = D θ̃ before θ is normalised, is D / max D: at most 1, finite)
+    ecmin = min(ec0, ec1)
+    dc0 = pow2(ecmin - ec0)
+    dc1 = pow2(ecmin - ec1)
     W00 = w00
     V00 = v00
-    w00 = W00 * dc0
-    v00 = V00 * dc0
+    w00 = math.ldexp(W00, -ec0)
+    v00 = math.ldexp(V00, -ec0)
     W01 = w01
     V01 = v01
-    w01 = W01 * dc1
-    v01 = V01 * dc1
+    w01 = math.ldexp(W01, -ec1)
+    v01 = math.ldexp(V01, -ec1)
     W10 = w10
     V10 = v10
-    w10 = W10 * dc0
-    v10 = V10 * dc0
+    w10 = math.ldexp(W10, -ec0)
+    v10 = math.ldexp(V10, -ec0)
     W11 = w11
     V11 = v11
-    w11 = W11 * dc1
-    v11 = V11 * dc1
+    w11 = math.ldexp(W11, -ec1)
+    v11 = math.ldexp(V11, -ec1)
     W20 = w20
     V20 = v20
-    w20 = W20 * dc0
-    v20 = V20 * dc0
+    w20 = math.ldexp(W20, -ec0)
+    v20 = math.ldexp(V20, -ec0)
     W21 = w21
     V21 = v21
-    w21 = W21 * dc1
-    v21 = V21 * dc1
+    w21 = math.ldexp(W21, -ec1)
+    v21 = math.ldexp(V21, -ec1)
 
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 42)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
@@ -393,15 +378,17 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 #: policy's verdict (1.0: degenerate),
 _GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _W, _DEG = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48, 57
 #: then the row-scaled W, V (18), the column scales (3), and the results: pitches (3), θ (9),
-#: twists (18), directions (9), points (9), all row-major.
-_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _NF = 58, 76, 79, 82, 91, 109, 118, 127
+#: twists (18), directions (9), points (9), all row-major; the head's verdict (1.0: the row passed).
+_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _NF = 58, 76, 79, 82, 91, 109, 118, 127, 128
 
 
 @jit
 def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf):
     n = k1 - k0
-    for i in range(n):
-        status[k0 + i] = _h_basis_3dof_head(J, k0 + i, buf, i)
+    _h_basis_3dof_load(J, k0, n, buf)
+    _h_basis_3dof_head_lanes(buf, n)
+    for i in range(n):  # a row the lanes' checks refuse: the scalar head says why (or passes it)
+        status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _h_basis_3dof_head(J, k0 + i, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _h_basis_3dof_mid_lanes(buf, n, rtol)
@@ -429,6 +416,214 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
 
 
 @ijit
+def _h_basis_3dof_load(J, k0, n, buf):
+    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of the row-scaled W, V: a copy (the
+    lanes head scales them in place)."""
+    for i in range(n):
+        k = k0 + i
+        buf[(_WV + 0) * BLOCK + i] = J[k, 0, 0]
+        buf[(_WV + 9) * BLOCK + i] = J[k, 3, 0]
+        buf[(_WV + 1) * BLOCK + i] = J[k, 0, 1]
+        buf[(_WV + 10) * BLOCK + i] = J[k, 3, 1]
+        buf[(_WV + 2) * BLOCK + i] = J[k, 0, 2]
+        buf[(_WV + 11) * BLOCK + i] = J[k, 3, 2]
+        buf[(_WV + 3) * BLOCK + i] = J[k, 1, 0]
+        buf[(_WV + 12) * BLOCK + i] = J[k, 4, 0]
+        buf[(_WV + 4) * BLOCK + i] = J[k, 1, 1]
+        buf[(_WV + 13) * BLOCK + i] = J[k, 4, 1]
+        buf[(_WV + 5) * BLOCK + i] = J[k, 1, 2]
+        buf[(_WV + 14) * BLOCK + i] = J[k, 4, 2]
+        buf[(_WV + 6) * BLOCK + i] = J[k, 2, 0]
+        buf[(_WV + 15) * BLOCK + i] = J[k, 5, 0]
+        buf[(_WV + 7) * BLOCK + i] = J[k, 2, 1]
+        buf[(_WV + 16) * BLOCK + i] = J[k, 5, 1]
+        buf[(_WV + 8) * BLOCK + i] = J[k, 2, 2]
+        buf[(_WV + 17) * BLOCK + i] = J[k, 5, 2]
+
+
+@ijit
+def _h_basis_3dof_head_lanes(buf, n):
+    """:func:`_h_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
+    :func:`_h_basis_3dof_load` copied: the checks' verdict into field ``_OK`` (also refused
+    here: a column whose largest entry is subnormal), and where it passes the same scaled rows,
+    column scales, exponent and metric."""
+    for i in range(n):
+        x00 = buf[(_WV + 0) * BLOCK + i]
+        x30 = buf[(_WV + 9) * BLOCK + i]
+        x01 = buf[(_WV + 1) * BLOCK + i]
+        x31 = buf[(_WV + 10) * BLOCK + i]
+        x02 = buf[(_WV + 2) * BLOCK + i]
+        x32 = buf[(_WV + 11) * BLOCK + i]
+        x10 = buf[(_WV + 3) * BLOCK + i]
+        x40 = buf[(_WV + 12) * BLOCK + i]
+        x11 = buf[(_WV + 4) * BLOCK + i]
+        x41 = buf[(_WV + 13) * BLOCK + i]
+        x12 = buf[(_WV + 5) * BLOCK + i]
+        x42 = buf[(_WV + 14) * BLOCK + i]
+        x20 = buf[(_WV + 6) * BLOCK + i]
+        x50 = buf[(_WV + 15) * BLOCK + i]
+        x21 = buf[(_WV + 7) * BLOCK + i]
+        x51 = buf[(_WV + 16) * BLOCK + i]
+        x22 = buf[(_WV + 8) * BLOCK + i]
+        x52 = buf[(_WV + 17) * BLOCK + i]
+        nf = (
+            (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
+            + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
+        ) + (
+            (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x40 * 0.0 + x41 * 0.0))
+            + ((x42 * 0.0 + x50 * 0.0) + (x51 * 0.0 + x52 * 0.0))
+        )
+        wbig = max(
+            max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x10), abs(x11))),
+            max(max(abs(x12), abs(x20)), max(abs(x21), abs(x22))),
+        )
+        big = max(
+            wbig,
+            max(
+                max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x40), abs(x41))),
+                max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
+            ),
+        )
+        e = exponent_normal(big)  # = frexp_exponent(big) where ok: big normal
+        s = pow2_normal(-e)
+        w00 = x00 * s
+        v00 = x30 * s
+        w01 = x01 * s
+        v01 = x31 * s
+        w02 = x02 * s
+        v02 = x32 * s
+        w10 = x10 * s
+        v10 = x40 * s
+        w11 = x11 * s
+        v11 = x41 * s
+        w12 = x12 * s
+        v12 = x42 * s
+        w20 = x20 * s
+        v20 = x50 * s
+        w21 = x21 * s
+        v21 = x51 * s
+        w22 = x22 * s
+        v22 = x52 * s
+        ok = (
+            (nf == 0.0)
+            & (big >= SCALE_MIN)
+            & (big <= SCALE_MAX)
+            & ((wbig == 0.0) | (wbig >= ROTATION_MIN * big))
+            & ~((w00 == 0.0) & (v00 == 0.0) & (w10 == 0.0) & (v10 == 0.0) & (w20 == 0.0) & (v20 == 0.0))
+            & ~((w01 == 0.0) & (v01 == 0.0) & (w11 == 0.0) & (v11 == 0.0) & (w21 == 0.0) & (v21 == 0.0))
+            & ~((w02 == 0.0) & (v02 == 0.0) & (w12 == 0.0) & (v12 == 0.0) & (w22 == 0.0) & (v22 == 0.0))
+        )
+        # columns scaled by powers of two (exact): the pencil of J·D has the same screws
+        cm0 = max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20)))
+        ok = ok & (cm0 >= NORMAL_MIN)
+        ec0 = exponent_normal(cm0)
+        cm1 = max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21)))
+        ok = ok & (cm1 >= NORMAL_MIN)
+        ec1 = exponent_normal(cm1)
+        cm2 = max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22)))
+        ok = ok & (cm2 >= NORMAL_MIN)
+        ec2 = exponent_normal(cm2)
+        ecmin = min(ec0, ec1, ec2)
+        dc0 = pow2_normal(ecmin - ec0)  # D / max D (ecmin - ec >= -1022 where ok)
+        dc1 = pow2_normal(ecmin - ec1)  # D / max D (ecmin - ec >= -1022 where ok)
+        dc2 = pow2_normal(ecmin - ec2)  # D / max D (ecmin - ec >= -1022 where ok)
+        W00 = w00
+        V00 = v00
+        w00 = W00 * pow2_normal(-ec0)
+        v00 = V00 * pow2_normal(-ec0)
+        W01 = w01
+        V01 = v01
+        w01 = W01 * pow2_normal(-ec1)
+        v01 = V01 * pow2_normal(-ec1)
+        W02 = w02
+        V02 = v02
+        w02 = W02 * pow2_normal(-ec2)
+        v02 = V02 * pow2_normal(-ec2)
+        W10 = w10
+        V10 = v10
+        w10 = W10 * pow2_normal(-ec0)
+        v10 = V10 * pow2_normal(-ec0)
+        W11 = w11
+        V11 = v11
+        w11 = W11 * pow2_normal(-ec1)
+        v11 = V11 * pow2_normal(-ec1)
+        W12 = w12
+        V12 = v12
+        w12 = W12 * pow2_normal(-ec2)
+        v12 = V12 * pow2_normal(-ec2)
+        W20 = w20
+        V20 = v20
+        w20 = W20 * pow2_normal(-ec0)
+        v20 = V20 * pow2_normal(-ec0)
+        W21 = w21
+        V21 = v21
+        w21 = W21 * pow2_normal(-ec1)
+        v21 = V21 * pow2_normal(-ec1)
+        W22 = w22
+        V22 = v22
+        w22 = W22 * pow2_normal(-ec2)
+        v22 = V22 * pow2_normal(-ec2)
+        # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
+        gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
+        gr01 = w00 * w01 + w10 * w11 + w20 * w21
+        gr02 = w00 * w02 + w10 * w12 + w20 * w22
+        gr11 = (w01 * w01) + (w11 * w11) + (w21 * w21)
+        gr12 = w01 * w02 + w11 * w12 + w21 * w22
+        gr22 = (w02 * w02) + (w12 * w12) + (w22 * w22)
+        gd00 = 2.0 * v00 * w00 + 2.0 * v10 * w10 + 2.0 * v20 * w20
+        gd01 = v00 * w01 + v01 * w00 + v10 * w11 + v11 * w10 + v20 * w21 + v21 * w20
+        gd02 = v00 * w02 + v02 * w00 + v10 * w12 + v12 * w10 + v20 * w22 + v22 * w20
+        gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
+        gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
+        gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
+
+        buf[0 * BLOCK + i] = gr00
+        buf[1 * BLOCK + i] = gr01
+        buf[2 * BLOCK + i] = gr02
+        buf[3 * BLOCK + i] = gr11
+        buf[4 * BLOCK + i] = gr12
+        buf[5 * BLOCK + i] = gr22
+        buf[6 * BLOCK + i] = gd00
+        buf[7 * BLOCK + i] = gd01
+        buf[8 * BLOCK + i] = gd02
+        buf[9 * BLOCK + i] = gd11
+        buf[10 * BLOCK + i] = gd12
+        buf[11 * BLOCK + i] = gd22
+        buf[_E * BLOCK + i] = e
+        buf[(_W + 0) * BLOCK + i] = w00
+        buf[(_WV + 0) * BLOCK + i] = W00
+        buf[(_WV + 9) * BLOCK + i] = V00
+        buf[(_W + 1) * BLOCK + i] = w01
+        buf[(_WV + 1) * BLOCK + i] = W01
+        buf[(_WV + 10) * BLOCK + i] = V01
+        buf[(_W + 2) * BLOCK + i] = w02
+        buf[(_WV + 2) * BLOCK + i] = W02
+        buf[(_WV + 11) * BLOCK + i] = V02
+        buf[(_W + 3) * BLOCK + i] = w10
+        buf[(_WV + 3) * BLOCK + i] = W10
+        buf[(_WV + 12) * BLOCK + i] = V10
+        buf[(_W + 4) * BLOCK + i] = w11
+        buf[(_WV + 4) * BLOCK + i] = W11
+        buf[(_WV + 13) * BLOCK + i] = V11
+        buf[(_W + 5) * BLOCK + i] = w12
+        buf[(_WV + 5) * BLOCK + i] = W12
+        buf[(_WV + 14) * BLOCK + i] = V12
+        buf[(_W + 6) * BLOCK + i] = w20
+        buf[(_WV + 6) * BLOCK + i] = W20
+        buf[(_WV + 15) * BLOCK + i] = V20
+        buf[(_W + 7) * BLOCK + i] = w21
+        buf[(_WV + 7) * BLOCK + i] = W21
+        buf[(_WV + 16) * BLOCK + i] = V21
+        buf[(_W + 8) * BLOCK + i] = w22
+        buf[(_WV + 8) * BLOCK + i] = W22
+        buf[(_WV + 17) * BLOCK + i] = V22
+        buf[(_DC + 0) * BLOCK + i] = dc0
+        buf[(_DC + 1) * BLOCK + i] = dc1
+        buf[(_DC + 2) * BLOCK + i] = dc2
+        buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
+
+
+@ijit
 def _h_basis_3dof_head(J, k, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
@@ -450,50 +645,27 @@ def _h_basis_3dof_head(J, k, buf, i):
     x52 = J[k, 5, 2]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
     nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
+        (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
+        + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
+    ) + (
+        (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x40 * 0.0 + x41 * 0.0))
+        + ((x42 * 0.0 + x50 * 0.0) + (x51 * 0.0 + x52 * 0.0))
     )
     if nf != 0.0:
         return ROW_NONFINITE
+    wbig = max(
+        max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x10), abs(x11))),
+        max(max(abs(x12), abs(x20)), max(abs(x21), abs(x22))),
+    )
     big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x50),
-        abs(x51),
-        abs(x52),
+        wbig,
+        max(
+            max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x40), abs(x41))),
+            max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
+        ),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(abs(x00), abs(x01), abs(x02), abs(x10), abs(x11), abs(x12), abs(x20), abs(x21), abs(x22))
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -525,47 +697,50 @@ def _h_basis_3dof_head(J, k, buf, i):
 
     # columns scaled by powers of two (exact): the pencil of J·D has the same screws
     ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
-    dc0 = pow2(-ec0)
     ec1 = frexp_exponent(max(max(abs(w01), abs(v01)), max(abs(w11), abs(v11)), max(abs(w21), abs(v21))))
-    dc1 = pow2(-ec1)
     ec2 = frexp_exponent(max(max(abs(w02), abs(v02)), max(abs(w12), abs(v12)), max(abs(w22), abs(v22))))
-    dc2 = pow2(-ec2)
+    # (exact: ldexp, as 2**-ec overflows for a column whose largest entry is subnormal; dc, for
+    # θ = D θ̃ before θ is normalised, is D / max D: at most 1, finite)
+    ecmin = min(ec0, ec1, ec2)
+    dc0 = pow2(ecmin - ec0)
+    dc1 = pow2(ecmin - ec1)
+    dc2 = pow2(ecmin - ec2)
     W00 = w00
     V00 = v00
-    w00 = W00 * dc0
-    v00 = V00 * dc0
+    w00 = math.ldexp(W00, -ec0)
+    v00 = math.ldexp(V00, -ec0)
     W01 = w01
     V01 = v01
-    w01 = W01 * dc1
-    v01 = V01 * dc1
+    w01 = math.ldexp(W01, -ec1)
+    v01 = math.ldexp(V01, -ec1)
     W02 = w02
     V02 = v02
-    w02 = W02 * dc2
-    v02 = V02 * dc2
+    w02 = math.ldexp(W02, -ec2)
+    v02 = math.ldexp(V02, -ec2)
     W10 = w10
     V10 = v10
-    w10 = W10 * dc0
-    v10 = V10 * dc0
+    w10 = math.ldexp(W10, -ec0)
+    v10 = math.ldexp(V10, -ec0)
     W11 = w11
     V11 = v11
-    w11 = W11 * dc1
-    v11 = V11 * dc1
+    w11 = math.ldexp(W11, -ec1)
+    v11 = math.ldexp(V11, -ec1)
     W12 = w12
     V12 = v12
-    w12 = W12 * dc2
-    v12 = V12 * dc2
+    w12 = math.ldexp(W12, -ec2)
+    v12 = math.ldexp(V12, -ec2)
     W20 = w20
     V20 = v20
-    w20 = W20 * dc0
-    v20 = V20 * dc0
+    w20 = math.ldexp(W20, -ec0)
+    v20 = math.ldexp(V20, -ec0)
     W21 = w21
     V21 = v21
-    w21 = W21 * dc1
-    v21 = V21 * dc1
+    w21 = math.ldexp(W21, -ec1)
+    v21 = math.ldexp(V21, -ec1)
     W22 = w22
     V22 = v22
-    w22 = W22 * dc2
-    v22 = V22 * dc2
+    w22 = math.ldexp(W22, -ec2)
+    v22 = math.ldexp(V22, -ec2)
 
     # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
     gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
@@ -1032,4 +1207,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
+# numba cache key (a hash of all compiled modules of the package): 4baa49daa1d098f3c9c0

@@ -205,75 +205,27 @@ def _omega_basis_4dof_head(J, k, ref, buf, i, S):
     x53 = J[k, 5, 3]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
     nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
+        (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + ((x03 * 0.0 + x10 * 0.0) + x11 * 0.0))
+        + (((x12 * 0.0 + x13 * 0.0) + x20 * 0.0) + ((x21 * 0.0 + x22 * 0.0) + x23 * 0.0))
+    ) + (
+        (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + ((x33 * 0.0 + x40 * 0.0) + x41 * 0.0))
+        + (((x42 * 0.0 + x43 * 0.0) + x50 * 0.0) + ((x51 * 0.0 + x52 * 0.0) + x53 * 0.0))
     )
     if nf != 0.0:
         return ROW_NONFINITE
+    wbig = max(
+        max(max(max(abs(x00), abs(x01)), abs(x02)), max(max(abs(x03), abs(x10)), abs(x11))),
+        max(max(max(abs(x12), abs(x13)), abs(x20)), max(max(abs(x21), abs(x22)), abs(x23))),
+    )
     big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
+        wbig,
+        max(
+            max(max(max(abs(x30), abs(x31)), abs(x32)), max(max(abs(x33), abs(x40)), abs(x41))),
+            max(max(max(abs(x42), abs(x43)), abs(x50)), max(max(abs(x51), abs(x52)), abs(x53))),
+        ),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-    )
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -526,90 +478,32 @@ def _omega_basis_5dof_head(J, k, ref, buf, i, S):
     x54 = J[k, 5, 4]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
     nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x04 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x14 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x24 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x34 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x44 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
-        + x54 * 0.0
+        (((x00 * 0.0 + x01 * 0.0) + (x02 * 0.0 + x03 * 0.0)) + ((x04 * 0.0 + x10 * 0.0) + (x11 * 0.0 + x12 * 0.0)))
+        + (((x13 * 0.0 + x14 * 0.0) + (x20 * 0.0 + x21 * 0.0)) + ((x22 * 0.0 + x23 * 0.0) + x24 * 0.0))
+    ) + (
+        (((x30 * 0.0 + x31 * 0.0) + (x32 * 0.0 + x33 * 0.0)) + ((x34 * 0.0 + x40 * 0.0) + (x41 * 0.0 + x42 * 0.0)))
+        + (((x43 * 0.0 + x44 * 0.0) + (x50 * 0.0 + x51 * 0.0)) + ((x52 * 0.0 + x53 * 0.0) + x54 * 0.0))
     )
     if nf != 0.0:
         return ROW_NONFINITE
+    wbig = max(
+        max(
+            max(max(abs(x00), abs(x01)), max(abs(x02), abs(x03))), max(max(abs(x04), abs(x10)), max(abs(x11), abs(x12)))
+        ),
+        max(max(max(abs(x13), abs(x14)), max(abs(x20), abs(x21))), max(max(abs(x22), abs(x23)), abs(x24))),
+    )
     big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x34),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x44),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
-        abs(x54),
+        wbig,
+        max(
+            max(
+                max(max(abs(x30), abs(x31)), max(abs(x32), abs(x33))),
+                max(max(abs(x34), abs(x40)), max(abs(x41), abs(x42))),
+            ),
+            max(max(max(abs(x43), abs(x44)), max(abs(x50), abs(x51))), max(max(abs(x52), abs(x53)), abs(x54))),
+        ),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-    )
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -884,105 +778,51 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     x55 = J[k, 5, 5]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
     nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x04 * 0.0
-        + x05 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x14 * 0.0
-        + x15 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x24 * 0.0
-        + x25 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x34 * 0.0
-        + x35 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x44 * 0.0
-        + x45 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
-        + x54 * 0.0
-        + x55 * 0.0
+        (
+            (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x03 * 0.0 + x04 * 0.0))
+            + ((x05 * 0.0 + x10 * 0.0) + (x11 * 0.0 + x12 * 0.0))
+        )
+        + (
+            (((x13 * 0.0 + x14 * 0.0) + x15 * 0.0) + (x20 * 0.0 + x21 * 0.0))
+            + ((x22 * 0.0 + x23 * 0.0) + (x24 * 0.0 + x25 * 0.0))
+        )
+    ) + (
+        (
+            (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x33 * 0.0 + x34 * 0.0))
+            + ((x35 * 0.0 + x40 * 0.0) + (x41 * 0.0 + x42 * 0.0))
+        )
+        + (
+            (((x43 * 0.0 + x44 * 0.0) + x45 * 0.0) + (x50 * 0.0 + x51 * 0.0))
+            + ((x52 * 0.0 + x53 * 0.0) + (x54 * 0.0 + x55 * 0.0))
+        )
     )
     if nf != 0.0:
         return ROW_NONFINITE
+    wbig = max(
+        max(
+            max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x03), abs(x04))),
+            max(max(abs(x05), abs(x10)), max(abs(x11), abs(x12))),
+        ),
+        max(
+            max(max(max(abs(x13), abs(x14)), abs(x15)), max(abs(x20), abs(x21))),
+            max(max(abs(x22), abs(x23)), max(abs(x24), abs(x25))),
+        ),
+    )
     big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x05),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x15),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x25),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x34),
-        abs(x35),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x44),
-        abs(x45),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
-        abs(x54),
-        abs(x55),
+        wbig,
+        max(
+            max(
+                max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x33), abs(x34))),
+                max(max(abs(x35), abs(x40)), max(abs(x41), abs(x42))),
+            ),
+            max(
+                max(max(max(abs(x43), abs(x44)), abs(x45)), max(abs(x50), abs(x51))),
+                max(max(abs(x52), abs(x53)), max(abs(x54), abs(x55))),
+            ),
+        ),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x05),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x15),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x25),
-    )
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -1096,4 +936,4 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     S[2, 5] = w25
     S[5, 5] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
+# numba cache key (a hash of all compiled modules of the package): 4baa49daa1d098f3c9c0

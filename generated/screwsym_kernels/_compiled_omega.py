@@ -25,6 +25,7 @@ from ._compiled import (
     ROW_RANGE,
     ROW_ZERO_COLUMN,
     batch_array,
+    exponent_normal,
     finish_omega,
     frexp_exponent,
     ijit,
@@ -93,39 +94,15 @@ def _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
     x50 = J[k, 5, 0]
     x51 = J[k, 5, 1]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
+    nf = (((x00 * 0.0 + x01 * 0.0) + x10 * 0.0) + ((x11 * 0.0 + x20 * 0.0) + x21 * 0.0)) + (
+        ((x30 * 0.0 + x31 * 0.0) + x40 * 0.0) + ((x41 * 0.0 + x50 * 0.0) + x51 * 0.0)
     )
     if nf != 0.0:
         return ROW_NONFINITE
-    big = max(
-        abs(x00),
-        abs(x01),
-        abs(x10),
-        abs(x11),
-        abs(x20),
-        abs(x21),
-        abs(x30),
-        abs(x31),
-        abs(x40),
-        abs(x41),
-        abs(x50),
-        abs(x51),
-    )
+    wbig = max(max(max(abs(x00), abs(x01)), abs(x10)), max(max(abs(x11), abs(x20)), abs(x21)))
+    big = max(wbig, max(max(max(abs(x30), abs(x31)), abs(x40)), max(max(abs(x41), abs(x50)), abs(x51))))
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(abs(x00), abs(x01), abs(x10), abs(x11), abs(x20), abs(x21))
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -285,8 +262,9 @@ def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the reference, eigh3's 12
 #: results and its flag, the scaled row (w, v: 18), the policy's verdict (1.0: degenerate), then
-#: the results: λ (3), λ0 (3), pitch (3), θ (9, row-major), twists (18, row-major).
-_GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _NF = (
+#: the results: λ (3), λ0 (3), pitch (3), θ (9, row-major), twists (18, row-major); the head's
+#: verdict (1.0: the row passed its checks).
+_GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _OK, _NF = (
     0,
     6,
     12,
@@ -301,14 +279,17 @@ _GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, 
     55,
     64,
     82,
+    83,
 )
 
 
 @jit
 def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
-    for i in range(n):
-        status[k0 + i] = _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
+    _omega_basis_3dof_load(J, k0, n, ref, buf)
+    _omega_basis_3dof_head_lanes(buf, n)
+    for i in range(n):  # a row the lanes' checks refuse: the scalar head says why (or passes it)
+        status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _omega_basis_3dof_lanes(buf, n, rtol)
@@ -329,6 +310,160 @@ def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist
                 for r in range(6):
                     for c in range(3):
                         twist[k, r, c] = buf[(_TWIST + 3 * r + c) * BLOCK + i]
+
+
+@ijit
+def _omega_basis_3dof_load(J, k0, n, ref, buf):
+    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of the scaled row (w, v), and their
+    reference magnitude of Jω into field ``_RW``: a copy (the lanes head scales them in place)."""
+    for i in range(n):
+        k = k0 + i
+        buf[(_WV + 0) * BLOCK + i] = J[k, 0, 0]
+        buf[(_WV + 1) * BLOCK + i] = J[k, 3, 0]
+        buf[(_WV + 2) * BLOCK + i] = J[k, 0, 1]
+        buf[(_WV + 3) * BLOCK + i] = J[k, 3, 1]
+        buf[(_WV + 4) * BLOCK + i] = J[k, 0, 2]
+        buf[(_WV + 5) * BLOCK + i] = J[k, 3, 2]
+        buf[(_WV + 6) * BLOCK + i] = J[k, 1, 0]
+        buf[(_WV + 7) * BLOCK + i] = J[k, 4, 0]
+        buf[(_WV + 8) * BLOCK + i] = J[k, 1, 1]
+        buf[(_WV + 9) * BLOCK + i] = J[k, 4, 1]
+        buf[(_WV + 10) * BLOCK + i] = J[k, 1, 2]
+        buf[(_WV + 11) * BLOCK + i] = J[k, 4, 2]
+        buf[(_WV + 12) * BLOCK + i] = J[k, 2, 0]
+        buf[(_WV + 13) * BLOCK + i] = J[k, 5, 0]
+        buf[(_WV + 14) * BLOCK + i] = J[k, 2, 1]
+        buf[(_WV + 15) * BLOCK + i] = J[k, 5, 1]
+        buf[(_WV + 16) * BLOCK + i] = J[k, 2, 2]
+        buf[(_WV + 17) * BLOCK + i] = J[k, 5, 2]
+    if ref.shape[0] > 1:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+    else:
+        r0 = ref[0, 0]
+        for i in range(n):
+            buf[_RW * BLOCK + i] = r0
+
+
+@ijit
+def _omega_basis_3dof_head_lanes(buf, n):
+    """:func:`_omega_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
+    :func:`_omega_basis_3dof_load` copied: the checks' verdict into field ``_OK``, and where it
+    passes the same scaled row, reference, exponent and metric."""
+    for i in range(n):
+        x00 = buf[(_WV + 0) * BLOCK + i]
+        x30 = buf[(_WV + 1) * BLOCK + i]
+        x01 = buf[(_WV + 2) * BLOCK + i]
+        x31 = buf[(_WV + 3) * BLOCK + i]
+        x02 = buf[(_WV + 4) * BLOCK + i]
+        x32 = buf[(_WV + 5) * BLOCK + i]
+        x10 = buf[(_WV + 6) * BLOCK + i]
+        x40 = buf[(_WV + 7) * BLOCK + i]
+        x11 = buf[(_WV + 8) * BLOCK + i]
+        x41 = buf[(_WV + 9) * BLOCK + i]
+        x12 = buf[(_WV + 10) * BLOCK + i]
+        x42 = buf[(_WV + 11) * BLOCK + i]
+        x20 = buf[(_WV + 12) * BLOCK + i]
+        x50 = buf[(_WV + 13) * BLOCK + i]
+        x21 = buf[(_WV + 14) * BLOCK + i]
+        x51 = buf[(_WV + 15) * BLOCK + i]
+        x22 = buf[(_WV + 16) * BLOCK + i]
+        x52 = buf[(_WV + 17) * BLOCK + i]
+        nf = (
+            (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
+            + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
+        ) + (
+            (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x40 * 0.0 + x41 * 0.0))
+            + ((x42 * 0.0 + x50 * 0.0) + (x51 * 0.0 + x52 * 0.0))
+        )
+        wbig = max(
+            max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x10), abs(x11))),
+            max(max(abs(x12), abs(x20)), max(abs(x21), abs(x22))),
+        )
+        big = max(
+            wbig,
+            max(
+                max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x40), abs(x41))),
+                max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
+            ),
+        )
+        e = exponent_normal(big)  # = frexp_exponent(big) where ok: big normal
+        s = pow2_normal(-e)
+        w00 = x00 * s
+        v00 = x30 * s
+        w01 = x01 * s
+        v01 = x31 * s
+        w02 = x02 * s
+        v02 = x32 * s
+        w10 = x10 * s
+        v10 = x40 * s
+        w11 = x11 * s
+        v11 = x41 * s
+        w12 = x12 * s
+        v12 = x42 * s
+        w20 = x20 * s
+        v20 = x50 * s
+        w21 = x21 * s
+        v21 = x51 * s
+        w22 = x22 * s
+        v22 = x52 * s
+        ok = (
+            (nf == 0.0)
+            & (big >= SCALE_MIN)
+            & (big <= SCALE_MAX)
+            & ((wbig == 0.0) | (wbig >= ROTATION_MIN * big))
+            & ~((w00 == 0.0) & (v00 == 0.0) & (w10 == 0.0) & (v10 == 0.0) & (w20 == 0.0) & (v20 == 0.0))
+            & ~((w01 == 0.0) & (v01 == 0.0) & (w11 == 0.0) & (v11 == 0.0) & (w21 == 0.0) & (v21 == 0.0))
+            & ~((w02 == 0.0) & (v02 == 0.0) & (w12 == 0.0) & (v12 == 0.0) & (w22 == 0.0) & (v22 == 0.0))
+        )
+        rw = buf[_RW * BLOCK + i] * s
+        # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
+        gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
+        gr01 = w00 * w01 + w10 * w11 + w20 * w21
+        gr02 = w00 * w02 + w10 * w12 + w20 * w22
+        gr11 = (w01 * w01) + (w11 * w11) + (w21 * w21)
+        gr12 = w01 * w02 + w11 * w12 + w21 * w22
+        gr22 = (w02 * w02) + (w12 * w12) + (w22 * w22)
+        gd00 = 2.0 * v00 * w00 + 2.0 * v10 * w10 + 2.0 * v20 * w20
+        gd01 = v00 * w01 + v01 * w00 + v10 * w11 + v11 * w10 + v20 * w21 + v21 * w20
+        gd02 = v00 * w02 + v02 * w00 + v10 * w12 + v12 * w10 + v20 * w22 + v22 * w20
+        gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
+        gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
+        gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
+
+        buf[0 * BLOCK + i] = gr00
+        buf[1 * BLOCK + i] = gr01
+        buf[2 * BLOCK + i] = gr02
+        buf[3 * BLOCK + i] = gr11
+        buf[4 * BLOCK + i] = gr12
+        buf[5 * BLOCK + i] = gr22
+        buf[6 * BLOCK + i] = gd00
+        buf[7 * BLOCK + i] = gd01
+        buf[8 * BLOCK + i] = gd02
+        buf[9 * BLOCK + i] = gd11
+        buf[10 * BLOCK + i] = gd12
+        buf[11 * BLOCK + i] = gd22
+        buf[_E * BLOCK + i] = e
+        buf[_RW * BLOCK + i] = rw
+        buf[(_WV + 0) * BLOCK + i] = w00
+        buf[(_WV + 1) * BLOCK + i] = v00
+        buf[(_WV + 2) * BLOCK + i] = w01
+        buf[(_WV + 3) * BLOCK + i] = v01
+        buf[(_WV + 4) * BLOCK + i] = w02
+        buf[(_WV + 5) * BLOCK + i] = v02
+        buf[(_WV + 6) * BLOCK + i] = w10
+        buf[(_WV + 7) * BLOCK + i] = v10
+        buf[(_WV + 8) * BLOCK + i] = w11
+        buf[(_WV + 9) * BLOCK + i] = v11
+        buf[(_WV + 10) * BLOCK + i] = w12
+        buf[(_WV + 11) * BLOCK + i] = v12
+        buf[(_WV + 12) * BLOCK + i] = w20
+        buf[(_WV + 13) * BLOCK + i] = v20
+        buf[(_WV + 14) * BLOCK + i] = w21
+        buf[(_WV + 15) * BLOCK + i] = v21
+        buf[(_WV + 16) * BLOCK + i] = w22
+        buf[(_WV + 17) * BLOCK + i] = v22
+        buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
 
 
 @ijit
@@ -353,50 +488,27 @@ def _omega_basis_3dof_head(J, k, ref, buf, i):
     x52 = J[k, 5, 2]
     # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
     nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
+        (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
+        + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
+    ) + (
+        (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x40 * 0.0 + x41 * 0.0))
+        + ((x42 * 0.0 + x50 * 0.0) + (x51 * 0.0 + x52 * 0.0))
     )
     if nf != 0.0:
         return ROW_NONFINITE
+    wbig = max(
+        max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x10), abs(x11))),
+        max(max(abs(x12), abs(x20)), max(abs(x21), abs(x22))),
+    )
     big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x50),
-        abs(x51),
-        abs(x52),
+        wbig,
+        max(
+            max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x40), abs(x41))),
+            max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
+        ),
     )
     if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
         return ROW_RANGE
-    wbig = max(abs(x00), abs(x01), abs(x02), abs(x10), abs(x11), abs(x12), abs(x20), abs(x21), abs(x22))
     if wbig > 0 and not (wbig >= ROTATION_MIN * big):
         return ROW_RANGE
     e = frexp_exponent(big)
@@ -660,4 +772,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
+# numba cache key (a hash of all compiled modules of the package): 4baa49daa1d098f3c9c0

@@ -217,4 +217,4 @@ def finisher(n):
         return ROW_OK
 
     return front, back
-# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
+# numba cache key (a hash of all compiled modules of the package): 4baa49daa1d098f3c9c0

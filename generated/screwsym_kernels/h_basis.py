@@ -161,11 +161,13 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
 
     pitch[0] = 0.5 * e0
     pitch[1] = 0.5 * e1
-    # back to the joint rates of J: θ = D θ̃
-    dc = np.ldexp(1.0, -ec[0])
+    # back to the joint rates of J: θ = D θ̃, with D / max D (at most 1: 2**-ec overflows for a
+    # column whose largest entry is subnormal; θ is normalised next)
+    ecmin = ec.min(axis=0)
+    dc = np.ldexp(1.0, ecmin - ec[0])
     th00 = th00 * dc
     th01 = th01 * dc
-    dc = np.ldexp(1.0, -ec[1])
+    dc = np.ldexp(1.0, ecmin - ec[1])
     th10 = th10 * dc
     th11 = th11 * dc
     # unit θ with the sign convention
@@ -529,16 +531,18 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     pitch[0] = 0.5 * e0
     pitch[1] = 0.5 * e1
     pitch[2] = 0.5 * e2
-    # back to the joint rates of J: θ = D θ̃
-    dc = np.ldexp(1.0, -ec[0])
+    # back to the joint rates of J: θ = D θ̃, with D / max D (at most 1: 2**-ec overflows for a
+    # column whose largest entry is subnormal; θ is normalised next)
+    ecmin = ec.min(axis=0)
+    dc = np.ldexp(1.0, ecmin - ec[0])
     th00 = th00 * dc
     th01 = th01 * dc
     th02 = th02 * dc
-    dc = np.ldexp(1.0, -ec[1])
+    dc = np.ldexp(1.0, ecmin - ec[1])
     th10 = th10 * dc
     th11 = th11 * dc
     th12 = th12 * dc
-    dc = np.ldexp(1.0, -ec[2])
+    dc = np.ldexp(1.0, ecmin - ec[2])
     th20 = th20 * dc
     th21 = th21 * dc
     th22 = th22 * dc

@@ -26,7 +26,21 @@ def environment() -> jinja2.Environment:
         autoescape=False,
     )
     env.filters["indent_lines"] = lambda lines, n: "\n".join((" " * n + ln) if ln else "" for ln in lines)
+    env.filters["format_string"] = lambda term, form: form % term
+    env.filters["tree_sum"] = lambda terms: _tree(list(terms), lambda a, b: f"({a} + {b})")
+    env.filters["tree_max"] = lambda terms: _tree(list(terms), lambda a, b: f"max({a}, {b})")
     return env
+
+
+def _tree(terms: list[str], join) -> str:
+    """``terms`` combined pairwise (a balanced tree, depth ⌈log2 n⌉) instead of left to right: the
+    compiled row prelude's sums and maxima are chains the CPU otherwise waits on, one operation
+    after another (no fastmath: LLVM keeps the written order). Exact either way for these uses
+    (max is associative; the sum is of ±0 or NaN)."""
+    if len(terms) == 1:
+        return terms[0]
+    h = (len(terms) + 1) // 2
+    return join(_tree(terms[:h], join), _tree(terms[h:], join))
 
 
 def render(template: str, **context) -> str:
