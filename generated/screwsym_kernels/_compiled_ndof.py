@@ -4,14 +4,14 @@
 """The ω-basis of n-DOF dual Jacobians, n > 3: the route of ``omega_ndof.py`` compiled.
 
 In blocks of ``BLOCK`` configurations, a ``prange`` loop over the blocks (``_compiled``:
-cached on disk, no fastmath): each row checked and scaled and ``M = JωJωᵀ`` printed from
-``derivations/n_dof.py``; the block's eigen-solves of M by the compiled closed form of
-``derivations/symmetric_eigen.py`` in SIMD lanes (``eigh3_lanes``, bit-identical to
-``eigh3``); ``_ndof_numba.finisher(n)``'s front per row (θ, the null space; for n = 6 the
-3x3 BᵀB of the translations, whose eigen-solves run in lanes too), then its back per row
-(the translations, the twists), with the gates of ``_ndof``. Rows it flags :data:`ROW_DEGENERATE` go through ``_runtime.omega_rows``, as in
-the NumPy kernels. Called by ``omega_ndof.py`` with ``backend="numba"`` (the default when
-numba is importable).
+cached on disk, no fastmath): each row checked and scaled, and its scaled rows and
+``M = JωJωᵀ``, printed from ``derivations/n_dof.py``, put into the block's SIMD lanes
+(``_ndof_numba``'s layout); the block's eigen-solves of M by the compiled closed form of
+``derivations/symmetric_eigen.py`` in lanes (``eigh3_lanes``, bit-identical to ``eigh3``);
+then ``_ndof_numba.finisher(n)``'s stages in lanes (θ, the null space, the translations,
+the twists, with the gates of ``_ndof``) and one store loop. Rows it flags
+:data:`ROW_DEGENERATE` go through ``_runtime.omega_rows``, as in the NumPy kernels. Called by
+``omega_ndof.py`` with ``backend="numba"`` (the default when numba is importable).
 """
 
 import numpy as np
@@ -35,15 +35,18 @@ from ._compiled import (
     run_rows,
 )
 from ._compiled_eigen import BLOCK, eigh3_flagged, eigh3_lanes
-from ._ndof_numba import finisher, scratch
+from ._ndof_numba import E as _E
+from ._ndof_numba import EIG as _EIG
+from ._ndof_numba import FLAG as _FLAG
+from ._ndof_numba import M as _M
+from ._ndof_numba import RV as _RV
+from ._ndof_numba import RW as _RW
+from ._ndof_numba import S as _S
+from ._ndof_numba import finisher
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from ._runtime import resolve_rtol
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof"]
-
-#: The lane fields of a block: M (6), the scale exponent, the references, M's eigen-solve (12) and
-#: its flag, σ1 and σ3, BᵀB (6; n = 6), its eigen-solve (12) and its flag.
-_M, _E, _RW, _RV, _EIG, _FLAG, _SV0, _SV2, _BB, _Y, _FLAGY, _NF = 0, 6, 7, 8, 9, 21, 22, 23, 24, 30, 42, 43
 
 
 def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -66,35 +69,17 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
 
 
-_front_4, _back_4 = finisher(4)
+#: The finishing stages in lanes and the number of lane fields of a block.
+_finish_4, _NF_4 = finisher(4)
 
 
 @jit
 def _omega_basis_4dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    S, E, A, Nb, B = scratch(4)
-    buf = np.empty(_NF * BLOCK)
+    buf = np.empty(_NF_4 * BLOCK)
     for k0 in range(0, N, BLOCK):
         _omega_basis_4dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
     worst = 0
     for k in range(N):
@@ -107,78 +92,24 @@ def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        S, E, A, Nb, B = scratch(4)
-        buf = np.empty(_NF * BLOCK)
+        buf = np.empty(_NF_4 * BLOCK)
         _omega_basis_4dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
 
 
 @jit
-def _omega_basis_4dof_block(
-    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
-):
+def _omega_basis_4dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
     for i in range(n):
-        status[k0 + i] = _omega_basis_4dof_head(J, k0 + i, ref, buf, i, S[i])
+        status[k0 + i] = _omega_basis_4dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            E[3, 0] = buf[_EIG * BLOCK + i]
-            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-            for c in range(3):
-                for r in range(3):
-                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
-            st, sv0, sv2 = _front_4(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
-            status[k0 + i] = st
-            buf[_SV0 * BLOCK + i] = sv0
-            buf[_SV2 * BLOCK + i] = sv2
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _back_4(
-                S[i],
-                Nb[i],
-                buf,
-                i,
-                _Y,
-                buf[_SV0 * BLOCK + i],
-                buf[_SV2 * BLOCK + i],
-                rtol,
-                buf[_RV * BLOCK + i],
-                np.int64(buf[_E * BLOCK + i]),
-                k0 + i,
-                lam,
-                lam0,
-                pitch,
-                theta,
-                twist,
-                kinds,
-                repeated,
-            )
+    _finish_4(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_4dof_head(J, k, ref, buf, i, S):
+def _omega_basis_4dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -325,39 +256,39 @@ def _omega_basis_4dof_head(J, k, ref, buf, i, S):
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23)
 
-    buf[i] = m00
-    buf[BLOCK + i] = m01
-    buf[2 * BLOCK + i] = m02
-    buf[3 * BLOCK + i] = m11
-    buf[4 * BLOCK + i] = m12
-    buf[5 * BLOCK + i] = m22
+    buf[(_M + 0) * BLOCK + i] = m00
+    buf[(_M + 1) * BLOCK + i] = m01
+    buf[(_M + 2) * BLOCK + i] = m02
+    buf[(_M + 3) * BLOCK + i] = m11
+    buf[(_M + 4) * BLOCK + i] = m12
+    buf[(_M + 5) * BLOCK + i] = m22
     buf[_E * BLOCK + i] = e
     buf[_RW * BLOCK + i] = rw
     buf[_RV * BLOCK + i] = rv
-    S[0, 0] = w00
-    S[3, 0] = v00
-    S[0, 1] = w01
-    S[3, 1] = v01
-    S[0, 2] = w02
-    S[3, 2] = v02
-    S[0, 3] = w03
-    S[3, 3] = v03
-    S[1, 0] = w10
-    S[4, 0] = v10
-    S[1, 1] = w11
-    S[4, 1] = v11
-    S[1, 2] = w12
-    S[4, 2] = v12
-    S[1, 3] = w13
-    S[4, 3] = v13
-    S[2, 0] = w20
-    S[5, 0] = v20
-    S[2, 1] = w21
-    S[5, 1] = v21
-    S[2, 2] = w22
-    S[5, 2] = v22
-    S[2, 3] = w23
-    S[5, 3] = v23
+    buf[(_S + 0) * BLOCK + i] = w00
+    buf[(_S + 12) * BLOCK + i] = v00
+    buf[(_S + 1) * BLOCK + i] = w01
+    buf[(_S + 13) * BLOCK + i] = v01
+    buf[(_S + 2) * BLOCK + i] = w02
+    buf[(_S + 14) * BLOCK + i] = v02
+    buf[(_S + 3) * BLOCK + i] = w03
+    buf[(_S + 15) * BLOCK + i] = v03
+    buf[(_S + 4) * BLOCK + i] = w10
+    buf[(_S + 16) * BLOCK + i] = v10
+    buf[(_S + 5) * BLOCK + i] = w11
+    buf[(_S + 17) * BLOCK + i] = v11
+    buf[(_S + 6) * BLOCK + i] = w12
+    buf[(_S + 18) * BLOCK + i] = v12
+    buf[(_S + 7) * BLOCK + i] = w13
+    buf[(_S + 19) * BLOCK + i] = v13
+    buf[(_S + 8) * BLOCK + i] = w20
+    buf[(_S + 20) * BLOCK + i] = v20
+    buf[(_S + 9) * BLOCK + i] = w21
+    buf[(_S + 21) * BLOCK + i] = v21
+    buf[(_S + 10) * BLOCK + i] = w22
+    buf[(_S + 22) * BLOCK + i] = v22
+    buf[(_S + 11) * BLOCK + i] = w23
+    buf[(_S + 23) * BLOCK + i] = v23
     return ROW_OK
 
 
@@ -381,35 +312,17 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
 
 
-_front_5, _back_5 = finisher(5)
+#: The finishing stages in lanes and the number of lane fields of a block.
+_finish_5, _NF_5 = finisher(5)
 
 
 @jit
 def _omega_basis_5dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    S, E, A, Nb, B = scratch(5)
-    buf = np.empty(_NF * BLOCK)
+    buf = np.empty(_NF_5 * BLOCK)
     for k0 in range(0, N, BLOCK):
         _omega_basis_5dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
     worst = 0
     for k in range(N):
@@ -422,78 +335,24 @@ def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        S, E, A, Nb, B = scratch(5)
-        buf = np.empty(_NF * BLOCK)
+        buf = np.empty(_NF_5 * BLOCK)
         _omega_basis_5dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
 
 
 @jit
-def _omega_basis_5dof_block(
-    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
-):
+def _omega_basis_5dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
     for i in range(n):
-        status[k0 + i] = _omega_basis_5dof_head(J, k0 + i, ref, buf, i, S[i])
+        status[k0 + i] = _omega_basis_5dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            E[3, 0] = buf[_EIG * BLOCK + i]
-            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-            for c in range(3):
-                for r in range(3):
-                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
-            st, sv0, sv2 = _front_5(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
-            status[k0 + i] = st
-            buf[_SV0 * BLOCK + i] = sv0
-            buf[_SV2 * BLOCK + i] = sv2
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _back_5(
-                S[i],
-                Nb[i],
-                buf,
-                i,
-                _Y,
-                buf[_SV0 * BLOCK + i],
-                buf[_SV2 * BLOCK + i],
-                rtol,
-                buf[_RV * BLOCK + i],
-                np.int64(buf[_E * BLOCK + i]),
-                k0 + i,
-                lam,
-                lam0,
-                pitch,
-                theta,
-                twist,
-                kinds,
-                repeated,
-            )
+    _finish_5(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_5dof_head(J, k, ref, buf, i, S):
+def _omega_basis_5dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -669,45 +528,45 @@ def _omega_basis_5dof_head(J, k, ref, buf, i, S):
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24)
 
-    buf[i] = m00
-    buf[BLOCK + i] = m01
-    buf[2 * BLOCK + i] = m02
-    buf[3 * BLOCK + i] = m11
-    buf[4 * BLOCK + i] = m12
-    buf[5 * BLOCK + i] = m22
+    buf[(_M + 0) * BLOCK + i] = m00
+    buf[(_M + 1) * BLOCK + i] = m01
+    buf[(_M + 2) * BLOCK + i] = m02
+    buf[(_M + 3) * BLOCK + i] = m11
+    buf[(_M + 4) * BLOCK + i] = m12
+    buf[(_M + 5) * BLOCK + i] = m22
     buf[_E * BLOCK + i] = e
     buf[_RW * BLOCK + i] = rw
     buf[_RV * BLOCK + i] = rv
-    S[0, 0] = w00
-    S[3, 0] = v00
-    S[0, 1] = w01
-    S[3, 1] = v01
-    S[0, 2] = w02
-    S[3, 2] = v02
-    S[0, 3] = w03
-    S[3, 3] = v03
-    S[0, 4] = w04
-    S[3, 4] = v04
-    S[1, 0] = w10
-    S[4, 0] = v10
-    S[1, 1] = w11
-    S[4, 1] = v11
-    S[1, 2] = w12
-    S[4, 2] = v12
-    S[1, 3] = w13
-    S[4, 3] = v13
-    S[1, 4] = w14
-    S[4, 4] = v14
-    S[2, 0] = w20
-    S[5, 0] = v20
-    S[2, 1] = w21
-    S[5, 1] = v21
-    S[2, 2] = w22
-    S[5, 2] = v22
-    S[2, 3] = w23
-    S[5, 3] = v23
-    S[2, 4] = w24
-    S[5, 4] = v24
+    buf[(_S + 0) * BLOCK + i] = w00
+    buf[(_S + 15) * BLOCK + i] = v00
+    buf[(_S + 1) * BLOCK + i] = w01
+    buf[(_S + 16) * BLOCK + i] = v01
+    buf[(_S + 2) * BLOCK + i] = w02
+    buf[(_S + 17) * BLOCK + i] = v02
+    buf[(_S + 3) * BLOCK + i] = w03
+    buf[(_S + 18) * BLOCK + i] = v03
+    buf[(_S + 4) * BLOCK + i] = w04
+    buf[(_S + 19) * BLOCK + i] = v04
+    buf[(_S + 5) * BLOCK + i] = w10
+    buf[(_S + 20) * BLOCK + i] = v10
+    buf[(_S + 6) * BLOCK + i] = w11
+    buf[(_S + 21) * BLOCK + i] = v11
+    buf[(_S + 7) * BLOCK + i] = w12
+    buf[(_S + 22) * BLOCK + i] = v12
+    buf[(_S + 8) * BLOCK + i] = w13
+    buf[(_S + 23) * BLOCK + i] = v13
+    buf[(_S + 9) * BLOCK + i] = w14
+    buf[(_S + 24) * BLOCK + i] = v14
+    buf[(_S + 10) * BLOCK + i] = w20
+    buf[(_S + 25) * BLOCK + i] = v20
+    buf[(_S + 11) * BLOCK + i] = w21
+    buf[(_S + 26) * BLOCK + i] = v21
+    buf[(_S + 12) * BLOCK + i] = w22
+    buf[(_S + 27) * BLOCK + i] = v22
+    buf[(_S + 13) * BLOCK + i] = w23
+    buf[(_S + 28) * BLOCK + i] = v23
+    buf[(_S + 14) * BLOCK + i] = w24
+    buf[(_S + 29) * BLOCK + i] = v24
     return ROW_OK
 
 
@@ -731,35 +590,17 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
 
 
-_front_6, _back_6 = finisher(6)
+#: The finishing stages in lanes and the number of lane fields of a block.
+_finish_6, _NF_6 = finisher(6)
 
 
 @jit
 def _omega_basis_6dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
     N = J.shape[0]
-    S, E, A, Nb, B = scratch(6)
-    buf = np.empty(_NF * BLOCK)
+    buf = np.empty(_NF_6 * BLOCK)
     for k0 in range(0, N, BLOCK):
         _omega_basis_6dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
     worst = 0
     for k in range(N):
@@ -772,80 +613,24 @@ def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        S, E, A, Nb, B = scratch(6)
-        buf = np.empty(_NF * BLOCK)
+        buf = np.empty(_NF_6 * BLOCK)
         _omega_basis_6dof_block(
-            J,
-            k0,
-            min(N, k0 + BLOCK),
-            rtol,
-            ref,
-            lam,
-            lam0,
-            pitch,
-            theta,
-            twist,
-            kinds,
-            repeated,
-            status,
-            buf,
-            S,
-            E,
-            A,
-            Nb,
-            B,
+            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
         )
 
 
 @jit
-def _omega_basis_6dof_block(
-    J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf, S, E, A, Nb, B
-):
+def _omega_basis_6dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
     for i in range(n):
-        status[k0 + i] = _omega_basis_6dof_head(J, k0 + i, ref, buf, i, S[i])
+        status[k0 + i] = _omega_basis_6dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            E[3, 0] = buf[_EIG * BLOCK + i]
-            E[3, 1] = buf[(_EIG + 1) * BLOCK + i]
-            E[3, 2] = buf[(_EIG + 2) * BLOCK + i]
-            for c in range(3):
-                for r in range(3):
-                    E[r, c] = buf[(_EIG + 3 + 3 * c + r) * BLOCK + i]
-            st, sv0, sv2 = _front_6(S[i], E, A, Nb[i], B, rtol, buf[_RW * BLOCK + i], k0 + i, theta, buf, i, _BB)
-            status[k0 + i] = st
-            buf[_SV0 * BLOCK + i] = sv0
-            buf[_SV2 * BLOCK + i] = sv2
-    eigh3_lanes(buf, n, _BB, _Y, _FLAGY)
-    eigh3_flagged(buf, n, _BB, _Y, _FLAGY, status, k0, ROW_OK)
-    for i in range(n):
-        if status[k0 + i] == ROW_OK:
-            status[k0 + i] = _back_6(
-                S[i],
-                Nb[i],
-                buf,
-                i,
-                _Y,
-                buf[_SV0 * BLOCK + i],
-                buf[_SV2 * BLOCK + i],
-                rtol,
-                buf[_RV * BLOCK + i],
-                np.int64(buf[_E * BLOCK + i]),
-                k0 + i,
-                lam,
-                lam0,
-                pitch,
-                theta,
-                twist,
-                kinds,
-                repeated,
-            )
+    _finish_6(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_6dof_head(J, k, ref, buf, i, S):
+def _omega_basis_6dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -1050,50 +835,50 @@ def _omega_basis_6dof_head(J, k, ref, buf, i, S):
     m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24 + w15 * w25
     m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24) + (w25 * w25)
 
-    buf[i] = m00
-    buf[BLOCK + i] = m01
-    buf[2 * BLOCK + i] = m02
-    buf[3 * BLOCK + i] = m11
-    buf[4 * BLOCK + i] = m12
-    buf[5 * BLOCK + i] = m22
+    buf[(_M + 0) * BLOCK + i] = m00
+    buf[(_M + 1) * BLOCK + i] = m01
+    buf[(_M + 2) * BLOCK + i] = m02
+    buf[(_M + 3) * BLOCK + i] = m11
+    buf[(_M + 4) * BLOCK + i] = m12
+    buf[(_M + 5) * BLOCK + i] = m22
     buf[_E * BLOCK + i] = e
     buf[_RW * BLOCK + i] = rw
     buf[_RV * BLOCK + i] = rv
-    S[0, 0] = w00
-    S[3, 0] = v00
-    S[0, 1] = w01
-    S[3, 1] = v01
-    S[0, 2] = w02
-    S[3, 2] = v02
-    S[0, 3] = w03
-    S[3, 3] = v03
-    S[0, 4] = w04
-    S[3, 4] = v04
-    S[0, 5] = w05
-    S[3, 5] = v05
-    S[1, 0] = w10
-    S[4, 0] = v10
-    S[1, 1] = w11
-    S[4, 1] = v11
-    S[1, 2] = w12
-    S[4, 2] = v12
-    S[1, 3] = w13
-    S[4, 3] = v13
-    S[1, 4] = w14
-    S[4, 4] = v14
-    S[1, 5] = w15
-    S[4, 5] = v15
-    S[2, 0] = w20
-    S[5, 0] = v20
-    S[2, 1] = w21
-    S[5, 1] = v21
-    S[2, 2] = w22
-    S[5, 2] = v22
-    S[2, 3] = w23
-    S[5, 3] = v23
-    S[2, 4] = w24
-    S[5, 4] = v24
-    S[2, 5] = w25
-    S[5, 5] = v25
+    buf[(_S + 0) * BLOCK + i] = w00
+    buf[(_S + 18) * BLOCK + i] = v00
+    buf[(_S + 1) * BLOCK + i] = w01
+    buf[(_S + 19) * BLOCK + i] = v01
+    buf[(_S + 2) * BLOCK + i] = w02
+    buf[(_S + 20) * BLOCK + i] = v02
+    buf[(_S + 3) * BLOCK + i] = w03
+    buf[(_S + 21) * BLOCK + i] = v03
+    buf[(_S + 4) * BLOCK + i] = w04
+    buf[(_S + 22) * BLOCK + i] = v04
+    buf[(_S + 5) * BLOCK + i] = w05
+    buf[(_S + 23) * BLOCK + i] = v05
+    buf[(_S + 6) * BLOCK + i] = w10
+    buf[(_S + 24) * BLOCK + i] = v10
+    buf[(_S + 7) * BLOCK + i] = w11
+    buf[(_S + 25) * BLOCK + i] = v11
+    buf[(_S + 8) * BLOCK + i] = w12
+    buf[(_S + 26) * BLOCK + i] = v12
+    buf[(_S + 9) * BLOCK + i] = w13
+    buf[(_S + 27) * BLOCK + i] = v13
+    buf[(_S + 10) * BLOCK + i] = w14
+    buf[(_S + 28) * BLOCK + i] = v14
+    buf[(_S + 11) * BLOCK + i] = w15
+    buf[(_S + 29) * BLOCK + i] = v15
+    buf[(_S + 12) * BLOCK + i] = w20
+    buf[(_S + 30) * BLOCK + i] = v20
+    buf[(_S + 13) * BLOCK + i] = w21
+    buf[(_S + 31) * BLOCK + i] = v21
+    buf[(_S + 14) * BLOCK + i] = w22
+    buf[(_S + 32) * BLOCK + i] = v22
+    buf[(_S + 15) * BLOCK + i] = w23
+    buf[(_S + 33) * BLOCK + i] = v23
+    buf[(_S + 16) * BLOCK + i] = w24
+    buf[(_S + 34) * BLOCK + i] = v24
+    buf[(_S + 17) * BLOCK + i] = w25
+    buf[(_S + 35) * BLOCK + i] = v25
     return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): c73f49024056e00577c6
+# numba cache key (a hash of all compiled modules of the package): 9b0871512f2e390a3148
