@@ -3,8 +3,8 @@ for a batch, for a block of configurations in SIMD lanes, in numba.
 
 Hand-written (not generated): ``derivations.build`` copies this file verbatim into
 ``screwsym_kernels/_ndof_numba.py``; only the generated ``_compiled_ndof`` imports it. The
-generated row function checks and scales each configuration of a block, prints ``M = JωJωᵀ``
-(``derivations.n_dof``) into the block's lanes with the scaled rows, and solves M by the
+generated block puts the configurations of a block into its lanes, checks and scales them and
+prints ``M = JωJωᵀ`` (``derivations.n_dof``) there, and solves M by the
 compiled closed-form eigen-solver in lanes; then the function :func:`finisher` makes takes
 ``θ = Jωᵀu/√μ``, the null space of Jω (Householder reflections completing θ1..θ3), the
 translations' basis (the eigenvectors of ``NᵀJvᵀJvN`` by the same closed forms as ``_ndof``),
@@ -33,14 +33,15 @@ from ._compiled_eigen import BLOCK, _eigh2_scaled, eigh2, eigh3_flagged, eigh3_l
 from ._ndof import MARGIN
 from ._runtime import CLOSED_FORM_RATIO, KIND_SCREW, KIND_TRANSLATION
 
-__all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "S", "finisher"]
+__all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "finisher"]
 
-#: The lane fields every n shares. Written by the generated head: M (6 upper entries), the scale
-#: exponent, the references of Jω and Jv, the scaled rows (``S + r·n + j``, 6·n); by
-#: ``eigh3_lanes``: M's eigen-solve (12) and its flag. Then σ1, σ3, the verdict (1.0: the row is
-#: degenerate), √μ (3), BᵀB (6 upper entries; n = 5, 6), its eigen-solve (12; n = 5: the
-#: 2x2's six) and its flag, the self-motion tolerance. The n-dependent fields follow ``S``.
-M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ, BB, Y, FLAGY, TOL, S = 0, 6, 7, 8, 9, 21, 22, 23, 24, 25, 28, 34, 46, 47, 48
+#: The lane fields every n shares. Written by the generated block and head: M (6 upper entries), the
+#: scale exponent, the references of Jω and Jv, the row's status code, the rows (``S + r·n + j``,
+#: 6·n; scaled in place); by ``eigh3_lanes``: M's eigen-solve (12) and its flag. Then σ1, σ3, the
+#: verdict (1.0: the row is degenerate), √μ (3), BᵀB (6 upper entries; n = 5, 6), its eigen-solve
+#: (12; n = 5: the 2x2's six) and its flag, the self-motion tolerance. The n-dependent fields follow S.
+M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ = 0, 6, 7, 8, 9, 21, 22, 23, 24, 25
+BB, Y, FLAGY, TOL, ST, S = 28, 34, 46, 47, 48, 49
 
 
 @jit

@@ -23,24 +23,25 @@ from ._compiled import (
     ROW_RANGE,
     ROW_ZERO_COLUMN,
     batch_array,
+    exponent_normal,
     finish_omega,
-    frexp_exponent,
     ijit,
     jit,
     omega_buffers,
     pjit,
-    pow2,
+    pow2_normal,
     prange,
     reference_array,
     run_rows,
 )
 from ._compiled_eigen import BLOCK, eigh3_flagged, eigh3_lanes
-from ._ndof_numba import E as _E
 from ._ndof_numba import EIG as _EIG
 from ._ndof_numba import FLAG as _FLAG
-from ._ndof_numba import M as _M
 from ._ndof_numba import RV as _RV
 from ._ndof_numba import RW as _RW
+from ._ndof_numba import ST as _ST
+from ._ndof_numba import E as _E
+from ._ndof_numba import M as _M
 from ._ndof_numba import S as _S
 from ._ndof_numba import finisher
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
@@ -101,195 +102,226 @@ def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 @jit
 def _omega_basis_4dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
+    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 1, 0]
+        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 1]
+        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 2]
+        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 3]
+        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 2, 0]
+        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 2, 1]
+        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 2]
+        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 3]
+        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 3, 0]
+        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 3, 1]
+        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 3, 2]
+        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 3]
+        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 4, 0]
+        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 4, 1]
+        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 4, 2]
+        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 4, 3]
+        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 5, 0]
+        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 5, 1]
+        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 5, 2]
+        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 5, 3]
+    if ref.shape[0] > 1:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+    else:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[0, 0]
+            buf[_RV * BLOCK + i] = ref[0, 1]
+    _omega_basis_4dof_head(buf, n)
     for i in range(n):
-        status[k0 + i] = _omega_basis_4dof_head(J, k0 + i, ref, buf, i)
+        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     _finish_4(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_4dof_head(J, k, ref, buf, i):
-    x00 = J[k, 0, 0]
-    x01 = J[k, 0, 1]
-    x02 = J[k, 0, 2]
-    x03 = J[k, 0, 3]
-    x10 = J[k, 1, 0]
-    x11 = J[k, 1, 1]
-    x12 = J[k, 1, 2]
-    x13 = J[k, 1, 3]
-    x20 = J[k, 2, 0]
-    x21 = J[k, 2, 1]
-    x22 = J[k, 2, 2]
-    x23 = J[k, 2, 3]
-    x30 = J[k, 3, 0]
-    x31 = J[k, 3, 1]
-    x32 = J[k, 3, 2]
-    x33 = J[k, 3, 3]
-    x40 = J[k, 4, 0]
-    x41 = J[k, 4, 1]
-    x42 = J[k, 4, 2]
-    x43 = J[k, 4, 3]
-    x50 = J[k, 5, 0]
-    x51 = J[k, 5, 1]
-    x52 = J[k, 5, 2]
-    x53 = J[k, 5, 3]
-    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
-    )
-    if nf != 0.0:
-        return ROW_NONFINITE
-    big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
-    )
-    if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
-        return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-    )
-    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
-        return ROW_RANGE
-    e = frexp_exponent(big)
-    s = pow2(-e)
-    w00 = x00 * s
-    v00 = x30 * s
-    w01 = x01 * s
-    v01 = x31 * s
-    w02 = x02 * s
-    v02 = x32 * s
-    w03 = x03 * s
-    v03 = x33 * s
-    w10 = x10 * s
-    v10 = x40 * s
-    w11 = x11 * s
-    v11 = x41 * s
-    w12 = x12 * s
-    v12 = x42 * s
-    w13 = x13 * s
-    v13 = x43 * s
-    w20 = x20 * s
-    v20 = x50 * s
-    w21 = x21 * s
-    v21 = x51 * s
-    w22 = x22 * s
-    v22 = x52 * s
-    w23 = x23 * s
-    v23 = x53 * s
-    if w00 == 0 and v00 == 0 and w10 == 0 and v10 == 0 and w20 == 0 and v20 == 0:
-        return ROW_ZERO_COLUMN
-    if w01 == 0 and v01 == 0 and w11 == 0 and v11 == 0 and w21 == 0 and v21 == 0:
-        return ROW_ZERO_COLUMN
-    if w02 == 0 and v02 == 0 and w12 == 0 and v12 == 0 and w22 == 0 and v22 == 0:
-        return ROW_ZERO_COLUMN
-    if w03 == 0 and v03 == 0 and w13 == 0 and v13 == 0 and w23 == 0 and v23 == 0:
-        return ROW_ZERO_COLUMN
-    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
-        rw = ref[k, 0] * s
-        rv = ref[k, 1] * s
-    else:
-        rw = ref[0, 0] * s
-        rv = ref[0, 1] * s
+def _omega_basis_4dof_head(buf, n):
+    """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
+    same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
+    largest entry (in place) with its references, and ``M = JωJωᵀ``; branch-free: vectorised."""
+    for i in range(n):
+        x00 = buf[(_S + 0) * BLOCK + i]
+        x01 = buf[(_S + 1) * BLOCK + i]
+        x02 = buf[(_S + 2) * BLOCK + i]
+        x03 = buf[(_S + 3) * BLOCK + i]
+        x10 = buf[(_S + 4) * BLOCK + i]
+        x11 = buf[(_S + 5) * BLOCK + i]
+        x12 = buf[(_S + 6) * BLOCK + i]
+        x13 = buf[(_S + 7) * BLOCK + i]
+        x20 = buf[(_S + 8) * BLOCK + i]
+        x21 = buf[(_S + 9) * BLOCK + i]
+        x22 = buf[(_S + 10) * BLOCK + i]
+        x23 = buf[(_S + 11) * BLOCK + i]
+        x30 = buf[(_S + 12) * BLOCK + i]
+        x31 = buf[(_S + 13) * BLOCK + i]
+        x32 = buf[(_S + 14) * BLOCK + i]
+        x33 = buf[(_S + 15) * BLOCK + i]
+        x40 = buf[(_S + 16) * BLOCK + i]
+        x41 = buf[(_S + 17) * BLOCK + i]
+        x42 = buf[(_S + 18) * BLOCK + i]
+        x43 = buf[(_S + 19) * BLOCK + i]
+        x50 = buf[(_S + 20) * BLOCK + i]
+        x51 = buf[(_S + 21) * BLOCK + i]
+        x52 = buf[(_S + 22) * BLOCK + i]
+        x53 = buf[(_S + 23) * BLOCK + i]
+        # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+        nf = (
+            x00 * 0.0
+            + x01 * 0.0
+            + x02 * 0.0
+            + x03 * 0.0
+            + x10 * 0.0
+            + x11 * 0.0
+            + x12 * 0.0
+            + x13 * 0.0
+            + x20 * 0.0
+            + x21 * 0.0
+            + x22 * 0.0
+            + x23 * 0.0
+            + x30 * 0.0
+            + x31 * 0.0
+            + x32 * 0.0
+            + x33 * 0.0
+            + x40 * 0.0
+            + x41 * 0.0
+            + x42 * 0.0
+            + x43 * 0.0
+            + x50 * 0.0
+            + x51 * 0.0
+            + x52 * 0.0
+            + x53 * 0.0
+        )
+        big = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+            abs(x30),
+            abs(x31),
+            abs(x32),
+            abs(x33),
+            abs(x40),
+            abs(x41),
+            abs(x42),
+            abs(x43),
+            abs(x50),
+            abs(x51),
+            abs(x52),
+            abs(x53),
+        )
+        wbig = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+        )
+        # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
+        e = exponent_normal(big)
+        s = pow2_normal(-e)
+        w00 = x00 * s
+        v00 = x30 * s
+        w01 = x01 * s
+        v01 = x31 * s
+        w02 = x02 * s
+        v02 = x32 * s
+        w03 = x03 * s
+        v03 = x33 * s
+        w10 = x10 * s
+        v10 = x40 * s
+        w11 = x11 * s
+        v11 = x41 * s
+        w12 = x12 * s
+        v12 = x42 * s
+        w13 = x13 * s
+        v13 = x43 * s
+        w20 = x20 * s
+        v20 = x50 * s
+        w21 = x21 * s
+        v21 = x51 * s
+        w22 = x22 * s
+        v22 = x52 * s
+        w23 = x23 * s
+        v23 = x53 * s
+        zero = (
+            ((w00 == 0) & (v00 == 0) & (w10 == 0) & (v10 == 0) & (w20 == 0) & (v20 == 0))
+            | ((w01 == 0) & (v01 == 0) & (w11 == 0) & (v11 == 0) & (w21 == 0) & (v21 == 0))
+            | ((w02 == 0) & (v02 == 0) & (w12 == 0) & (v12 == 0) & (w22 == 0) & (v22 == 0))
+            | ((w03 == 0) & (v03 == 0) & (w13 == 0) & (v13 == 0) & (w23 == 0) & (v23 == 0))
+        )
+        bad_scale = (big > 0) & (not ((big >= SCALE_MIN) & (big <= SCALE_MAX)))
+        bad_rotation = (wbig > 0) & (not (wbig >= ROTATION_MIN * big))
+        code = ROW_ZERO_COLUMN if zero else ROW_OK
+        code = ROW_RANGE if (bad_scale | bad_rotation) else code
+        code = ROW_NONFINITE if nf != 0.0 else code
+        buf[_ST * BLOCK + i] = code
+        rw = buf[_RW * BLOCK + i] * s
+        rv = buf[_RV * BLOCK + i] * s
+        # -- M = Jw Jw' (3 x 3) (ops: 42)
+        m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03)
+        m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13
+        m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23
+        m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13)
+        m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23
+        m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23)
 
-    # -- M = Jw Jw' (3 x 3) (ops: 42)
-    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03)
-    m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13
-    m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23
-    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13)
-    m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23
-    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23)
-
-    buf[(_M + 0) * BLOCK + i] = m00
-    buf[(_M + 1) * BLOCK + i] = m01
-    buf[(_M + 2) * BLOCK + i] = m02
-    buf[(_M + 3) * BLOCK + i] = m11
-    buf[(_M + 4) * BLOCK + i] = m12
-    buf[(_M + 5) * BLOCK + i] = m22
-    buf[_E * BLOCK + i] = e
-    buf[_RW * BLOCK + i] = rw
-    buf[_RV * BLOCK + i] = rv
-    buf[(_S + 0) * BLOCK + i] = w00
-    buf[(_S + 12) * BLOCK + i] = v00
-    buf[(_S + 1) * BLOCK + i] = w01
-    buf[(_S + 13) * BLOCK + i] = v01
-    buf[(_S + 2) * BLOCK + i] = w02
-    buf[(_S + 14) * BLOCK + i] = v02
-    buf[(_S + 3) * BLOCK + i] = w03
-    buf[(_S + 15) * BLOCK + i] = v03
-    buf[(_S + 4) * BLOCK + i] = w10
-    buf[(_S + 16) * BLOCK + i] = v10
-    buf[(_S + 5) * BLOCK + i] = w11
-    buf[(_S + 17) * BLOCK + i] = v11
-    buf[(_S + 6) * BLOCK + i] = w12
-    buf[(_S + 18) * BLOCK + i] = v12
-    buf[(_S + 7) * BLOCK + i] = w13
-    buf[(_S + 19) * BLOCK + i] = v13
-    buf[(_S + 8) * BLOCK + i] = w20
-    buf[(_S + 20) * BLOCK + i] = v20
-    buf[(_S + 9) * BLOCK + i] = w21
-    buf[(_S + 21) * BLOCK + i] = v21
-    buf[(_S + 10) * BLOCK + i] = w22
-    buf[(_S + 22) * BLOCK + i] = v22
-    buf[(_S + 11) * BLOCK + i] = w23
-    buf[(_S + 23) * BLOCK + i] = v23
-    return ROW_OK
+        buf[(_M + 0) * BLOCK + i] = m00
+        buf[(_M + 1) * BLOCK + i] = m01
+        buf[(_M + 2) * BLOCK + i] = m02
+        buf[(_M + 3) * BLOCK + i] = m11
+        buf[(_M + 4) * BLOCK + i] = m12
+        buf[(_M + 5) * BLOCK + i] = m22
+        buf[_E * BLOCK + i] = e
+        buf[_RW * BLOCK + i] = rw
+        buf[_RV * BLOCK + i] = rv
+        buf[(_S + 0) * BLOCK + i] = w00
+        buf[(_S + 12) * BLOCK + i] = v00
+        buf[(_S + 1) * BLOCK + i] = w01
+        buf[(_S + 13) * BLOCK + i] = v01
+        buf[(_S + 2) * BLOCK + i] = w02
+        buf[(_S + 14) * BLOCK + i] = v02
+        buf[(_S + 3) * BLOCK + i] = w03
+        buf[(_S + 15) * BLOCK + i] = v03
+        buf[(_S + 4) * BLOCK + i] = w10
+        buf[(_S + 16) * BLOCK + i] = v10
+        buf[(_S + 5) * BLOCK + i] = w11
+        buf[(_S + 17) * BLOCK + i] = v11
+        buf[(_S + 6) * BLOCK + i] = w12
+        buf[(_S + 18) * BLOCK + i] = v12
+        buf[(_S + 7) * BLOCK + i] = w13
+        buf[(_S + 19) * BLOCK + i] = v13
+        buf[(_S + 8) * BLOCK + i] = w20
+        buf[(_S + 20) * BLOCK + i] = v20
+        buf[(_S + 9) * BLOCK + i] = w21
+        buf[(_S + 21) * BLOCK + i] = v21
+        buf[(_S + 10) * BLOCK + i] = w22
+        buf[(_S + 22) * BLOCK + i] = v22
+        buf[(_S + 11) * BLOCK + i] = w23
+        buf[(_S + 23) * BLOCK + i] = v23
 
 
 def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -344,230 +376,266 @@ def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 @jit
 def _omega_basis_5dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
+    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
+        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 0]
+        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 1]
+        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 2]
+        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 3]
+        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 4]
+        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 0]
+        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 1]
+        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 2]
+        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 3]
+        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 4]
+        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 0]
+        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 3, 1]
+        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 3, 2]
+        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 3]
+        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 4]
+        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 4, 0]
+        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 4, 1]
+        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 4, 2]
+        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 4, 3]
+        buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 4]
+        buf[(_S + 25) * BLOCK + i] = J[k0 + i, 5, 0]
+        buf[(_S + 26) * BLOCK + i] = J[k0 + i, 5, 1]
+        buf[(_S + 27) * BLOCK + i] = J[k0 + i, 5, 2]
+        buf[(_S + 28) * BLOCK + i] = J[k0 + i, 5, 3]
+        buf[(_S + 29) * BLOCK + i] = J[k0 + i, 5, 4]
+    if ref.shape[0] > 1:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+    else:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[0, 0]
+            buf[_RV * BLOCK + i] = ref[0, 1]
+    _omega_basis_5dof_head(buf, n)
     for i in range(n):
-        status[k0 + i] = _omega_basis_5dof_head(J, k0 + i, ref, buf, i)
+        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     _finish_5(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_5dof_head(J, k, ref, buf, i):
-    x00 = J[k, 0, 0]
-    x01 = J[k, 0, 1]
-    x02 = J[k, 0, 2]
-    x03 = J[k, 0, 3]
-    x04 = J[k, 0, 4]
-    x10 = J[k, 1, 0]
-    x11 = J[k, 1, 1]
-    x12 = J[k, 1, 2]
-    x13 = J[k, 1, 3]
-    x14 = J[k, 1, 4]
-    x20 = J[k, 2, 0]
-    x21 = J[k, 2, 1]
-    x22 = J[k, 2, 2]
-    x23 = J[k, 2, 3]
-    x24 = J[k, 2, 4]
-    x30 = J[k, 3, 0]
-    x31 = J[k, 3, 1]
-    x32 = J[k, 3, 2]
-    x33 = J[k, 3, 3]
-    x34 = J[k, 3, 4]
-    x40 = J[k, 4, 0]
-    x41 = J[k, 4, 1]
-    x42 = J[k, 4, 2]
-    x43 = J[k, 4, 3]
-    x44 = J[k, 4, 4]
-    x50 = J[k, 5, 0]
-    x51 = J[k, 5, 1]
-    x52 = J[k, 5, 2]
-    x53 = J[k, 5, 3]
-    x54 = J[k, 5, 4]
-    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x04 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x14 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x24 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x34 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x44 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
-        + x54 * 0.0
-    )
-    if nf != 0.0:
-        return ROW_NONFINITE
-    big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x34),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x44),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
-        abs(x54),
-    )
-    if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
-        return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-    )
-    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
-        return ROW_RANGE
-    e = frexp_exponent(big)
-    s = pow2(-e)
-    w00 = x00 * s
-    v00 = x30 * s
-    w01 = x01 * s
-    v01 = x31 * s
-    w02 = x02 * s
-    v02 = x32 * s
-    w03 = x03 * s
-    v03 = x33 * s
-    w04 = x04 * s
-    v04 = x34 * s
-    w10 = x10 * s
-    v10 = x40 * s
-    w11 = x11 * s
-    v11 = x41 * s
-    w12 = x12 * s
-    v12 = x42 * s
-    w13 = x13 * s
-    v13 = x43 * s
-    w14 = x14 * s
-    v14 = x44 * s
-    w20 = x20 * s
-    v20 = x50 * s
-    w21 = x21 * s
-    v21 = x51 * s
-    w22 = x22 * s
-    v22 = x52 * s
-    w23 = x23 * s
-    v23 = x53 * s
-    w24 = x24 * s
-    v24 = x54 * s
-    if w00 == 0 and v00 == 0 and w10 == 0 and v10 == 0 and w20 == 0 and v20 == 0:
-        return ROW_ZERO_COLUMN
-    if w01 == 0 and v01 == 0 and w11 == 0 and v11 == 0 and w21 == 0 and v21 == 0:
-        return ROW_ZERO_COLUMN
-    if w02 == 0 and v02 == 0 and w12 == 0 and v12 == 0 and w22 == 0 and v22 == 0:
-        return ROW_ZERO_COLUMN
-    if w03 == 0 and v03 == 0 and w13 == 0 and v13 == 0 and w23 == 0 and v23 == 0:
-        return ROW_ZERO_COLUMN
-    if w04 == 0 and v04 == 0 and w14 == 0 and v14 == 0 and w24 == 0 and v24 == 0:
-        return ROW_ZERO_COLUMN
-    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
-        rw = ref[k, 0] * s
-        rv = ref[k, 1] * s
-    else:
-        rw = ref[0, 0] * s
-        rv = ref[0, 1] * s
+def _omega_basis_5dof_head(buf, n):
+    """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
+    same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
+    largest entry (in place) with its references, and ``M = JωJωᵀ``; branch-free: vectorised."""
+    for i in range(n):
+        x00 = buf[(_S + 0) * BLOCK + i]
+        x01 = buf[(_S + 1) * BLOCK + i]
+        x02 = buf[(_S + 2) * BLOCK + i]
+        x03 = buf[(_S + 3) * BLOCK + i]
+        x04 = buf[(_S + 4) * BLOCK + i]
+        x10 = buf[(_S + 5) * BLOCK + i]
+        x11 = buf[(_S + 6) * BLOCK + i]
+        x12 = buf[(_S + 7) * BLOCK + i]
+        x13 = buf[(_S + 8) * BLOCK + i]
+        x14 = buf[(_S + 9) * BLOCK + i]
+        x20 = buf[(_S + 10) * BLOCK + i]
+        x21 = buf[(_S + 11) * BLOCK + i]
+        x22 = buf[(_S + 12) * BLOCK + i]
+        x23 = buf[(_S + 13) * BLOCK + i]
+        x24 = buf[(_S + 14) * BLOCK + i]
+        x30 = buf[(_S + 15) * BLOCK + i]
+        x31 = buf[(_S + 16) * BLOCK + i]
+        x32 = buf[(_S + 17) * BLOCK + i]
+        x33 = buf[(_S + 18) * BLOCK + i]
+        x34 = buf[(_S + 19) * BLOCK + i]
+        x40 = buf[(_S + 20) * BLOCK + i]
+        x41 = buf[(_S + 21) * BLOCK + i]
+        x42 = buf[(_S + 22) * BLOCK + i]
+        x43 = buf[(_S + 23) * BLOCK + i]
+        x44 = buf[(_S + 24) * BLOCK + i]
+        x50 = buf[(_S + 25) * BLOCK + i]
+        x51 = buf[(_S + 26) * BLOCK + i]
+        x52 = buf[(_S + 27) * BLOCK + i]
+        x53 = buf[(_S + 28) * BLOCK + i]
+        x54 = buf[(_S + 29) * BLOCK + i]
+        # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+        nf = (
+            x00 * 0.0
+            + x01 * 0.0
+            + x02 * 0.0
+            + x03 * 0.0
+            + x04 * 0.0
+            + x10 * 0.0
+            + x11 * 0.0
+            + x12 * 0.0
+            + x13 * 0.0
+            + x14 * 0.0
+            + x20 * 0.0
+            + x21 * 0.0
+            + x22 * 0.0
+            + x23 * 0.0
+            + x24 * 0.0
+            + x30 * 0.0
+            + x31 * 0.0
+            + x32 * 0.0
+            + x33 * 0.0
+            + x34 * 0.0
+            + x40 * 0.0
+            + x41 * 0.0
+            + x42 * 0.0
+            + x43 * 0.0
+            + x44 * 0.0
+            + x50 * 0.0
+            + x51 * 0.0
+            + x52 * 0.0
+            + x53 * 0.0
+            + x54 * 0.0
+        )
+        big = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x04),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x14),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+            abs(x24),
+            abs(x30),
+            abs(x31),
+            abs(x32),
+            abs(x33),
+            abs(x34),
+            abs(x40),
+            abs(x41),
+            abs(x42),
+            abs(x43),
+            abs(x44),
+            abs(x50),
+            abs(x51),
+            abs(x52),
+            abs(x53),
+            abs(x54),
+        )
+        wbig = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x04),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x14),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+            abs(x24),
+        )
+        # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
+        e = exponent_normal(big)
+        s = pow2_normal(-e)
+        w00 = x00 * s
+        v00 = x30 * s
+        w01 = x01 * s
+        v01 = x31 * s
+        w02 = x02 * s
+        v02 = x32 * s
+        w03 = x03 * s
+        v03 = x33 * s
+        w04 = x04 * s
+        v04 = x34 * s
+        w10 = x10 * s
+        v10 = x40 * s
+        w11 = x11 * s
+        v11 = x41 * s
+        w12 = x12 * s
+        v12 = x42 * s
+        w13 = x13 * s
+        v13 = x43 * s
+        w14 = x14 * s
+        v14 = x44 * s
+        w20 = x20 * s
+        v20 = x50 * s
+        w21 = x21 * s
+        v21 = x51 * s
+        w22 = x22 * s
+        v22 = x52 * s
+        w23 = x23 * s
+        v23 = x53 * s
+        w24 = x24 * s
+        v24 = x54 * s
+        zero = (
+            ((w00 == 0) & (v00 == 0) & (w10 == 0) & (v10 == 0) & (w20 == 0) & (v20 == 0))
+            | ((w01 == 0) & (v01 == 0) & (w11 == 0) & (v11 == 0) & (w21 == 0) & (v21 == 0))
+            | ((w02 == 0) & (v02 == 0) & (w12 == 0) & (v12 == 0) & (w22 == 0) & (v22 == 0))
+            | ((w03 == 0) & (v03 == 0) & (w13 == 0) & (v13 == 0) & (w23 == 0) & (v23 == 0))
+            | ((w04 == 0) & (v04 == 0) & (w14 == 0) & (v14 == 0) & (w24 == 0) & (v24 == 0))
+        )
+        bad_scale = (big > 0) & (not ((big >= SCALE_MIN) & (big <= SCALE_MAX)))
+        bad_rotation = (wbig > 0) & (not (wbig >= ROTATION_MIN * big))
+        code = ROW_ZERO_COLUMN if zero else ROW_OK
+        code = ROW_RANGE if (bad_scale | bad_rotation) else code
+        code = ROW_NONFINITE if nf != 0.0 else code
+        buf[_ST * BLOCK + i] = code
+        rw = buf[_RW * BLOCK + i] * s
+        rv = buf[_RV * BLOCK + i] * s
+        # -- M = Jw Jw' (3 x 3) (ops: 54)
+        m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04)
+        m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14
+        m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24
+        m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14)
+        m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24
+        m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24)
 
-    # -- M = Jw Jw' (3 x 3) (ops: 54)
-    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04)
-    m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14
-    m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24
-    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14)
-    m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24
-    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24)
-
-    buf[(_M + 0) * BLOCK + i] = m00
-    buf[(_M + 1) * BLOCK + i] = m01
-    buf[(_M + 2) * BLOCK + i] = m02
-    buf[(_M + 3) * BLOCK + i] = m11
-    buf[(_M + 4) * BLOCK + i] = m12
-    buf[(_M + 5) * BLOCK + i] = m22
-    buf[_E * BLOCK + i] = e
-    buf[_RW * BLOCK + i] = rw
-    buf[_RV * BLOCK + i] = rv
-    buf[(_S + 0) * BLOCK + i] = w00
-    buf[(_S + 15) * BLOCK + i] = v00
-    buf[(_S + 1) * BLOCK + i] = w01
-    buf[(_S + 16) * BLOCK + i] = v01
-    buf[(_S + 2) * BLOCK + i] = w02
-    buf[(_S + 17) * BLOCK + i] = v02
-    buf[(_S + 3) * BLOCK + i] = w03
-    buf[(_S + 18) * BLOCK + i] = v03
-    buf[(_S + 4) * BLOCK + i] = w04
-    buf[(_S + 19) * BLOCK + i] = v04
-    buf[(_S + 5) * BLOCK + i] = w10
-    buf[(_S + 20) * BLOCK + i] = v10
-    buf[(_S + 6) * BLOCK + i] = w11
-    buf[(_S + 21) * BLOCK + i] = v11
-    buf[(_S + 7) * BLOCK + i] = w12
-    buf[(_S + 22) * BLOCK + i] = v12
-    buf[(_S + 8) * BLOCK + i] = w13
-    buf[(_S + 23) * BLOCK + i] = v13
-    buf[(_S + 9) * BLOCK + i] = w14
-    buf[(_S + 24) * BLOCK + i] = v14
-    buf[(_S + 10) * BLOCK + i] = w20
-    buf[(_S + 25) * BLOCK + i] = v20
-    buf[(_S + 11) * BLOCK + i] = w21
-    buf[(_S + 26) * BLOCK + i] = v21
-    buf[(_S + 12) * BLOCK + i] = w22
-    buf[(_S + 27) * BLOCK + i] = v22
-    buf[(_S + 13) * BLOCK + i] = w23
-    buf[(_S + 28) * BLOCK + i] = v23
-    buf[(_S + 14) * BLOCK + i] = w24
-    buf[(_S + 29) * BLOCK + i] = v24
-    return ROW_OK
+        buf[(_M + 0) * BLOCK + i] = m00
+        buf[(_M + 1) * BLOCK + i] = m01
+        buf[(_M + 2) * BLOCK + i] = m02
+        buf[(_M + 3) * BLOCK + i] = m11
+        buf[(_M + 4) * BLOCK + i] = m12
+        buf[(_M + 5) * BLOCK + i] = m22
+        buf[_E * BLOCK + i] = e
+        buf[_RW * BLOCK + i] = rw
+        buf[_RV * BLOCK + i] = rv
+        buf[(_S + 0) * BLOCK + i] = w00
+        buf[(_S + 15) * BLOCK + i] = v00
+        buf[(_S + 1) * BLOCK + i] = w01
+        buf[(_S + 16) * BLOCK + i] = v01
+        buf[(_S + 2) * BLOCK + i] = w02
+        buf[(_S + 17) * BLOCK + i] = v02
+        buf[(_S + 3) * BLOCK + i] = w03
+        buf[(_S + 18) * BLOCK + i] = v03
+        buf[(_S + 4) * BLOCK + i] = w04
+        buf[(_S + 19) * BLOCK + i] = v04
+        buf[(_S + 5) * BLOCK + i] = w10
+        buf[(_S + 20) * BLOCK + i] = v10
+        buf[(_S + 6) * BLOCK + i] = w11
+        buf[(_S + 21) * BLOCK + i] = v11
+        buf[(_S + 7) * BLOCK + i] = w12
+        buf[(_S + 22) * BLOCK + i] = v12
+        buf[(_S + 8) * BLOCK + i] = w13
+        buf[(_S + 23) * BLOCK + i] = v13
+        buf[(_S + 9) * BLOCK + i] = w14
+        buf[(_S + 24) * BLOCK + i] = v14
+        buf[(_S + 10) * BLOCK + i] = w20
+        buf[(_S + 25) * BLOCK + i] = v20
+        buf[(_S + 11) * BLOCK + i] = w21
+        buf[(_S + 26) * BLOCK + i] = v21
+        buf[(_S + 12) * BLOCK + i] = w22
+        buf[(_S + 27) * BLOCK + i] = v22
+        buf[(_S + 13) * BLOCK + i] = w23
+        buf[(_S + 28) * BLOCK + i] = v23
+        buf[(_S + 14) * BLOCK + i] = w24
+        buf[(_S + 29) * BLOCK + i] = v24
 
 
 def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -622,263 +690,304 @@ def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 @jit
 def _omega_basis_6dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
     n = k1 - k0
+    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
+        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 0, 5]
+        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 0]
+        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 1]
+        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 2]
+        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 3]
+        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 1, 4]
+        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 1, 5]
+        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 0]
+        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 1]
+        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 2]
+        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 2, 3]
+        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 2, 4]
+        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 2, 5]
+        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 0]
+        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 1]
+        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 3, 2]
+        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 3, 3]
+        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 3, 4]
+        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 3, 5]
+        buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 0]
+        buf[(_S + 25) * BLOCK + i] = J[k0 + i, 4, 1]
+        buf[(_S + 26) * BLOCK + i] = J[k0 + i, 4, 2]
+        buf[(_S + 27) * BLOCK + i] = J[k0 + i, 4, 3]
+        buf[(_S + 28) * BLOCK + i] = J[k0 + i, 4, 4]
+        buf[(_S + 29) * BLOCK + i] = J[k0 + i, 4, 5]
+        buf[(_S + 30) * BLOCK + i] = J[k0 + i, 5, 0]
+        buf[(_S + 31) * BLOCK + i] = J[k0 + i, 5, 1]
+        buf[(_S + 32) * BLOCK + i] = J[k0 + i, 5, 2]
+        buf[(_S + 33) * BLOCK + i] = J[k0 + i, 5, 3]
+        buf[(_S + 34) * BLOCK + i] = J[k0 + i, 5, 4]
+        buf[(_S + 35) * BLOCK + i] = J[k0 + i, 5, 5]
+    if ref.shape[0] > 1:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+    else:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[0, 0]
+            buf[_RV * BLOCK + i] = ref[0, 1]
+    _omega_basis_6dof_head(buf, n)
     for i in range(n):
-        status[k0 + i] = _omega_basis_6dof_head(J, k0 + i, ref, buf, i)
+        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
     eigh3_lanes(buf, n, _M, _EIG, _FLAG)
     eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
     _finish_6(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
 
 
 @ijit
-def _omega_basis_6dof_head(J, k, ref, buf, i):
-    x00 = J[k, 0, 0]
-    x01 = J[k, 0, 1]
-    x02 = J[k, 0, 2]
-    x03 = J[k, 0, 3]
-    x04 = J[k, 0, 4]
-    x05 = J[k, 0, 5]
-    x10 = J[k, 1, 0]
-    x11 = J[k, 1, 1]
-    x12 = J[k, 1, 2]
-    x13 = J[k, 1, 3]
-    x14 = J[k, 1, 4]
-    x15 = J[k, 1, 5]
-    x20 = J[k, 2, 0]
-    x21 = J[k, 2, 1]
-    x22 = J[k, 2, 2]
-    x23 = J[k, 2, 3]
-    x24 = J[k, 2, 4]
-    x25 = J[k, 2, 5]
-    x30 = J[k, 3, 0]
-    x31 = J[k, 3, 1]
-    x32 = J[k, 3, 2]
-    x33 = J[k, 3, 3]
-    x34 = J[k, 3, 4]
-    x35 = J[k, 3, 5]
-    x40 = J[k, 4, 0]
-    x41 = J[k, 4, 1]
-    x42 = J[k, 4, 2]
-    x43 = J[k, 4, 3]
-    x44 = J[k, 4, 4]
-    x45 = J[k, 4, 5]
-    x50 = J[k, 5, 0]
-    x51 = J[k, 5, 1]
-    x52 = J[k, 5, 2]
-    x53 = J[k, 5, 3]
-    x54 = J[k, 5, 4]
-    x55 = J[k, 5, 5]
-    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        x00 * 0.0
-        + x01 * 0.0
-        + x02 * 0.0
-        + x03 * 0.0
-        + x04 * 0.0
-        + x05 * 0.0
-        + x10 * 0.0
-        + x11 * 0.0
-        + x12 * 0.0
-        + x13 * 0.0
-        + x14 * 0.0
-        + x15 * 0.0
-        + x20 * 0.0
-        + x21 * 0.0
-        + x22 * 0.0
-        + x23 * 0.0
-        + x24 * 0.0
-        + x25 * 0.0
-        + x30 * 0.0
-        + x31 * 0.0
-        + x32 * 0.0
-        + x33 * 0.0
-        + x34 * 0.0
-        + x35 * 0.0
-        + x40 * 0.0
-        + x41 * 0.0
-        + x42 * 0.0
-        + x43 * 0.0
-        + x44 * 0.0
-        + x45 * 0.0
-        + x50 * 0.0
-        + x51 * 0.0
-        + x52 * 0.0
-        + x53 * 0.0
-        + x54 * 0.0
-        + x55 * 0.0
-    )
-    if nf != 0.0:
-        return ROW_NONFINITE
-    big = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x05),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x15),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x25),
-        abs(x30),
-        abs(x31),
-        abs(x32),
-        abs(x33),
-        abs(x34),
-        abs(x35),
-        abs(x40),
-        abs(x41),
-        abs(x42),
-        abs(x43),
-        abs(x44),
-        abs(x45),
-        abs(x50),
-        abs(x51),
-        abs(x52),
-        abs(x53),
-        abs(x54),
-        abs(x55),
-    )
-    if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
-        return ROW_RANGE
-    wbig = max(
-        abs(x00),
-        abs(x01),
-        abs(x02),
-        abs(x03),
-        abs(x04),
-        abs(x05),
-        abs(x10),
-        abs(x11),
-        abs(x12),
-        abs(x13),
-        abs(x14),
-        abs(x15),
-        abs(x20),
-        abs(x21),
-        abs(x22),
-        abs(x23),
-        abs(x24),
-        abs(x25),
-    )
-    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
-        return ROW_RANGE
-    e = frexp_exponent(big)
-    s = pow2(-e)
-    w00 = x00 * s
-    v00 = x30 * s
-    w01 = x01 * s
-    v01 = x31 * s
-    w02 = x02 * s
-    v02 = x32 * s
-    w03 = x03 * s
-    v03 = x33 * s
-    w04 = x04 * s
-    v04 = x34 * s
-    w05 = x05 * s
-    v05 = x35 * s
-    w10 = x10 * s
-    v10 = x40 * s
-    w11 = x11 * s
-    v11 = x41 * s
-    w12 = x12 * s
-    v12 = x42 * s
-    w13 = x13 * s
-    v13 = x43 * s
-    w14 = x14 * s
-    v14 = x44 * s
-    w15 = x15 * s
-    v15 = x45 * s
-    w20 = x20 * s
-    v20 = x50 * s
-    w21 = x21 * s
-    v21 = x51 * s
-    w22 = x22 * s
-    v22 = x52 * s
-    w23 = x23 * s
-    v23 = x53 * s
-    w24 = x24 * s
-    v24 = x54 * s
-    w25 = x25 * s
-    v25 = x55 * s
-    if w00 == 0 and v00 == 0 and w10 == 0 and v10 == 0 and w20 == 0 and v20 == 0:
-        return ROW_ZERO_COLUMN
-    if w01 == 0 and v01 == 0 and w11 == 0 and v11 == 0 and w21 == 0 and v21 == 0:
-        return ROW_ZERO_COLUMN
-    if w02 == 0 and v02 == 0 and w12 == 0 and v12 == 0 and w22 == 0 and v22 == 0:
-        return ROW_ZERO_COLUMN
-    if w03 == 0 and v03 == 0 and w13 == 0 and v13 == 0 and w23 == 0 and v23 == 0:
-        return ROW_ZERO_COLUMN
-    if w04 == 0 and v04 == 0 and w14 == 0 and v14 == 0 and w24 == 0 and v24 == 0:
-        return ROW_ZERO_COLUMN
-    if w05 == 0 and v05 == 0 and w15 == 0 and v15 == 0 and w25 == 0 and v25 == 0:
-        return ROW_ZERO_COLUMN
-    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
-        rw = ref[k, 0] * s
-        rv = ref[k, 1] * s
-    else:
-        rw = ref[0, 0] * s
-        rv = ref[0, 1] * s
+def _omega_basis_6dof_head(buf, n):
+    """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
+    same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
+    largest entry (in place) with its references, and ``M = JωJωᵀ``; branch-free: vectorised."""
+    for i in range(n):
+        x00 = buf[(_S + 0) * BLOCK + i]
+        x01 = buf[(_S + 1) * BLOCK + i]
+        x02 = buf[(_S + 2) * BLOCK + i]
+        x03 = buf[(_S + 3) * BLOCK + i]
+        x04 = buf[(_S + 4) * BLOCK + i]
+        x05 = buf[(_S + 5) * BLOCK + i]
+        x10 = buf[(_S + 6) * BLOCK + i]
+        x11 = buf[(_S + 7) * BLOCK + i]
+        x12 = buf[(_S + 8) * BLOCK + i]
+        x13 = buf[(_S + 9) * BLOCK + i]
+        x14 = buf[(_S + 10) * BLOCK + i]
+        x15 = buf[(_S + 11) * BLOCK + i]
+        x20 = buf[(_S + 12) * BLOCK + i]
+        x21 = buf[(_S + 13) * BLOCK + i]
+        x22 = buf[(_S + 14) * BLOCK + i]
+        x23 = buf[(_S + 15) * BLOCK + i]
+        x24 = buf[(_S + 16) * BLOCK + i]
+        x25 = buf[(_S + 17) * BLOCK + i]
+        x30 = buf[(_S + 18) * BLOCK + i]
+        x31 = buf[(_S + 19) * BLOCK + i]
+        x32 = buf[(_S + 20) * BLOCK + i]
+        x33 = buf[(_S + 21) * BLOCK + i]
+        x34 = buf[(_S + 22) * BLOCK + i]
+        x35 = buf[(_S + 23) * BLOCK + i]
+        x40 = buf[(_S + 24) * BLOCK + i]
+        x41 = buf[(_S + 25) * BLOCK + i]
+        x42 = buf[(_S + 26) * BLOCK + i]
+        x43 = buf[(_S + 27) * BLOCK + i]
+        x44 = buf[(_S + 28) * BLOCK + i]
+        x45 = buf[(_S + 29) * BLOCK + i]
+        x50 = buf[(_S + 30) * BLOCK + i]
+        x51 = buf[(_S + 31) * BLOCK + i]
+        x52 = buf[(_S + 32) * BLOCK + i]
+        x53 = buf[(_S + 33) * BLOCK + i]
+        x54 = buf[(_S + 34) * BLOCK + i]
+        x55 = buf[(_S + 35) * BLOCK + i]
+        # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
+        nf = (
+            x00 * 0.0
+            + x01 * 0.0
+            + x02 * 0.0
+            + x03 * 0.0
+            + x04 * 0.0
+            + x05 * 0.0
+            + x10 * 0.0
+            + x11 * 0.0
+            + x12 * 0.0
+            + x13 * 0.0
+            + x14 * 0.0
+            + x15 * 0.0
+            + x20 * 0.0
+            + x21 * 0.0
+            + x22 * 0.0
+            + x23 * 0.0
+            + x24 * 0.0
+            + x25 * 0.0
+            + x30 * 0.0
+            + x31 * 0.0
+            + x32 * 0.0
+            + x33 * 0.0
+            + x34 * 0.0
+            + x35 * 0.0
+            + x40 * 0.0
+            + x41 * 0.0
+            + x42 * 0.0
+            + x43 * 0.0
+            + x44 * 0.0
+            + x45 * 0.0
+            + x50 * 0.0
+            + x51 * 0.0
+            + x52 * 0.0
+            + x53 * 0.0
+            + x54 * 0.0
+            + x55 * 0.0
+        )
+        big = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x04),
+            abs(x05),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x14),
+            abs(x15),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+            abs(x24),
+            abs(x25),
+            abs(x30),
+            abs(x31),
+            abs(x32),
+            abs(x33),
+            abs(x34),
+            abs(x35),
+            abs(x40),
+            abs(x41),
+            abs(x42),
+            abs(x43),
+            abs(x44),
+            abs(x45),
+            abs(x50),
+            abs(x51),
+            abs(x52),
+            abs(x53),
+            abs(x54),
+            abs(x55),
+        )
+        wbig = max(
+            abs(x00),
+            abs(x01),
+            abs(x02),
+            abs(x03),
+            abs(x04),
+            abs(x05),
+            abs(x10),
+            abs(x11),
+            abs(x12),
+            abs(x13),
+            abs(x14),
+            abs(x15),
+            abs(x20),
+            abs(x21),
+            abs(x22),
+            abs(x23),
+            abs(x24),
+            abs(x25),
+        )
+        # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
+        e = exponent_normal(big)
+        s = pow2_normal(-e)
+        w00 = x00 * s
+        v00 = x30 * s
+        w01 = x01 * s
+        v01 = x31 * s
+        w02 = x02 * s
+        v02 = x32 * s
+        w03 = x03 * s
+        v03 = x33 * s
+        w04 = x04 * s
+        v04 = x34 * s
+        w05 = x05 * s
+        v05 = x35 * s
+        w10 = x10 * s
+        v10 = x40 * s
+        w11 = x11 * s
+        v11 = x41 * s
+        w12 = x12 * s
+        v12 = x42 * s
+        w13 = x13 * s
+        v13 = x43 * s
+        w14 = x14 * s
+        v14 = x44 * s
+        w15 = x15 * s
+        v15 = x45 * s
+        w20 = x20 * s
+        v20 = x50 * s
+        w21 = x21 * s
+        v21 = x51 * s
+        w22 = x22 * s
+        v22 = x52 * s
+        w23 = x23 * s
+        v23 = x53 * s
+        w24 = x24 * s
+        v24 = x54 * s
+        w25 = x25 * s
+        v25 = x55 * s
+        zero = (
+            ((w00 == 0) & (v00 == 0) & (w10 == 0) & (v10 == 0) & (w20 == 0) & (v20 == 0))
+            | ((w01 == 0) & (v01 == 0) & (w11 == 0) & (v11 == 0) & (w21 == 0) & (v21 == 0))
+            | ((w02 == 0) & (v02 == 0) & (w12 == 0) & (v12 == 0) & (w22 == 0) & (v22 == 0))
+            | ((w03 == 0) & (v03 == 0) & (w13 == 0) & (v13 == 0) & (w23 == 0) & (v23 == 0))
+            | ((w04 == 0) & (v04 == 0) & (w14 == 0) & (v14 == 0) & (w24 == 0) & (v24 == 0))
+            | ((w05 == 0) & (v05 == 0) & (w15 == 0) & (v15 == 0) & (w25 == 0) & (v25 == 0))
+        )
+        bad_scale = (big > 0) & (not ((big >= SCALE_MIN) & (big <= SCALE_MAX)))
+        bad_rotation = (wbig > 0) & (not (wbig >= ROTATION_MIN * big))
+        code = ROW_ZERO_COLUMN if zero else ROW_OK
+        code = ROW_RANGE if (bad_scale | bad_rotation) else code
+        code = ROW_NONFINITE if nf != 0.0 else code
+        buf[_ST * BLOCK + i] = code
+        rw = buf[_RW * BLOCK + i] * s
+        rv = buf[_RV * BLOCK + i] * s
+        # -- M = Jw Jw' (3 x 3) (ops: 66)
+        m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04) + (w05 * w05)
+        m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14 + w05 * w15
+        m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24 + w05 * w25
+        m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14) + (w15 * w15)
+        m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24 + w15 * w25
+        m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24) + (w25 * w25)
 
-    # -- M = Jw Jw' (3 x 3) (ops: 66)
-    m00 = (w00 * w00) + (w01 * w01) + (w02 * w02) + (w03 * w03) + (w04 * w04) + (w05 * w05)
-    m01 = w00 * w10 + w01 * w11 + w02 * w12 + w03 * w13 + w04 * w14 + w05 * w15
-    m02 = w00 * w20 + w01 * w21 + w02 * w22 + w03 * w23 + w04 * w24 + w05 * w25
-    m11 = (w10 * w10) + (w11 * w11) + (w12 * w12) + (w13 * w13) + (w14 * w14) + (w15 * w15)
-    m12 = w10 * w20 + w11 * w21 + w12 * w22 + w13 * w23 + w14 * w24 + w15 * w25
-    m22 = (w20 * w20) + (w21 * w21) + (w22 * w22) + (w23 * w23) + (w24 * w24) + (w25 * w25)
-
-    buf[(_M + 0) * BLOCK + i] = m00
-    buf[(_M + 1) * BLOCK + i] = m01
-    buf[(_M + 2) * BLOCK + i] = m02
-    buf[(_M + 3) * BLOCK + i] = m11
-    buf[(_M + 4) * BLOCK + i] = m12
-    buf[(_M + 5) * BLOCK + i] = m22
-    buf[_E * BLOCK + i] = e
-    buf[_RW * BLOCK + i] = rw
-    buf[_RV * BLOCK + i] = rv
-    buf[(_S + 0) * BLOCK + i] = w00
-    buf[(_S + 18) * BLOCK + i] = v00
-    buf[(_S + 1) * BLOCK + i] = w01
-    buf[(_S + 19) * BLOCK + i] = v01
-    buf[(_S + 2) * BLOCK + i] = w02
-    buf[(_S + 20) * BLOCK + i] = v02
-    buf[(_S + 3) * BLOCK + i] = w03
-    buf[(_S + 21) * BLOCK + i] = v03
-    buf[(_S + 4) * BLOCK + i] = w04
-    buf[(_S + 22) * BLOCK + i] = v04
-    buf[(_S + 5) * BLOCK + i] = w05
-    buf[(_S + 23) * BLOCK + i] = v05
-    buf[(_S + 6) * BLOCK + i] = w10
-    buf[(_S + 24) * BLOCK + i] = v10
-    buf[(_S + 7) * BLOCK + i] = w11
-    buf[(_S + 25) * BLOCK + i] = v11
-    buf[(_S + 8) * BLOCK + i] = w12
-    buf[(_S + 26) * BLOCK + i] = v12
-    buf[(_S + 9) * BLOCK + i] = w13
-    buf[(_S + 27) * BLOCK + i] = v13
-    buf[(_S + 10) * BLOCK + i] = w14
-    buf[(_S + 28) * BLOCK + i] = v14
-    buf[(_S + 11) * BLOCK + i] = w15
-    buf[(_S + 29) * BLOCK + i] = v15
-    buf[(_S + 12) * BLOCK + i] = w20
-    buf[(_S + 30) * BLOCK + i] = v20
-    buf[(_S + 13) * BLOCK + i] = w21
-    buf[(_S + 31) * BLOCK + i] = v21
-    buf[(_S + 14) * BLOCK + i] = w22
-    buf[(_S + 32) * BLOCK + i] = v22
-    buf[(_S + 15) * BLOCK + i] = w23
-    buf[(_S + 33) * BLOCK + i] = v23
-    buf[(_S + 16) * BLOCK + i] = w24
-    buf[(_S + 34) * BLOCK + i] = v24
-    buf[(_S + 17) * BLOCK + i] = w25
-    buf[(_S + 35) * BLOCK + i] = v25
-    return ROW_OK
-# numba cache key (a hash of all compiled modules of the package): 9b0871512f2e390a3148
+        buf[(_M + 0) * BLOCK + i] = m00
+        buf[(_M + 1) * BLOCK + i] = m01
+        buf[(_M + 2) * BLOCK + i] = m02
+        buf[(_M + 3) * BLOCK + i] = m11
+        buf[(_M + 4) * BLOCK + i] = m12
+        buf[(_M + 5) * BLOCK + i] = m22
+        buf[_E * BLOCK + i] = e
+        buf[_RW * BLOCK + i] = rw
+        buf[_RV * BLOCK + i] = rv
+        buf[(_S + 0) * BLOCK + i] = w00
+        buf[(_S + 18) * BLOCK + i] = v00
+        buf[(_S + 1) * BLOCK + i] = w01
+        buf[(_S + 19) * BLOCK + i] = v01
+        buf[(_S + 2) * BLOCK + i] = w02
+        buf[(_S + 20) * BLOCK + i] = v02
+        buf[(_S + 3) * BLOCK + i] = w03
+        buf[(_S + 21) * BLOCK + i] = v03
+        buf[(_S + 4) * BLOCK + i] = w04
+        buf[(_S + 22) * BLOCK + i] = v04
+        buf[(_S + 5) * BLOCK + i] = w05
+        buf[(_S + 23) * BLOCK + i] = v05
+        buf[(_S + 6) * BLOCK + i] = w10
+        buf[(_S + 24) * BLOCK + i] = v10
+        buf[(_S + 7) * BLOCK + i] = w11
+        buf[(_S + 25) * BLOCK + i] = v11
+        buf[(_S + 8) * BLOCK + i] = w12
+        buf[(_S + 26) * BLOCK + i] = v12
+        buf[(_S + 9) * BLOCK + i] = w13
+        buf[(_S + 27) * BLOCK + i] = v13
+        buf[(_S + 10) * BLOCK + i] = w14
+        buf[(_S + 28) * BLOCK + i] = v14
+        buf[(_S + 11) * BLOCK + i] = w15
+        buf[(_S + 29) * BLOCK + i] = v15
+        buf[(_S + 12) * BLOCK + i] = w20
+        buf[(_S + 30) * BLOCK + i] = v20
+        buf[(_S + 13) * BLOCK + i] = w21
+        buf[(_S + 31) * BLOCK + i] = v21
+        buf[(_S + 14) * BLOCK + i] = w22
+        buf[(_S + 32) * BLOCK + i] = v22
+        buf[(_S + 15) * BLOCK + i] = w23
+        buf[(_S + 33) * BLOCK + i] = v23
+        buf[(_S + 16) * BLOCK + i] = w24
+        buf[(_S + 34) * BLOCK + i] = v24
+        buf[(_S + 17) * BLOCK + i] = w25
+        buf[(_S + 35) * BLOCK + i] = v25
+# numba cache key (a hash of all compiled modules of the package): 4127b44b0b692c8a458f
