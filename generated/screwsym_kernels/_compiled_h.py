@@ -1032,4 +1032,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 4127b44b0b692c8a458f
+# numba cache key (a hash of all compiled modules of the package): 16d16afebf0fa2f4ce05

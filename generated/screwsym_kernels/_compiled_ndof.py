@@ -990,4 +990,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): 4127b44b0b692c8a458f
+# numba cache key (a hash of all compiled modules of the package): 16d16afebf0fa2f4ce05

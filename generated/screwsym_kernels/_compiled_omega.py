@@ -660,4 +660,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 4127b44b0b692c8a458f
+# numba cache key (a hash of all compiled modules of the package): 16d16afebf0fa2f4ce05

@@ -60,7 +60,10 @@ def finisher(n):
     ``finish(buf, nl, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)`` runs
     on lanes ``i < nl`` after M's eigen-solve (rows ``k0 + i``): gates, θ, null space,
     translations, values and twists in lanes, then the rows with status :data:`ROW_OK` that
-    pass every gate are stored, the others get :data:`ROW_DEGENERATE`."""
+    pass every gate are stored, the others get :data:`ROW_DEGENERATE`.
+
+    The stages are compiled on their own (``jit``, called once per block), not inlined into the
+    block: numba's typing of one function of them all took twice the compile time."""
     m = n - 3
     # the n-dependent fields: θ (n·n, ``T + j·n + c``), the Householder vectors (``A + 3·r + c``),
     # the null space (``NB + t·n + r``), B = Jv N (``B + 3·t + r``), the twists (6·n, ``TW + r·n + c``,
@@ -75,7 +78,7 @@ def finisher(n):
     PITCH = LAM0 + n
     fields = PITCH + n
 
-    @ijit
+    @jit
     def theta3(buf, nl, rtol):
         """Gates 1–2, θ1..θ3, σ1 and σ3 on every lane."""
         for i in range(nl):
@@ -117,7 +120,7 @@ def finisher(n):
             ok = (buf[_at(DEG, i)] == 0.0) & (sv2 > MARGIN * (rtol * ref)) & (sv2 > CLOSED_FORM_RATIO * sv0)
             buf[_at(DEG, i)] = 0.0 if ok else 1.0
 
-    @ijit
+    @jit
     def householder(buf, nl):
         """The null space N of Jω on every lane: Householder reflections H0 H1 H2 of θ1..θ3, N = H0 H1 H2 [0; I].
 
@@ -203,7 +206,7 @@ def finisher(n):
                 for r in range(n):
                     buf[_at(NB + t * n + r, i)] = buf[_at(NB + t * n + r, i)] - d * buf[_at(A + 3 * r, i)]
 
-    @ijit
+    @jit
     def translations(buf, nl):
         """B = Jv N on every lane; for n − 3 = 3 the entries of BᵀB, for 2 BᵀB's eigen-solve, for 1 θ4 = N."""
         for i in range(nl):
@@ -253,7 +256,7 @@ def finisher(n):
                     buf[_at(BB + 4, i)] = b01 * b02 + b11 * b12 + b21 * b22
                     buf[_at(BB + 5, i)] = b02 * b02 + b12 * b12 + b22 * b22
 
-    @ijit
+    @jit
     def front(buf, nl, rtol):
         """Gates 1–2, θ1..θ3, σ1 and σ3, the null space N and B = Jv N on every lane; for n − 3 = 3
         the entries of BᵀB, for 2 BᵀB's eigen-solve, for 1 θ4 = N."""
@@ -261,7 +264,7 @@ def finisher(n):
         householder(buf, nl)
         translations(buf, nl)
 
-    @ijit
+    @jit
     def back(buf, nl, rtol):
         """The rest on every lane after :func:`front` and BᵀB's eigen-solve: the translations θ = N y,
         the sign convention, gate 3, the values and the twists (unscaled by ``2**e``)."""
@@ -286,14 +289,21 @@ def finisher(n):
             ref = jv if ((jv >= rv) | (jv != jv)) else rv
             buf[_at(TOL, i)] = MARGIN * (rtol * ref * (buf[_at(SV0, i)] / buf[_at(SV2, i)]))
         for c in range(3):
-            column(buf, nl, c, True)
+            screw_column(buf, nl, c)
         for c in range(3, n):
-            column(buf, nl, c, False)
+            translation_column(buf, nl, c)
+
+    def column_of(screw):
+        @jit
+        def column(buf, nl, c):
+            """Column ``c`` on every lane: the sign convention, the twist Ĵθ, the values and, for a
+            translation (``screw`` False), gate 3."""
+            _column(buf, nl, c, screw)
+
+        return column
 
     @ijit
-    def column(buf, nl, c, screw):
-        """Column ``c`` on every lane: the sign convention, the twist Ĵθ, the values and, for a
-        translation (``screw`` False: a literal, the choice leaves the lane loop), gate 3."""
+    def _column(buf, nl, c, screw):
         for i in range(nl):
             # sign convention: the first entry of largest magnitude of each θ is positive
             p = buf[_at(T + c, i)]
@@ -337,7 +347,9 @@ def finisher(n):
             buf[_at(TW + 4 * n + c, i)] = p1 * s1
             buf[_at(TW + 5 * n + c, i)] = p2 * s1
 
-    @ijit
+    screw_column, translation_column = column_of(True), column_of(False)
+
+    @jit
     def finish(buf, nl, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated):
         front(buf, nl, rtol)
         for i in range(nl):  # the rows gates 1-2 stopped: no fallback eigen-solve on their lanes
@@ -372,4 +384,4 @@ def finisher(n):
                             twist[k, r, c] = buf[_at(TW + r * n + c, i)]
 
     return finish, fields
-# numba cache key (a hash of all compiled modules of the package): 4127b44b0b692c8a458f
+# numba cache key (a hash of all compiled modules of the package): 16d16afebf0fa2f4ce05
