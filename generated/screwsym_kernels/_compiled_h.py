@@ -1207,4 +1207,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 4baa49daa1d098f3c9c0
+# numba cache key (a hash of all compiled modules of the package): 602d9bdcbd3519629460
