@@ -466,6 +466,7 @@ def _h_basis_3dof_head_lanes(buf, n):
         x51 = buf[(_WV + 16) * BLOCK + i]
         x22 = buf[(_WV + 8) * BLOCK + i]
         x52 = buf[(_WV + 17) * BLOCK + i]
+        # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
         nf = (
             (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
             + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
@@ -484,7 +485,8 @@ def _h_basis_3dof_head_lanes(buf, n):
                 max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
             ),
         )
-        e = exponent_normal(big)  # = frexp_exponent(big) where ok: big normal
+        # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
+        e = exponent_normal(big)
         s = pow2_normal(-e)
         w00 = x00 * s
         v00 = x30 * s
@@ -504,15 +506,17 @@ def _h_basis_3dof_head_lanes(buf, n):
         v21 = x51 * s
         w22 = x22 * s
         v22 = x52 * s
-        ok = (
-            (nf == 0.0)
-            & (big >= SCALE_MIN)
-            & (big <= SCALE_MAX)
-            & ((wbig == 0.0) | (wbig >= ROTATION_MIN * big))
-            & ~((w00 == 0.0) & (v00 == 0.0) & (w10 == 0.0) & (v10 == 0.0) & (w20 == 0.0) & (v20 == 0.0))
-            & ~((w01 == 0.0) & (v01 == 0.0) & (w11 == 0.0) & (v11 == 0.0) & (w21 == 0.0) & (v21 == 0.0))
-            & ~((w02 == 0.0) & (v02 == 0.0) & (w12 == 0.0) & (v12 == 0.0) & (w22 == 0.0) & (v22 == 0.0))
+        zero = (
+            ((w00 == 0) & (v00 == 0) & (w10 == 0) & (v10 == 0) & (w20 == 0) & (v20 == 0))
+            | ((w01 == 0) & (v01 == 0) & (w11 == 0) & (v11 == 0) & (w21 == 0) & (v21 == 0))
+            | ((w02 == 0) & (v02 == 0) & (w12 == 0) & (v12 == 0) & (w22 == 0) & (v22 == 0))
         )
+        bad_scale = (big > 0) & (not ((big >= SCALE_MIN) & (big <= SCALE_MAX)))
+        bad_rotation = (wbig > 0) & (not (wbig >= ROTATION_MIN * big))
+        code = ROW_ZERO_COLUMN if zero else ROW_OK
+        code = ROW_RANGE if (bad_scale | bad_rotation) else code
+        code = ROW_NONFINITE if nf != 0.0 else code
+        ok = code == ROW_OK
         # columns scaled by powers of two (exact): the pencil of J·D has the same screws
         cm0 = max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20)))
         ok = ok & (cm0 >= NORMAL_MIN)
@@ -1207,4 +1211,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 602d9bdcbd3519629460
+# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484

@@ -175,70 +175,22 @@ def _omega_basis_4dof_head(buf, n):
         x53 = buf[(_S + 23) * BLOCK + i]
         # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
         nf = (
-            x00 * 0.0
-            + x01 * 0.0
-            + x02 * 0.0
-            + x03 * 0.0
-            + x10 * 0.0
-            + x11 * 0.0
-            + x12 * 0.0
-            + x13 * 0.0
-            + x20 * 0.0
-            + x21 * 0.0
-            + x22 * 0.0
-            + x23 * 0.0
-            + x30 * 0.0
-            + x31 * 0.0
-            + x32 * 0.0
-            + x33 * 0.0
-            + x40 * 0.0
-            + x41 * 0.0
-            + x42 * 0.0
-            + x43 * 0.0
-            + x50 * 0.0
-            + x51 * 0.0
-            + x52 * 0.0
-            + x53 * 0.0
-        )
-        big = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
-            abs(x30),
-            abs(x31),
-            abs(x32),
-            abs(x33),
-            abs(x40),
-            abs(x41),
-            abs(x42),
-            abs(x43),
-            abs(x50),
-            abs(x51),
-            abs(x52),
-            abs(x53),
+            (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + ((x03 * 0.0 + x10 * 0.0) + x11 * 0.0))
+            + (((x12 * 0.0 + x13 * 0.0) + x20 * 0.0) + ((x21 * 0.0 + x22 * 0.0) + x23 * 0.0))
+        ) + (
+            (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + ((x33 * 0.0 + x40 * 0.0) + x41 * 0.0))
+            + (((x42 * 0.0 + x43 * 0.0) + x50 * 0.0) + ((x51 * 0.0 + x52 * 0.0) + x53 * 0.0))
         )
         wbig = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
+            max(max(max(abs(x00), abs(x01)), abs(x02)), max(max(abs(x03), abs(x10)), abs(x11))),
+            max(max(max(abs(x12), abs(x13)), abs(x20)), max(max(abs(x21), abs(x22)), abs(x23))),
+        )
+        big = max(
+            wbig,
+            max(
+                max(max(max(abs(x30), abs(x31)), abs(x32)), max(max(abs(x33), abs(x40)), abs(x41))),
+                max(max(max(abs(x42), abs(x43)), abs(x50)), max(max(abs(x51), abs(x52)), abs(x53))),
+            ),
         )
         # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
         e = exponent_normal(big)
@@ -461,85 +413,28 @@ def _omega_basis_5dof_head(buf, n):
         x54 = buf[(_S + 29) * BLOCK + i]
         # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
         nf = (
-            x00 * 0.0
-            + x01 * 0.0
-            + x02 * 0.0
-            + x03 * 0.0
-            + x04 * 0.0
-            + x10 * 0.0
-            + x11 * 0.0
-            + x12 * 0.0
-            + x13 * 0.0
-            + x14 * 0.0
-            + x20 * 0.0
-            + x21 * 0.0
-            + x22 * 0.0
-            + x23 * 0.0
-            + x24 * 0.0
-            + x30 * 0.0
-            + x31 * 0.0
-            + x32 * 0.0
-            + x33 * 0.0
-            + x34 * 0.0
-            + x40 * 0.0
-            + x41 * 0.0
-            + x42 * 0.0
-            + x43 * 0.0
-            + x44 * 0.0
-            + x50 * 0.0
-            + x51 * 0.0
-            + x52 * 0.0
-            + x53 * 0.0
-            + x54 * 0.0
-        )
-        big = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x04),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x14),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
-            abs(x24),
-            abs(x30),
-            abs(x31),
-            abs(x32),
-            abs(x33),
-            abs(x34),
-            abs(x40),
-            abs(x41),
-            abs(x42),
-            abs(x43),
-            abs(x44),
-            abs(x50),
-            abs(x51),
-            abs(x52),
-            abs(x53),
-            abs(x54),
+            (((x00 * 0.0 + x01 * 0.0) + (x02 * 0.0 + x03 * 0.0)) + ((x04 * 0.0 + x10 * 0.0) + (x11 * 0.0 + x12 * 0.0)))
+            + (((x13 * 0.0 + x14 * 0.0) + (x20 * 0.0 + x21 * 0.0)) + ((x22 * 0.0 + x23 * 0.0) + x24 * 0.0))
+        ) + (
+            (((x30 * 0.0 + x31 * 0.0) + (x32 * 0.0 + x33 * 0.0)) + ((x34 * 0.0 + x40 * 0.0) + (x41 * 0.0 + x42 * 0.0)))
+            + (((x43 * 0.0 + x44 * 0.0) + (x50 * 0.0 + x51 * 0.0)) + ((x52 * 0.0 + x53 * 0.0) + x54 * 0.0))
         )
         wbig = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x04),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x14),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
-            abs(x24),
+            max(
+                max(max(abs(x00), abs(x01)), max(abs(x02), abs(x03))),
+                max(max(abs(x04), abs(x10)), max(abs(x11), abs(x12))),
+            ),
+            max(max(max(abs(x13), abs(x14)), max(abs(x20), abs(x21))), max(max(abs(x22), abs(x23)), abs(x24))),
+        )
+        big = max(
+            wbig,
+            max(
+                max(
+                    max(max(abs(x30), abs(x31)), max(abs(x32), abs(x33))),
+                    max(max(abs(x34), abs(x40)), max(abs(x41), abs(x42))),
+                ),
+                max(max(max(abs(x43), abs(x44)), max(abs(x50), abs(x51))), max(max(abs(x52), abs(x53)), abs(x54))),
+            ),
         )
         # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
         e = exponent_normal(big)
@@ -787,100 +682,46 @@ def _omega_basis_6dof_head(buf, n):
         x55 = buf[(_S + 35) * BLOCK + i]
         # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
         nf = (
-            x00 * 0.0
-            + x01 * 0.0
-            + x02 * 0.0
-            + x03 * 0.0
-            + x04 * 0.0
-            + x05 * 0.0
-            + x10 * 0.0
-            + x11 * 0.0
-            + x12 * 0.0
-            + x13 * 0.0
-            + x14 * 0.0
-            + x15 * 0.0
-            + x20 * 0.0
-            + x21 * 0.0
-            + x22 * 0.0
-            + x23 * 0.0
-            + x24 * 0.0
-            + x25 * 0.0
-            + x30 * 0.0
-            + x31 * 0.0
-            + x32 * 0.0
-            + x33 * 0.0
-            + x34 * 0.0
-            + x35 * 0.0
-            + x40 * 0.0
-            + x41 * 0.0
-            + x42 * 0.0
-            + x43 * 0.0
-            + x44 * 0.0
-            + x45 * 0.0
-            + x50 * 0.0
-            + x51 * 0.0
-            + x52 * 0.0
-            + x53 * 0.0
-            + x54 * 0.0
-            + x55 * 0.0
-        )
-        big = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x04),
-            abs(x05),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x14),
-            abs(x15),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
-            abs(x24),
-            abs(x25),
-            abs(x30),
-            abs(x31),
-            abs(x32),
-            abs(x33),
-            abs(x34),
-            abs(x35),
-            abs(x40),
-            abs(x41),
-            abs(x42),
-            abs(x43),
-            abs(x44),
-            abs(x45),
-            abs(x50),
-            abs(x51),
-            abs(x52),
-            abs(x53),
-            abs(x54),
-            abs(x55),
+            (
+                (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x03 * 0.0 + x04 * 0.0))
+                + ((x05 * 0.0 + x10 * 0.0) + (x11 * 0.0 + x12 * 0.0))
+            )
+            + (
+                (((x13 * 0.0 + x14 * 0.0) + x15 * 0.0) + (x20 * 0.0 + x21 * 0.0))
+                + ((x22 * 0.0 + x23 * 0.0) + (x24 * 0.0 + x25 * 0.0))
+            )
+        ) + (
+            (
+                (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x33 * 0.0 + x34 * 0.0))
+                + ((x35 * 0.0 + x40 * 0.0) + (x41 * 0.0 + x42 * 0.0))
+            )
+            + (
+                (((x43 * 0.0 + x44 * 0.0) + x45 * 0.0) + (x50 * 0.0 + x51 * 0.0))
+                + ((x52 * 0.0 + x53 * 0.0) + (x54 * 0.0 + x55 * 0.0))
+            )
         )
         wbig = max(
-            abs(x00),
-            abs(x01),
-            abs(x02),
-            abs(x03),
-            abs(x04),
-            abs(x05),
-            abs(x10),
-            abs(x11),
-            abs(x12),
-            abs(x13),
-            abs(x14),
-            abs(x15),
-            abs(x20),
-            abs(x21),
-            abs(x22),
-            abs(x23),
-            abs(x24),
-            abs(x25),
+            max(
+                max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x03), abs(x04))),
+                max(max(abs(x05), abs(x10)), max(abs(x11), abs(x12))),
+            ),
+            max(
+                max(max(max(abs(x13), abs(x14)), abs(x15)), max(abs(x20), abs(x21))),
+                max(max(abs(x22), abs(x23)), max(abs(x24), abs(x25))),
+            ),
+        )
+        big = max(
+            wbig,
+            max(
+                max(
+                    max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x33), abs(x34))),
+                    max(max(abs(x35), abs(x40)), max(abs(x41), abs(x42))),
+                ),
+                max(
+                    max(max(max(abs(x43), abs(x44)), abs(x45)), max(abs(x50), abs(x51))),
+                    max(max(abs(x52), abs(x53)), max(abs(x54), abs(x55))),
+                ),
+            ),
         )
         # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
         e = exponent_normal(big)
@@ -990,4 +831,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): 602d9bdcbd3519629460
+# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484

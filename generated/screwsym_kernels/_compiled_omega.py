@@ -262,9 +262,9 @@ def _omega_basis_3dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the reference, eigh3's 12
 #: results and its flag, the scaled row (w, v: 18), the policy's verdict (1.0: degenerate), then
-#: the results: λ (3), λ0 (3), pitch (3), θ (9, row-major), twists (18, row-major); the head's
-#: verdict (1.0: the row passed its checks).
-_GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _OK, _NF = (
+#: the results: λ (3), λ0 (3), pitch (3), θ (9, row-major), twists (18, row-major); the row's
+#: status from the checks.
+_GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _ST, _NF = (
     0,
     6,
     12,
@@ -288,8 +288,8 @@ def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist
     n = k1 - k0
     _omega_basis_3dof_load(J, k0, n, ref, buf)
     _omega_basis_3dof_head_lanes(buf, n)
-    for i in range(n):  # a row the lanes' checks refuse: the scalar head says why (or passes it)
-        status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _omega_basis_3dof_head(J, k0 + i, ref, buf, i)
+    for i in range(n):
+        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _omega_basis_3dof_lanes(buf, n, rtol)
@@ -347,9 +347,10 @@ def _omega_basis_3dof_load(J, k0, n, ref, buf):
 
 @ijit
 def _omega_basis_3dof_head_lanes(buf, n):
-    """:func:`_omega_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
-    :func:`_omega_basis_3dof_load` copied: the checks' verdict into field ``_OK``, and where it
-    passes the same scaled row, reference, exponent and metric."""
+    """Each lane's row (as :func:`_omega_basis_3dof_load` copied it) checked, the status code into
+    field ``_ST`` (the same tests in the same order as the scalar row prelude, as selects), scaled
+    by the power of two at its largest entry (in place) with its reference, and the metric;
+    branch-free: vectorised."""
     for i in range(n):
         x00 = buf[(_WV + 0) * BLOCK + i]
         x30 = buf[(_WV + 1) * BLOCK + i]
@@ -369,6 +370,7 @@ def _omega_basis_3dof_head_lanes(buf, n):
         x51 = buf[(_WV + 15) * BLOCK + i]
         x22 = buf[(_WV + 16) * BLOCK + i]
         x52 = buf[(_WV + 17) * BLOCK + i]
+        # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
         nf = (
             (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
             + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
@@ -387,7 +389,8 @@ def _omega_basis_3dof_head_lanes(buf, n):
                 max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
             ),
         )
-        e = exponent_normal(big)  # = frexp_exponent(big) where ok: big normal
+        # (an accepted row's largest entry is normal, its exponent within ±500: the bit forms are exact)
+        e = exponent_normal(big)
         s = pow2_normal(-e)
         w00 = x00 * s
         v00 = x30 * s
@@ -407,15 +410,16 @@ def _omega_basis_3dof_head_lanes(buf, n):
         v21 = x51 * s
         w22 = x22 * s
         v22 = x52 * s
-        ok = (
-            (nf == 0.0)
-            & (big >= SCALE_MIN)
-            & (big <= SCALE_MAX)
-            & ((wbig == 0.0) | (wbig >= ROTATION_MIN * big))
-            & ~((w00 == 0.0) & (v00 == 0.0) & (w10 == 0.0) & (v10 == 0.0) & (w20 == 0.0) & (v20 == 0.0))
-            & ~((w01 == 0.0) & (v01 == 0.0) & (w11 == 0.0) & (v11 == 0.0) & (w21 == 0.0) & (v21 == 0.0))
-            & ~((w02 == 0.0) & (v02 == 0.0) & (w12 == 0.0) & (v12 == 0.0) & (w22 == 0.0) & (v22 == 0.0))
+        zero = (
+            ((w00 == 0) & (v00 == 0) & (w10 == 0) & (v10 == 0) & (w20 == 0) & (v20 == 0))
+            | ((w01 == 0) & (v01 == 0) & (w11 == 0) & (v11 == 0) & (w21 == 0) & (v21 == 0))
+            | ((w02 == 0) & (v02 == 0) & (w12 == 0) & (v12 == 0) & (w22 == 0) & (v22 == 0))
         )
+        bad_scale = (big > 0) & (not ((big >= SCALE_MIN) & (big <= SCALE_MAX)))
+        bad_rotation = (wbig > 0) & (not (wbig >= ROTATION_MIN * big))
+        code = ROW_ZERO_COLUMN if zero else ROW_OK
+        code = ROW_RANGE if (bad_scale | bad_rotation) else code
+        code = ROW_NONFINITE if nf != 0.0 else code
         rw = buf[_RW * BLOCK + i] * s
         # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
         gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
@@ -463,132 +467,7 @@ def _omega_basis_3dof_head_lanes(buf, n):
         buf[(_WV + 15) * BLOCK + i] = v21
         buf[(_WV + 16) * BLOCK + i] = w22
         buf[(_WV + 17) * BLOCK + i] = v22
-        buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
-
-
-@ijit
-def _omega_basis_3dof_head(J, k, ref, buf, i):
-    x00 = J[k, 0, 0]
-    x01 = J[k, 0, 1]
-    x02 = J[k, 0, 2]
-    x10 = J[k, 1, 0]
-    x11 = J[k, 1, 1]
-    x12 = J[k, 1, 2]
-    x20 = J[k, 2, 0]
-    x21 = J[k, 2, 1]
-    x22 = J[k, 2, 2]
-    x30 = J[k, 3, 0]
-    x31 = J[k, 3, 1]
-    x32 = J[k, 3, 2]
-    x40 = J[k, 4, 0]
-    x41 = J[k, 4, 1]
-    x42 = J[k, 4, 2]
-    x50 = J[k, 5, 0]
-    x51 = J[k, 5, 1]
-    x52 = J[k, 5, 2]
-    # one test for inf or nan: x * 0 is nan for them, ±0 otherwise
-    nf = (
-        (((x00 * 0.0 + x01 * 0.0) + x02 * 0.0) + (x10 * 0.0 + x11 * 0.0))
-        + ((x12 * 0.0 + x20 * 0.0) + (x21 * 0.0 + x22 * 0.0))
-    ) + (
-        (((x30 * 0.0 + x31 * 0.0) + x32 * 0.0) + (x40 * 0.0 + x41 * 0.0))
-        + ((x42 * 0.0 + x50 * 0.0) + (x51 * 0.0 + x52 * 0.0))
-    )
-    if nf != 0.0:
-        return ROW_NONFINITE
-    wbig = max(
-        max(max(max(abs(x00), abs(x01)), abs(x02)), max(abs(x10), abs(x11))),
-        max(max(abs(x12), abs(x20)), max(abs(x21), abs(x22))),
-    )
-    big = max(
-        wbig,
-        max(
-            max(max(max(abs(x30), abs(x31)), abs(x32)), max(abs(x40), abs(x41))),
-            max(max(abs(x42), abs(x50)), max(abs(x51), abs(x52))),
-        ),
-    )
-    if big > 0 and not (big >= SCALE_MIN and big <= SCALE_MAX):
-        return ROW_RANGE
-    if wbig > 0 and not (wbig >= ROTATION_MIN * big):
-        return ROW_RANGE
-    e = frexp_exponent(big)
-    s = pow2(-e)
-    w00 = x00 * s
-    v00 = x30 * s
-    w01 = x01 * s
-    v01 = x31 * s
-    w02 = x02 * s
-    v02 = x32 * s
-    w10 = x10 * s
-    v10 = x40 * s
-    w11 = x11 * s
-    v11 = x41 * s
-    w12 = x12 * s
-    v12 = x42 * s
-    w20 = x20 * s
-    v20 = x50 * s
-    w21 = x21 * s
-    v21 = x51 * s
-    w22 = x22 * s
-    v22 = x52 * s
-    if w00 == 0 and v00 == 0 and w10 == 0 and v10 == 0 and w20 == 0 and v20 == 0:
-        return ROW_ZERO_COLUMN
-    if w01 == 0 and v01 == 0 and w11 == 0 and v11 == 0 and w21 == 0 and v21 == 0:
-        return ROW_ZERO_COLUMN
-    if w02 == 0 and v02 == 0 and w12 == 0 and v12 == 0 and w22 == 0 and v22 == 0:
-        return ROW_ZERO_COLUMN
-    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
-        rw = ref[k, 0] * s
-    else:
-        rw = ref[0, 0] * s
-
-    # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
-    gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
-    gr01 = w00 * w01 + w10 * w11 + w20 * w21
-    gr02 = w00 * w02 + w10 * w12 + w20 * w22
-    gr11 = (w01 * w01) + (w11 * w11) + (w21 * w21)
-    gr12 = w01 * w02 + w11 * w12 + w21 * w22
-    gr22 = (w02 * w02) + (w12 * w12) + (w22 * w22)
-    gd00 = 2.0 * v00 * w00 + 2.0 * v10 * w10 + 2.0 * v20 * w20
-    gd01 = v00 * w01 + v01 * w00 + v10 * w11 + v11 * w10 + v20 * w21 + v21 * w20
-    gd02 = v00 * w02 + v02 * w00 + v10 * w12 + v12 * w10 + v20 * w22 + v22 * w20
-    gd11 = 2.0 * v01 * w01 + 2.0 * v11 * w11 + 2.0 * v21 * w21
-    gd12 = v01 * w02 + v02 * w01 + v11 * w12 + v12 * w11 + v21 * w22 + v22 * w21
-    gd22 = 2.0 * v02 * w02 + 2.0 * v12 * w12 + 2.0 * v22 * w22
-
-    buf[0 * BLOCK + i] = gr00
-    buf[1 * BLOCK + i] = gr01
-    buf[2 * BLOCK + i] = gr02
-    buf[3 * BLOCK + i] = gr11
-    buf[4 * BLOCK + i] = gr12
-    buf[5 * BLOCK + i] = gr22
-    buf[6 * BLOCK + i] = gd00
-    buf[7 * BLOCK + i] = gd01
-    buf[8 * BLOCK + i] = gd02
-    buf[9 * BLOCK + i] = gd11
-    buf[10 * BLOCK + i] = gd12
-    buf[11 * BLOCK + i] = gd22
-    buf[_E * BLOCK + i] = e
-    buf[_RW * BLOCK + i] = rw
-    buf[(_WV + 0) * BLOCK + i] = w00
-    buf[(_WV + 1) * BLOCK + i] = v00
-    buf[(_WV + 2) * BLOCK + i] = w01
-    buf[(_WV + 3) * BLOCK + i] = v01
-    buf[(_WV + 4) * BLOCK + i] = w02
-    buf[(_WV + 5) * BLOCK + i] = v02
-    buf[(_WV + 6) * BLOCK + i] = w10
-    buf[(_WV + 7) * BLOCK + i] = v10
-    buf[(_WV + 8) * BLOCK + i] = w11
-    buf[(_WV + 9) * BLOCK + i] = v11
-    buf[(_WV + 10) * BLOCK + i] = w12
-    buf[(_WV + 11) * BLOCK + i] = v12
-    buf[(_WV + 12) * BLOCK + i] = w20
-    buf[(_WV + 13) * BLOCK + i] = v20
-    buf[(_WV + 14) * BLOCK + i] = w21
-    buf[(_WV + 15) * BLOCK + i] = v21
-    buf[(_WV + 16) * BLOCK + i] = w22
-    buf[(_WV + 17) * BLOCK + i] = v22
-    return ROW_OK
+        buf[_ST * BLOCK + i] = code
 
 
 @ijit
@@ -772,4 +651,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 602d9bdcbd3519629460
+# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484
