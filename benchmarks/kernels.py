@@ -1,8 +1,13 @@
 """`make bench`: the generated kernels against the best plain NumPy/LAPACK and SciPy routes, side by side.
 
 One run, one machine: every route is timed in the same interleaved rounds (route A, B, C, A,
-B, C, ...) and the medians are compared, so a load change hits all routes alike. Ratios are
-baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use every core (numba
+B, C, ...) and the medians are compared, so a load change hits all routes alike. In each round
+a route is called twice in a row and both calls are timed: the second is the steady state of
+repeated calls (its memory is what its previous call just freed); the first comes seconds after
+the route's last call, and on a virtual machine whose balloon driver reports free memory to
+the host (this one: about 2 s after it is freed) its fresh pages must first come back from the
+host, which can cost more than the computation. The targets are on the steady state; both are
+printed. Ratios are baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use every core (numba
 ``prange``); the LAPACK routes are NumPy's batched ``eigh``/``cholesky``, which run on one.
 Then the measured accuracy of each kernel and backend against mpmath (50 digits) over the
 seeded families, in multiples of ε. Not a test: nothing here fails.
@@ -102,17 +107,22 @@ def _floor_kernel():
 
 
 def interleaved(routes, repeat):
-    """Median seconds of each ``(name, f, x)`` route over ``repeat`` interleaved rounds."""
-    times = {name: [] for name, _, _ in routes}
+    """Median seconds of each ``(name, f, x)`` route over ``repeat`` interleaved rounds, each
+    route called twice in a row per round: ``(steady, first)``, the medians of the second calls
+    (memory its previous call just freed) and of the first (after the other routes)."""
+    steady = {name: [] for name, _, _ in routes}
+    first = {name: [] for name, _, _ in routes}
     for _name, f, x in routes:  # warm-up (JIT or cache load, both drivers) outside the timing
         f(x[:64])
         f(x[:8192])
     for _ in range(repeat):
         for name, f, x in routes:
-            t = time.perf_counter()
-            f(x)
-            times[name].append(time.perf_counter() - t)
-    return {k: statistics.median(v) for k, v in times.items()}
+            for times in (first, steady):
+                t = time.perf_counter()
+                f(x)  # (the result is freed inside the timing, as in a loop of calls)
+                times[name].append(time.perf_counter() - t)
+    med = lambda d: {k: statistics.median(v) for k, v in d.items()}  # noqa: E731
+    return med(steady), med(first)
 
 
 def latency(f, repeat=2000, rounds=7):
@@ -173,9 +183,10 @@ def speed(N, repeat, scipy_rows, threads=None):
     nt = numba.get_num_threads()
     print(f"speed at N = {N:,}: medians of {repeat} interleaved rounds (numba threads: {nt}, ", end="")
     print(f"cores: {os.cpu_count()}; {_load()} at the start)")
-    t = interleaved(routes, repeat)
+    t, t1 = interleaved(routes, repeat)
+    print(f"  {'':<17} {'steady':>9}  {'ns/conf.':>8}   first call of a round (after the other routes)")
     for name, _, _ in routes:
-        print(f"  {name:<17} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f} ns/configuration")
+        print(f"  {name:<17} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f}   {t1[name] / N * 1e9:8.1f} ns/configuration")
     t_scipy = statistics.median([_timed(scipy_loop_h, J3[:scipy_rows]) for _ in range(3)]) * (N / scipy_rows)
     print(f"  {'scipy loop':<17} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
     o6 = K.omega_basis_6dof(J6[: N // 10], backend="numpy")  # the NumPy 6-DOF route, on a tenth
@@ -199,6 +210,7 @@ def speed(N, repeat, scipy_rows, threads=None):
     with tempfile.TemporaryDirectory() as tmp:
         cold6, warm6 = cold_first_call(tmp, 6), cold_first_call(tmp, 6)
     ns = {k: v / N * 1e9 for k, v in t.items()}
+    ns1 = {k: v / N * 1e9 for k, v in t1.items()}
     # (quantity, baseline ns, kernel ns, target): ratio = baseline ÷ kernel must reach ``target``
     # (``1/3``: the kernel within 3× of the baseline)
     rows = [
@@ -212,13 +224,21 @@ def speed(N, repeat, scipy_rows, threads=None):
         ("N = 1 ω-basis vs one eigh(3x3)", lat_e * 1e9, lat_k * 1e9, 1 / 3),
         ("N = 1 ω-basis with out= vs one eigh(3x3)", lat_e * 1e9, lat_o * 1e9, 1 / 3),
     ]
+    # the same ratios on the first calls of the rounds (the N = 1 rows are latencies: no change)
+    first = {
+        "ω-basis 3-DOF vs LAPACK route": (ns1["LAPACK omega"], ns1["omega numba"]),
+        "h-basis 3-DOF vs Cholesky+eigh": (ns1["Cholesky+eigh"], ns1["h numba"]),
+        "6-DOF ω-basis vs eigh of 6x6 g": (ns1["eigh g6"], ns1["omega6 numba"]),
+        "ω-basis 3-DOF vs the streaming floor": (ns1["floor"], ns1["omega numba"]),
+    }
     print(f"\nissue-14 ratios at N = {N:,}: baseline ÷ kernel (numba threads {nt}; {_load()} at the end)")
-    print(f"  {'':<42} {'baseline ns':>12} {'kernel ns':>10} {'ratio':>8}  {'target':<8} met")
+    print(f"  {'':<42} {'baseline ns':>12} {'kernel ns':>10} {'ratio':>8}  {'target':<8} met   first calls")
     for name, base, kern, target in rows:
         r = base / kern
         tgt = "" if target is None else (f">= {target:g}" if target >= 1 else f">= 1/{1 / target:g}")
         met = "" if target is None else ("yes" if r >= target else "no")
-        print(f"  {name:<42} {base:12.1f} {kern:10.1f} {r:8.2f}  {tgt:<8} {met}")
+        f = f"{first[name][0] / first[name][1]:8.2f}" if name in first else ""
+        print(f"  {name:<42} {base:12.1f} {kern:10.1f} {r:8.2f}  {tgt:<8} {met:<5} {f}")
     print(f"  ω-basis with out= (no fresh output pages): {ns['omega numba out=']:.1f} ns/configuration")
     print(
         f"  first compiled call in a new process: ω 3-DOF {cold:.1f} s cold (JIT), {warm:.2f} s from the disk cache; "
