@@ -330,4 +330,4 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
-# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484
+# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c

@@ -6,11 +6,12 @@
 The same printed blocks (``derivations/h_basis.py``: the reduction ``T = T1 T2 T3``, with
 the stable eigen-solver of ``derivations/symmetric_eigen.py``) in scalar form, one
 configuration at a time in a ``prange`` loop (``_compiled``). The 3-DOF kernel works in
-blocks of ``BLOCK`` configurations: checks and metric per row, the block's first 3x3
-eigen-solves (g) in SIMD lanes (``_compiled_eigen.eigh3_lanes``, bit-identical to ``eigh3``),
-the policy and the reduction per row, the second eigen-solves (C) in lanes, then the screws
-per row. Rows where Jω has not full
-column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in the NumPy
+blocks of ``BLOCK`` configurations: the rows' checks, scalings and metric in SIMD lanes (a
+row they refuse, or one with a column whose largest entry is subnormal, takes the scalar
+head), the block's first 3x3 eigen-solves (g) in lanes (``_compiled_eigen.eigh3_lanes``,
+bit-identical to ``eigh3``), the policy and the reduction, the second eigen-solves (C), the
+screws, axes and points, all in lanes, then a scalar loop that stores the results. Rows where
+Jω has not full column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in the NumPy
 kernels. Called by ``h_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
 
@@ -1211,4 +1212,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484
+# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c

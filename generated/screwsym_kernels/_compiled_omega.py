@@ -8,9 +8,12 @@ The same printed blocks (``derivations/metric.py``, ``derivations/symmetric_eige
 configuration at a time in a ``prange`` loop over the batch (``_compiled``: cached on
 disk, no fastmath; the row function is inlined into both drivers: about 10% less time per
 row for about 2 s more compilation, once per machine). The 3-DOF kernel works in blocks of
-``BLOCK`` configurations: each row's checks and metric (scalar), then the block's 3x3
-eigen-solves in SIMD lanes (``_compiled_eigen.eigh3_lanes``, bit-identical to ``eigh3``), then
-each row's twists, values and decisions (scalar). Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
+``BLOCK`` configurations, in SIMD lanes (a structure-of-arrays buffer, branch-free stages
+that LLVM vectorises): a copy of the block's rows into the lanes, then the rows' checks,
+power-of-two scaling and metric (``_macros.lanes_prelude``: the row prelude's tests as
+selects), the 3x3 eigen-solves (``_compiled_eigen.eigh3_lanes``, bit-identical to ``eigh3``),
+the signs, twists, values and the policy's verdict, and a scalar loop that stores the
+results. Rows the closed form cannot take get :data:`ROW_DEGENERATE` and go through
 ``_runtime.omega_rows``, as in the NumPy kernels: the decisions are the policy's.
 Called by ``omega_basis.py`` with ``backend="numba"`` (the default when numba is importable).
 """
@@ -651,4 +654,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 46c15e452c59847dd484
+# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
