@@ -187,6 +187,16 @@ def speed(N, repeat, scipy_rows, threads=None):
     print(f"  {'':<17} {'steady':>9}  {'ns/conf.':>8}   first call of a round (after the other routes)")
     for name, _, _ in routes:
         print(f"  {name:<17} {t[name]:9.4f} s  {t[name] / N * 1e9:8.1f}   {t1[name] / N * 1e9:8.1f} ns/configuration")
+    # fresh output pages after an idle pause (a VM's balloon driver may have handed them back)
+    pause = {}
+    for wait in (0.0, 3.0, 0.0, 3.0):
+        K.omega_basis_6dof(J6)
+        time.sleep(wait)
+        pause.setdefault(wait, []).append(_timed(lambda J: K.omega_basis_6dof(J, backend="numba"), J6) / N * 1e9)
+    print(
+        f"  omega6 numba right after its previous call {min(pause[0.0]):.1f} ns/configuration, "
+        f"after a 3 s idle pause {min(pause[3.0]):.1f} (fresh output pages; best of 2)"
+    )
     t_scipy = statistics.median([_timed(scipy_loop_h, J3[:scipy_rows]) for _ in range(3)]) * (N / scipy_rows)
     print(f"  {'scipy loop':<17} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
     o6 = K.omega_basis_6dof(J6[: N // 10], backend="numpy")  # the NumPy 6-DOF route, on a tenth
