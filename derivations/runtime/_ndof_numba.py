@@ -28,7 +28,7 @@ policy's by that margin.
 
 import numpy as np
 
-from ._compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, ijit, jit, pow2_normal
+from ._compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, ijit, jit, pow2_normal, wide_vectors
 from ._compiled_eigen import BLOCK, _eigh2_scaled, eigh2, eigh3_flagged, eigh3_lanes
 from ._ndof import MARGIN
 from ._runtime import CLOSED_FORM_RATIO, KIND_SCREW, KIND_TRANSLATION
@@ -79,6 +79,7 @@ def finisher(n):
     @jit
     def theta3(buf, nl, rtol):
         """Gates 1–2, θ1..θ3, σ1 and σ3 on every lane."""
+        wide_vectors()
         for i in range(nl):
             mu0 = buf[_at(EIG, i)]
             mu1 = buf[_at(EIG + 1, i)]
@@ -125,6 +126,7 @@ def finisher(n):
         (Each reflection written out for its j: inside a lane loop every inner loop must have a
         length known when compiled, and a helper called there would pass ``buf`` with reference
         counting, which stops the vectoriser.)"""
+        wide_vectors()
         for i in range(nl):
             for r in range(n):
                 for c in range(3):
@@ -207,6 +209,7 @@ def finisher(n):
     @jit
     def translations(buf, nl):
         """B = Jv N on every lane; for n − 3 = 3 the entries of BᵀB, for 2 BᵀB's eigen-solve, for 1 θ4 = N."""
+        wide_vectors()
         for i in range(nl):
             for t in range(m):
                 for r in range(3):
@@ -258,6 +261,7 @@ def finisher(n):
     def front(buf, nl, rtol):
         """Gates 1–2, θ1..θ3, σ1 and σ3, the null space N and B = Jv N on every lane; for n − 3 = 3
         the entries of BᵀB, for 2 BᵀB's eigen-solve, for 1 θ4 = N."""
+        wide_vectors()
         theta3(buf, nl, rtol)
         householder(buf, nl)
         translations(buf, nl)
@@ -266,6 +270,7 @@ def finisher(n):
     def back(buf, nl, rtol):
         """The rest on every lane after :func:`front` and BᵀB's eigen-solve: the translations θ = N y,
         the sign convention, gate 3, the values and the twists (unscaled by ``2**e``)."""
+        wide_vectors()
         if m >= 2:
             for i in range(nl):
                 for c in range(m):
@@ -296,6 +301,7 @@ def finisher(n):
         def column(buf, nl, c):
             """Column ``c`` on every lane: the sign convention, the twist Ĵθ, the values and, for a
             translation (``screw`` False), gate 3."""
+            wide_vectors()
             _column(buf, nl, c, screw)
 
         return column
@@ -349,6 +355,7 @@ def finisher(n):
 
     @jit
     def finish(buf, nl, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated):
+        wide_vectors()
         front(buf, nl, rtol)
         for i in range(nl):  # the rows gates 1-2 stopped: no fallback eigen-solve on their lanes
             if status[k0 + i] == ROW_OK and buf[_at(DEG, i)] != 0.0:

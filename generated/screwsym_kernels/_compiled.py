@@ -62,6 +62,7 @@ __all__ = [
     "pow2_normal",
     "exponent_normal",
     "prange",
+    "wide_vectors",
     "ROW_OK",
     "ROW_DEGENERATE",
     "ROW_NONFINITE",
@@ -87,6 +88,25 @@ prange = numba.prange
 #: Rows per chunk of the parallel drivers, handed out to the threads as they come free (dynamic
 #: scheduling: a core slowed by other work takes fewer), instead of one equal share each.
 PARALLEL_CHUNK = 8192
+
+
+@intrinsic
+def wide_vectors(typingctx):
+    """Let LLVM's loop vectoriser use vectors of up to 512 bits in the calling function.
+
+    LLVM's x86 tuning for the AVX-512 server cores caps auto-vectorised loops at 256 bits
+    (``prefer-vector-width``); this sets the function attribute that lifts the cap, for the calling
+    function only (a CPU without 512-bit vectors uses its own widest). The lanes are independent
+    rows and there is no fastmath, so every lane's arithmetic and result is the same at any width:
+    only the speed changes. (llvmlite accepts only enum attributes by name, so the string attribute
+    goes into its set directly.)
+    """
+
+    def codegen(context, builder, signature, args):
+        set.add(builder.function.attributes, '"prefer-vector-width"="512"')
+        return context.get_dummy_value()
+
+    return types.void(), codegen
 
 
 @intrinsic
@@ -330,4 +350,4 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 6a219861e3ad0bc7a20c

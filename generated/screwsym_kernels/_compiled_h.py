@@ -39,6 +39,7 @@ from ._compiled import (
     prange,
     reference_array,
     run_rows,
+    wide_vectors,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
@@ -385,6 +386,7 @@ _WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _NF = 58, 76, 79, 82, 91, 1
 
 @jit
 def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf):
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     _h_basis_3dof_load(J, k0, n, buf)
     _h_basis_3dof_head_lanes(buf, n)
@@ -1212,4 +1214,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 6a219861e3ad0bc7a20c

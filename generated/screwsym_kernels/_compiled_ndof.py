@@ -33,6 +33,7 @@ from ._compiled import (
     prange,
     reference_array,
     run_rows,
+    wide_vectors,
 )
 from ._compiled_eigen import BLOCK, eigh3_flagged, eigh3_lanes
 from ._ndof_numba import EIG as _EIG
@@ -101,6 +102,7 @@ def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_4dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     for i in range(n):  # the rows into the lanes (their checks and scaling run there)
         buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
@@ -327,6 +329,7 @@ def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_5dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     for i in range(n):  # the rows into the lanes (their checks and scaling run there)
         buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
@@ -584,6 +587,7 @@ def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kin
 
 @jit
 def _omega_basis_6dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     for i in range(n):  # the rows into the lanes (their checks and scaling run there)
         buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
@@ -831,4 +835,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 6a219861e3ad0bc7a20c

@@ -40,6 +40,7 @@ from ._compiled import (
     prange,
     reference_array,
     run_rows,
+    wide_vectors,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
@@ -288,6 +289,7 @@ _GR, _GD, _E, _RW, _EIG, _FLAG, _WV, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, 
 
 @jit
 def _omega_basis_3dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     _omega_basis_3dof_load(J, k0, n, ref, buf)
     _omega_basis_3dof_head_lanes(buf, n)
@@ -654,4 +656,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 6a219861e3ad0bc7a20c
