@@ -106,6 +106,36 @@ def _floor_kernel():
     return floor
 
 
+def bandwidth(n=50_000_000, repeat=5):
+    """This machine's memory bandwidth on every numba thread (GB/s, medians): reading an array,
+    writing one already mapped, and writing fresh pages (which the OS zeroes first)."""
+    import numba
+
+    @numba.njit(parallel=True, cache=False)
+    def read(a):
+        s = 0.0
+        for i in numba.prange(a.size):
+            s += a[i]
+        return s
+
+    @numba.njit(parallel=True, cache=False)
+    def write(a):
+        for i in numba.prange(a.size):
+            a[i] = 1.0
+
+    a, b = np.ones(n), np.empty(n)
+    read(a[:100])
+    write(b[:100])
+    routes = {"read": lambda: read(a), "write": lambda: write(b), "write fresh": lambda: write(np.empty(n))}
+    ts = {k: [] for k in routes}
+    for _ in range(repeat):
+        for k, f in routes.items():
+            t = time.perf_counter()
+            f()
+            ts[k].append(time.perf_counter() - t)
+    return {k: 8 * n / statistics.median(v) / 1e9 for k, v in ts.items()}
+
+
 def interleaved(routes, repeat):
     """Median seconds of each ``(name, f, x)`` route over ``repeat`` interleaved rounds, each
     route called twice in a row per round: ``(steady, first)``, the medians of the second calls
@@ -168,6 +198,7 @@ def speed(N, repeat, scipy_rows, threads=None):
     J6 = rng.standard_normal((N, 6, 6))
     floor = _floor_kernel()
     o3 = K.omega_basis_3dof(J3, backend="numba")
+    h3 = K.h_basis_3dof(J3, backend="numba")
     routes = [
         ("omega numba", lambda J: K.omega_basis_3dof(J, backend="numba"), J3),
         ("omega numba out=", lambda J: K.omega_basis_3dof(J, backend="numba", out=o3 if len(J) == N else None), J3),
@@ -175,6 +206,7 @@ def speed(N, repeat, scipy_rows, threads=None):
         ("LAPACK omega", lapack_omega, J3),
         ("floor", floor, J3),
         ("h numba", lambda J: K.h_basis_3dof(J, backend="numba"), J3),
+        ("h numba out=", lambda J: K.h_basis_3dof(J, backend="numba", out=h3 if len(J) == N else None), J3),
         ("h numpy", lambda J: K.h_basis_3dof(J, backend="numpy"), J3),
         ("Cholesky+eigh", cholesky_h, J3),
         ("omega6 numba", lambda J: K.omega_basis_6dof(J, backend="numba"), J6),
@@ -197,6 +229,8 @@ def speed(N, repeat, scipy_rows, threads=None):
         f"  omega6 numba right after its previous call {min(pause[0.0]):.1f} ns/configuration, "
         f"after a 3 s idle pause {min(pause[3.0]):.1f} (fresh output pages; best of 2)"
     )
+    bw = bandwidth()
+    print("  memory bandwidth (numba, every thread, 400 MB): " + ", ".join(f"{k} {v:.1f} GB/s" for k, v in bw.items()))
     t_scipy = statistics.median([_timed(scipy_loop_h, J3[:scipy_rows]) for _ in range(3)]) * (N / scipy_rows)
     print(f"  {'scipy loop':<17} {t_scipy:9.4f} s  (measured on {scipy_rows:,} rows, scaled linearly)")
     o6 = K.omega_basis_6dof(J6[: N // 10], backend="numpy")  # the NumPy 6-DOF route, on a tenth
@@ -249,7 +283,10 @@ def speed(N, repeat, scipy_rows, threads=None):
         met = "" if target is None else ("yes" if r >= target else "no")
         f = f"{first[name][0] / first[name][1]:8.2f}" if name in first else ""
         print(f"  {name:<42} {base:12.1f} {kern:10.1f} {r:8.2f}  {tgt:<8} {met:<5} {f}")
-    print(f"  ω-basis with out= (no fresh output pages): {ns['omega numba out=']:.1f} ns/configuration")
+    print(
+        f"  with out= (no fresh output pages): ω-basis {ns['omega numba out=']:.1f}, "
+        f"h-basis {ns['h numba out=']:.1f} ns/configuration"
+    )
     print(
         f"  first compiled call in a new process: ω 3-DOF {cold:.1f} s cold (JIT), {warm:.2f} s from the disk cache; "
         f"ω 6-DOF {cold6:.1f} s cold, {warm6:.2f} s cached"
