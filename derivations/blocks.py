@@ -166,23 +166,37 @@ def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock
 
 @functools.cache
 def axes_block(n: int) -> codegen.PrintedBlock:
-    """Twists Jθ of the principal screws, their axis directions and points (finite pitch)."""
+    """Twists Jθ of the principal screws, their axis directions and points (finite pitch).
+
+    The inputs are the column-scaled Jacobian JD (``w``, ``v``), the coefficients ``a{r}{c}`` (θ̃
+    times the mantissa, in ±[1/2, 1), of θ's normalising factor: as |Jω D θ̃| = 1, the ω of
+    ``JD a`` has that size, normal where the twist Jθ of the unit θ is subnormal) and the powers
+    of two ``p{c}`` with ``Jθ = p (JD a)``. The axis and point of ``JD a`` are those of Jθ (a
+    positive multiple); where nothing is subnormal the scaling is exact, and they are bit for bit
+    those computed from Jθ.
+    """
     md = metric.metric_from_jacobian(n)
     outs = []
     for c in range(n):
-        th = sympy.Matrix([_S(f"t{i}{c}") for i in range(n)])
+        th = sympy.Matrix([_S(f"a{i}{c}") for i in range(n)])
+        p = _S(f"p{c}")
         w = md.jacobian_re * th
         v = md.jacobian_du * th
-        outs += [(f"om{i}_{c}", w[i]) for i in range(3)] + [(f"vel{i}_{c}", v[i]) for i in range(3)]
+        outs += [(f"om{i}_{c}", p * w[i]) for i in range(3)] + [(f"vel{i}_{c}", p * v[i]) for i in range(3)]
     for c in range(n):
-        w = sympy.Matrix([_S(f"om{i}_{c}") for i in range(3)])
-        v = sympy.Matrix([_S(f"vel{i}_{c}") for i in range(3)])
+        th = sympy.Matrix([_S(f"a{i}{c}") for i in range(n)])
+        w = md.jacobian_re * th
+        v = md.jacobian_du * th
         w2 = codegen.nz(w.dot(w))
         outs += [(f"dir{i}_{c}", w[i] / sympy.sqrt(w2)) for i in range(3)]
         pt = w.cross(v) / w2
         outs += [(f"pt{i}_{c}", pt[i]) for i in range(3)]
     return print_block(
-        Block("principal twists J theta, axis directions w/|w| and points w x v/|w|^2", tuple(outs), prefix="x")
+        Block(
+            "principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a",
+            tuple(outs),
+            prefix="x",
+        )
     )
 
 

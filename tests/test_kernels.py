@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import importlib.util
 import math
+import warnings
 
 import mpmath
 import numpy as np
@@ -609,12 +610,40 @@ def test_eigen_lanes_and_backends_bit_identical():
     assert np.array_equal(scalar, vector, equal_nan=True)
 
 
+def _mp_axis(J, theta):
+    """The mpmath twist ``J θ`` (50 digits) of a ``(6, n)`` float J and mpmath θ: its axis direction
+    ``ω/|ω|`` and point ``ω×v/|ω|²`` (NaN for ω = 0), and the twist, as floats."""
+    with mpmath.workdps(50):
+        n = J.shape[1]
+        tw = [mpmath.fsum(mpmath.mpf(float(J[i, j])) * theta[j] for j in range(n)) for i in range(6)]
+        w, v = tw[:3], tw[3:]
+        ww = mpmath.fsum(x * x for x in w)
+        if ww == 0:
+            return np.full(3, np.nan), np.full(3, np.nan), np.array([float(x) for x in tw])
+        c = [w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0]]
+        d = [float(x / mpmath.sqrt(ww)) for x in w]
+        return np.array(d), np.array([float(x / ww) for x in c]), np.array([float(x) for x in tw])
+
+
+def _check_screw_axes(h, r, J, c, theta):
+    """Screw c of row r of an HBasis against the mpmath axis of ``J θ`` (θ: mpmath, either sign)."""
+    t = h.joint_rates[r][:, c]
+    s = 1 if sum(float(x) * y for x, y in zip(theta, t, strict=True)) >= 0 else -1
+    d, p, tw = _mp_axis(J, [s * x for x in theta])
+    assert np.abs(h.directions[r][:, c] - d).max() <= 1e-12, (r, c)
+    assert np.abs(h.points[r][:, c] - p).max() <= 1e-12 * max(1.0, np.abs(p).max()), (r, c)
+    # the twist J θ itself: to round-off, or a few units of the last subnormal place
+    assert np.abs(h.twists[r][:, c] - tw).max() <= 1e-12 * np.abs(tw).max() + 4 * 2.0**-1074, (r, c)
+
+
 @pytest.mark.parametrize("n", [2, 3])
 def test_h_basis_column_with_subnormal_largest_entry(n):
     """A column whose largest entry is subnormal: its power-of-two scale 2**-e overflows, but the
     screws are J·A-invariant, so they are the mpmath pencil's, finite. (It once gave the compiled
     kernel inf entries, and its degenerate route sent a NaN matrix to NumPy's SVD, which never
-    returned: a hang ends this run with a traceback instead.)"""
+    returned: a hang ends this run with a traceback instead.) The unit θ makes every twist
+    subnormal there (and below 1e-160 in row 68, where |ω|² underflows to 0): the axes and points
+    are still those of the mpmath twist Jθ (the kernels take them from the column-scaled twist)."""
     import faulthandler
 
     faulthandler.dump_traceback_later(900, exit=True)
@@ -627,6 +656,7 @@ def test_h_basis_column_with_subnormal_largest_entry(n):
         J[64, :, 0] *= 1e-310
         J[65, :, 1] *= 2.0**-1060
         J[66, :, n - 1] *= 2.0**-1070
+        J[68, :, 0] *= 2.0**-600  # normal entries, twists ≈ 1e-181
         if n == 3:  # and a pure translation: the degenerate route (n = 2: Jω would be below 1e-150)
             J[67, :, 0] *= 2.0**-1060
             J[67, :3, 2] = 0.0
@@ -634,12 +664,9 @@ def test_h_basis_column_with_subnormal_largest_entry(n):
         h = kern(J)
         assert np.isfinite(h.joint_rates).all() and np.isfinite(h.directions).all()
         assert np.allclose(np.linalg.norm(h.joint_rates, axis=-2), 1.0, rtol=0, atol=1e-14)
-        # unit axes (not the rows 64-66: their unit θ makes every twist subnormal, |ω|² underflows
-        # in the closed form's axes and they come out 0; the degenerate route scales the twist)
         screw = h.kinds != K.KIND_SELF_MOTION
-        screw[64:67] = False
         assert np.allclose(np.linalg.norm(h.directions, axis=-2)[screw], 1.0, rtol=0, atol=1e-14)
-        for r, j, k in ((64, 0, 1030), (65, 1, 1060), (66, n - 1, 1070)):
+        for r, j, k in ((64, 0, 1030), (65, 1, 1060), (66, n - 1, 1070), (68, 0, 600)):
             # the mpmath pencil of J·A, A = diag(..., 2**k at j, ...) (exact), and θ = Aθ'/|Aθ'|
             Ja = J[r].copy()
             Ja[:, j] *= 2.0 ** (k // 2)
@@ -647,21 +674,80 @@ def test_h_basis_column_with_subnormal_largest_entry(n):
             assert np.abs(Ja[:, j]).max() >= 0.01
             pitches, theta_a = reference_h(Ja)
             theta = np.empty_like(theta_a)
-            for c in range(n):
-                x = [mpmath.ldexp(mpmath.mpf(t), k if i == j else 0) for i, t in enumerate(theta_a[:, c])]
-                nrm = mpmath.sqrt(sum(t * t for t in x))
-                theta[:, c] = [float(t / nrm) for t in x]
             assert (h.kinds[r] == K.KIND_SCREW).all()
             assert np.abs(h.pitches[r] - pitches).max() <= 1e-9 * max(1.0, np.abs(pitches).max())
             for c in range(n):
+                with mpmath.workdps(50):
+                    x = [mpmath.ldexp(mpmath.mpf(t), k if i == j else 0) for i, t in enumerate(theta_a[:, c])]
+                    nrm = mpmath.sqrt(mpmath.fsum(t * t for t in x))
+                    x = [t / nrm for t in x]
+                theta[:, c] = [float(t) for t in x]
                 t, u = h.joint_rates[r][:, c], theta[:, c]
                 assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
+                _check_screw_axes(h, r, J[r], c, x)
         if n == 3:  # the degenerate row (finite above): the NumPy route's decisions and pitches
             h2 = kern(J[67], backend="numpy")
             assert np.array_equal(h.kinds[67], h2.kinds) and (h2.kinds == K.KIND_TRANSLATION).any()
             assert np.array_equal(h.pitches[67], h2.pitches)
     finally:
         faulthandler.cancel_dump_traceback_later()
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_h_basis_beside_a_translation_with_a_tiny_twist(n):
+    """The last column a pure translation whose twist is below 1e-160 (the per-row route): row 0,
+    uncoupled (v ⊥ range Jω) with all of Jv that small, a translation; row 1, its Jv 2**-600 of
+    the others', a self-motion (the policy's and the library's decisions both). Its column's scale
+    2**600 used to make |θ| of the other screws underflow (a wrong unit θ, or 0/0: NaN); they are
+    the mpmath pencil's of the other columns, their axes those of the mpmath twist Jθ."""
+    from screwsym import analyze
+
+    rng = np.random.default_rng([80, n])
+    J = rng.standard_normal((2, 6, n))
+    J = J * np.ldexp(1.0, -np.frexp(np.abs(J).max(axis=(1, 2)))[1])[:, None, None]
+    J[:, :3, n - 1] = 0.0
+    w = J[0, :3, : n - 1]
+    J[0, 3:, n - 1] = np.cross(w[:, 0], w[:, 1] if n == 3 else rng.standard_normal(3))
+    J[0, 3:] *= 2.0**-535  # the translation's twist ≈ 1e-161
+    J[1, 3:, n - 1] *= 2.0**-600
+    kern = K.h_basis_3dof if n == 3 else K.h_basis_2dof
+    h = kern(J)
+    names = {"screw": K.KIND_SCREW, "translation": K.KIND_TRANSLATION, "self-motion": K.KIND_SELF_MOTION}
+    for r, last in ((0, K.KIND_TRANSLATION), (1, K.KIND_SELF_MOTION)):
+        # the library's decisions (its own row-0 translation overflows: θ = 0, a NaN direction)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            lib = analyze(J[r]).h_basis
+        assert [names[s.kind] for s in lib] == [K.KIND_SCREW] * (n - 1) + [last]
+        assert h.kinds[r].tolist() == [K.KIND_SCREW] * (n - 1) + [last]
+        assert np.isfinite(h.joint_rates[r]).all() and np.isfinite(h.directions[r]).all()
+        assert np.allclose(np.linalg.norm(h.joint_rates[r], axis=0), 1.0, rtol=0, atol=1e-14)
+        if n == 3:  # the other columns' pencil
+            pitches, th2 = reference_h(J[r][:, :2])
+            thetas = [[mpmath.mpf(float(x)) for x in th2[:, c]] + [mpmath.mpf(0)] for c in range(2)]
+        else:  # one column: its own screw, pitch ω·v/|ω|²
+            with mpmath.workdps(50):
+                w0, v0 = ([mpmath.mpf(float(x)) for x in J[r][i : i + 3, 0]] for i in (0, 3))
+                wv = mpmath.fsum(a * b for a, b in zip(w0, v0, strict=True))
+                pitches = [float(wv / mpmath.fsum(a * a for a in w0))]
+            thetas = [[mpmath.mpf(1), mpmath.mpf(0)]]
+        assert np.abs(h.pitches[r][: n - 1] - pitches).max() <= 1e-9 * np.abs(pitches).max()
+        assert h.pitches[r][n - 1] == np.inf
+        for c, theta in enumerate(thetas):
+            t, u = h.joint_rates[r][:, c], np.array([float(x) for x in theta])
+            assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
+            _check_screw_axes(h, r, J[r], c, theta)
+        t = h.joint_rates[r][:, n - 1]
+        assert np.array_equal(np.abs(t), np.eye(n)[n - 1])
+        if last == K.KIND_TRANSLATION:  # along Jv of the last column
+            v = J[r][3:, n - 1] * t[n - 1]
+            with mpmath.workdps(50):
+                nv = mpmath.sqrt(mpmath.fsum(mpmath.mpf(float(x)) ** 2 for x in v))
+                d = np.array([float(mpmath.mpf(float(x)) / nv) for x in v])
+            assert np.abs(h.directions[r][:, n - 1] - d).max() <= 1e-15
+        else:
+            assert (h.directions[r][:, n - 1] == 0).all()
+        assert np.isnan(h.points[r][:, n - 1]).all()
 
 
 @pytest.mark.parametrize("n", [2, 3, 6])

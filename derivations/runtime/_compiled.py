@@ -58,6 +58,7 @@ __all__ = [
     "frexp_exponent",
     "pow2",
     "pow2_normal",
+    "pow2_wide",
     "exponent_normal",
     "prange",
     "ROW_OK",
@@ -133,6 +134,15 @@ def pow2_normal(e):
     """``2.0**e`` for ``-1022 <= e <= 1023`` (a normal power), from the exponent bits with no
     branch: the form SIMD lanes use (:func:`pow2` covers every e)."""
     return _float((np.int64(e) + 1023) << 52)
+
+
+@ijit
+def pow2_wide(e):
+    """``2.0**e`` for ``-2044 <= e <= 1023`` with no branch (the SIMD lanes' form of :func:`pow2`
+    where 2**e may be subnormal): the product of two normal powers, exact down to 2**-1074 and
+    rounded as ``math.ldexp(1.0, e)`` below it (to 0)."""
+    e1 = min(max(e, -1022), 1023)
+    return pow2_normal(e1) * pow2_normal(min(max(e - e1, -1022), 0))
 
 
 @ijit

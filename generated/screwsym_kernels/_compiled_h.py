@@ -36,6 +36,7 @@ from ._compiled import (
     pjit,
     pow2,
     pow2_normal,
+    pow2_wide,
     prange,
     reference_array,
     run_rows,
@@ -209,88 +210,83 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     finite[k, 1] = np.isfinite(0.5 * e1)
     kinds[k, 1] = 0
     # back to the joint rates of J: θ = D θ̃
-    th00 = th00 * dc0
-    th01 = th01 * dc0
-    th10 = th10 * dc1
-    th11 = th11 * dc1
-    # unit θ with the sign convention
-    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10)
-    _p = th10
+    u00 = th00 * dc0
+    u01 = th01 * dc0
+    u10 = th10 * dc1
+    u11 = th11 * dc1
+    # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (as in
+    # h_basis.py: Jθ = p (JD a), p = 2**(ecmin + se), normal where Jθ is subnormal)
+    nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10)
+    _p = u10
     _a = abs(_p)
-    if abs(th00) >= _a:
-        _p = th00
+    if abs(u00) >= _a:
+        _p = u00
         _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     sg = sg * nrm
-    t00 = th00 * sg
-    theta[k, 0, 0] = t00
-    t10 = th10 * sg
-    theta[k, 1, 0] = t10
-    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11)
-    _p = th11
+    theta[k, 0, 0] = u00 * sg
+    theta[k, 1, 0] = u10 * sg
+    se = frexp_exponent(sg)
+    sm = sg * pow2(-se)
+    p0 = pow2(ecmin + se)
+    a00 = th00 * sm
+    a10 = th10 * sm
+    nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11)
+    _p = u11
     _a = abs(_p)
-    if abs(th01) >= _a:
-        _p = th01
+    if abs(u01) >= _a:
+        _p = u01
         _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     sg = sg * nrm
-    t01 = th01 * sg
-    theta[k, 0, 1] = t01
-    t11 = th11 * sg
-    theta[k, 1, 1] = t11
-    w00 = W00
-    v00 = V00
-    w01 = W01
-    v01 = V01
-    w10 = W10
-    v10 = V10
-    w11 = W11
-    v11 = V11
-    w20 = W20
-    v20 = V20
-    w21 = W21
-    v21 = V21
-    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 104)
+    theta[k, 0, 1] = u01 * sg
+    theta[k, 1, 1] = u11 * sg
+    se = frexp_exponent(sg)
+    sm = sg * pow2(-se)
+    p1 = pow2(ecmin + se)
+    a01 = th01 * sm
+    a11 = th11 * sm
+    # -- principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a (ops: 116)
     _xden0 = (
-        ((t00 * w00 + t10 * w01) * (t00 * w00 + t10 * w01))
-        + ((t00 * w10 + t10 * w11) * (t00 * w10 + t10 * w11))
-        + ((t00 * w20 + t10 * w21) * (t00 * w20 + t10 * w21))
+        ((a00 * w00 + a10 * w01) * (a00 * w00 + a10 * w01))
+        + ((a00 * w10 + a10 * w11) * (a00 * w10 + a10 * w11))
+        + ((a00 * w20 + a10 * w21) * (a00 * w20 + a10 * w21))
     )
     _xden1 = (
-        ((t01 * w00 + t11 * w01) * (t01 * w00 + t11 * w01))
-        + ((t01 * w10 + t11 * w11) * (t01 * w10 + t11 * w11))
-        + ((t01 * w20 + t11 * w21) * (t01 * w20 + t11 * w21))
+        ((a01 * w00 + a11 * w01) * (a01 * w00 + a11 * w01))
+        + ((a01 * w10 + a11 * w11) * (a01 * w10 + a11 * w11))
+        + ((a01 * w20 + a11 * w21) * (a01 * w20 + a11 * w21))
     )
-    _x0 = t00 * w00 + t10 * w01
-    _x1 = t00 * w10 + t10 * w11
-    _x2 = t00 * w20 + t10 * w21
-    _x3 = t00 * v00 + t10 * v01
-    _x4 = t00 * v10 + t10 * v11
-    _x5 = t00 * v20 + t10 * v21
-    _x6 = t01 * w00 + t11 * w01
-    _x7 = t01 * w10 + t11 * w11
-    _x8 = t01 * w20 + t11 * w21
-    _x9 = t01 * v00 + t11 * v01
-    _x10 = t01 * v10 + t11 * v11
-    _x11 = t01 * v20 + t11 * v21
+    _x0 = a00 * w00 + a10 * w01
+    _x1 = a00 * w10 + a10 * w11
+    _x2 = a00 * w20 + a10 * w21
+    _x3 = a00 * v00 + a10 * v01
+    _x4 = a00 * v10 + a10 * v11
+    _x5 = a00 * v20 + a10 * v21
+    _x6 = a01 * w00 + a11 * w01
+    _x7 = a01 * w10 + a11 * w11
+    _x8 = a01 * w20 + a11 * w21
+    _x9 = a01 * v00 + a11 * v01
+    _x10 = a01 * v10 + a11 * v11
+    _x11 = a01 * v20 + a11 * v21
     _x12 = 1.0 if _xden0 == 0 else _xden0
     _x13 = 1 / np.sqrt(_x12)
     _x14 = 1 / _x12
     _x15 = 1.0 if _xden1 == 0 else _xden1
     _x16 = 1 / np.sqrt(_x15)
     _x17 = 1 / _x15
-    om0_0 = _x0
-    om1_0 = _x1
-    om2_0 = _x2
-    vel0_0 = _x3
-    vel1_0 = _x4
-    vel2_0 = _x5
-    om0_1 = _x6
-    om1_1 = _x7
-    om2_1 = _x8
-    vel0_1 = _x9
-    vel1_1 = _x10
-    vel2_1 = _x11
+    om0_0 = _x0 * p0
+    om1_0 = _x1 * p0
+    om2_0 = _x2 * p0
+    vel0_0 = _x3 * p0
+    vel1_0 = _x4 * p0
+    vel2_0 = _x5 * p0
+    om0_1 = _x6 * p1
+    om1_1 = _x7 * p1
+    om2_1 = _x8 * p1
+    vel0_1 = _x9 * p1
+    vel1_1 = _x10 * p1
+    vel2_1 = _x11 * p1
     dir0_0 = _x0 * _x13
     dir1_0 = _x1 * _x13
     dir2_0 = _x13 * _x2
@@ -375,12 +371,15 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
 
 
 #: The lane fields of a block: gr (6), gd (6), the scale exponent, the first eigen-solve (12) and
-#: its flag, C (6), the second eigen-solve (12) and its flag, rs (3), the column-scaled Jω (9), the
-#: policy's verdict (1.0: degenerate),
-_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _W, _DEG = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48, 57
-#: then the row-scaled W, V (18), the column scales (3), and the results: pitches (3), θ (9),
-#: twists (18), directions (9), points (9), all row-major; the head's verdict (1.0: the row passed).
-_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _NF = 58, 76, 79, 82, 91, 109, 118, 127, 128
+#: its flag, C (6), the second eigen-solve (12) and its flag, rs (3), the policy's verdict (1.0:
+#: degenerate),
+_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _DEG = 0, 6, 12, 13, 25, 26, 32, 44, 45, 48
+#: then the rows as loaded and, once the head has passed them, the column-scaled w, v (18: ``_W``,
+#: their first 9, is Jω), the column scales (3), and the results: pitches (3), θ (9), twists (18),
+#: directions (9), points (9), all row-major; the head's verdict (1.0: the row passed); the
+#: smallest column exponent ecmin (θ = D θ̃ / 2**ecmin before θ is normalised).
+_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC, _NF = 49, 67, 70, 73, 82, 100, 109, 118, 119, 120
+_W = _WV
 
 
 @jit
@@ -418,8 +417,8 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
 
 @ijit
 def _h_basis_3dof_load(J, k0, n, buf):
-    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of the row-scaled W, V: a copy (the
-    lanes head scales them in place)."""
+    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of w, v: a copy (the lanes head
+    scales them in place)."""
     for i in range(n):
         k = k0 + i
         buf[(_WV + 0) * BLOCK + i] = J[k, 0, 0]
@@ -446,8 +445,8 @@ def _h_basis_3dof_load(J, k0, n, buf):
 def _h_basis_3dof_head_lanes(buf, n):
     """:func:`_h_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
     :func:`_h_basis_3dof_load` copied: the checks' verdict into field ``_OK`` (also refused
-    here: a column whose largest entry is subnormal), and where it passes the same scaled rows,
-    column scales, exponent and metric."""
+    here: a column whose largest entry is subnormal), and where it passes the same column-scaled
+    rows, column scales, exponents and metric."""
     for i in range(n):
         x00 = buf[(_WV + 0) * BLOCK + i]
         x30 = buf[(_WV + 9) * BLOCK + i]
@@ -532,42 +531,24 @@ def _h_basis_3dof_head_lanes(buf, n):
         dc0 = pow2_normal(ecmin - ec0)  # D / max D (ecmin - ec >= -1022 where ok)
         dc1 = pow2_normal(ecmin - ec1)  # D / max D (ecmin - ec >= -1022 where ok)
         dc2 = pow2_normal(ecmin - ec2)  # D / max D (ecmin - ec >= -1022 where ok)
-        W00 = w00
-        V00 = v00
-        w00 = W00 * pow2_normal(-ec0)
-        v00 = V00 * pow2_normal(-ec0)
-        W01 = w01
-        V01 = v01
-        w01 = W01 * pow2_normal(-ec1)
-        v01 = V01 * pow2_normal(-ec1)
-        W02 = w02
-        V02 = v02
-        w02 = W02 * pow2_normal(-ec2)
-        v02 = V02 * pow2_normal(-ec2)
-        W10 = w10
-        V10 = v10
-        w10 = W10 * pow2_normal(-ec0)
-        v10 = V10 * pow2_normal(-ec0)
-        W11 = w11
-        V11 = v11
-        w11 = W11 * pow2_normal(-ec1)
-        v11 = V11 * pow2_normal(-ec1)
-        W12 = w12
-        V12 = v12
-        w12 = W12 * pow2_normal(-ec2)
-        v12 = V12 * pow2_normal(-ec2)
-        W20 = w20
-        V20 = v20
-        w20 = W20 * pow2_normal(-ec0)
-        v20 = V20 * pow2_normal(-ec0)
-        W21 = w21
-        V21 = v21
-        w21 = W21 * pow2_normal(-ec1)
-        v21 = V21 * pow2_normal(-ec1)
-        W22 = w22
-        V22 = v22
-        w22 = W22 * pow2_normal(-ec2)
-        v22 = V22 * pow2_normal(-ec2)
+        w00 = w00 * pow2_normal(-ec0)
+        v00 = v00 * pow2_normal(-ec0)
+        w01 = w01 * pow2_normal(-ec1)
+        v01 = v01 * pow2_normal(-ec1)
+        w02 = w02 * pow2_normal(-ec2)
+        v02 = v02 * pow2_normal(-ec2)
+        w10 = w10 * pow2_normal(-ec0)
+        v10 = v10 * pow2_normal(-ec0)
+        w11 = w11 * pow2_normal(-ec1)
+        v11 = v11 * pow2_normal(-ec1)
+        w12 = w12 * pow2_normal(-ec2)
+        v12 = v12 * pow2_normal(-ec2)
+        w20 = w20 * pow2_normal(-ec0)
+        v20 = v20 * pow2_normal(-ec0)
+        w21 = w21 * pow2_normal(-ec1)
+        v21 = v21 * pow2_normal(-ec1)
+        w22 = w22 * pow2_normal(-ec2)
+        v22 = v22 * pow2_normal(-ec2)
         # -- the dual metric: g = Jw'Jw (gr), g0 = Jw'Jv + Jv'Jw (gd) (ops: 87)
         gr00 = (w00 * w00) + (w10 * w10) + (w20 * w20)
         gr01 = w00 * w01 + w10 * w11 + w20 * w21
@@ -596,35 +577,27 @@ def _h_basis_3dof_head_lanes(buf, n):
         buf[11 * BLOCK + i] = gd22
         buf[_E * BLOCK + i] = e
         buf[(_W + 0) * BLOCK + i] = w00
-        buf[(_WV + 0) * BLOCK + i] = W00
-        buf[(_WV + 9) * BLOCK + i] = V00
+        buf[(_WV + 9) * BLOCK + i] = v00
         buf[(_W + 1) * BLOCK + i] = w01
-        buf[(_WV + 1) * BLOCK + i] = W01
-        buf[(_WV + 10) * BLOCK + i] = V01
+        buf[(_WV + 10) * BLOCK + i] = v01
         buf[(_W + 2) * BLOCK + i] = w02
-        buf[(_WV + 2) * BLOCK + i] = W02
-        buf[(_WV + 11) * BLOCK + i] = V02
+        buf[(_WV + 11) * BLOCK + i] = v02
         buf[(_W + 3) * BLOCK + i] = w10
-        buf[(_WV + 3) * BLOCK + i] = W10
-        buf[(_WV + 12) * BLOCK + i] = V10
+        buf[(_WV + 12) * BLOCK + i] = v10
         buf[(_W + 4) * BLOCK + i] = w11
-        buf[(_WV + 4) * BLOCK + i] = W11
-        buf[(_WV + 13) * BLOCK + i] = V11
+        buf[(_WV + 13) * BLOCK + i] = v11
         buf[(_W + 5) * BLOCK + i] = w12
-        buf[(_WV + 5) * BLOCK + i] = W12
-        buf[(_WV + 14) * BLOCK + i] = V12
+        buf[(_WV + 14) * BLOCK + i] = v12
         buf[(_W + 6) * BLOCK + i] = w20
-        buf[(_WV + 6) * BLOCK + i] = W20
-        buf[(_WV + 15) * BLOCK + i] = V20
+        buf[(_WV + 15) * BLOCK + i] = v20
         buf[(_W + 7) * BLOCK + i] = w21
-        buf[(_WV + 7) * BLOCK + i] = W21
-        buf[(_WV + 16) * BLOCK + i] = V21
+        buf[(_WV + 16) * BLOCK + i] = v21
         buf[(_W + 8) * BLOCK + i] = w22
-        buf[(_WV + 8) * BLOCK + i] = W22
-        buf[(_WV + 17) * BLOCK + i] = V22
+        buf[(_WV + 17) * BLOCK + i] = v22
         buf[(_DC + 0) * BLOCK + i] = dc0
         buf[(_DC + 1) * BLOCK + i] = dc1
         buf[(_DC + 2) * BLOCK + i] = dc2
+        buf[_EC * BLOCK + i] = ecmin
         buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
 
 
@@ -775,35 +748,27 @@ def _h_basis_3dof_head(J, k, buf, i):
     buf[(_GD + 5) * BLOCK + i] = gd22
     buf[_E * BLOCK + i] = e
     buf[(_W + 0) * BLOCK + i] = w00
-    buf[(_WV + 0) * BLOCK + i] = W00
-    buf[(_WV + 9) * BLOCK + i] = V00
+    buf[(_WV + 9) * BLOCK + i] = v00
     buf[(_W + 1) * BLOCK + i] = w01
-    buf[(_WV + 1) * BLOCK + i] = W01
-    buf[(_WV + 10) * BLOCK + i] = V01
+    buf[(_WV + 10) * BLOCK + i] = v01
     buf[(_W + 2) * BLOCK + i] = w02
-    buf[(_WV + 2) * BLOCK + i] = W02
-    buf[(_WV + 11) * BLOCK + i] = V02
+    buf[(_WV + 11) * BLOCK + i] = v02
     buf[(_W + 3) * BLOCK + i] = w10
-    buf[(_WV + 3) * BLOCK + i] = W10
-    buf[(_WV + 12) * BLOCK + i] = V10
+    buf[(_WV + 12) * BLOCK + i] = v10
     buf[(_W + 4) * BLOCK + i] = w11
-    buf[(_WV + 4) * BLOCK + i] = W11
-    buf[(_WV + 13) * BLOCK + i] = V11
+    buf[(_WV + 13) * BLOCK + i] = v11
     buf[(_W + 5) * BLOCK + i] = w12
-    buf[(_WV + 5) * BLOCK + i] = W12
-    buf[(_WV + 14) * BLOCK + i] = V12
+    buf[(_WV + 14) * BLOCK + i] = v12
     buf[(_W + 6) * BLOCK + i] = w20
-    buf[(_WV + 6) * BLOCK + i] = W20
-    buf[(_WV + 15) * BLOCK + i] = V20
+    buf[(_WV + 15) * BLOCK + i] = v20
     buf[(_W + 7) * BLOCK + i] = w21
-    buf[(_WV + 7) * BLOCK + i] = W21
-    buf[(_WV + 16) * BLOCK + i] = V21
+    buf[(_WV + 16) * BLOCK + i] = v21
     buf[(_W + 8) * BLOCK + i] = w22
-    buf[(_WV + 8) * BLOCK + i] = W22
-    buf[(_WV + 17) * BLOCK + i] = V22
+    buf[(_WV + 17) * BLOCK + i] = v22
     buf[(_DC + 0) * BLOCK + i] = dc0
     buf[(_DC + 1) * BLOCK + i] = dc1
     buf[(_DC + 2) * BLOCK + i] = dc2
+    buf[_EC * BLOCK + i] = ecmin
     return ROW_OK
 
 
@@ -965,6 +930,7 @@ def _h_basis_3dof_screw_lanes(buf, n):
     eigen-solves, unit θ with the sign convention, twists, axes and points, into their fields."""
     for i in range(n):
         e = np.int64(buf[_E * BLOCK + i])
+        ecmin = np.int64(buf[_EC * BLOCK + i])
         w00 = buf[(_WV + 0) * BLOCK + i]
         v00 = buf[(_WV + 9) * BLOCK + i]
         w01 = buf[(_WV + 1) * BLOCK + i]
@@ -1034,101 +1000,111 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_PITCH + 1) * BLOCK + i] = 0.5 * e1
         buf[(_PITCH + 2) * BLOCK + i] = 0.5 * e2
         # back to the joint rates of J: θ = D θ̃
-        th00 = th00 * dc0
-        th01 = th01 * dc0
-        th02 = th02 * dc0
-        th10 = th10 * dc1
-        th11 = th11 * dc1
-        th12 = th12 * dc1
-        th20 = th20 * dc2
-        th21 = th21 * dc2
-        th22 = th22 * dc2
-        # unit θ with the sign convention
-        nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
-        _p = th20
+        u00 = th00 * dc0
+        u01 = th01 * dc0
+        u02 = th02 * dc0
+        u10 = th10 * dc1
+        u11 = th11 * dc1
+        u12 = th12 * dc1
+        u20 = th20 * dc2
+        u21 = th21 * dc2
+        u22 = th22 * dc2
+        # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (as in
+        # h_basis.py: Jθ = p (JD a), p = 2**(ecmin + se), normal where Jθ is subnormal)
+        nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10 + u20 * u20)
+        _p = u20
         _a = abs(_p)
-        if abs(th10) >= _a:
-            _p = th10
+        if abs(u10) >= _a:
+            _p = u10
             _a = abs(_p)
-        if abs(th00) >= _a:
-            _p = th00
+        if abs(u00) >= _a:
+            _p = u00
             _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
-        t00 = th00 * sg
-        buf[(_THETA + 0) * BLOCK + i] = t00
-        t10 = th10 * sg
-        buf[(_THETA + 3) * BLOCK + i] = t10
-        t20 = th20 * sg
-        buf[(_THETA + 6) * BLOCK + i] = t20
-        nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11 + th21 * th21)
-        _p = th21
+        buf[(_THETA + 0) * BLOCK + i] = u00 * sg
+        buf[(_THETA + 3) * BLOCK + i] = u10 * sg
+        buf[(_THETA + 6) * BLOCK + i] = u20 * sg
+        se = exponent_normal(sg)
+        sm = sg * pow2_normal(-se)
+        p0 = pow2_wide(ecmin + se)
+        a00 = th00 * sm
+        a10 = th10 * sm
+        a20 = th20 * sm
+        nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11 + u21 * u21)
+        _p = u21
         _a = abs(_p)
-        if abs(th11) >= _a:
-            _p = th11
+        if abs(u11) >= _a:
+            _p = u11
             _a = abs(_p)
-        if abs(th01) >= _a:
-            _p = th01
+        if abs(u01) >= _a:
+            _p = u01
             _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
-        t01 = th01 * sg
-        buf[(_THETA + 1) * BLOCK + i] = t01
-        t11 = th11 * sg
-        buf[(_THETA + 4) * BLOCK + i] = t11
-        t21 = th21 * sg
-        buf[(_THETA + 7) * BLOCK + i] = t21
-        nrm = 1.0 / np.sqrt(th02 * th02 + th12 * th12 + th22 * th22)
-        _p = th22
+        buf[(_THETA + 1) * BLOCK + i] = u01 * sg
+        buf[(_THETA + 4) * BLOCK + i] = u11 * sg
+        buf[(_THETA + 7) * BLOCK + i] = u21 * sg
+        se = exponent_normal(sg)
+        sm = sg * pow2_normal(-se)
+        p1 = pow2_wide(ecmin + se)
+        a01 = th01 * sm
+        a11 = th11 * sm
+        a21 = th21 * sm
+        nrm = 1.0 / np.sqrt(u02 * u02 + u12 * u12 + u22 * u22)
+        _p = u22
         _a = abs(_p)
-        if abs(th12) >= _a:
-            _p = th12
+        if abs(u12) >= _a:
+            _p = u12
             _a = abs(_p)
-        if abs(th02) >= _a:
-            _p = th02
+        if abs(u02) >= _a:
+            _p = u02
             _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
-        t02 = th02 * sg
-        buf[(_THETA + 2) * BLOCK + i] = t02
-        t12 = th12 * sg
-        buf[(_THETA + 5) * BLOCK + i] = t12
-        t22 = th22 * sg
-        buf[(_THETA + 8) * BLOCK + i] = t22
-        # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
+        buf[(_THETA + 2) * BLOCK + i] = u02 * sg
+        buf[(_THETA + 5) * BLOCK + i] = u12 * sg
+        buf[(_THETA + 8) * BLOCK + i] = u22 * sg
+        se = exponent_normal(sg)
+        sm = sg * pow2_normal(-se)
+        p2 = pow2_wide(ecmin + se)
+        a02 = th02 * sm
+        a12 = th12 * sm
+        a22 = th22 * sm
+        # -- principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a (ops: 228)
         _xden0 = (
-            ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
-            + ((t00 * w10 + t10 * w11 + t20 * w12) * (t00 * w10 + t10 * w11 + t20 * w12))
-            + ((t00 * w20 + t10 * w21 + t20 * w22) * (t00 * w20 + t10 * w21 + t20 * w22))
+            ((a00 * w00 + a10 * w01 + a20 * w02) * (a00 * w00 + a10 * w01 + a20 * w02))
+            + ((a00 * w10 + a10 * w11 + a20 * w12) * (a00 * w10 + a10 * w11 + a20 * w12))
+            + ((a00 * w20 + a10 * w21 + a20 * w22) * (a00 * w20 + a10 * w21 + a20 * w22))
         )
         _xden1 = (
-            ((t01 * w00 + t11 * w01 + t21 * w02) * (t01 * w00 + t11 * w01 + t21 * w02))
-            + ((t01 * w10 + t11 * w11 + t21 * w12) * (t01 * w10 + t11 * w11 + t21 * w12))
-            + ((t01 * w20 + t11 * w21 + t21 * w22) * (t01 * w20 + t11 * w21 + t21 * w22))
+            ((a01 * w00 + a11 * w01 + a21 * w02) * (a01 * w00 + a11 * w01 + a21 * w02))
+            + ((a01 * w10 + a11 * w11 + a21 * w12) * (a01 * w10 + a11 * w11 + a21 * w12))
+            + ((a01 * w20 + a11 * w21 + a21 * w22) * (a01 * w20 + a11 * w21 + a21 * w22))
         )
         _xden2 = (
-            ((t02 * w00 + t12 * w01 + t22 * w02) * (t02 * w00 + t12 * w01 + t22 * w02))
-            + ((t02 * w10 + t12 * w11 + t22 * w12) * (t02 * w10 + t12 * w11 + t22 * w12))
-            + ((t02 * w20 + t12 * w21 + t22 * w22) * (t02 * w20 + t12 * w21 + t22 * w22))
+            ((a02 * w00 + a12 * w01 + a22 * w02) * (a02 * w00 + a12 * w01 + a22 * w02))
+            + ((a02 * w10 + a12 * w11 + a22 * w12) * (a02 * w10 + a12 * w11 + a22 * w12))
+            + ((a02 * w20 + a12 * w21 + a22 * w22) * (a02 * w20 + a12 * w21 + a22 * w22))
         )
-        _x0 = t00 * w00 + t10 * w01 + t20 * w02
-        _x1 = t00 * w10 + t10 * w11 + t20 * w12
-        _x2 = t00 * w20 + t10 * w21 + t20 * w22
-        _x3 = t00 * v00 + t10 * v01 + t20 * v02
-        _x4 = t00 * v10 + t10 * v11 + t20 * v12
-        _x5 = t00 * v20 + t10 * v21 + t20 * v22
-        _x6 = t01 * w00 + t11 * w01 + t21 * w02
-        _x7 = t01 * w10 + t11 * w11 + t21 * w12
-        _x8 = t01 * w20 + t11 * w21 + t21 * w22
-        _x9 = t01 * v00 + t11 * v01 + t21 * v02
-        _x10 = t01 * v10 + t11 * v11 + t21 * v12
-        _x11 = t01 * v20 + t11 * v21 + t21 * v22
-        _x12 = t02 * w00 + t12 * w01 + t22 * w02
-        _x13 = t02 * w10 + t12 * w11 + t22 * w12
-        _x14 = t02 * w20 + t12 * w21 + t22 * w22
-        _x15 = t02 * v00 + t12 * v01 + t22 * v02
-        _x16 = t02 * v10 + t12 * v11 + t22 * v12
-        _x17 = t02 * v20 + t12 * v21 + t22 * v22
+        _x0 = a00 * w00 + a10 * w01 + a20 * w02
+        _x1 = a00 * w10 + a10 * w11 + a20 * w12
+        _x2 = a00 * w20 + a10 * w21 + a20 * w22
+        _x3 = a00 * v00 + a10 * v01 + a20 * v02
+        _x4 = a00 * v10 + a10 * v11 + a20 * v12
+        _x5 = a00 * v20 + a10 * v21 + a20 * v22
+        _x6 = a01 * w00 + a11 * w01 + a21 * w02
+        _x7 = a01 * w10 + a11 * w11 + a21 * w12
+        _x8 = a01 * w20 + a11 * w21 + a21 * w22
+        _x9 = a01 * v00 + a11 * v01 + a21 * v02
+        _x10 = a01 * v10 + a11 * v11 + a21 * v12
+        _x11 = a01 * v20 + a11 * v21 + a21 * v22
+        _x12 = a02 * w00 + a12 * w01 + a22 * w02
+        _x13 = a02 * w10 + a12 * w11 + a22 * w12
+        _x14 = a02 * w20 + a12 * w21 + a22 * w22
+        _x15 = a02 * v00 + a12 * v01 + a22 * v02
+        _x16 = a02 * v10 + a12 * v11 + a22 * v12
+        _x17 = a02 * v20 + a12 * v21 + a22 * v22
         _x18 = 1.0 if _xden0 == 0 else _xden0
         _x19 = 1 / np.sqrt(_x18)
         _x20 = 1 / _x18
@@ -1138,24 +1114,24 @@ def _h_basis_3dof_screw_lanes(buf, n):
         _x24 = 1.0 if _xden2 == 0 else _xden2
         _x25 = 1 / np.sqrt(_x24)
         _x26 = 1 / _x24
-        om0_0 = _x0
-        om1_0 = _x1
-        om2_0 = _x2
-        vel0_0 = _x3
-        vel1_0 = _x4
-        vel2_0 = _x5
-        om0_1 = _x6
-        om1_1 = _x7
-        om2_1 = _x8
-        vel0_1 = _x9
-        vel1_1 = _x10
-        vel2_1 = _x11
-        om0_2 = _x12
-        om1_2 = _x13
-        om2_2 = _x14
-        vel0_2 = _x15
-        vel1_2 = _x16
-        vel2_2 = _x17
+        om0_0 = _x0 * p0
+        om1_0 = _x1 * p0
+        om2_0 = _x2 * p0
+        vel0_0 = _x3 * p0
+        vel1_0 = _x4 * p0
+        vel2_0 = _x5 * p0
+        om0_1 = _x6 * p1
+        om1_1 = _x7 * p1
+        om2_1 = _x8 * p1
+        vel0_1 = _x9 * p1
+        vel1_1 = _x10 * p1
+        vel2_1 = _x11 * p1
+        om0_2 = _x12 * p2
+        om1_2 = _x13 * p2
+        om2_2 = _x14 * p2
+        vel0_2 = _x15 * p2
+        vel1_2 = _x16 * p2
+        vel2_2 = _x17 * p2
         dir0_0 = _x0 * _x19
         dir1_0 = _x1 * _x19
         dir2_0 = _x19 * _x2
@@ -1212,4 +1188,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 3f343bedf8761f185856

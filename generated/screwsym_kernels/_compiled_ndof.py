@@ -831,4 +831,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 3f343bedf8761f185856

@@ -384,4 +384,4 @@ def finisher(n):
                             twist[k, r, c] = buf[_at(TW + r * n + c, i)]
 
     return finish, fields
-# numba cache key (a hash of all compiled modules of the package): 24d44f2596866ffa244c
+# numba cache key (a hash of all compiled modules of the package): 3f343bedf8761f185856

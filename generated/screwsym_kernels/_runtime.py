@@ -481,6 +481,18 @@ def h_rows(J, rtol, ref):
     return pitch, theta, twist, direction, point, kinds
 
 
+def _unit_rates(x, e):
+    """The unit θ along ``D x``, ``D = diag(2**-e)`` (x: joint rates of the column-scaled J), with
+    the sign convention. ``D x`` is first scaled by the power of two that brings its largest
+    component into [1/2, 1) (exact, one ldexp): neither 2**-e (it overflows for a column whose
+    largest entry is subnormal) nor ``D x`` (|D x|² underflows to 0 when D x is tiny, e.g. the
+    screws beside a translation whose twist is tiny) leaves the float range."""
+    k = np.frexp(x)[1] - e
+    nz = x != 0
+    y = np.ldexp(x, -e - (k[nz].max() if nz.any() else 0))
+    return _sign(y / np.linalg.norm(y))
+
+
 def _h_one(Jw, Jv, rtol, ref):
     n = Jw.shape[1]
     r, thetas, kinds, _ = _decide(Jw, Jv, rtol, ref)
@@ -488,10 +500,9 @@ def _h_one(Jw, Jv, rtol, ref):
     t = n - r - len(selfm)
     big = np.abs(np.concatenate([Jw, Jv])).max(axis=0)
     e = np.frexp(big)[1]
-    # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; D, for
-    # θ = D θ̃ before θ is normalised, is D / max D: at most 1, finite)
+    # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; θ = D θ̃
+    # is normalised by _unit_rates)
     Jwt, Jvt = np.ldexp(Jw, -e), np.ldexp(Jv, -e)
-    D = np.ldexp(1.0, e.min() - e)
     _, s, vt = np.linalg.svd(Jwt, full_matrices=True)
     sig = np.zeros(n)
     sig[: len(s)] = s
@@ -533,13 +544,11 @@ def _h_one(Jw, Jv, rtol, ref):
             if k:
                 rhs = (2 * h) * (gR @ x1) - A @ x1
                 th = th + Nt @ np.linalg.lstsq(Bc, rhs, rcond=None)[0]
-            th = D * th
-            out.append((h, _sign(th / np.linalg.norm(th)), KIND_SCREW))
+            out.append((h, _unit_rates(th, e), KIND_SCREW))
     out.sort(key=lambda x: -x[0])
 
     def unit(x):
-        x = D * x
-        return _sign(x / np.linalg.norm(x))
+        return _unit_rates(x, e)
 
     for j in range(Wc.shape[1]):
         th = unit(Nt @ Wc[:, j])

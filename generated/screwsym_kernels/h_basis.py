@@ -165,78 +165,71 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     # column whose largest entry is subnormal; θ is normalised next)
     ecmin = ec.min(axis=0)
     dc = np.ldexp(1.0, ecmin - ec[0])
-    th00 = th00 * dc
-    th01 = th01 * dc
+    u00 = th00 * dc
+    u01 = th01 * dc
     dc = np.ldexp(1.0, ecmin - ec[1])
-    th10 = th10 * dc
-    th11 = th11 * dc
-    # unit θ with the sign convention
-    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10)
-    sg = canonical_sign(th00, th10) * nrm
-    t00 = th00 * sg
-    theta[0, 0] = t00
-    t10 = th10 * sg
-    theta[1, 0] = t10
-    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11)
-    sg = canonical_sign(th01, th11) * nrm
-    t01 = th01 * sg
-    theta[0, 1] = t01
-    t11 = th11 * sg
-    theta[1, 1] = t11
-    X = X0
-    w00 = X[0, 0]
-    v00 = X[3, 0]
-    w01 = X[0, 1]
-    v01 = X[3, 1]
-    w10 = X[1, 0]
-    v10 = X[4, 0]
-    w11 = X[1, 1]
-    v11 = X[4, 1]
-    w20 = X[2, 0]
-    v20 = X[5, 0]
-    w21 = X[2, 1]
-    v21 = X[5, 1]
-    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 104)
+    u10 = th10 * dc
+    u11 = th11 * dc
+    # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (|sm| in
+    # [1/2, 1)): a positive multiple of Jθ = p (JD a), p = 2**(ecmin + se), with |Jω a| ≈ |sm|
+    # (normal where Jθ is subnormal, exact scaling elsewhere: the same axes bit for bit)
+    nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10)
+    sg = canonical_sign(u00, u10) * nrm
+    theta[0, 0] = u00 * sg
+    theta[1, 0] = u10 * sg
+    sm, se = np.frexp(sg)
+    p0 = np.ldexp(1.0, ecmin + se)
+    a00 = th00 * sm
+    a10 = th10 * sm
+    nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11)
+    sg = canonical_sign(u01, u11) * nrm
+    theta[0, 1] = u01 * sg
+    theta[1, 1] = u11 * sg
+    sm, se = np.frexp(sg)
+    p1 = np.ldexp(1.0, ecmin + se)
+    a01 = th01 * sm
+    a11 = th11 * sm
+    # -- principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a (ops: 116)
     _xden0 = (
-        ((t00 * w00 + t10 * w01) * (t00 * w00 + t10 * w01))
-        + ((t00 * w10 + t10 * w11) * (t00 * w10 + t10 * w11))
-        + ((t00 * w20 + t10 * w21) * (t00 * w20 + t10 * w21))
+        ((a00 * w00 + a10 * w01) * (a00 * w00 + a10 * w01))
+        + ((a00 * w10 + a10 * w11) * (a00 * w10 + a10 * w11))
+        + ((a00 * w20 + a10 * w21) * (a00 * w20 + a10 * w21))
     )
     _xden1 = (
-        ((t01 * w00 + t11 * w01) * (t01 * w00 + t11 * w01))
-        + ((t01 * w10 + t11 * w11) * (t01 * w10 + t11 * w11))
-        + ((t01 * w20 + t11 * w21) * (t01 * w20 + t11 * w21))
+        ((a01 * w00 + a11 * w01) * (a01 * w00 + a11 * w01))
+        + ((a01 * w10 + a11 * w11) * (a01 * w10 + a11 * w11))
+        + ((a01 * w20 + a11 * w21) * (a01 * w20 + a11 * w21))
     )
-    _x0 = t00 * w00 + t10 * w01
-    _x1 = t00 * w10 + t10 * w11
-    _x2 = t00 * w20 + t10 * w21
-    _x3 = t00 * v00 + t10 * v01
-    _x4 = t00 * v10 + t10 * v11
-    _x5 = t00 * v20 + t10 * v21
-    _x6 = t01 * w00 + t11 * w01
-    _x7 = t01 * w10 + t11 * w11
-    _x8 = t01 * w20 + t11 * w21
-    _x9 = t01 * v00 + t11 * v01
-    _x10 = t01 * v10 + t11 * v11
-    _x11 = t01 * v20 + t11 * v21
+    _x0 = a00 * w00 + a10 * w01
+    _x1 = a00 * w10 + a10 * w11
+    _x2 = a00 * w20 + a10 * w21
+    _x3 = a00 * v00 + a10 * v01
+    _x4 = a00 * v10 + a10 * v11
+    _x5 = a00 * v20 + a10 * v21
+    _x6 = a01 * w00 + a11 * w01
+    _x7 = a01 * w10 + a11 * w11
+    _x8 = a01 * w20 + a11 * w21
+    _x9 = a01 * v00 + a11 * v01
+    _x10 = a01 * v10 + a11 * v11
+    _x11 = a01 * v20 + a11 * v21
     _x12 = np.where(_xden0 == 0, 1.0, _xden0)
     _x13 = 1 / np.sqrt(_x12)
     _x14 = 1 / _x12
     _x15 = np.where(_xden1 == 0, 1.0, _xden1)
     _x16 = 1 / np.sqrt(_x15)
     _x17 = 1 / _x15
-    om0_0 = _x0
-    om1_0 = _x1
-    om2_0 = _x2
-    vel0_0 = _x3
-    vel1_0 = _x4
-    vel2_0 = _x5
-    om0_1 = _x6
-    om1_1 = _x7
-    om2_1 = _x8
-    vel0_1 = _x9
-    vel1_1 = _x10
-    vel2_1 = _x11
+    om0_0 = _x0 * p0
+    om1_0 = _x1 * p0
+    om2_0 = _x2 * p0
+    vel0_0 = _x3 * p0
+    vel1_0 = _x4 * p0
+    vel2_0 = _x5 * p0
+    om0_1 = _x6 * p1
+    om1_1 = _x7 * p1
+    om2_1 = _x8 * p1
+    vel0_1 = _x9 * p1
+    vel1_1 = _x10 * p1
+    vel2_1 = _x11 * p1
     dir0_0 = _x0 * _x13
     dir1_0 = _x1 * _x13
     dir2_0 = _x13 * _x2
@@ -535,95 +528,84 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     # column whose largest entry is subnormal; θ is normalised next)
     ecmin = ec.min(axis=0)
     dc = np.ldexp(1.0, ecmin - ec[0])
-    th00 = th00 * dc
-    th01 = th01 * dc
-    th02 = th02 * dc
+    u00 = th00 * dc
+    u01 = th01 * dc
+    u02 = th02 * dc
     dc = np.ldexp(1.0, ecmin - ec[1])
-    th10 = th10 * dc
-    th11 = th11 * dc
-    th12 = th12 * dc
+    u10 = th10 * dc
+    u11 = th11 * dc
+    u12 = th12 * dc
     dc = np.ldexp(1.0, ecmin - ec[2])
-    th20 = th20 * dc
-    th21 = th21 * dc
-    th22 = th22 * dc
-    # unit θ with the sign convention
-    nrm = 1.0 / np.sqrt(th00 * th00 + th10 * th10 + th20 * th20)
-    sg = canonical_sign(th00, th10, th20) * nrm
-    t00 = th00 * sg
-    theta[0, 0] = t00
-    t10 = th10 * sg
-    theta[1, 0] = t10
-    t20 = th20 * sg
-    theta[2, 0] = t20
-    nrm = 1.0 / np.sqrt(th01 * th01 + th11 * th11 + th21 * th21)
-    sg = canonical_sign(th01, th11, th21) * nrm
-    t01 = th01 * sg
-    theta[0, 1] = t01
-    t11 = th11 * sg
-    theta[1, 1] = t11
-    t21 = th21 * sg
-    theta[2, 1] = t21
-    nrm = 1.0 / np.sqrt(th02 * th02 + th12 * th12 + th22 * th22)
-    sg = canonical_sign(th02, th12, th22) * nrm
-    t02 = th02 * sg
-    theta[0, 2] = t02
-    t12 = th12 * sg
-    theta[1, 2] = t12
-    t22 = th22 * sg
-    theta[2, 2] = t22
-    X = X0
-    w00 = X[0, 0]
-    v00 = X[3, 0]
-    w01 = X[0, 1]
-    v01 = X[3, 1]
-    w02 = X[0, 2]
-    v02 = X[3, 2]
-    w10 = X[1, 0]
-    v10 = X[4, 0]
-    w11 = X[1, 1]
-    v11 = X[4, 1]
-    w12 = X[1, 2]
-    v12 = X[4, 2]
-    w20 = X[2, 0]
-    v20 = X[5, 0]
-    w21 = X[2, 1]
-    v21 = X[5, 1]
-    w22 = X[2, 2]
-    v22 = X[5, 2]
-    # -- principal twists J theta, axis directions w/|w| and points w x v/|w|^2 (ops: 210)
+    u20 = th20 * dc
+    u21 = th21 * dc
+    u22 = th22 * dc
+    # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (|sm| in
+    # [1/2, 1)): a positive multiple of Jθ = p (JD a), p = 2**(ecmin + se), with |Jω a| ≈ |sm|
+    # (normal where Jθ is subnormal, exact scaling elsewhere: the same axes bit for bit)
+    nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10 + u20 * u20)
+    sg = canonical_sign(u00, u10, u20) * nrm
+    theta[0, 0] = u00 * sg
+    theta[1, 0] = u10 * sg
+    theta[2, 0] = u20 * sg
+    sm, se = np.frexp(sg)
+    p0 = np.ldexp(1.0, ecmin + se)
+    a00 = th00 * sm
+    a10 = th10 * sm
+    a20 = th20 * sm
+    nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11 + u21 * u21)
+    sg = canonical_sign(u01, u11, u21) * nrm
+    theta[0, 1] = u01 * sg
+    theta[1, 1] = u11 * sg
+    theta[2, 1] = u21 * sg
+    sm, se = np.frexp(sg)
+    p1 = np.ldexp(1.0, ecmin + se)
+    a01 = th01 * sm
+    a11 = th11 * sm
+    a21 = th21 * sm
+    nrm = 1.0 / np.sqrt(u02 * u02 + u12 * u12 + u22 * u22)
+    sg = canonical_sign(u02, u12, u22) * nrm
+    theta[0, 2] = u02 * sg
+    theta[1, 2] = u12 * sg
+    theta[2, 2] = u22 * sg
+    sm, se = np.frexp(sg)
+    p2 = np.ldexp(1.0, ecmin + se)
+    a02 = th02 * sm
+    a12 = th12 * sm
+    a22 = th22 * sm
+    # -- principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a (ops: 228)
     _xden0 = (
-        ((t00 * w00 + t10 * w01 + t20 * w02) * (t00 * w00 + t10 * w01 + t20 * w02))
-        + ((t00 * w10 + t10 * w11 + t20 * w12) * (t00 * w10 + t10 * w11 + t20 * w12))
-        + ((t00 * w20 + t10 * w21 + t20 * w22) * (t00 * w20 + t10 * w21 + t20 * w22))
+        ((a00 * w00 + a10 * w01 + a20 * w02) * (a00 * w00 + a10 * w01 + a20 * w02))
+        + ((a00 * w10 + a10 * w11 + a20 * w12) * (a00 * w10 + a10 * w11 + a20 * w12))
+        + ((a00 * w20 + a10 * w21 + a20 * w22) * (a00 * w20 + a10 * w21 + a20 * w22))
     )
     _xden1 = (
-        ((t01 * w00 + t11 * w01 + t21 * w02) * (t01 * w00 + t11 * w01 + t21 * w02))
-        + ((t01 * w10 + t11 * w11 + t21 * w12) * (t01 * w10 + t11 * w11 + t21 * w12))
-        + ((t01 * w20 + t11 * w21 + t21 * w22) * (t01 * w20 + t11 * w21 + t21 * w22))
+        ((a01 * w00 + a11 * w01 + a21 * w02) * (a01 * w00 + a11 * w01 + a21 * w02))
+        + ((a01 * w10 + a11 * w11 + a21 * w12) * (a01 * w10 + a11 * w11 + a21 * w12))
+        + ((a01 * w20 + a11 * w21 + a21 * w22) * (a01 * w20 + a11 * w21 + a21 * w22))
     )
     _xden2 = (
-        ((t02 * w00 + t12 * w01 + t22 * w02) * (t02 * w00 + t12 * w01 + t22 * w02))
-        + ((t02 * w10 + t12 * w11 + t22 * w12) * (t02 * w10 + t12 * w11 + t22 * w12))
-        + ((t02 * w20 + t12 * w21 + t22 * w22) * (t02 * w20 + t12 * w21 + t22 * w22))
+        ((a02 * w00 + a12 * w01 + a22 * w02) * (a02 * w00 + a12 * w01 + a22 * w02))
+        + ((a02 * w10 + a12 * w11 + a22 * w12) * (a02 * w10 + a12 * w11 + a22 * w12))
+        + ((a02 * w20 + a12 * w21 + a22 * w22) * (a02 * w20 + a12 * w21 + a22 * w22))
     )
-    _x0 = t00 * w00 + t10 * w01 + t20 * w02
-    _x1 = t00 * w10 + t10 * w11 + t20 * w12
-    _x2 = t00 * w20 + t10 * w21 + t20 * w22
-    _x3 = t00 * v00 + t10 * v01 + t20 * v02
-    _x4 = t00 * v10 + t10 * v11 + t20 * v12
-    _x5 = t00 * v20 + t10 * v21 + t20 * v22
-    _x6 = t01 * w00 + t11 * w01 + t21 * w02
-    _x7 = t01 * w10 + t11 * w11 + t21 * w12
-    _x8 = t01 * w20 + t11 * w21 + t21 * w22
-    _x9 = t01 * v00 + t11 * v01 + t21 * v02
-    _x10 = t01 * v10 + t11 * v11 + t21 * v12
-    _x11 = t01 * v20 + t11 * v21 + t21 * v22
-    _x12 = t02 * w00 + t12 * w01 + t22 * w02
-    _x13 = t02 * w10 + t12 * w11 + t22 * w12
-    _x14 = t02 * w20 + t12 * w21 + t22 * w22
-    _x15 = t02 * v00 + t12 * v01 + t22 * v02
-    _x16 = t02 * v10 + t12 * v11 + t22 * v12
-    _x17 = t02 * v20 + t12 * v21 + t22 * v22
+    _x0 = a00 * w00 + a10 * w01 + a20 * w02
+    _x1 = a00 * w10 + a10 * w11 + a20 * w12
+    _x2 = a00 * w20 + a10 * w21 + a20 * w22
+    _x3 = a00 * v00 + a10 * v01 + a20 * v02
+    _x4 = a00 * v10 + a10 * v11 + a20 * v12
+    _x5 = a00 * v20 + a10 * v21 + a20 * v22
+    _x6 = a01 * w00 + a11 * w01 + a21 * w02
+    _x7 = a01 * w10 + a11 * w11 + a21 * w12
+    _x8 = a01 * w20 + a11 * w21 + a21 * w22
+    _x9 = a01 * v00 + a11 * v01 + a21 * v02
+    _x10 = a01 * v10 + a11 * v11 + a21 * v12
+    _x11 = a01 * v20 + a11 * v21 + a21 * v22
+    _x12 = a02 * w00 + a12 * w01 + a22 * w02
+    _x13 = a02 * w10 + a12 * w11 + a22 * w12
+    _x14 = a02 * w20 + a12 * w21 + a22 * w22
+    _x15 = a02 * v00 + a12 * v01 + a22 * v02
+    _x16 = a02 * v10 + a12 * v11 + a22 * v12
+    _x17 = a02 * v20 + a12 * v21 + a22 * v22
     _x18 = np.where(_xden0 == 0, 1.0, _xden0)
     _x19 = 1 / np.sqrt(_x18)
     _x20 = 1 / _x18
@@ -633,24 +615,24 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     _x24 = np.where(_xden2 == 0, 1.0, _xden2)
     _x25 = 1 / np.sqrt(_x24)
     _x26 = 1 / _x24
-    om0_0 = _x0
-    om1_0 = _x1
-    om2_0 = _x2
-    vel0_0 = _x3
-    vel1_0 = _x4
-    vel2_0 = _x5
-    om0_1 = _x6
-    om1_1 = _x7
-    om2_1 = _x8
-    vel0_1 = _x9
-    vel1_1 = _x10
-    vel2_1 = _x11
-    om0_2 = _x12
-    om1_2 = _x13
-    om2_2 = _x14
-    vel0_2 = _x15
-    vel1_2 = _x16
-    vel2_2 = _x17
+    om0_0 = _x0 * p0
+    om1_0 = _x1 * p0
+    om2_0 = _x2 * p0
+    vel0_0 = _x3 * p0
+    vel1_0 = _x4 * p0
+    vel2_0 = _x5 * p0
+    om0_1 = _x6 * p1
+    om1_1 = _x7 * p1
+    om2_1 = _x8 * p1
+    vel0_1 = _x9 * p1
+    vel1_1 = _x10 * p1
+    vel2_1 = _x11 * p1
+    om0_2 = _x12 * p2
+    om1_2 = _x13 * p2
+    om2_2 = _x14 * p2
+    vel0_2 = _x15 * p2
+    vel1_2 = _x16 * p2
+    vel2_2 = _x17 * p2
     dir0_0 = _x0 * _x19
     dir1_0 = _x1 * _x19
     dir2_0 = _x19 * _x2
