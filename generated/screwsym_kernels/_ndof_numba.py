@@ -391,4 +391,4 @@ def finisher(n):
                             twist[k, r, c] = buf[_at(TW + r * n + c, i)]
 
     return finish, fields
-# numba cache key (a hash of all compiled modules of the package): 6a219861e3ad0bc7a20c
+# numba cache key (a hash of all compiled modules of the package): a406bf31de3398725dc8
