@@ -33,6 +33,9 @@ from ._runtime import (
 
 __all__ = ["h_basis_2dof", "h_basis_3dof"]
 
+#: The compiled kernels by name, once imported (an import statement per call costs about 1 µs).
+_KERNELS = {}
+
 
 def h_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """Ball's principal screws of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
@@ -65,8 +68,11 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
         ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
     if use_numba(backend):
-        from ._compiled_h import h_basis_2dof as compiled
+        compiled = _KERNELS.get("h_basis_2dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_h import h_basis_2dof as compiled
 
+            _KERNELS["h_basis_2dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
     rtol = resolve_rtol(rtol, 2)
@@ -311,8 +317,11 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
         ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
     if use_numba(backend):
-        from ._compiled_h import h_basis_3dof as compiled
+        compiled = _KERNELS.get("h_basis_3dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_h import h_basis_3dof as compiled
 
+            _KERNELS["h_basis_3dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
     rtol = resolve_rtol(rtol, 3)

@@ -32,6 +32,9 @@ from ._runtime import (
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 
+#: The compiled kernels by name, once imported (an import statement per call costs about 1 µs).
+_KERNELS = {}
+
 
 def omega_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of 2-DOF dual Jacobians ``(..., 6, 2)`` (rows [ω; v]).
@@ -64,8 +67,11 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
         ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
     if use_numba(backend):
-        from ._compiled_omega import omega_basis_2dof as compiled
+        compiled = _KERNELS.get("omega_basis_2dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_omega import omega_basis_2dof as compiled
 
+            _KERNELS["omega_basis_2dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 2, reference)
     rtol = resolve_rtol(rtol, 2)
@@ -227,8 +233,11 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
         ValueError: ``rtol`` outside (0, 1), an unknown ``backend``.
     """
     if use_numba(backend):
-        from ._compiled_omega import omega_basis_3dof as compiled
+        compiled = _KERNELS.get("omega_basis_3dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_omega import omega_basis_3dof as compiled
 
+            _KERNELS["omega_basis_3dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     J, e, batch, ref = jacobian_batch("jacobian", jacobian, 3, reference)
     rtol = resolve_rtol(rtol, 3)

@@ -21,6 +21,9 @@ from ._runtime import use_numba, write_out
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_basis_ndof"]
 
+#: The compiled kernels by name, once imported (an import statement per call costs about 1 µs).
+_KERNELS = {}
+
 #: whether the compiled twins (``_compiled_ndof``) are generated
 _COMPILED = True
 
@@ -54,8 +57,11 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
             ``backend``.
     """
     if use_numba(backend) and _COMPILED:
-        from ._compiled_ndof import omega_basis_4dof as compiled
+        compiled = _KERNELS.get("omega_basis_4dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_ndof import omega_basis_4dof as compiled
 
+            _KERNELS["omega_basis_4dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     return write_out(out, _omega_basis_any(jacobian, rtol, reference, 4, _m_4))
 
@@ -110,8 +116,11 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
             ``backend``.
     """
     if use_numba(backend) and _COMPILED:
-        from ._compiled_ndof import omega_basis_5dof as compiled
+        compiled = _KERNELS.get("omega_basis_5dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_ndof import omega_basis_5dof as compiled
 
+            _KERNELS["omega_basis_5dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     return write_out(out, _omega_basis_any(jacobian, rtol, reference, 5, _m_5))
 
@@ -175,8 +184,11 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
             ``backend``.
     """
     if use_numba(backend) and _COMPILED:
-        from ._compiled_ndof import omega_basis_6dof as compiled
+        compiled = _KERNELS.get("omega_basis_6dof")
+        if compiled is None:  # imported on first use (numba and the compiled modules load then)
+            from ._compiled_ndof import omega_basis_6dof as compiled
 
+            _KERNELS["omega_basis_6dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
     return write_out(out, _omega_basis_any(jacobian, rtol, reference, 6, _m_6))
 
