@@ -124,6 +124,10 @@ class FloatBackend(_Clusters):
     def ldexp_scalar(self, x, e: int):
         return math.ldexp(float(x), e)
 
+    def exponent(self, x) -> int:
+        """The power-of-two exponent ``e`` with ``|x| / 2**e`` in [1/2, 1) (0 for 0)."""
+        return math.frexp(float(x))[1]
+
     def simplify(self, x):
         return x
 
@@ -282,6 +286,9 @@ class MpmathBackend(FloatBackend):
 
     def ldexp_scalar(self, x, e: int):
         return mpmath.ldexp(x, e)
+
+    def exponent(self, x) -> int:
+        return int(mpmath.frexp(x)[1])
 
     def inv(self, a):
         return self._a(mpmath.inverse(self._m(a)))

@@ -474,7 +474,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None, sample=None) -> 
             lam = sum(x * x for x in w)
             lam0 = 2 * sum(a * b for a, b in zip(w, v, strict=True))
         pitch = be.simplify(lam0 / (2 * lam)) if kd == "screw" else be.inf
-        mag = be.sqrt(lam) if kd == "screw" else be.sqrt(be.simplify(sum(x * x for x in v)))
+        mag = be.sqrt(lam) if kd == "screw" else _norm(be, v)
         modes.append(
             OmegaMode(
                 eigenvalue=(be.ldexp_scalar(lam, 2 * e), be.ldexp_scalar(lam0, 2 * e)),
@@ -517,12 +517,33 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None, sample=None) -> 
     )
 
 
+def _pow2_exponent(be, x) -> int:
+    """The exponent of the power of two at the largest entry of ``x`` (0 in exact mode or for 0)."""
+    if be.kind == "sympy":
+        return 0
+    big = max(abs(t) for t in x)
+    return be.exponent(big) if big != 0 else 0
+
+
+def _norm(be, v):
+    """``|v|``, from ``v`` scaled by the power of two at its largest entry (exact): |v|² of a tiny
+    ``v`` (below about 1e-154) underflows; elsewhere the same value bit for bit."""
+    k = _pow2_exponent(be, v)
+    vs = be.ldexp(v, -k) if k else v
+    n = be.sqrt(be.simplify(sum(x * x for x in vs)))
+    return be.ldexp_scalar(n, k) if k else n
+
+
 def _axis(be, V: Dual):
-    """Unit direction and the point nearest the origin of a finite-pitch twist's axis."""
-    ww = be.simplify(sum(x * x for x in V.re))
+    """Unit direction and the point nearest the origin of a finite-pitch twist's axis, from the
+    twist scaled by the power of two at the largest entry of ω (exact; the axis does not change):
+    |ω|² of a tiny twist underflows, elsewhere the same values bit for bit."""
+    k = _pow2_exponent(be, V.re)
+    w, v = (be.ldexp(V.re, -k), be.ldexp(V.du, -k)) if k else (V.re, V.du)
+    ww = be.simplify(sum(x * x for x in w))
     wn = be.sqrt(ww)
-    d = np.array([be.simplify(x / wn) for x in V.re], dtype=object)
-    c = np.array([be.simplify(x / ww) for x in cross3(V.re, V.du)], dtype=object)
+    d = np.array([be.simplify(x / wn) for x in w], dtype=object)
+    c = np.array([be.simplify(x / ww) for x in cross3(w, v)], dtype=object)
     return _f(be, d), _f(be, c)
 
 
@@ -531,7 +552,9 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
 
     The screw system is the span of Ĵ's columns, so the h-basis is computed on the Jacobian
     with its columns scaled by powers of two to unit size (exact; J → J·D changes nothing),
-    with the decisions (r, self-motions) of the ω-basis.
+    with the decisions (r, self-motions) of the ω-basis. The scaling is applied by ``ldexp``
+    (``2**-e`` itself overflows for a column whose largest entry is subnormal), and θ = D θ̃ is
+    normalised by ``unit`` (as ``_runtime._unit_rates`` in the generated kernels).
     """
     n = Jw.shape[1]
     exact = be.kind == "sympy"
@@ -539,18 +562,27 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     s_vecs = [th for th, k in zip(dec.thetas, dec.kinds, strict=True) if k == "self-motion"]
     s = len(s_vecs)
     t = n - r - s
-    # column equilibration (floats): D = diag(2^-e_j)
+    # column equilibration (floats): J·D, D = diag(2^-ec_j), by ldexp (exact)
     if exact:
-        D = [1] * n
+        ec = [0] * n
+        Dm = be.asarray(np.eye(n, dtype=int))
+        Jwt, Jvt = Jw @ Dm, Jv @ Dm
     else:
-        D = []
-        for j in range(n):
-            big = max(abs(x) for x in list(Jw[:, j]) + list(Jv[:, j]))
-            D.append(
-                be.ldexp_scalar(1, -int(mpmath.frexp(big)[1]) if be.kind == "mpmath" else -int(np.frexp(float(big))[1]))
-            )
-    Dm = be.asarray(np.diag(np.array(D, dtype=object))) if not exact else be.asarray(np.eye(n, dtype=int))
-    Jwt, Jvt = Jw @ Dm, Jv @ Dm
+        ec = [_pow2_exponent(be, list(Jw[:, j]) + list(Jv[:, j])) for j in range(n)]
+        Jwt = np.stack([be.ldexp(Jw[:, j], -ec[j]) for j in range(n)], -1)
+        Jvt = np.stack([be.ldexp(Jv[:, j], -ec[j]) for j in range(n)], -1)
+
+    def unit(x):
+        """The unit θ along ``D x`` (x: joint rates of the column-scaled J), with the sign
+        convention. ``D x`` is formed scaled by the power of two that brings its largest entry
+        into [1/2, 1) (exact): |D x|² overflows for a translation whose twist is tiny (its column's
+        2**-ec is huge) and underflows beside it; elsewhere the same θ bit for bit."""
+        if exact:
+            return be.canonical_sign(be.normalize(Dm @ x))
+        nz = [i for i in range(n) if x[i] != 0]
+        p = max(be.exponent(x[i]) - ec[i] for i in nz) if nz else 0
+        return be.canonical_sign(be.normalize(be.asarray([be.ldexp_scalar(x[i], -ec[i] - p) for i in range(n)])))
+
     sig, V = be.svd_right(Jwt)
     Qr = V[:, :r]
     N = V[:, r:]
@@ -616,8 +648,7 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
                 rhs = (2 * h) * (gR @ x1) - A @ x1
                 x2 = be.solve_lstsq(Bc, rhs[:, None])[:, 0]
                 th = th + Nt @ x2
-            th = Dm @ th
-            th = be.canonical_sign(be.normalize(th))
+            th = unit(th)
             Vw = Dual(Jw @ th, Jv @ th, _checked=True)
             d, c = _axis(be, Vw)
             finite.append(PrincipalScrew(pitch=h, joint_rates=th, twist=Vw, direction=d, point=c, kind="screw"))
@@ -626,10 +657,12 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     out = list(finite)
 
     def translation(x, pitch):
-        th = be.canonical_sign(be.normalize(Dm @ x))
+        th = unit(x)
         Vt_ = Dual(Jw @ th, Jv @ th, _checked=True)
-        vn = be.sqrt(be.simplify(sum(y * y for y in Vt_.du)))
-        d = np.array([be.simplify(y / vn) for y in Vt_.du], dtype=object)
+        p = _pow2_exponent(be, Vt_.du)  # |v|² of a tiny twist underflows: v scaled (exact)
+        vs = be.ldexp(Vt_.du, -p) if p else Vt_.du
+        vn = be.sqrt(be.simplify(sum(y * y for y in vs)))
+        d = np.array([be.simplify(y / vn) for y in vs], dtype=object)
         return PrincipalScrew(
             pitch=pitch, joint_rates=th, twist=Vt_, direction=_f(be, d), point=None, kind="translation"
         )

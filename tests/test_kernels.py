@@ -714,9 +714,9 @@ def test_h_basis_beside_a_translation_with_a_tiny_twist(n):
     h = kern(J)
     names = {"screw": K.KIND_SCREW, "translation": K.KIND_TRANSLATION, "self-motion": K.KIND_SELF_MOTION}
     for r, last in ((0, K.KIND_TRANSLATION), (1, K.KIND_SELF_MOTION)):
-        # the library's decisions (its own row-0 translation overflows: θ = 0, a NaN direction)
+        # the library's decisions (without a warning: tests/test_principal.py checks its values)
         with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
+            warnings.simplefilter("error")
             lib = analyze(J[r]).h_basis
         assert [names[s.kind] for s in lib] == [K.KIND_SCREW] * (n - 1) + [last]
         assert h.kinds[r].tolist() == [K.KIND_SCREW] * (n - 1) + [last]

@@ -1,9 +1,11 @@
 """Principal twists against the paper's table and independent classical oracles."""
 
+import importlib.util
 import json
 import math
 import subprocess
 import sys
+import warnings
 
 import mpmath
 import numpy as np
@@ -18,6 +20,7 @@ from screwsym.dual import Dual
 from screwsym.errors import InputError, ShapeError
 from screwsym.jacobians import serial_jacobian, to_array
 from screwsym.mechanisms import default_jacobian
+from screwsym.reference import reference_h, reference_omega
 
 EPS = np.finfo(float).eps
 
@@ -271,6 +274,153 @@ def test_self_motion_is_reported():
     sm = next(m for m in res.omega_basis if m.kind == "self-motion")
     assert np.allclose(np.abs(sm.joint_rates), [1 / 2**0.5, 1 / 2**0.5, 0], atol=1e-12)
     assert res.partition.self_motion == 1
+
+
+# ----------------------------------------------------------------------------- tiny twist columns
+
+
+def _kernel_kinds(J):
+    """The generated kernels' ω- and h-basis kinds of one (6, n) J, for each backend (names)."""
+    import screwsym_kernels as K
+
+    names = {K.KIND_SCREW: "screw", K.KIND_TRANSLATION: "translation", K.KIND_SELF_MOTION: "self-motion"}
+    n = J.shape[1]
+    ok, hk = (K.omega_basis_3dof, K.h_basis_3dof) if n == 3 else (K.omega_basis_2dof, K.h_basis_2dof)
+    backends = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
+    return {
+        be: ([names[k] for k in ok(J, backend=be).kinds], [names[k] for k in hk(J, backend=be).kinds])
+        for be in backends
+    }
+
+
+def _mp_twist(J, theta):
+    """The twist J θ at 50 digits of a float (6, n) J and mpmath θ: (ω, v) as mpmath lists."""
+    with mpmath.workdps(50):
+        tw = [mpmath.fsum(mpmath.mpf(float(J[i, j])) * theta[j] for j in range(J.shape[1])) for i in range(6)]
+    return tw[:3], tw[3:]
+
+
+def _mp_unit(x):
+    with mpmath.workdps(50):
+        n = mpmath.sqrt(mpmath.fsum(t * t for t in x))
+        return [t / n for t in x]
+
+
+def _check_h_screw(s, J, theta):
+    """A finite h-basis screw of ``analyze`` against the mpmath unit θ (either sign) and the axis
+    (ω/|ω|, ω×v/|ω|²) and twist of the 50-digit twist Jθ."""
+    t = s.joint_rates
+    sg = 1 if sum(float(x) * y for x, y in zip(theta, t, strict=True)) >= 0 else -1
+    theta = [sg * x for x in theta]
+    assert np.abs(t - np.array([float(x) for x in theta])).max() <= 1e-9
+    w, v = _mp_twist(J, theta)
+    with mpmath.workdps(50):
+        ww = mpmath.fsum(x * x for x in w)
+        d = np.array([float(x / mpmath.sqrt(ww)) for x in w])
+        c = [w[1] * v[2] - w[2] * v[1], w[2] * v[0] - w[0] * v[2], w[0] * v[1] - w[1] * v[0]]
+        p = np.array([float(x / ww) for x in c])
+    tw = np.array([float(x) for x in w + v])
+    assert np.abs(s.direction - d).max() <= 1e-12
+    assert np.abs(s.point - p).max() <= 1e-12 * max(1.0, np.abs(p).max())
+    got = np.concatenate([s.twist.re, s.twist.du])
+    assert np.abs(got - tw).max() <= 1e-12 * np.abs(tw).max() + 4 * 2.0**-1074
+
+
+def _check_omega_screws(a, J):
+    """The ω-basis screws' (λ, λ0) against the 50-digit eigenpairs of g (tolerances as in
+    test_float_path_agrees_with_mpmath_on_the_same_doubles)."""
+    lam, lam0, _, _, _ = reference_omega(J)
+    g, g0 = np.abs(a.metric.re).max(), np.abs(a.metric.du).max()
+    gap = min(abs(x - y) for i, x in enumerate(lam) for y in lam[i + 1 :])
+    for i, m in enumerate(a.omega_basis):
+        if m.kind == "screw":
+            assert abs(m.eigenvalue[0] - lam[i]) <= 64 * EPS * g
+            assert abs(m.eigenvalue[1] - lam0[i]) <= 64 * EPS * (g0 + g0 * g / gap)
+            assert abs(np.linalg.norm(m.joint_rates) - 1) <= 1e-15
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_translation_column_with_a_subnormal_twist(seed):
+    """A pure-translation column (Jω = 0) whose Jv is subnormal (2**-1070 of a unit vector) beside
+    two normal screws: its column scale 2**1069 overflowed (OverflowError from ldexp_scalar). By
+    the policy (|Jvθ| ≤ rtol‖Jv‖κ) it is a self-motion, as in the generated kernels (both
+    backends); the screws are the 50-digit pencil of the other columns (θ₃ = 0), their axes those
+    of the 50-digit twist Jθ; the self-motion's magnitude is |Jv e₃|."""
+    rng = np.random.default_rng([81, seed])
+    J = rng.standard_normal((6, 3))
+    J[:3, 2] = 0.0
+    u = rng.standard_normal(3)
+    J[3:, 2] = np.ldexp(u / np.abs(u).max(), -1070)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        a = analyze(J)
+    kinds = (["screw", "screw", "self-motion"], ["screw", "screw", "self-motion"])
+    assert ([m.kind for m in a.omega_basis], [s.kind for s in a.h_basis]) == kinds
+    assert all(k == kinds for k in _kernel_kinds(J).values())
+    _check_omega_screws(a, J)
+    sm = a.omega_basis[2]
+    assert np.array_equal(np.abs(sm.joint_rates), [0.0, 0.0, 1.0])
+    with mpmath.workdps(50):
+        ref = float(mpmath.sqrt(mpmath.fsum(mpmath.mpf(float(x)) ** 2 for x in J[3:, 2])))
+    assert abs(sm.magnitude - ref) <= 2.0**-1074
+    pitches, th = reference_h(J[:, :2])
+    assert np.abs(np.array(a.h_pitches[:2]) - pitches).max() <= 1e-12 * max(1.0, np.abs(pitches).max())
+    for c in range(2):
+        _check_h_screw(a.h_basis[c], J, [mpmath.mpf(float(x)) for x in th[:, c]] + [mpmath.mpf(0)])
+    s = a.h_basis[2]
+    assert s.pitch == math.inf and np.array_equal(np.abs(s.joint_rates), [0.0, 0.0, 1.0])
+    assert (s.direction == 0).all() and s.point is None
+    m = analyze(J, kind="mpmath", dps=30)
+    assert [x.kind for x in m.h_basis] == kinds[1] and [x.kind for x in m.omega_basis] == kinds[0]
+    assert np.abs(np.array([float(x) for x in m.h_pitches[:2]]) - pitches).max() <= 1e-12 * np.abs(pitches).max()
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_uncoupled_translation_with_a_tiny_twist(n):
+    """The last column a pure translation, v ⊥ range(Jω) (uncoupled), with all of Jv 2**-535 of Jω:
+    its twist ≈ 1e-161, |v|² subnormal. Its column scale 2**535 made |D x|² overflow (θ = 0, a NaN
+    direction and RuntimeWarnings). Now: the kernels' kinds (both backends), a unit θ = e_n and
+    the direction v/|v| of the 50-digit twist; the screws are the 50-digit pencil of the other
+    columns; the ω-basis translation's magnitude is the 50-digit |Jv θ|."""
+    rng = np.random.default_rng([82, n])
+    J = rng.standard_normal((6, n))
+    J[:3, n - 1] = 0.0
+    w = J[:3, : n - 1]
+    J[3:, n - 1] = np.cross(w[:, 0], w[:, 1] if n == 3 else rng.standard_normal(3))
+    J[3:] *= 2.0**-535
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        a = analyze(J)
+    kinds = ["screw"] * (n - 1) + ["translation"]
+    assert [m.kind for m in a.omega_basis] == kinds and [s.kind for s in a.h_basis] == kinds
+    assert all(k == (kinds, kinds) for k in _kernel_kinds(J).values())
+    _check_omega_screws(a, J)
+    tr = a.omega_basis[n - 1]
+    assert np.array_equal(np.abs(tr.joint_rates), np.eye(n)[n - 1])
+    with mpmath.workdps(50):
+        v = [mpmath.mpf(float(x)) for x in J[3:, n - 1]]
+        ref = float(mpmath.sqrt(mpmath.fsum(x * x for x in v)))
+        d = np.array([float(x) for x in _mp_unit(v)])
+    assert 1e-162 < ref < 1e-160 and abs(tr.magnitude - ref) <= 4 * EPS * ref
+    if n == 3:
+        pitches, th = reference_h(J[:, :2])
+        thetas = [[mpmath.mpf(float(x)) for x in th[:, c]] + [mpmath.mpf(0)] for c in range(2)]
+    else:  # one screw: the column itself, pitch ω·v/|ω|²
+        with mpmath.workdps(50):
+            w0, v0 = ([mpmath.mpf(float(x)) for x in J[i : i + 3, 0]] for i in (0, 3))
+            wv = mpmath.fsum(x * y for x, y in zip(w0, v0, strict=True))
+            pitches = np.array([float(wv / mpmath.fsum(x * x for x in w0))])
+        thetas = [[mpmath.mpf(1), mpmath.mpf(0)]]
+    assert np.abs(np.array(a.h_pitches[: n - 1]) - pitches).max() <= 1e-12 * np.abs(pitches).max()
+    for c, theta in enumerate(thetas):
+        _check_h_screw(a.h_basis[c], J, theta)
+    s = a.h_basis[n - 1]
+    assert s.pitch == math.inf and s.point is None
+    assert np.array_equal(np.abs(s.joint_rates), np.eye(n)[n - 1])
+    assert np.abs(s.direction * np.sign(s.joint_rates[n - 1]) - d).max() <= 1e-15
+    m = analyze(J, kind="mpmath", dps=30)
+    assert [x.kind for x in m.h_basis] == kinds and [x.kind for x in m.omega_basis] == kinds
+    assert np.abs(np.array([float(x) for x in m.h_basis[n - 1].direction]) - s.direction).max() <= 1e-15
 
 
 # ----------------------------------------------------------------------------- float vs mpmath at 50 digits
