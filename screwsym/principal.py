@@ -562,6 +562,30 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     s_vecs = [th for th, k in zip(dec.thetas, dec.kinds, strict=True) if k == "self-motion"]
     s = len(s_vecs)
     t = n - r - s
+    Jw0, Jv0 = Jw, Jv  # the twists of the screws are J's
+    if 0 < s < n and not exact:  # (every joint a self-motion: nothing to lock them from)
+        # the self-motions (decided on J itself) locked before the column scaling: the other
+        # screws are those of J without a pivot column per self-motion (policy.lock_columns; a
+        # column below rtol of the others is a self-motion, and the column scaling would make it
+        # as large as the rest: the screws of the column-scaled J would then be that joint's own)
+        locked = policy.lock_columns(s_vecs)
+        keep = [k for k in range(n) if k not in locked]
+        Jw, Jv = Jw[:, keep], Jv[:, keep]
+
+        def lift(th):
+            """θ of J from θ of J without the locked columns (zeros there; still unit, and its
+            largest entry keeps its sign: the sign convention holds)."""
+            y = [0 * th[0]] * Jw0.shape[1]
+            for k, x in zip(keep, th, strict=True):
+                y[k] = x
+            return be.asarray(np.array(y, dtype=object))
+
+        n = len(keep)
+    else:
+
+        def lift(th):
+            return th
+
     # column equilibration (floats): J·D, D = diag(2^-ec_j), by ldexp (exact)
     if exact:
         ec = [0] * n
@@ -648,8 +672,8 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
                 rhs = (2 * h) * (gR @ x1) - A @ x1
                 x2 = be.solve_lstsq(Bc, rhs[:, None])[:, 0]
                 th = th + Nt @ x2
-            th = unit(th)
-            Vw = Dual(Jw @ th, Jv @ th, _checked=True)
+            th = lift(unit(th))
+            Vw = Dual(Jw0 @ th, Jv0 @ th, _checked=True)
             d, c = _axis(be, Vw)
             finite.append(PrincipalScrew(pitch=h, joint_rates=th, twist=Vw, direction=d, point=c, kind="screw"))
             mus.append(h)
@@ -657,8 +681,8 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
     out = list(finite)
 
     def translation(x, pitch):
-        th = unit(x)
-        Vt_ = Dual(Jw @ th, Jv @ th, _checked=True)
+        th = lift(unit(x))
+        Vt_ = Dual(Jw0 @ th, Jv0 @ th, _checked=True)
         p = _pow2_exponent(be, Vt_.du)  # |v|² of a tiny twist underflows: v scaled (exact)
         vs = be.ldexp(Vt_.du, -p) if p else Vt_.du
         vn = be.sqrt(be.simplify(sum(y * y for y in vs)))
@@ -677,14 +701,14 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
             PrincipalScrew(
                 pitch=be.inf,
                 joint_rates=th,
-                twist=Dual(Jw @ th, Jv @ th, _checked=True),
-                direction=_f(be, [0 * x for x in Jw[:, 0]]),
+                twist=Dual(Jw0 @ th, Jv0 @ th, _checked=True),
+                direction=_f(be, [0 * x for x in Jw0[:, 0]]),
                 point=None,
                 kind="self-motion",
             )
         )
-    if len(out) != n:  # the counts r − k + 2k + (t − k) + s = n hold by construction
-        raise AssertionError(f"h-basis: {len(out)} screws for {n} joints")
+    if len(out) != Jw0.shape[1]:  # the counts r − k + 2k + (t − k) + s = n hold by construction
+        raise AssertionError(f"h-basis: {len(out)} screws for {Jw0.shape[1]} joints")
     pc = ()
     if not exact and len(mus) > 1:
         vals = [be.to_float(x) for x in sorted(mus, key=lambda x: -be.to_float(x))]

@@ -3,6 +3,7 @@ the mpmath reference itself is :mod:`screwsym.reference`."""
 
 from __future__ import annotations
 
+import mpmath
 import numpy as np
 
 from screwsym.reference import EPS, reference_h, reference_omega  # noqa: F401 (re-exported for the tests)
@@ -67,3 +68,25 @@ def family(name: str, rng, count: int, n: int = 3) -> np.ndarray:
             raise ValueError(name)
         out.append(J)
     return np.array(out)
+
+
+def pencil_of_columns(Jr: np.ndarray, keep: list[int]) -> tuple[np.ndarray, list]:
+    """The mpmath h-basis of the columns ``keep`` of one configuration ``Jr`` (6 × n): the pitches
+    and each screw's θ (mpmath, embedded in n joint rates with 0 at the other columns)."""
+    n = Jr.shape[1]
+    if len(keep) == 2:
+        pitches, th = reference_h(Jr[:, keep])
+        cols = [[mpmath.mpf(float(x)) for x in th[:, c]] for c in range(2)]
+    else:  # one column: its own screw, pitch ω·v/|ω|²
+        with mpmath.workdps(50):
+            w0, v0 = ([mpmath.mpf(float(x)) for x in Jr[i : i + 3, keep[0]]] for i in (0, 3))
+            wv = mpmath.fsum(a * b for a, b in zip(w0, v0, strict=True))
+            pitches = np.array([float(wv / mpmath.fsum(a * a for a in w0))])
+        cols = [[mpmath.mpf(1)]]
+    thetas = []
+    for col in cols:
+        x = [mpmath.mpf(0)] * n
+        for i, t in zip(keep, col, strict=True):
+            x[i] = t
+        thetas.append(x)
+    return pitches, thetas

@@ -26,7 +26,7 @@ from screwsym import analyze, jacobians
 from screwsym.jacobians import to_array
 from screwsym.mechanisms import default_jacobian, get
 
-from .kernel_reference import EPS, family, pencil_condition, reference_h, reference_omega
+from .kernel_reference import EPS, family, pencil_condition, pencil_of_columns, reference_h, reference_omega
 
 # every test here runs once per kernel backend (numpy, numba): tests/conftest.py
 pytestmark = pytest.mark.usefixtures("kernel_backend")
@@ -636,14 +636,28 @@ def _check_screw_axes(h, r, J, c, theta):
     assert np.abs(h.twists[r][:, c] - tw).max() <= 1e-12 * np.abs(tw).max() + 4 * 2.0**-1074, (r, c)
 
 
+def _check_other_screws(h, r, Jr, keep, kinds):
+    """Row r of an HBasis whose screws are those of the columns ``keep`` (the rest of the columns
+    counted translations or self-motions, ``kinds``): the pitches, θ and axes of the mpmath pencil."""
+    m = len(keep)
+    assert h.kinds[r].tolist() == [K.KIND_SCREW] * m + kinds
+    pitches, thetas = pencil_of_columns(Jr, keep)
+    assert np.abs(h.pitches[r][:m] - pitches).max() <= 1e-9 * max(1.0, np.abs(pitches).max())
+    for c, theta in enumerate(thetas):
+        t, u = h.joint_rates[r][:, c], np.array([float(x) for x in theta])
+        assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
+        _check_screw_axes(h, r, Jr, c, theta)
+
+
 @pytest.mark.parametrize("n", [2, 3])
 def test_h_basis_column_with_subnormal_largest_entry(n):
-    """A column whose largest entry is subnormal: its power-of-two scale 2**-e overflows, but the
-    screws are J·A-invariant, so they are the mpmath pencil's, finite. (It once gave the compiled
-    kernel inf entries, and its degenerate route sent a NaN matrix to NumPy's SVD, which never
-    returned: a hang ends this run with a traceback instead.) The unit θ makes every twist
-    subnormal there (and below 1e-160 in row 68, where |ω|² underflows to 0): the axes and points
-    are still those of the mpmath twist Jθ (the kernels take them from the column-scaled twist)."""
+    """A column whose largest entry is subnormal (or 2**-600 of the others', row 68): its
+    power-of-two scale 2**-e overflows. The column is far below rtol of the others, so the policy,
+    deciding on J itself as the library does, counts it a self-motion (the closed form once
+    decided the rank on the column-scaled J instead and called it a screw); the other screws are
+    the mpmath pencil's of the other columns, finite. (It once gave the compiled kernel inf
+    entries, and its degenerate route sent a NaN matrix to NumPy's SVD, which never returned: a
+    hang ends this run with a traceback instead.)"""
     import faulthandler
 
     faulthandler.dump_traceback_later(900, exit=True)
@@ -666,25 +680,16 @@ def test_h_basis_column_with_subnormal_largest_entry(n):
         assert np.allclose(np.linalg.norm(h.joint_rates, axis=-2), 1.0, rtol=0, atol=1e-14)
         screw = h.kinds != K.KIND_SELF_MOTION
         assert np.allclose(np.linalg.norm(h.directions, axis=-2)[screw], 1.0, rtol=0, atol=1e-14)
-        for r, j, k in ((64, 0, 1030), (65, 1, 1060), (66, n - 1, 1070), (68, 0, 600)):
-            # the mpmath pencil of J·A, A = diag(..., 2**k at j, ...) (exact), and θ = Aθ'/|Aθ'|
-            Ja = J[r].copy()
-            Ja[:, j] *= 2.0 ** (k // 2)
-            Ja[:, j] *= 2.0 ** (k - k // 2)
-            assert np.abs(Ja[:, j]).max() >= 0.01
-            pitches, theta_a = reference_h(Ja)
-            theta = np.empty_like(theta_a)
-            assert (h.kinds[r] == K.KIND_SCREW).all()
-            assert np.abs(h.pitches[r] - pitches).max() <= 1e-9 * max(1.0, np.abs(pitches).max())
-            for c in range(n):
-                with mpmath.workdps(50):
-                    x = [mpmath.ldexp(mpmath.mpf(t), k if i == j else 0) for i, t in enumerate(theta_a[:, c])]
-                    nrm = mpmath.sqrt(mpmath.fsum(t * t for t in x))
-                    x = [t / nrm for t in x]
-                theta[:, c] = [float(t) for t in x]
-                t, u = h.joint_rates[r][:, c], theta[:, c]
-                assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
-                _check_screw_axes(h, r, J[r], c, x)
+        names = {"screw": K.KIND_SCREW, "translation": K.KIND_TRANSLATION, "self-motion": K.KIND_SELF_MOTION}
+        for r, j in ((64, 0), (65, 1), (66, n - 1), (68, 0)):
+            with warnings.catch_warnings():  # the library's decisions, without a warning
+                warnings.simplefilter("error")
+                lib = analyze(J[r]).h_basis
+            assert [names[s.kind] for s in lib] == [K.KIND_SCREW] * (n - 1) + [K.KIND_SELF_MOTION]
+            _check_other_screws(h, r, J[r], [i for i in range(n) if i != j], [K.KIND_SELF_MOTION])
+            t = h.joint_rates[r][:, n - 1]  # the self-motion: the column's own joint
+            assert np.allclose(np.abs(t), np.eye(n)[j], rtol=0, atol=1e-15)
+            assert h.pitches[r][n - 1] == np.inf and np.isnan(h.points[r][:, n - 1]).all()
         if n == 3:  # the degenerate row (finite above): the NumPy route's decisions and pitches
             h2 = kern(J[67], backend="numpy")
             assert np.array_equal(h.kinds[67], h2.kinds) and (h2.kinds == K.KIND_TRANSLATION).any()
@@ -719,24 +724,10 @@ def test_h_basis_beside_a_translation_with_a_tiny_twist(n):
             warnings.simplefilter("error")
             lib = analyze(J[r]).h_basis
         assert [names[s.kind] for s in lib] == [K.KIND_SCREW] * (n - 1) + [last]
-        assert h.kinds[r].tolist() == [K.KIND_SCREW] * (n - 1) + [last]
         assert np.isfinite(h.joint_rates[r]).all() and np.isfinite(h.directions[r]).all()
         assert np.allclose(np.linalg.norm(h.joint_rates[r], axis=0), 1.0, rtol=0, atol=1e-14)
-        if n == 3:  # the other columns' pencil
-            pitches, th2 = reference_h(J[r][:, :2])
-            thetas = [[mpmath.mpf(float(x)) for x in th2[:, c]] + [mpmath.mpf(0)] for c in range(2)]
-        else:  # one column: its own screw, pitch ω·v/|ω|²
-            with mpmath.workdps(50):
-                w0, v0 = ([mpmath.mpf(float(x)) for x in J[r][i : i + 3, 0]] for i in (0, 3))
-                wv = mpmath.fsum(a * b for a, b in zip(w0, v0, strict=True))
-                pitches = [float(wv / mpmath.fsum(a * a for a in w0))]
-            thetas = [[mpmath.mpf(1), mpmath.mpf(0)]]
-        assert np.abs(h.pitches[r][: n - 1] - pitches).max() <= 1e-9 * np.abs(pitches).max()
+        _check_other_screws(h, r, J[r], list(range(n - 1)), [last])
         assert h.pitches[r][n - 1] == np.inf
-        for c, theta in enumerate(thetas):
-            t, u = h.joint_rates[r][:, c], np.array([float(x) for x in theta])
-            assert min(np.abs(t - u).max(), np.abs(t + u).max()) <= 1e-9, (r, c)
-            _check_screw_axes(h, r, J[r], c, theta)
         t = h.joint_rates[r][:, n - 1]
         assert np.array_equal(np.abs(t), np.eye(n)[n - 1])
         if last == K.KIND_TRANSLATION:  # along Jv of the last column

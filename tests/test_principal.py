@@ -22,6 +22,8 @@ from screwsym.jacobians import serial_jacobian, to_array
 from screwsym.mechanisms import default_jacobian
 from screwsym.reference import reference_h, reference_omega
 
+from .kernel_reference import pencil_of_columns
+
 EPS = np.finfo(float).eps
 
 
@@ -279,7 +281,7 @@ def test_self_motion_is_reported():
 # ----------------------------------------------------------------------------- tiny twist columns
 
 
-def _kernel_kinds(J):
+def _kernel_kinds(J, reference=None):
     """The generated kernels' ω- and h-basis kinds of one (6, n) J, for each backend (names)."""
     import screwsym_kernels as K
 
@@ -288,7 +290,10 @@ def _kernel_kinds(J):
     ok, hk = (K.omega_basis_3dof, K.h_basis_3dof) if n == 3 else (K.omega_basis_2dof, K.h_basis_2dof)
     backends = ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else [])
     return {
-        be: ([names[k] for k in ok(J, backend=be).kinds], [names[k] for k in hk(J, backend=be).kinds])
+        be: (
+            [names[k] for k in ok(J, backend=be, reference=reference).kinds],
+            [names[k] for k in hk(J, backend=be, reference=reference).kinds],
+        )
         for be in backends
     }
 
@@ -402,15 +407,7 @@ def test_uncoupled_translation_with_a_tiny_twist(n):
         ref = float(mpmath.sqrt(mpmath.fsum(x * x for x in v)))
         d = np.array([float(x) for x in _mp_unit(v)])
     assert 1e-162 < ref < 1e-160 and abs(tr.magnitude - ref) <= 4 * EPS * ref
-    if n == 3:
-        pitches, th = reference_h(J[:, :2])
-        thetas = [[mpmath.mpf(float(x)) for x in th[:, c]] + [mpmath.mpf(0)] for c in range(2)]
-    else:  # one screw: the column itself, pitch ω·v/|ω|²
-        with mpmath.workdps(50):
-            w0, v0 = ([mpmath.mpf(float(x)) for x in J[i : i + 3, 0]] for i in (0, 3))
-            wv = mpmath.fsum(x * y for x, y in zip(w0, v0, strict=True))
-            pitches = np.array([float(wv / mpmath.fsum(x * x for x in w0))])
-        thetas = [[mpmath.mpf(1), mpmath.mpf(0)]]
+    pitches, thetas = pencil_of_columns(J, list(range(n - 1)))
     assert np.abs(np.array(a.h_pitches[: n - 1]) - pitches).max() <= 1e-12 * np.abs(pitches).max()
     for c, theta in enumerate(thetas):
         _check_h_screw(a.h_basis[c], J, theta)
@@ -421,6 +418,57 @@ def test_uncoupled_translation_with_a_tiny_twist(n):
     m = analyze(J, kind="mpmath", dps=30)
     assert [x.kind for x in m.h_basis] == kinds and [x.kind for x in m.omega_basis] == kinds
     assert np.abs(np.array([float(x) for x in m.h_basis[n - 1].direction]) - s.direction).max() <= 1e-15
+
+
+@pytest.mark.parametrize("n", [2, 3])
+@pytest.mark.parametrize("scale", [1e-16, 2.0**-600, 1e-310])
+def test_h_basis_locks_a_joint_below_rtol(n, scale):
+    """A generic column scaled to ``scale`` of the others: below rtol, so the policy, deciding on
+    J itself, calls its joint a self-motion, in both bases, in the library and in the kernels (both
+    backends). The h-basis locks that joint before its column scaling, which would make it as
+    large as the rest: the other screws are the 50-digit pencil of the other columns. (The
+    library's screw was that joint's own, sharing its θ with the self-motion, and the kernels'
+    closed form, deciding the rank on the column-scaled Jω, called the column a screw.)"""
+    import screwsym_kernels as K
+
+    rng = np.random.default_rng([83, n])
+    J = rng.standard_normal((6, n))
+    J[:, 0] *= scale
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        a = analyze(J)
+    kinds = ["screw"] * (n - 1) + ["self-motion"]
+    assert [m.kind for m in a.omega_basis] == kinds and [s.kind for s in a.h_basis] == kinds
+    assert all(k == (kinds, kinds) for k in _kernel_kinds(J).values())
+    pitches, thetas = pencil_of_columns(J, list(range(1, n)))
+    assert np.abs(np.array(a.h_pitches[: n - 1]) - pitches).max() <= 1e-12 * np.abs(pitches).max()
+    for c, theta in enumerate(thetas):
+        _check_h_screw(a.h_basis[c], J, theta)
+    assert np.allclose(np.abs(a.h_basis[n - 1].joint_rates), np.eye(n)[0], rtol=0, atol=1e-15)
+    kern = K.h_basis_3dof if n == 3 else K.h_basis_2dof
+    for be in ["numpy"] + (["numba"] if importlib.util.find_spec("numba") else []):
+        h = kern(J, backend=be)
+        assert np.abs(h.pitches[: n - 1] - pitches).max() <= 1e-12 * np.abs(pitches).max(), be
+        lib = np.array([s.joint_rates for s in a.h_basis[: n - 1]], dtype=float).T
+        assert np.allclose(h.joint_rates[:, : n - 1], lib, rtol=0, atol=1e-12), be
+
+
+@pytest.mark.parametrize("n", [2, 3])
+def test_h_basis_decides_the_rank_with_the_reference(n):
+    """A reference magnitude of Jω (a closed loop's terms of eq. 16) large enough to call the
+    smallest singular value of Jω round-off: rank n − 1, so the h-basis has a translation, in the
+    library and the kernels alike (the kernels' closed form once ignored the reference)."""
+    rng = np.random.default_rng([84, n])
+    J = rng.standard_normal((6, n))
+    J[:, n - 1] *= 1e-3  # σ_min of Jω well below the others
+    sv = np.linalg.svd(J[:3], compute_uv=False)
+    ref = np.sqrt(sv[-1] * sv[-2]) / (32 * 3 * EPS)  # rtol·ref between σ_min and the next
+    a = analyze(J, scale=(ref, 0.0))
+    kinds = [s.kind for s in a.h_basis]
+    assert [m.kind for m in a.omega_basis].count("screw") == n - 1  # r = n − 1
+    assert kinds != ["screw"] * n  # (r = n − 1: a translation, coupled or not)
+    for be, (ok, hk) in _kernel_kinds(J, reference=(ref, 0.0)).items():
+        assert hk == kinds and ok == [m.kind for m in a.omega_basis], be
 
 
 # ----------------------------------------------------------------------------- float vs mpmath at 50 digits

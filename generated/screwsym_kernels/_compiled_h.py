@@ -44,6 +44,7 @@ from ._compiled import (
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
+from ._ndof import MARGIN
 from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
 
 #: The smallest normal float64 (a column maximum below it is subnormal: no normal scale).
@@ -129,6 +130,10 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
         return ROW_ZERO_COLUMN
     if w01 == 0 and v01 == 0 and w11 == 0 and v11 == 0 and w21 == 0 and v21 == 0:
         return ROW_ZERO_COLUMN
+    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
+        rw = ref[k, 0] * s
+    else:
+        rw = ref[0, 0] * s
 
     # columns scaled by powers of two (exact): the pencil of J·D has the same screws
     ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
@@ -178,6 +183,10 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     if not (sv1 > rtol * (sv0 if (sv0 >= 0.0 or sv0 != sv0) else 0.0)):
         return ROW_DEGENERATE
     if not (sv1 > CLOSED_FORM_RATIO * sv0):
+        return ROW_DEGENERATE
+    # and the policy's rank decision on J itself (with ref_ω), by the margin: Jω = W·diag(2**ec)
+    # has σ_min ≥ σ_min(W)·2**ecmin and σ_max ≤ σ_max(W) (the largest column's exponent is 0)
+    if not (sv1 * pow2_wide(ecmin) > MARGIN * (rtol * (sv0 if (sv0 >= rw or sv0 != sv0) else rw))):
         return ROW_DEGENERATE
     rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
@@ -352,7 +361,7 @@ def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, fi
     buf = np.empty(_NF * BLOCK)
     for k0 in range(0, N, BLOCK):
         _h_basis_3dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf
+            J, k0, min(N, k0 + BLOCK), rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf
         )
     worst = 0
     for k in range(N):
@@ -367,7 +376,7 @@ def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, 
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
         buf = np.empty(_NF * BLOCK)
         _h_basis_3dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf
+            J, k0, min(N, k0 + BLOCK), rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf
         )
 
 
@@ -378,19 +387,20 @@ _GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _DEG = 0, 6, 12, 13, 25, 26,
 #: then the rows as loaded and, once the head has passed them, the column-scaled w, v (18: ``_W``,
 #: their first 9, is Jω), the column scales (3), and the results: pitches (3), θ (9), twists (18),
 #: directions (9), points (9), all row-major; the head's verdict (1.0: the row passed); the
-#: smallest column exponent ecmin (θ = D θ̃ / 2**ecmin before θ is normalised).
-_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC, _NF = 49, 67, 70, 73, 82, 100, 109, 118, 119, 120
+#: smallest column exponent ecmin (θ = D θ̃ / 2**ecmin before θ is normalised); the reference
+#: magnitude of Jω (row-scaled once the head has passed the row).
+_WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC, _RW, _NF = 49, 67, 70, 73, 82, 100, 109, 118, 119, 120, 121
 _W = _WV
 
 
 @jit
-def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, finite, kinds, status, buf):
+def _h_basis_3dof_block(J, k0, k1, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf):
     wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
-    _h_basis_3dof_load(J, k0, n, buf)
+    _h_basis_3dof_load(J, k0, n, ref, buf)
     _h_basis_3dof_head_lanes(buf, n)
     for i in range(n):  # a row the lanes' checks refuse: the scalar head says why (or passes it)
-        status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _h_basis_3dof_head(J, k0 + i, buf, i)
+        status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _h_basis_3dof_head(J, k0 + i, ref, buf, i)
     eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
     eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
     _h_basis_3dof_mid_lanes(buf, n, rtol)
@@ -418,9 +428,9 @@ def _h_basis_3dof_block(J, k0, k1, rtol, pitch, theta, twist, direction, point, 
 
 
 @ijit
-def _h_basis_3dof_load(J, k0, n, buf):
-    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of w, v: a copy (the lanes head
-    scales them in place)."""
+def _h_basis_3dof_load(J, k0, n, ref, buf):
+    """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of w, v, and their reference
+    magnitude of Jω into field ``_RW``: a copy (the lanes head scales them in place)."""
     for i in range(n):
         k = k0 + i
         buf[(_WV + 0) * BLOCK + i] = J[k, 0, 0]
@@ -441,6 +451,13 @@ def _h_basis_3dof_load(J, k0, n, buf):
         buf[(_WV + 16) * BLOCK + i] = J[k, 5, 1]
         buf[(_WV + 8) * BLOCK + i] = J[k, 2, 2]
         buf[(_WV + 17) * BLOCK + i] = J[k, 5, 2]
+    if ref.shape[0] > 1:
+        for i in range(n):
+            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+    else:
+        r0 = ref[0, 0]
+        for i in range(n):
+            buf[_RW * BLOCK + i] = r0
 
 
 @ijit
@@ -518,6 +535,7 @@ def _h_basis_3dof_head_lanes(buf, n):
         code = ROW_ZERO_COLUMN if zero else ROW_OK
         code = ROW_RANGE if (bad_scale | bad_rotation) else code
         code = ROW_NONFINITE if nf != 0.0 else code
+        rw = buf[_RW * BLOCK + i] * s
         ok = code == ROW_OK
         # columns scaled by powers of two (exact): the pencil of J·D has the same screws
         cm0 = max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20)))
@@ -600,11 +618,12 @@ def _h_basis_3dof_head_lanes(buf, n):
         buf[(_DC + 1) * BLOCK + i] = dc1
         buf[(_DC + 2) * BLOCK + i] = dc2
         buf[_EC * BLOCK + i] = ecmin
+        buf[_RW * BLOCK + i] = rw
         buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
 
 
 @ijit
-def _h_basis_3dof_head(J, k, buf, i):
+def _h_basis_3dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
     x02 = J[k, 0, 2]
@@ -674,6 +693,10 @@ def _h_basis_3dof_head(J, k, buf, i):
         return ROW_ZERO_COLUMN
     if w02 == 0 and v02 == 0 and w12 == 0 and v12 == 0 and w22 == 0 and v22 == 0:
         return ROW_ZERO_COLUMN
+    if ref.shape[0] > 1:  # (no k-or-0 expression: a prange index is unsigned)
+        rw = ref[k, 0] * s
+    else:
+        rw = ref[0, 0] * s
 
     # columns scaled by powers of two (exact): the pencil of J·D has the same screws
     ec0 = frexp_exponent(max(max(abs(w00), abs(v00)), max(abs(w10), abs(v10)), max(abs(w20), abs(v20))))
@@ -771,6 +794,7 @@ def _h_basis_3dof_head(J, k, buf, i):
     buf[(_DC + 1) * BLOCK + i] = dc1
     buf[(_DC + 2) * BLOCK + i] = dc2
     buf[_EC * BLOCK + i] = ecmin
+    buf[_RW * BLOCK + i] = rw
     return ROW_OK
 
 
@@ -820,6 +844,10 @@ def _h_basis_3dof_mid_lanes(buf, n, rtol):
             + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
         )
         ok = (sv2 > rtol * (sv0 if (sv0 >= 0.0 or sv0 != sv0) else 0.0)) & (sv2 > CLOSED_FORM_RATIO * sv0)
+        # and the policy's rank decision on J itself (with ref_ω), by the margin (see the 2-DOF row)
+        rw = buf[_RW * BLOCK + i]
+        ecmin = np.int64(buf[_EC * BLOCK + i])
+        ok = ok & (sv2 * pow2_wide(ecmin) > MARGIN * (rtol * (sv0 if (sv0 >= rw or sv0 != sv0) else rw)))
         buf[_DEG * BLOCK + i] = 0.0 if ok else 1.0
         rs0 = 1.0 / sv0  # 1/√λ with λ = |Jωq|² (accurate when small)
         rs1 = 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
@@ -1190,4 +1218,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): a406bf31de3398725dc8
+# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4

@@ -391,4 +391,4 @@ def finisher(n):
                             twist[k, r, c] = buf[_at(TW + r * n + c, i)]
 
     return finish, fields
-# numba cache key (a hash of all compiled modules of the package): a406bf31de3398725dc8
+# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4

@@ -40,6 +40,7 @@ or a self-motion.
 import numpy as np
 
 __all__ = [
+    "lock_columns",
     "EPS",
     "SCALE_MIN",
     "SCALE_MAX",
@@ -126,6 +127,28 @@ def coupling_tolerance(kappa_omega, kappa_b, rtol):
 def cluster_tolerance(lam_max, rtol):
     """Two adjacent eigenvalues of g closer than this are one repeated eigenvalue."""
     return rtol * lam_max
+
+
+def lock_columns(vectors):
+    """The h-basis's locked joints: one pivot column per self-motion (``vectors``: their joint
+    rates, as decided on J itself), by Gaussian elimination with partial pivoting, in order.
+
+    The h-basis takes its other screws from J without these columns, column-scaled. Locking pivot
+    columns, rather than taking an orthogonal complement of the self-motions, mixes no columns, so
+    the column scaling keeps every other column's accuracy; and a column below rtol of the others
+    (a self-motion here) is locked itself instead of being scaled up to the size of the rest.
+    Works on floats and mpmath numbers alike.
+    """
+    rows = [list(v) for v in vectors]
+    piv = []
+    for i, row in enumerate(rows):
+        p = max((k for k in range(len(row)) if k not in piv), key=lambda k: abs(row[k]))
+        piv.append(p)
+        for other in rows[i + 1 :]:
+            f = other[p] / row[p]
+            for k in range(len(row)):
+                other[k] = other[k] - f * row[k]
+    return piv
 
 
 def scale_exponent(largest):

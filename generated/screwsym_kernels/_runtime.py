@@ -497,7 +497,28 @@ def _h_one(Jw, Jv, rtol, ref):
     n = Jw.shape[1]
     r, thetas, kinds, _ = _decide(Jw, Jv, rtol, ref)
     selfm = [th for th, kd in zip(thetas, kinds, strict=True) if kd == KIND_SELF_MOTION]
-    t = n - r - len(selfm)
+    if not selfm:
+        return _h_screws(Jw, Jv, r, rtol)
+    if len(selfm) == n:  # every joint a self-motion
+        return [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
+    # the self-motions (the policy's, decided on J itself) locked before the column scaling: the
+    # other screws are those of J without a pivot column per self-motion (a column below rtol of
+    # the others is a self-motion, and the column scaling would make it as large as the rest: the
+    # screws of the column-scaled J would then be that joint's own)
+    keep = [k for k in range(n) if k not in policy.lock_columns(selfm)]
+    out = []
+    for h, th, kd in _h_screws(Jw[:, keep], Jv[:, keep], r, rtol):
+        y = np.zeros(n)
+        y[keep] = th  # (unit, and its largest entry keeps its sign: the sign convention holds)
+        out.append((h, y, kd))
+    return out + [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
+
+
+def _h_screws(Jw, Jv, r, rtol):
+    """The screws and translations of one configuration without self-motions, whose Jω has rank
+    ``r`` (the policy's): finite (decreasing), (−∞, +∞) pairs, then +∞."""
+    n = Jw.shape[1]
+    t = n - r
     big = np.abs(np.concatenate([Jw, Jv])).max(axis=0)
     e = np.frexp(big)[1]
     # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; θ = D θ̃
@@ -555,5 +576,4 @@ def _h_one(Jw, Jv, rtol, ref):
         out += [(-np.inf, th, KIND_TRANSLATION), (np.inf, th, KIND_TRANSLATION)]
     for j in range(Wu.shape[1]):
         out.append((np.inf, unit(Nt @ Wu[:, j]), KIND_TRANSLATION))
-    out += [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
     return out

@@ -13,6 +13,7 @@ as :func:`screwsym.analyze`.
 import numpy as np
 
 from ._eigen import eigh2, eigh3
+from ._ndof import MARGIN
 from ._policy import rank_tolerance
 from ._runtime import (
     CHUNK,
@@ -141,6 +142,10 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     sv0 = np.sqrt((w00 * q00 + w01 * q10) ** 2 + (w10 * q00 + w11 * q10) ** 2 + (w20 * q00 + w21 * q10) ** 2)
     sv1 = np.sqrt((w00 * q01 + w01 * q11) ** 2 + (w10 * q01 + w11 * q11) ** 2 + (w20 * q01 + w21 * q11) ** 2)
     singular = ~((sv1 > rank_tolerance(sv0, rtol, 0.0)) & closed_form_ok(sv1, sv0))
+    # and the policy's rank decision on J itself (with ref_ω), by the margin: Jω = W·diag(2**ec)
+    # has σ_min ≥ σ_min(W)·2**ecmin and σ_max ≤ σ_max(W) (the largest column's exponent is 0)
+    ecmin = ec.min(axis=0)
+    singular |= ~(sv1 * np.ldexp(1.0, ecmin) > MARGIN * rank_tolerance(sv0, rtol, ref[:, 0]))
     rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
     # -- T1 T2 reduction: C = T2 Q' g0 Q T2 with T2 = diag(1/sqrt(l)) (rs) (ops: 39)
@@ -169,7 +174,6 @@ def _h_basis_2dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     pitch[1] = 0.5 * e1
     # back to the joint rates of J: θ = D θ̃, with D / max D (at most 1: 2**-ec overflows for a
     # column whose largest entry is subnormal; θ is normalised next)
-    ecmin = ec.min(axis=0)
     dc = np.ldexp(1.0, ecmin - ec[0])
     u00 = th00 * dc
     u01 = th01 * dc
@@ -415,6 +419,10 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
         + (w20 * q02 + w21 * q12 + w22 * q22) ** 2
     )
     singular = ~((sv2 > rank_tolerance(sv0, rtol, 0.0)) & closed_form_ok(sv2, sv0))
+    # and the policy's rank decision on J itself (with ref_ω), by the margin: Jω = W·diag(2**ec)
+    # has σ_min ≥ σ_min(W)·2**ecmin and σ_max ≤ σ_max(W) (the largest column's exponent is 0)
+    ecmin = ec.min(axis=0)
+    singular |= ~(sv2 * np.ldexp(1.0, ecmin) > MARGIN * rank_tolerance(sv0, rtol, ref[:, 0]))
     rs0 = 1.0 / np.where(singular, 1.0, sv0)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs1 = 1.0 / np.where(singular, 1.0, sv1)  # 1/√λ with λ = |Jωq|² (accurate when small)
     rs2 = 1.0 / np.where(singular, 1.0, sv2)  # 1/√λ with λ = |Jωq|² (accurate when small)
@@ -535,7 +543,6 @@ def _h_basis_3dof_chunk(X0, rtol, ref, pitch, theta, twist, direction, point, ki
     pitch[2] = 0.5 * e2
     # back to the joint rates of J: θ = D θ̃, with D / max D (at most 1: 2**-ec overflows for a
     # column whose largest entry is subnormal; θ is normalised next)
-    ecmin = ec.min(axis=0)
     dc = np.ldexp(1.0, ecmin - ec[0])
     u00 = th00 * dc
     u01 = th01 * dc
