@@ -505,7 +505,8 @@ def _h_one(Jw, Jv, rtol, ref):
     # other screws are those of J without a pivot column per self-motion (a column below rtol of
     # the others is a self-motion, and the column scaling would make it as large as the rest: the
     # screws of the column-scaled J would then be that joint's own)
-    keep = [k for k in range(n) if k not in policy.lock_columns(selfm)]
+    locked = policy.lock_columns(selfm)
+    keep = [k for k in range(n) if k not in locked]
     out = []
     for h, th, kd in _h_screws(Jw[:, keep], Jv[:, keep], r, rtol):
         y = np.zeros(n)
