@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from . import policy
 from .lazy import lazy_module, mpmath, sympy
 
 exact = lazy_module("screwsym.exact")  # the exact backend's machinery, imported with SymPy on first use
@@ -39,8 +40,10 @@ class _Clusters:
         return groups
 
 
-class FloatBackend(_Clusters):
-    """Float64 backend. ``rtol`` is the relative tolerance used for rank and cluster decisions."""
+class FloatBackend(_Clusters, policy.FloatOps):
+    """Float64 backend. ``rtol`` is the relative tolerance used for rank and cluster decisions.
+    The decision procedure's operations (SVD, eigh, the sign convention…) are the policy's own
+    (:class:`screwsym.policy.FloatOps`), which the kernels' runtime uses too."""
 
     kind = "float"
     inf = math.inf
@@ -57,10 +60,6 @@ class FloatBackend(_Clusters):
     def is_zero(self, x, scale) -> bool:
         return abs(float(x)) <= self.rtol * max(float(scale), np.finfo(float).tiny)
 
-    def eigh(self, a):
-        w, q = np.linalg.eigh(a)
-        return w[::-1].copy(), q[:, ::-1].copy()
-
     def nullspace(self, a, scale=None) -> np.ndarray:
         """Orthonormal basis (columns) of the null space of ``a`` (rank by relative SVD threshold)."""
         a = np.atleast_2d(a)
@@ -71,17 +70,9 @@ class FloatBackend(_Clusters):
         rank = int(np.sum(s > self.rtol * max(ref, np.finfo(float).tiny)))
         return vt[rank:].T.copy()
 
-    def sqrt(self, x):
-        return math.sqrt(max(float(x), 0.0))
-
     def normalize(self, v):
         n = np.linalg.norm(v)
         return v / n
-
-    def canonical_sign(self, v):
-        """Flip ``v`` so that its entry of largest magnitude is positive (a stable convention)."""
-        i = int(np.argmax(np.abs(v)))
-        return -v if v[i] < 0 else v
 
     def solve_lstsq(self, a, b):
         return np.linalg.lstsq(a, b, rcond=None)[0]
@@ -99,40 +90,11 @@ class FloatBackend(_Clusters):
         return float(x)
 
     # -- the policy's measurements (screwsym.policy) ---------------------------
-    eps = float(np.finfo(float).eps)
-    tiny = float(np.finfo(float).tiny)
-
-    def svd_right(self, a):
-        """Singular values (n of them, decreasing, zeros past the rank of a 3 × n ``a``) and
-        the right singular vectors as the columns of an orthonormal ``n × n`` matrix."""
-        a = np.asarray(a, dtype=float)
-        n = a.shape[1]
-        _, s, vt = np.linalg.svd(a, full_matrices=True)
-        sig = [float(x) for x in s] + [0.0] * (n - len(s))
-        return sig, vt.T.copy()
-
-    def svd(self, a):
-        """Full SVD ``(U, s, Vt)`` of a small matrix (s decreasing, min(shape) values)."""
-        return np.linalg.svd(np.asarray(a, dtype=float), full_matrices=True)
-
     def solve(self, a, b):
         return np.linalg.solve(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
 
-    def ldexp(self, a, e: int):
-        return np.ldexp(np.asarray(a, dtype=float), e)
-
     def ldexp_scalar(self, x, e: int):
         return math.ldexp(float(x), e)
-
-    def exponent(self, x) -> int:
-        """The power-of-two exponent ``e`` with ``|x| / 2**e`` in [1/2, 1) (0 for 0)."""
-        return math.frexp(float(x))[1]
-
-    def simplify(self, x):
-        return x
-
-    def is_exact_zero(self, x) -> bool:
-        return x == 0
 
     def rayleigh(self, th, M):
         """``θᵀMθ``."""
@@ -215,8 +177,7 @@ class MpmathBackend(FloatBackend):
         return np.array([x / n for x in v], dtype=object)
 
     def canonical_sign(self, v):
-        i = max(range(len(v)), key=lambda k: abs(v[k]))
-        return -v if v[i] < 0 else v
+        return policy.canonical_sign(v)
 
     def solve_lstsq(self, a, b):
         a = np.asarray(a, dtype=object)

@@ -5,7 +5,7 @@ the functions of this module — :func:`screwsym.analyze` (float and mpmath), th
 kernels (this file is copied verbatim into ``screwsym_kernels/_policy.py``, which is why it
 imports NumPy alone), :mod:`screwsym.singularities` and :func:`screwsym.sweep`.
 
-The decisions, for ``n`` joints (README, "How decisions are made"):
+The decisions, for ``n`` joints (docs/decisions.md), all made by :func:`decide`:
 
 * **Rank of Jω** from its singular values σ₁ ≥ σ₂ ≥ …: σᵢ counts when
   ``σᵢ > rtol · max(σ₁, ref_ω)``. Singular values are invariant under rigid motions of the
@@ -13,10 +13,18 @@ The decisions, for ``n`` joints (README, "How decisions are made"):
   level, as in ``numpy.linalg.matrix_rank``: only what round-off cannot tell from zero is
   called zero. ``ref_ω`` is a reference magnitude (0 for a serial chain; for a closed loop
   the size of the terms of eq. 16, so that a Ĵ that cancels is not rescaled into rank).
-* **Self-motions** among the directions N of null(Jω): with ``B = Jv N`` and its canonical
-  basis (eigenvectors of BᵀB), a direction y is a self-motion (Ĵθ = 0) when
-  ``|B y| ≤ rtol · max(‖Jv‖_F, ref_v) · κ_ω``, κ_ω = σ₁/σ_r the conditioning of the
-  computed null space. Otherwise it is a pure translation.
+* **Self-motions** among the directions N of null(Jω): a self-motion is a null vector of the
+  whole Jacobian (Ĵθ = 0), judged on the equilibrated ``J̃ = P J D``: ``P`` scales the ω and
+  the v rows by the powers of two at their largest column norms (or references), so the unit
+  of length does not matter, and ``D`` each column by the power of two at its size, so column
+  scaling does not matter either (a column below ``rtol`` of the largest is scaled like the
+  largest instead, so it stays at the round-off level, as in the rank rule). The number of
+  self-motions is the number of singular values of J̃ (6 × n) with
+  ``σᵢ(J̃) ≤ rtol · max(σ₁(J̃), 1)``, at most ``n − r``; their directions are those null vectors
+  of J̃ (mapped back, ``θ = D ỹ``) inside null(Jω), and the other directions of null(Jω) are
+  pure translations (canonical basis: eigenvectors of ``BᵀB``, ``B = Jv N``). No ``σ₁/σ_r``
+  factor: a translation of relative size 1e-8 stays a translation however the columns are
+  scaled. Column 2-norms make every scale invariant under rotations of the base frame.
 * **Coupling** of the translations to the screws (h-basis): the cosines of the principal
   angles between range(Jω) (the screws' rotation axes) and range(B) (the translation
   velocities) — dimensionless and invariant under rigid motions and under J → J·A. A
@@ -46,7 +54,19 @@ __all__ = [
     "default_rtol",
     "resolve_rtol",
     "rank_tolerance",
-    "self_motion_tolerance",
+    "self_motion_threshold",
+    "self_motion_count",
+    "equilibration_scales",
+    "translation_gate",
+    "MARGIN",
+    "CLOSED_FORM_RATIO",
+    "SIGN_TIE",
+    "sign_index",
+    "canonical_sign",
+    "canonical_sign_rows",
+    "FloatOps",
+    "Decision",
+    "decide",
     "coupling_tolerance",
     "cluster_tolerance",
     "scale_exponent",
@@ -112,9 +132,63 @@ def rank_tolerance(sigma_max, rtol, reference=0.0):
     return rtol * _max(sigma_max, reference)
 
 
-def self_motion_tolerance(jv_norm, kappa_omega, rtol, reference=0.0):
-    """The threshold ``|Jv N y|`` must exceed for a translation (else a self-motion)."""
-    return rtol * _max(jv_norm, reference) * kappa_omega
+def _where(cond, a, b):
+    """``a`` where ``cond`` else ``b``: elementwise for arrays, plain for scalars (floats, mpmath)."""
+    if isinstance(cond, np.ndarray) or isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.where(cond, a, b)
+    return a if cond else b
+
+
+def equilibration_scales(colmax, largest, rtol):
+    """The scale of each column of the unit-balanced J for the equilibrated J̃ (see
+    :func:`decide`): the column's own size, or ``largest`` (the largest column size or
+    reference) for a column at or below ``rtol`` of it, which thus stays at the round-off level
+    in J̃ (a column below rtol of the others counts as zero, in the rank rule and here alike).
+    Elementwise on arrays."""
+    return _where(colmax > rtol * largest, colmax, largest)
+
+
+def self_motion_threshold(sigma_max_equilibrated, rtol):
+    """A singular value of the equilibrated J̃ at or below this is a self-motion:
+    ``rtol · max(σ₁(J̃), 1)`` (a column of J̃ has its size in [1/2, 1) unless it is at the
+    round-off level, so σ₁(J̃) ≥ 1/2 whenever J is not all round-off)."""
+    return rtol * _max(sigma_max_equilibrated, 1.0)
+
+
+def self_motion_count(sigma_equilibrated, rtol, m):
+    """The number of self-motions: singular values of J̃ (decreasing, n of them, zeros past 6)
+    at or below :func:`self_motion_threshold`, at most ``m = n − r`` (they lie in null(Jω))."""
+    tol = self_motion_threshold(sigma_equilibrated[0], rtol)
+    return min(sum(1 for x in sigma_equilibrated if x <= tol), m)
+
+
+#: A closed form (kernels) takes a row only when each decision holds by this factor: far beyond the
+#: closed form's round-off, so its decisions are the policy's on LAPACK's singular values too.
+MARGIN = 2.0
+
+#: Below this σ_min/σ_max of Jω the closed form's eigenvectors of g (error ≈ eps·(σ₁/σ_min)²)
+#: cannot resolve σ_min = |Jωθ| against the rank tolerance: such rows take the per-row SVD route.
+CLOSED_FORM_RATIO = 2.0**-15
+
+
+def translation_gate(sigma_r, sigma_max, sigma_b, jv_norm, reference_w, reference_v, n, rtol):
+    """Whether a row whose Jω has rank r (singular values ``sigma_max`` … ``sigma_r``) and whose
+    null(Jω) maps to translations of least size ``sigma_b = σ_min(Jv N)`` certainly has no
+    self-motion (:func:`self_motion_count` 0), with the margin :data:`MARGIN` (a closed form's gate).
+
+    J̃ = P J D (:func:`decide`) with ``P = diag(2^-a, 2^-b)`` and ``D_j ≥ 1``, so σ_min(J̃) ≥
+    σ_min(PJ) ≥ a'b'/(a' + b' + c') (split a unit θ into its parts in range(Jωᵀ) and null(Jω)):
+    ``a' = 2^-a σ_r ≥ A = σ_r / (2 max(σ₁, ref_ω))``, ``b' = 2^-b σ_b ≥ B = σ_b / (2 max(‖Jv‖_F,
+    ref_v))``, ``c' = 2^-b ‖Jv‖₂ ≤ √n``; and σ₁(J̃) ≤ ‖J̃‖_F < √(2n). So there is no self-motion
+    when ``A B / (A + B + √n) > G = MARGIN·rtol·√(2n)``, written ``A > G and B (A − G) > G (A + √n)``
+    (increasing in B: one translation at a time may be tested). Elementwise on arrays;
+    numba-callable on floats.
+    """
+    g = MARGIN * rtol * np.sqrt(2.0 * n)
+    c = np.sqrt(1.0 * n)
+    a = sigma_r / (2.0 * np.maximum(sigma_max, reference_w))
+    b = sigma_b / (2.0 * np.maximum(jv_norm, reference_v))
+    return (a > g) & (b * (a - g) > g * (a + c))
 
 
 def coupling_tolerance(kappa_omega, kappa_b, rtol):
@@ -125,6 +199,42 @@ def coupling_tolerance(kappa_omega, kappa_b, rtol):
 def cluster_tolerance(lam_max, rtol):
     """Two adjacent eigenvalues of g closer than this are one repeated eigenvalue."""
     return rtol * lam_max
+
+
+#: Entries of a unit θ whose magnitudes lie within this relative distance of its largest one are tied
+#: for the sign convention: the first of them is made positive. Far above the round-off by which two
+#: computations of the same θ differ (a closed form and LAPACK, the NumPy and compiled kernels), far
+#: below any difference that means something.
+SIGN_TIE = 2.0**-26
+
+
+def sign_index(magnitudes):
+    """The entry that the sign convention makes positive: the first whose magnitude is within
+    :data:`SIGN_TIE` of the largest (``magnitudes``: a sequence of floats or mpmath numbers)."""
+    top = max(magnitudes)
+    limit = top - top * SIGN_TIE
+    return next(i for i, a in enumerate(magnitudes) if a >= limit)
+
+
+def canonical_sign(v):
+    """``v`` (a 1-D array of floats or mpmath numbers) flipped so that the entry chosen by
+    :func:`sign_index` is positive."""
+    i = sign_index([abs(x) for x in v])
+    return -v if v[i] < 0 else v
+
+
+def canonical_sign_rows(*q):
+    """``±1`` per lane making the entry chosen by :func:`sign_index` of the vector ``q`` positive,
+    for stacks (each ``q[k]`` an array of the k-th entries)."""
+    a = [np.abs(x) for x in q]
+    top = a[0]
+    for x in a[1:]:
+        top = np.maximum(top, x)
+    limit = top - top * SIGN_TIE
+    pick = q[-1]
+    for k in range(len(q) - 2, -1, -1):
+        pick = np.where(a[k] >= limit, q[k], pick)
+    return np.where(pick < 0, -1.0, 1.0)
 
 
 def lock_columns(vectors):
@@ -172,4 +282,236 @@ def rotation_message(subject: str, rotation_largest: float, largest: float) -> s
         f"{subject} has a rotational part Jω whose largest entry {rotation_largest:.3g} is "
         f"below {ROTATION_MIN:.0e} of the configuration's largest entry {largest:.3g} (|Jωθ|² would "
         "underflow); express Jv in another unit of length"
+    )
+
+
+# --------------------------------------------------------------------------- the procedure
+
+
+class FloatOps:
+    """The float64 operations :func:`decide` needs (NumPy only). The library's backends
+    (``screwsym.linalg``: float, mpmath, SymPy) provide the same methods for their kinds."""
+
+    kind = "float"
+    eps = EPS
+    tiny = float(np.finfo(np.float64).tiny)
+
+    @staticmethod
+    def svd_right(a):
+        """Singular values (n of them, decreasing, zeros past min(rows, n)) and the right singular
+        vectors as the columns of an orthonormal ``n × n`` matrix."""
+        a = np.asarray(a, dtype=float)
+        n = a.shape[1]
+        _, s, vt = np.linalg.svd(a, full_matrices=True)
+        return [float(x) for x in s] + [0.0] * (n - len(s)), vt.T.copy()
+
+    @staticmethod
+    def svd(a):
+        """Full SVD ``(U, s, Vt)`` of a small matrix."""
+        return np.linalg.svd(np.asarray(a, dtype=float), full_matrices=True)
+
+    @staticmethod
+    def eigh(a):
+        """Eigenvalues decreasing and their eigenvectors (columns) of a symmetric matrix."""
+        w, q = np.linalg.eigh(a)
+        return w[::-1].copy(), q[:, ::-1].copy()
+
+    @staticmethod
+    def sqrt(x):
+        return float(np.sqrt(max(float(x), 0.0)))
+
+    @staticmethod
+    def canonical_sign(v):
+        return canonical_sign(v)
+
+    @staticmethod
+    def is_exact_zero(x) -> bool:
+        return x == 0
+
+    @staticmethod
+    def simplify(x):
+        return x
+
+    @staticmethod
+    def exponent(x) -> int:
+        """The power-of-two exponent ``e`` with ``|x| / 2**e`` in [1/2, 1) (0 for 0)."""
+        return int(np.frexp(float(x))[1])
+
+    @staticmethod
+    def ldexp(a, e: int):
+        return np.ldexp(np.asarray(a, dtype=float), e)
+
+
+class Decision:
+    """The decisions of one configuration (ω-basis order: screws, translations, self-motions).
+
+    Attributes:
+        r: the rank of Jω. thetas: the unit joint rates of every mode. kinds: ``"screw"``,
+        ``"translation"`` or ``"self-motion"`` per mode. repeated: per mode, in a cluster.
+        sigma: the n singular values of Jω. sigma_b: ``|Jv θ|`` of each null direction.
+        sigma_equilibrated: the singular values of the column-equilibrated J̃ (None: exact
+        mode, or no null direction). rank_tolerance, self_motion_tolerance: the thresholds
+        (None in exact mode).
+    """
+
+    __slots__ = (
+        "r",
+        "thetas",
+        "kinds",
+        "repeated",
+        "sigma",
+        "sigma_b",
+        "sigma_equilibrated",
+        "rank_tolerance",
+        "self_motion_tolerance",
+    )
+
+    def __init__(self, **kw):
+        for k in self.__slots__:
+            setattr(self, k, kw[k])
+
+
+def _norm(ops, v):
+    return ops.sqrt(sum(x * x for x in v))
+
+
+def _column_scaled(ops, Jw, Jv, rtol, ref):
+    """The equilibrated ``J̃ = P J D`` (6 × n, by ldexp: exact) and the exponents ``e_j`` of D.
+
+    ``P = diag(2^-a I, 2^-b I)`` balances the units: 2^a and 2^b are the powers of two at the
+    largest |ω_j| (or ref_ω) and the largest |v_j| (or ref_v), so a change of the unit of length
+    changes nothing. ``D = diag(2^-e_j)``, 2^e_j the power of two at the column's size
+    ``max(|ω_j| 2^-a, |v_j| 2^-b)`` (:func:`equilibration_scales`), so column scaling changes
+    nothing either. Column 2-norms: rotations of the base frame leave every exponent as it is.
+    """
+    n = Jw.shape[1]
+    wn = [_norm(ops, Jw[:, j]) for j in range(n)]
+    vn = [_norm(ops, Jv[:, j]) for j in range(n)]
+    big_w, big_v = _max(max(wn), ref[0]), _max(max(vn), ref[1])
+    a = ops.exponent(big_w) if big_w > 0 else 0
+    b = ops.exponent(big_v) if big_v > 0 else 0
+    Pw, Pv = ops.ldexp(np.asarray(Jw), -a), ops.ldexp(np.asarray(Jv), -b)
+    cols = [_max(ops.ldexp(np.asarray([wn[j]]), -a)[0], ops.ldexp(np.asarray([vn[j]]), -b)[0]) for j in range(n)]
+    largest = _max(max(cols), _max(ops.ldexp(np.asarray([ref[0]]), -a)[0], ops.ldexp(np.asarray([ref[1]]), -b)[0]))
+    exps = [ops.exponent(equilibration_scales(c, largest, rtol)) for c in cols]
+    J = np.concatenate([Pw, Pv])
+    Jt = np.stack([ops.ldexp(J[:, j], -exps[j]) for j in range(n)], -1)
+    return Jt, exps
+
+
+def equilibrated_rows(J, ref, rtol):
+    """:func:`_column_scaled`'s J̃ for a float stack ``J`` (K, 6, n) with references ``ref``
+    (K, 2), at once (the same exponents, by the same rule)."""
+    wn = np.sqrt((J[:, :3] * J[:, :3]).sum(axis=1))
+    vn = np.sqrt((J[:, 3:] * J[:, 3:]).sum(axis=1))
+    big_w, big_v = np.maximum(wn.max(axis=1), ref[:, 0]), np.maximum(vn.max(axis=1), ref[:, 1])
+    a = np.where(big_w > 0, np.frexp(big_w)[1], 0)
+    b = np.where(big_v > 0, np.frexp(big_v)[1], 0)
+    cols = np.maximum(np.ldexp(wn, -a[:, None]), np.ldexp(vn, -b[:, None]))
+    largest = np.maximum(cols.max(axis=1), np.maximum(np.ldexp(ref[:, 0], -a), np.ldexp(ref[:, 1], -b)))
+    exps = np.frexp(equilibration_scales(cols, largest[:, None], rtol))[1]
+    P = np.concatenate([np.repeat(-a[:, None], 3, 1), np.repeat(-b[:, None], 3, 1)], axis=1)
+    return np.ldexp(J, P[:, :, None] - exps[:, None, :])
+
+
+def _split_null_space(ops, N, Jt, exps, s):
+    """``(N_t, N_s)``: orthonormal bases of the translations and the self-motions inside span(N),
+    the self-motions being the last ``s`` right singular vectors of J̃ mapped back (θ = D ỹ)."""
+    n = N.shape[0]
+    _, V = ops.svd_right(Jt)
+    Ys = V[:, n - s :]
+    Ts = np.stack([ops.ldexp(Ys[j, :], -exps[j]) for j in range(n)], 0)
+    U, _, _ = ops.svd(N.T @ Ts)
+    return N @ U[:, s:], N @ U[:, :s]
+
+
+def _canonical(ops, Jv, N):
+    """The canonical basis of span(N): eigenvectors of ``(Jv N)ᵀ(Jv N)``, decreasing |Jv θ|."""
+    if N.shape[1] > 1:
+        B = Jv @ N
+        _, Y = ops.eigh(B.T @ B)
+        N = N @ Y
+    return N
+
+
+def decide(ops, Jw, Jv, rtol, ref=(0.0, 0.0)) -> Decision:
+    """Rank, screws and clusters, translations and self-motions of one scaled configuration.
+
+    The one procedure (module docstring): :func:`screwsym.analyze` (float, mpmath, exact), the
+    kernels' per-row route and :mod:`screwsym.singularities` call it. ``ops`` supplies the
+    arithmetic of the kind (:class:`FloatOps`, or a ``screwsym.linalg`` backend); exact mode
+    (``ops.kind == "sympy"``) decides every zero exactly and ignores ``rtol``.
+    """
+    n = Jw.shape[1]
+    exact = ops.kind == "sympy"
+    sig, V = ops.svd_right(Jw)
+    ref_w, ref_v = ref
+    if exact:
+        r = sum(1 for x in sig if not ops.is_exact_zero(x))
+        tol_w = None
+    else:
+        tol_w = rank_tolerance(sig[0], rtol, ref_w)
+        r = sum(1 for x in sig if x > tol_w)
+    thetas, kinds, repeated = [], [], []
+    # screws: the right singular vectors (eigenvectors of g); a cluster of equal σ is rotated to
+    # diagonalise g0 on its eigenspace (the dual parts are then the eigenvalues of Eᵀg0E)
+    lam = [sig[i] * sig[i] for i in range(r)]
+    g0 = Jw.T @ Jv + Jv.T @ Jw
+    groups: list = []
+    for i in range(r):
+        last = lam[groups[-1][-1]] if groups else None
+        if groups and (ops.is_exact_zero(last - lam[i]) if exact else last - lam[i] <= cluster_tolerance(lam[0], rtol)):
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    for grp in groups:
+        E = V[:, grp]
+        if len(grp) > 1:
+            _, Y = ops.eigh(E.T @ g0 @ E)
+            E = E @ Y
+        for j in range(E.shape[1]):
+            thetas.append(ops.canonical_sign(E[:, j]))
+            kinds.append("screw")
+            repeated.append(len(grp) > 1)
+    # the null directions of Jω: translations, then self-motions
+    m = n - r
+    sig_b, sig_e, tol_s = [], None, None
+    if m:
+        N = V[:, r:]
+        if exact:
+            N = _canonical(ops, Jv, N)
+            split = None
+        else:
+            Jt, exps = _column_scaled(ops, Jw, Jv, rtol, ref)
+            sig_e, _ = ops.svd_right(Jt)
+            tol_s = self_motion_threshold(sig_e[0], rtol)
+            s = self_motion_count(sig_e, rtol, m)
+            if 0 < s < m:
+                Nt, Ns = _split_null_space(ops, N, Jt, exps, s)
+                split = (_canonical(ops, Jv, Nt), _canonical(ops, Jv, Ns))
+            else:
+                N = _canonical(ops, Jv, N)
+                split = (N, N[:, :0]) if s == 0 else (N[:, :0], N)
+        cols = [N[:, j] for j in range(m)] if split is None else [x[:, j] for x in split for j in range(x.shape[1])]
+        for j, col in enumerate(cols):
+            th = ops.canonical_sign(col)
+            v = Jv @ th
+            sig_b.append(ops.sqrt(sum(x * x for x in v)))
+            if exact:
+                selfm = ops.is_exact_zero(ops.simplify(sum(x * x for x in v)))
+            else:
+                selfm = j >= split[0].shape[1]
+            thetas.append(th)
+            kinds.append("self-motion" if selfm else "translation")
+            repeated.append(m > 1)
+    return Decision(
+        r=r,
+        thetas=thetas,
+        kinds=kinds,
+        repeated=repeated,
+        sigma=sig,
+        sigma_b=sig_b,
+        sigma_equilibrated=sig_e,
+        rank_tolerance=tol_w,
+        self_motion_tolerance=tol_s,
     )

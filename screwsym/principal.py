@@ -220,8 +220,12 @@ class Conditioning:
         sigma_omega: singular values of Jω (n of them, decreasing; zeros past 3).
         rank_omega: r, the number of them above ``rank_tolerance``.
         rank_tolerance: the threshold σ must exceed.
-        sigma_b: ``|B y|`` of the canonical translation basis (m = n − r values).
-        self_motion_tolerance: the threshold ``|B y|`` must exceed for a translation.
+        sigma_b: ``|Jv θ|`` of the null directions of Jω (m = n − r values: translations in
+            their canonical basis, then self-motions).
+        self_motion_tolerance: the threshold a singular value of the column-equilibrated J̃
+            must exceed not to be a self-motion (``rtol·max(σ₁(J̃), 1)``).
+        sigma_equilibrated: the singular values of the column-equilibrated J̃ (6 × n; only
+            when Jω has a null direction).
         couplings: the principal cosines between range(Jω) and range(B) (h-basis), decreasing.
         coupling_tolerance: the threshold a cosine must exceed to couple.
         coupled: k, the number of coupled translations.
@@ -245,6 +249,7 @@ class Conditioning:
     distance_to_rank_loss: object = None
     distance_to_translation_loss: object = None
     pitch_condition: tuple = ()
+    sigma_equilibrated: tuple | None = None
 
     def to_dict(self) -> dict:
         def f(x):
@@ -263,6 +268,7 @@ class Conditioning:
             "distance_to_rank_loss": f(self.distance_to_rank_loss),
             "distance_to_translation_loss": f(self.distance_to_translation_loss),
             "pitch_condition": [f(x) for x in self.pitch_condition],
+            "sigma_equilibrated": None if self.sigma_equilibrated is None else [f(x) for x in self.sigma_equilibrated],
         }
 
 
@@ -348,78 +354,24 @@ class _Decisions:
 
 
 def _decide(be, Jw, Jv, rtol, ref) -> _Decisions:
-    """Rank, translations, self-motions and clusters of one (scaled) configuration."""
-    n = Jw.shape[1]
+    """Rank, translations, self-motions and clusters of one (scaled) configuration: the policy's
+    procedure (:func:`screwsym.policy.decide`), with its measures as a :class:`Conditioning`."""
     exact = be.kind == "sympy"
-    sig, V = be.svd_right(Jw)
-    ref_w, ref_v = ref
-    if exact:
-        r = sum(1 for x in sig if not be.is_exact_zero(x))
-        tol_w = tol_s = None
-    else:
-        tol_w = policy.rank_tolerance(sig[0], rtol, ref_w)
-        r = sum(1 for x in sig if x > tol_w)
-    thetas, kinds, repeated = [], [], []
-    # screws: the right singular vectors (eigenvectors of g); a cluster of equal σ is rotated
-    # to diagonalise g0 on its eigenspace (the dual parts are then the eigenvalues of Eᵀg0E)
-    lam = [sig[i] * sig[i] for i in range(r)]
-    g0 = Jw.T @ Jv + Jv.T @ Jw
-    groups: list[list[int]] = []
-    for i in range(r):
-        if groups and (
-            be.is_exact_zero(lam[groups[-1][-1]] - lam[i])
-            if exact
-            else lam[groups[-1][-1]] - lam[i] <= policy.cluster_tolerance(lam[0], rtol)
-        ):
-            groups[-1].append(i)
-        else:
-            groups.append([i])
-    for grp in groups:
-        E = V[:, grp]
-        if len(grp) > 1:
-            _, Y = be.eigh(E.T @ g0 @ E)
-            E = E @ Y
-        for j in range(E.shape[1]):
-            thetas.append(be.canonical_sign(E[:, j]))
-            kinds.append("screw")
-            repeated.append(len(grp) > 1)
-    # translations: the canonical basis of null(Jω), eigenvectors of NᵀJvᵀJvN (decreasing |Jvθ|)
-    m = n - r
-    sig_b: list = []
-    kappa = (sig[0] / sig[r - 1]) if (r and not exact) else 1
-    if m:
-        N = V[:, r:]
-        B = Jv @ N
-        if m > 1:
-            _, Y = be.eigh(B.T @ B)
-            N = N @ Y
-        jv_norm = be.sqrt(sum(x * x for x in np.asarray(Jv, dtype=object).flat)) if not exact else None
-        tol_s = None if exact else policy.self_motion_tolerance(jv_norm, kappa, rtol, ref_v)
-        for j in range(m):
-            th = be.canonical_sign(N[:, j])
-            v = Jv @ th
-            vn = be.sqrt(sum(x * x for x in v))
-            sig_b.append(vn)
-            selfm = be.is_exact_zero(be.simplify(sum(x * x for x in v))) if exact else vn <= tol_s
-            thetas.append(th)
-            kinds.append("self-motion" if selfm else "translation")
-            repeated.append(m > 1)
-        # self-motions last (the canonical basis is ordered by |Jvθ|, so they already are)
-    else:
-        tol_s = None
+    d = policy.decide(be, Jw, Jv, rtol, ref)
+    sig, r, sig_b = d.sigma, d.r, d.sigma_b
+    jv_norm = None if exact else be.sqrt(sum(x * x for x in np.asarray(Jv, dtype=object).flat))
     cond = Conditioning(
         rtol=rtol,
         sigma_omega=tuple(sig),
         rank_omega=r,
-        rank_tolerance=tol_w,
+        rank_tolerance=d.rank_tolerance,
         sigma_b=tuple(sig_b),
-        self_motion_tolerance=tol_s,
+        self_motion_tolerance=d.self_motion_tolerance,
         distance_to_rank_loss=None if exact else ((sig[r - 1] / sig[0]) if r else 0 * sig[0]),
-        distance_to_translation_loss=None
-        if exact or not sig_b
-        else min(sig_b) / max(be.sqrt(sum(x * x for x in np.asarray(Jv, dtype=object).flat)), ref_v, be.tiny),
+        distance_to_translation_loss=None if exact or not sig_b else min(sig_b) / max(jv_norm, ref[1], be.tiny),
+        sigma_equilibrated=None if d.sigma_equilibrated is None else tuple(d.sigma_equilibrated),
     )
-    return _Decisions(r, thetas, kinds, repeated, cond)
+    return _Decisions(r, d.thetas, d.kinds, d.repeated, cond)
 
 
 def decide(J: Dual, kind: str, rtol=None, ref=None):

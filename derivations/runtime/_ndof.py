@@ -7,8 +7,8 @@ space of Jω is completed by a Householder QR; rows the policy does not let thro
 below 3, repeated eigenvalues, a self-motion) take ``_runtime.omega_rows``.
 
 The closed form decides nothing near a threshold: a row takes it only when every decision
-holds with the margin :data:`MARGIN` (``σ3 > 2·rtol·max(σ1, ref_ω)``, eigenvalue gaps
-``> 2·rtol·μ1``, every ``|Jv N y| > 2·`` the self-motion tolerance, and ``σ3/σ1 >``
+holds with the policy's margin :data:`MARGIN` (``σ3 > 2·rtol·max(σ1, ref_ω)``, eigenvalue gaps
+``> 2·rtol·μ1``, no self-motion by :func:`_policy.translation_gate`, and ``σ3/σ1 >``
 ``CLOSED_FORM_RATIO``), far beyond the closed form's round-off, so its decisions (rank 3,
 distinct eigenvalues, translations) are the policy's on LAPACK's singular values too. Every
 other row takes the policy's per-row route. The compiled twin (``_ndof_numba``) applies the
@@ -18,7 +18,7 @@ same gates to the same quantities: both backends route the same rows the same wa
 import numpy as np
 
 from ._eigen import eigh2, eigh3
-from ._policy import cluster_tolerance, rank_tolerance, self_motion_tolerance
+from ._policy import MARGIN, cluster_tolerance, rank_tolerance, translation_gate
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
@@ -35,9 +35,6 @@ from ._runtime import (
 )
 
 __all__ = ["omega_basis_any", "MARGIN"]
-
-#: The closed form takes a row only when each decision holds by this factor (see the module docstring).
-MARGIN = 2.0
 
 
 def _m_any(X):
@@ -112,11 +109,10 @@ def _closed_form(J, i, mu, U, n, rtol, ref):
     sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
     Th = Th * sg[:, None, :]
     V = J[i] @ Th  # twists Ĵθ; every value follows from them
-    # gate 3: every |Jv θ| of a translation above the self-motion tolerance (with the margin)
+    # gate 3: certainly no self-motion (the policy's gate, on the least |Jv θ| of the translations)
     vn = np.sqrt((V[:, 3:, 3:] * V[:, 3:, 3:]).sum(axis=1))
     jv_norm = np.sqrt((Jv * Jv).sum(axis=(1, 2)))
-    tol_s = self_motion_tolerance(jv_norm, sv[:, 0] / sv[:, 2], rtol, ref[i, 1])
-    ok = (vn > MARGIN * tol_s[:, None]).all(axis=1)
+    ok = translation_gate(sv[:, 2], sv[:, 0], vn.min(axis=1), jv_norm, ref[i, 0], ref[i, 1], n, rtol)
     return i[ok], Th[ok], V[ok]
 
 

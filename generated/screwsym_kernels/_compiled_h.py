@@ -43,9 +43,8 @@ from ._compiled import (
     wide_vectors,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
-from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
-from ._ndof import MARGIN
-from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
+from ._policy import CLOSED_FORM_RATIO, MARGIN, ROTATION_MIN, SCALE_MAX, SCALE_MIN, SIGN_TIE
+from ._runtime import resolve_rtol
 
 #: The smallest normal float64 (a column maximum below it is subnormal: no normal scale).
 NORMAL_MIN = 2.2250738585072014e-308
@@ -227,11 +226,12 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (as in
     # h_basis.py: Jθ = p (JD a), p = 2**(ecmin + se), normal where Jθ is subnormal)
     nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10)
+    _a = abs(u00)
+    _a = abs(u10) if abs(u10) > _a else _a
+    _lim = _a - _a * SIGN_TIE
     _p = u10
-    _a = abs(_p)
-    if abs(u00) >= _a:
+    if abs(u00) >= _lim:
         _p = u00
-        _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     sg = sg * nrm
     theta[k, 0, 0] = u00 * sg
@@ -242,11 +242,12 @@ def _h_basis_2dof_row(J, k, rtol, ref, pitch, theta, twist, direction, point, fi
     a00 = th00 * sm
     a10 = th10 * sm
     nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11)
+    _a = abs(u01)
+    _a = abs(u11) if abs(u11) > _a else _a
+    _lim = _a - _a * SIGN_TIE
     _p = u11
-    _a = abs(_p)
-    if abs(u01) >= _a:
+    if abs(u01) >= _lim:
         _p = u01
-        _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     sg = sg * nrm
     theta[k, 0, 1] = u01 * sg
@@ -1042,14 +1043,15 @@ def _h_basis_3dof_screw_lanes(buf, n):
         # unit θ with the sign convention; the axes from JD a, a = θ̃ sm with sg = sm 2**se (as in
         # h_basis.py: Jθ = p (JD a), p = 2**(ecmin + se), normal where Jθ is subnormal)
         nrm = 1.0 / np.sqrt(u00 * u00 + u10 * u10 + u20 * u20)
+        _a = abs(u00)
+        _a = abs(u10) if abs(u10) > _a else _a
+        _a = abs(u20) if abs(u20) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = u20
-        _a = abs(_p)
-        if abs(u10) >= _a:
+        if abs(u10) >= _lim:
             _p = u10
-            _a = abs(_p)
-        if abs(u00) >= _a:
+        if abs(u00) >= _lim:
             _p = u00
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
         buf[(_THETA + 0) * BLOCK + i] = u00 * sg
@@ -1062,14 +1064,15 @@ def _h_basis_3dof_screw_lanes(buf, n):
         a10 = th10 * sm
         a20 = th20 * sm
         nrm = 1.0 / np.sqrt(u01 * u01 + u11 * u11 + u21 * u21)
+        _a = abs(u01)
+        _a = abs(u11) if abs(u11) > _a else _a
+        _a = abs(u21) if abs(u21) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = u21
-        _a = abs(_p)
-        if abs(u11) >= _a:
+        if abs(u11) >= _lim:
             _p = u11
-            _a = abs(_p)
-        if abs(u01) >= _a:
+        if abs(u01) >= _lim:
             _p = u01
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
         buf[(_THETA + 1) * BLOCK + i] = u01 * sg
@@ -1082,14 +1085,15 @@ def _h_basis_3dof_screw_lanes(buf, n):
         a11 = th11 * sm
         a21 = th21 * sm
         nrm = 1.0 / np.sqrt(u02 * u02 + u12 * u12 + u22 * u22)
+        _a = abs(u02)
+        _a = abs(u12) if abs(u12) > _a else _a
+        _a = abs(u22) if abs(u22) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = u22
-        _a = abs(_p)
-        if abs(u12) >= _a:
+        if abs(u12) >= _lim:
             _p = u12
-            _a = abs(_p)
-        if abs(u02) >= _a:
+        if abs(u02) >= _lim:
             _p = u02
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         sg = sg * nrm
         buf[(_THETA + 2) * BLOCK + i] = u02 * sg
@@ -1218,4 +1222,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4
+# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417

@@ -835,4 +835,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4
+# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417

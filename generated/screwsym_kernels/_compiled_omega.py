@@ -43,8 +43,8 @@ from ._compiled import (
     wide_vectors,
 )
 from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
-from ._policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
-from ._runtime import CLOSED_FORM_RATIO, resolve_rtol
+from ._policy import CLOSED_FORM_RATIO, ROTATION_MIN, SCALE_MAX, SCALE_MIN, SIGN_TIE
+from ._runtime import resolve_rtol
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 
@@ -142,19 +142,21 @@ def _omega_basis_2dof_row(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds
 
     l0, l1, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
     # sign convention: the entry of largest magnitude of each θ is positive
+    _a = abs(q00)
+    _a = abs(q10) if abs(q10) > _a else _a
+    _lim = _a - _a * SIGN_TIE
     _p = q10
-    _a = abs(_p)
-    if abs(q00) >= _a:
+    if abs(q00) >= _lim:
         _p = q00
-        _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     t00 = q00 * sg
     t10 = q10 * sg
+    _a = abs(q01)
+    _a = abs(q11) if abs(q11) > _a else _a
+    _lim = _a - _a * SIGN_TIE
     _p = q11
-    _a = abs(_p)
-    if abs(q01) >= _a:
+    if abs(q01) >= _lim:
         _p = q01
-        _a = abs(_p)
     sg = -1.0 if _p < 0 else 1.0
     t01 = q01 * sg
     t11 = q11 * sg
@@ -519,38 +521,41 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         q12 = buf[(_EIG + 10) * BLOCK + i]
         q22 = buf[(_EIG + 11) * BLOCK + i]
         # sign convention: the entry of largest magnitude of each θ is positive
+        _a = abs(q00)
+        _a = abs(q10) if abs(q10) > _a else _a
+        _a = abs(q20) if abs(q20) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = q20
-        _a = abs(_p)
-        if abs(q10) >= _a:
+        if abs(q10) >= _lim:
             _p = q10
-            _a = abs(_p)
-        if abs(q00) >= _a:
+        if abs(q00) >= _lim:
             _p = q00
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         t00 = q00 * sg
         t10 = q10 * sg
         t20 = q20 * sg
+        _a = abs(q01)
+        _a = abs(q11) if abs(q11) > _a else _a
+        _a = abs(q21) if abs(q21) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = q21
-        _a = abs(_p)
-        if abs(q11) >= _a:
+        if abs(q11) >= _lim:
             _p = q11
-            _a = abs(_p)
-        if abs(q01) >= _a:
+        if abs(q01) >= _lim:
             _p = q01
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         t01 = q01 * sg
         t11 = q11 * sg
         t21 = q21 * sg
+        _a = abs(q02)
+        _a = abs(q12) if abs(q12) > _a else _a
+        _a = abs(q22) if abs(q22) > _a else _a
+        _lim = _a - _a * SIGN_TIE
         _p = q22
-        _a = abs(_p)
-        if abs(q12) >= _a:
+        if abs(q12) >= _lim:
             _p = q12
-            _a = abs(_p)
-        if abs(q02) >= _a:
+        if abs(q02) >= _lim:
             _p = q02
-            _a = abs(_p)
         sg = -1.0 if _p < 0 else 1.0
         t02 = q02 * sg
         t12 = q12 * sg
@@ -656,4 +661,4 @@ def _omega_basis_3dof_lanes(buf, n, rtol):
         buf[(_TWIST + 14) * BLOCK + i] = vel1_2 * s1
         buf[(_TWIST + 8) * BLOCK + i] = om2_2 * s1
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
-# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4
+# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417

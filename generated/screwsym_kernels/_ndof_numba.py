@@ -19,9 +19,10 @@ compiled): LLVM vectorises it, 4 configurations per AVX2 instruction. The operat
 their order are those of the scalar form this replaced, so the results are the same to the
 last bit; the compiled kernel's decisions did not move.
 
-The gates are ``_ndof``'s, on the same quantities and with the same :data:`_ndof.MARGIN`:
+The gates are ``_ndof``'s, on the same quantities and with the policy's ``MARGIN``:
 distinct eigenvalues of M, ``σ3 = |Jωθ3| > 2·rtol·max(σ1, ref_ω)`` and ``σ3/σ1 >``
-``CLOSED_FORM_RATIO``, every ``|Jvθ|`` of a translation ``> 2·`` the self-motion tolerance.
+``CLOSED_FORM_RATIO``, no self-motion by ``_policy.translation_gate`` (compiled from the
+policy's own function, tested on each translation's ``|Jvθ|``).
 A lane that fails one gets the verdict 1.0 in field :data:`DEG` (its other fields are then
 meaningless, never an error) and its row is :data:`ROW_DEGENERATE`: it takes
 ``_runtime.omega_rows``, as in the NumPy kernel; the decisions of the rows that pass are the
@@ -32,8 +33,8 @@ import numpy as np
 
 from ._compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, ijit, jit, pow2_normal, wide_vectors
 from ._compiled_eigen import BLOCK, _eigh2_scaled, eigh2, eigh3_flagged, eigh3_lanes
-from ._ndof import MARGIN
-from ._runtime import CLOSED_FORM_RATIO, KIND_SCREW, KIND_TRANSLATION
+from ._policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate
+from ._runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "finisher"]
 
@@ -41,9 +42,13 @@ __all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "finisher"]
 #: scale exponent, the references of Jω and Jv, the row's status code, the rows (``S + r·n + j``,
 #: 6·n; scaled in place); by ``eigh3_lanes``: M's eigen-solve (12) and its flag. Then σ1, σ3, the
 #: verdict (1.0: the row is degenerate), √μ (3), BᵀB (6 upper entries; n = 5, 6), its eigen-solve
-#: (12; n = 5: the 2x2's six) and its flag, the self-motion tolerance. The n-dependent fields follow S.
+#: (12; n = 5: the 2x2's six) and its flag, ‖Jv‖_F (for the translation gate). The n-dependent
+#: fields follow S.
 M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ = 0, 6, 7, 8, 9, 21, 22, 23, 24, 25
-BB, Y, FLAGY, TOL, ST, S = 28, 34, 46, 47, 48, 49
+BB, Y, FLAGY, JV, ST, S = 28, 34, 46, 47, 48, 49
+
+#: The policy's translation gate, compiled (inlined into the lane loop).
+_translation_gate = ijit(translation_gate)
 
 
 @jit
@@ -289,36 +294,36 @@ def finisher(n):
                 for j in range(n):
                     s = buf[_at(S + r * n + j, i)]
                     jv += s * s
-            jv = np.sqrt(jv)
-            rv = buf[_at(RV, i)]
-            ref = jv if ((jv >= rv) | (jv != jv)) else rv
-            buf[_at(TOL, i)] = MARGIN * (rtol * ref * (buf[_at(SV0, i)] / buf[_at(SV2, i)]))
+            buf[_at(JV, i)] = np.sqrt(jv)
         for c in range(3):
-            screw_column(buf, nl, c)
+            screw_column(buf, nl, c, rtol)
         for c in range(3, n):
-            translation_column(buf, nl, c)
+            translation_column(buf, nl, c, rtol)
 
     def column_of(screw):
         @jit
-        def column(buf, nl, c):
+        def column(buf, nl, c, rtol):
             """Column ``c`` on every lane: the sign convention, the twist Ĵθ, the values and, for a
             translation (``screw`` False), gate 3."""
             wide_vectors()
-            _column(buf, nl, c, screw)
+            _column(buf, nl, c, screw, rtol)
 
         return column
 
     @ijit
-    def _column(buf, nl, c, screw):
+    def _column(buf, nl, c, screw, rtol):
         for i in range(nl):
-            # sign convention: the first entry of largest magnitude of each θ is positive
-            p = buf[_at(T + c, i)]
-            a = abs(p)
+            # sign convention (_policy.sign_index): the first entry within SIGN_TIE of the largest
+            # magnitude of each θ is positive
+            a = abs(buf[_at(T + c, i)])
             for r in range(1, n):
+                t = abs(buf[_at(T + r * n + c, i)])
+                a = t if t > a else a
+            limit = a - a * SIGN_TIE
+            p = buf[_at(T + (n - 1) * n + c, i)]
+            for r in range(n - 2, -1, -1):
                 t = buf[_at(T + r * n + c, i)]
-                big = abs(t) > a
-                p = t if big else p
-                a = abs(t) if big else a
+                p = t if abs(t) >= limit else p
             neg = p < 0
             # the values, from the twists Ĵθ
             o0 = o1 = o2 = p0 = p1 = p2 = 0.0
@@ -337,8 +342,10 @@ def finisher(n):
             if screw:
                 buf[_at(PITCH + c, i)] = dual / (2.0 * ww)
             else:
-                # gate 3: a translation's |Jvθ| above twice the self-motion tolerance
-                moving = np.sqrt(p0 * p0 + p1 * p1 + p2 * p2) > buf[_at(TOL, i)]
+                # gate 3: certainly no self-motion (the policy's translation gate)
+                b = np.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+                sv0, sv2, jv = buf[_at(SV0, i)], buf[_at(SV2, i)], buf[_at(JV, i)]
+                moving = _translation_gate(sv2, sv0, b, jv, buf[_at(RW, i)], buf[_at(RV, i)], n, rtol)
                 buf[_at(DEG, i)] = buf[_at(DEG, i)] if moving else 1.0
                 buf[_at(PITCH + c, i)] = np.inf
             e = np.int64(buf[_at(E, i)])
@@ -391,4 +398,4 @@ def finisher(n):
                             twist[k, r, c] = buf[_at(TW + r * n + c, i)]
 
     return finish, fields
-# numba cache key (a hash of all compiled modules of the package): a0e5da8211bd1bdf14f4
+# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417

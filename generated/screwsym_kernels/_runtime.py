@@ -256,25 +256,13 @@ def rows_first(a, batch, trailing):
     return np.moveaxis(a, -1, 0).reshape(batch + tuple(trailing))
 
 
-def canonical_sign(*q):
-    """``±1`` making the entry of largest magnitude of the vector ``q`` positive (first on ties)."""
-    a = [np.abs(x) for x in q]
-    pick = q[-1]
-    for k in range(len(q) - 2, -1, -1):
-        best = np.ones_like(a[k], dtype=bool)
-        for j in range(k + 1, len(q)):
-            best &= a[k] >= a[j]
-        pick = np.where(best, q[k], pick)
-    return np.where(pick < 0, -1.0, 1.0)
-
-
-#: Below this σ_min/σ_max of Jω the closed form's eigenvectors of g (error ≈ eps·(σ₁/σ_min)²)
-#: cannot resolve σ_min = |Jωθ| against the rank tolerance: such rows take the per-row SVD route.
-CLOSED_FORM_RATIO = 2.0**-15
+#: The sign convention for stacks, and the closed forms' conditioning gate: the policy's.
+canonical_sign = policy.canonical_sign_rows
+CLOSED_FORM_RATIO = policy.CLOSED_FORM_RATIO
 
 
 def closed_form_ok(sigma_min, sigma_max):
-    """Rows whose conditioning the closed forms resolve (see :data:`CLOSED_FORM_RATIO`)."""
+    """Rows whose conditioning the closed forms resolve (see :data:`_policy.CLOSED_FORM_RATIO`)."""
     return sigma_min > CLOSED_FORM_RATIO * sigma_max
 
 
@@ -332,62 +320,24 @@ def write_out(out, res):
 # --------------------------------------------------------------------------- degenerate rows
 
 
-def _sign(v):
-    i = int(np.argmax(np.abs(v)))
-    return -v if v[i] < 0 else v
-
-
-def _eigh_desc(a):
-    w, q = np.linalg.eigh(a)
-    return w[::-1], q[:, ::-1]
+_sign = policy.canonical_sign
+_eigh_desc = policy.FloatOps.eigh
+_CODES = {"screw": KIND_SCREW, "translation": KIND_TRANSLATION, "self-motion": KIND_SELF_MOTION}
 
 
 def _decide(Jw, Jv, rtol, ref):
-    """The policy's decisions for one scaled configuration: (r, thetas, kinds, repeated)."""
-    n = Jw.shape[1]
-    _, s, vt = np.linalg.svd(Jw, full_matrices=True)
-    sig = np.zeros(n)
-    sig[: len(s)] = s
-    V = vt.T
-    r = int((sig > policy.rank_tolerance(sig[0], rtol, ref[0])).sum())
-    thetas, kinds, repeated = [], [], []
-    lam = sig[:r] ** 2
-    g0 = Jw.T @ Jv + Jv.T @ Jw
-    groups = []
-    for i in range(r):
-        if groups and lam[groups[-1][-1]] - lam[i] <= policy.cluster_tolerance(lam[0], rtol):
-            groups[-1].append(i)
-        else:
-            groups.append([i])
-    for grp in groups:
-        E = V[:, grp]
-        if len(grp) > 1:
-            E = E @ _eigh_desc(E.T @ g0 @ E)[1]
-        for j in range(E.shape[1]):
-            thetas.append(_sign(E[:, j]))
-            kinds.append(KIND_SCREW)
-            repeated.append(len(grp) > 1)
-    m = n - r
-    if m:
-        N = V[:, r:]
-        B = Jv @ N
-        if m > 1:
-            N = N @ _eigh_desc(B.T @ B)[1]
-        kappa = sig[0] / sig[r - 1] if r else 1.0
-        tol_s = policy.self_motion_tolerance(np.sqrt((Jv * Jv).sum()), kappa, rtol, ref[1])
-        for j in range(m):
-            th = _sign(N[:, j])
-            thetas.append(th)
-            kinds.append(KIND_SELF_MOTION if np.linalg.norm(Jv @ th) <= tol_s else KIND_TRANSLATION)
-            repeated.append(m > 1)
-    return r, thetas, kinds, repeated
+    """The policy's decisions for one scaled configuration (:func:`_policy.decide`):
+    ``(r, thetas, kinds, repeated)`` with the kinds as codes."""
+    d = policy.decide(policy.FloatOps, Jw, Jv, rtol, tuple(ref))
+    return d.r, d.thetas, [_CODES[k] for k in d.kinds], d.repeated
 
 
 def _decide_batch(J, rtol, ref):
     """:func:`_decide` for a batch ``J`` (K, 6, n) at once (LAPACK on stacks), by rank.
 
-    Rows with a repeated non-zero eigenvalue (rare) go through :func:`_decide` one at a time.
-    Returns ``(theta, kinds, repeated)`` shaped (K, n, n), (K, n), (K, n).
+    The same rules (the policy's functions) on stacks; rows whose null space holds translations
+    and self-motions together, or with a repeated non-zero eigenvalue (both rare), go through
+    :func:`_decide` one at a time. Returns ``(theta, kinds, repeated)`` shaped (K, n, n), (K, n), (K, n).
     """
     K, _, n = J.shape
     Jw, Jv = J[:, :3], J[:, 3:]
@@ -399,33 +349,38 @@ def _decide_batch(J, rtol, ref):
     lam = sig * sig
     gaps = (lam[:, :-1] - lam[:, 1:]) <= policy.cluster_tolerance(lam[:, :1], rtol)
     within = np.arange(n - 1)[None, :] < (r - 1)[:, None]  # both members are screws
-    clustered = (gaps & within).any(axis=1)
+    one_by_one = (gaps & within).any(axis=1)
+    # the self-motion count on the column-equilibrated J (policy.self_motion_count)
+    selfm = np.zeros(K, dtype=np.int64)
+    has_null = r < n
+    if has_null.any():
+        h = np.flatnonzero(has_null)
+        se = np.zeros((len(h), n))
+        sv = np.linalg.svd(policy.equilibrated_rows(J[h], ref[h], rtol), compute_uv=False)
+        se[:, : sv.shape[1]] = sv
+        tol = policy.self_motion_threshold(se[:, 0], rtol)
+        selfm[h] = np.minimum((se <= tol[:, None]).sum(axis=1), n - r[h])
+    one_by_one |= (selfm > 0) & (selfm < n - r)
     theta = np.empty((K, n, n))
     kinds = np.empty((K, n), dtype=np.int8)
     repeated = np.zeros((K, n), dtype=bool)
-    for k in np.flatnonzero(clustered):
+    for k in np.flatnonzero(one_by_one):
         _, th, kd, rep = _decide(Jw[k], Jv[k], rtol, ref[k])
         theta[k], kinds[k], repeated[k] = np.stack(th, -1), kd, rep
-    for rr in np.unique(r[~clustered]):
-        i = np.flatnonzero(~clustered & (r == rr))
+    for rr in np.unique(r[~one_by_one]):
+        i = np.flatnonzero(~one_by_one & (r == rr))
         T = V[i].copy()
         m = n - rr
         kd = np.full((len(i), n), KIND_SCREW, dtype=np.int8)
         if m:
             N = T[:, :, rr:]
-            B = Jv[i] @ N
             if m > 1:
-                N = N @ np.linalg.eigh(B.transpose(0, 2, 1) @ B)[1][:, :, ::-1]
                 B = Jv[i] @ N
-            kappa = sig[i, 0] / sig[i, rr - 1] if rr else np.ones(len(i))
-            jv = np.sqrt((Jv[i] * Jv[i]).sum(axis=(1, 2)))
-            tol_s = policy.self_motion_tolerance(jv, kappa, rtol, ref[i, 1])
+                N = N @ np.linalg.eigh(B.transpose(0, 2, 1) @ B)[1][:, :, ::-1]
             T[:, :, rr:] = N
-            kd[:, rr:] = np.where(np.sqrt((B * B).sum(axis=1)) <= tol_s[:, None], KIND_SELF_MOTION, KIND_TRANSLATION)
+            kd[:, rr:] = np.where((selfm[i] == m)[:, None], KIND_SELF_MOTION, KIND_TRANSLATION)
             repeated[i, rr:] = m > 1
-        # the sign convention of _sign: the first entry of largest magnitude is positive
-        big = np.take_along_axis(T, np.abs(T).argmax(axis=1)[:, None, :], axis=1)
-        theta[i] = T * np.where(big < 0, -1.0, 1.0)
+        theta[i] = T * canonical_sign(*[T[:, j, :] for j in range(n)])[:, None, :]
         kinds[i] = kd
     return theta, kinds, repeated
 

@@ -13,8 +13,7 @@ as :func:`screwsym.analyze`.
 import numpy as np
 
 from ._eigen import eigh2, eigh3
-from ._ndof import MARGIN
-from ._policy import rank_tolerance
+from ._policy import MARGIN, rank_tolerance
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
