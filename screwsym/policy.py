@@ -58,6 +58,8 @@ __all__ = [
     "self_motion_count",
     "equilibration_scales",
     "translation_gate",
+    "translation_lower_bound",
+    "EIGEN_ERROR",
     "MARGIN",
     "CLOSED_FORM_RATIO",
     "SIGN_TIE",
@@ -171,10 +173,26 @@ MARGIN = 2.0
 CLOSED_FORM_RATIO = 2.0**-15
 
 
+#: The closed forms' error bounds the gate allows for, in units of eps: the eigenvalues of BᵀB within
+#: ``EIGEN_ERROR·eps·tr(BᵀB)`` (the eigen-solvers measure ≤ 4 ε‖M‖), and the null space N from the
+#: closed-form θ within ``EIGEN_ERROR·eps·(σ₁/σ_r)²`` (their eigenvectors' error of g).
+EIGEN_ERROR = 64.0
+
+
+def translation_lower_bound(lam_min, trace, jv_norm, sigma_max, sigma_r):
+    """A lower bound of the true σ_min(Jv N) from a closed form's computed least eigenvalue
+    ``lam_min`` of BᵀB (``trace`` = tr BᵀB): its eigenvalue error and the error ``‖Jv‖·δN`` of the
+    computed null space both taken off (negative: no bound). Elementwise; numba-callable."""
+    b = np.sqrt(np.maximum(lam_min - EIGEN_ERROR * EPS * trace, 0.0))
+    k = sigma_max / sigma_r
+    return b - EIGEN_ERROR * EPS * k * k * jv_norm
+
+
 def translation_gate(sigma_r, sigma_max, sigma_b, jv_norm, reference_w, reference_v, n, rtol):
     """Whether a row whose Jω has rank r (singular values ``sigma_max`` … ``sigma_r``) and whose
-    null(Jω) maps to translations of least size ``sigma_b = σ_min(Jv N)`` certainly has no
-    self-motion (:func:`self_motion_count` 0), with the margin :data:`MARGIN` (a closed form's gate).
+    null(Jω) maps to translations of least size ``sigma_b ≤ σ_min(Jv N)`` (a lower bound:
+    :func:`translation_lower_bound`) certainly has no self-motion (:func:`self_motion_count` 0),
+    with the margin :data:`MARGIN` (a closed form's gate).
 
     J̃ = P J D (:func:`decide`) with ``P = diag(2^-a, 2^-b)`` and ``D_j ≥ 1``, so σ_min(J̃) ≥
     σ_min(PJ) ≥ a'b'/(a' + b' + c') (split a unit θ into its parts in range(Jωᵀ) and null(Jω)):
@@ -385,18 +403,37 @@ def _column_scaled(ops, Jw, Jv, rtol, ref):
     nothing either. Column 2-norms: rotations of the base frame leave every exponent as it is.
     """
     n = Jw.shape[1]
+    _, _, a, b = _column_sizes(ops, Jw, Jv, ref)
+    exps = column_exponents(ops, Jw, Jv, rtol, ref)
+    J = np.concatenate([ops.ldexp(np.asarray(Jw), -a), ops.ldexp(np.asarray(Jv), -b)])
+    Jt = np.stack([ops.ldexp(J[:, j], -exps[j]) for j in range(n)], -1)
+    return Jt, exps
+
+
+def _column_sizes(ops, Jw, Jv, ref):
+    """The unit-balanced column sizes ``max(|ω_j| 2^-a, |v_j| 2^-b)``, the largest of them and of
+    the scaled references, and the exponents a, b (see :func:`_column_scaled`)."""
+    n = Jw.shape[1]
     wn = [_norm(ops, Jw[:, j]) for j in range(n)]
     vn = [_norm(ops, Jv[:, j]) for j in range(n)]
     big_w, big_v = _max(max(wn), ref[0]), _max(max(vn), ref[1])
     a = ops.exponent(big_w) if big_w > 0 else 0
     b = ops.exponent(big_v) if big_v > 0 else 0
-    Pw, Pv = ops.ldexp(np.asarray(Jw), -a), ops.ldexp(np.asarray(Jv), -b)
-    cols = [_max(ops.ldexp(np.asarray([wn[j]]), -a)[0], ops.ldexp(np.asarray([vn[j]]), -b)[0]) for j in range(n)]
-    largest = _max(max(cols), _max(ops.ldexp(np.asarray([ref[0]]), -a)[0], ops.ldexp(np.asarray([ref[1]]), -b)[0]))
-    exps = [ops.exponent(equilibration_scales(c, largest, rtol)) for c in cols]
-    J = np.concatenate([Pw, Pv])
-    Jt = np.stack([ops.ldexp(J[:, j], -exps[j]) for j in range(n)], -1)
-    return Jt, exps
+
+    def sc(x, e):
+        return ops.ldexp(np.asarray([x]), -e)[0]
+
+    cols = [_max(sc(wn[j], a), sc(vn[j], b)) for j in range(n)]
+    largest = _max(max(cols), _max(sc(ref[0], a), sc(ref[1], b)))
+    return cols, largest, a, b
+
+
+def column_exponents(ops, Jw, Jv, rtol, ref=(0.0, 0.0)):
+    """The exponents ``e_j`` of the equilibration ``D = diag(2^-e_j)`` (:func:`_column_scaled`):
+    the h-basis computes on ``J D`` with these, so its columns are scaled as the decisions see
+    them (unit-balanced sizes; a column at the round-off level is not scaled up)."""
+    cols, largest, _, _ = _column_sizes(ops, Jw, Jv, ref)
+    return [ops.exponent(equilibration_scales(c, largest, rtol)) for c in cols]
 
 
 def equilibrated_rows(J, ref, rtol):

@@ -443,7 +443,7 @@ def _analyze_one(J: Dual, kind: str, rtol, name: str, ref=None, sample=None) -> 
         translation=sum(m.kind == "translation" for m in modes),
         self_motion=sum(m.kind == "self-motion" for m in modes),
     )
-    h_basis, center, cond = _h_basis(be, Jw, Jv, dec, rtol)
+    h_basis, center, cond = _h_basis(be, Jw, Jv, dec, rtol, ref)
     h_basis = [
         PrincipalScrew(
             s.pitch,
@@ -499,7 +499,7 @@ def _axis(be, V: Dual):
     return _f(be, d), _f(be, c)
 
 
-def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
+def _h_basis(be, Jw, Jv, dec: _Decisions, rtol, ref=(0.0, 0.0)):
     """Ball's principal screws (exactly n): finite, (−∞, +∞) pairs, +∞, self-motions.
 
     The screw system is the span of Ĵ's columns, so the h-basis is computed on the Jacobian
@@ -544,7 +544,9 @@ def _h_basis(be, Jw, Jv, dec: _Decisions, rtol):
         Dm = be.asarray(np.eye(n, dtype=int))
         Jwt, Jvt = Jw @ Dm, Jv @ Dm
     else:
-        ec = [_pow2_exponent(be, list(Jw[:, j]) + list(Jv[:, j])) for j in range(n)]
+        # the policy's equilibration (unit-balanced column sizes; a column at the round-off level,
+        # zero for the decisions, is not scaled up): the columns as the decisions see them
+        ec = policy.column_exponents(be, Jw, Jv, rtol, ref)
         Jwt = np.stack([be.ldexp(Jw[:, j], -ec[j]) for j in range(n)], -1)
         Jvt = np.stack([be.ldexp(Jv[:, j], -ec[j]) for j in range(n)], -1)
 

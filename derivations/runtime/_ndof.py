@@ -18,7 +18,7 @@ same gates to the same quantities: both backends route the same rows the same wa
 import numpy as np
 
 from ._eigen import eigh2, eigh3
-from ._policy import MARGIN, cluster_tolerance, rank_tolerance, translation_gate
+from ._policy import MARGIN, cluster_tolerance, rank_tolerance, translation_gate, translation_lower_bound
 from ._runtime import (
     CHUNK,
     KIND_SCREW,
@@ -76,17 +76,19 @@ def omega_basis_any(jacobian, rtol, reference, n, mfun=_m_any):
 
 
 def _translations(T):
-    """Eigenvectors (columns, decreasing eigenvalues) of a stack ``T`` (K, m, m), closed forms for m ≤ 3."""
+    """Eigenvalues (K, m) and eigenvectors (columns, decreasing eigenvalues) of a stack ``T``
+    (K, m, m), closed forms for m ≤ 3."""
     m = T.shape[-1]
     if m == 1:
-        return np.ones((len(T), 1, 1))
+        return T[:, :, 0], np.ones((len(T), 1, 1))
     if m == 2:
         o = eigh2(T[:, 0, 0], T[:, 0, 1], T[:, 1, 1])
-        return np.stack([np.stack(o[2:4], -1), np.stack(o[4:6], -1)], -1)
+        return np.stack(o[:2], -1), np.stack([np.stack(o[2:4], -1), np.stack(o[4:6], -1)], -1)
     if m == 3:
         o = eigh3(T[:, 0, 0], T[:, 0, 1], T[:, 0, 2], T[:, 1, 1], T[:, 1, 2], T[:, 2, 2])
-        return np.stack([np.stack(o[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
-    return np.linalg.eigh(T)[1][:, :, ::-1]
+        return np.stack(o[:3], -1), np.stack([np.stack(o[3 + 3 * c : 6 + 3 * c], -1) for c in range(3)], -1)
+    w, q = np.linalg.eigh(T)
+    return w[:, ::-1], q[:, :, ::-1]
 
 
 def _closed_form(J, i, mu, U, n, rtol, ref):
@@ -105,14 +107,17 @@ def _closed_form(J, i, mu, U, n, rtol, ref):
     # the null space of Jω: complete the orthonormal θ1..θ3 (Householder QR)
     Nb = np.linalg.qr(Th, mode="complete")[0][:, :, 3:]  # (K, n, n − 3)
     B = Jv @ Nb  # translations Jv N (3 × (n − 3))
-    Th = np.concatenate([Th, Nb @ _translations(B.transpose(0, 2, 1) @ B)], axis=-1)  # (K, n, n)
+    BB = B.transpose(0, 2, 1) @ B
+    lam_b, Y = _translations(BB)
+    Th = np.concatenate([Th, Nb @ Y], axis=-1)  # (K, n, n)
     sg = canonical_sign(*[Th[:, r, :] for r in range(n)])
     Th = Th * sg[:, None, :]
     V = J[i] @ Th  # twists Ĵθ; every value follows from them
-    # gate 3: certainly no self-motion (the policy's gate, on the least |Jv θ| of the translations)
-    vn = np.sqrt((V[:, 3:, 3:] * V[:, 3:, 3:]).sum(axis=1))
+    # gate 3: certainly no self-motion (the policy's gate, on a lower bound of σ_min(Jv N))
     jv_norm = np.sqrt((Jv * Jv).sum(axis=(1, 2)))
-    ok = translation_gate(sv[:, 2], sv[:, 0], vn.min(axis=1), jv_norm, ref[i, 0], ref[i, 1], n, rtol)
+    trace = np.trace(BB, axis1=1, axis2=2)
+    low = translation_lower_bound(lam_b.min(axis=1), trace, jv_norm, sv[:, 0], sv[:, 2])
+    ok = translation_gate(sv[:, 2], sv[:, 0], low, jv_norm, ref[i, 0], ref[i, 1], n, rtol)
     return i[ok], Th[ok], V[ok]
 
 

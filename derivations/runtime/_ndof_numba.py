@@ -31,7 +31,7 @@ import numpy as np
 
 from ._compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, ijit, jit, pow2_normal, wide_vectors
 from ._compiled_eigen import BLOCK, _eigh2_scaled, eigh2, eigh3_flagged, eigh3_lanes
-from ._policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate
+from ._policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, translation_lower_bound
 from ._runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "finisher"]
@@ -45,8 +45,9 @@ __all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "finisher"]
 M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ = 0, 6, 7, 8, 9, 21, 22, 23, 24, 25
 BB, Y, FLAGY, JV, ST, S = 28, 34, 46, 47, 48, 49
 
-#: The policy's translation gate, compiled (inlined into the lane loop).
+#: The policy's translation gate and its lower bound of σ_min(Jv N), compiled (inlined into the lane loop).
 _translation_gate = ijit(translation_gate)
+_translation_lower_bound = ijit(translation_lower_bound)
 
 
 @jit
@@ -292,24 +293,39 @@ def finisher(n):
                 for j in range(n):
                     s = buf[_at(S + r * n + j, i)]
                     jv += s * s
-            buf[_at(JV, i)] = np.sqrt(jv)
+            jv = np.sqrt(jv)
+            buf[_at(JV, i)] = jv
+            # gate 3: certainly no self-motion (the policy's gate, on a lower bound of σ_min(Jv N)
+            # from BᵀB's least eigenvalue: Y .. Y + m − 1 after its eigen-solve; |B|² for m = 1)
+            trace = 0.0
+            for q in range(3 * m):
+                b = buf[_at(B + q, i)]
+                trace += b * b
+            lam = trace
+            if m >= 2:
+                for q in range(m):
+                    y = buf[_at(Y + q, i)]
+                    lam = y if y < lam else lam
+            sv0, sv2 = buf[_at(SV0, i)], buf[_at(SV2, i)]
+            low = _translation_lower_bound(lam, trace, jv, sv0, sv2)
+            ok = _translation_gate(sv2, sv0, low, jv, buf[_at(RW, i)], buf[_at(RV, i)], n, rtol)
+            buf[_at(DEG, i)] = buf[_at(DEG, i)] if ok else 1.0
         for c in range(3):
-            screw_column(buf, nl, c, rtol)
+            screw_column(buf, nl, c)
         for c in range(3, n):
-            translation_column(buf, nl, c, rtol)
+            translation_column(buf, nl, c)
 
     def column_of(screw):
         @jit
-        def column(buf, nl, c, rtol):
-            """Column ``c`` on every lane: the sign convention, the twist Ĵθ, the values and, for a
-            translation (``screw`` False), gate 3."""
+        def column(buf, nl, c):
+            """Column ``c`` on every lane: the sign convention, the twist Ĵθ and the values."""
             wide_vectors()
-            _column(buf, nl, c, screw, rtol)
+            _column(buf, nl, c, screw)
 
         return column
 
     @ijit
-    def _column(buf, nl, c, screw, rtol):
+    def _column(buf, nl, c, screw):
         for i in range(nl):
             # sign convention (_policy.sign_index): the first entry within SIGN_TIE of the largest
             # magnitude of each θ is positive
@@ -340,11 +356,6 @@ def finisher(n):
             if screw:
                 buf[_at(PITCH + c, i)] = dual / (2.0 * ww)
             else:
-                # gate 3: certainly no self-motion (the policy's translation gate)
-                b = np.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
-                sv0, sv2, jv = buf[_at(SV0, i)], buf[_at(SV2, i)], buf[_at(JV, i)]
-                moving = _translation_gate(sv2, sv0, b, jv, buf[_at(RW, i)], buf[_at(RV, i)], n, rtol)
-                buf[_at(DEG, i)] = buf[_at(DEG, i)] if moving else 1.0
                 buf[_at(PITCH + c, i)] = np.inf
             e = np.int64(buf[_at(E, i)])
             s1 = pow2_normal(e)  # |e| <= 500 in the accepted range: normal powers

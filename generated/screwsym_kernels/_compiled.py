@@ -360,4 +360,4 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
-# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417
+# numba cache key (a hash of all compiled modules of the package): 28a1fb990db50aef7f3a

@@ -300,4 +300,4 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
         k1 if top else v1,
         k2 if top else v2,
     )
-# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417
+# numba cache key (a hash of all compiled modules of the package): 28a1fb990db50aef7f3a

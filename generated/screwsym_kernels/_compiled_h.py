@@ -1222,4 +1222,4 @@ def _h_basis_3dof_screw_lanes(buf, n):
         buf[(_TWIST + 17) * BLOCK + i] = vel2_2 * s1
         buf[(_DIR + 8) * BLOCK + i] = dir2_2
         buf[(_POINT + 8) * BLOCK + i] = pt2_2
-# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417
+# numba cache key (a hash of all compiled modules of the package): 28a1fb990db50aef7f3a

@@ -835,4 +835,4 @@ def _omega_basis_6dof_head(buf, n):
         buf[(_S + 34) * BLOCK + i] = v24
         buf[(_S + 17) * BLOCK + i] = w25
         buf[(_S + 35) * BLOCK + i] = v25
-# numba cache key (a hash of all compiled modules of the package): de3f0c336e3d76e23417
+# numba cache key (a hash of all compiled modules of the package): 28a1fb990db50aef7f3a

@@ -453,7 +453,7 @@ def _h_one(Jw, Jv, rtol, ref):
     r, thetas, kinds, _ = _decide(Jw, Jv, rtol, ref)
     selfm = [th for th, kd in zip(thetas, kinds, strict=True) if kd == KIND_SELF_MOTION]
     if not selfm:
-        return _h_screws(Jw, Jv, r, rtol)
+        return _h_screws(Jw, Jv, r, rtol, ref)
     if len(selfm) == n:  # every joint a self-motion
         return [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
     # the self-motions (the policy's, decided on J itself) locked before the column scaling: the
@@ -463,20 +463,20 @@ def _h_one(Jw, Jv, rtol, ref):
     locked = policy.lock_columns(selfm)
     keep = [k for k in range(n) if k not in locked]
     out = []
-    for h, th, kd in _h_screws(Jw[:, keep], Jv[:, keep], r, rtol):
+    for h, th, kd in _h_screws(Jw[:, keep], Jv[:, keep], r, rtol, ref):
         y = np.zeros(n)
         y[keep] = th  # (unit, and its largest entry keeps its sign: the sign convention holds)
         out.append((h, y, kd))
     return out + [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
 
 
-def _h_screws(Jw, Jv, r, rtol):
+def _h_screws(Jw, Jv, r, rtol, ref):
     """The screws and translations of one configuration without self-motions, whose Jω has rank
     ``r`` (the policy's): finite (decreasing), (−∞, +∞) pairs, then +∞."""
     n = Jw.shape[1]
     t = n - r
-    big = np.abs(np.concatenate([Jw, Jv])).max(axis=0)
-    e = np.frexp(big)[1]
+    # the policy's equilibration: the columns as the decisions see them
+    e = np.array(policy.column_exponents(policy.FloatOps, Jw, Jv, rtol, tuple(ref)))
     # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; θ = D θ̃
     # is normalised by _unit_rates)
     Jwt, Jvt = np.ldexp(Jw, -e), np.ldexp(Jv, -e)
