@@ -9,9 +9,9 @@ rigid motions of the base frame, exact ties for the sign convention, and entries
 
 import numpy as np
 import pytest
+import screwsym_kernels as K
 
 import screwsym
-import screwsym_kernels as K
 from screwsym import policy
 from screwsym.errors import ScrewsymError
 
@@ -32,8 +32,8 @@ def _structured(n, sizes, rng):
     Jw = _rotation(rng) @ np.diag(rng.uniform(0.5, 2.0, 3)) @ Q1.T
     dirs = _rotation(rng)[:, : n - 3]
     Jv = rng.standard_normal((3, 3)) @ Q1.T + (dirs * np.asarray(sizes, float)) @ Q2.T
-    expected = ["screw"] * 3 + ["translation"] * sum(1 for s in sizes if s) + ["self-motion"] * sum(
-        1 for s in sizes if not s
+    expected = (
+        ["screw"] * 3 + ["translation"] * sum(1 for s in sizes if s) + ["self-motion"] * sum(1 for s in sizes if not s)
     )
     return np.vstack([Jw, Jv]), expected
 
