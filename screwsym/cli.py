@@ -330,15 +330,22 @@ def _analyze(args) -> int:
     dps = args.dps if args.dps is not None else 50
     if dps < 15:
         raise InputError(f"--dps: at least 15 digits (got {dps}); fewer cannot tell a singular Jηφ from round-off")
+    # a closed loop's ranks are decided against the terms of eq. (16) (its reference_scale)
+    config, passive, scale = args.config, args.passive, None
+    if mech.n_passive:
+        config = list(mech.default_configuration) if config is None else config
+        if passive is None and args.mode != "mpmath":
+            passive = mech.solve_passive(config).phi
+        scale = mech.reference_scale(config, passive)
     if args.mode == "mpmath":
         import mpmath
 
         with mpmath.workdps(dps):
-            J = mech.jacobian(args.config, args.passive, kind="mpmath")
-            result = analyze(J, kind="mpmath", dps=dps, name=mech.name)
+            J = mech.jacobian(config, passive, kind="mpmath")
+            result = analyze(J, kind="mpmath", dps=dps, name=mech.name, scale=scale)
     else:
-        J = mech.jacobian(args.config, args.passive)
-        result = analyze(J, kind="float", name=mech.name)
+        J = mech.jacobian(config, passive)
+        result = analyze(J, kind="float", name=mech.name, scale=scale)
     if args.json:
         d = result.to_dict()
         if args.layout == "v_omega":

@@ -293,7 +293,9 @@ def write_report(
             raise InputError(f"{name}: a gain singularity at this configuration; Ĵ does not exist there")
         J = mech.jacobian([float(x) for x in rep.actuated], [float(x) for x in rep.passive])
     loss = None
-    a = analyze(J, name=name)
+    # a closed loop's ranks against the terms of eq. (16), as classify decided them
+    scale = mech.reference_scale(list(rep.actuated), list(rep.passive)) if mech.n_passive else None
+    a = analyze(J, name=name, scale=scale)
     omega, hb = _rows(a)
     skeleton = mechanism_skeleton(mech, rep, J)
     figs = []

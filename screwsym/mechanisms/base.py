@@ -8,8 +8,9 @@ relative to) and ``generic_ranks()`` (the generic ``(r0, t0)``). A closed loop
 (:class:`ClosedLoop`) adds the passive solve and the blocks of eq. (16).
 
 :func:`dof_counts` and :func:`estimate_generic_ranks` are the shared helpers behind
-``generic_ranks``; :func:`check_configuration` is the one check of joint values (numbers
-only: a string is a :class:`~screwsym.errors.KindError`, never parsed).
+``generic_ranks``; :func:`loop_reference_scale` is every closed loop's ``reference_scale`` (the
+largest single term of eq. 16); :func:`check_configuration` is the one check of joint values
+(numbers only: a string is a :class:`~screwsym.errors.KindError`, never parsed).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ __all__ = [
     "dof_counts",
     "estimate_generic_ranks",
     "full_rank_expectation",
+    "loop_reference_scale",
 ]
 
 
@@ -131,6 +133,82 @@ def full_rank_expectation(n: int) -> tuple[int, int]:
     """``(min(n, 3), min(n, 6) − min(n, 3))``: the ranks of a Jacobian with nothing known about it."""
     r0 = min(n, 3)
     return r0, min(n, 6) - r0
+
+
+def loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups=None) -> tuple[float, float] | np.ndarray:
+    """``(ref_ω, ref_v)`` of a closed loop: the largest single term of the sums of eq. (16).
+
+    Column k of ``Ĵeq = Jωθ − Jωφ X + ε (Jvθ − Jvφ X)`` is a sum of twists: the actuated
+    joint's own column and, for every passive joint j, its column times its rate ``X[j, k]``.
+    The references are the largest 2-norm of one such term:
+
+    * ``ref_ω = max_k max(‖Jωθ[:, k]‖, max_j ‖Jωφ[:, j]‖ · |X[j, k]|)``;
+    * ``ref_v`` the same of the v parts, each taken as the velocity of the body point at the
+      terms' centre ``c`` (below) rather than at the frame's origin.
+
+    A term is a product, never a sum, so it cannot cancel: it is small only when the joint
+    rates or the joint screws are, i.e. when the mechanism itself is small, whatever Ĵ sums
+    to. (The size of a *product of blocks*, ``|Jωφ X|``, does cancel: in a translational
+    platform, Tsai's 3-UPU, the passive revolutes of each leg turn by equal and opposite
+    rates, so ``Jωφ X`` and ``Jωθ`` are round-off and so was the reference, which then
+    counted round-off as rank.) Each 2-norm of a sum of terms is at most the number of
+    terms times this reference, so the reference bounds the round-off of Ĵ as the old one
+    did, up to that factor.
+
+    Invariance under a rigid motion ``(R, t)`` of the base frame: X (joint rates per
+    actuated rate) does not change, ω columns become ``R ω`` (2-norms kept), and v columns
+    ``R v + t × R ω``. The v parts are therefore measured at the point ``c`` minimising
+    ``Σ ‖v + ω × c‖²`` over all terms (least squares, ``Σ (|ω|² I − ω ωᵀ) c = Σ ω × v``):
+    that point moves with the mechanism (``c → R c + t``) and ``v + ω × c → R (v + ω × c)``,
+    so ``ref_v`` is invariant too; where the normal matrix is singular (all ω parallel or
+    zero) the terms do not change along its null directions, so the choice within them does
+    not matter. ``ref_v`` does not grow with the distance of the origin: the round-off of
+    Jv at a far origin (``|t|`` times the ω terms) is the frame's, as for a serial chain.
+
+    A joint of several coordinates (a spherical joint given as three revolutes through one
+    point, a universal joint as two) is one joint: its term is its own twist, the sum over
+    its coordinates (``groups``). Its coordinates' individual rates depend on how its axes
+    were chosen (a spherical joint's are the base frame's x, y, z at home), its twist does
+    not; without grouping, the references of a loop with spherical joints would change with
+    the frame.
+
+    Args:
+        Jwt, Jvt: (..., 3, n) the actuated joints' columns; Jwp, Jvp: (..., 3, m) the
+            passive ones; X: (..., m, n) ``Jηφ⁻¹ Jηθ`` (or ``Jηφ⁺ Jηθ``). Leading dimensions
+            are a batch.
+        groups: the passive joints as lists of passive column indices (0..m−1) covering
+            every column once; default one joint per column.
+
+    Returns:
+        ``(ref_ω, ref_v)`` as floats, or for a batch an array (..., 2).
+    """
+    Jwt, Jwp, Jvt, Jvp, X = (np.asarray(a, dtype=float) for a in (Jwt, Jwp, Jvt, Jvp, X))
+    m = Jwp.shape[-1]
+    G = np.eye(m)  # (m, joints): the coordinates of each passive joint
+    if groups is not None:
+        G = np.zeros((m, len(groups)))
+        for g, cols in enumerate(groups):
+            G[list(cols), g] = 1.0
+        if not (G.sum(axis=1) == 1).all():
+            raise InputError(f"groups: expected every passive column 0..{m - 1} in exactly one group, got {groups}")
+    # the terms as (..., 3, T) twists: the actuated columns, then Σ_{j in g} Jφ[:, j] X[j, k] over (g, k)
+    Wp = np.einsum("...ij,jg,...jk->...igk", Jwp, G, X)
+    Vp = np.einsum("...ij,jg,...jk->...igk", Jvp, G, X)
+    shape = Wp.shape[:-3] + (3, -1)
+    W = np.concatenate([Jwt, Wp.reshape(shape)], axis=-1)
+    V = np.concatenate([Jvt, Vp.reshape(shape)], axis=-1)
+    # the centre c: (Σ |ω|² I − ω ωᵀ) c = Σ ω × v
+    N = np.sum(W * W, axis=(-2, -1))[..., None, None] * np.eye(3) - np.einsum("...it,...jt->...ij", W, W)
+    b = np.sum(np.cross(W, V, axis=-2), axis=-1)
+    scale = np.trace(N, axis1=-2, axis2=-1)[..., None, None]
+    with np.errstate(all="ignore"):
+        c = np.einsum("...ij,...j->...i", np.linalg.pinv(N / np.where(scale > 0, scale, 1.0), rcond=1e-12), b)
+        c = c / np.where(scale[..., 0] > 0, scale[..., 0], 1.0)
+    Vc = V + np.cross(W, c[..., :, None], axis=-2)
+    ref = np.stack([np.linalg.norm(W, axis=-2).max(axis=-1), np.linalg.norm(Vc, axis=-2).max(axis=-1)], axis=-1)
+    if ref.ndim == 1:
+        return float(ref[0]), float(ref[1])
+    return ref
 
 
 def dof_counts(J: Dual, scale: tuple | None = None, rtol=None) -> tuple[int, int]:

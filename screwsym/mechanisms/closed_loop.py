@@ -17,7 +17,7 @@ import numpy as np
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
 from ..lazy import mpmath, sympy
-from .base import check_configuration, estimate_generic_ranks
+from .base import check_configuration, estimate_generic_ranks, loop_reference_scale
 
 __all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
 
@@ -188,10 +188,12 @@ class ClosedLoopMechanism:
         return tuple(self.default_actuated)
 
     def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
-        """``(jw_scale, jv_scale)``: the magnitudes of the terms of eq. (16) at (θ, φ).
+        """``(jw_scale, jv_scale)``: the largest single term of the sums of eq. (16) at (θ, φ)
+        (:func:`~screwsym.mechanisms.base.loop_reference_scale`, ``X = Jηφ⁻¹ Jηθ``; φ solved if
+        omitted): the size Ĵ has without cancellation, the reference for its rank.
 
-        ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``: the size Ĵ
-        would have without cancellation, the reference for its rank (φ solved if omitted).
+        Raises:
+            SingularConfigurationError: Jηφ is singular there.
         """
         theta = [
             float(x)
@@ -203,10 +205,7 @@ class ClosedLoopMechanism:
             X = np.linalg.solve(Jeph, Jeth)
         except np.linalg.LinAlgError:
             raise SingularConfigurationError(f"{self.name}: Jηφ is singular at this configuration") from None
-        return (
-            float(max(np.abs(Jwt).max(), np.abs(Jwp @ X).max())),
-            float(max(np.abs(Jvt).max(), np.abs(Jvp @ X).max())),
-        )
+        return loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X)
 
     def generic_ranks(self, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
         """The generic ``(r0, t0)``: the largest ranks near the default configuration

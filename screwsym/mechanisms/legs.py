@@ -26,7 +26,7 @@ import numpy as np
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
-from .base import check_configuration, estimate_generic_ranks
+from .base import check_configuration, estimate_generic_ranks, loop_reference_scale
 from .closed_loop import BatchSolution, PassiveSolution, nan_blocks, stop_stalled
 
 __all__ = ["LegJoint", "LegMechanism", "spherical"]
@@ -564,15 +564,38 @@ class LegMechanism:
         return Dual(J[:3], J[3:])
 
     def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
-        """The magnitudes of the terms of eq. (16): ``max(|Jωθ|, |Jωφ X|)``, ``max(|Jvθ|, |Jvφ X|)``."""
+        """The largest single term of the sums of eq. (16) (:func:`~screwsym.mechanisms.base.loop_reference_scale`):
+        the joint screws of the legs times their rates, which cannot cancel, at (θ, φ) (φ solved if omitted)."""
         theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
         if phi is None:
             phi = self.solve_passive(theta).phi
         X, Jp = self._x(theta, phi)
         n = self._n
-        T = np.abs(Jp[:, :n])
-        Y = np.abs(Jp[:, n:] @ X)
-        return float(max(T[:3].max(), Y[:3].max())), float(max(T[3:].max(), Y[3:].max()))
+        return loop_reference_scale(Jp[:3, :n], Jp[:3, n:], Jp[3:, :n], Jp[3:, n:], X, self.passive_groups)
+
+    @property
+    def passive_groups(self) -> list[list[int]]:
+        """The passive joints as groups of passive columns: consecutive passive revolutes of a
+        leg through one point (a spherical or universal joint) are one joint, every other passive
+        joint its own (the terms of :func:`~screwsym.mechanisms.base.loop_reference_scale`)."""
+        groups: list[list[int]] = []
+        prev = None
+        for i, k, j in self._joints:
+            if j.actuated:
+                prev = None
+                continue
+            col = self._var[(i, k)] - self._n
+            if (
+                prev is not None
+                and prev[0] == i
+                and j.kind == prev[1].kind == "revolute"
+                and np.array_equal(j.point, prev[1].point)
+            ):
+                groups[-1].append(col)
+            else:
+                groups.append([col])
+            prev = (i, j)
+        return groups
 
     def generic_ranks(self, *, samples: int = 4, seed: int = 0, spread: float = 0.2) -> tuple[int, int]:
         """The generic ``(r0, t0)`` near the default configuration."""

@@ -18,9 +18,10 @@
 Decisions are those of :func:`screwsym.analyze` (:mod:`screwsym.policy`): singular values of
 Jω and of B at the round-off level ``rtol`` (default ``32·max(n, 3)·eps``), relative to
 reference magnitudes of Jω and Jv — those of Ĵ itself for a serial chain, and for a closed
-loop those of the terms of eq. (16) (``Jωθ`` and ``Jωφ Jηφ⁻¹ Jηθ``), so that a Ĵ that
-cancels to ~1e-17 is recognised as lost rather than rescaled into a full rank. SymPy input
-is decided exactly.
+loop the largest single term of the sums of eq. (16) (a joint's column times its rate,
+:func:`~screwsym.mechanisms.base.loop_reference_scale`), which cannot cancel, so that a Ĵ
+that cancels to ~1e-17 is recognised as lost rather than rescaled into a full rank. SymPy
+input is decided exactly.
 """
 
 from .classify import SingularityReport, classify

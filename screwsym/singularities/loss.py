@@ -180,9 +180,9 @@ def _loss(Jd, expected, k, rtol, scale, dps, with_analysis):
 def reference_scale(mech, theta, phi=None) -> tuple[float, float]:
     """``(jw_scale, jv_scale)``: the magnitudes rank decisions are relative to (``mech.reference_scale``).
 
-    For a closed loop, the magnitudes of the terms of eq. (16) at (θ, φ):
-    ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``, the size Ĵ
-    would have without cancellation; for a serial chain ``max|Jω|``, ``max|Jv|`` of Ĵ.
+    For a closed loop, the largest single term of the sums of eq. (16) at (θ, φ) (a joint's
+    column times its rate, ``X = Jηφ⁻¹ Jηθ``; :func:`~screwsym.mechanisms.base.loop_reference_scale`),
+    the size Ĵ would have without cancellation; for a serial chain ``max|Jω|``, ``max|Jv|`` of Ĵ.
     """
     return mech.reference_scale(theta, phi)
 

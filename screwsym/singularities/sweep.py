@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
+from ..mechanisms.base import loop_reference_scale
 
 # --------------------------------------------------------------------------- sweeps
 
@@ -359,24 +360,23 @@ class _State:
     """Where the fill may go (None: the whole grid); the chunk-boundary lines of a chunked fill."""
 
 
-def _store(state: _State, pos, Jeth, Jeph, Jwt, Jwp, Jvt, Jvp) -> None:
-    """Eq. (16) and the measures at one assembled point (the per-point path)."""
+def _store(state: _State, pos, Jeth, Jeph, Jwt, Jwp, Jvt, Jvp, groups=None) -> None:
+    """Eq. (16) and the measures at one assembled point (the per-point path); ``groups``: the
+    mechanism's ``passive_groups`` (joints of several coordinates) for the references."""
     state.gain_measure[pos] = _gain_measure(Jeph)
     try:
         X = np.linalg.solve(Jeph, Jeth)
         state.Jw[pos] = Jwt - Jwp @ X
         state.Jv[pos] = Jvt - Jvp @ X
-        state.ref[pos] = (
-            max(np.abs(Jwt).max(), np.abs(Jwp @ X).max()),
-            max(np.abs(Jvt).max(), np.abs(Jvp @ X).max()),
-        )
+        state.ref[pos] = loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups)
     except np.linalg.LinAlgError:
         pass
 
 
-def _store_batch(state: _State, positions: list, n: int, Jeth, Jeph, Jw, Jv) -> None:
+def _store_batch(state: _State, positions: list, n: int, Jeth, Jeph, Jw, Jv, groups=None) -> None:
     """Eq. (16) and the measures at assembled points, from the blocks of their last Newton
-    evaluation (the same expressions :meth:`jacobian_blocks` evaluates)."""
+    evaluation (the same expressions :meth:`jacobian_blocks` evaluates); ``groups`` as for
+    :func:`_store`."""
     if not positions:
         return
     sel = tuple(np.array(positions).T)
@@ -395,21 +395,12 @@ def _store_batch(state: _State, positions: list, n: int, Jeth, Jeph, Jw, Jv) -> 
                 continue
             state.Jw[pos] = Jwt[k] - Jwp[k] @ X1
             state.Jv[pos] = Jvt[k] - Jvp[k] @ X1
-            state.ref[pos] = (
-                max(np.abs(Jwt[k]).max(), np.abs(Jwp[k] @ X1).max()),
-                max(np.abs(Jvt[k]).max(), np.abs(Jvp[k] @ X1).max()),
-            )
+            state.ref[pos] = loop_reference_scale(Jwt[k], Jwp[k], Jvt[k], Jvp[k], X1, groups)
         return
     WX, VX = Jwp @ X, Jvp @ X
     state.Jw[sel] = Jwt - WX
     state.Jv[sel] = Jvt - VX
-    state.ref[sel] = np.stack(
-        [
-            np.maximum(np.abs(Jwt).max(axis=(1, 2)), np.abs(WX).max(axis=(1, 2))),
-            np.maximum(np.abs(Jvt).max(axis=(1, 2)), np.abs(VX).max(axis=(1, 2))),
-        ],
-        axis=-1,
-    )
+    state.ref[sel] = loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups)
 
 
 def _queue_neighbours(state: _State, pos, phi, queued: set, attempts: dict, out: list) -> None:
@@ -456,7 +447,7 @@ def _fill_pointwise(mech, state: _State, queue: list, queued: set, attempts: dic
                 state.failed_edges.append((origin, pos, start))
             continue
         state.phis[pos] = np.asarray(sol.phi, dtype=float)
-        _store(state, pos, *mech.jacobian_blocks(list(q), sol.phi))
+        _store(state, pos, *mech.jacobian_blocks(list(q), sol.phi), getattr(mech, "passive_groups", None))
         state.assembled[pos] = True
         _queue_neighbours(state, pos, sol.phi, queued, attempts, queue)
 
@@ -481,7 +472,9 @@ def _fill_batched(mech, state: _State, front: list, queued: set, attempts: dict,
         )
         sol = mech.solve_passive_batch(theta, starts, stall=stall)
         good = np.flatnonzero(sol.converged)
-        _store_batch(state, [front[k][0] for k in good], n, *(b[good] for b in sol.blocks))
+        _store_batch(
+            state, [front[k][0] for k in good], n, *(b[good] for b in sol.blocks), getattr(mech, "passive_groups", None)
+        )
         nxt: list = []
         for k, (pos, start, origin) in enumerate(front):
             queued.discard(pos)

@@ -1,0 +1,200 @@
+"""Translational parallel platforms (issue 23): Tsai's 3-UPU against its closed form.
+
+The expected values come from Tsai's analysis, computed here by hand: with the platform
+translating (orientation fixed), the leg vectors are ``di = p + b ri − a ri`` and the leg
+rates ``l̇i = si · ṗ`` (si = di/|di|), so the twist of the platform per unit leg rate is
+``0 + ε S⁻¹`` (rows of S the si) — v is the velocity of the body point at the origin, which
+for a pure translation is ṗ. Nothing here is compared with the library's own output.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from screwsym import analyze
+from screwsym.cli import main as cli_main
+from screwsym.io import load_mechanism, mechanism_from_data
+from screwsym.mechanisms.base import loop_reference_scale
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+UPU = EXAMPLES / "3upu.toml"
+# the file's geometry (its header comment): base radius a, platform radius b, home height h
+A, B, H = 1.0, 0.5, 1.2
+POSES = [(1.3, 1.3, 1.3), (1.25, 1.4, 1.33), (1.15, 1.35, 1.45), (1.45, 1.2, 1.3), (1.2, 1.2, 1.5)]
+
+
+def _radial():
+    g = 2 * np.pi * np.arange(3) / 3
+    return np.stack([np.cos(g), np.sin(g), np.zeros(3)], axis=1)
+
+
+def tsai_position(lengths, a=A, b=B):
+    """The platform origin p with |p + (b − a) ri| = li (upper branch), by Newton's method."""
+    r = (b - a) * _radial()
+    p = np.array([0.0, 0.0, H])
+    for _ in range(50):
+        d = p + r
+        f = np.sum(d * d, axis=1) - np.asarray(lengths) ** 2
+        step = np.linalg.solve(2 * d, f)
+        p = p - step
+        if np.abs(step).max() < 1e-15:
+            break
+    return p
+
+
+def tsai_jacobian(lengths):
+    """``S⁻¹``: the platform velocity ṗ per unit leg rate (Tsai), rows of S the unit leg vectors."""
+    p = tsai_position(lengths)
+    d = p + (B - A) * _radial()
+    S = d / np.linalg.norm(d, axis=1)[:, None]
+    return np.linalg.inv(S)
+
+
+@pytest.fixture(scope="module")
+def upu():
+    return load_mechanism(UPU)
+
+
+@pytest.mark.parametrize("lengths", POSES)
+def test_3upu_jacobian_is_tsais_closed_form(upu, lengths):
+    J = upu.jacobian(list(lengths))
+    Sinv = tsai_jacobian(lengths)
+    assert np.abs(np.asarray(J.du) - Sinv).max() <= 1e-12 * np.abs(Sinv).max()
+    assert np.abs(np.asarray(J.re)).max() <= 1e-13  # no rotation: round-off only
+
+
+@pytest.mark.parametrize("lengths", POSES)
+def test_3upu_is_three_pure_translations(upu, lengths):
+    q = list(lengths)
+    phi = upu.solve_passive(q).phi
+    a = analyze(upu.jacobian(q, phi), scale=upu.reference_scale(q, phi))
+    p = a.partition
+    assert (p.screw, p.translation, p.self_motion) == (0, 3, 0)
+    assert all(m.kind == "translation" and m.pitch == math.inf for m in a.omega_basis)
+    assert [s.pitch for s in a.h_basis] == [math.inf] * 3
+    # each principal twist is the translation S⁻¹ θ of its joint rates
+    Sinv = tsai_jacobian(lengths)
+    for m in a.omega_basis:
+        th = np.asarray(m.joint_rates, dtype=float)
+        assert np.abs(np.asarray(m.twist.du, dtype=float) - Sinv @ th).max() <= 1e-12 * np.linalg.norm(Sinv @ th)
+
+
+def test_3upu_generic_ranks_are_three_translations(upu):
+    assert upu.generic_ranks() == (0, 3)
+
+
+def test_3upu_cli_singularities_and_analyze(capsys):
+    config = ["--config", "1.25", "1.4", "1.33"]
+    assert cli_main(["singularities", str(UPU), *config]) == 0
+    out = capsys.readouterr().out
+    assert ": regular" in out and "rotational DOF 0 of 0, translational DOF 3 of 3" in out
+    assert cli_main(["singularities", str(UPU), *config, "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "regular"
+    loss = d["loss"]
+    assert loss["expected"] == [0, 3] and (loss["rotational"], loss["translational"]) == (0, 3)
+    assert not loss["singular"] and d["gain"]["gained"] == 0
+    assert cli_main(["analyze", str(UPU), *config]) == 0
+    out = capsys.readouterr().out
+    assert "partition: 0 finite-pitch, 3 pure-translation" in out and "e+1" not in out
+
+
+def _moved(R: np.ndarray, t: np.ndarray) -> dict:
+    """The 3-UPU file's data with the whole mechanism (base and platform home) moved by (R, t)."""
+    data = tomllib.loads(UPU.read_text(encoding="utf-8"))
+    for leg in data["leg"]:
+        for j in leg["joints"]:
+            j["axis"] = (R @ np.asarray(j["axis"], float)).tolist()
+            if "point" in j:
+                j["point"] = (R @ np.asarray(j["point"], float) + t).tolist()
+    g = np.eye(4)
+    g[:3, :3], g[:3, 3] = R, t
+    data["platform"]["home"] = (g @ np.asarray(data["platform"]["home"], float)).tolist()
+    return data
+
+
+def _rotation(rng) -> np.ndarray:
+    Q, Rr = np.linalg.qr(rng.normal(size=(3, 3)))
+    Q = Q * np.sign(np.diag(Rr))
+    return Q if np.linalg.det(Q) > 0 else -Q
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_3upu_partition_invariant_under_a_rigid_motion(upu, seed):
+    rng = np.random.default_rng(seed)
+    R, t = _rotation(rng), rng.uniform(-2, 2, 3)
+    moved = mechanism_from_data(_moved(R, t), "3upu-moved")
+    for lengths in POSES[:3]:
+        q = list(lengths)
+        phi = moved.solve_passive(q).phi
+        J = moved.jacobian(q, phi)
+        sc = moved.reference_scale(q, phi)
+        a = analyze(J, scale=sc)
+        assert (a.partition.screw, a.partition.translation, a.partition.self_motion) == (0, 3, 0)
+        # the moved platform translates by R ṗ (Tsai's S⁻¹ in the moved frame)
+        Sinv = tsai_jacobian(lengths)
+        assert np.abs(np.asarray(J.du) - R @ Sinv).max() <= 1e-11 * np.abs(Sinv).max()
+        # the references are the same numbers in both frames (what rigid motions preserve)
+        assert np.allclose(sc, upu.reference_scale(q), rtol=1e-10, atol=0)
+    assert moved.generic_ranks() == (0, 3)
+
+
+@pytest.mark.parametrize("name", ["3rps.toml", "hybrid6.toml", "five_bar.toml"])
+def test_reference_scale_of_rotating_loops_invariant_under_a_rigid_motion(name):
+    """Loops whose Jv at the origin changes with the frame (they rotate): the references do not."""
+    rng = np.random.default_rng(7)
+    R, t = _rotation(rng), rng.uniform(-3, 3, 3)
+    if name == "five_bar.toml":  # a planar loop stays planar: turn it about z only
+        c, s = math.cos(0.7), math.sin(0.7)
+        R, t = np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]]), np.array([2.0, -1.0, 0.0])
+    data = tomllib.loads((EXAMPLES / name).read_text(encoding="utf-8"))
+    base = mechanism_from_data(tomllib.loads((EXAMPLES / name).read_text(encoding="utf-8")), "base")
+    for leg in data["leg"]:
+        for j in leg["joints"]:
+            if "axis" in j:
+                j["axis"] = (R @ np.asarray(j["axis"], float)).tolist()
+            if "point" in j:
+                j["point"] = (R @ np.asarray(j["point"], float) + t).tolist()
+    g = np.eye(4)
+    g[:3, :3], g[:3, 3] = R, t
+    data.setdefault("platform", {})
+    data["platform"]["home"] = (g @ np.asarray(data["platform"].get("home", np.eye(4).tolist()), float)).tolist()
+    moved = mechanism_from_data(data, "moved")
+    q = list(base.default_configuration)
+    J0, J1 = base.jacobian(q), moved.jacobian(q)
+    assert np.abs(np.asarray(J1.du) - R @ np.asarray(J0.du)).max() > 1e-3  # Jv itself does change
+    assert np.allclose(moved.reference_scale(q), base.reference_scale(q), rtol=1e-10, atol=0)
+
+
+def test_loop_reference_scale_by_hand():
+    """Two passive revolutes about z through (±1, 0, 0) turning at rates ±2 (their rotations
+    cancel in Jωφ X) and an actuated prismatic joint along z at rate 1: the largest term is
+    2 for ω (|ẑ| · 2) and, for v, 2 (each axis at distance 1 from the terms' centre, the
+    midpoint, times the rate 2), in any frame."""
+    z = np.array([0.0, 0.0, 1.0])
+    q1, q2 = np.array([1.0, 0, 0]), np.array([-1.0, 0, 0])
+    for R, t in [(np.eye(3), np.zeros(3)), (_rotation(np.random.default_rng(3)), np.array([5.0, -7.0, 2.0]))]:
+        w, p1, p2 = R @ z, R @ q1 + t, R @ q2 + t
+        Jwp = np.stack([w, w], axis=1)
+        Jvp = np.stack([np.cross(p1, w), np.cross(p2, w)], axis=1)
+        Jwt = np.zeros((3, 1))
+        Jvt = (0.5 * w)[:, None]
+        X = np.array([[2.0], [-2.0]])
+        assert np.abs(Jwt - Jwp @ X).max() < 1e-14  # Ĵ's rotation cancels
+        ref_w, ref_v = loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X)
+        assert ref_w == pytest.approx(2.0, rel=1e-14) and ref_v == pytest.approx(2.0, rel=1e-12)
+    # a batch gives the same per point
+    refs = loop_reference_scale(
+        Jwt[None].repeat(2, 0),
+        Jwp[None].repeat(2, 0),
+        Jvt[None].repeat(2, 0),
+        Jvp[None].repeat(2, 0),
+        X[None].repeat(2, 0),
+    )
+    assert refs.shape == (2, 2) and np.allclose(refs, 2.0, rtol=1e-12)
