@@ -172,6 +172,54 @@ def test_reference_scale_of_rotating_loops_invariant_under_a_rigid_motion(name):
     assert np.allclose(moved.reference_scale(q), base.reference_scale(q), rtol=1e-10, atol=0)
 
 
+# --------------------------------------------------------------------------- Delta (3-RUU)
+
+DELTA = EXAMPLES / "delta.toml"
+DELTA_POSES = [(0.2, -0.1, 0.3), (0.0, 0.0, 0.0), (-0.3, 0.4, 0.1), (0.5, 0.3, -0.2)]
+
+
+def delta_jacobian(theta):
+    """ṗ per unit actuated rate of the Delta file (its header's geometry), by hand: the elbows
+    ``Ei = ri + ½ (cos θi ri − sin θi ẑ)``, the platform points ``p + 3/10 ri`` at distance
+    13/10 from them (p by Newton's method), and ``fi · ṗ = θ̇i fi · (ti × (Ei − Ai))``."""
+    r = _radial()
+    t = np.cross([0.0, 0.0, 1.0], r)
+    th = np.asarray(theta, dtype=float)
+    E = r + 0.5 * (np.cos(th)[:, None] * r - np.sin(th)[:, None] * np.array([0.0, 0.0, 1.0]))
+    p = np.array([0.0, 0.0, -0.5])
+    for _ in range(50):
+        f = p + 0.3 * r - E
+        step = np.linalg.solve(2 * f, np.sum(f * f, axis=1) - 1.3**2)
+        p = p - step
+        if np.abs(step).max() < 1e-15:
+            break
+    f = p + 0.3 * r - E
+    Jq = np.einsum("ij,ij->i", f, np.cross(t, E - r))
+    return np.linalg.solve(f, np.diag(Jq))
+
+
+@pytest.fixture(scope="module")
+def delta():
+    return load_mechanism(DELTA)
+
+
+@pytest.mark.parametrize("theta", DELTA_POSES)
+def test_delta_is_three_pure_translations_with_its_closed_form_jacobian(delta, theta):
+    q = list(theta)
+    phi = delta.solve_passive(q).phi
+    J = delta.jacobian(q, phi)
+    Jx = delta_jacobian(theta)
+    assert np.abs(np.asarray(J.du) - Jx).max() <= 1e-12 * np.abs(Jx).max()
+    assert np.abs(np.asarray(J.re)).max() <= 1e-13
+    a = analyze(J, scale=delta.reference_scale(q, phi))
+    assert (a.partition.screw, a.partition.translation, a.partition.self_motion) == (0, 3, 0)
+    assert [s.pitch for s in a.h_basis] == [math.inf] * 3
+
+
+def test_delta_generic_ranks(delta):
+    assert delta.generic_ranks() == (0, 3)
+
+
 def test_loop_reference_scale_by_hand():
     """Two passive revolutes about z through (±1, 0, 0) turning at rates ±2 (their rotations
     cancel in Jωφ X) and an actuated prismatic joint along z at rate 1: the largest term is
