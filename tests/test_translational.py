@@ -172,6 +172,59 @@ def test_reference_scale_of_rotating_loops_invariant_under_a_rigid_motion(name):
     assert np.allclose(moved.reference_scale(q), base.reference_scale(q), rtol=1e-10, atol=0)
 
 
+def _upu_joint_values(p):
+    """Leg lengths and passive angles (t, w at the base, w, t at the platform, per leg) that put the
+    3-UPU's platform at p with its home orientation, by hand: the leg direction si is reached from
+    its home direction s0 = (−5 ri + 12 ẑ)/13 by Rot(ti, α) Rot(w0, β) (w0 = ti × s0, so
+    Rot(w0, β) s0 = cos β s0 − sin β ti), and the platform joints undo the turns (−β, −α)."""
+    r, z = _radial(), np.array([0.0, 0.0, 1.0])
+    t = np.cross(z, r)
+    lengths, phi, w = [], [], []
+    for i in range(3):
+        d = p + (B - A) * r[i]
+        s = d / np.linalg.norm(d)
+        beta = -math.asin(s @ t[i])
+        u = (s + math.sin(beta) * t[i]) / math.cos(beta)  # Rot(ti, α) s0, in the (ri, ẑ) plane
+        s0r, s0z = 5 / -13, 12 / 13
+        alpha = math.atan2(s0z * (u @ r[i]) - s0r * (u @ z), s0r * (u @ r[i]) + s0z * (u @ z))
+        lengths.append(float(np.linalg.norm(d)))
+        phi += [alpha, beta, -beta, -alpha]
+        # the intermediate axis after the base joint's turn: Rot(ti, α) (12 ri + 5 ẑ)/13
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        w.append((12 * (ca * r[i] - sa * z) + 5 * (ca * z + sa * r[i])) / 13)
+    return lengths, phi, t, np.array(w)
+
+
+def test_3upu_constraint_singularity_is_a_gain_of_a_pure_rotation(upu):
+    """At p = (2(a − b), 0, h) the constraint couples ci = ti × wi (normal to each leg's U-joint
+    crosses) are coplanar (the points (p·ri + b − a) ri are collinear): the platform gains the
+    rotation about their common normal n, about the line through the point Q where the three
+    leg lines meet (reciprocal to the locked legs' forces). All computed here by hand."""
+    from screwsym.singularities import classify
+
+    p = np.array([2 * (A - B), 0.0, H])
+    lengths, phi, t, w = _upu_joint_values(p)
+    assert np.abs(upu.loop_residual(lengths, phi)).max() < 1e-14  # the hand-made pose closes
+    C = np.cross(t, w)
+    sv, n = np.linalg.svd(C)[1:]
+    assert sv[-1] < 1e-14 * sv[0]  # coplanar couples
+    n = n[-1]
+    # the leg lines Ai + λ si meet at one point Q (least squares, then checked)
+    r = _radial()
+    lines = [(A * r[i], p + (B - A) * r[i]) for i in range(3)]  # through Ai along Bi − Ai
+    M = sum(np.eye(3) - np.outer(d, d) / (d @ d) for _, d in lines)
+    Q = np.linalg.solve(M, sum((np.eye(3) - np.outer(d, d) / (d @ d)) @ a for a, d in lines))
+    assert max(np.linalg.norm(np.cross(Q - a, d)) / np.linalg.norm(d) for a, d in lines) < 1e-12
+    rep = classify(upu, lengths, passive=phi)
+    assert rep.kind == "gain" and rep.gain.gained == 1
+    (tw,) = rep.gain.twists
+    om, v = np.asarray(tw.re, dtype=float), np.asarray(tw.du, dtype=float)
+    k = np.linalg.norm(om)
+    assert k > 0 and np.linalg.norm(np.cross(om, n)) <= 1e-10 * k  # about the common normal
+    assert abs(om @ v) <= 1e-10 * k * k  # pitch 0: a pure rotation
+    assert np.linalg.norm(v - np.cross(Q, om)) <= 1e-10 * k * np.linalg.norm(Q)  # its axis through Q
+
+
 # --------------------------------------------------------------------------- Delta (3-RUU)
 
 DELTA = EXAMPLES / "delta.toml"
