@@ -299,3 +299,18 @@ def test_loop_reference_scale_by_hand():
         X[None].repeat(2, 0),
     )
     assert refs.shape == (2, 2) and np.allclose(refs, 2.0, rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", ["3upu.toml", "delta.toml"])
+def test_sweeps_of_the_translational_platforms_find_three_translations_everywhere(name):
+    """Tsai's conditions make the platform translate at every regular pose: the sweep (its own
+    batched references) finds rotational DOF 0 and translational 3 over a grid around home."""
+    from screwsym.singularities import sweep
+
+    m = load_mechanism(EXAMPLES / name)
+    b = np.asarray(m.default_configuration, dtype=float)
+    res = sweep(
+        m, {0: np.linspace(b[0] - 0.15, b[0] + 0.15, 7), 1: np.linspace(b[1] - 0.15, b[1] + 0.15, 5)}, progress=False
+    )
+    assert res.expected == (0, 3) and res.assembled.all()
+    assert (res.rotational == 0).all() and (res.translational == 3).all() and not res.loss.any()
