@@ -142,9 +142,12 @@ def loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups=None) -> tuple[float, flo
     joint's own column and, for every passive joint j, its column times its rate ``X[j, k]``.
     The references are the largest 2-norm of one such term:
 
-    * ``ref_ω = max_k max(‖Jωθ[:, k]‖, max_j ‖Jωφ[:, j]‖ · |X[j, k]|)``;
+    * ``ref_ω = max_k max(‖Jωθ[:, k]‖, max_j ‖Jωφ[:, j]‖ · |X[j, k]|)`` (j over the passive
+      joints; a joint of several coordinates, below, contributes its summed twist);
     * ``ref_v`` the same of the v parts, each taken as the velocity of the body point at the
-      terms' centre ``c`` (below) rather than at the frame's origin.
+      terms' centre ``c`` (below) rather than at the frame's origin. It is 0 only when every
+      term is a rotation about an axis through one point (a spherical loop): then Jv, at that
+      point, is 0 too.
 
     A term is a product, never a sum, so it cannot cancel: it is small only when the joint
     rates or the joint screws are, i.e. when the mechanism itself is small, whatever Ĵ sums
