@@ -273,6 +273,16 @@ def test_delta_generic_ranks(delta):
     assert delta.generic_ranks() == (0, 3)
 
 
+@pytest.mark.parametrize("theta", [(-0.063, 0.017, -0.121), (0.085, 0.149, -0.091), (-0.047, 0.002, -0.193)])
+def test_delta_generic_ranks_at_loops_the_passive_solve_leaves_open_by_1e_12(theta):
+    """At these poses the passive solve stops at a loop residual ~1e-12 (its tolerance), where Ĵ
+    has rotations ~1e-13; the generic ranks are decided on loops closed to round-off: (0, 3)."""
+    data = tomllib.loads(DELTA.read_text(encoding="utf-8"))
+    data["configuration"] = list(theta)
+    m = mechanism_from_data(data, "delta")
+    assert m.generic_ranks(samples=1) == (0, 3)
+
+
 def test_loop_reference_scale_by_hand():
     """Two passive revolutes about z through (±1, 0, 0) turning at rates ±2 (their rotations
     cancel in Jωφ X) and an actuated prismatic joint along z at rate 1: the largest term is

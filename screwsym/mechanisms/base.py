@@ -231,7 +231,10 @@ def estimate_generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: flo
     """The largest ``(r + t, r)`` over the default configuration and ``samples − 1`` random ones near it.
 
     The inputs are perturbed uniformly by ``spread``; a closed loop's passive values are
-    solved at each (configurations that do not assemble are skipped).
+    solved at each (configurations that do not assemble are skipped) and then closed to
+    round-off (:func:`_closed_to_roundoff`): the passive solve stops at a residual of up to
+    1e-12, and Ĵ at a loop that far from closed carries rotations of that size, which in a
+    translational platform (the Delta file) the rank rule would count.
 
     Raises:
         ConvergenceError: no configuration near the default one could be evaluated.
@@ -243,7 +246,7 @@ def estimate_generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: flo
         q = base if i == 0 else base + spread * rng.uniform(-1, 1, base.shape)
         try:
             if mech.n_passive:
-                phi = mech.solve_passive(list(q)).phi
+                phi = _closed_to_roundoff(mech, list(q), mech.solve_passive(list(q)))
                 J = mech.jacobian(list(q), phi)
                 sc = mech.reference_scale(list(q), phi)
             else:
@@ -258,6 +261,16 @@ def estimate_generic_ranks(mech, *, samples: int = 4, seed: int = 0, spread: flo
     if best is None:
         raise ConvergenceError(f"{mech.name}: no regular configuration found near the default one")
     return best[1]
+
+
+def _closed_to_roundoff(mech, theta: list, sol):
+    """The passive values of ``sol`` improved by at most three more Newton steps towards a
+    residual 1000 times smaller (kept as they are when the steps do not get there: the loop
+    is then already closed to round-off)."""
+    try:
+        return mech.solve_passive(theta, sol.phi, tol=float(sol.residual) * 1e-3, max_iter=3).phi
+    except (ConvergenceError, SingularConfigurationError):
+        return sol.phi
 
 
 def reject_passive(name: str, passive) -> None:
