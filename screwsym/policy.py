@@ -53,6 +53,12 @@ __all__ = [
     "in_range",
     "rotation_in_range",
     "rotation_message",
+    "GAIN_RESIDUAL_FACTOR",
+    "NEAR_GAIN_SCREEN",
+    "NEAR_GAIN_RTOL",
+    "gain_tolerance",
+    "fold_distance_tolerance",
+    "near_gain_threshold",
 ]
 
 #: Machine epsilon of float64.
@@ -173,3 +179,45 @@ def rotation_message(subject: str, rotation_largest: float, largest: float) -> s
         f"below {ROTATION_MIN:.0e} of the configuration's largest entry {largest:.3g} (|Jωθ|² would "
         "underflow); express Jv in another unit of length"
     )
+
+
+# --------------------------------------------------------------------------- gain (Jηφ) decisions
+
+#: Multiple of ``sqrt(σ_max(Jηφ) · |η|)`` below which σ_min(Jηφ) is zero (see :func:`gain_tolerance`).
+GAIN_RESIDUAL_FACTOR = 2.0
+#: σ_min/σ_max of Jηφ at or below which the nearest fold is located (a cheap screen: the
+#: verdict is taken on the located fold's distance, never on this ratio).
+NEAR_GAIN_SCREEN = 0.2
+#: A fold closer than this, relative to ``max(1, |θ|∞)``, makes the verdict "near gain".
+NEAR_GAIN_RTOL = 1e-3
+
+
+def gain_tolerance(sigma_max, residual, rtol):
+    """The singular value of Jηφ at or below which it counts as zero (a gained DOF).
+
+    ``max(rtol · σ_max, 2 · sqrt(σ_max · r))`` with ``r = |η(θ, φ)|`` the residual of the passive
+    values: near a fold a residual ``r`` leaves the passive values uncertain by ``a ≈ sqrt(2 r / c)``
+    along the null direction (``c`` the curvature of η there, of the size of σ_max), and
+    σ_min(Jηφ) by ``c · a ≈ sqrt(2 c r)``; the factor 2 covers ``c ≤ 2 σ_max``. So a solve that
+    stopped at ``r = 1e-12`` short of a fold cannot call σ_min/σ_max = 1e-8 regular, and a
+    configuration accurate to round-off (``r`` ~ 1e-16) is decided at the round-off level.
+    """
+    r = residual if residual > 0 else 0.0
+    return max(rtol * sigma_max, GAIN_RESIDUAL_FACTOR * float(np.sqrt(sigma_max * r)))
+
+
+def fold_distance_tolerance(theta_scale, fold_residual, fold_sigma_min, n_variables, eps=EPS):
+    """The distance (in actuated values) below which actuated values are *on* a located fold.
+
+    The located fold point is uncertain by ``|F| / σ_min(F')`` (the residual of the fold system
+    over the smallest singular value of its Jacobian: the solve's convergence and conditioning),
+    and the actuated values themselves by round-off, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N
+    variables. Their sum is the tolerance.
+    """
+    conv = fold_residual / fold_sigma_min if fold_sigma_min > 0 else np.inf
+    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + conv
+
+
+def near_gain_threshold(theta_scale):
+    """The distance to a fold (in actuated values) within which the verdict is "near gain"."""
+    return NEAR_GAIN_RTOL * max(1.0, theta_scale)

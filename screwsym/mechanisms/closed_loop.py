@@ -512,6 +512,13 @@ class ClosedLoopMechanism:
         theta = self._check_config("theta", theta, self.n_actuated)
         return theta, None if phi is None else self._check_config("phi", phi, self.n_passive)
 
+    def loop_equations(self, theta, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(η, Jηθ, Jηφ)`` at (θ, φ) in floats."""
+        eta, Jeth, Jeph, _, _ = self._eval(
+            self._check_config("theta", theta, self.n_actuated), self._check_config("phi", phi, self.n_passive), "float"
+        )
+        return eta.reshape(-1), Jeth, Jeph
+
     # -- the equivalent Jacobian ---------------------------------------------
     def jacobian_blocks(self, theta, phi, kind: str = "float"):
         """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` evaluated at (θ, φ) as float (or mpmath) arrays."""

@@ -449,6 +449,12 @@ class LegMechanism:
         Jp, Jeta = self._evaluate(q)
         return self._last[0], Jp, Jeta
 
+    def loop_equations(self, theta, phi) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(η, Jηθ, Jηφ)`` at (θ, φ): all 6 (L − 1) loop equations (least-squares form, not projected)."""
+        theta, phi = self.check_configuration(theta, phi)
+        eta, _, Jeta = self._full(theta, phi)
+        return eta, Jeta[:, : self._n], Jeta[:, self._n :]
+
     def loop_residual(self, theta, phi) -> np.ndarray:
         """The loop equations η(θ, φ) (6 per leg after the first); zero when the loops close."""
         theta, phi = self.check_configuration(theta, phi)

@@ -6,9 +6,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import policy
 from ..dual import Dual
+from ..errors import ConvergenceError, SingularConfigurationError
 from ..lazy import is_sympy, sympy
 from ..numbers import json_number
+from .fold import FoldPoint, fold_on_path, nearest_fold
 from .gain import GainSingularity, gain_twists
 from .loss import LossSingularity, loss_singularity
 
@@ -25,6 +28,10 @@ class SingularityReport:
         loss: the loss classification, or ``None`` at a gain singularity (eq. 16 has no
             equivalent Jacobian there).
         gain: the gained DOF and twists (closed loops), else ``None``.
+        fold: the nearest located fold of the assembly branch (float closed loops whose Jηφ has
+            σ_min/σ_max ≤ :data:`~screwsym.policy.NEAR_GAIN_SCREEN`, or whose continuation from
+            home ended at one), else ``None``. At a gain singularity reached from the actuated
+            values, ``passive`` is the fold's.
     """
 
     name: str
@@ -32,13 +39,42 @@ class SingularityReport:
     passive: tuple | None
     loss: LossSingularity | None
     gain: GainSingularity | None
+    fold: FoldPoint | None = None
+
+    @property
+    def near_gain(self) -> bool:
+        """Not a gain singularity, but a located fold within
+        :func:`~screwsym.policy.near_gain_threshold` of the actuated values."""
+        if self.fold is None or (self.gain is not None and self.gain.gained):
+            return False
+        return self.fold.distance <= policy.near_gain_threshold(_theta_scale(self.actuated))
 
     @property
     def kind(self) -> str:
-        """``"gain"``, ``"loss"``, ``"loss+gain"`` or ``"regular"``."""
-        g = bool(self.gain and self.gain.gained)
+        """``"gain"``, ``"near gain"``, ``"loss"``, ``"loss+gain"``, ``"loss+near gain"`` or ``"regular"``."""
+        g = "gain" if (self.gain and self.gain.gained) else ("near gain" if self.near_gain else "")
         lo = bool(self.loss and self.loss.singular)
-        return {(True, True): "loss+gain", (True, False): "gain", (False, True): "loss"}.get((g, lo), "regular")
+        if g:
+            return "loss+" + g if lo else g
+        return "loss" if lo else "regular"
+
+    def _fold_dict(self) -> dict | None:
+        F = self.fold
+        if F is None:
+            return None
+        V = F.twist
+        return {
+            "distance": json_number(F.distance),
+            "tolerance": json_number(F.tolerance),
+            "near_threshold": json_number(policy.near_gain_threshold(_theta_scale(self.actuated))),
+            "along": F.along,
+            "actuated": [json_number(x) for x in F.actuated],
+            "passive": [json_number(x) for x in F.passive],
+            "passive_rate": [json_number(x) for x in F.passive_rate],
+            "normal": [json_number(x) for x in F.normal],
+            "twist": None if V is None else [json_number(x) for x in list(V.re) + list(V.du)],
+            "residual": json_number(F.residual),
+        }
 
     def to_dict(self) -> dict:
         gain = None
@@ -57,6 +93,7 @@ class SingularityReport:
             "passive": None if self.passive is None else [json_number(x) for x in self.passive],
             "loss": None if self.loss is None else self.loss.to_dict(),
             "gain": gain,
+            "fold": self._fold_dict(),
         }
 
     def table(self, digits: int = 6) -> str:
@@ -93,6 +130,20 @@ class SingularityReport:
             lines.append(f"gain: {G.gained} gained DOF")
             for j, V in enumerate(G.twists):
                 lines.append(f"  gained φ̇ = {vec(G.passive_rates[:, j])}: twist {vec(V.re)} + ε{vec(V.du)}")
+        F = self.fold
+        if F is not None:
+            how = "along the singular set's normal" if F.along == "normal" else "along the path from home"
+            if G is not None and G.gained:
+                lines.append(f"  on the fold at θ = {vec(F.actuated)}: distance {F.distance:.3g} ≤ {F.tolerance:.3g}")
+            else:
+                label = "near gain" if self.near_gain else "nearest fold"
+                lines.append(
+                    f"{label}: distance {F.distance:.3g} in actuated values ({how}) to the fold at θ = "
+                    f"{vec(F.actuated)}"
+                )
+                V = F.twist
+                if V is not None:
+                    lines.append(f"  about to gain φ̇ = {vec(F.passive_rate)}: twist {vec(V.re)} + ε{vec(V.du)}")
         return "\n".join(lines)
 
 
@@ -124,13 +175,23 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     theta = mech.default_configuration if config is None else config
     theta, passive = mech.check_configuration(theta, passive)  # numbers only, never text
     theta = tuple(theta)
+    fold = None
     if passive is None:
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
-        passive = tuple(float(x) for x in mech.solve_passive(list(theta)).phi)
+        passive, fold = _solve_or_fold(mech, theta)
     exact = any(is_sympy(x) for x in list(theta) + list(passive))
     passive = tuple(passive)
-    gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
+    if not exact and fold is None:
+        fold = _near_fold(mech, theta, passive)
+    if fold is not None and fold.distance <= fold.tolerance:
+        # on the fold: the analysis is at the fold's passive values (Newton stops short of them)
+        passive = tuple(float(x) for x in fold.passive)
+        gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
+    elif fold is not None:
+        gain = GainSingularity(0, np.zeros((mech.n_passive, 0)), ())  # the located fold is a distance away
+    else:
+        gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
     loss = None
     if not gain.gained:
         if exact:
@@ -146,4 +207,48 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
             ph = [float(x) for x in passive]
             J = mech.jacobian(th, ph)
             loss = loss_singularity(J, expected=exp, rtol=rtol, scale=mech.reference_scale(th, ph))
-    return SingularityReport(mech.name, theta, passive, loss, gain)
+    return SingularityReport(mech.name, theta, passive, loss, gain, fold)
+
+
+def _theta_scale(theta) -> float:
+    return max((abs(json_number(x)) for x in theta), default=0.0)
+
+
+def _solve_or_fold(mech, theta) -> tuple[tuple, FoldPoint | None]:
+    """The passive values at θ by the mechanism's solve; if it fails, the continuation from home
+    followed to θ, or to the fold where it ends (then θ must be on that fold, within its tolerance).
+
+    Raises:
+        ConvergenceError: the branch from home ends at a fold a measured distance before θ.
+    """
+    try:
+        return tuple(float(x) for x in mech.solve_passive(list(theta)).phi), None
+    except (ConvergenceError, SingularConfigurationError) as exc:
+        try:
+            F, phi, _ = fold_on_path(mech, theta)
+        except (ConvergenceError, SingularConfigurationError):
+            raise exc from None
+        if F is None:
+            return tuple(float(x) for x in phi), None
+        if F.distance <= F.tolerance:
+            return tuple(float(x) for x in F.passive), F
+        raise ConvergenceError(
+            f"{mech.name}: the assembly branch from home ends at a fold (a gain singularity) at θ = "
+            f"{np.round(F.actuated, 9).tolist()}, {F.distance:.3g} before the actuated values along the "
+            "path from home: they are outside the workspace reached from home"
+        ) from exc
+
+
+def _near_fold(mech, theta, passive) -> FoldPoint | None:
+    """The nearest fold when σ_min/σ_max of Jηφ is at most the screen (None when far or not found)."""
+    if not hasattr(mech, "loop_equations"):
+        return None
+    _, _, Jph = mech.loop_equations(list(theta), list(passive))
+    sv = np.linalg.svd(Jph, compute_uv=False)
+    if not sv[-1] <= policy.NEAR_GAIN_SCREEN * sv[0]:
+        return None
+    try:
+        F = nearest_fold(mech, theta, passive)
+    except (ConvergenceError, SingularConfigurationError):
+        return None
+    return F

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import policy
 from ..dual import Dual
 from ..jacobians import ClosedLoopMechanism
 from ..kinds import backend as backend_for
@@ -27,14 +28,19 @@ class GainSingularity:
     twists: tuple[Dual, ...]
 
 
-def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = None) -> GainSingularity:
+def gain_twists(
+    mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = None, residual: float | None = None
+) -> GainSingularity:
     """The gained DOF and twists of a closed-loop mechanism at (θ, φ).
 
     Args:
         mech: the mechanism.
         theta, phi: the configuration. SymPy numbers (e.g. ``Rational``, ``sqrt``,
-            ``acos(...)``) give an exact result; floats give one with rank decided at
-            ``rtol`` (default 1e-10) relative to ``max|Jηφ|``.
+            ``acos(...)``) give an exact result; floats give one with the rank of Jηφ decided by
+            :func:`screwsym.policy.gain_tolerance`: a singular value counts as zero at or below
+            ``max(rtol · σ_max, 2 sqrt(σ_max · r))``, r the residual of the loop equations at
+            (θ, φ) (how well φ closes the loops; ``rtol`` default ``32·max(m, 3)·eps``).
+        residual: r, if known better than ``|η(θ, φ)|`` (e.g. a located fold's).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
     exact = any(is_sympy(x) for x in list(theta) + list(phi))
@@ -60,7 +66,11 @@ def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = N
             )
         return GainSingularity(N.shape[1], N, tuple(tw))
     _, Jeph, _, Jwp, _, Jvp = mech.jacobian_blocks(theta, phi)
-    be = backend_for("float", rtol)
-    N = be.nullspace(Jeph)
+    if residual is None:
+        residual = float(np.linalg.norm(mech.loop_equations(theta, phi)[0]))
+    _, sv, Vt = np.linalg.svd(np.asarray(Jeph, float))
+    m = Jeph.shape[1]
+    tol = policy.gain_tolerance(float(sv[0]), residual, policy.resolve_rtol(rtol, m))
+    N = Vt[int(np.sum(sv > tol)) :].T
     tw = tuple(Dual(Jwp @ N[:, j], Jvp @ N[:, j]) for j in range(N.shape[1]))
     return GainSingularity(N.shape[1], N, tw)
