@@ -140,9 +140,11 @@ class LegMechanism:
         description: a paragraph for reports.
 
     Raises:
-        InputError: fewer than two legs, no actuated joint, or at home the passive joints
-            are not determined by the loops (Jηφ not of full column rank) or the loops leave
-            fewer motions than there are actuated joints.
+        InputError: fewer than two legs, no actuated joint, a passive joint the loops never
+            determine (Jηφ rank-deficient at home and at the configurations next to it), or the
+            loops leave fewer motions than there are actuated joints. A singular home (a gain
+            singularity: Jηφ deficient at home only) is accepted; a continuation from it leaves
+            along the gained passive rate.
     """
 
     name: str
@@ -178,15 +180,10 @@ class LegMechanism:
             float(x) for x in check_configuration("configuration", self.default_actuated, self._n, exact=False)
         )
         _, Jeta = self._evaluate(self._home)
-        sv_phi = np.linalg.svd(Jeta[:, self._n :], compute_uv=False)
+        Uphi, sv_phi, Vphi = np.linalg.svd(Jeta[:, self._n :])
         U, sv, _ = np.linalg.svd(Jeta)
         tol = 1e-9 * max(sv[0], 1e-300)
         rank_phi = int(np.sum(sv_phi > tol))
-        if rank_phi < self._m:
-            raise InputError(
-                f"{self.name}: at home the loops do not determine the passive joints (rank {rank_phi} of "
-                f"{self._m} passive): a joint is redundant, or the home pose is singular"
-            )
         if int(np.sum(sv > tol)) > self._m:
             raise InputError(
                 f"{self.name}: the loops leave fewer motions than the {self._n} actuated joints "
@@ -194,6 +191,57 @@ class LegMechanism:
                 "check the geometry at home and which joints are actuated"
             )
         self._P = U[:, : self._m]
+        self._home_null = None
+        if rank_phi < self._m:
+            # a singular home (a gain singularity) is accepted; a passive joint that the loops never
+            # determine (Jηφ deficient at the regular configurations next to home too) is not
+            Jeta_near = self._regular_near_home(tol)
+            if Jeta_near is None:
+                raise InputError(
+                    f"{self.name}: the loops do not determine the passive joints (Jηφ has rank {rank_phi} of "
+                    f"{self._m} at home and at the configurations next to it): a passive joint is redundant"
+                )
+            self._P = np.linalg.svd(Jeta_near)[0][:, : self._m]  # the range of the loop equations there
+            self._home_null = (Uphi[:, self._m - 1], Vphi[-1])
+
+    def _regular_near_home(self, tol: float, tries: int = 4) -> np.ndarray | None:
+        """Jη at a closed configuration about 0.01 from home, along a random direction of the loops'
+        tangent space, where Jηφ has full rank; None if none of ``tries`` is (a redundant joint)."""
+        rng = np.random.default_rng(0)
+        scale = max(1.0, self.legs_scale())
+        for _ in range(tries):
+            _, Jeta = self._evaluate(self._home)
+            _, sv, Vt = np.linalg.svd(Jeta)
+            N = Vt[int(np.sum(sv > tol)) :].T  # the tangent space of the loops at home
+            t = N @ rng.standard_normal(N.shape[1])
+            q = self._home + 0.01 * t / float(np.abs(t).max())
+            for _ in range(30):  # back onto the loops: minimum-norm Gauss–Newton in all variables
+                _, Jeta = self._evaluate(q)
+                eta = self._last[0]
+                if float(np.linalg.norm(eta)) <= 1e-12 * scale:
+                    break
+                q = q - np.linalg.lstsq(Jeta, eta, rcond=1e-12)[0]
+            else:
+                continue
+            s = np.linalg.svd(Jeta[:, self._n :], compute_uv=False)
+            if s[-1] > 1e-6 * s[0]:
+                return Jeta
+        return None
+
+    def _leave_singular_home(self, theta) -> np.ndarray:
+        """The first Newton start of a continuation from a singular home towards θ: home moved along
+        the gained passive rate w (its sign as the SVD gives it) by the amount ``a`` of the local
+        model ``uᵀη ≈ uᵀJηθ Δθ + ½ c a² = 0`` (u, w the null vectors of Jηφ at home)."""
+        u, w = self._home_null
+        n, phi = self._n, self._home[self._n :]
+        h = 1e-6
+        _, Jp = self._evaluate(np.concatenate([self._home[:n], phi + h * w]))
+        _, Jm = self._evaluate(np.concatenate([self._home[:n], phi - h * w]))
+        c = float(u @ ((Jp[:, n:] - Jm[:, n:]) @ w)) / (2 * h)
+        _, Jeta = self._evaluate(self._home)
+        b = float(u @ (Jeta[:, :n] @ (np.asarray(theta, float) - self._home[:n])))
+        a = math.sqrt(abs(2 * b / c)) if c != 0 else 0.0
+        return phi + a * w
 
     # -- the protocol ----------------------------------------------------------
     @property
@@ -523,6 +571,8 @@ class LegMechanism:
         start = self._home[: self._n]
         steps = max(1, math.ceil(float(np.abs(theta - start).max()) / 0.1))
         phi, its = self._home[self._n :], 0
+        if self._home_null is not None and np.any(theta != start):
+            phi = self._leave_singular_home(start + (theta - start) / steps)
         for s in range(1, steps + 1):
             t = start + (theta - start) * (s / steps)
             sol = self._newton(t, phi, tol if s == steps else 1e-9 * scale, max_iter)

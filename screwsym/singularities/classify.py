@@ -167,8 +167,8 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
 
     if isinstance(mech, str):
         mech = get(mech)
-    exp = expected if expected is not None else mech.generic_ranks()
     if not mech.n_passive:
+        exp = expected if expected is not None else mech.generic_ranks()
         q = tuple(mech.default_configuration if config is None else config)
         J = mech.jacobian(list(q), passive)
         return SingularityReport(mech.name, q, None, loss_singularity(J, expected=exp, rtol=rtol), None)
@@ -194,6 +194,8 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
         gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
     loss = None
     if not gain.gained:
+        # the generic ranks only where a loss is classified (not needed at a gain singularity)
+        exp = expected if expected is not None else mech.generic_ranks()
         if exact:
             sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in theta + passive], strict=True))
             Js = mech.jacobian_symbolic()
