@@ -39,6 +39,8 @@ def _singularity_context(rep=None, loss=None) -> dict | None:
         "loss": "A loss singularity.",
         "gain": "A gain singularity.",
         "loss+gain": "A loss and gain singularity.",
+        "near gain": "Near a gain singularity.",
+        "loss+near gain": "A loss singularity, near a gain singularity.",
     }[kind]
     if loss is not None:
         r0, t0 = loss.expected
@@ -64,6 +66,13 @@ def _singularity_context(rep=None, loss=None) -> dict | None:
                 + vector(rep.gain.passive_rates[:, j])
                 + "$"
             )
+    F = getattr(rep, "fold", None)
+    if F is not None and rep.near_gain:
+        how = "along the singular set's normal" if F.along == "normal" else "along the path from home"
+        items.append(escape(f"distance {F.distance:.3g} in actuated values to the nearest fold ({how})"))
+        if F.twist is not None:
+            V = F.twist
+            items.append("twist about to be gained $" + vector(V.re) + r" + \varepsilon" + vector(V.du) + "$")
     return {"kind_text": text, "items": items}
 
 

@@ -157,11 +157,11 @@ def test_five_bar_fold_from_the_cranks_is_a_gain_with_the_planar_twist(t1):
     assert gain_twists(m, list(theta), list(phi)).gained == 1
 
 
-def _nearest_fold_distance(theta):
+def _nearest_fold_distance(theta, span=1e-3):
     """The distance from θ to the fold curve |PQ| = 2, minimised along the curve (θ2 of θ1)."""
     r = minimize_scalar(
         lambda a: math.hypot(a - theta[0], _fold_crank2(a) - theta[1]),
-        bounds=(theta[0] - 1e-3, theta[0] + 1e-3),
+        bounds=(theta[0] - span, theta[0] + span),
         method="bounded",
         options={"xatol": 1e-13},
     )
@@ -204,9 +204,13 @@ def test_five_bar_beyond_the_fold_names_the_fold_on_the_path():
 
 def test_five_bar_regular_pose_is_regular():
     m = load_mechanism(EX)
-    rep = classify(m, [1.8, 1.2])
-    assert rep.kind == "regular" and rep.gain.gained == 0 and rep.fold is None
-    assert "regular" in rep.table() and "near gain" not in rep.table()
+    for theta in ([1.8, 1.2], [1.5, 1.0], [2.0, 1.1]):
+        rep = classify(m, theta)
+        assert rep.kind == "regular" and rep.gain.gained == 0 and not rep.near_gain
+        assert "regular" in rep.table() and "near gain" not in rep.table()
+        if rep.fold is not None:  # σ_min/σ_max of Jηφ below the screen: the fold it names is the planar one
+            true = _nearest_fold_distance(theta, span=0.5)
+            assert true > 1e-2 and abs(rep.fold.distance / true - 1) < 1e-6
 
 
 FOLD_HOME_TOML = """name = "five-bar at its fold"

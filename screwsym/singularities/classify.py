@@ -242,7 +242,8 @@ def _solve_or_fold(mech, theta) -> tuple[tuple, FoldPoint | None]:
 
 
 def _near_fold(mech, theta, passive) -> FoldPoint | None:
-    """The nearest fold when σ_min/σ_max of Jηφ is at most the screen (None when far or not found)."""
+    """The nearest fold when σ_min/σ_max of Jηφ is at most the screen (None when far or not found;
+    a Jηφ that vanishes as a whole is left to :func:`gain_twists`' reference)."""
     if not hasattr(mech, "loop_equations"):
         return None
     _, _, Jph = mech.loop_equations(list(theta), list(passive))

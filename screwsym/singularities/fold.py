@@ -77,11 +77,12 @@ def _fold_F(mech, theta, phi, w):
     return np.concatenate([eta, Jph @ w, [0.5 * (w @ w - 1.0)]]), Jth, Jph
 
 
-def locate_fold(mech, theta0, direction, phi, w, s: float = 0.0, *, max_iter: int = 40):
+def locate_fold(mech, theta0, direction, phi, w, s: float = 0.0, *, max_iter: int = 60):
     """Solve the fold system on the line ``θ0 + s·direction`` from ``(φ, w, s)``.
 
     Returns:
-        ``(θ*, φ*, w*, s*, |F|, σ_min(F'))``.
+        ``(θ*, φ*, w*, s*, |F|, |e_sᵀ F'⁺|)``: the last the sensitivity of s* to the residual
+        (the s-row of the fold system's pseudo-inverse, truncated at the round-off level).
 
     Raises:
         ConvergenceError: no fold found from this start.
@@ -114,8 +115,8 @@ def locate_fold(mech, theta0, direction, phi, w, s: float = 0.0, *, max_iter: in
         big = float(np.abs(step).max(initial=0.0))
         if big > 0.25:
             step *= 0.25 / big
-        smin = float(sv[-1])
-        best = (res, phi.copy(), w.copy(), s, smin)
+        sens = float(np.linalg.norm(Vt[keep][:, 2 * m] / sv[keep]))  # |e_sᵀ A⁺|: s's sensitivity to F
+        best = (res, phi.copy(), w.copy(), s, sens)
         t = 1.0
         for _ in range(30):  # backtracking: never accept a larger residual
             p2, w2, s2 = phi - t * step[:m], w - t * step[m : 2 * m], s - t * step[2 * m]
@@ -127,20 +128,20 @@ def locate_fold(mech, theta0, direction, phi, w, s: float = 0.0, *, max_iter: in
         else:
             break
         phi, w, s, F, Jth, Jph = p2, w2, s2, F2, Jth2, Jph2
-        improved = r2 < 0.5 * res
+        improved = r2 < 0.9 * res
         res = r2
-        best = (res, phi.copy(), w.copy(), s, smin)  # σ_min(F') of the last point: it barely moves
+        best = (res, phi.copy(), w.copy(), s, sens)  # the sensitivity of the last point: it barely moves
         stalled = 0 if improved else stalled + 1
-        if stalled >= 3 or float(np.abs(t * step).max(initial=0.0)) <= 1e-15 * max(1.0, float(np.abs(phi).max())):
+        if stalled >= 4 or float(np.abs(t * step).max(initial=0.0)) <= 1e-15 * max(1.0, float(np.abs(phi).max())):
             break
-    res, phi, w, s, smin = best
+    res, phi, w, s, sens = best
     scale = max(1.0, _scale(theta0), float(np.abs(phi).max(initial=0.0)))
-    if not (res <= 1e-8 * scale) or not math.isfinite(smin):
+    if not (res <= 1e-8 * scale) or not math.isfinite(sens):
         raise ConvergenceError(
             f"{getattr(mech, 'name', 'mechanism')}: no fold of the assembly branch found near θ = "
             f"{np.round(theta0, 6).tolist()} (fold-system residual {res:.3g})"
         )
-    return theta0 + s * d, phi, w / np.linalg.norm(w), s, res, smin
+    return theta0 + s * d, phi, w / np.linalg.norm(w), s, res, sens
 
 
 def _normal(mech, theta, phi):
@@ -153,10 +154,10 @@ def _normal(mech, theta, phi):
     return (n / nn if nn > 0 else None), Vt[-1]
 
 
-def _fold_point(mech, theta, th, ph, w, res, smin, along) -> FoldPoint:
+def _fold_point(mech, theta, th, ph, w, res, sens, along) -> FoldPoint:
     n, _ = _normal(mech, th, ph)
     theta = np.asarray(theta, float)
-    tol = policy.fold_distance_tolerance(_scale(theta), res, smin, mech.n_actuated + mech.n_passive)
+    tol = policy.fold_distance_tolerance(_scale(theta), res, sens, mech.n_actuated + mech.n_passive)
     _, _, _, Jwp, _, Jvp = mech.jacobian_blocks(list(th), list(ph))
     return FoldPoint(
         np.asarray(th, float),
@@ -188,7 +189,7 @@ def nearest_fold(mech, theta, phi, *, rounds: int = 6) -> FoldPoint:
         raise ConvergenceError(f"{mech.name}: the singular set has no normal here (Jηθᵀu = 0)")
     ph, s = phi, 0.0
     for _ in range(rounds):
-        th, ph, w, s, res, smin = locate_fold(mech, theta, d, ph, w, s)
+        th, ph, w, s, res, sens = locate_fold(mech, theta, d, ph, w, s)
         n, _ = _normal(mech, th, ph)
         if n is None:
             break
@@ -197,7 +198,7 @@ def nearest_fold(mech, theta, phi, *, rounds: int = 6) -> FoldPoint:
         if turned <= 1e-9:
             break
         s, d = float((th - theta) @ n), n
-    return _fold_point(mech, theta, th, ph, w, res, smin, "normal")
+    return _fold_point(mech, theta, th, ph, w, res, sens, "normal")
 
 
 def home_start(mech) -> tuple[np.ndarray, np.ndarray]:
@@ -241,5 +242,5 @@ def fold_on_path(mech, theta, *, min_step: float = 1e-7) -> tuple[FoldPoint | No
         return None, phi, 1.0
     d = seg / length
     _, w = _normal(mech, th0 + t * seg, phi)
-    th, ph, w, s, res, smin = locate_fold(mech, th0 + t * seg, d, phi, w, 0.0)
-    return _fold_point(mech, theta, th, ph, w, res, smin, "path"), None, t
+    th, ph, w, s, res, sens = locate_fold(mech, th0 + t * seg, d, phi, w, 0.0)
+    return _fold_point(mech, theta, th, ph, w, res, sens, "path"), None, t

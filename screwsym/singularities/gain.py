@@ -38,8 +38,9 @@ def gain_twists(
         theta, phi: the configuration. SymPy numbers (e.g. ``Rational``, ``sqrt``,
             ``acos(...)``) give an exact result; floats give one with the rank of Jηφ decided by
             :func:`screwsym.policy.gain_tolerance`: a singular value counts as zero at or below
-            ``max(rtol · σ_max, 2 sqrt(σ_max · r))``, r the residual of the loop equations at
-            (θ, φ) (how well φ closes the loops; ``rtol`` default ``32·max(m, 3)·eps``).
+            ``max(rtol · σ_ref, 2 sqrt(σ_ref · r))``, r the residual of the loop equations at
+            (θ, φ) (how well φ closes the loops; ``rtol`` default ``32·max(m, 3)·eps``) and σ_ref
+            the largest singular value of Jηφ or of the whole ``[Jηθ Jηφ]``.
         residual: r, if known better than ``|η(θ, φ)|`` (e.g. a located fold's).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
@@ -65,12 +66,14 @@ def gain_twists(
                 )
             )
         return GainSingularity(N.shape[1], N, tuple(tw))
-    _, Jeph, _, Jwp, _, Jvp = mech.jacobian_blocks(theta, phi)
+    Jeth, Jeph, _, Jwp, _, Jvp = mech.jacobian_blocks(theta, phi)
     if residual is None:
         residual = float(np.linalg.norm(mech.loop_equations(theta, phi)[0]))
     _, sv, Vt = np.linalg.svd(np.asarray(Jeph, float))
     m = Jeph.shape[1]
-    tol = policy.gain_tolerance(float(sv[0]), residual, policy.resolve_rtol(rtol, m))
+    # the reference: the whole loop Jacobian too, so that a Jηφ that vanishes entirely is not rescaled
+    ref = max(float(sv[0]), float(np.linalg.norm(np.hstack([Jeth, Jeph]), 2)))
+    tol = policy.gain_tolerance(ref, residual, policy.resolve_rtol(rtol, m))
     N = Vt[int(np.sum(sv > tol)) :].T
     tw = tuple(Dual(Jwp @ N[:, j], Jvp @ N[:, j]) for j in range(N.shape[1]))
     return GainSingularity(N.shape[1], N, tw)
