@@ -187,6 +187,17 @@ def test_five_bar_a_known_distance_inside_the_fold_is_near_gain(t1):
     assert d["kind"] == "near gain" and d["fold"]["distance"] == pytest.approx(rep.fold.distance)
 
 
+def test_cli_json_of_a_near_gain(capsys):
+    theta = np.array([2 * math.pi / 3, math.pi / 3]) - [1e-4, 0.0]
+    assert cli_main(["singularities", EX, "--config", *(repr(float(x)) for x in theta), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["kind"] == "near gain" and d["gain"]["gained"] == 0 and d["loss"] is not None
+    F = d["fold"]
+    assert F["along"] == "normal" and F["tolerance"] < F["distance"] <= F["near_threshold"]
+    assert abs(F["distance"] / _nearest_fold_distance(theta) - 1) < 1e-3
+    assert abs(_pq(F["actuated"]) - 2) < 1e-12 and len(F["twist"]) == 6
+
+
 def test_five_bar_beyond_the_fold_names_the_fold_on_the_path():
     m = load_mechanism(EX)
     t1 = 2 * math.pi / 3
@@ -385,3 +396,23 @@ def test_rrr_a_known_distance_from_the_fold_is_near_gain():
     true = 1e-4 * math.sqrt(r.fun)
     assert true <= 1e-4 * (1 + 1e-9)
     assert abs(rep.fold.distance / true - 1) < 1e-3, (rep.fold.distance, true)
+
+
+# --------------------------------------------------------------------------- a symbolic closed loop
+
+
+def test_3rps_from_its_leg_lengths_at_a_fold_where_jeph_vanishes_is_a_gain():
+    """The built-in 3-RPS at legs 1/2 (passive angles 0): Jηφ is zero as a whole there, so its own
+    σ_max is no reference; the verdict is a gain of the nullity SymPy finds for the exact Jηφ."""
+    import sympy
+
+    from screwsym.mechanisms import get
+
+    m = get("3rps")
+    sub = {s: sympy.Rational(1, 2) for s in m.actuated} | {s: 0 for s in m.passive}
+    eta = sympy.Matrix(m.constraints)
+    assert all(sympy.simplify(e.subs(sub)) == 0 for e in eta)  # the loops close there
+    nullity = len(m.passive) - eta.jacobian(m.passive).subs(sub).applyfunc(sympy.simplify).rank()
+    assert nullity >= 1
+    rep = classify(m, [0.5, 0.5, 0.5])
+    assert rep.kind == "gain" and rep.gain.gained == nullity
