@@ -108,6 +108,51 @@ def resolve_rtol(rtol, n, eps=EPS):
     return r if eps == EPS else rtol
 
 
+# --------------------------------------------------------------------------- gain (Jηφ) decisions
+
+#: Multiple of ``sqrt(σ_max(Jηφ) · |η|)`` below which σ_min(Jηφ) is zero (see :func:`gain_tolerance`).
+GAIN_RESIDUAL_FACTOR = 2.0
+#: σ_min/σ_max of Jηφ at or below which the nearest fold is located (a cheap screen: the
+#: verdict is taken on the located fold's distance, never on this ratio).
+NEAR_GAIN_SCREEN = 0.2
+#: A fold closer than this, relative to ``max(1, |θ|∞)``, makes the verdict "near gain".
+NEAR_GAIN_RTOL = 1e-3
+
+
+def gain_tolerance(sigma_ref, residual, rtol):
+    """The singular value of Jηφ at or below which it counts as zero (a gained DOF).
+
+    ``max(rtol · σ_ref, 2 · sqrt(σ_ref · r))`` with ``r = |η(θ, φ)|`` the residual of the passive
+    values and ``σ_ref`` the larger of σ_max(Jηφ) and σ_max([Jηθ Jηφ]) (a Jηφ that vanishes as a
+    whole is not its own reference): near a fold a residual ``r`` leaves the passive values
+    uncertain by ``a ≈ sqrt(2 r / c)`` along the null direction (``c`` the curvature of η there,
+    of the size of σ_ref), and σ_min(Jηφ) by ``c · a ≈ sqrt(2 c r)``; the factor 2 covers
+    ``c ≤ 2 σ_ref``. So a solve that stopped at ``r = 1e-12`` short of a fold cannot call
+    σ_min/σ_max = 1e-8 regular, and a configuration accurate to round-off (``r`` ~ 1e-16) is
+    decided near the round-off level.
+    """
+    r = residual if residual > 0 else 0.0
+    return max(rtol * sigma_ref, GAIN_RESIDUAL_FACTOR * float(np.sqrt(sigma_ref * r)))
+
+
+def fold_distance_tolerance(theta_scale, fold_residual, sensitivity, n_variables, eps=EPS):
+    """The distance (in actuated values) below which actuated values are *on* a located fold.
+
+    The located fold point is uncertain along its line by ``|F| · |e_sᵀ F′⁺|`` (the residual of
+    the fold system times the sensitivity of the line parameter s to it, the s-row of the
+    pseudo-inverse of the fold system's Jacobian: the solve's convergence and conditioning; the
+    pseudo-inverse, truncated at the round-off level, stays bounded where w is not unique), and
+    the actuated values themselves by round-off, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N
+    variables. Their sum is the tolerance.
+    """
+    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + fold_residual * sensitivity
+
+
+def near_gain_threshold(theta_scale):
+    """The distance to a fold (in actuated values) within which the verdict is "near gain"."""
+    return NEAR_GAIN_RTOL * max(1.0, theta_scale)
+
+
 def _max(a, b):
     """Elementwise maximum of arrays, or of scalars of any kind (floats, mpmath)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
@@ -181,48 +226,3 @@ def rotation_message(subject: str, rotation_largest: float, largest: float) -> s
         f"below {ROTATION_MIN:.0e} of the configuration's largest entry {largest:.3g} (|Jωθ|² would "
         "underflow); express Jv in another unit of length"
     )
-
-
-# --------------------------------------------------------------------------- gain (Jηφ) decisions
-
-#: Multiple of ``sqrt(σ_max(Jηφ) · |η|)`` below which σ_min(Jηφ) is zero (see :func:`gain_tolerance`).
-GAIN_RESIDUAL_FACTOR = 2.0
-#: σ_min/σ_max of Jηφ at or below which the nearest fold is located (a cheap screen: the
-#: verdict is taken on the located fold's distance, never on this ratio).
-NEAR_GAIN_SCREEN = 0.2
-#: A fold closer than this, relative to ``max(1, |θ|∞)``, makes the verdict "near gain".
-NEAR_GAIN_RTOL = 1e-3
-
-
-def gain_tolerance(sigma_ref, residual, rtol):
-    """The singular value of Jηφ at or below which it counts as zero (a gained DOF).
-
-    ``max(rtol · σ_ref, 2 · sqrt(σ_ref · r))`` with ``r = |η(θ, φ)|`` the residual of the passive
-    values and ``σ_ref`` the larger of σ_max(Jηφ) and σ_max([Jηθ Jηφ]) (a Jηφ that vanishes as a
-    whole is not its own reference): near a fold a residual ``r`` leaves the passive values
-    uncertain by ``a ≈ sqrt(2 r / c)`` along the null direction (``c`` the curvature of η there,
-    of the size of σ_ref), and σ_min(Jηφ) by ``c · a ≈ sqrt(2 c r)``; the factor 2 covers
-    ``c ≤ 2 σ_ref``. So a solve that stopped at ``r = 1e-12`` short of a fold cannot call
-    σ_min/σ_max = 1e-8 regular, and a configuration accurate to round-off (``r`` ~ 1e-16) is
-    decided near the round-off level.
-    """
-    r = residual if residual > 0 else 0.0
-    return max(rtol * sigma_ref, GAIN_RESIDUAL_FACTOR * float(np.sqrt(sigma_ref * r)))
-
-
-def fold_distance_tolerance(theta_scale, fold_residual, sensitivity, n_variables, eps=EPS):
-    """The distance (in actuated values) below which actuated values are *on* a located fold.
-
-    The located fold point is uncertain along its line by ``|F| · |e_sᵀ F′⁺|`` (the residual of
-    the fold system times the sensitivity of the line parameter s to it, the s-row of the
-    pseudo-inverse of the fold system's Jacobian: the solve's convergence and conditioning; the
-    pseudo-inverse, truncated at the round-off level, stays bounded where w is not unique), and
-    the actuated values themselves by round-off, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N
-    variables. Their sum is the tolerance.
-    """
-    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + fold_residual * sensitivity
-
-
-def near_gain_threshold(theta_scale):
-    """The distance to a fold (in actuated values) within which the verdict is "near gain"."""
-    return NEAR_GAIN_RTOL * max(1.0, theta_scale)
