@@ -187,6 +187,21 @@ def test_five_bar_a_known_distance_inside_the_fold_is_near_gain(t1):
     assert d["kind"] == "near gain" and d["fold"]["distance"] == pytest.approx(rep.fold.distance)
 
 
+@pytest.mark.parametrize("offset", [1e-13, -1e-13, -1e-8])
+def test_five_bar_within_the_passive_solves_accuracy_of_the_fold_is_a_gain(offset):
+    """Cranks 1e-13 from the fold (either side: Newton's residual, ~1e-12, cannot tell them from
+    it) are a gain; 1e-8 inside is a near gain at the planar distance."""
+    m = load_mechanism(EX)
+    t1 = 2.2
+    theta = np.array([t1 + offset, _fold_crank2(t1)])
+    rep = classify(m, list(theta))
+    if abs(offset) < 1e-12:
+        assert rep.kind == "gain" and rep.fold.distance <= rep.fold.tolerance < 1e-10
+    else:
+        assert rep.kind == "near gain" and rep.fold.tolerance < rep.fold.distance
+        assert abs(rep.fold.distance / _nearest_fold_distance(theta) - 1) < 1e-5
+
+
 def test_cli_json_of_a_near_gain(capsys):
     theta = np.array([2 * math.pi / 3, math.pi / 3]) - [1e-4, 0.0]
     assert cli_main(["singularities", EX, "--config", *(repr(float(x)) for x in theta), "--json"]) == 0

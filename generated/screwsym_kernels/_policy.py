@@ -135,17 +135,22 @@ def gain_tolerance(sigma_ref, residual, rtol):
     return max(rtol * sigma_ref, GAIN_RESIDUAL_FACTOR * float(np.sqrt(sigma_ref * r)))
 
 
-def fold_distance_tolerance(theta_scale, fold_residual, sensitivity, n_variables, eps=EPS):
+def fold_distance_tolerance(
+    theta_scale, fold_residual, sensitivity, n_variables, passive_residual=0.0, normal_size=1.0, eps=EPS
+):
     """The distance (in actuated values) below which actuated values are *on* a located fold.
 
-    The located fold point is uncertain along its line by ``|F| · |e_sᵀ F′⁺|`` (the residual of
-    the fold system times the sensitivity of the line parameter s to it, the s-row of the
-    pseudo-inverse of the fold system's Jacobian: the solve's convergence and conditioning; the
-    pseudo-inverse, truncated at the round-off level, stays bounded where w is not unique), and
-    the actuated values themselves by round-off, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N
-    variables. Their sum is the tolerance.
+    The sum of three uncertainties: the located fold point's along its line, ``|F| · |e_sᵀ F′⁺|``
+    (the residual of the fold system times the sensitivity of the line parameter s to it, the
+    s-row of the pseudo-inverse of the fold system's Jacobian, truncated at the round-off level so
+    that it stays bounded where w is not unique); the passive solution's, ``r / |Jηθᵀ u|`` (a
+    residual r of η at θ is what a fold that far away leaves at best: ``uᵀη`` grows by
+    ``|Jηθᵀ u|`` per unit of actuated value, u the unit left null vector of Jηφ); and the
+    round-off of the actuated values, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N variables.
     """
-    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + fold_residual * sensitivity
+    conv = fold_residual * sensitivity
+    solve = passive_residual / normal_size if normal_size > 0 else np.inf
+    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + conv + solve
 
 
 def near_gain_threshold(theta_scale):

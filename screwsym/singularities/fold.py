@@ -144,20 +144,24 @@ def locate_fold(mech, theta0, direction, phi, w, s: float = 0.0, *, max_iter: in
     return theta0 + s * d, phi, w / np.linalg.norm(w), s, res, sens
 
 
-def _normal(mech, theta, phi):
-    """The unit normal ``Jηθᵀ u`` of the singular set and the unit right null vector w."""
+def _normal(mech, theta, phi, *, size: bool = False):
+    """The unit normal ``Jηθᵀ u`` of the singular set and the unit right null vector w (and
+    ``|Jηθᵀ u|`` with ``size``)."""
     _, Jth, Jph = mech.loop_equations(theta, phi)
     U, _, Vt = np.linalg.svd(Jph)
     u = U[:, Jph.shape[1] - 1]
     n = Jth.T @ u
     nn = float(np.linalg.norm(n))
-    return (n / nn if nn > 0 else None), Vt[-1]
+    out = (n / nn if nn > 0 else None), Vt[-1]
+    return (*out, nn) if size else out
 
 
-def _fold_point(mech, theta, th, ph, w, res, sens, along) -> FoldPoint:
-    n, _ = _normal(mech, th, ph)
+def _fold_point(mech, theta, th, ph, w, res, sens, along, passive_residual: float = 0.0) -> FoldPoint:
+    n, _, size = _normal(mech, th, ph, size=True)
     theta = np.asarray(theta, float)
-    tol = policy.fold_distance_tolerance(_scale(theta), res, sens, mech.n_actuated + mech.n_passive)
+    tol = policy.fold_distance_tolerance(
+        _scale(theta), res, sens, mech.n_actuated + mech.n_passive, passive_residual, size
+    )
     _, _, _, Jwp, _, Jvp = mech.jacobian_blocks(list(th), list(ph))
     return FoldPoint(
         np.asarray(th, float),
@@ -198,7 +202,8 @@ def nearest_fold(mech, theta, phi, *, rounds: int = 6) -> FoldPoint:
         if turned <= 1e-9:
             break
         s, d = float((th - theta) @ n), n
-    return _fold_point(mech, theta, th, ph, w, res, sens, "normal")
+    r0 = float(np.linalg.norm(mech.loop_equations(theta, phi)[0]))  # how well φ closes the loops at θ
+    return _fold_point(mech, theta, th, ph, w, res, sens, "normal", r0)
 
 
 def home_start(mech) -> tuple[np.ndarray, np.ndarray]:
