@@ -199,7 +199,7 @@ def test_five_bar_within_the_passive_solves_accuracy_of_the_fold_is_a_gain(offse
         assert rep.kind == "gain" and rep.fold.distance <= rep.fold.tolerance < 1e-10
     else:
         assert rep.kind == "near gain" and rep.fold.tolerance < rep.fold.distance
-        assert abs(rep.fold.distance / _nearest_fold_distance(theta) - 1) < 1e-5
+        assert abs(rep.fold.distance / _nearest_fold_distance(theta, span=10 * abs(offset)) - 1) < 1e-5
 
 
 def test_cli_json_of_a_near_gain(capsys):
