@@ -159,11 +159,12 @@ def test_five_bar_fold_from_the_cranks_is_a_gain_with_the_planar_twist(t1):
 
 def _nearest_fold_distance(theta, span=1e-3):
     """The distance from θ to the fold curve |PQ| = 2, minimised along the curve (θ2 of θ1)."""
+    # in u = (a − θ1)/span: the bounded method's tolerance is relative to |x| too
     r = minimize_scalar(
-        lambda a: math.hypot(a - theta[0], _fold_crank2(a) - theta[1]),
-        bounds=(theta[0] - span, theta[0] + span),
+        lambda u: math.hypot(span * u, _fold_crank2(theta[0] + span * u) - theta[1]),
+        bounds=(-1.0, 1.0),
         method="bounded",
-        options={"xatol": 1e-13},
+        options={"xatol": 1e-10},
     )
     return r.fun
 
