@@ -178,7 +178,7 @@ def test_five_bar_a_known_distance_inside_the_fold_is_near_gain(t1):
     rep = classify(m, list(theta))
     assert rep.kind == "near gain" and rep.gain.gained == 0 and rep.loss is not None
     true = _nearest_fold_distance(theta)
-    assert abs(rep.fold.distance / true - 1) < 1e-3, (rep.fold.distance, true)
+    assert abs(rep.fold.distance / true - 1) < 1e-8, (rep.fold.distance, true)
     assert rep.fold.along == "normal"
     # the fold point it names is on the fold curve, and the twist about to be gained is the planar one
     assert abs(_pq(rep.fold.actuated) - 2) < 1e-12
@@ -210,7 +210,7 @@ def test_cli_json_of_a_near_gain(capsys):
     assert d["kind"] == "near gain" and d["gain"]["gained"] == 0 and d["loss"] is not None
     F = d["fold"]
     assert F["along"] == "normal" and F["tolerance"] < F["distance"] <= F["near_threshold"]
-    assert abs(F["distance"] / _nearest_fold_distance(theta) - 1) < 1e-3
+    assert abs(F["distance"] / _nearest_fold_distance(theta) - 1) < 1e-8
     assert abs(_pq(F["actuated"]) - 2) < 1e-12 and len(F["twist"]) == 6
 
 
@@ -281,7 +281,7 @@ def test_a_file_whose_home_is_singular_is_accepted_and_gains_at_home(tmp_path, c
     theta = np.array([2 * math.pi / 3 - 1e-4, math.pi / 3])
     rep = classify(m, list(theta))
     assert rep.kind == "near gain"
-    assert abs(rep.fold.distance / _nearest_fold_distance(theta) - 1) < 1e-3
+    assert abs(rep.fold.distance / _nearest_fold_distance(theta) - 1) < 1e-8
     assert cli_main(["singularities", str(f), "--config", *(repr(float(x)) for x in theta)]) == 0
     out = capsys.readouterr().out
     assert out.splitlines()[0].endswith(": near gain") and "near gain: distance 7.07e-05" in out
@@ -411,7 +411,7 @@ def test_rrr_a_known_distance_from_the_fold_is_near_gain():
     assert r.success and abs(_concurrency(pose(r.x))) < 1e-12
     true = 1e-4 * math.sqrt(r.fun)
     assert true <= 1e-4 * (1 + 1e-9)
-    assert abs(rep.fold.distance / true - 1) < 1e-3, (rep.fold.distance, true)
+    assert abs(rep.fold.distance / true - 1) < 1e-6, (rep.fold.distance, true)
 
 
 # --------------------------------------------------------------------------- a symbolic closed loop
