@@ -11,6 +11,10 @@
 * **Gain** (:func:`gain_twists`): Jηφ loses rank; with the actuators locked the passive
   joints move along ``φ̇ ∈ null(Jηφ)`` and the end effector twists about
   ``V = Jωφ φ̇ + ε Jvφ φ̇`` (eq. 14).
+* **Folds** (:mod:`.fold`): given only the actuated values, the passive solve stops ~√tol short
+  of a fold; :func:`nearest_fold` and :func:`fold_on_path` locate it (the fold system
+  η = 0, Jηφ w = 0, |w| = 1), so that :func:`classify` reports a gain there, a *near gain*
+  with the distance in actuated values, or names the fold where the branch from home ends.
 * :func:`classify` does both for a built-in or user mechanism at a configuration;
   :func:`sweep` classifies a grid of configurations (batched through the generated
   kernels for 2- and 3-DOF systems) and :meth:`SweepResult.plot` draws the singular sets.
@@ -24,6 +28,7 @@ is decided exactly.
 """
 
 from .classify import SingularityReport, classify
+from .fold import FoldPoint, fold_on_path, nearest_fold
 from .gain import GainSingularity, gain_twists
 from .loss import LossSingularity, generic_ranks, loss_singularity, reference_scale
 from .sweep import SweepResult, sweep
@@ -31,6 +36,9 @@ from .sweep import SweepResult, sweep
 __all__ = [
     "GainSingularity",
     "gain_twists",
+    "FoldPoint",
+    "nearest_fold",
+    "fold_on_path",
     "LossSingularity",
     "loss_singularity",
     "reference_scale",

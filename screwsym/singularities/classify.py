@@ -158,10 +158,20 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
         passive: the passive values of a closed loop; default: solved (Newton), and the
             analysis is then in floats. Exact (SymPy) ``config`` with exact ``passive`` gives
             an exact analysis.
-        expected: the generic ``(r0, t0)``; default ``mech.generic_ranks()``.
+        expected: the generic ``(r0, t0)``; default ``mech.generic_ranks()`` (computed only
+            where a loss is classified).
+
+    A float closed loop whose Jηφ has σ_min/σ_max ≤ :data:`~screwsym.policy.NEAR_GAIN_SCREEN`
+    gets its nearest fold located (:func:`~screwsym.singularities.fold.nearest_fold`): within
+    :func:`~screwsym.policy.fold_distance_tolerance` of it the verdict is a gain, analysed at the
+    fold's passive values; within :func:`~screwsym.policy.near_gain_threshold` a near gain
+    (``report.fold`` holds the distance and the twist about to be gained). Where the passive
+    solve fails, the branch is followed from home to the fold where it ends.
 
     Raises:
         KindError: a configuration value is not a number (text is never parsed).
+        ConvergenceError: the passive values do not converge, or the branch from home ends at a
+            fold farther than its tolerance before the actuated values (the message names it).
     """
     from ..mechanisms import get
 
