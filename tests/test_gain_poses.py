@@ -432,3 +432,14 @@ def test_3rps_from_its_leg_lengths_at_a_fold_where_jeph_vanishes_is_a_gain():
     assert nullity >= 1
     rep = classify(m, [0.5, 0.5, 0.5])
     assert rep.kind == "gain" and rep.gain.gained == nullity
+
+
+def test_a_sweep_from_a_singular_home_assembles_the_workspace_side(tmp_path):
+    from screwsym.singularities import sweep
+
+    m = load_mechanism(_fold_home_file(tmp_path))
+    grid = np.linspace(1.8, 2.09, 6)
+    res = sweep(m, {0: grid})
+    # every grid point is inside the workspace by the planar test (|PQ| < 2), and is assembled
+    assert all(_pq((t, math.pi / 3)) < 2 for t in grid)
+    assert bool(np.all(res.assembled))

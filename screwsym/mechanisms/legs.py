@@ -409,6 +409,9 @@ class LegMechanism:
         start = self._home[:n]
         steps = np.maximum(1, np.ceil(np.abs(theta - start).max(axis=-1, initial=0.0) / 0.1)).astype(int)
         phi = np.tile(self._home[n:], (N, 1))
+        if self._home_null is not None:  # a singular home: each continuation leaves it as solve_passive does
+            for i in np.flatnonzero(np.any(theta != start, axis=1)):
+                phi[i] = self._leave_singular_home(start + (theta[i] - start) / steps[i])
         alive = np.ones(N, dtype=bool)
         sol = None
         iterations = np.zeros(N, dtype=int)
