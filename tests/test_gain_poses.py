@@ -285,6 +285,13 @@ def test_a_file_whose_home_is_singular_is_accepted_and_gains_at_home(tmp_path, c
     assert cli_main(["singularities", str(f), "--config", *(repr(float(x)) for x in theta)]) == 0
     out = capsys.readouterr().out
     assert out.splitlines()[0].endswith(": near gain") and "near gain: distance 7.07e-05" in out
+    # beyond it (|PQ| > 2): the branch ends at the home fold itself, 1e-4 before the cranks
+    theta = np.array([2 * math.pi / 3 + 1e-4, math.pi / 3])
+    assert _pq(theta) > 2
+    with pytest.raises(ConvergenceError, match="ends at a fold"):
+        classify(m, list(theta))
+    F, _, _ = fold_on_path(m, theta)
+    assert abs(F.distance / 1e-4 - 1) < 1e-6 and np.allclose(F.actuated, m.home_actuated, atol=1e-12)
 
 
 def test_a_redundant_passive_joint_is_still_refused():

@@ -219,7 +219,8 @@ def fold_on_path(mech, theta, *, min_step: float = 1e-7) -> tuple[FoldPoint | No
     """Follow the assembly branch from home to θ; locate the fold where it ends, if it does.
 
     The actuated values move along the segment from home in steps of at most 0.1 (halved on a
-    failed Newton solve, down to ``min_step`` of the segment), each solve starting from the last.
+    failed Newton solve, down to ``min_step`` of the segment, doubled again on a success), each
+    solve starting from the last.
 
     Returns:
         ``(fold, φ, t)``: ``fold`` None and φ the passive values at θ when the branch reaches it
@@ -232,13 +233,17 @@ def fold_on_path(mech, theta, *, min_step: float = 1e-7) -> tuple[FoldPoint | No
     length = float(np.linalg.norm(seg))
     if length == 0:
         return None, phi, 1.0
-    dt = min(1.0, 0.1 / float(np.abs(seg).max()))
+    dt_max = min(1.0, 0.1 / float(np.abs(seg).max()))
+    dt = dt_max
     t = 0.0
     while t < 1.0:
         t2 = min(1.0, t + dt)
+        start = phi
+        if t == 0 and getattr(mech, "_home_null", None) is not None:
+            start = mech._leave_singular_home(th0 + t2 * seg)  # a singular home: leave it as solve_passive does
         try:
-            phi = np.asarray(mech.solve_passive(list(th0 + t2 * seg), list(phi)).phi, float)
-            t = t2
+            phi = np.asarray(mech.solve_passive(list(th0 + t2 * seg), list(start)).phi, float)
+            t, dt = t2, min(dt_max, 2 * dt)
         except (ConvergenceError, SingularConfigurationError):
             if dt <= min_step:
                 break
