@@ -149,7 +149,7 @@ def fold_distance_tolerance(
     round-off of the actuated values, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N variables.
     """
     conv = fold_residual * sensitivity
-    solve = passive_residual / normal_size if normal_size > 0 else np.inf
+    solve = 0.0 if passive_residual <= 0 else (passive_residual / normal_size if normal_size > 0 else np.inf)
     return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + conv + solve
 
 
