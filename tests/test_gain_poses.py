@@ -111,10 +111,51 @@ def test_stewart_with_fichters_pose_as_home_is_accepted_and_gains_there():
     assert _same_screw(rep.gain.twists[0], _line_matrix_null_twist(math.pi / 2))
 
 
-def test_stewart_turned_one_degree_short_is_regular_or_near_never_gain():
+def _stewart_pose(x):
+    """Fichter's pose moved by x = (translation, rotation vector): leg lengths, R, t."""
+    from scipy.spatial.transform import Rotation
+
+    R = Rotation.from_rotvec(x[3:]).as_matrix() @ _rz(math.pi / 2)
+    t = np.array([0.0, 0.0, HEIGHT]) + x[:3]
+    return np.array([np.linalg.norm(R @ p + t - b) for b, p in zip(BASE, PLAT, strict=True)]), R, t
+
+
+def _lines(x):
+    """The line matrix at the pose x, acting on twists [ω; v] (reciprocal product)."""
+    _, R, t = _stewart_pose(x)
+    rows = []
+    for b, p in zip(BASE, PLAT, strict=True):
+        d = R @ p + t - b
+        d /= np.linalg.norm(d)
+        rows.append(np.concatenate([np.cross(b, d), d]))
+    return np.array(rows)
+
+
+def _line_det(x):
+    return float(np.linalg.det(_lines(x)))
+
+
+@pytest.mark.parametrize("deg", [89.0, 89.9])
+def test_stewart_turned_short_of_fichters_pose_is_near_gain_at_the_distance_to_the_singular_set(deg):
     m = _stewart(math.radians(70))
-    rep = classify(m, _leg_lengths(math.radians(89)))
-    assert rep.kind in ("regular", "near gain") and rep.gain.gained == 0 and rep.loss is not None
+    lengths = np.array(_leg_lengths(math.radians(deg)))
+    rep = classify(m, list(lengths))
+    assert rep.kind == "near gain" and rep.gain.gained == 0 and rep.loss is not None
+    # the nearest singular leg lengths: minimise over platform poses with a singular line matrix
+    # (in units of 1e-3 about Fichter's pose, so that SLSQP works on numbers of order 1)
+    sc = 1e-3
+    r = minimize(
+        lambda y: float(np.sum((_stewart_pose(sc * y)[0] - lengths) ** 2)) / sc**2,
+        np.zeros(6),
+        constraints=[{"type": "eq", "fun": lambda y: _line_det(sc * y) / sc}],
+        method="SLSQP",
+        options={"ftol": 1e-16, "maxiter": 500},
+    )
+    assert r.success and abs(_line_det(sc * r.x)) < 1e-12
+    true = sc * math.sqrt(r.fun)
+    assert abs(rep.fold.distance / true - 1) < 1e-6, (rep.fold.distance, true)
+    # the twist about to be gained: the line matrix's null twist at that nearest singular pose
+    assert _same_screw(rep.fold.twist, np.linalg.svd(_lines(sc * r.x))[2][-1], tol=1e-6)
 
 
 # --------------------------------------------------------------------------- the five-bar file
