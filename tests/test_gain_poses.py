@@ -491,3 +491,30 @@ def test_a_sweep_from_a_singular_home_assembles_the_workspace_side(tmp_path):
     # every grid point is inside the workspace by the planar test (|PQ| < 2), and is assembled
     assert all(_pq((t, math.pi / 3)) < 2 for t in grid)
     assert bool(np.all(res.assembled))
+
+
+def test_3rps_nearest_fold_is_the_same_in_both_descriptions_and_singular_by_sympy():
+    """The fold nearest the paper's 3-RPS pose, located on the symbolic built-in and on the legs
+    file: one distance; at the located point SymPy's η and det Jηφ (30 digits) vanish."""
+    import sympy
+
+    from screwsym.mechanisms import get
+    from screwsym.singularities import nearest_fold
+
+    theta = [1.0, 2 / 3, 0.75]
+    m = get("3rps")
+    F = nearest_fold(m, theta, m.solve_passive(theta).phi)
+    legs = load_mechanism("examples/3rps.toml")
+    G = nearest_fold(legs, theta, legs.solve_passive(theta).phi)
+    assert abs(F.distance / G.distance - 1) < 1e-9 and 0 < F.distance < 0.2
+    sub = dict(zip(m.variables, [sympy.Float(x, 30) for x in list(F.actuated) + list(F.passive)], strict=True))
+    eta = sympy.Matrix(m.constraints)
+    J = eta.jacobian(m.passive).subs(sub).evalf(30)
+    assert max(abs(e) for e in eta.subs(sub).evalf(30)) < 1e-13
+    assert abs(J.det()) < 1e-12 * max(abs(x) for x in J) ** 3
+    # and the line from θ to it is the singular set's normal there: θ − θ* ∥ Jηθᵀ u
+    Jth = np.array(eta.jacobian(m.actuated).subs(sub).evalf(30).tolist(), dtype=float)
+    u = np.linalg.svd(np.array(J.tolist(), dtype=float))[0][:, -1]
+    n = Jth.T @ u
+    e = np.asarray(theta) - F.actuated
+    assert np.linalg.norm(np.cross(n / np.linalg.norm(n), e / np.linalg.norm(e))) < 1e-7

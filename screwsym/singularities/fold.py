@@ -176,7 +176,7 @@ def _fold_point(mech, theta, th, ph, w, res, sens, along, passive_residual: floa
     )
 
 
-def nearest_fold(mech, theta, phi, *, rounds: int = 6) -> FoldPoint:
+def nearest_fold(mech, theta, phi, *, rounds: int = 10) -> FoldPoint:
     """The nearest fold point to (θ, φ) on its sheet, by the perpendicular to the singular set.
 
     Starts on the line along the singular set's normal at (θ, φ) (``Jηθᵀ u`` with u, w the
