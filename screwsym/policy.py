@@ -75,6 +75,12 @@ __all__ = [
     "in_range",
     "rotation_in_range",
     "rotation_message",
+    "GAIN_RESIDUAL_FACTOR",
+    "NEAR_GAIN_SCREEN",
+    "NEAR_GAIN_RTOL",
+    "gain_tolerance",
+    "fold_distance_tolerance",
+    "near_gain_threshold",
 ]
 
 #: Machine epsilon of float64.
@@ -120,6 +126,56 @@ def resolve_rtol(rtol, n, eps=EPS):
     if not (r == r and 0 < r < 1):
         raise ValueError(f"rtol: expected a number in (0, 1) or None, got {rtol!r}")
     return r if eps == EPS else rtol
+
+
+# --------------------------------------------------------------------------- gain (Jηφ) decisions
+
+#: Multiple of ``sqrt(σ_max(Jηφ) · |η|)`` below which σ_min(Jηφ) is zero (see :func:`gain_tolerance`).
+GAIN_RESIDUAL_FACTOR = 2.0
+#: σ_min/σ_max of Jηφ at or below which the nearest fold is located (a cheap screen: the
+#: verdict is taken on the located fold's distance, never on this ratio).
+NEAR_GAIN_SCREEN = 0.2
+#: A fold closer than this, relative to ``max(1, |θ|∞)``, makes the verdict "near gain".
+NEAR_GAIN_RTOL = 1e-3
+
+
+def gain_tolerance(sigma_ref, residual, rtol):
+    """The singular value of Jηφ at or below which it counts as zero (a gained DOF).
+
+    ``max(rtol · σ_ref, 2 · sqrt(σ_ref · r))`` with ``r = |η(θ, φ)|`` the residual of the passive
+    values and ``σ_ref`` the larger of σ_max(Jηφ) and σ_max([Jηθ Jηφ]) (a Jηφ that vanishes as a
+    whole is not its own reference): near a fold a residual ``r`` leaves the passive values
+    uncertain by ``a ≈ sqrt(2 r / c)`` along the null direction (``c`` the curvature of η there,
+    of the size of σ_ref), and σ_min(Jηφ) by ``c · a ≈ sqrt(2 c r)``; the factor 2 covers
+    ``c ≤ 2 σ_ref``. So a solve that stopped at ``r = 1e-12`` short of a fold cannot call
+    σ_min/σ_max = 1e-8 regular, and a configuration accurate to round-off (``r`` ~ 1e-16) is
+    decided near the round-off level.
+    """
+    r = residual if residual > 0 else 0.0
+    return max(rtol * sigma_ref, GAIN_RESIDUAL_FACTOR * float(np.sqrt(sigma_ref * r)))
+
+
+def fold_distance_tolerance(
+    theta_scale, fold_residual, sensitivity, n_variables, passive_residual=0.0, normal_size=1.0, eps=EPS
+):
+    """The distance (in actuated values) below which actuated values are *on* a located fold.
+
+    The sum of three uncertainties: the located fold point's along its line, ``|F| · |e_sᵀ F′⁺|``
+    (the residual of the fold system times the sensitivity of the line parameter s to it, the
+    s-row of the pseudo-inverse of the fold system's Jacobian, truncated at the round-off level so
+    that it stays bounded where w is not unique); the passive solution's, ``r / |Jηθᵀ u|`` (a
+    residual r of η at θ is what a fold that far away leaves at best: ``uᵀη`` grows by
+    ``|Jηθᵀ u|`` per unit of actuated value, u the unit left null vector of Jηφ); and the
+    round-off of the actuated values, ``32 · max(N, 3) · eps · max(1, |θ|∞)`` for N variables.
+    """
+    conv = fold_residual * sensitivity
+    solve = 0.0 if passive_residual <= 0 else (passive_residual / normal_size if normal_size > 0 else np.inf)
+    return ROUNDOFF_FACTOR * max(int(n_variables), 3) * eps * max(1.0, theta_scale) + conv + solve
+
+
+def near_gain_threshold(theta_scale):
+    """The distance to a fold (in actuated values) within which the verdict is "near gain"."""
+    return NEAR_GAIN_RTOL * max(1.0, theta_scale)
 
 
 def _max(a, b):
