@@ -18,6 +18,7 @@ seeded families, in multiples of ε. Not a test: nothing here fails.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 import statistics
 import subprocess
@@ -366,6 +367,26 @@ def accuracy(backend):
             print(f"{name:>10}  {n:>2}  {wk:8.2f}  {ws:16.2f}")
 
 
+def singular_g(N=50_000, repeat=3):
+    """The h-basis on rows whose g is singular (a pure-translation column, as every 3-RPS
+    configuration has) against generic rows, both backends: the degenerate rows take the
+    policy's batched route (``_runtime.h_rows``), not a per-row one."""
+    rng = np.random.default_rng(7)
+    J = rng.standard_normal((N, 6, 3))
+    S = J.copy()
+    S[:, :3, 2] = 0.0  # a pure translation: g singular, an infinite pitch pair
+    print(f"\nh-basis 3-DOF on singular-g rows (a pure-translation column) vs generic rows, N = {N:,}")
+    for backend in ("numba", "numpy"):
+        K.h_basis_3dof(J[:64], backend=backend), K.h_basis_3dof(S[:64], backend=backend)
+        run = functools.partial(K.h_basis_3dof, backend=backend)
+        tg = min(_timed(run, J) for _ in range(repeat))
+        ts = min(_timed(run, S) for _ in range(repeat))
+        print(
+            f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row   "
+            f"ratio {ts / tg:6.1f}"
+        )
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1_000_000)
@@ -376,6 +397,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     speed(args.n, args.repeat, args.scipy_rows, args.threads)
     memory(args.n)
+    singular_g()
     if not args.no_accuracy:
         for backend in ("numpy", "numba"):
             accuracy(backend)

@@ -59,6 +59,9 @@ __all__ = [
     "self_motion_threshold",
     "self_motion_count",
     "equilibration_scales",
+    "column_exponents",
+    "column_exponents_rows",
+    "equilibrated_rows",
     "translation_gate",
     "translation_lower_bound",
     "EIGEN_ERROR",
@@ -494,9 +497,9 @@ def column_exponents(ops, Jw, Jv, rtol, ref=(0.0, 0.0)):
     return [ops.exponent(equilibration_scales(c, largest, rtol)) for c in cols]
 
 
-def equilibrated_rows(J, ref, rtol):
-    """:func:`_column_scaled`'s J̃ for a float stack ``J`` (K, 6, n) with references ``ref``
-    (K, 2), at once (the same exponents, by the same rule)."""
+def column_exponents_rows(J, ref, rtol):
+    """:func:`column_exponents` for a float stack ``J`` (K, 6, n) with references ``ref`` (K, 2),
+    at once: ``(a, b, e)``, the row-block exponents (K,) and the column exponents (K, n)."""
     wn = np.sqrt((J[:, :3] * J[:, :3]).sum(axis=1))
     vn = np.sqrt((J[:, 3:] * J[:, 3:]).sum(axis=1))
     big_w, big_v = np.maximum(wn.max(axis=1), ref[:, 0]), np.maximum(vn.max(axis=1), ref[:, 1])
@@ -504,7 +507,13 @@ def equilibrated_rows(J, ref, rtol):
     b = np.where(big_v > 0, np.frexp(big_v)[1], 0)
     cols = np.maximum(np.ldexp(wn, -a[:, None]), np.ldexp(vn, -b[:, None]))
     largest = np.maximum(cols.max(axis=1), np.maximum(np.ldexp(ref[:, 0], -a), np.ldexp(ref[:, 1], -b)))
-    exps = np.frexp(equilibration_scales(cols, largest[:, None], rtol))[1]
+    return a, b, np.frexp(equilibration_scales(cols, largest[:, None], rtol))[1]
+
+
+def equilibrated_rows(J, ref, rtol):
+    """:func:`_column_scaled`'s J̃ for a float stack ``J`` (K, 6, n) with references ``ref``
+    (K, 2), at once (the same exponents, by the same rule)."""
+    a, b, exps = column_exponents_rows(J, ref, rtol)
     P = np.concatenate([np.repeat(-a[:, None], 3, 1), np.repeat(-b[:, None], 3, 1)], axis=1)
     return np.ldexp(J, P[:, :, None] - exps[:, None, :])
 

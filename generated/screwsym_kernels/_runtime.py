@@ -403,37 +403,134 @@ def omega_rows(J, rtol, ref):
 
 
 def h_rows(J, rtol, ref):
-    """Ball's principal screws of scaled configurations ``J`` (K, 6, n), one at a time.
+    """Ball's principal screws of scaled configurations ``J`` (K, 6, n) by the policy's route.
 
     The library's algorithm (:func:`screwsym.principal._h_basis`): the decisions of the
-    ω-basis, the columns scaled by powers of two to unit size, the principal cosines between
+    ω-basis, the columns scaled by the policy's equilibration, the principal cosines between
     range(Jω) and range(B) for the coupling, the compressed pencil for the finite pitches.
+    Rows without self-motions are batched by their rank and their number of coupled
+    translations (:func:`_h_batch`); rows with self-motions (their joints locked first) go one
+    at a time (:func:`_h_one`).
 
     Returns ``(pitch, theta, twist, direction, point, kinds)``.
     """
     K, _, n = J.shape
     pitch, theta = np.empty((K, n)), np.empty((K, n, n))
-    twist, direction, point = np.empty((K, 6, n)), np.empty((K, 3, n)), np.empty((K, 3, n))
     kinds = np.empty((K, n), dtype=np.int8)
-    for k in range(K):
-        out = _h_one(J[k, :3], J[k, 3:], rtol, ref[k])
-        for c, (h, th, kd) in enumerate(out):
-            w, v = J[k, :3] @ th, J[k, 3:] @ th
+    _, dk, _ = _decide_batch(J, rtol, ref)
+    rank = (dk == KIND_SCREW).sum(axis=1)
+    selfm = (dk == KIND_SELF_MOTION).any(axis=1)
+    for k in np.flatnonzero(selfm):
+        for c, (h, th, kd) in enumerate(_h_one(J[k, :3], J[k, 3:], rtol, ref[k])):
             pitch[k, c], theta[k, :, c], kinds[k, c] = h, th, kd
-            twist[k, :3, c], twist[k, 3:, c] = w, v
-            # the axis from the twist scaled by a power of two (exact; the axis and point do not
-            # change): |w|² of a tiny twist would underflow (an inf direction)
-            if np.isfinite(h):
-                e = np.frexp(np.abs(w).max())[1]
-                ws, vs = np.ldexp(w, -e), np.ldexp(v, -e)
-                ww = ws @ ws
-                direction[k, :, c] = ws / np.sqrt(ww)
-                point[k, :, c] = np.cross(ws, vs) / ww
-            else:
-                vs = np.ldexp(v, -np.frexp(np.abs(v).max())[1])
-                direction[k, :, c] = 0.0 if kd == KIND_SELF_MOTION else vs / np.sqrt(vs @ vs)
-                point[k, :, c] = np.nan
+    for r in np.unique(rank[~selfm]):
+        i = np.flatnonzero(~selfm & (rank == r))
+        pitch[i], theta[i], kinds[i] = _h_batch(J[i, :3], J[i, 3:], int(r), rtol, ref[i])
+    # the twists, and the axes from the twists scaled by a power of two (exact; the axis and point
+    # do not change): |w|² of a tiny twist would underflow (an inf direction)
+    w, v = J[:, :3] @ theta, J[:, 3:] @ theta
+    twist = np.concatenate([w, v], axis=1)
+    finite = np.isfinite(pitch)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        ew = np.frexp(np.abs(w).max(axis=1))[1][:, None, :]
+        ws, vw = np.ldexp(w, -ew), np.ldexp(v, -ew)
+        ww = (ws * ws).sum(axis=1)[:, None, :]
+        ev = np.frexp(np.abs(v).max(axis=1))[1][:, None, :]
+        vs = np.ldexp(v, -ev)
+        vn = np.sqrt((vs * vs).sum(axis=1))[:, None, :]
+        direction = np.where(finite[:, None, :], ws / np.sqrt(ww), vs / vn)
+        direction = np.where((kinds == KIND_SELF_MOTION)[:, None, :], 0.0, direction)
+        point = np.where(finite[:, None, :], np.cross(ws, vw, axis=1) / ww, np.nan)
     return pitch, theta, twist, direction, point, kinds
+
+
+def _unit_rates_rows(X, e):
+    """:func:`_unit_rates` for stacks: X (K, n, c) joint rates of the column-scaled J, e (K, n)."""
+    k = np.frexp(X)[1] - e[:, :, None]
+    nz = X != 0
+    top = np.where(nz, k, np.iinfo(np.int64).min).max(axis=1)
+    top = np.where(nz.any(axis=1), top, 0)
+    Y = np.ldexp(X, -e[:, :, None] - top[:, None, :])
+    Y = Y / np.sqrt((Y * Y).sum(axis=1))[:, None, :]
+    return Y * canonical_sign(*[Y[:, j, :] for j in range(Y.shape[1])])[:, None, :]
+
+
+def _h_batch(Jw, Jv, r, rtol, ref):
+    """:func:`_h_screws` for a stack of rows (K, 3, n) without self-motions whose Jω has rank
+    ``r`` (the policy's): ``(pitch (K, n), theta (K, n, n), kinds (K, n))``, the same steps on
+    stacks, grouped by the number of coupled translations."""
+    K, _, n = Jw.shape
+    t = n - r
+    e = policy.column_exponents_rows(np.concatenate([Jw, Jv], axis=1), ref, rtol)[2]
+    Jwt, Jvt = np.ldexp(Jw, -e[:, None, :]), np.ldexp(Jv, -e[:, None, :])
+    _, s, vt = np.linalg.svd(Jwt, full_matrices=True)
+    sig = np.zeros((K, n))
+    sig[:, : s.shape[1]] = s
+    V = vt.transpose(0, 2, 1)
+    Qr, Nt = V[:, :, :r], V[:, :, r:]
+    if t > 1:
+        Bt = Jvt @ Nt
+        Nt = Nt @ np.linalg.eigh(Bt.transpose(0, 2, 1) @ Bt)[1][:, :, ::-1]
+    W = Jwt @ Qr
+    Bt = Jvt @ Nt
+    g0t = Jwt.transpose(0, 2, 1) @ Jvt
+    g0t = g0t + g0t.transpose(0, 2, 1)
+    A = Qr.transpose(0, 2, 1) @ g0t @ Qr
+    Bc = W.transpose(0, 2, 1) @ Bt
+    lam = sig[:, :r] ** 2
+    pitch, theta = np.empty((K, n)), np.empty((K, n, n))
+    kinds = np.full((K, n), KIND_TRANSLATION, dtype=np.int8)
+    if r and t:
+        sb = np.sqrt((Bt * Bt).sum(axis=1))
+        Ds, Db = 1.0 / sig[:, :r], 1.0 / sb
+        U, cs, Vt = np.linalg.svd(Ds[:, :, None] * Bc * Db[:, None, :], full_matrices=True)
+        tol_c = policy.coupling_tolerance(sig[:, 0] / sig[:, r - 1], sb.max(axis=1) / sb.min(axis=1), rtol)
+        coupled = (cs > tol_c[:, None]).sum(axis=1)
+    else:
+        coupled = np.zeros(K, dtype=np.int64)
+    for k in np.unique(coupled):
+        i = np.flatnonzero(coupled == k)
+        q = r - k
+        if r and t:
+            Z = Ds[i][:, :, None] * U[i][:, :, k:]
+            Wc = Db[i][:, :, None] * Vt[i][:, :k, :].transpose(0, 2, 1)
+            Wu = Db[i][:, :, None] * Vt[i][:, k:, :].transpose(0, 2, 1)
+        else:
+            Z = np.zeros((len(i), r, r))
+            Z[:, np.arange(r), np.arange(r)] = 1.0 / sig[i][:, :r]
+            Wc, Wu = np.zeros((len(i), t, 0)), np.broadcast_to(np.eye(t), (len(i), t, t))
+        if q:
+            Zt = Z.transpose(0, 2, 1)
+            M, G = Zt @ A[i] @ Z, Zt @ (lam[i][:, :, None] * Z)
+            Li = np.linalg.inv(np.linalg.cholesky(G))
+            C = Li @ M @ Li.transpose(0, 2, 1)
+            mu, Y = np.linalg.eigh((C + C.transpose(0, 2, 1)) / 2)
+            mu, Y = mu[:, ::-1], Y[:, :, ::-1]
+            X1 = Z @ (Li.transpose(0, 2, 1) @ Y)
+            h = mu / 2
+            th = Qr[i] @ X1
+            if k:
+                rhs = (2 * h)[:, None, :] * (lam[i][:, :, None] * X1) - A[i] @ X1
+                th = th + Nt[i] @ (np.linalg.pinv(Bc[i], rcond=EPS_LSTSQ * max(r, t)) @ rhs)
+            order = np.argsort(-h, axis=1, kind="stable")
+            pitch[i, :q] = np.take_along_axis(h, order, axis=1)
+            theta[i, :, :q] = np.take_along_axis(_unit_rates_rows(th, e[i]), order[:, None, :], axis=2)
+            kinds[i, :q] = KIND_SCREW
+        c = q
+        if k:
+            Tc = _unit_rates_rows(Nt[i] @ Wc, e[i])
+            for j in range(k):
+                pitch[i, c], pitch[i, c + 1] = -np.inf, np.inf
+                theta[i, :, c] = theta[i, :, c + 1] = Tc[:, :, j]
+                c += 2
+        if t - k:
+            pitch[i, c:] = np.inf
+            theta[i, :, c:] = _unit_rates_rows(Nt[i] @ Wu, e[i])
+    return pitch, theta, kinds
+
+
+#: The relative cut-off of ``numpy.linalg.lstsq(rcond=None)`` (eps · max(shape)), for its pseudo-inverse.
+EPS_LSTSQ = float(np.finfo(np.float64).eps)
 
 
 def _unit_rates(x, e):
