@@ -129,3 +129,43 @@ def test_two_processes_compiling_a_kernel_at_once_on_a_fresh_cache_both_compute_
         assert np.abs(lam - ref.eigenvalues).max() <= 1e-12 * np.abs(ref.eigenvalues).max()
     assert (cache / "screwsym_kernels.lock").exists()
     assert list(cache.rglob("*.nbi")) and list(cache.rglob("*.nbc"))
+
+
+_ORDER = """
+import json, sys
+import numpy as np
+import screwsym_kernels as K
+out = {}
+for n in json.loads(sys.argv[1]):
+    J = np.random.default_rng(n).standard_normal((300, 6, n))
+    J[::7, :3, -1] = 0.0  # some translation rows (the per-row route) beside the closed forms
+    a = K.omega_basis_ndof(J, backend="numba")
+    b = K.omega_basis_ndof(J, backend="numpy")
+    out[n] = [
+        bool(np.array_equal(a.kinds, b.kinds)),
+        float(np.abs(a.eigenvalues - b.eigenvalues).max() / np.abs(b.eigenvalues).max()),
+        float(np.abs(a.joint_rates - b.joint_rates).max()),
+    ]
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.parametrize("order", [[2, 3, 4, 5, 6], [6, 5, 4, 3, 2], [4, 2, 6, 3, 5], [5, 3, 6, 2, 4]])
+def test_each_kernel_in_a_fresh_process_from_the_warm_cache_in_any_order(order):
+    """Each n-DOF kernel (n = 2…6) called in a new process that loads numba's warm cache, in
+    several orders: the same kinds as the NumPy backend, values to a few ε (the cache once gave
+    eigenvalues of 1e247)."""
+    for n in order:  # warm the cache in this process first (a no-op when the suite already has)
+        import screwsym_kernels as K
+
+        K.omega_basis_ndof(np.zeros((1, 6, n)) + np.eye(6)[:, :n], backend="numba")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(ROOT / "generated")]))
+    res = subprocess.run(
+        [sys.executable, "-c", _ORDER, json.dumps(order)], env=env, capture_output=True, text=True, timeout=600
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    got = json.loads(res.stdout.strip().splitlines()[-1])
+    for n in order:
+        same_kinds, dlam, dtheta = got[str(n)]
+        assert same_kinds, n
+        assert dlam < 1e-13 and dtheta < 1e-9, (n, dlam, dtheta)
