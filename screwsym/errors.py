@@ -100,3 +100,7 @@ def check_shape(name: str, arr, trailing: tuple[int | None, ...]) -> None:
     if not ok:
         want = "(..., " + ", ".join("n" if t is None else str(t) for t in trailing) + ")"
         raise ShapeError(f"{name}: expected shape {want}, got {shape}")
+
+
+class LoopClosureError(InputError):
+    """Given passive values do not close a closed loop's equations (within the policy's tolerance)."""

@@ -9,14 +9,16 @@ the :class:`~screwsym.mechanisms.base.ClosedLoop` protocol. Loops described as l
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import policy
 from ..dual import Dual
-from ..errors import ConvergenceError, InputError, SingularConfigurationError
-from ..lazy import mpmath, sympy
+from ..errors import ConvergenceError, InputError, LoopClosureError, SingularConfigurationError
+from ..lazy import is_mpf, is_sympy, mpmath, sympy
 from .base import check_configuration, estimate_generic_ranks
 
 __all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
@@ -512,12 +514,67 @@ class ClosedLoopMechanism:
         theta = self._check_config("theta", theta, self.n_actuated)
         return theta, None if phi is None else self._check_config("phi", phi, self.n_passive)
 
+    # -- loop closure ---------------------------------------------------------
+    def loop_closure(self, theta, phi) -> tuple[float, ...]:
+        """How far (θ, φ) is from closing the loops: per loop equation, ``|η_k| / ‖∇η_k‖``.
+
+        The loop equations are not poses (the built-in loops' are squared distances), so each
+        residual is measured as the configuration's first-order distance from that equation's
+        solution set in the joint variables (radians for angles); zero when the loops close. Floats
+        are evaluated in floats, mpmath numbers at the working precision, and exact (SymPy) values
+        at :data:`~screwsym.policy.LOOP_CLOSURE_EXACT_DPS` digits (plus 10 guard digits).
+        """
+        theta, phi = self.check_configuration(theta, phi)
+        if phi is None:
+            raise InputError("phi: the passive values are required")
+        values = list(theta) + list(phi)
+        if any(is_sympy(x) for x in values):
+            with mpmath.workdps(policy.LOOP_CLOSURE_EXACT_DPS + 10):
+                mp = [mpmath.mpf(sympy.N(x, mpmath.mp.dps + 5)) if is_sympy(x) else mpmath.mpf(x) for x in values]
+                return self._closure_errors(*self._eval(mp[: self.n_actuated], mp[self.n_actuated :], "mpmath")[:3])
+        kind = "mpmath" if any(is_mpf(x) for x in values) else "float"
+        return self._closure_errors(*self._eval(theta, phi, kind)[:3])
+
+    @staticmethod
+    def _closure_errors(eta, Jeth, Jeph) -> tuple[float, ...]:
+        def rows(M):
+            return M.tolist() if hasattr(M, "tolist") else [list(r) for r in M]
+
+        out = []
+        for r, a, b in zip(rows(eta), rows(Jeth), rows(Jeph), strict=True):
+            res = abs(r[0] if isinstance(r, list) else r)
+            g = sum(abs(x) ** 2 for x in list(a) + list(b))
+            out.append(0.0 if res == 0 else (float(res / g**0.5) if g else math.inf))
+        return tuple(out)
+
+    def check_closure(self, theta, phi, *, errors=None, exact: bool | None = None) -> None:
+        """Raise :class:`~screwsym.errors.LoopClosureError` unless (θ, φ) closes the loops within
+        :func:`screwsym.policy.loop_closure_tolerance` (exact values, unless ``exact=False``: to
+        1e-40 at 50 digits); ``errors`` are :meth:`loop_closure`'s, if already measured."""
+        if errors is None:
+            errors = self.loop_closure(theta, phi)
+        if exact is None:
+            exact = any(is_sympy(x) for x in list(theta) + list(phi))
+        if not policy.loop_closed(errors, exact):
+            k = max(range(len(errors)), key=lambda i: errors[i])
+            raise LoopClosureError(
+                f"{self.name}: the passive values do not close the loops: loop equation {k + 1} is off by "
+                f"{errors[k]:.3g} (its residual over its gradient's length, in the joint variables' units; "
+                f"tolerance {policy.loop_closure_tolerance(exact):g}{' for exact values' if exact else ''}); "
+                "give passive values that close the loops, or omit them to have them solved"
+            )
+
     # -- the equivalent Jacobian ---------------------------------------------
     def jacobian_blocks(self, theta, phi, kind: str = "float"):
-        """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` evaluated at (θ, φ) as float (or mpmath) arrays."""
+        """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` evaluated at (θ, φ) as float (or mpmath) arrays.
+
+        Raises:
+            LoopClosureError: (θ, φ) does not close the loops (:meth:`check_closure`).
+        """
         theta = self._check_config("theta", theta, self.n_actuated)
         phi = self._check_config("phi", phi, self.n_passive)
-        _, Jeth, Jeph, Jw, Jv = self._eval(theta, phi, kind)
+        eta, Jeth, Jeph, Jw, Jv = self._eval(theta, phi, kind)
+        self.check_closure(theta, phi, errors=self._closure_errors(eta, Jeth, Jeph), exact=False)
         n = self.n_actuated
         if kind == "mpmath":
 

@@ -24,8 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import policy
 from ..dual import Dual
-from ..errors import ConvergenceError, InputError, SingularConfigurationError
+from ..errors import ConvergenceError, InputError, LoopClosureError, SingularConfigurationError
+from ..kinds import call, convert, convert_scalar
+from ..lazy import is_mpf, is_sympy, mpmath, sympy
 from .base import check_configuration, estimate_generic_ranks
 from .closed_loop import BatchSolution, PassiveSolution, nan_blocks, stop_stalled
 
@@ -45,6 +48,7 @@ class LegJoint:
         actuated: an actuated (input) joint; otherwise passive.
         label: a name for tables and plots.
         point: a point on the axis (revolute, helical) or ``None``.
+        pitch: the pitch of a helical joint (0 otherwise).
     """
 
     kind: str
@@ -53,6 +57,7 @@ class LegJoint:
     actuated: bool = False
     label: str = ""
     point: np.ndarray | None = None
+    pitch: float = 0.0
 
 
 def _unit(name, v) -> np.ndarray:
@@ -71,8 +76,9 @@ def joint(kind: str, axis, point=None, *, pitch: float = 0.0, home: float = 0.0,
     if kind == "prismatic":
         return LegJoint(kind, np.concatenate([np.zeros(3), w]), float(home), bool(actuated), label, None)
     p = np.asarray(point, dtype=float)
-    S = np.concatenate([w, np.cross(p, w) + (pitch if kind == "helical" else 0.0) * w])
-    return LegJoint(kind, S, float(home), bool(actuated), label, p)
+    h = float(pitch) if kind == "helical" else 0.0
+    S = np.concatenate([w, np.cross(p, w) + h * w])
+    return LegJoint(kind, S, float(home), bool(actuated), label, p, h)
 
 
 def spherical(point, label: str = "") -> list[LegJoint]:
@@ -126,6 +132,73 @@ def _exp_batch(S, t):
 def _vee_skew(A):
     """``vee(½ (A − Aᵀ))``."""
     return 0.5 * np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]])
+
+
+# --------------------------------------------------------------------------- other kinds
+# The same product of exponentials with mpmath or SymPy coefficients (object arrays), for the
+# loops' equations in those kinds (LegMechanism.jacobian(kind=...), solve_passive(kind="mpmath")).
+
+
+def _exact_number(x: float):
+    """A float of the geometry as the decimal it is written as (its shortest repr), exactly."""
+    return sympy.Rational(repr(float(x)))
+
+
+def _exact_unit(v) -> list:
+    """The decimals of a (normalised) float direction, exactly, made exactly unit."""
+    r = [_exact_number(x) for x in v]
+    n2 = sum(x * x for x in r)
+    return r if n2 == 1 else [x / sympy.sqrt(n2) for x in r]
+
+
+def _k_skew(w, zero) -> np.ndarray:
+    return np.array([[zero, -w[2], w[1]], [w[2], zero, -w[0]], [-w[1], w[0], zero]], dtype=object)
+
+
+def _k_cross(a, b) -> np.ndarray:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]], dtype=object)
+
+
+def _k_vee_skew(A) -> np.ndarray:
+    """``vee(½ (A − Aᵀ))`` of an object 3×3 (exact halves for SymPy entries)."""
+    return np.array([A[2, 1] - A[1, 2], A[0, 2] - A[2, 0], A[1, 0] - A[0, 1]], dtype=object) / 2
+
+
+def _k_exp(S, t, kind: str, one, zero):
+    """``(R, p)`` of ``e^{[S] t}`` in ``kind`` (object arrays)."""
+    w, v = S[:3], S[3:]
+    eye = np.array([[one if i == j else zero for j in range(3)] for i in range(3)], dtype=object)
+    if all(x == 0 for x in w):
+        return eye, v * t
+    K = _k_skew(w, zero)
+    K2 = K @ K
+    s, c = call(kind, "sin", t), call(kind, "cos", t)
+    R = eye + s * K + (one - c) * K2
+    p = (t * eye + (one - c) * K + (t - s) * K2) @ v
+    return R, p
+
+
+def _mp_svd(A):
+    """``(U, σ, V)`` of an object array of mpmath numbers (thin: ``A = U diag(σ) V``)."""
+    U, S, V = mpmath.svd_r(mpmath.matrix(A.tolist()), full_matrices=False)
+    return U, [S[i] for i in range(S.rows)], V
+
+
+def _mp_lstsq(A, B) -> np.ndarray:
+    """The least-squares solution of ``A X = B`` (object arrays of mpmath numbers) by the SVD
+    (mpmath's Householder QR divides by zero on a column whose leading entry is zero)."""
+    U, sv, V = _mp_svd(A)
+    k, r = len(sv), B.shape[1]
+    C = [[sum(U[i, a] * B[i, j] for i in range(U.rows)) / sv[a] for j in range(r)] for a in range(k)]
+    return np.array([[sum(V[a, i] * C[a][j] for a in range(k)) for j in range(r)] for i in range(V.cols)], dtype=object)
+
+
+def _k_rotation_angle(RD, kind: str):
+    """The angle of a rotation matrix (robust at small angles and at a half-turn)."""
+    a = _k_vee_skew(RD)
+    sn = call(kind, "sqrt", a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    cs = (RD[0, 0] + RD[1, 1] + RD[2, 2] - 1) / 2
+    return call(kind, "atan2", sn, cs)
 
 
 @dataclass(eq=False)
@@ -229,9 +302,14 @@ class LegMechanism:
 
     def check_configuration(self, theta, phi=None):
         """``(theta, phi)`` as lists of floats (numbers only; text is never parsed)."""
-        theta = [float(x) for x in check_configuration("theta", theta, self._n, exact=False, owner=self.name)]
+        theta, phi = self._values(theta, phi)
+        return [float(x) for x in theta], None if phi is None else [float(x) for x in phi]
+
+    def _values(self, theta, phi=None):
+        """``(theta, phi)`` checked, as given (floats, mpmath or SymPy numbers; text never parsed)."""
+        theta = check_configuration("theta", theta, self._n, owner=self.name)
         if phi is not None:
-            phi = [float(x) for x in check_configuration("phi", phi, self._m, exact=False, owner=self.name)]
+            phi = check_configuration("phi", phi, self._m, owner=self.name)
         return theta, phi
 
     # -- kinematics ---------------------------------------------------------------
@@ -500,14 +578,25 @@ class LegMechanism:
 
         From ``phi0`` if given; otherwise by continuation from the home pose (the actuated
         values moved towards θ in steps of at most 0.1, each solve starting from the last),
-        so the solution is on the assembly branch of home.
+        so the solution is on the assembly branch of home. ``kind="mpmath"``: that float
+        solution refined by Gauss–Newton at the working precision (the geometry's decimals taken
+        exactly, see :meth:`jacobian`), to ``tol`` (default ``10^(5 − dps)`` times the length scale).
 
         Raises:
             ConvergenceError, SingularConfigurationError: as for
                 :meth:`ClosedLoopMechanism.solve_passive`.
+            InputError: ``kind="sympy"`` (the loops are not solved exactly: give exact passive
+                values to :meth:`jacobian`).
         """
+        if kind == "mpmath":
+            return self._solve_passive_mpmath(theta, phi0, tol, max_iter)
+        if kind == "sympy":
+            raise InputError(
+                f"kind: {self.name}'s loops are not solved exactly; give exact passive values that close them "
+                "(e.g. from the geometry) to jacobian(..., kind='sympy'), or solve with kind='mpmath'"
+            )
         if kind != "float":
-            raise InputError(f"kind: {self.name} (a mechanism file's closed loop) computes in floats, got {kind!r}")
+            raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
         theta, phi0 = self.check_configuration(theta, phi0)
         scale = max(1.0, float(np.abs(self.legs_scale())))
         tol = 1e-12 * scale if tol is None else float(tol)
@@ -523,24 +612,216 @@ class LegMechanism:
             phi, its = sol.phi, its + sol.iterations
         return PassiveSolution(phi, its, sol.residual)
 
+    def _solve_passive_mpmath(self, theta, phi0, tol, max_iter: int) -> PassiveSolution:
+        theta, phi0 = self._values(theta, phi0)
+        start = self.solve_passive([float(x) for x in theta], None if phi0 is None else [float(x) for x in phi0])
+        th = [convert_scalar(x, "mpmath") for x in theta]
+        phi = [mpmath.mpf(float(x)) for x in start.phi]
+        scale = mpmath.mpf(max(1.0, float(np.abs(self.legs_scale()))))
+        tol = mpmath.mpf(10) ** (5 - mpmath.mp.dps) * scale if tol is None else mpmath.mpf(tol)
+        n, res = self._n, mpmath.inf
+        for it in range(max_iter + 1):
+            Jp, Jeta, eta, rot, _ = self._evaluate_kind(th + phi, "mpmath")
+            res = mpmath.sqrt(sum(e * e for e in eta))
+            if res <= tol:
+                if all(abs(a) < mpmath.mpf("1e-6") for a in rot):  # not a half-turn (as in floats)
+                    return PassiveSolution(np.array(phi, dtype=object), start.iterations + it, float(res))
+                break
+            if it == max_iter:
+                break
+            step = _mp_lstsq(Jeta[:, n:], np.array(eta, dtype=object)[:, None])[:, 0]
+            phi = [phi[k] - step[k] for k in range(self._m)]
+        raise ConvergenceError(
+            f"{self.name}: the mpmath passive solve did not converge from the float solution (residual "
+            f"{float(res):.3g}); the configuration may be near a gain singularity"
+        )
+
     def legs_scale(self) -> float:
         """A length scale of the mechanism (the largest coordinate of a joint point or the platform)."""
         pts = [np.abs(j.point).max() for leg in self.legs for j in leg if j.point is not None]
         return max(pts + [float(np.abs(self._Mp).max()), 1e-300])
 
+    # -- loop closure ---------------------------------------------------------
+    def _closure_float(self) -> tuple[float, ...]:
+        """:meth:`loop_closure` from the poses of the last float evaluation (``self._last``)."""
+        eta, poses = self._last
+        scale = self.legs_scale()
+        R0 = poses[0][0]
+        out = []
+        for i in range(1, len(self.legs)):
+            RD = poses[i][0] @ R0.T
+            a = eta[6 * (i - 1) : 6 * (i - 1) + 3]
+            ang = math.atan2(float(np.linalg.norm(a)), (float(np.trace(RD)) - 1) / 2)
+            out += [ang, float(np.linalg.norm(eta[6 * (i - 1) + 3 : 6 * i])) / scale]
+        return tuple(out)
+
+    def loop_closure(self, theta, phi) -> tuple[float, ...]:
+        """How far (θ, φ) is from closing the loops: per loop (leg i + 1 against leg 1, i ≥ 1), the
+        angle of its closure rotation ``R_D = R_{i+1} R_1ᵀ`` (radians) and the length of its closure
+        displacement divided by :meth:`legs_scale`: ``(angle_1, displacement_1, angle_2, ...)``.
+
+        Floats are evaluated as the float analysis does, mpmath numbers at the working precision,
+        exact (SymPy) values at :data:`~screwsym.policy.LOOP_CLOSURE_EXACT_DPS` digits (plus 10
+        guard digits) with the geometry's decimals taken exactly (as :meth:`jacobian` does).
+        """
+        theta, phi = self._values(theta, phi)
+        if phi is None:
+            raise InputError("phi: the passive values are required")
+        values = list(theta) + list(phi)
+        if any(is_sympy(x) for x in values):
+            with mpmath.workdps(policy.LOOP_CLOSURE_EXACT_DPS + 10):
+                return self._closure_kind([convert_scalar(x, "mpmath") for x in values], "mpmath")
+        if any(is_mpf(x) for x in values):
+            return self._closure_kind([mpmath.mpf(x) for x in values], "mpmath")
+        self._full([float(x) for x in theta], [float(x) for x in phi])
+        return self._closure_float()
+
+    def _closure_kind(self, q, kind: str) -> tuple[float, ...]:
+        _, _, _, rot, disp = self._evaluate_kind(q, kind)
+        scale = convert_scalar(self.legs_scale(), kind)
+        return tuple(float(x) for a, d in zip(rot, disp, strict=True) for x in (a, d / scale))
+
+    def check_closure(self, theta, phi, *, errors=None, exact: bool | None = None) -> None:
+        """Raise :class:`~screwsym.errors.LoopClosureError` unless (θ, φ) closes the loops: every
+        closure rotation (radians) and displacement (relative to :meth:`legs_scale`) within
+        :func:`screwsym.policy.loop_closure_tolerance` (exact values, unless ``exact=False``: to
+        1e-40 at 50 digits); ``errors`` are :meth:`loop_closure`'s, if already measured."""
+        if errors is None:
+            errors = self.loop_closure(theta, phi)
+        if exact is None:
+            exact = any(is_sympy(x) for x in list(theta) + list(phi))
+        if not policy.loop_closed(errors, exact):
+            k = max(range(len(errors)), key=lambda i: errors[i])
+            loop = k // 2
+            raise LoopClosureError(
+                f"{self.name}: the passive values do not close the loops: loop {loop + 1} (leg {loop + 2} against "
+                f"leg 1) is off by {errors[2 * loop]:.3g} rad in rotation and {errors[2 * loop + 1]:.3g} in position "
+                f"(relative to the length scale {self.legs_scale():.4g}; tolerance "
+                f"{policy.loop_closure_tolerance(exact):g}{' for exact values' if exact else ''}); give passive "
+                "values that close the loops, or omit them to have them solved"
+            )
+
+    # -- the loop equations in other kinds ------------------------------------------
+    def _geometry(self, kind: str):
+        """Per leg, per joint ``(S, home)`` in ``kind``: the geometry's decimals (each float's
+        shortest repr, as :func:`screwsym.derive` reads a file) exactly, axes made exactly unit;
+        mpmath numbers at the working precision from those."""
+        key = (kind, mpmath.mp.prec if kind == "mpmath" else 0)
+        cache = self.__dict__.setdefault("_kind_cache", {})
+        if key in cache:
+            return cache[key]
+        if kind == "sympy":
+            legs = []
+            for leg in self.legs:
+                out = []
+                for j in leg:
+                    if j.kind == "prismatic":
+                        S = [sympy.Integer(0)] * 3 + _exact_unit(j.screw[3:])
+                    else:
+                        w = _exact_unit(j.screw[:3])
+                        p = [_exact_number(x) for x in j.point]
+                        h = _exact_number(j.pitch)
+                        S = w + [a + h * b for a, b in zip(_k_cross(p, w), w, strict=True)]
+                    out.append((np.array(S, dtype=object), _exact_number(j.home)))
+                legs.append(out)
+        else:
+            exact = self._geometry("sympy")
+            legs = [[(convert(S, "mpmath"), convert_scalar(h, "mpmath")) for S, h in leg] for leg in exact]
+        cache[key] = legs
+        return legs
+
+    def __getstate__(self) -> dict:
+        """Pickled without the other kinds' geometry (rebuilt on first use)."""
+        state = self.__dict__.copy()
+        state.pop("_kind_cache", None)
+        return state
+
+    def _evaluate_kind(self, q, kind: str):
+        """:meth:`_evaluate` in ``kind`` (``"mpmath"`` or ``"sympy"``) at the values ``q`` (of that kind).
+
+        Returns:
+            ``(Jp (6, n + m), Jη (6 (L − 1), n + m), η (6 (L − 1)), closure angles (L − 1),
+            closure displacements (L − 1))``; the loop equations are those of :meth:`_evaluate`
+            (the platform's home pose cancels from ``D_i = T_i T_1⁻¹``).
+        """
+        one, zero = convert_scalar(1, kind), convert_scalar(0, kind)
+        nv = self._n + self._m
+        poses, cols = [], []
+        for i, leg in enumerate(self._geometry(kind)):
+            R = np.array([[one if a == b else zero for b in range(3)] for a in range(3)], dtype=object)
+            p = np.array([zero] * 3, dtype=object)
+            c = {}
+            for k, (S, home) in enumerate(leg):
+                w = R @ S[:3]
+                c[self._var[(i, k)]] = np.concatenate([w, _k_cross(p, w) + R @ S[3:]])
+                Rk, pk = _k_exp(S, q[self._var[(i, k)]] - home, kind, one, zero)
+                p = R @ pk + p
+                R = R @ Rk
+            poses.append((R, p))
+            cols.append(c)
+        Jp = np.full((6, nv), zero, dtype=object)
+        for v, V in cols[0].items():
+            Jp[:, v] = V
+        R0, p0 = poses[0]
+        eta, Jeta, rot, disp = [], [], [], []
+        for i in range(1, len(self.legs)):
+            Ri, pi = poses[i]
+            RD = Ri @ R0.T
+            pD = pi - RD @ p0
+            eta += list(_k_vee_skew(RD)) + list(pD)
+            rot.append(_k_rotation_angle(RD, kind))
+            disp.append(call(kind, "sqrt", pD[0] * pD[0] + pD[1] * pD[1] + pD[2] * pD[2]))
+            J = np.full((6, nv), zero, dtype=object)
+            for v, V in cols[i].items():
+                W = _k_skew(V[:3], zero)
+                J[:, v] += np.concatenate([_k_vee_skew(W @ RD), W @ pD + V[3:]])
+            for v, V in cols[0].items():
+                J[:, v] -= np.concatenate([_k_vee_skew(RD @ _k_skew(V[:3], zero)), RD @ V[3:]])
+            Jeta.append(J)
+        return Jp, np.vstack(Jeta), eta, rot, disp
+
+    def _kind_values(self, theta, phi, kind: str) -> list:
+        """θ, φ checked and in ``kind``; the loops must close (exact values and ``kind="sympy"``: exactly)."""
+        q = [convert_scalar(x, kind) for x in list(theta) + list(phi)]
+        if kind == "sympy":
+            self.check_closure(q[: self._n], q[self._n :], exact=True)
+        else:
+            self.check_closure(theta, phi, errors=self._closure_kind(q, kind), exact=False)
+        return q
+
+    @staticmethod
+    def _tidy(M, kind: str):
+        if kind != "sympy":
+            return M
+        return np.vectorize(lambda e: e if e.is_Rational else sympy.simplify(e), otypes=[object])(M)
+
     def jacobian_blocks(self, theta, phi, kind: str = "float"):
         """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` at (θ, φ): the loop equations projected onto their
-        range at home (Jηφ square), and the platform's twist through the first leg."""
-        if kind != "float":
-            raise InputError(f"kind: {self.name} computes in floats, got {kind!r}")
-        theta, phi = self.check_configuration(theta, phi)
-        _, Jp, Jeta = self._full(theta, phi)
-        E = self._P.T @ Jeta
+        range at home (Jηφ square), and the platform's twist through the first leg; in ``kind``
+        (``"float"``, ``"mpmath"`` or ``"sympy"``: object arrays, the projection's doubles exactly).
+
+        Raises:
+            LoopClosureError: (θ, φ) does not close the loops (:meth:`check_closure`).
+        """
         n = self._n
+        if kind == "float":
+            theta, phi = self.check_configuration(theta, phi)
+            _, Jp, Jeta = self._full(theta, phi)
+            self.check_closure(theta, phi, errors=self._closure_float(), exact=False)
+            E = self._P.T @ Jeta
+            return E[:, :n], E[:, n:], Jp[:3, :n], Jp[:3, n:], Jp[3:, :n], Jp[3:, n:]
+        if kind not in ("mpmath", "sympy"):
+            raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
+        theta, phi = self._values(theta, phi)
+        q = self._kind_values(theta, phi, kind)
+        Jp, Jeta, *_ = self._evaluate_kind(q, kind)
+        E = self._tidy(convert(self._P.T, kind) @ Jeta, kind)
+        Jp = self._tidy(Jp, kind)
         return E[:, :n], E[:, n:], Jp[:3, :n], Jp[:3, n:], Jp[3:, :n], Jp[3:, n:]
 
     def _x(self, theta, phi):
         eta, Jp, Jeta = self._full(theta, phi)
+        self.check_closure(theta, phi, errors=self._closure_float(), exact=False)
         A, B = Jeta[:, self._n :], Jeta[:, : self._n]
         s = np.linalg.svd(A, compute_uv=False)
         if s[-1] <= 1e-13 * s[0]:
@@ -551,11 +832,53 @@ class LegMechanism:
         X = np.linalg.lstsq(A, B, rcond=None)[0]
         return X, Jp
 
+    def _x_kind(self, Jeta, kind: str):
+        """``X = Jηφ⁺ Jηθ`` in ``kind``: least squares by Householder QR (mpmath), or exactly from
+        independent rows of the loop equations (SymPy; at a closed configuration they are consistent)."""
+        n, m = self._n, self._m
+        singular = SingularConfigurationError(
+            f"{self.name}: Jηφ loses rank at this configuration (a gain singularity); the equivalent "
+            "Jacobian does not exist there"
+        )
+        if kind == "mpmath":
+            _, sv, _ = _mp_svd(Jeta[:, n:])
+            if min(sv) <= mpmath.mpf(10) ** (10 - mpmath.mp.dps) * max(sv):
+                raise singular
+            return _mp_lstsq(Jeta[:, n:], Jeta[:, :n])
+        J = sympy.Matrix(self._tidy(Jeta, kind).tolist())
+        A, B = J[:, n:], J[:, :n]
+        _, rows = A.T.rref()
+        if len(rows) < m:
+            raise singular
+        X = A.extract(list(rows), list(range(m))).LUsolve(B.extract(list(rows), list(range(n))))
+        return np.array(X.applyfunc(sympy.simplify).tolist(), dtype=object)
+
     def jacobian(self, config=None, passive=None, kind: str = "float") -> Dual:
-        """The equivalent dual Jacobian (eq. 16, ``X = Jηφ⁺ Jηθ``) at the actuated values θ."""
+        """The equivalent dual Jacobian (eq. 16, ``X = Jηφ⁺ Jηθ``) at the actuated values θ.
+
+        ``kind="mpmath"`` and ``"sympy"`` evaluate the loops in that kind: the product of
+        exponentials of the legs with the geometry's decimals taken exactly (each float's
+        shortest repr: a file's ``0.4`` is 2/5) and the axes made exactly unit. mpmath solves the
+        passive values if not given (:meth:`solve_passive`); SymPy needs exact passive values that
+        close the loops exactly (checked at 50 digits).
+
+        Raises:
+            LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
+            SingularConfigurationError: Jηφ loses rank (a gain singularity).
+        """
+        if kind not in ("float", "mpmath", "sympy"):
+            raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
+        theta, phi = self._values(self.default_actuated if config is None else config, passive)
         if kind != "float":
-            raise InputError(f"kind: {self.name} (a mechanism file's closed loop) computes in floats, got {kind!r}")
-        theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
+            if phi is None:
+                phi = self.solve_passive(theta, kind=kind).phi
+            q = self._kind_values(theta, phi, kind)
+            Jp, Jeta, *_ = self._evaluate_kind(q, kind)
+            X = self._x_kind(Jeta, kind)
+            n = self._n
+            J = self._tidy(Jp[:, :n] - Jp[:, n:] @ X, kind)
+            return Dual(J[:3], J[3:])
+        theta, phi = self.check_configuration(theta, phi)
         if phi is None:
             phi = self.solve_passive(theta).phi
         X, Jp = self._x(theta, phi)
@@ -564,7 +887,11 @@ class LegMechanism:
         return Dual(J[:3], J[3:])
 
     def reference_scale(self, config=None, passive=None) -> tuple[float, float]:
-        """The magnitudes of the terms of eq. (16): ``max(|Jωθ|, |Jωφ X|)``, ``max(|Jvθ|, |Jvφ X|)``."""
+        """The magnitudes of the terms of eq. (16): ``max(|Jωθ|, |Jωφ X|)``, ``max(|Jvθ|, |Jvφ X|)``.
+
+        Raises:
+            LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
+        """
         theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
         if phi is None:
             phi = self.solve_passive(theta).phi

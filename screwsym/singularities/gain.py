@@ -35,10 +35,28 @@ def gain_twists(mech: ClosedLoopMechanism, theta, phi, *, rtol: float | None = N
         theta, phi: the configuration. SymPy numbers (e.g. ``Rational``, ``sqrt``,
             ``acos(...)``) give an exact result; floats give one with rank decided at
             ``rtol`` (default 1e-10) relative to ``max|Jηφ|``.
+
+    Raises:
+        LoopClosureError: (θ, φ) does not close the loops (exact values: exactly, checked at 50
+            digits; floats within :data:`screwsym.policy.LOOP_CLOSURE_TOL`).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
     exact = any(is_sympy(x) for x in list(theta) + list(phi))
+    if exact and not hasattr(mech, "constraint_jacobians"):
+        # a loop of legs: its blocks in exact arithmetic (closure checked exactly there)
+        _, A, _, Jwp, _, Jvp = mech.jacobian_blocks(theta, phi, kind="sympy")
+        N = backend_for("sympy").nullspace(A)
+        tw = tuple(
+            Dual(
+                np.array([sympy.simplify(e) for e in Jwp @ N[:, j]], dtype=object),
+                np.array([sympy.simplify(e) for e in Jvp @ N[:, j]], dtype=object),
+                _checked=True,
+            )
+            for j in range(N.shape[1])
+        )
+        return GainSingularity(N.shape[1], N, tw)
     if exact:
+        mech.check_closure(theta, phi)  # exact values must close exactly (at 50 digits, to 1e-40)
         sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in list(theta) + list(phi)], strict=True))
         _, Jeph = mech.constraint_jacobians()
         Jw, Jv = mech.twist_jacobians()
