@@ -658,10 +658,12 @@ def _legs(data, name, description):
             if not isinstance(act, bool):
                 raise KindError(f"{where}.actuated: expected true or false, got {_tname(act)} {_short(act)}")
             point = _numbers(f"{where}.point", j["point"], 3) if "point" in j else None
+            _unit_axis(f"{where}.axis", j["axis"])  # a non-zero direction
+            axis = _numbers(f"{where}.axis", j["axis"], 3)  # as written: normalised by joint()
             out.append(
                 joint(
                     t,
-                    _unit_axis(f"{where}.axis", j["axis"]),
+                    axis,
                     point,
                     pitch=_num(f"{where}.pitch", j["pitch"]) if t == "helical" else 0.0,
                     home=_num(f"{where}.home", j["home"]) if "home" in j else 0.0,

@@ -49,6 +49,8 @@ class LegJoint:
         label: a name for tables and plots.
         point: a point on the axis (revolute, helical) or ``None``.
         pitch: the pitch of a helical joint (0 otherwise).
+        axis: the axis as given, before normalisation (its decimals are the exact geometry of
+            :meth:`LegMechanism.jacobian` in SymPy and mpmath), or ``None``.
     """
 
     kind: str
@@ -58,6 +60,7 @@ class LegJoint:
     label: str = ""
     point: np.ndarray | None = None
     pitch: float = 0.0
+    axis: np.ndarray | None = None
 
 
 def _unit(name, v) -> np.ndarray:
@@ -73,12 +76,13 @@ def joint(kind: str, axis, point=None, *, pitch: float = 0.0, home: float = 0.0,
     if kind not in JOINT_KINDS:
         raise InputError(f"type: expected one of {', '.join(JOINT_KINDS)}, got {kind!r}")
     w = _unit(f"{label or 'joint'}.axis", axis)
+    given = np.asarray(axis, dtype=float)
     if kind == "prismatic":
-        return LegJoint(kind, np.concatenate([np.zeros(3), w]), float(home), bool(actuated), label, None)
+        return LegJoint(kind, np.concatenate([np.zeros(3), w]), float(home), bool(actuated), label, None, 0.0, given)
     p = np.asarray(point, dtype=float)
     h = float(pitch) if kind == "helical" else 0.0
     S = np.concatenate([w, np.cross(p, w) + h * w])
-    return LegJoint(kind, S, float(home), bool(actuated), label, p, h)
+    return LegJoint(kind, S, float(home), bool(actuated), label, p, h, given)
 
 
 def spherical(point, label: str = "") -> list[LegJoint]:
@@ -145,7 +149,7 @@ def _exact_number(x: float):
 
 
 def _exact_unit(v) -> list:
-    """The decimals of a (normalised) float direction, exactly, made exactly unit."""
+    """The decimals of a float direction, exactly, made exactly unit."""
     r = [_exact_number(x) for x in v]
     n2 = sum(x * x for x in r)
     return r if n2 == 1 else [x / sympy.sqrt(n2) for x in r]
@@ -173,9 +177,21 @@ def _k_exp(S, t, kind: str, one, zero):
     K = _k_skew(w, zero)
     K2 = K @ K
     s, c = call(kind, "sin", t), call(kind, "cos", t)
+    if kind == "sympy":  # e.g. cos(atan(z)) of a radical z: into a canonical form before the products
+        s, c = _k_simplify(s), _k_simplify(c)
     R = eye + s * K + (one - c) * K2
     p = (t * eye + (one - c) * K + (t - s) * K2) @ v
     return R, p
+
+
+def _k_simplify(e):
+    """A SymPy number simplified (rationals as they are)."""
+    return e if e.is_Rational else sympy.simplify(e)
+
+
+def _k_expand(M) -> np.ndarray:
+    """The entries of a SymPy object array expanded (sums of products of radicals kept flat)."""
+    return np.vectorize(lambda e: e if e.is_Rational else sympy.expand(e), otypes=[object])(M)
 
 
 def _mp_svd(A):
@@ -301,16 +317,23 @@ class LegMechanism:
         return tuple(self._home[self._n :])
 
     def check_configuration(self, theta, phi=None):
-        """``(theta, phi)`` as lists of floats (numbers only; text is never parsed)."""
-        theta, phi = self._values(theta, phi)
-        return [float(x) for x in theta], None if phi is None else [float(x) for x in phi]
+        """``(theta, phi)`` checked, as given: real numbers (float, mpmath or SymPy numbers), never text.
 
-    def _values(self, theta, phi=None):
-        """``(theta, phi)`` checked, as given (floats, mpmath or SymPy numbers; text never parsed)."""
+        Raises:
+            KindError: an entry is not a number (strings are never parsed). ShapeError: the
+                wrong number of values. InputError: a non-finite value.
+        """
         theta = check_configuration("theta", theta, self._n, owner=self.name)
         if phi is not None:
             phi = check_configuration("phi", phi, self._m, owner=self.name)
         return theta, phi
+
+    _values = check_configuration
+
+    def _floats(self, theta, phi=None):
+        """``(theta, phi)`` checked, as lists of floats."""
+        theta, phi = self.check_configuration(theta, phi)
+        return [float(x) for x in theta], None if phi is None else [float(x) for x in phi]
 
     # -- kinematics ---------------------------------------------------------------
     def _evaluate(self, q):
@@ -529,12 +552,12 @@ class LegMechanism:
 
     def loop_residual(self, theta, phi) -> np.ndarray:
         """The loop equations η(θ, φ) (6 per leg after the first); zero when the loops close."""
-        theta, phi = self.check_configuration(theta, phi)
+        theta, phi = self._floats(theta, phi)
         return self._full(theta, phi)[0]
 
     def platform_pose(self, theta, phi, leg: int = 0) -> np.ndarray:
         """The 4×4 platform pose through leg ``leg`` (0-based) at (θ, φ)."""
-        theta, phi = self.check_configuration(theta, phi)
+        theta, phi = self._floats(theta, phi)
         self._full(theta, phi)
         R, p = self._last[1][leg]
         T = np.eye(4)
@@ -597,7 +620,7 @@ class LegMechanism:
             )
         if kind != "float":
             raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
-        theta, phi0 = self.check_configuration(theta, phi0)
+        theta, phi0 = self._floats(theta, phi0)
         scale = max(1.0, float(np.abs(self.legs_scale())))
         tol = 1e-12 * scale if tol is None else float(tol)
         theta = np.asarray(theta, float)
@@ -716,9 +739,9 @@ class LegMechanism:
                 out = []
                 for j in leg:
                     if j.kind == "prismatic":
-                        S = [sympy.Integer(0)] * 3 + _exact_unit(j.screw[3:])
+                        S = [sympy.Integer(0)] * 3 + _exact_unit(j.screw[3:] if j.axis is None else j.axis)
                     else:
-                        w = _exact_unit(j.screw[:3])
+                        w = _exact_unit(j.screw[:3] if j.axis is None else j.axis)
                         p = [_exact_number(x) for x in j.point]
                         h = _exact_number(j.pitch)
                         S = w + [a + h * b for a, b in zip(_k_cross(p, w), w, strict=True)]
@@ -741,8 +764,8 @@ class LegMechanism:
 
         Returns:
             ``(Jp (6, n + m), Jη (6 (L − 1), n + m), η (6 (L − 1)), closure angles (L − 1),
-            closure displacements (L − 1))``; the loop equations are those of :meth:`_evaluate`
-            (the platform's home pose cancels from ``D_i = T_i T_1⁻¹``).
+            closure displacements (L − 1))`` (the last two empty for SymPy); the loop equations
+            are those of :meth:`_evaluate` (the platform's home pose cancels from ``D_i = T_i T_1⁻¹``).
         """
         one, zero = convert_scalar(1, kind), convert_scalar(0, kind)
         nv = self._n + self._m
@@ -757,6 +780,8 @@ class LegMechanism:
                 Rk, pk = _k_exp(S, q[self._var[(i, k)]] - home, kind, one, zero)
                 p = R @ pk + p
                 R = R @ Rk
+                if kind == "sympy":
+                    R, p = _k_expand(R), _k_expand(p)
             poses.append((R, p))
             cols.append(c)
         Jp = np.full((6, nv), zero, dtype=object)
@@ -769,8 +794,9 @@ class LegMechanism:
             RD = Ri @ R0.T
             pD = pi - RD @ p0
             eta += list(_k_vee_skew(RD)) + list(pD)
-            rot.append(_k_rotation_angle(RD, kind))
-            disp.append(call(kind, "sqrt", pD[0] * pD[0] + pD[1] * pD[1] + pD[2] * pD[2]))
+            if kind != "sympy":  # (SymPy's closure is measured at high precision instead: loop_closure)
+                rot.append(_k_rotation_angle(RD, kind))
+                disp.append(call(kind, "sqrt", pD[0] * pD[0] + pD[1] * pD[1] + pD[2] * pD[2]))
             J = np.full((6, nv), zero, dtype=object)
             for v, V in cols[i].items():
                 W = _k_skew(V[:3], zero)
@@ -793,7 +819,7 @@ class LegMechanism:
     def _tidy(M, kind: str):
         if kind != "sympy":
             return M
-        return np.vectorize(lambda e: e if e.is_Rational else sympy.simplify(e), otypes=[object])(M)
+        return np.vectorize(_k_simplify, otypes=[object])(M)
 
     def jacobian_blocks(self, theta, phi, kind: str = "float"):
         """``(Jηθ, Jηφ, Jωθ, Jωφ, Jvθ, Jvφ)`` at (θ, φ): the loop equations projected onto their
@@ -805,7 +831,7 @@ class LegMechanism:
         """
         n = self._n
         if kind == "float":
-            theta, phi = self.check_configuration(theta, phi)
+            theta, phi = self._floats(theta, phi)
             _, Jp, Jeta = self._full(theta, phi)
             self.check_closure(theta, phi, errors=self._closure_float(), exact=False)
             E = self._P.T @ Jeta
@@ -878,7 +904,7 @@ class LegMechanism:
             n = self._n
             J = self._tidy(Jp[:, :n] - Jp[:, n:] @ X, kind)
             return Dual(J[:3], J[3:])
-        theta, phi = self.check_configuration(theta, phi)
+        theta, phi = self._floats(theta, phi)
         if phi is None:
             phi = self.solve_passive(theta).phi
         X, Jp = self._x(theta, phi)
@@ -892,7 +918,7 @@ class LegMechanism:
         Raises:
             LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
         """
-        theta, phi = self.check_configuration(self.default_actuated if config is None else config, passive)
+        theta, phi = self._floats(self.default_actuated if config is None else config, passive)
         if phi is None:
             phi = self.solve_passive(theta).phi
         X, Jp = self._x(theta, phi)

@@ -133,7 +133,9 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     gain = gain_twists(mech, list(theta), list(passive), rtol=rtol)
     loss = None
     if not gain.gained:
-        if exact:
+        if exact and not hasattr(mech, "jacobian_symbolic"):  # a loop of legs: Ĵ in exact arithmetic
+            loss = loss_singularity(mech.jacobian(list(theta), list(passive), kind="sympy"), expected=exp)
+        elif exact:
             sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in theta + passive], strict=True))
             Js = mech.jacobian_symbolic()
             J = Dual(
