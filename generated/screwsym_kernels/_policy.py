@@ -55,6 +55,11 @@ __all__ = [
     "in_range",
     "rotation_in_range",
     "rotation_message",
+    "LOOP_CLOSURE_TOL",
+    "LOOP_CLOSURE_EXACT_DPS",
+    "LOOP_CLOSURE_EXACT_TOL",
+    "loop_closure_tolerance",
+    "loop_closed",
 ]
 
 #: Machine epsilon of float64.
@@ -175,3 +180,35 @@ def rotation_message(subject: str, rotation_largest: float, largest: float) -> s
         f"below {ROTATION_MIN:.0e} of the configuration's largest entry {largest:.3g} (|Jωθ|² would "
         "underflow); express Jv in another unit of length"
     )
+
+
+# --------------------------------------------------------------------------- loop closure
+
+#: Given passive values must close the loops to this: the closure rotation of every loop (its
+#: angle, radians) and its closure displacement divided by the mechanism's length scale, each at
+#: most 1e-8 (for loops given by other equations, each equation's residual over the length of its
+#: gradient, the configuration's first-order distance from its solution set). Values printed to
+#: 10 significant digits are off by at most 5e-11 each, so a chain of six joints with lever arms
+#: up to twice the length scale closes to 6·2·1.6e-10 ≈ 2e-9 (a margin of 5); the library's own
+#: passive solve closes to 1e-12 of the length scale. An error of 1e-6 in a passive angle moves
+#: the loop by 1e-6 rad (a revolute turns the platform by its error, whatever its lever arm): 100
+#: times the tolerance. About √eps (1.5e-8): a first-order quantity such as Ĵ evaluated at passive
+#: values this far from closing is off by as much, far beyond round-off but below what matters.
+LOOP_CLOSURE_TOL = 1e-8
+#: Exact (SymPy) passive values are checked at this many digits ...
+LOOP_CLOSURE_EXACT_DPS = 50
+#: ... and must close to this (the same measures): exact values that close only to a float's
+#: precision are refused, an exact analysis of them would be of another configuration.
+LOOP_CLOSURE_EXACT_TOL = 1e-40
+
+
+def loop_closure_tolerance(exact=False):
+    """The accepted closure error (radians, or relative to the length scale) of given passive values:
+    :data:`LOOP_CLOSURE_TOL`, or :data:`LOOP_CLOSURE_EXACT_TOL` for exact (SymPy) values."""
+    return LOOP_CLOSURE_EXACT_TOL if exact else LOOP_CLOSURE_TOL
+
+
+def loop_closed(errors, exact=False):
+    """Whether closure errors (radians, or relative to the length scale) are all within tolerance."""
+    tol = loop_closure_tolerance(exact)
+    return all(e <= tol for e in errors)

@@ -194,6 +194,9 @@ class ClosedLoopMechanism:
 
         ``max(|Jωθ|, |Jωφ X|)`` and ``max(|Jvθ|, |Jvφ X|)`` with ``X = Jηφ⁻¹ Jηθ``: the size Ĵ
         would have without cancellation, the reference for its rank (φ solved if omitted).
+
+        Raises:
+            LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
         """
         theta = [
             float(x)
@@ -601,6 +604,7 @@ class ClosedLoopMechanism:
         Raises:
             SingularConfigurationError: Jηφ is singular there (a gain singularity: the
                 equivalent Jacobian does not exist; see :mod:`screwsym.singularities`).
+            LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
         """
         if kind not in ("float", "mpmath"):
             raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")

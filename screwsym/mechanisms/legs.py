@@ -15,6 +15,11 @@ of eq. (16) uses ``X = Jηφ⁺ Jηθ``; Jηφ must have full column rank. For t
 algorithms (gain singularities, sweeps) :meth:`LegMechanism.jacobian_blocks` returns the
 equations projected onto their range at home (``m`` rows, a square Jηφ): the same ``X`` at
 every closed configuration.
+
+Given passive values must close the loops (:meth:`LegMechanism.check_closure`: every closure
+rotation and displacement within :data:`screwsym.policy.LOOP_CLOSURE_TOL`). The loops are also
+evaluated in mpmath and SymPy (``jacobian(..., kind="mpmath" | "sympy")``,
+``solve_passive(kind="mpmath")``), with the geometry's decimals taken exactly.
 """
 
 from __future__ import annotations
