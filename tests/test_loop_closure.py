@@ -512,3 +512,41 @@ def test_legs_exact_classify_and_gain(tmp_path):
     assert gain_twists(m, list(theta), list(phi)).gained == 0
     with pytest.raises(InputError, match="not solved exactly"):
         m.jacobian(list(theta), kind="sympy")
+
+
+def test_3rps_sympy_jacobian_matches_a_hand_derivation():
+    """The built-in 3-RPS at l = (1, 1, 1), θ = π/3 (cos θ = 1/(2l): closed exactly), exactly,
+    against MATH.md's geometry differentiated by hand: θ̇ = −Cθ⁻¹ Cl l̇ from the distance
+    constraints, then (ω, v) from the three spherical joints' velocities Ṡk = v + ω × Sk."""
+    m = get("3rps")
+    J = m.jacobian([1, 1, 1], [sympy.pi / 3] * 3, kind="sympy")
+    L, T = sympy.symbols("L1:4"), sympy.symbols("T1:4")
+    S = []
+    for i in range(3):
+        g = 2 * sympy.pi * i / 3
+        e = sympy.Matrix([sympy.cos(g), sympy.sin(g), 0])
+        S.append((1 - L[i] * sympy.cos(T[i])) * e + L[i] * sympy.sin(T[i]) * sympy.Matrix([0, 0, 1]))
+    C = sympy.Matrix([(S[i] - S[(i + 1) % 3]).dot(S[i] - S[(i + 1) % 3]) - sympy.Rational(3, 4) for i in range(3)])
+    at = {**dict.fromkeys(L, 1), **dict.fromkeys(T, sympy.pi / 3)}
+    assert C.subs(at).applyfunc(sympy.simplify) == sympy.zeros(3, 1)
+    X = (-(C.jacobian(T).subs(at).inv()) * C.jacobian(L).subs(at)).applyfunc(sympy.simplify)
+    for c in range(3):
+        V = [
+            (S[k].diff(L[c]) + sum((S[k].diff(T[j]) * X[j, c] for j in range(3)), sympy.zeros(3, 1))).subs(at)
+            for k in range(3)
+        ]
+        A, b = sympy.zeros(9, 6), sympy.zeros(9, 1)
+        for k in range(3):
+            s = S[k].subs(at)
+            A[3 * k : 3 * k + 3, :3] = -sympy.Matrix([[0, -s[2], s[1]], [s[2], 0, -s[0]], [-s[1], s[0], 0]])
+            A[3 * k : 3 * k + 3, 3:] = sympy.eye(3)
+            b[3 * k : 3 * k + 3, 0] = V[k]
+        x = ((A.T * A).inv() * A.T * b).applyfunc(sympy.simplify)
+        got = list(J.re[:, c]) + list(J.du[:, c])
+        assert all(sympy.simplify(a - y) == 0 for a, y in zip(got, x, strict=True)), (got, list(x))
+    with pytest.raises(LoopClosureError, match="for exact values"):
+        m.jacobian([1, 1, 1], [sympy.pi / 3 + sympy.Rational(1, 10**20)] * 3, kind="sympy")
+    with pytest.raises(LoopClosureError, match="for exact values"):
+        m.jacobian([1, 1, 1], [math.pi / 3] * 3, kind="sympy")
+    with pytest.raises(InputError, match="not solved exactly"):
+        m.jacobian([1, 1, 1], kind="sympy")

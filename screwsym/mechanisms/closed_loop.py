@@ -599,18 +599,21 @@ class ClosedLoopMechanism:
             config: actuated values θ (n); default: the default configuration.
             passive: passive values φ (m); solved from the default guess if omitted
                 (``phi=`` is the same, for compatibility).
-            kind: ``"float"`` or ``"mpmath"``.
+            kind: ``"float"``, ``"mpmath"`` or ``"sympy"`` (exact: needs exact passive values that
+                close the loops exactly, checked at 50 digits; the derived blocks at them).
 
         Raises:
             SingularConfigurationError: Jηφ is singular there (a gain singularity: the
                 equivalent Jacobian does not exist; see :mod:`screwsym.singularities`).
             LoopClosureError: ``passive`` does not close the loops (:meth:`check_closure`).
         """
-        if kind not in ("float", "mpmath"):
-            raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")
+        if kind not in ("float", "mpmath", "sympy"):
+            raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
         theta = self.default_actuated if config is None else config
         phi = passive if passive is not None else phi
         theta, phi = self.check_configuration(theta, phi)
+        if kind == "sympy":
+            return self._jacobian_exact(theta, phi)
         if phi is None:
             phi = self.solve_passive(theta, kind=kind).phi
         Jeth, Jeph, Jwt, Jwp, Jvt, Jvp = self.jacobian_blocks(theta, phi, kind)
@@ -630,6 +633,32 @@ class ClosedLoopMechanism:
                 )
             X = np.linalg.solve(Jeph, Jeth)
         return Dual(Jwt - Jwp @ X, Jvt - Jvp @ X)
+
+    def _jacobian_exact(self, theta, phi) -> Dual:
+        """Eq. (16) exactly at exact (θ, φ) that close the loops exactly."""
+        if phi is None:
+            raise InputError(
+                f"passive: {self.name}'s loops are not solved exactly; give exact passive values that close them "
+                "(kind='sympy'), or use kind='mpmath'"
+            )
+        q = [x if is_sympy(x) else sympy.Rational(x) if isinstance(x, float) else sympy.sympify(x) for x in theta + phi]
+        self.check_closure(q[: self.n_actuated], q[self.n_actuated :], exact=True)
+        sub = dict(zip(self.variables, q, strict=True))
+        Jeth, Jeph = self.constraint_jacobians()
+        Jw, Jv = self.twist_jacobians()
+        n = self.n_actuated
+
+        def at(M):
+            return M.subs(sub).applyfunc(sympy.simplify)
+
+        A = at(Jeph)
+        if sympy.simplify(A.det()) == 0:
+            raise SingularConfigurationError(f"{self.name}: Jηφ is singular at this configuration (gain singularity)")
+        X = A.LUsolve(at(Jeth)).applyfunc(sympy.simplify)
+        W, V = at(Jw), at(Jv)
+        re = (W[:, :n] - W[:, n:] * X).applyfunc(sympy.simplify)
+        du = (V[:, :n] - V[:, n:] * X).applyfunc(sympy.simplify)
+        return Dual(np.array(re.tolist(), dtype=object), np.array(du.tolist(), dtype=object))
 
     def jacobian_symbolic(self) -> Dual:
         """The equivalent dual Jacobian as SymPy expressions in (θ, φ) (adjugate form of Jηφ⁻¹)."""
