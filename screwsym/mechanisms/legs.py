@@ -811,14 +811,18 @@ class LegMechanism:
             Jeta.append(J)
         return Jp, np.vstack(Jeta), eta, rot, disp
 
-    def _kind_values(self, theta, phi, kind: str) -> list:
-        """θ, φ checked and in ``kind``; the loops must close (exact values and ``kind="sympy"``: exactly)."""
+    def _evaluate_closed(self, theta, phi, kind: str):
+        """:meth:`_evaluate_kind` at θ, φ (checked, converted to ``kind``) where the loops close
+        (``kind="sympy"``: exactly, at 50 digits; mpmath: within the float tolerance)."""
         q = [convert_scalar(x, kind) for x in list(theta) + list(phi)]
         if kind == "sympy":
             self.check_closure(q[: self._n], q[self._n :], exact=True)
-        else:
-            self.check_closure(theta, phi, errors=self._closure_kind(q, kind), exact=False)
-        return q
+            return self._evaluate_kind(q, kind)
+        ev = self._evaluate_kind(q, kind)
+        scale = convert_scalar(self.legs_scale(), kind)
+        errors = tuple(float(x) for a, d in zip(ev[3], ev[4], strict=True) for x in (a, d / scale))
+        self.check_closure(theta, phi, errors=errors, exact=False)
+        return ev
 
     @staticmethod
     def _tidy(M, kind: str):
@@ -844,8 +848,7 @@ class LegMechanism:
         if kind not in ("mpmath", "sympy"):
             raise InputError(f"kind: expected 'float', 'mpmath' or 'sympy', got {kind!r}")
         theta, phi = self._values(theta, phi)
-        q = self._kind_values(theta, phi, kind)
-        Jp, Jeta, *_ = self._evaluate_kind(q, kind)
+        Jp, Jeta, *_ = self._evaluate_closed(theta, phi, kind)
         E = self._tidy(convert(self._P.T, kind) @ Jeta, kind)
         Jp = self._tidy(Jp, kind)
         return E[:, :n], E[:, n:], Jp[:3, :n], Jp[:3, n:], Jp[3:, :n], Jp[3:, n:]
@@ -903,8 +906,7 @@ class LegMechanism:
         if kind != "float":
             if phi is None:
                 phi = self.solve_passive(theta, kind=kind).phi
-            q = self._kind_values(theta, phi, kind)
-            Jp, Jeta, *_ = self._evaluate_kind(q, kind)
+            Jp, Jeta, *_ = self._evaluate_closed(theta, phi, kind)
             X = self._x_kind(Jeta, kind)
             n = self._n
             J = self._tidy(Jp[:, :n] - Jp[:, n:] @ X, kind)
