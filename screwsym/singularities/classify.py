@@ -206,7 +206,9 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     if not gain.gained:
         # the generic ranks only where a loss is classified (not needed at a gain singularity)
         exp = expected if expected is not None else mech.generic_ranks()
-        if exact:
+        if exact and not hasattr(mech, "jacobian_symbolic"):  # a loop of legs: Ĵ in exact arithmetic
+            loss = loss_singularity(mech.jacobian(list(theta), list(passive), kind="sympy"), expected=exp)
+        elif exact:
             sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in theta + passive], strict=True))
             Js = mech.jacobian_symbolic()
             J = Dual(
