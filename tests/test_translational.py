@@ -283,6 +283,25 @@ def test_delta_generic_ranks_at_loops_the_passive_solve_leaves_open_by_1e_12(the
     assert m.generic_ranks(samples=1) == (0, 3)
 
 
+@pytest.mark.parametrize("theta", [(-0.063, 0.017, -0.121), (0.085, 0.149, -0.091), (-0.047, 0.002, -0.193)])
+def test_delta_analysis_where_the_solve_stopped_at_its_tolerance(theta):
+    """The same poses through analyze and classify: the passive solve polishes its solution (more
+    Newton steps while each halves the residual), so the loops close to round-off and Ĵ's
+    rotations are round-off too: three pure translations, rotational DOF 0."""
+    data = tomllib.loads(DELTA.read_text(encoding="utf-8"))
+    data["configuration"] = list(theta)
+    m = mechanism_from_data(data, "delta")
+    sol = m.solve_passive(list(theta))
+    assert sol.residual <= 1e-14 * m.legs_scale()
+    a = analyze(m.jacobian(list(theta), sol.phi), scale=m.reference_scale(list(theta), sol.phi))
+    assert (a.partition.screw, a.partition.translation) == (0, 3)
+    batch = m.solve_passive_batch(np.array([theta]))
+    assert batch.converged[0] and batch.residual[0] <= 1e-14 * m.legs_scale()
+    m.POLISH_STEPS = 0  # the test bites: without the polish the same pose gets rotations from round-off
+    loose = m.solve_passive(list(theta))
+    assert loose.residual > 1e-14 * m.legs_scale()
+
+
 def test_loop_reference_scale_by_hand():
     """Two passive revolutes about z through (±1, 0, 0) turning at rates ±2 (their rotations
     cancel in Jωφ X) and an actuated prismatic joint along z at rate 1: the largest term is

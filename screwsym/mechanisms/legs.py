@@ -599,7 +599,49 @@ class LegMechanism:
             phi[active[keep]] = new
             reason[active[keep][~ok]] = 3
             active = active[keep][ok]
+        self._polish_batch(theta, phi, residual, converged, blocks)
         return BatchSolution(phi, converged, iterations, residual, reason, blocks)
+
+    #: Newton steps taken past the solve's tolerance while each halves the loops' residual.
+    POLISH_STEPS = 3
+
+    def _polish(self, theta, phi, eta, Jeta, res):
+        """``(φ, residual)`` after up to :data:`POLISH_STEPS` more Newton steps, each kept only if it
+        halves the residual: the loops closed to round-off, not to the solve's tolerance (a residual
+        of 1e-12 of the length scale left Jω of a translational platform at ~1e-13, round-off that
+        the rank decision then counted). The last evaluation is left at the returned φ."""
+        for _ in range(self.POLISH_STEPS):
+            if res == 0:
+                break
+            cand = phi - np.linalg.lstsq(Jeta[:, self._n :], eta, rcond=None)[0]
+            eta2, _, Jeta2 = self._full(theta, cand)
+            res2 = float(np.linalg.norm(eta2))
+            if not res2 <= 0.5 * res:
+                self._full(theta, phi)
+                break
+            phi, eta, Jeta, res = cand, eta2, Jeta2, res2
+        return phi, res
+
+    def _polish_batch(self, theta, phi, residual, converged, blocks) -> None:
+        """:meth:`_polish` for the converged rows of a batch solve, in place (φ, residual, blocks)."""
+        n = self._n
+        rows = np.flatnonzero(converged & (residual > 0))
+        for _ in range(self.POLISH_STEPS):
+            if not len(rows):
+                break
+            with np.errstate(all="ignore"):
+                eta, _, Jeta, _ = self._evaluate_batch(np.concatenate([theta[rows], phi[rows]], axis=-1))
+                cand = phi[rows] - np.einsum("kij,kj->ki", np.linalg.pinv(Jeta[:, :, n:]), eta)
+                eta2, Jp2, Jeta2, _ = self._evaluate_batch(np.concatenate([theta[rows], cand], axis=-1))
+            res2 = np.linalg.norm(eta2, axis=1)
+            better = np.isfinite(res2) & (res2 <= 0.5 * residual[rows])
+            idx = rows[better]
+            phi[idx], residual[idx] = cand[better], res2[better]
+            E = self._P.T @ Jeta2[better]
+            srcs = (E[:, :, :n], E[:, :, n:], Jp2[better, :3], Jp2[better, 3:])
+            for dst, src in zip(blocks, srcs, strict=True):
+                dst[idx] = src
+            rows = idx[residual[idx] > 0]
 
     def _full(self, theta, phi):
         q = np.concatenate([np.asarray(theta, float), np.asarray(phi, float)])
@@ -635,6 +677,7 @@ class LegMechanism:
             if res <= tol:
                 R0 = self._last[1][0][0]
                 if all(np.abs(Ri - R0).max() < 1e-6 for Ri, _ in self._last[1]):
+                    phi, res = self._polish(theta, phi, eta, Jeta, res)
                     return PassiveSolution(phi, it, res)
                 break  # a spurious zero of the minimal form (a half-turn): not closed
             if it == max_iter:
