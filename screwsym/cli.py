@@ -236,7 +236,9 @@ def _derive(args) -> int:
     print(f"derived in {d.seconds:.2f} s")
     if out is not None:
         try:
-            out.write_text(latex_document(d, source=Path(args.file).name), encoding="utf-8")
+            from .fileio import atomic_write
+
+            atomic_write(out, latex_document(d, source=Path(args.file).name))
         except OSError as exc:
             raise InputError(f"--latex: cannot write {args.latex!r} ({exc.strerror or exc})") from None
         print(out)

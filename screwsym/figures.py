@@ -4,7 +4,7 @@ cylindroid of a 2-system, and the singular sets of a sweep.
 Every figure has a fixed size (``FIGSIZE`` inches at ``DPI``), so its pixel size is known
 (``PIXELS``); PNG files carry no software or date metadata, so that regenerating a figure
 gives the same bytes. Files are written through a temporary file and ``os.replace``
-(:func:`screwsym.latex.atomic_write`); folders are never created. Text from users (a
+(:func:`screwsym.fileio.atomic_write`); folders are never created. Text from users (a
 mechanism's name in a title) is shown literally: ``$`` never starts mathtext.
 """
 
@@ -144,7 +144,7 @@ def serial_skeleton(J) -> Skeleton:
 
 
 def _save(fig, path) -> Path:
-    from .latex import atomic_write
+    from .fileio import atomic_write
 
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".") or "png"
@@ -563,7 +563,7 @@ def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = No
         fig.subplots_adjust(left=0.11, right=0.97, top=0.93, bottom=0.3)
     if note:
         fig.text(0.01, 0.01, plain_text(note), fontsize=7, color="0.3", ha="left", va="bottom")
-    from .latex import atomic_write
+    from .fileio import atomic_write
 
     path = Path(path)
     fmt = path.suffix.lower().lstrip(".") or "png"

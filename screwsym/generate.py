@@ -89,11 +89,12 @@ def kernel_module(mech, *, source: str | None = None) -> str:
 
 
 def write_kernel_module(path, source, *, parameters=None) -> Path:
-    """Read the mechanism file ``source`` symbolically and write its kernel module to ``path``."""
+    """Read the mechanism file ``source`` symbolically and write its kernel module to ``path``
+    (atomically, :func:`screwsym.fileio.atomic_write`: a symlink there is replaced, not followed)."""
     from .io import load_symbolic
 
     mech = load_symbolic(source, parameters=parameters)
     text = kernel_module(mech, source=Path(source).name)
-    p = Path(path)
-    p.write_bytes(text.encode("utf-8"))
-    return p
+    from .fileio import atomic_write
+
+    return atomic_write(Path(path), text)

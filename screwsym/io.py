@@ -354,7 +354,7 @@ def check_parameter_name(where: str, k, joints=()) -> str:
 # --------------------------------------------------------------------------- parsing
 
 
-def _read_text(path: Path) -> str:
+def _read_bytes(path: Path) -> bytes:
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:
@@ -364,6 +364,11 @@ def _read_text(path: Path) -> str:
         raise InputError(f"{path}: cannot read ({exc.strerror or exc})") from None
     if len(data) > MAX_BYTES:
         raise InputError(f"{path}: file too large (at most {MAX_BYTES} bytes)")
+    return data
+
+
+def _read_text(path: Path) -> str:
+    data = _read_bytes(path)
     try:
         return data.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -680,17 +685,50 @@ def _legs(data, name, description):
 # --------------------------------------------------------------------------- URDF
 
 
-def _urdf(path: Path, text: str, tip: str | None, base: str | None) -> SerialChain:
+_XML_CODECS = ("utf-8", "utf-16-le", "utf-16-be", "utf-32-le", "utf-32-be")
+_DECLARATION = re.compile(r"<!\s*(DOCTYPE|ENTITY)", re.IGNORECASE)
+
+
+def _parse_xml(path: Path, data: bytes):
+    """The root element of an XML document that declares no DTD, in any encoding XML allows.
+
+    Refused (:class:`InputError`) whatever the encoding (UTF-8/16/32, with or without a byte-order
+    mark): a ``<!DOCTYPE`` or ``<!ENTITY`` in the bytes read as any of those encodings, before
+    parsing (nothing is expanded), and a document type in what the parser found (``docinfo``).
+    The parser loads no DTD, resolves no external entity and uses no network.
+    """
+    from lxml import etree
+
+    what = f"{path}: DOCTYPE and ENTITY declarations are not accepted in URDF input"
+    for codec in _XML_CODECS:
+        if _DECLARATION.search(data.decode(codec, errors="ignore").replace("\0", "")):
+            raise InputError(what)
+    parser = etree.XMLParser(
+        resolve_entities=False,
+        load_dtd=False,
+        no_network=True,
+        dtd_validation=False,
+        huge_tree=False,
+        remove_blank_text=True,
+    )
+    try:
+        root = etree.fromstring(data, parser=parser)
+    except etree.XMLSyntaxError as exc:
+        raise InputError(f"{path}: not valid XML ({str(exc).splitlines()[0] if str(exc) else 'syntax error'})") from None
+    info = root.getroottree().docinfo
+    if info.doctype or info.internalDTD is not None or info.externalDTD is not None:
+        raise InputError(what)
+    return root
+
+
+def _urdf(path: Path, data: bytes, tip: str | None, base: str | None) -> SerialChain:
     try:
         import yourdfpy
         from lxml import etree
     except ImportError:  # pragma: no cover - a dependency
         raise InputError("URDF input needs the yourdfpy package (pip install yourdfpy)") from None
-    if re.search(r"<!\s*(DOCTYPE|ENTITY)", text, re.IGNORECASE):
-        raise InputError(f"{path}: DOCTYPE and ENTITY declarations are not accepted in URDF input")
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, huge_tree=False, remove_blank_text=True)
+    root = _parse_xml(path, data)
     try:
-        root = etree.fromstring(text.encode("utf-8"), parser=parser)
         etree.strip_tags(root, etree.Comment)
         robot = yourdfpy.URDF(
             robot=yourdfpy.URDF._parse_robot(xml_element=root), build_scene_graph=False, load_meshes=False
@@ -722,12 +760,19 @@ def _urdf(path: Path, text: str, tip: str | None, base: str | None) -> SerialCha
             raise InputError(f"{path}: several leaf links ({', '.join(leaves)}); choose one with --tip LINK")
         tip = leaves[0]
     chain = []
-    link = tip
+    link, seen = tip, {tip: 0}
     while link != base:
         if link not in by_child:
             raise InputError(f"--base: link {base!r} is not on the way from {tip!r} to the root")
         chain.append(by_child[link])
         link = by_child[link].parent
+        if link in seen:  # a kinematic loop: walking to the parents comes back to a link
+            loop = chain[seen[link] :]
+            raise InputError(
+                f"{path.name}: a kinematic loop (a URDF is a tree): joints {', '.join(jt.name for jt in reversed(loop))} "
+                f"(links {' → '.join([jt.parent for jt in reversed(loop)] + [link])})"
+            )
+        seen[link] = len(chain)
     chain.reverse()
     T = np.eye(4)
     rows = []
@@ -817,12 +862,12 @@ def load_mechanism(path, *, tip: str | None = None, base: str | None = None, par
             mechanism file; the message names the key and what was expected.
     """
     p = Path(path)
-    text = _read_text(p)
     suffix = p.suffix.lower()
     if suffix == ".urdf":
         if parameters:
             raise InputError("--param: a URDF file has no [parameters]")
-        return _urdf(p, text, tip, base)
+        return _urdf(p, _read_bytes(p), tip, base)
+    text = _read_text(p)
     if tip is not None or base is not None:
         raise InputError("--tip/--base: only for a URDF file")
     data = parse_text(text, "toml" if suffix == ".toml" else "json", str(p))

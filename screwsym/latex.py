@@ -26,6 +26,7 @@ import numpy as np
 import sympy
 
 from .codegen import TEMPLATES
+from .fileio import atomic_write
 
 __all__ = [
     "escape",
@@ -310,33 +311,6 @@ def render_latex(template: str, **context) -> str:
 def tex_engine() -> str | None:
     """The path of ``pdflatex`` (None when no TeX engine is installed)."""
     return shutil.which("pdflatex")
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write(path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
-
-    A failed write never leaves a truncated file: ``path`` has either its old content or the
-    new one. The folder must exist (it is never created here).
-    """
-    path = Path(path)
-    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name[:80] + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 _OVERFULL = re.compile(r"Overfull \\hbox \(([0-9.]+)pt too wide\) (.*)")

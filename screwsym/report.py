@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__, figures
-from .latex import atomic_write, compile_pdf, escape, matrix_blocks, render_latex, vector
+from .fileio import atomic_write
+from .latex import compile_pdf, escape, matrix_blocks, render_latex, vector
 from .principal import Analysis, analyze
 
 __all__ = ["write_report", "ReportFiles"]

@@ -7,7 +7,9 @@ import hashlib
 import json
 import shutil
 from collections.abc import Mapping
-from pathlib import Path
+from pathlib import Path, PurePosixPath
+
+from ..fileio import atomic_write
 
 __all__ = ["TreeError", "write_tree", "previous_files", "diff_trees", "sha256"]
 
@@ -42,17 +44,20 @@ def write_tree(root: Path, files: Mapping[str, str], *, manifest: Mapping | None
         "files": {k: sha256(v) for k, v in entries.items()},
     }
     entries["MANIFEST.json"] = json.dumps(man, indent=2, sort_keys=True) + "\n"
+    for rel in entries:
+        _inside(root, rel, "a generated file")
     for rel in sorted(previous - set(entries)):
         p = root / rel
-        if p.is_file():
+        if p.is_file() and not p.is_symlink():
             p.unlink()
     for rel, text in entries.items():
         p = root / rel
         p.parent.mkdir(parents=True, exist_ok=True)
+        _inside(root, rel, "a generated file")  # the folders just made: still no link out of root
         data = text.encode() if isinstance(text, str) else text
-        if not p.exists() or p.read_bytes() != data:
-            p.write_bytes(data)
-    for d in sorted((p for p in root.rglob("*") if p.is_dir()), reverse=True):
+        if p.is_symlink() or not p.is_file() or p.read_bytes() != data:
+            atomic_write(p, data)
+    for d in sorted((p for p in root.rglob("*") if p.is_dir() and not p.is_symlink()), reverse=True):
         if d.name == "__pycache__":
             shutil.rmtree(d, ignore_errors=True)
         elif not any(d.iterdir()):
@@ -73,13 +78,31 @@ def previous_files(root: Path) -> set[str]:
         except (UnicodeDecodeError, json.JSONDecodeError):
             data = None
         if isinstance(data, dict) and isinstance(data.get("files"), dict):
-            return {k for k in data["files"] if isinstance(k, str) and ".." not in Path(k).parts} | {"MANIFEST.json"}
+            for k in data["files"]:
+                _inside(root, k, f"{man}: the listed file")
+            return set(data["files"]) | {"MANIFEST.json"}
     if any(p.name != "__pycache__" for p in root.iterdir()):
         raise TreeError(
             f"{root}: not empty and has no generator MANIFEST.json; refusing to write a generated tree "
             "there (give an empty or new folder)"
         )
     return set()
+
+
+def _inside(root: Path, rel, what: str) -> Path:
+    """``root / rel`` for a relative path ``rel`` that stays inside ``root`` when every link on
+    the way is followed, and is not itself a link; else :class:`TreeError` (the generator writes
+    and removes only the regular files of its own folder)."""
+    if not isinstance(rel, str) or not rel or "\0" in rel or "\\" in rel:
+        raise TreeError(f"{what} {rel!r} is not a relative path; refusing to write or delete it")
+    parts = PurePosixPath(rel).parts
+    if PurePosixPath(rel).is_absolute() or ".." in parts or "." in rel.split("/") or rel != "/".join(parts):
+        raise TreeError(f"{what} {rel!r} is not a plain relative path inside {root}; refusing to write or delete it")
+    base = Path(root).resolve()
+    p = base.joinpath(*parts)
+    if not p.resolve().is_relative_to(base) or p.is_symlink():
+        raise TreeError(f"{what} {rel!r} leads out of {root} through a symbolic link; refusing to write or delete it")
+    return p
 
 
 def _tree(root: Path) -> dict[str, bytes]:

@@ -235,9 +235,9 @@ def store_to_npz(store: Path, path: Path) -> Path:
 
     streamed = {f: (np.dtype(dt), lambda idx, f=f: np.asarray(g[f][idx])) for f, (dt, _) in FIELDS.items()}
     streamed["loss"] = (np.dtype(bool), loss)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name[:80] + ".", suffix=".tmp")
-    os.close(fd)
-    try:
+    from ..fileio import atomic_output
+
+    with atomic_output(path) as tmp:
         with zipfile.ZipFile(tmp, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
 
             def small(name, arr):
@@ -262,11 +262,6 @@ def store_to_npz(store: Path, path: Path) -> Path:
                 "boundary",
                 np.asarray(g["boundary"][...], float).reshape(-1, d + 1) if "boundary" in g else np.zeros((0, d + 1)),
             )
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -251,7 +251,7 @@ class SweepResult:
         import csv
         import io as _io
 
-        from ..latex import atomic_write
+        from ..fileio import atomic_write
 
         path = Path(path)
         labels = [str(x) for x in (self.extra.get("labels") or [f"q{i}" for i in self.variables])]
