@@ -94,5 +94,5 @@ def refuse_symlink(opt: str, path) -> Path:
     """
     p = Path(path)
     if p.is_symlink():
-        raise InputError(f"{opt}: {str(p)!r} is a symbolic link; give the real path (outputs are not written through links)")
+        raise InputError(f"{opt}: {str(p)!r} is a symbolic link; give the real path (outputs never go through links)")
     return p

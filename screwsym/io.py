@@ -714,7 +714,8 @@ def _parse_xml(path: Path, data: bytes):
     try:
         root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
-        raise InputError(f"{path}: not valid XML ({str(exc).splitlines()[0] if str(exc) else 'syntax error'})") from None
+        why = str(exc).splitlines()[0] if str(exc) else "syntax error"
+        raise InputError(f"{path}: not valid XML ({why})") from None
     info = root.getroottree().docinfo
     if info.doctype or info.internalDTD is not None or info.externalDTD is not None:
         raise InputError(what)
@@ -768,10 +769,9 @@ def _urdf(path: Path, data: bytes, tip: str | None, base: str | None) -> SerialC
         link = by_child[link].parent
         if link in seen:  # a kinematic loop: walking to the parents comes back to a link
             loop = chain[seen[link] :]
-            raise InputError(
-                f"{path.name}: a kinematic loop (a URDF is a tree): joints {', '.join(jt.name for jt in reversed(loop))} "
-                f"(links {' → '.join([jt.parent for jt in reversed(loop)] + [link])})"
-            )
+            names = ", ".join(jt.name for jt in reversed(loop))
+            through = " → ".join([jt.parent for jt in reversed(loop)] + [link])
+            raise InputError(f"{path.name}: a kinematic loop (a URDF is a tree): joints {names} (links {through})")
         seen[link] = len(chain)
     chain.reverse()
     T = np.eye(4)

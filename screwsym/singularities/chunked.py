@@ -7,10 +7,8 @@ without ``scheduler`` and ``out`` never imports them.
 
 from __future__ import annotations
 
-import contextlib
 import itertools
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -216,7 +214,6 @@ def store_to_npz(store: Path, path: Path) -> Path:
     uncompressed members), array by array and slab by slab: the zip members are written as
     streams, each with its ``.npy`` header first, so about one slab is in memory at a time.
     ``loss`` is computed slab by slab from the counts. The file is replaced atomically."""
-    import os
     import zipfile
 
     import zarr
