@@ -33,6 +33,7 @@ import numpy as np
 from . import __version__
 from .errors import InputError, ScrewsymError
 from .io import jacobian_from_json, jacobian_from_toml, load_jacobian, load_mechanism  # noqa: F401 (compatibility)
+from .numbers import check_digits, check_dps
 
 LAYOUTS = ("omega_v", "v_omega")
 
@@ -141,9 +142,9 @@ def _parser():
         _add_config(p)
         p.add_argument("--json", action="store_true", help="print the stable JSON interface")
         p.add_argument("--layout", choices=LAYOUTS, help="with --json: twists as [ω; v] (default) or [v; ω]")
-        p.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
+        p.add_argument("--digits", type=int, default=None, help="significant digits in tables, 1..17 (default 6)")
         p.add_argument("--mode", choices=("float", "mpmath"), default="float", help="evaluation mode")
-        p.add_argument("--dps", type=int, default=None, help="digits for --mode mpmath (default 50)")
+        p.add_argument("--dps", type=int, default=None, help="digits for --mode mpmath, 15..1000 (default 50)")
     sg = sub.add_parser("singularities", help="loss and gain singularities of a mechanism or a Jacobian")
     sg.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
     _add_config(sg)
@@ -178,13 +179,13 @@ def _parser():
     )
     sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance")
     sg.add_argument("--json", action="store_true", help="print JSON")
-    sg.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
+    sg.add_argument("--digits", type=int, default=None, help="significant digits in tables, 1..17 (default 6)")
     rp = sub.add_parser("report", help="write a LaTeX report (and --pdf) of a mechanism or a mechanism file")
     rp.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
     rp.add_argument("-o", "--output", required=True, help="the .tex file to write (figures go next to it)")
     rp.add_argument("--pdf", action="store_true", help="also compile it with pdflatex")
     _add_config(rp)
-    rp.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+    rp.add_argument("--digits", type=int, default=6, help="significant digits in tables, 1..17")
     dv = sub.add_parser("derive", help="derive the closed forms of a mechanism file with [parameters] symbolically")
     dv.add_argument("file", help="a .toml/.json mechanism file")
     dv.add_argument("--latex", help="write the derivation as a LaTeX document to this .tex file")
@@ -322,6 +323,8 @@ def _analyze(args) -> int:
         raise InputError("--dps: applies to --mode mpmath")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
+    if args.digits is not None:
+        check_digits("--digits", args.digits)
     if args.cmd == "analyze":
         mech = resolve(args.file, tip=args.tip, base=args.base)
     else:
@@ -329,9 +332,7 @@ def _analyze(args) -> int:
             raise InputError(f"unknown example {args.name!r}; the built-in mechanisms are: {', '.join(NAMES)}")
         mech = get(args.name)
     _check_config_options(mech, args)
-    dps = args.dps if args.dps is not None else 50
-    if dps < 15:
-        raise InputError(f"--dps: at least 15 digits (got {dps}); fewer cannot tell a singular Jηφ from round-off")
+    dps = check_dps("--dps", args.dps if args.dps is not None else 50)
     # a closed loop's ranks are decided against the terms of eq. (16) (its reference_scale)
     config, passive, scale = args.config, args.passive, None
     if mech.n_passive:
@@ -363,6 +364,7 @@ def _report(args) -> int:
     from .report import write_report
 
     out = _output_path("-o", args.output)
+    check_digits("--digits", args.digits)
     mech = resolve(args.target)
     _check_config_options(mech, args)
     try:
@@ -395,6 +397,8 @@ def _singularities(args) -> int:
         raise InputError(f"{'--scheduler' if args.scheduler else '--chunks'}: applies to --sweep")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
+    if args.digits is not None:
+        check_digits("--digits", args.digits)
     if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
         raise InputError(f"--rtol: expected a number in (0, 1), got {args.rtol}")
     expected = tuple(args.expected) if args.expected else None

@@ -102,7 +102,13 @@ _UNICODE = {
 
 
 def escape(text) -> str:
-    """``text`` safe in LaTeX running text: specials escaped, known Unicode mapped, the rest ``?``."""
+    """``text`` safe in LaTeX running text and in comments: specials escaped, known Unicode mapped,
+    the rest ``?``, and every control character (newlines, tabs, ...) a space, so that the result
+    is one line: a name can never end a ``%`` comment or start a line of its own.
+
+    The one way user text (names, file names, descriptions, labels) reaches a ``.tex`` file: the
+    templates' ``|e`` filter, and :func:`prose` for the library's own text.
+    """
     out = []
     for c in str(text):
         if c in _SPECIAL:
@@ -110,10 +116,21 @@ def escape(text) -> str:
         elif c in _UNICODE:
             out.append(_UNICODE[c])
         elif ord(c) < 128:
-            out.append(c if c.isprintable() or c in "\n\t" else " ")
+            out.append(c if c.isprintable() else " ")
         else:
             out.append("?")
     return "".join(out)
+
+
+def _one_line(value):
+    """The templates' ``finalize``: whatever a ``((( ... )))`` prints, no control character of it
+    reaches the document (a value never starts a line of its own, e.g. after a ``%`` comment)."""
+    if isinstance(value, str):
+        return _CONTROL.sub(" ", value)
+    return value
+
+
+_CONTROL = re.compile(r"[\x00-\x1f\x7f\u0085\u2028\u2029]")
 
 
 def prose(text) -> str:
@@ -291,6 +308,7 @@ def latex_environment() -> jinja2.Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
         autoescape=False,
+        finalize=_one_line,
     )
     env.filters["e"] = escape
     env.filters["prose"] = prose

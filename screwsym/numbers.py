@@ -12,7 +12,34 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["is_inf", "json_number", "format_number"]
+__all__ = ["is_inf", "json_number", "format_number", "DPS_RANGE", "DIGITS_RANGE", "check_dps", "check_digits"]
+
+DPS_RANGE = (15, 1000)
+"""Working precision of mpmath mode, in decimal digits: fewer cannot tell a singular Jηφ from
+round-off; more takes minutes a configuration (and 10⁶ would run for hours)."""
+
+DIGITS_RANGE = (1, 17)
+"""Significant digits of table and report numbers (17 show every bit of a double)."""
+
+
+def _check_int(name: str, value, lo: int, hi: int, what: str) -> int:
+    from .errors import InputError
+
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise InputError(f"{name}: expected an integer in {lo}..{hi}, got {value!r}")
+    if not lo <= value <= hi:
+        raise InputError(f"{name}: expected {what} in {lo}..{hi}, got {value}")
+    return value
+
+
+def check_dps(name: str, value) -> int:
+    """``value`` if it is an int in :data:`DPS_RANGE`, else :class:`~screwsym.errors.InputError`."""
+    return _check_int(name, value, *DPS_RANGE, "a working precision (decimal digits)")
+
+
+def check_digits(name: str, value) -> int:
+    """``value`` if it is an int in :data:`DIGITS_RANGE`, else :class:`~screwsym.errors.InputError`."""
+    return _check_int(name, value, *DIGITS_RANGE, "significant digits")
 
 
 def _sympy():

@@ -307,7 +307,7 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
             returned as a NumPy object array of :class:`Analysis`.
         kind: ``"float"``, ``"mpmath"`` or ``"sympy"``; default: the kind of ``J``
             (rational/symbolic input is exact).
-        dps: decimal digits for ``kind="mpmath"`` (at least 15).
+        dps: decimal digits for ``kind="mpmath"`` (15..1000, :data:`screwsym.numbers.DPS_RANGE`).
         rtol: relative tolerance of the decisions (:mod:`screwsym.policy`); default the
             round-off level ``32·max(n, 3)·eps`` (eps = 2⁻⁵² for floats, the working
             precision's for mpmath). Exact mode decides exactly and ignores it.
@@ -323,14 +323,18 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
             column, a float configuration whose largest entry is outside 1e-150..1e150 or
             whose Jω is not zero but below 1e-150 of that entry (:mod:`screwsym.policy`).
     """
+    from .numbers import check_dps
+
+    if kind == "mpmath":  # before any work at that precision
+        check_dps("dps", dps)
     source = from_array(J).kind if not isinstance(J, Dual) else J.kind
     Jd, k = _coerce_jacobian(J, kind, dps)
     if k == "mpmath" and source == "float" and rtol is None:
         # the data are doubles: they are known to float precision only, whatever the working
         # precision, so the decisions are made at the doubles' round-off level
         rtol = policy.default_rtol(Jd.shape[-1])
-    if k == "mpmath" and (isinstance(dps, bool) or not isinstance(dps, int) or dps < 15):
-        raise InputError(f"dps: expected an integer of at least 15 digits, got {dps!r}")
+    if k == "mpmath":
+        check_dps("dps", dps)
     if Jd.ndim > 2:
         out = np.empty(Jd.shape[:-2], dtype=object)
         for idx in np.ndindex(Jd.shape[:-2]):

@@ -202,7 +202,7 @@ def _symbol(v) -> str:
 
     if isinstance(v, sympy.Symbol):
         return sympy.latex(v)
-    return r"	ext{" + escape(v) + "}"
+    return r"\text{" + escape(v) + "}"
 
 
 def _figure_stem(out: Path) -> str:
@@ -263,8 +263,10 @@ def write_report(
     from .io import FixedJacobian, load_mechanism
     from .jacobians import to_array
     from .mechanisms import NAMES, get
+    from .numbers import check_digits
     from .singularities import classify
 
+    check_digits("digits", digits)
     out = Path(out)
     if out.suffix != ".tex":
         raise InputError(f"-o: the report is a .tex file, got {out.name!r}")

@@ -21,6 +21,9 @@ TARGET_POINTS = 1 << 14
 of temporaries (the kernels' included), and is as fast per point as larger ones."""
 
 SCHEDULERS = ("threads", "processes")
+CONNECT_TIMEOUT = 5.0
+"""Seconds a scheduler address has to answer (``Client(address, timeout=...)``) before the sweep
+fails with an :class:`InputError`, instead of Dask's default wait of 30 s."""
 _ADDRESS = re.compile(r"^(tcp|tls|inproc|ucx|ws|wss)://[^\s/:]+(:\d{1,5})?/?$")
 
 # the per-point fields of a stored sweep: (dtype, fill value)
@@ -106,8 +109,8 @@ def check_out(out) -> Path | None:
     """``None``, a ``.zarr`` directory or a ``.npz`` file.
 
     Raises:
-        InputError: another suffix, a missing parent folder, or an existing path that is not a
-            sweep store (it is never deleted).
+        InputError: another suffix, a missing parent folder, a ``.zarr`` path that is a symbolic
+            link, or an existing path that is not a sweep store (it is never deleted).
     """
     if out is None:
         return None
@@ -119,6 +122,10 @@ def check_out(out) -> Path | None:
         raise InputError(f"out: expected a path ending in .zarr (chunked, lazily read) or .npz, got {path.name!r}")
     if not path.parent.is_dir():
         raise InputError(f"out: the folder {str(path.parent)!r} does not exist")
+    if suffix == ".zarr":  # written in place, chunk by chunk: never through a link (dangling or not)
+        from ..fileio import refuse_symlink
+
+        refuse_symlink("out", path)
     if suffix == ".zarr" and path.exists():
         if not path.is_dir() or not _is_sweep_store(path):
             raise InputError(f"out: {str(path)!r} exists and is not a sweep store of screwsym; not replacing it")
@@ -427,14 +434,15 @@ class connect:
         s = self.scheduler
         if not isinstance(s, str) or s in SCHEDULERS:
             return s
-        import dask
         from distributed import Client
 
         try:
-            timeout = dask.config.get("distributed.comm.timeouts.connect")
-            self.own = Client(s, timeout=timeout, set_as_default=False)
+            self.own = Client(s, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError) as exc:
-            raise InputError(f"scheduler: cannot connect to {s!r}: {exc}") from None
+            why = " ".join(str(exc).split())[:200] or type(exc).__name__
+            raise InputError(
+                f"scheduler: cannot connect to {s!r} within {CONNECT_TIMEOUT:g} s (is a scheduler running there?): {why}"
+            ) from None
         return self.own
 
     def __exit__(self, *exc):

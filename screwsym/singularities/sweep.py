@@ -1180,7 +1180,8 @@ def sweep(
         scheduler: where the chunks run: ``None`` (in this process, one chunk after another; no
             Dask needed), ``"threads"`` or ``"processes"`` (Dask's local schedulers), a
             ``distributed.Client``, or a scheduler address ``"tcp://host:port"`` (connected for
-            the sweep, then closed; waiting Dask's ``distributed.comm.timeouts.connect``).
+            the sweep, then closed; an address that does not answer within 5 s,
+            :data:`~screwsym.singularities.chunked.CONNECT_TIMEOUT`, is an :class:`InputError`).
             With one thread per worker, give the workers ``NUMBA_NUM_THREADS=1`` (the kernels'
             threads would oversubscribe the cores). Dask's nanny starts its workers with
             ``MALLOC_TRIM_THRESHOLD_=65536``; with chunks of 54,000 points that made chunks up to
