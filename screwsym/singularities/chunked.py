@@ -441,7 +441,7 @@ class connect:
         except (OSError, TimeoutError) as exc:
             why = " ".join(str(exc).split())[:200] or type(exc).__name__
             raise InputError(
-                f"scheduler: cannot connect to {s!r} within {CONNECT_TIMEOUT:g} s (is a scheduler running there?): {why}"
+                f"scheduler: cannot connect to {s!r} within {CONNECT_TIMEOUT:g} s (is a scheduler running?): {why}"
             ) from None
         return self.own
 
