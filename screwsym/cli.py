@@ -386,6 +386,7 @@ def _report(args) -> int:
 def _singularities(args) -> int:
     from .io import FixedJacobian
     from .singularities import SweepResult, classify, sweep
+    from .singularities.chunked import partial_path
 
     mech = resolve(args.target, tip=args.tip, base=args.base)
     _check_config_options(mech, args)
@@ -456,6 +457,7 @@ def _singularities(args) -> int:
             "interrupted": bool(res.extra.get("interrupted")),
             "variables": list(res.variables),
             "points": int(res.assembled.size),
+            **({"computed": int(res.computed.sum())} if res.computed is not None else {}),
             "assembled": int(res.assembled.sum()),
             "loss": int(res.loss.sum()),
             "expected": list(res.expected),
@@ -470,10 +472,12 @@ def _singularities(args) -> int:
                 raise InputError(f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
             summary["plot"] = args.plot
         if store is not None:
-            summary["out"] = [str(store)]
+            summary["out"] = [str(res.extra.get("path", store))]
         elif data_out is not None:
             try:
-                summary["out"] = [str(p) for p in res.save(data_out)]
+                # an interrupted map goes to the .partial name: it never replaces a complete one
+                dest = partial_path(data_out) if res.partial else data_out
+                summary["out"] = [str(p) for p in res.save(dest)]
             except OSError as exc:
                 raise InputError(f"--out: cannot write {args.out!r} ({exc.strerror or exc})") from None
         if args.json:
@@ -484,7 +488,10 @@ def _singularities(args) -> int:
                 print(f"{k}: {v}")
         if summary["interrupted"]:
             # Ctrl-C during the sweep: what was classified is printed above, then the usual status
-            print("screwsym: interrupted; the results above cover the points reached", file=sys.stderr)
+            where = ""
+            if "out" in summary and data_out is not None and summary["out"][0] != str(data_out):
+                where = f"; the partial map is in {summary['out'][0]} ({data_out} is not replaced)"
+            print(f"screwsym: interrupted; the results above cover the points reached{where}", file=sys.stderr)
             return 130
         return 0
     rep = classify(mech, args.config, passive=args.passive, rtol=args.rtol, expected=expected)

@@ -470,6 +470,9 @@ def _draw_chains(ax, pts, values, color, label, **kw) -> bool:
     return True
 
 
+_NOT_COMPUTED = {"facecolor": "none", "edgecolor": "0.5", "hatch": "//", "linewidth": 0}
+
+
 def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = None, note: str | None = None):
     """Draw the singular sets of a :class:`~screwsym.singularities.SweepResult` (PNG/PDF by suffix).
 
@@ -484,6 +487,8 @@ def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = No
     """
     plt = _plt()
     names = [plain_text(n) for n in (result.extra.get("labels") or [f"q{i + 1}" for i in result.variables])]
+    reached = getattr(result, "computed", None)
+    computed = np.ones(np.shape(result.assembled), bool) if reached is None else np.asarray(reached, bool)
     fig, ax = plt.subplots(figsize=FIGSIZE)
     b = np.asarray(result.boundary, float).reshape(-1, len(result.values) + 1)
     fold = np.abs(b[:, -1]) < 0.05 if len(b) else np.zeros(0, bool)
@@ -506,15 +511,25 @@ def sweep_figure(result, path, *, title: str | None = None, dpi: int | None = No
         if result.loss.any():
             ax.fill_between(x, 0, 1, where=result.loss, color="k", alpha=0.15, transform=ax.get_xaxis_transform())
             ax.fill([], [], color="k", alpha=0.15, label="classified loss")
+        if not computed.all():
+            ax.fill_between(x, 0, 1, where=~computed, **_NOT_COMPUTED, transform=ax.get_xaxis_transform())
+            ax.fill([], [], **_NOT_COMPUTED, label="not computed (sweep interrupted)")
         ax.set_xlabel(names[0])
         ax.legend(fontsize=7)
     else:
         X, Y = np.meshgrid(result.values[0], result.values[1], indexing="ij")
-        if not result.assembled.all():
-            shade = np.where(result.assembled, 0.0, np.nan)
+        assembled = np.asarray(result.assembled, bool)
+        if not assembled.all():
+            shade = np.where(assembled, 0.0, np.nan)
             ax.pcolormesh(X, Y, np.ma.masked_invalid(shade), cmap="Greys", vmin=-1, vmax=1, shading="auto")
-            ax.fill([], [], color="0.6", label="assembled (branch of the base)")
-            ax.fill([], [], color="white", ec="0.6", label="not assembled on it")
+            if assembled.any():
+                ax.fill([], [], color="0.6", label="assembled (branch of the base)")
+            # a point the sweep never reached is not computed, never "not assembled"
+            if (computed & ~assembled).any():
+                ax.fill([], [], color="white", ec="0.6", label="not assembled on it")
+        if not computed.all():
+            ax.contourf(X, Y, (~computed).astype(float), levels=[0.5, 1.5], colors=["none"], hatches=["//"])
+            ax.fill([], [], **_NOT_COMPUTED, label="not computed (sweep interrupted)")
         for arr, color, lab in [
             (result.gain_measure, "tab:red", "gain: det Jηφ = 0"),
             (result.rotation_measure, "tab:blue", "loss of rotation"),

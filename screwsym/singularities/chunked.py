@@ -8,6 +8,7 @@ without ``scheduler`` and ``out`` never imports them.
 from __future__ import annotations
 
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -36,6 +37,9 @@ FIELDS = {
     "rotation_measure": ("float64", np.nan),
     "translation_measure": ("float64", np.nan),
 }
+COMPUTED = ("computed", "bool", False)
+"""The points a sweep reached (solved or tried), stored beside :data:`FIELDS`: an interrupted
+sweep's other points are *not computed* (never "not assembled")."""
 STORE_FORMAT = "screwsym-sweep/1"
 
 
@@ -75,10 +79,65 @@ def normalize_chunks(chunks, shape: tuple) -> tuple[int, ...]:
     return tuple(min(int(c), s) for c, s in zip(items, shape, strict=True))
 
 
-def blocks(shape: tuple, chunks: tuple) -> list[tuple[slice, ...]]:
-    """The blocks of the grid in C order (the last axis fastest), as tuples of slices."""
+def iter_blocks(shape: tuple, chunks: tuple):
+    """The blocks of the grid in C order (the last axis fastest), as tuples of slices, one at a
+    time: the whole list is never built (a 10⁹-point grid has 6·10⁴ blocks, a 10¹² one 6·10⁷)."""
     ranges = [[slice(j, min(j + c, s)) for j in range(0, s, c)] for s, c in zip(shape, chunks, strict=True)]
-    return [tuple(b) for b in itertools.product(*ranges)]
+    for b in itertools.product(*ranges):
+        yield tuple(b)
+
+
+def blocks(shape: tuple, chunks: tuple) -> list[tuple[slice, ...]]:
+    """:func:`iter_blocks` as a list (for small grids)."""
+    return list(iter_blocks(shape, chunks))
+
+
+def block_at(coords: tuple, shape: tuple, chunks: tuple) -> tuple[slice, ...]:
+    """The block with chunk coordinates ``coords`` (one chunk index per axis)."""
+    return tuple(slice(k * c, min((k + 1) * c, s)) for k, c, s in zip(coords, chunks, shape, strict=True))
+
+
+def block_count(shape: tuple, chunks: tuple) -> int:
+    """How many blocks the grid has (a Python int: no overflow)."""
+    return math.prod(-(-s // c) for s, c in zip(shape, chunks, strict=True))
+
+
+MAX_POINTS_IN_MEMORY = 50_000_000
+"""A sweep whose result is held in memory has at most this many points (its per-point arrays take
+about 41 bytes a point: 2 GB here); larger maps are written chunk by chunk to a store
+(``out="map.zarr"`` or ``"map.npz"``)."""
+
+MAX_POINTS_FILL_IN_MEMORY = 2_000_000
+"""A closed loop's fill in this process (no ``scheduler``) has at most this many points: it holds
+Ĵ's blocks, φ and the fill's bookkeeping for every point (about 0.7 kB a point: 1.4 GB here).
+Larger grids are filled chunk by chunk with a ``scheduler`` into a store."""
+
+MAX_POINTS_STORED = 10**12
+"""A sweep written to a store has at most this many points (29 bytes a point as ``.npz``: 29 TB)."""
+
+
+def check_point_count(shape: tuple, *, stored: bool, closed_in_process: bool) -> int:
+    """The grid's point count (a Python int), or :class:`InputError` above the limit that applies:
+    :data:`MAX_POINTS_FILL_IN_MEMORY` for a closed loop filled in this process,
+    :data:`MAX_POINTS_IN_MEMORY` for a result held in memory, :data:`MAX_POINTS_STORED` for a store."""
+    total = math.prod(int(s) for s in shape)
+    size = "×".join(str(int(s)) for s in shape)
+    if closed_in_process and total > MAX_POINTS_FILL_IN_MEMORY:
+        raise InputError(
+            f"variables: the {size} grid has {total:,} points, more than {MAX_POINTS_FILL_IN_MEMORY:,} for a closed "
+            f"loop's fill in this process; fill it chunk by chunk with scheduler='threads' (or 'processes', an "
+            f"address) and out='map.zarr'"
+        )
+    if not stored and total > MAX_POINTS_IN_MEMORY:
+        raise InputError(
+            f"variables: the {size} grid has {total:,} points, more than {MAX_POINTS_IN_MEMORY:,} held in memory; "
+            f"write it chunk by chunk to a store (out='map.zarr' or 'map.npz'; --out on the command line)"
+        )
+    if total > MAX_POINTS_STORED:
+        raise InputError(
+            f"variables: the {size} grid has {total:,} points, more than {MAX_POINTS_STORED:,} for a store"
+        )
+    return total
 
 
 def check_scheduler(scheduler):
@@ -122,14 +181,59 @@ def check_out(out) -> Path | None:
         raise InputError(f"out: expected a path ending in .zarr (chunked, lazily read) or .npz, got {path.name!r}")
     if not path.parent.is_dir():
         raise InputError(f"out: the folder {str(path.parent)!r} does not exist")
-    if suffix == ".zarr":  # written in place, chunk by chunk: never through a link (dangling or not)
-        from ..fileio import refuse_symlink
+    for p in (path, partial_path(path)):  # an interrupted sweep writes the second
+        if suffix == ".zarr":
+            from ..fileio import refuse_symlink
 
-        refuse_symlink("out", path)
-    if suffix == ".zarr" and path.exists():
-        if not path.is_dir() or not _is_sweep_store(path):
-            raise InputError(f"out: {str(path)!r} exists and is not a sweep store of screwsym; not replacing it")
+            refuse_symlink("out", p)
+            if p.exists() and (not p.is_dir() or not _is_sweep_store(p)):
+                raise InputError(f"out: {str(p)!r} exists and is not a sweep store of screwsym; not replacing it")
+        elif p.is_dir():
+            raise InputError(f"out: {str(p)!r} is a folder")
     return path
+
+
+def partial_path(path) -> Path:
+    """Where an interrupted sweep's output goes instead of ``path``: ``map.partial.npz`` for
+    ``map.npz`` (``.zarr`` alike), so that a partial map never replaces a complete one."""
+    path = Path(path)
+    return path.with_name(path.stem + ".partial" + path.suffix)
+
+
+def staging_store(path) -> Path:
+    """A new, absent path next to ``path`` for a store that :func:`publish_store` moves there."""
+    import uuid
+
+    path = Path(path).absolute()
+    return path.with_name(f".{path.name[:80]}.{uuid.uuid4().hex[:12]}.tmp")
+
+
+def publish_store(staging: Path, dest: Path) -> Path:
+    """Move the finished store ``staging`` to ``dest`` (a previous sweep store there is replaced:
+    renamed aside, the new one renamed in, the old one deleted; anything else is refused)."""
+    import os
+    import shutil
+    import uuid
+
+    dest = Path(dest)
+    if dest.is_symlink() or (dest.exists() and not (dest.is_dir() and _is_sweep_store(dest))):
+        raise InputError(f"out: {str(dest)!r} exists and is not a sweep store of screwsym; not replacing it")
+    old = None
+    if dest.exists():
+        old = dest.with_name(f".{dest.name[:80]}.{uuid.uuid4().hex[:12]}.old")
+        os.rename(dest, old)
+    os.rename(staging, dest)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+    return dest
+
+
+def discard_store(staging: Path) -> None:
+    """Remove a staging store that was not published (a failed or abandoned write)."""
+    import shutil
+
+    if Path(staging).is_dir() and not Path(staging).is_symlink():
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def _is_sweep_store(path: Path) -> bool:
@@ -153,6 +257,7 @@ def create_store(path: Path, shape: tuple, chunks: tuple, attrs: dict, values) -
     g.attrs.update({**attrs, "format": STORE_FORMAT, "complete": False})
     for name, (dtype, fill) in FIELDS.items():
         g.create_array(name, shape=shape, chunks=chunks, dtype=dtype, fill_value=fill)
+    g.create_array(COMPUTED[0], shape=shape, chunks=chunks, dtype=COMPUTED[1], fill_value=COMPUTED[2])
     for k, v in enumerate(values):
         g.create_array(f"grid{k}", shape=v.shape, dtype="float64")[...] = v
 
@@ -188,7 +293,10 @@ def open_store(path) -> dict:
     d = len(attrs["variables"])
     values = tuple(np.asarray(g[f"grid{k}"][...]) for k in range(d))
     boundary = np.asarray(g["boundary"][...]) if "boundary" in g else np.zeros((0, d + 1))
-    return {"attrs": attrs, "arrays": arrays, "values": values, "boundary": boundary}
+    # an interrupted sweep's reached points (a complete one reached them all: None)
+    partial = bool(attrs.get("interrupted")) and COMPUTED[0] in g
+    computed = da.from_zarr(str(path), component=COMPUTED[0]) if partial else None
+    return {"attrs": attrs, "arrays": arrays, "values": values, "boundary": boundary, "computed": computed}
 
 
 SLAB_BYTES = 1 << 21
@@ -239,6 +347,9 @@ def store_to_npz(store: Path, path: Path) -> Path:
 
     streamed = {f: (np.dtype(dt), lambda idx, f=f: np.asarray(g[f][idx])) for f, (dt, _) in FIELDS.items()}
     streamed["loss"] = (np.dtype(bool), loss)
+    interrupted = bool(a.get("interrupted"))
+    if interrupted and COMPUTED[0] in g:
+        streamed[COMPUTED[0]] = (np.dtype(bool), lambda idx: np.asarray(g[COMPUTED[0]][idx]))
     from ..fileio import atomic_output
 
     with atomic_output(path) as tmp:
@@ -262,6 +373,8 @@ def store_to_npz(store: Path, path: Path) -> Path:
             small("name", np.asarray(a["name"], dtype="U"))
             small("base", np.asarray(a["base"], float))
             small("expected", np.asarray(a["expected"], int))
+            if interrupted:
+                small("interrupted", np.asarray(True))
             small(
                 "boundary",
                 np.asarray(g["boundary"][...], float).reshape(-1, d + 1) if "boundary" in g else np.zeros((0, d + 1)),
@@ -368,6 +481,7 @@ def serial_block(task: SerialTask, block: tuple) -> dict:
     R = np.stack([np.abs(A).max(axis=(1, 2)), np.abs(V).max(axis=(1, 2))], axis=-1)
     data = {k: v.reshape(shape) for k, v in classify_points(A, V, R, task.expected, task.rtol).items()}
     data["assembled"] = np.ones(shape, dtype=bool)
+    data[COMPUTED[0]] = np.ones(shape, dtype=bool)
     if task.store is not None:
         write_block(task.store, block, data)
         return {"block": block, "points": int(np.prod(shape))}
@@ -377,15 +491,22 @@ def serial_block(task: SerialTask, block: tuple) -> dict:
 # --------------------------------------------------------------------------- running blocks
 
 
-def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
-    """Run ``fn(task, item)`` for every item on ``scheduler`` (None, ``"threads"``,
-    ``"processes"`` or a connected ``distributed.Client``); each result goes to ``sink`` as it
-    arrives and the progress bar advances by its ``"points"``, so the caller holds one block of
-    results at a time (distributed) or only the blocks' small summaries (with a store).
+WINDOW = 256
+"""Blocks handed to a scheduler at once: the blocks are made one at a time and at most this many
+are pending (a grid's block list is never built whole)."""
+
+
+def run_blocks(fn, task, items, scheduler, bar, sink) -> None:
+    """Run ``fn(task, item)`` for every item (any iterable, consumed lazily) on ``scheduler``
+    (None, ``"threads"``, ``"processes"`` or a connected ``distributed.Client``); each result goes
+    to ``sink`` as it arrives and the progress bar advances by its ``"points"``, so the caller holds
+    one block of results at a time (distributed) or only the blocks' small summaries (with a store).
+    At most :data:`WINDOW` items are pending on a scheduler at a time.
 
     Workers starting together do not write numba's cache files at once: the compiled kernels
     and the closed loops' compiled Newton solve take a machine-wide lock around their first
     call in each process (``screwsym_kernels._compiled.first_call``)."""
+    items = iter(items)
     if scheduler is None:
         for it in items:
             r = fn(task, it)
@@ -396,30 +517,37 @@ def run_blocks(fn, task, items: list, scheduler, bar, sink) -> None:
         import dask
         from dask.callbacks import Callback
 
-        parts = [dask.delayed(fn, pure=False)(task, it) for it in items]
-
         def posttask(key, result, dsk, state, worker_id):
             if isinstance(result, dict) and "points" in result:
                 bar.update(result["points"])
 
-        with Callback(posttask=posttask):
-            results = dask.compute(*parts, scheduler=scheduler)
-        for r in results:
-            sink(r)
+        while batch := list(itertools.islice(items, WINDOW)):
+            parts = [dask.delayed(fn, pure=False)(task, it) for it in batch]
+            with Callback(posttask=posttask):
+                results = dask.compute(*parts, scheduler=scheduler)
+            for r in results:
+                sink(r)
         return
     from distributed import as_completed
 
     # the task object is sent once, not once per block
     [shared] = scheduler.scatter([task], broadcast=True, hash=False)
-    futures = [scheduler.submit(fn, shared, it, pure=False) for it in items]
+    live = {scheduler.submit(fn, shared, it, pure=False) for it in itertools.islice(items, WINDOW)}
+    queue = as_completed(list(live))
     try:
-        for fut in as_completed(futures):
+        for fut in queue:
+            live.discard(fut)
             r = fut.result()
             fut.release()
             sink(r)
             bar.update(r["points"])
+            nxt = next(items, None)
+            if nxt is not None:
+                f = scheduler.submit(fn, shared, nxt, pure=False)
+                live.add(f)
+                queue.add(f)
     finally:  # interrupted (Ctrl-C) or failed: the chunks not yet run are cancelled
-        scheduler.cancel([f for f in futures if not f.done()])
+        scheduler.cancel([f for f in live if not f.done()])
 
 
 class connect:

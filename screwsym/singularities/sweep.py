@@ -3,6 +3,7 @@ the located ends of the branch (folds: gain singularities) and the DOF counts th
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -36,6 +37,10 @@ class SweepResult:
         boundary: ``(K, v + 1)`` rows ``(swept values..., gain measure)``: where the assembly
             branch ends between grid points (closed loops; empty when nothing ends inside the
             grid). A gain measure near 0 there is a fold: a gain singularity.
+        computed: None when the sweep reached every point; after Ctrl-C (``extra["interrupted"]``)
+            the points it reached (solved or tried). The others are *not computed*: their
+            ``assembled`` is false and their counts −1 because nothing is known there, not
+            because the loops fail to close.
     """
 
     name: str
@@ -52,6 +57,12 @@ class SweepResult:
     translation_measure: np.ndarray
     boundary: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     extra: dict = field(default_factory=dict)
+    computed: np.ndarray | None = None
+
+    @property
+    def partial(self) -> bool:
+        """The sweep was interrupted: some points (or branch ends) were not computed."""
+        return bool(self.extra.get("interrupted"))
 
     @property
     def loss(self) -> np.ndarray:
@@ -90,6 +101,8 @@ class SweepResult:
             return self, None
         sl = tuple(slice(None, None, s) for s in steps)
         arrays = {f: np.asarray(getattr(self, f)[sl]) for f in self._POINT_FIELDS if f != "loss"}
+        if self.computed is not None:
+            arrays["computed"] = np.asarray(self.computed[sl])
         view = replace(self, values=tuple(v[s] for v, s in zip(self.values, sl, strict=True)), **arrays)
         if all(s == 1 for s in steps):
             return view, None
@@ -117,7 +130,7 @@ class SweepResult:
         Raises:
             InputError: the map has more than ``max_points`` points.
         """
-        total = int(np.prod([len(v) for v in self.values]))
+        total = math.prod(len(v) for v in self.values)
         if max_points is not None and total > max_points:
             raise InputError(
                 f"max_points: the map has {total:,} points, more than max_points={max_points:,} "
@@ -152,6 +165,8 @@ class SweepResult:
             "translational": np.asarray(self.translational, int).tolist(),
             "self_motion": np.asarray(self.self_motion, int).tolist(),
             "loss": np.asarray(self.loss, bool).tolist(),
+            "interrupted": self.partial,
+            "computed": None if self.computed is None else np.asarray(self.computed, bool).tolist(),
             "gain_measure": clean(arr(self.gain_measure)),
             "rotation_measure": clean(arr(self.rotation_measure)),
             "translation_measure": clean(arr(self.translation_measure)),
@@ -209,6 +224,7 @@ class SweepResult:
                     "store": str(path),
                     "complete": bool(a.get("complete", False)),
                 },
+                computed=st["computed"],
                 **st["arrays"],
             )
         if suffix != ".npz":
@@ -227,7 +243,8 @@ class SweepResult:
                 base=tuple(float(x) for x in f["base"]),
                 expected=tuple(int(x) for x in f["expected"]),
                 boundary=f["boundary"],
-                extra={"labels": [str(x) for x in f["labels"]], "interrupted": False},
+                extra={"labels": [str(x) for x in f["labels"]], "interrupted": bool("interrupted" in f)},
+                computed=f["computed"] if "computed" in f else None,
                 **{k: f[k] for k in cls._POINT_FIELDS if k != "loss"},
             )
         except (OSError, KeyError, ValueError, zipfile.BadZipFile) as exc:
@@ -274,10 +291,18 @@ class SweepResult:
                 "expected": [int(x) for x in self.expected],
                 "chunks": list(chunk_shape),
             }
-            C.create_store(path, shape, chunk_shape, attrs, self.values)
-            for blk in C.blocks(shape, chunk_shape):
-                C.write_block(str(path), blk, {f: np.asarray(getattr(self, f)[blk]) for f in C.FIELDS})
-            C.finish_store(path, b, {"interrupted": bool(self.extra.get("interrupted", False))})
+            staging = C.staging_store(path)
+            try:
+                C.create_store(staging, shape, chunk_shape, attrs, self.values)
+                for blk in C.iter_blocks(shape, chunk_shape):
+                    data = {f: np.asarray(getattr(self, f)[blk]) for f in C.FIELDS}
+                    sub = tuple(b.stop - b.start for b in blk)
+                    data["computed"] = np.ones(sub, bool) if self.computed is None else np.asarray(self.computed[blk])
+                    C.write_block(str(staging), blk, data)
+                C.finish_store(staging, b, {"interrupted": self.partial})
+                C.publish_store(staging, path)
+            finally:
+                C.discard_store(staging)
             return [path]
         if suffix == ".npz" and self.extra.get("store"):  # from the store, slab by slab
             from .chunked import store_to_npz
@@ -295,6 +320,10 @@ class SweepResult:
                 expected=np.asarray(self.expected, int),
                 boundary=b,
             )
+            if self.partial:  # marked in the file: load() gives interrupted and the computed points
+                arrays["interrupted"] = np.asarray(True)
+                if self.computed is not None:
+                    arrays["computed"] = np.asarray(self.computed, bool)
             np.savez(buf, **arrays)
             return [atomic_write(path, buf.getvalue())]
         if suffix != ".csv":
@@ -317,9 +346,11 @@ class SweepResult:
         header = [f"{c}:{lab}" if lab else c for c, lab in zip(cols, labels, strict=False)]
         rows = []
         fields = {f: np.asarray(getattr(self, f)) for f in self._POINT_FIELDS}
+        if self.computed is not None:
+            fields["computed"] = np.asarray(self.computed, bool)
         for pos in np.ndindex(*fields["assembled"].shape):
             rows.append([self.values[k][pos[k]] for k in range(len(self.values))] + [fields[f][pos] for f in fields])
-        main = table(header + list(self._POINT_FIELDS), rows)
+        main = table(header + list(fields), rows)
         bpath = path.with_name(path.stem + "-boundary.csv")
         brows = [list(r[:-1]) + [r[-1], bool(np.isfinite(r[-1]) and abs(r[-1]) < 0.05)] for r in b]
         side = table(header + ["gain_measure", "fold"], brows)
@@ -358,6 +389,8 @@ class _State:
     failed_edges: list = field(default_factory=list)
     allowed: np.ndarray | None = None
     """Where the fill may go (None: the whole grid); the chunk-boundary lines of a chunked fill."""
+    attempts: dict = field(default_factory=dict)
+    """Solve attempts per grid position (the points the fill reached)."""
 
 
 def _store(state: _State, pos, Jeth, Jeph, Jwt, Jwp, Jvt, Jvp, groups=None) -> None:
@@ -426,7 +459,7 @@ def _queue_neighbours(state: _State, pos, phi, queued: set, attempts: dict, out:
 
 def _continue_pointwise(mech, seed, state: _State) -> None:
     """The flood fill, one ``solve_passive`` per point (a FIFO queue)."""
-    _fill_pointwise(mech, state, [(seed, None, None)], {seed}, {})
+    _fill_pointwise(mech, state, [(seed, None, None)], {seed}, state.attempts)
 
 
 def _fill_pointwise(mech, state: _State, queue: list, queued: set, attempts: dict, *, stall=None) -> None:
@@ -456,7 +489,7 @@ def _continue_batched(mech, seed, state: _State, *, stall=None) -> None:
     """The same flood fill by fronts: every item the previous front queued is solved in one
     batch (their starts are fixed when they are queued), then the front is replayed in queue
     order (assembled flags, attempts, the next front), exactly as the FIFO queue would."""
-    _fill_batched(mech, state, [(seed, None, None)], {seed}, {}, stall=stall)
+    _fill_batched(mech, state, [(seed, None, None)], {seed}, state.attempts, stall=stall)
 
 
 def _fill_batched(mech, state: _State, front: list, queued: set, attempts: dict, *, stall=None) -> None:
@@ -705,6 +738,7 @@ def _closed_block(task: _ClosedTask, item) -> dict:
     # one writer per chunk: the chunk's state goes back whole
     S["assembled"][block] = state.assembled
     S["attempts"][block] = after
+    zarr.open_array(f"{task.store}/computed", mode="r+")[block] = after > 0
     if new:
         phi = np.asarray(S["phi"][block])
         phi[sel] = np.array([state.phis[p] for p in new])
@@ -785,10 +819,9 @@ def _stored_sheet_jumps(S, shape: tuple, chunk_shape: tuple, max_edges: int) -> 
     """:func:`_sheet_jumps` over the scratch store, one chunk (and the next grid line along each
     axis) at a time: the same median step, the same segments in the same order (the solve
     order, stored per point), the first ``max_edges`` of them."""
-    from .chunked import blocks
+    from .chunked import iter_blocks
 
     d = len(shape)
-    block_list = blocks(shape, chunk_shape)
 
     def steps(block):
         ext = tuple(slice(b.start, min(b.stop + 1, s)) for b, s in zip(block, shape, strict=True))
@@ -805,7 +838,7 @@ def _stored_sheet_jumps(S, shape: tuple, chunk_shape: tuple, max_edges: int) -> 
         return out, P
 
     def values():
-        for block in block_list:
+        for block in iter_blocks(shape, chunk_shape):
             for D in steps(block)[0]:
                 yield D[np.isfinite(D)]
 
@@ -815,7 +848,7 @@ def _stored_sheet_jumps(S, shape: tuple, chunk_shape: tuple, max_edges: int) -> 
     limit = max(10 * med, 0.2)
     keep = -(-max_edges // 2)
     best: list = []
-    for block in block_list:
+    for block in iter_blocks(shape, chunk_shape):
         Ds, P = steps(block)
         order = None
         for k, D in enumerate(Ds):
@@ -882,7 +915,7 @@ def _closed_chunked_sweep(
     }
     tmp = None
     if out_path is not None and out_path.suffix.lower() == ".zarr":
-        store = out_path.resolve()
+        store = C.staging_store(out_path)  # moved onto out_path (or its .partial name) when finished
     else:  # .npz or in memory: a temporary store (next to the .npz: visible where it is)
         tmp = Path(tempfile.mkdtemp(prefix=".screwsym-sweep-", dir=out_path.parent if out_path is not None else None))
         store = (tmp / "map.zarr").resolve()
@@ -915,16 +948,21 @@ def _closed_chunked_sweep(
                 bisect = _bisect_batched if use_batch else _bisect_pointwise
                 where = SimpleNamespace(config_at=config_at)
                 bisect(mech, failed[:max_boundary], where, refine, idx, boundary, stall=stall)
-            bar.update(int(np.prod(shape)) - bar.n)
+            bar.update(math.prod(shape) - bar.n)
         except KeyboardInterrupt:
             interrupted = True  # Ctrl-C: keep what is classified so far
         bar.close()
         C.finish_store(store, np.array(boundary, dtype=float).reshape(-1, d + 1), {"interrupted": interrupted})
         del zarr.open_group(str(store), mode="r+")["fill"]
-        if tmp is None:
-            return SweepResult.load(store)
         if out_path is not None:
-            return _store_to_npz(store, out_path, {"interrupted": interrupted, "chunks": chunk_shape})
+            dest = C.partial_path(out_path) if interrupted else out_path
+        if tmp is None:
+            C.publish_store(store, dest)
+            res = SweepResult.load(dest)
+            res.extra["path"] = str(dest)
+            return res
+        if out_path is not None:
+            return _store_to_npz(store, dest, {"interrupted": interrupted, "chunks": chunk_shape, "path": str(dest)})
         lazy = SweepResult.load(store)
         types = {"assembled": bool, "rotational": int, "translational": int, "self_motion": int}
         arrays = {f: np.asarray(getattr(lazy, f)).astype(types.get(f, float)) for f in C.FIELDS}
@@ -936,11 +974,14 @@ def _closed_chunked_sweep(
             expected=tuple(exp),
             boundary=np.asarray(lazy.boundary),
             extra={"labels": labels, "interrupted": interrupted, "chunks": chunk_shape},
+            computed=None if lazy.computed is None else np.asarray(lazy.computed).astype(bool),
             **arrays,
         )
     finally:
         if tmp is not None:
             shutil.rmtree(tmp, ignore_errors=True)
+        else:
+            C.discard_store(store)  # not published: the sweep failed
 
 
 def _store_to_npz(store: Path, path: Path, extra: dict) -> SweepResult:
@@ -960,7 +1001,9 @@ def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shap
     every chunk continues from the assembled points on or next to it; rounds repeat while a
     chunk's new points reach an unassembled neighbour in another chunk. Returns the first
     ``task.failed_limit`` failed segments, in the order of the in-process bookkeeping."""
-    from .chunked import blocks, run_blocks
+    import zarr
+
+    from .chunked import block_at, block_count, run_blocks
 
     shape = tuple(len(v) for v in task.values)
     d, n, m = len(shape), mech.n_inputs, mech.n_passive
@@ -987,7 +1030,9 @@ def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shap
     # the in-process points into the stores (the scratch: their state; the result: classified)
     points, tried = list(state.phis), list(attempts)
     if tried:
-        S["attempts"].vindex[tuple(np.array(tried).T)] = np.array([attempts[p] for p in tried], dtype=np.int16)
+        tc = tuple(np.array(tried).T)
+        S["attempts"].vindex[tc] = np.array([attempts[p] for p in tried], dtype=np.int16)
+        zarr.open_array(f"{task.store}/computed", mode="r+").vindex[tc] = True
     if points:
         pc = tuple(np.array(points).T)
         S["assembled"].vindex[pc] = True
@@ -1009,19 +1054,21 @@ def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shap
                     c = tuple(nb[j] // chunk_shape[j] for j in range(d))
                     sources.setdefault(c, {}).setdefault(p, state.phis[p])
     del state, attempts
-    grid_blocks = blocks(shape, chunk_shape)
     per_axis = [-(-s // c) for s, c in zip(shape, chunk_shape, strict=True)]
-    cap = int(np.prod(chunk_shape))
+    n_blocks = block_count(shape, chunk_shape)
+    cap = math.prod(chunk_shape)
     key = len(points)  # the solve order: the lines' points, then round by round, chunk by chunk
     while sources:
         items = []
         for c in sorted(sources):
-            bi = int(np.ravel_multi_index(c, per_axis))
-            block = grid_blocks[bi]
+            bi = 0
+            for k, per in zip(c, per_axis, strict=True):  # the block's C-order index (Python ints)
+                bi = bi * per + k
+            block = block_at(c, shape, chunk_shape)
             off = tuple(b.start for b in block)
             src = [(tuple(p[j] - off[j] for j in range(d)), phi) for p, phi in sources[c].items()]
             items.append((block, key + bi * cap, src))
-        key += len(grid_blocks) * cap
+        key += n_blocks * cap
         results: list = []
         run_blocks(_closed_block, task, items, sched, bar, results.append)
         results.sort(key=lambda r: tuple(b.start for b in r["block"]))
@@ -1058,14 +1105,18 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
 
     shape = tuple(len(v) for v in vals)
     chunk_shape = C.normalize_chunks(chunks, shape)
-    block_list = C.blocks(shape, chunk_shape)
+    block_list = C.iter_blocks(shape, chunk_shape)  # made one at a time, as the blocks run
     tmp = None
     if out_path is not None and out_path.suffix.lower() == ".npz":  # a temporary store next to it, then streamed
         import tempfile
 
         tmp = Path(tempfile.mkdtemp(prefix=".screwsym-sweep-", dir=out_path.parent))
-    store = out_path if tmp is None else tmp / "map.zarr"
-    store = store.resolve() if store is not None else None
+    if tmp is not None:
+        store = (tmp / "map.zarr").resolve()
+    elif out_path is not None:
+        store = C.staging_store(out_path)  # moved onto out_path (or its .partial name) when finished
+    else:
+        store = None
     try:
         return _serial_blocks(
             mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels
@@ -1075,6 +1126,8 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
             import shutil
 
             shutil.rmtree(tmp, ignore_errors=True)
+        elif store is not None:
+            C.discard_store(store)  # not published: the sweep failed
 
 
 def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels):
@@ -1101,6 +1154,7 @@ def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape
             "self_motion": np.full(shape, -1, dtype=int),
             "rotation_measure": np.full(shape, np.nan),
             "translation_measure": np.full(shape, np.nan),
+            "computed": np.zeros(shape, dtype=bool),
         }
 
     def sink(r):
@@ -1121,9 +1175,16 @@ def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape
     d = len(idx)
     if store is not None:
         C.finish_store(store, np.zeros((0, d + 1)), {"interrupted": interrupted})
+        # a partial map never replaces a complete one: it goes to the .partial name
+        dest = C.partial_path(out_path) if interrupted else out_path
+        extra["path"] = str(dest)
         if out_path.suffix.lower() == ".npz":
-            return _store_to_npz(store, out_path, extra)
-        return SweepResult.load(store)
+            return _store_to_npz(store, dest, extra)
+        C.publish_store(store, dest)
+        res = SweepResult.load(dest)
+        res.extra["path"] = str(dest)
+        return res
+    computed = arrays.pop("computed")
     res = SweepResult(
         name=getattr(mech, "name", ""),
         variables=idx,
@@ -1133,6 +1194,7 @@ def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape
         gain_measure=np.full(shape, np.nan),
         boundary=np.zeros((0, d + 1)),
         extra=extra,
+        computed=computed if interrupted else None,
         **arrays,
     )
     return res
@@ -1234,7 +1296,7 @@ def sweep(
 
     from ..mechanisms import get
     from ..mechanisms.base import check_configuration
-    from .chunked import check_out, check_scheduler, normalize_chunks
+    from .chunked import check_out, check_point_count, check_scheduler, normalize_chunks
 
     if isinstance(mech, str):
         mech = get(mech)
@@ -1282,12 +1344,64 @@ def sweep(
     )
     shape = tuple(len(v) for v in vals)
     chunk_shape = normalize_chunks(chunks, shape)
-    total = int(np.prod(shape))
+    # refused before anything is allocated (Python ints: no overflow with many axes)
+    total = check_point_count(shape, stored=out_path is not None, closed_in_process=not serial and scheduler is None)
     exp = expected if expected is not None else mech.generic_ranks()
     show = progress if progress is not None else total > 2000
     n = nvar
     labels = [str((mech.variables if not serial else range(n))[i]) for i in idx]
     bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
+    try:
+        return _sweep_on(
+            mech,
+            idx,
+            vals,
+            base,
+            exp,
+            rtol,
+            bar,
+            serial,
+            stall,
+            refine,
+            max_boundary,
+            method,
+            scheduler,
+            chunk_shape,
+            out_path,
+            labels,
+            shape,
+            total,
+            n,
+        )
+    except BaseException:
+        bar.close()  # its line ends before an error is printed
+        raise
+
+
+def _sweep_on(
+    mech,
+    idx,
+    vals,
+    base,
+    exp,
+    rtol,
+    bar,
+    serial,
+    stall,
+    refine,
+    max_boundary,
+    method,
+    scheduler,
+    chunk_shape,
+    out_path,
+    labels,
+    shape,
+    total,
+    n,
+) -> SweepResult:
+    """The body of :func:`sweep` once its arguments are checked and its progress bar made."""
+    from .chunked import partial_path
+
     if serial:
         return _serial_sweep(
             mech,
@@ -1337,8 +1451,8 @@ def sweep(
 
     boundary: list = []
     interrupted = False
+    state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
     try:
-        state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
         if use_batch:
             _continue_batched(mech, seed, state, stall=stall)
         else:
@@ -1353,6 +1467,11 @@ def sweep(
         # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
         interrupted = True
     bar.close()
+    computed = None
+    if interrupted:  # the points the fill reached (solved or tried); the others are not computed
+        computed = assembled.copy()
+        if state.attempts:
+            computed[tuple(np.array(list(state.attempts)).T)] = True
     gain_tol = rtol if rtol is not None else 1e-12
     ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain_measure) > gain_tol)
     rot = np.full(shape, -1, dtype=int)
@@ -1382,9 +1501,13 @@ def sweep(
         translation_measure=tra_m,
         boundary=np.array(boundary, dtype=float).reshape(-1, len(idx) + 1),
         extra={"labels": labels, "interrupted": interrupted, "chunks": chunk_shape},
+        computed=computed,
     )
     if out_path is not None:
-        res.save(out_path)
-        if out_path.suffix.lower() == ".zarr":
-            return SweepResult.load(out_path)
+        # a partial map never replaces a complete one: it goes to the .partial name
+        dest = partial_path(out_path) if interrupted else out_path
+        res.save(dest)
+        if dest.suffix.lower() == ".zarr":
+            res = SweepResult.load(dest)
+        res.extra["path"] = str(dest)
     return res
