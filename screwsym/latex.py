@@ -122,17 +122,6 @@ def escape(text) -> str:
     return "".join(out)
 
 
-def _one_line(value):
-    """The templates' ``finalize``: whatever a ``((( ... )))`` prints, no control character of it
-    reaches the document (a value never starts a line of its own, e.g. after a ``%`` comment)."""
-    if isinstance(value, str):
-        return _CONTROL.sub(" ", value)
-    return value
-
-
-_CONTROL = re.compile(r"[\x00-\x1f\x7f\u0085\u2028\u2029]")
-
-
 def prose(text) -> str:
     """Our own prose with inline math: ``$...$`` segments are kept as TeX, the rest is escaped.
 
@@ -308,7 +297,6 @@ def latex_environment() -> jinja2.Environment:
         lstrip_blocks=True,
         keep_trailing_newline=True,
         autoescape=False,
-        finalize=_one_line,
     )
     env.filters["e"] = escape
     env.filters["prose"] = prose

@@ -122,7 +122,7 @@ def test_escape_is_one_line_and_inert():
     e = escape(EVIL + "\u2028x\tq\x0bz")
     assert "\n" not in e and "\r" not in e and "\x0b" not in e
     assert "\\input" not in e and "%" not in e.replace("\\%", "") and "}" not in e.replace("\\}", "").replace("{}", "")
-    # whatever a template prints, even an unfiltered value, stays on its line
+    # the source comment line of a derivation document
     tex = render_latex(
         "derivation.tex.jinja", doc={"source": EVIL, "title": "t", "summary": "s", "sections": [], "notes": []}
     )
