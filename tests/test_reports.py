@@ -65,7 +65,9 @@ def test_a_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
     def boom(*a, **k):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(latex.os, "replace", boom)
+    from screwsym import fileio  # latex.atomic_write is fileio.atomic_write
+
+    monkeypatch.setattr(fileio.os, "replace", boom)
     with pytest.raises(OSError):
         latex.atomic_write(p, "new" * 1000)
     assert p.read_text() == "old"
