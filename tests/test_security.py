@@ -495,3 +495,52 @@ def test_a_dead_scheduler_address_fails_fast():
     took = time.monotonic() - t0
     one_line_error(r, f"cannot connect to 'tcp://127.0.0.1:1' within {CONNECT_TIMEOUT:g} s")
     assert took < CONNECT_TIMEOUT + 10, took
+
+
+def _interrupt_on_call(monkeypatch, cls, name, k):
+    real = getattr(cls, name)
+    calls = {"n": 0}
+
+    def wrapped(self, *args, **kwargs):
+        calls["n"] += 1
+        if calls["n"] == k:
+            raise KeyboardInterrupt
+        return real(self, *args, **kwargs)
+
+    monkeypatch.setattr(cls, name, wrapped)
+
+
+def test_an_interrupted_zarr_sweep_leaves_the_complete_store(tmp_path, monkeypatch):
+    from screwsym.mechanisms import get
+    from screwsym.singularities import SweepResult, sweep
+
+    mech = get("ur5")
+    grid = {1: np.linspace(-1, 1, 6), 2: np.linspace(-1, 1, 5)}
+    out = tmp_path / "m.zarr"
+    full = sweep(mech, grid, progress=False, chunks=2, out=out)
+    assert not full.partial and full.computed is None
+    files = {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()}
+    _interrupt_on_call(monkeypatch, type(mech), "jacobian_batch", 3)
+    res = sweep(mech, grid, progress=False, chunks=2, out=out)
+    assert res.partial and res.extra["path"] == str(tmp_path / "m.partial.zarr")
+    assert {p.relative_to(out): p.read_bytes() for p in sorted(out.rglob("*")) if p.is_file()} == files
+    back = SweepResult.load(tmp_path / "m.partial.zarr")
+    assert back.partial and int(np.asarray(back.computed).sum()) == 8
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.partial.zarr", "m.zarr"]  # no staging left
+
+
+def test_an_interrupted_closed_loop_fill_marks_what_it_reached(monkeypatch):
+    from screwsym.mechanisms import get
+    from screwsym.singularities import sweep
+
+    mech = get("3rps")
+    _interrupt_on_call(monkeypatch, type(mech), "solve_passive_batch", 4)
+    grid = {0: np.linspace(0.8, 1.2, 9), 1: np.linspace(0.5, 0.9, 9)}
+    res = sweep(mech, grid, progress=False, method="batched")
+    assert res.partial and res.computed is not None
+    # three fronts from the seed were solved; the fourth's solve never returned: not computed
+    seed = (int(np.argmin(np.abs(grid[0] - 1.0))), int(np.argmin(np.abs(grid[1] - 2 / 3))))
+    dist = np.abs(np.arange(9)[:, None] - seed[0]) + np.abs(np.arange(9)[None, :] - seed[1])
+    assert np.array_equal(res.computed, dist <= 2) and np.array_equal(res.assembled, dist <= 2)
+    d = res.to_dict()
+    assert d["interrupted"] is True and np.array_equal(np.array(d["computed"]), res.computed)
