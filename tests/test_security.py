@@ -544,3 +544,13 @@ def test_an_interrupted_closed_loop_fill_marks_what_it_reached(monkeypatch):
     assert np.array_equal(res.computed, dist <= 2) and np.array_equal(res.assembled, dist <= 2)
     d = res.to_dict()
     assert d["interrupted"] is True and np.array_equal(np.array(d["computed"]), res.computed)
+
+
+def test_a_chunk_larger_than_its_cap_is_refused():
+    from screwsym.singularities import chunked as C
+
+    assert C.normalize_chunks((512, 512), (1000, 1000)) == (512, 512)
+    with pytest.raises(InputError, match="more than 262,144"):
+        C.normalize_chunks(1000, (1000, 1000))
+    four = [a for i in range(2) for a in ("--sweep", str(i), "0", "1", "1000")]
+    one_line_error(run_cli("singularities", "ur5", *four, "--chunks", "1000"), "points a chunk")

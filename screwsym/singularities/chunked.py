@@ -21,6 +21,10 @@ TARGET_POINTS = 1 << 14
 """Points per chunk at most when ``chunks`` is not given: a 6-joint arm's chunk peaks at about 45 MB
 of temporaries (the kernels' included), and is as fast per point as larger ones."""
 
+MAX_CHUNK_POINTS = 1 << 18
+"""Points per chunk at most when ``chunks`` is given (262,144: about 0.7 GB of temporaries for a
+6-joint arm's chunk)."""
+
 SCHEDULERS = ("threads", "processes")
 CONNECT_TIMEOUT = 5.0
 """Seconds a scheduler address has to answer (``Client(address, timeout=...)``) before the sweep
@@ -76,7 +80,13 @@ def normalize_chunks(chunks, shape: tuple) -> tuple[int, ...]:
         raise InputError(f"chunks: expected {d} positive ints (one chunk length per swept variable), got {chunks!r}")
     if any(c < 1 for c in items):
         raise InputError(f"chunks: chunk lengths must be ≥ 1, got {given!r}")
-    return tuple(min(int(c), s) for c, s in zip(items, shape, strict=True))
+    out = tuple(min(int(c), s) for c, s in zip(items, shape, strict=True))
+    if math.prod(out) > MAX_CHUNK_POINTS:
+        raise InputError(
+            f"chunks: {'×'.join(map(str, out))} = {math.prod(out):,} points a chunk, more than {MAX_CHUNK_POINTS:,} "
+            f"(a chunk's temporaries take about 3 kB a point); give shorter chunk lengths"
+        )
+    return out
 
 
 def iter_blocks(shape: tuple, chunks: tuple):
@@ -125,13 +135,13 @@ def check_point_count(shape: tuple, *, stored: bool, closed_in_process: bool) ->
     if closed_in_process and total > MAX_POINTS_FILL_IN_MEMORY:
         raise InputError(
             f"variables: the {size} grid has {total:,} points, more than {MAX_POINTS_FILL_IN_MEMORY:,} for a closed "
-            f"loop's fill in this process; fill it chunk by chunk with scheduler='threads' (or 'processes', an "
-            f"address) and out='map.zarr'"
+            f"loop's fill in this process; fill it chunk by chunk on a scheduler into a store (scheduler='threads' "
+            f"and out='map.zarr'; on the command line --scheduler threads --out MAP.zarr)"
         )
     if not stored and total > MAX_POINTS_IN_MEMORY:
         raise InputError(
             f"variables: the {size} grid has {total:,} points, more than {MAX_POINTS_IN_MEMORY:,} held in memory; "
-            f"write it chunk by chunk to a store (out='map.zarr' or 'map.npz'; --out on the command line)"
+            f"write it chunk by chunk to a store (out='map.zarr' or 'map.npz'; on the command line --out MAP.zarr)"
         )
     if total > MAX_POINTS_STORED:
         raise InputError(
