@@ -33,6 +33,7 @@ import numpy as np
 from . import __version__
 from .errors import InputError, ScrewsymError
 from .io import jacobian_from_json, jacobian_from_toml, load_jacobian, load_mechanism  # noqa: F401 (compatibility)
+from .numbers import check_digits, check_dps
 
 LAYOUTS = ("omega_v", "v_omega")
 
@@ -141,9 +142,9 @@ def _parser():
         _add_config(p)
         p.add_argument("--json", action="store_true", help="print the stable JSON interface")
         p.add_argument("--layout", choices=LAYOUTS, help="with --json: twists as [ω; v] (default) or [v; ω]")
-        p.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
+        p.add_argument("--digits", type=int, default=None, help="significant digits in tables, 1..17 (default 6)")
         p.add_argument("--mode", choices=("float", "mpmath"), default="float", help="evaluation mode")
-        p.add_argument("--dps", type=int, default=None, help="digits for --mode mpmath (default 50)")
+        p.add_argument("--dps", type=int, default=None, help="digits for --mode mpmath, 15..1000 (default 50)")
     sg = sub.add_parser("singularities", help="loss and gain singularities of a mechanism or a Jacobian")
     sg.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
     _add_config(sg)
@@ -178,13 +179,13 @@ def _parser():
     )
     sg.add_argument("--rtol", type=float, default=None, help="relative rank tolerance")
     sg.add_argument("--json", action="store_true", help="print JSON")
-    sg.add_argument("--digits", type=int, default=None, help="significant digits in tables (default 6)")
+    sg.add_argument("--digits", type=int, default=None, help="significant digits in tables, 1..17 (default 6)")
     rp = sub.add_parser("report", help="write a LaTeX report (and --pdf) of a mechanism or a mechanism file")
     rp.add_argument("target", help=f"a built-in mechanism ({', '.join(NAMES)}) or a mechanism file")
     rp.add_argument("-o", "--output", required=True, help="the .tex file to write (figures go next to it)")
     rp.add_argument("--pdf", action="store_true", help="also compile it with pdflatex")
     _add_config(rp)
-    rp.add_argument("--digits", type=int, default=6, help="significant digits in tables")
+    rp.add_argument("--digits", type=int, default=6, help="significant digits in tables, 1..17")
     dv = sub.add_parser("derive", help="derive the closed forms of a mechanism file with [parameters] symbolically")
     dv.add_argument("file", help="a .toml/.json mechanism file")
     dv.add_argument("--latex", help="write the derivation as a LaTeX document to this .tex file")
@@ -236,7 +237,9 @@ def _derive(args) -> int:
     print(f"derived in {d.seconds:.2f} s")
     if out is not None:
         try:
-            out.write_text(latex_document(d, source=Path(args.file).name), encoding="utf-8")
+            from .fileio import atomic_write
+
+            atomic_write(out, latex_document(d, source=Path(args.file).name))
         except OSError as exc:
             raise InputError(f"--latex: cannot write {args.latex!r} ({exc.strerror or exc})") from None
         print(out)
@@ -320,6 +323,8 @@ def _analyze(args) -> int:
         raise InputError("--dps: applies to --mode mpmath")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
+    if args.digits is not None:
+        check_digits("--digits", args.digits)
     if args.cmd == "analyze":
         mech = resolve(args.file, tip=args.tip, base=args.base)
     else:
@@ -327,9 +332,7 @@ def _analyze(args) -> int:
             raise InputError(f"unknown example {args.name!r}; the built-in mechanisms are: {', '.join(NAMES)}")
         mech = get(args.name)
     _check_config_options(mech, args)
-    dps = args.dps if args.dps is not None else 50
-    if dps < 15:
-        raise InputError(f"--dps: at least 15 digits (got {dps}); fewer cannot tell a singular Jηφ from round-off")
+    dps = check_dps("--dps", args.dps if args.dps is not None else 50)
     # a closed loop's ranks are decided against the terms of eq. (16) (its reference_scale)
     config, passive, scale = args.config, args.passive, None
     if mech.n_passive:
@@ -361,6 +364,7 @@ def _report(args) -> int:
     from .report import write_report
 
     out = _output_path("-o", args.output)
+    check_digits("--digits", args.digits)
     mech = resolve(args.target)
     _check_config_options(mech, args)
     try:
@@ -382,6 +386,7 @@ def _report(args) -> int:
 def _singularities(args) -> int:
     from .io import FixedJacobian
     from .singularities import SweepResult, classify, sweep
+    from .singularities.chunked import partial_path
 
     mech = resolve(args.target, tip=args.tip, base=args.base)
     _check_config_options(mech, args)
@@ -393,6 +398,8 @@ def _singularities(args) -> int:
         raise InputError(f"{'--scheduler' if args.scheduler else '--chunks'}: applies to --sweep")
     if args.json and args.digits is not None:
         raise InputError("--digits: applies to tables, not --json")
+    if args.digits is not None:
+        check_digits("--digits", args.digits)
     if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
         raise InputError(f"--rtol: expected a number in (0, 1), got {args.rtol}")
     expected = tuple(args.expected) if args.expected else None
@@ -450,6 +457,7 @@ def _singularities(args) -> int:
             "interrupted": bool(res.extra.get("interrupted")),
             "variables": list(res.variables),
             "points": int(res.assembled.size),
+            **({"computed": int(res.computed.sum())} if res.computed is not None else {}),
             "assembled": int(res.assembled.sum()),
             "loss": int(res.loss.sum()),
             "expected": list(res.expected),
@@ -464,10 +472,12 @@ def _singularities(args) -> int:
                 raise InputError(f"--plot: cannot write {args.plot!r} ({exc.strerror or exc})") from None
             summary["plot"] = args.plot
         if store is not None:
-            summary["out"] = [str(store)]
+            summary["out"] = [str(res.extra.get("path", store))]
         elif data_out is not None:
             try:
-                summary["out"] = [str(p) for p in res.save(data_out)]
+                # an interrupted map goes to the .partial name: it never replaces a complete one
+                dest = partial_path(data_out) if res.partial else data_out
+                summary["out"] = [str(p) for p in res.save(dest)]
             except OSError as exc:
                 raise InputError(f"--out: cannot write {args.out!r} ({exc.strerror or exc})") from None
         if args.json:
@@ -478,7 +488,10 @@ def _singularities(args) -> int:
                 print(f"{k}: {v}")
         if summary["interrupted"]:
             # Ctrl-C during the sweep: what was classified is printed above, then the usual status
-            print("screwsym: interrupted; the results above cover the points reached", file=sys.stderr)
+            where = ""
+            if "out" in summary and data_out is not None and summary["out"][0] != str(data_out):
+                where = f"; the partial map is in {summary['out'][0]} ({data_out} is not replaced)"
+            print(f"screwsym: interrupted; the results above cover the points reached{where}", file=sys.stderr)
             return 130
         return 0
     rep = classify(mech, args.config, passive=args.passive, rtol=args.rtol, expected=expected)

@@ -14,7 +14,6 @@ from __future__ import annotations
 import contextlib
 import functools
 import math
-import os
 import re
 import shutil
 import subprocess
@@ -26,6 +25,7 @@ import numpy as np
 import sympy
 
 from .codegen import TEMPLATES
+from .fileio import atomic_write
 
 __all__ = [
     "escape",
@@ -102,7 +102,13 @@ _UNICODE = {
 
 
 def escape(text) -> str:
-    """``text`` safe in LaTeX running text: specials escaped, known Unicode mapped, the rest ``?``."""
+    """``text`` safe in LaTeX running text and in comments: specials escaped, known Unicode mapped,
+    the rest ``?``, and every control character (newlines, tabs, ...) a space, so that the result
+    is one line: a name can never end a ``%`` comment or start a line of its own.
+
+    The one way user text (names, file names, descriptions, labels) reaches a ``.tex`` file: the
+    templates' ``|e`` filter, and :func:`prose` for the library's own text.
+    """
     out = []
     for c in str(text):
         if c in _SPECIAL:
@@ -110,7 +116,7 @@ def escape(text) -> str:
         elif c in _UNICODE:
             out.append(_UNICODE[c])
         elif ord(c) < 128:
-            out.append(c if c.isprintable() or c in "\n\t" else " ")
+            out.append(c if c.isprintable() else " ")
         else:
             out.append("?")
     return "".join(out)
@@ -310,33 +316,6 @@ def render_latex(template: str, **context) -> str:
 def tex_engine() -> str | None:
     """The path of ``pdflatex`` (None when no TeX engine is installed)."""
     return shutil.which("pdflatex")
-
-
-def _umask() -> int:
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write(path, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
-
-    A failed write never leaves a truncated file: ``path`` has either its old content or the
-    new one. The folder must exist (it is never created here).
-    """
-    path = Path(path)
-    raw = data.encode("utf-8") if isinstance(data, str) else bytes(data)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix="." + path.name[:80] + ".", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(raw)
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return path
 
 
 _OVERFULL = re.compile(r"Overfull \\hbox \(([0-9.]+)pt too wide\) (.*)")
