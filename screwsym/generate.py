@@ -33,13 +33,26 @@ def _r(name: str) -> sympy.Symbol:
     return sympy.Symbol(name, real=True)
 
 
+#: Characters of a user's text (a mechanism's name, description, file name) that could end a
+#: comment, a docstring or a string literal of the generated module, or open an f-string field.
+_CODE_SPECIAL = set("\\'\"`{}")
+
+
+def _text(s: str) -> str:
+    """A user's text as it may appear in the generated module's comments, docstrings and string
+    literals: one line, control characters as spaces, quotes, backslashes, backticks and braces as
+    ``?`` (the module must never hold code from a file's name or its fields)."""
+    return "".join(" " if not c.isprintable() else ("?" if c in _CODE_SPECIAL else c) for c in str(s))
+
+
 def kernel_module(mech, *, source: str | None = None) -> str:
     """The text of the kernel module of a :class:`~screwsym.io.SymbolicMechanism` (formatted Python)."""
     n, m = mech.n_inputs, mech.n_passive
+    name = _text(mech.name)
     ctx = dict(
-        name=mech.name,
-        source=source or mech.source,
-        description=" ".join(mech.description.split()) or f"The mechanism {mech.name}.",
+        name=name,
+        source=_text(source or mech.source),
+        description=_text(" ".join(mech.description.split())) or f"The mechanism {name}.",
         n=n,
         m_passive=m,
         joint_names=[str(s) for s in mech.actuated],
@@ -85,7 +98,7 @@ def kernel_module(mech, *, source: str | None = None) -> str:
         outs += [(f"_J{i + 3}{j}", J.du[i, j]) for i in range(3) for j in range(n)]
         title = "the joint screws at q: columns [w; v] of the space Jacobian"
     ctx["entries"] = print_block(Block(title, tuple(outs), "j"))
-    return codegen.format_python(render("mechanism.py.jinja", **ctx), name=f"{mech.name} kernels")
+    return codegen.format_python(render("mechanism.py.jinja", **ctx), name=f"{name} kernels")
 
 
 def write_kernel_module(path, source, *, parameters=None) -> Path:

@@ -554,3 +554,45 @@ def test_a_chunk_larger_than_its_cap_is_refused():
         C.normalize_chunks(1000, (1000, 1000))
     four = [a for i in range(2) for a in ("--sweep", str(i), "0", "1", "1000")]
     one_line_error(run_cli("singularities", "ur5", *four, "--chunks", "1000"), "points a chunk")
+
+
+# --------------------------------------------------------------------------- code in a generated module
+
+
+@pytest.mark.parametrize(
+    "name",
+    [
+        'x"""\nimport os; os.system("touch PWNED")\n"""',
+        "x'''\nimport os\n'''",
+        "x\n__import__('os').system('touch PWNED')",
+        "x {__import__('os').system('touch PWNED')} \\ `",
+    ],
+)
+def test_generate_never_puts_a_files_text_into_the_module_as_code(tmp_path, name):
+    """A mechanism name (and description, and file name) that would end a comment, docstring or
+    string of the generated module, or open an f-string field: the module is generated, imports
+    and runs without running any of it (its text holds no line of it)."""
+    text = (EX / "scara.toml").read_text(encoding="utf-8")
+    new = "name = " + json.dumps(name) + "\ndescription = " + json.dumps(name)
+    text = re.sub(r'^name = ".*"$', lambda _: new, text, count=1, flags=re.M)
+    src = tmp_path / "evil'\n{x}.toml"
+    src.write_text(text, encoding="utf-8")
+    out = tmp_path / "k.py"
+    r = run_cli("generate", src, "-o", out, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    body = out.read_text()
+    assert not [ln for ln in body.splitlines() if ln.strip().startswith(("import os", "__import__"))]
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "import runpy, sys; m = runpy.run_path(sys.argv[1]); print(m['jacobian']([0.1] * 4).shape)",
+            out,
+        ],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=120,
+    )
+    assert run.returncode == 0, run.stderr
+    assert not (tmp_path / "PWNED").exists()
