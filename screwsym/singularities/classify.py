@@ -170,6 +170,7 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
 
     Raises:
         KindError: a configuration value is not a number (text is never parsed).
+        LoopClosureError: given passive values do not close the loops.
         ConvergenceError: the passive values do not converge, or the branch from home ends at a
             fold farther than its tolerance before the actuated values (the message names it).
     """
@@ -190,6 +191,8 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
         passive, fold = _solve_or_fold(mech, theta)
+    elif hasattr(mech, "check_closure"):
+        mech.check_closure(list(theta), list(passive))  # given values must close the loops, first
     exact = any(is_sympy(x) for x in list(theta) + list(passive))
     passive = tuple(passive)
     if not exact and fold is None:
