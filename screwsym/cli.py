@@ -25,6 +25,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -125,10 +126,29 @@ def _add_config(p, passive: bool = True) -> None:
         p.add_argument("--passive", type=float, nargs="+", help="passive values of a closed loop (default: solved)")
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with the README's error contract and negative numbers as values.
+
+    A usage error is one line on stderr and exit status 2 (not the usage block); ``-1e-3``,
+    ``-.5``, ``-2E+4``, ``-inf`` are values of ``--config 0.1 -1e-3``, never option flags
+    (argparse's own pattern takes ``-1`` and ``-0.5`` only). Subparsers are of this class too.
+    """
+
+    NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = self.NEGATIVE_NUMBER
+
+    def error(self, message):
+        print(f"{self.prog}: error: {' '.join(str(message).split())}", file=sys.stderr)
+        raise SystemExit(2)
+
+
 def _parser():
     from .mechanisms import NAMES
 
-    ap = argparse.ArgumentParser(prog="screwsym", description="Principal twists of manipulators with dual numbers.")
+    ap = _Parser(prog="screwsym", description="Principal twists of manipulators with dual numbers.")
     ap.add_argument("--version", action="version", version=f"screwsym {__version__}")
     sub = ap.add_subparsers(dest="cmd")
     a = sub.add_parser("analyze", help="analyse a mechanism file (JSON, TOML, URDF) or a built-in mechanism")
@@ -301,9 +321,31 @@ def _main(argv) -> int:
         if args.cmd == "generate":
             return _generate(args)
         return _analyze(args)
-    except ScrewsymError as exc:
+    except (ScrewsymError, *_kernel_errors()) as exc:
+        _clear_progress_bars()
         print(f"screwsym: error: {_one_line(exc)}", file=sys.stderr)
         return 2
+
+
+def _clear_progress_bars() -> None:
+    """Erase a sweep's progress bar that an error interrupted (else it is redrawn after the error line)."""
+    tq = sys.modules.get("tqdm.std")
+    for bar in list(getattr(getattr(tq, "tqdm", None), "_instances", ()) or ()):
+        try:
+            bar.leave = False
+            bar.close()
+        except Exception:  # noqa: BLE001 - a display that cannot be erased is left as it is
+            pass
+
+
+def _kernel_errors() -> tuple[type[BaseException], ...]:
+    """The error classes of ``screwsym_kernels`` (if it was imported): the generated package does not
+    import the library, so its ``InputError`` is not a :class:`ScrewsymError`; the command line
+    reports them alike."""
+    K = sys.modules.get("screwsym_kernels")
+    if K is None:
+        return ()
+    return tuple(c for c in (getattr(K, "InputError", None), getattr(K, "SingularConfigurationError", None)) if c)
 
 
 def _one_line(exc) -> str:

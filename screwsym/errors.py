@@ -100,3 +100,18 @@ def check_shape(name: str, arr, trailing: tuple[int | None, ...]) -> None:
     if not ok:
         want = "(..., " + ", ".join("n" if t is None else str(t) for t in trailing) + ")"
         raise ShapeError(f"{name}: expected shape {want}, got {shape}")
+
+
+MAX_DIGITS = 50
+"""The most significant digits a table prints (``--digits``; an mpmath analysis at 50 digits shows them all)."""
+
+
+def check_digits(digits) -> int:
+    """``digits`` if it is an integer in ``1..MAX_DIGITS``.
+
+    Raises:
+        InputError: anything else (``--digits -3`` would otherwise reach the format specifier).
+    """
+    if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not 1 <= digits <= MAX_DIGITS:
+        raise InputError(f"digits: expected an integer in 1..{MAX_DIGITS}, got {digits!r:.40}")
+    return int(digits)

@@ -172,12 +172,22 @@ def _pose(where: str, x) -> np.ndarray:
     return T
 
 
+def unit_direction(v) -> np.ndarray | None:
+    """``v / |v|`` computed from ``v`` divided by its largest |component| first (``|v|`` of ``1e308``
+    entries overflows, of ``1e-200`` underflows); None for a zero vector."""
+    v = np.asarray(v, dtype=float)
+    big = float(np.abs(v).max(initial=0.0))
+    if not big > 0 or not math.isfinite(big):
+        return None
+    u = v / big
+    return u / float(np.linalg.norm(u))
+
+
 def _unit_axis(where: str, x) -> np.ndarray:
-    v = np.array(_numbers(where, x, 3))
-    n = float(np.linalg.norm(v))
-    if n == 0.0:
+    u = unit_direction(_numbers(where, x, 3))
+    if u is None:
         raise InputError(f"{where}: expected a non-zero direction, got {x}")
-    return v / n
+    return u
 
 
 def _check_depth(x, limit: int = MAX_DEPTH) -> None:
@@ -200,9 +210,10 @@ PARAMETER_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,31}")
 MAX_PARAMETERS = 32
 """The most parameters of a mechanism file."""
 
-#: Names a parameter may not take: the file's keywords and joint types, the names generated
-#: kernels and derivations use (joint values ``q1…``, ``phi1…``, λ, h, NumPy), Python keywords and
-#: builtins, and SymPy's constant names.
+#: Names a parameter may not take: the file's keywords and joint types, the names the
+#: derivations use (joint values ``q1…``, ``phi1…``, λ, h, NumPy), and SymPy's constant names.
+#: Python keywords and builtins, and every name of a generated kernel module
+#: (:func:`screwsym.generate.module_names`, read from its template), are refused as well.
 RESERVED_NAMES = frozenset(
     {
         "name",
@@ -255,32 +266,6 @@ RESERVED_NAMES = frozenset(
         "nan",
         "inf",
         "screwsym_kernels",
-        "Q",
-        "P",
-        "par",
-        "batch",
-        "gain",
-        "res",
-        "bad",
-        "i",
-        "k",
-        "v",
-        "a",
-        "constraint_tol",
-        "gain_tol",
-        "omega_basis",
-        "h_basis",
-        "HBasis",
-        "OmegaBasis",
-        "InputError",
-        "ShapeError",
-        "SingularConfigurationError",
-        "PARAMETERS",
-        "N_JOINTS",
-        "N_PASSIVE",
-        "h_basis_2dof",
-        "h_basis_3dof",
-        "omega_basis_ndof",
     }  # fmt: skip
 )
 
@@ -348,6 +333,10 @@ def check_parameter_name(where: str, k, joints=()) -> str:
         or k in joints
     ):
         raise InputError(f"{where}: {k!r} is reserved (a keyword, a joint or joint-value name, or a builtin name)")
+    from .generate import module_names
+
+    if k in module_names():
+        raise InputError(f"{where}: {k!r} is a name the generated kernel module uses (screwsym generate); rename it")
     return k
 
 
@@ -746,9 +735,12 @@ def _urdf(path: Path, text: str, tip: str | None, base: str | None) -> SerialCha
                 f"{where}: joint type {jt.type!r} is not supported (revolute, continuous, prismatic, fixed)"
             )
         axis = np.asarray(jt.axis if jt.axis is not None else [1.0, 0, 0], dtype=float)
-        if not np.isfinite(axis).all() or not np.linalg.norm(axis) > 0:
+        if axis.shape != (3,):
+            raise InputError(f"{where}: expected an axis of 3 numbers, got {axis.ravel().tolist()[:8]}")
+        u = unit_direction(axis) if np.isfinite(axis).all() else None
+        if u is None:
             raise InputError(f"{where}: expected a finite non-zero axis, got {axis.tolist()}")
-        w = T[:3, :3] @ (axis / np.linalg.norm(axis))
+        w = T[:3, :3] @ u
         p = T[:3, 3]
         rows.append(np.concatenate([np.zeros(3), w]) if jt.type == "prismatic" else np.concatenate([w, np.cross(p, w)]))
     if not rows:

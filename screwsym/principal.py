@@ -32,7 +32,7 @@ import numpy as np
 
 from . import policy
 from .dual import Dual, to_kind
-from .errors import InputError
+from .errors import InputError, check_digits
 from .kinds import backend as backend_for
 from .kinds import cross3
 from .layout import from_array
@@ -176,6 +176,7 @@ class Analysis:
 
     def table(self, digits: int = 6) -> str:
         """A readable table in the paper's layout."""
+        digits = check_digits(digits)
         f = lambda x: format_number(x, digits)  # noqa: E731
 
         def tw(V):
@@ -323,6 +324,7 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
             column, a float configuration whose largest entry is outside 1e-150..1e150 or
             whose Jω is not zero but below 1e-150 of that entry (:mod:`screwsym.policy`).
     """
+    scale = _check_scale(scale)
     source = from_array(J).kind if not isinstance(J, Dual) else J.kind
     Jd, k = _coerce_jacobian(J, kind, dps)
     if k == "mpmath" and source == "float" and rtol is None:
@@ -340,6 +342,28 @@ def analyze(J, *, kind: str | None = None, dps: int = 50, rtol=None, name: str =
         with mpmath.workdps(dps):
             return _analyze_one(Jd, k, rtol, name, scale)
     return _analyze_one(Jd, k, rtol, name, scale, sample)
+
+
+def _check_scale(scale):
+    """``scale`` as a pair of finite magnitudes ``>= 0`` (or None).
+
+    Raises:
+        InputError: anything else (a number, a negative or non-finite magnitude, a string).
+    """
+    if scale is None:
+        return None
+    if isinstance(scale, str | bytes) or not hasattr(scale, "__len__") or len(scale) != 2:
+        raise InputError(f"scale: expected a pair (ref_ω, ref_v) of magnitudes >= 0, got {scale!r:.80}")
+    out = []
+    for which, x in zip(("ref_ω", "ref_v"), scale, strict=True):
+        try:
+            ok = not isinstance(x, bool | str | bytes | complex) and bool(x >= 0) and bool(abs(x) < float("inf"))
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise InputError(f"scale: {which} must be a finite magnitude >= 0, got {x!r:.80}")
+        out.append(x)
+    return tuple(out)
 
 
 @dataclass

@@ -258,11 +258,13 @@ def write_report(
             singularity of a closed loop (Ĵ does not exist there).
         RuntimeError: ``pdf`` and no TeX engine, or a LaTeX error.
     """
-    from .errors import InputError
+    from .errors import InputError, check_digits
     from .io import FixedJacobian, load_mechanism
     from .jacobians import to_array
     from .mechanisms import NAMES, get
     from .singularities import classify
+
+    digits = check_digits(digits)
 
     out = Path(out)
     if out.suffix != ".tex":

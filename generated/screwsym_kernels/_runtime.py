@@ -143,8 +143,15 @@ def float_batch(name, x, trailing):
     if isinstance(x, str | bytes):
         raise InputError(f"{name}: expected an array of real numbers, got a string")
     try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+        a = np.asarray(x)
+        if a.dtype.kind == "c" or (a.dtype == object and any(isinstance(v, complex) for v in a.flat)):
+            raise InputError(f"{name}: expected an array of real numbers, got complex entries")
+        if a.dtype.kind not in "biuf" and a.dtype != object:
+            raise InputError(f"{name}: expected an array of real numbers, got dtype {a.dtype}")
+        a = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        if isinstance(exc, InputError):
+            raise
         raise InputError(f"{name}: expected an array of real numbers ({exc})") from None
     t = tuple(trailing)
     if a.ndim < len(t) or a.shape[a.ndim - len(t) :] != t:

@@ -263,14 +263,28 @@ class ClosedLoopMechanism:
             self._cache[key] = sympy.lambdify(self.variables, exprs, modules=modules, cse=True)
         return self._cache[key]
 
-    def _eval(self, theta, phi, kind: str):
+    def _eval(self, theta, phi, kind: str, check: bool = True):
         f = self._numeric(kind)
         conv = (lambda x: mpmath.mpf(x)) if kind == "mpmath" else float
         args = [conv(x) for x in list(theta) + list(phi)]
-        eta, Jeth, Jeph, Jw, Jv = f(*args)
+        try:
+            with np.errstate(all="ignore"):
+                eta, Jeth, Jeph, Jw, Jv = f(*args)
+        except (OverflowError, ZeroDivisionError, ValueError) as exc:  # math.cos(1e300) and the like
+            raise InputError(
+                f"{self.name}: the loop functions cannot be evaluated at θ = {list(map(float, theta))}, "
+                f"φ = {list(map(float, phi))} ({exc.__class__.__name__}: {exc})"
+            ) from None
         if kind == "mpmath":
             return tuple(mpmath.matrix(m) for m in (eta, Jeth, Jeph, Jw, Jv))
-        return tuple(np.array(m, dtype=float) for m in (eta, Jeth, Jeph, Jw, Jv))
+        out = tuple(np.array(m, dtype=float) for m in (eta, Jeth, Jeph, Jw, Jv))
+        if check and not all(np.isfinite(m).all() for m in out):
+            raise InputError(
+                f"{self.name}: the loop functions are not finite at θ = {list(map(float, theta))}, "
+                f"φ = {list(map(float, phi))} (outside the mechanism's range, or passive values that do not close "
+                "the loops)"
+            )
+        return out
 
     def _numeric_batched(self):
         """The same lambdified expressions (same CSE) as one flat list of entries, which
@@ -461,7 +475,7 @@ class ClosedLoopMechanism:
             raise InputError(f"kind: expected 'float' or 'mpmath', got {kind!r}")
         res = float("inf")
         for it in range(1, max_iter + 1):
-            eta, _, Jeph, _, _ = self._eval(theta, phi, kind)
+            eta, _, Jeph, _, _ = self._eval(theta, phi, kind, check=False)  # a NaN stops the loop below
             if kind == "mpmath":
                 res = mpmath.norm(eta)
                 if res <= tol:

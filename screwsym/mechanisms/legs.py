@@ -57,8 +57,9 @@ class LegJoint:
 
 def _unit(name, v) -> np.ndarray:
     v = np.asarray(v, dtype=float)
+    v = v / max(1.0, float(np.abs(v).max(initial=0.0)))  # |v| of 1e308 entries overflows: scaled first
     n = float(np.linalg.norm(v))
-    if not n > 1e-12 * max(1.0, float(np.abs(v).max(initial=0.0))) or not math.isfinite(n):
+    if not n > 1e-12 or not math.isfinite(n):
         raise InputError(f"{name}: expected a non-zero direction, got {v.tolist()}")
     return v / n
 

@@ -124,7 +124,15 @@ def check_out(out) -> Path | None:
     if suffix == ".zarr" and path.exists():
         if not path.is_dir() or not _is_sweep_store(path):
             raise InputError(f"out: {str(path)!r} exists and is not a sweep store of screwsym; not replacing it")
+    elif suffix == ".zarr":
+        _NEW_STORES[path.absolute()] = _NEW_STORES.get(path.absolute(), 0) + 1
     return path
+
+
+#: ``.zarr`` paths that did not exist when :func:`check_out` saw them: :func:`create_store` claims
+#: them with an exclusive ``mkdir`` (a store another sweep created meanwhile is not replaced); the
+#: count of sweeps that saw each one new.
+_NEW_STORES: dict[Path, int] = {}
 
 
 def _is_sweep_store(path: Path) -> bool:
@@ -144,6 +152,19 @@ def create_store(path: Path, shape: tuple, chunks: tuple, attrs: dict, values) -
     """An empty sweep store: one array per per-point field (chunked as the sweep), the grids."""
     import zarr
 
+    path = Path(path)
+    seen_new = _NEW_STORES.pop(path.absolute(), 0)
+    if seen_new > 1:
+        _NEW_STORES[path.absolute()] = seen_new - 1
+    if seen_new or not path.exists():
+        # claim a new store atomically: a second sweep into the same new path (another process,
+        # started at the same time) must not rebuild the store under the first one's writes
+        try:
+            path.mkdir()
+        except FileExistsError:
+            raise InputError(
+                f"out: {str(path)!r} was created by another sweep while this one started; not replacing it"
+            ) from None
     g = zarr.open_group(str(path), mode="w")
     g.attrs.update({**attrs, "format": STORE_FORMAT, "complete": False})
     for name, (dtype, fill) in FIELDS.items():

@@ -97,6 +97,10 @@ class SingularityReport:
         }
 
     def table(self, digits: int = 6) -> str:
+        from ..errors import check_digits
+
+        digits = check_digits(digits)
+
         def f(x):
             v = json_number(x)
             return "0" if abs(v) < 10.0 ** (-digits - 3) else f"{v:.{digits}g}"

@@ -1,0 +1,259 @@
+"""Issue 24 (the fuzzing campaign): silent wrong answers and tracebacks, each reproducer.
+
+Every command-line reproducer must end with exit status 2 and exactly one line on stderr
+(``screwsym: error: ...``), or with a correct result; the library ones with a project error.
+The generated modules' name collisions are checked against the template's own names and
+against an independent evaluation (the numeric library on the same file).
+"""
+
+from __future__ import annotations
+
+import ast
+import contextlib
+import importlib.util
+import io as _io
+import sys
+
+import numpy as np
+import pytest
+
+import screwsym_kernels as K
+from screwsym import analyze, cli, io
+from screwsym.errors import InputError, ScrewsymError
+from screwsym.generate import module_names
+
+
+def run(argv, cwd=None):
+    """``cli.main(argv)`` in-process: (status, stdout, stderr)."""
+    out, err = _io.StringIO(), _io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = cli.main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+    return rc, out.getvalue(), err.getvalue()
+
+
+def error_lines(err: str) -> list[str]:
+    """stderr's lines, a progress bar's carriage-return frames removed."""
+    return [ln.rsplit("\r", 1)[-1] for ln in err.split("\n") if ln.rsplit("\r", 1)[-1].strip()]
+
+
+def assert_one_line_error(argv, match=None):
+    rc, _, err = run(argv)
+    lines = error_lines(err)
+    assert rc == 2, (argv, rc, err[-2000:])
+    assert len(lines) == 1 and lines[0].startswith("screwsym"), (argv, err[-2000:])
+    assert "Traceback" not in err
+    if match is not None:
+        assert match in lines[0], lines[0]
+    return lines[0]
+
+
+# ---------------------------------------------------------------------------- 2. tracebacks
+
+
+@pytest.mark.parametrize("digits", ["-3", "0", "1000000"])
+def test_digits_out_of_range_is_one_line(digits):
+    assert_one_line_error(["example", "2r", "--digits", digits], "digits")
+    assert_one_line_error(["singularities", "2r", "--digits", digits], "digits")
+
+
+def test_digits_in_range_prints(capsys):
+    rc, out, _ = run(["example", "2r", "--digits", "3"])
+    assert rc == 0 and "ω-basis" in out
+
+
+def test_overflowing_actuated_values_are_one_line():
+    assert_one_line_error(["example", "3rps", "--config", "1e300", "1", "1"], "cannot be evaluated")
+
+
+def test_sweep_kernel_error_is_one_line():
+    # the compiled kernels' InputError (not a ScrewsymError: the generated package does not import the library)
+    assert_one_line_error(["singularities", "2r", "--sweep", "0", "0", "1e308", "5"], "rescale")
+
+
+def test_passive_values_with_nan_jacobians_are_one_line():
+    assert_one_line_error(["singularities", "3rps", "--config", "1", "1", "1", "--passive", "0", "0", "0"])
+
+
+def test_urdf_axis_of_two_numbers(tmp_path):
+    f = tmp_path / "a.urdf"
+    f.write_text(
+        '<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="revolute">'
+        '<parent link="a"/><child link="b"/><axis xyz="0 1"/></joint></robot>'
+    )
+    assert_one_line_error(["analyze", str(f)], "axis of 3 numbers")
+
+
+def test_two_sweeps_into_the_same_new_store(tmp_path):
+    from screwsym.singularities import chunked as C
+
+    p = tmp_path / "m.zarr"
+    a, b = C.check_out(p), C.check_out(p)  # both see a new path (two sweeps starting together)
+    fields = {"shape": (2,), "chunks": (2,), "attrs": {}, "values": [np.linspace(0, 1, 2)]}
+    C.create_store(a, fields["shape"], fields["chunks"], fields["attrs"], fields["values"])
+    with pytest.raises(InputError, match="another sweep"):
+        C.create_store(b, fields["shape"], fields["chunks"], fields["attrs"], fields["values"])
+    assert C._is_sweep_store(p)  # the first sweep's store is intact
+
+
+def test_second_sweep_into_an_existing_store_is_one_line(tmp_path):
+    p = tmp_path / "m.zarr"
+    argv = ["singularities", "2r", "--sweep", "0", "0", "1", "3", "--out", str(p), "--json"]
+    rc, _, err = run(argv)
+    assert rc == 0, err
+    assert_one_line_error(argv, "is a folder")
+
+
+@pytest.mark.parametrize("value", ["-1e-3", "-2E+2", "-.5", "-1.5e-7"])
+def test_negative_scientific_numbers_are_values(value):
+    rc, out, err = run(["example", "2r", "--config", value, "2", "--json"])
+    assert rc == 0, err
+    rc, out, err = run(["singularities", "ur5", "--config", "0.1", value, "0", "-0.6", "1.1", "0.3", "--json"])
+    assert rc == 0, err
+
+
+def test_usage_errors_are_one_line():
+    assert_one_line_error(["example", "2r", "--config"])
+    assert_one_line_error(["example", "2r", "--no-such-option"])
+    assert_one_line_error(["nosuchcommand"])
+    assert_one_line_error(["example", "2r", "--config", "abc"])
+
+
+def test_analyze_negative_scale_is_input_error():
+    J = np.random.default_rng(0).standard_normal((6, 3))
+    for bad in (-1, (-1.0, 1.0), (1.0, float("nan")), "ab", (1, 2, 3), (1.0, "x")):
+        with pytest.raises(InputError, match="scale"):
+            analyze(J, scale=bad)
+    assert analyze(J, scale=(1.0, 2.0)).partition == analyze(J).partition
+
+
+@pytest.mark.parametrize(
+    "kernel, n",
+    [(K.omega_basis_3dof, 3), (K.h_basis_3dof, 3), (K.omega_basis_2dof, 2), (K.omega_basis_ndof, 4)],
+)
+def test_kernels_refuse_complex_input(kernel, n):
+    J = np.random.default_rng(1).standard_normal((6, n))
+    for bad in (J + 1j, J.astype(complex), np.array(J.tolist(), dtype=object) + 0j):
+        with pytest.raises(K.InputError, match="complex"):
+            kernel(bad, backend="numpy")
+    assert np.isfinite(kernel(J, backend="numpy")[0]).all()
+
+
+def test_huge_axis_is_normalised(tmp_path):
+    f = tmp_path / "a.toml"
+    f.write_text('[[joint]]\ntype = "revolute"\naxis = [1e308, 1e308, 0]\npoint = [0, 0, 0]\n')
+    J = io.load_mechanism(f).jacobian([0.0])
+    assert np.allclose(J.re[:, 0], [2**-0.5, 2**-0.5, 0], rtol=0, atol=1e-15)
+    rc, out, err = run(["analyze", str(f), "--json"])
+    assert rc == 0 and err == "", err
+    tiny = tmp_path / "t.toml"
+    tiny.write_text('[[joint]]\ntype = "revolute"\naxis = [1e-300, 0, 1e-300]\npoint = [0, 0, 0]\n')
+    assert np.allclose(io.load_mechanism(tiny).jacobian([0.0]).re[:, 0], [2**-0.5, 0, 2**-0.5], atol=1e-15)
+
+
+def test_legs_huge_axis_is_normalised():
+    from screwsym.mechanisms.legs import joint
+
+    assert np.allclose(joint("revolute", [0, 1e308, 1e308], [0, 0, 0]).screw[:3], [0, 2**-0.5, 2**-0.5], atol=1e-15)
+
+
+def test_every_cli_error_class_is_a_screwsym_error():
+    # what the command line reports: the project's errors, and the kernels' (mapped at the boundary)
+    assert issubclass(InputError, ScrewsymError)
+    assert set(cli._kernel_errors()) >= {K.InputError, K.SingularConfigurationError}
+
+
+# ---------------------------------------------------------------------------- 1. generated names
+
+FIVEBAR = """
+name = "fivebar"
+configuration = [0.1, -0.1]
+[parameters]
+NAME = 1.0
+[[leg]]
+joints = [
+  { type = "revolute", axis = [0, 0, 1], point = [0, 0, 0], actuated = true },
+  { type = "revolute", axis = [0, 0, 1], point = [-0.5, 1, 0] },
+  { type = "revolute", axis = [0, 0, 1], point = [0.5, 2, 0] },
+]
+[[leg]]
+joints = [
+  { type = "revolute", axis = [0, 0, 1], point = ["NAME", 0, 0], actuated = true },
+  { type = "revolute", axis = [0, 0, 1], point = [1.5, 1, 0] },
+]
+"""
+
+R3 = """
+name = "r3"
+configuration = [0.3, -0.5, 0.8]
+[parameters]
+NAME = 0.4
+[[joint]]
+type = "revolute"
+axis = [0, 0, 1]
+point = [0, 0, 0]
+[[joint]]
+type = "revolute"
+axis = [0, 1, 0]
+point = ["NAME", 0, 0]
+[[joint]]
+type = "revolute"
+axis = [1, 0, 1]
+point = [0, "NAME", 0]
+"""
+
+
+def test_module_names_come_from_the_template():
+    names = module_names()
+    # the names the fuzzing campaign found (a Jacobian off by up to 1.03, or errors)
+    assert {"ang", "tol", "max_iter", "solve_passive", "jacobian", "res", "rows", "eta", "D", "step"} <= names
+    assert not any(k.startswith("_") for k in names)
+
+
+@pytest.mark.parametrize("name", sorted(k for k in module_names() if io.PARAMETER_NAME.fullmatch(k)))
+def test_colliding_parameter_names_are_refused(name, tmp_path):
+    for text in (R3, FIVEBAR):
+        f = tmp_path / "m.toml"
+        f.write_text(text.replace("NAME", name))
+        line = assert_one_line_error(["generate", str(f), "-o", str(tmp_path / "k.py")])
+        assert repr(name) in line
+        assert not (tmp_path / "k.py").exists()
+
+
+def _load(path, modname):
+    spec = importlib.util.spec_from_file_location(modname, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = mod
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.parametrize("text, q", [(R3, [0.3, -0.5, 0.8]), (FIVEBAR, [0.1, -0.1])])
+def test_parameter_names_near_internal_ones_give_the_same_jacobian(text, q, tmp_path):
+    """Names like the module's own (``ang2``, ``tol_``, ``Rows``) are accepted; the module binds
+    them only as ``X = par["X"]``, and the Jacobian is the neutral name's, bit for bit to 1e-14, and
+    the numeric library's."""
+    jac = {}
+    for name in ("L1", "ang2", "tol_", "Rows", "max_iter2"):
+        f = tmp_path / f"{name}.toml"
+        f.write_text(text.replace("NAME", name))
+        out = tmp_path / f"k_{name}.py"
+        rc, _, err = run(["generate", str(f), "-o", str(out)])
+        assert rc == 0, err
+        tree = ast.parse(out.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.arg):
+                assert node.arg != name
+            if isinstance(node, ast.FunctionDef | ast.ClassDef):
+                assert node.name != name
+            if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == name for t in node.targets):
+                assert ast.unparse(node.value) == f"par['{name}']", ast.unparse(node)
+        mod = _load(out, f"issue24_{name}_{len(q)}")
+        for value in (0.4, 1.1):
+            jac[name, value] = mod.jacobian(np.array(q), **{name: value})
+            ref = io.load_mechanism(f, parameters={name: value}).jacobian(q)
+            assert np.allclose(jac[name, value], np.vstack([ref.re, ref.du]), rtol=0, atol=1e-12)
+    for (name, value), J in jac.items():
+        assert np.abs(J - jac["L1", value]).max() <= 1e-14, name
