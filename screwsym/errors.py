@@ -115,3 +115,20 @@ def check_digits(digits) -> int:
     if isinstance(digits, bool) or not isinstance(digits, numbers.Integral) or not 1 <= digits <= MAX_DIGITS:
         raise InputError(f"digits: expected an integer in 1..{MAX_DIGITS}, got {digits!r:.40}")
     return int(digits)
+
+
+def checked_rtol(rtol, n, eps=None):
+    """:func:`screwsym.policy.resolve_rtol` with the project's errors (the policy module is shared
+    with the generated kernels and raises builtin ones).
+
+    Raises:
+        KindError: not a number. InputError: outside (0, 1).
+    """
+    from . import policy
+
+    try:
+        return policy.resolve_rtol(rtol, n) if eps is None else policy.resolve_rtol(rtol, n, eps)
+    except TypeError as exc:
+        raise KindError(str(exc)) from None
+    except ValueError as exc:
+        raise InputError(str(exc)) from None

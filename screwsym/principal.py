@@ -32,7 +32,7 @@ import numpy as np
 
 from . import policy
 from .dual import Dual, to_kind
-from .errors import InputError, check_digits
+from .errors import InputError, check_digits, checked_rtol
 from .kinds import backend as backend_for
 from .kinds import cross3
 from .layout import from_array
@@ -414,7 +414,7 @@ def _prepare(J: Dual, kind: str, rtol, ref, sample=None):
     Jv = be.asarray(J.du)
     n = Jw.shape[1]
     exact = kind == "sympy"
-    rtol = None if exact else policy.resolve_rtol(rtol, n, be.eps)
+    rtol = None if exact else checked_rtol(rtol, n, be.eps)
     ref = (0, 0) if ref is None else ref
     # scale by the power of two at the largest entry (exact): nothing below depends on it
     e = 0

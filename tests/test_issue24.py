@@ -16,8 +16,8 @@ import sys
 
 import numpy as np
 import pytest
-
 import screwsym_kernels as K
+
 from screwsym import analyze, cli, io
 from screwsym.errors import InputError, ScrewsymError
 from screwsym.generate import module_names

@@ -220,8 +220,16 @@ def jacobian_batch(name, x, n, reference=None, lo=policy.SCALE_MIN, hi=policy.SC
 
 
 def resolve_rtol(rtol, n):
-    """``rtol`` checked, or the policy's round-off default for ``n`` joints."""
-    return policy.resolve_rtol(rtol, n)
+    """``rtol`` checked, or the policy's round-off default for ``n`` joints.
+
+    Raises:
+        InputError: not a number in (0, 1) (the policy's ``TypeError``/``ValueError``, as the
+            kernels' own error).
+    """
+    try:
+        return policy.resolve_rtol(rtol, n)
+    except (TypeError, ValueError) as exc:
+        raise InputError(str(exc)) from None
 
 
 def sym_stack(upper, n):

@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import policy
 from ..dual import Dual
+from ..errors import checked_rtol
 from ..jacobians import ClosedLoopMechanism
 from ..kinds import backend as backend_for
 from ..lazy import is_sympy, sympy
@@ -73,7 +74,7 @@ def gain_twists(
     m = Jeph.shape[1]
     # the reference: the whole loop Jacobian too, so that a Jηφ that vanishes entirely is not rescaled
     ref = max(float(sv[0]), float(np.linalg.norm(np.hstack([Jeth, Jeph]), 2)))
-    tol = policy.gain_tolerance(ref, residual, policy.resolve_rtol(rtol, m))
+    tol = policy.gain_tolerance(ref, residual, checked_rtol(rtol, m))
     N = Vt[int(np.sum(sv > tol)) :].T
     tw = tuple(Dual(Jwp @ N[:, j], Jvp @ N[:, j]) for j in range(N.shape[1]))
     return GainSingularity(N.shape[1], N, tw)
