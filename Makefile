@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: all setup tex generate pdf run test test-slow check lint bench clean
+.PHONY: all setup tex generate pdf run test test-slow fuzz check lint bench clean
 
 all: run
 
@@ -52,6 +52,10 @@ test: setup
 
 test-slow: setup
 	$(PY) -m pytest -q -m slow
+
+# The long fuzz profile (tests/test_fuzz.py with SCREWSYM_FUZZ=long: 22,000 cases, fresh seeds).
+fuzz: setup
+	SCREWSYM_FUZZ=long $(PY) -m pytest -q -p no:cacheprovider tests/test_fuzz.py
 
 lint: $(STAMP)
 	$(PY) -m ruff check screwsym derivations tests benchmarks

@@ -32,6 +32,10 @@ class DualDivisionError(ScrewsymError, ZeroDivisionError):
     """Division by a dual number whose real part is zero (it has no inverse)."""
 
 
+class ExactError(ScrewsymError, ArithmeticError):
+    """Exact (SymPy) arithmetic cannot decide a sign, an order or a multiplicity on this input."""
+
+
 class SingularConfigurationError(ScrewsymError, ValueError):
     """A quantity does not exist at this configuration (e.g. J_eta_phi is singular)."""
 

@@ -35,6 +35,8 @@ import sympy
 from sympy.polys.constructor import construct_domain
 from sympy.polys.matrices import DomainMatrix
 
+from .errors import ExactError
+
 __all__ = [
     "EigenPair",
     "default_sample",
@@ -181,7 +183,7 @@ def sign(x, sample: Mapping | None = None) -> int:
 
     Rationals directly; otherwise mpmath evaluation at 60 and then 150 digits, accepted when
     the value is far above the evaluation error; a value that stays at the noise level must
-    be proven zero (:func:`is_zero`), else ``ArithmeticError``.
+    be proven zero (:func:`is_zero`), else ``ExactError`` (an ``ArithmeticError``).
     """
     x = sympy.sympify(x)
     if x.is_Rational:
@@ -189,12 +191,12 @@ def sign(x, sample: Mapping | None = None) -> int:
     for dps, tiny in ((DPS, 40), (150, 120)):
         v = numeric(x, dps, sample)
         if isinstance(v, mpmath.mpc):
-            raise ArithmeticError(f"sign: {x} is not real")
+            raise ExactError(f"sign: {x} is not real")
         if abs(v) > mpmath.mpf(10) ** (-tiny):
             return 1 if v > 0 else -1
     if is_zero(x, sample):
         return 0
-    raise ArithmeticError(f"sign: cannot decide the sign of {x}")
+    raise ExactError(f"sign: cannot decide the sign of {x}")
 
 
 def _small(x, limit: int = 300) -> bool:
@@ -330,7 +332,7 @@ def _factor_roots(f: sympy.Poly, sample: Mapping | None) -> list[sympy.Expr]:
         raise NotImplementedError(f"exact roots of a degree-{d} factor with symbolic or unconstructible coefficients")
     rr = f.real_roots()
     if len(rr) != d:
-        raise ArithmeticError("a symmetric problem gave a polynomial with non-real roots")
+        raise ExactError("a symmetric problem gave a polynomial with non-real roots")
     return list(reversed(rr))
 
 
@@ -339,12 +341,12 @@ def _order(vals: list, sample: Mapping | None) -> list[int]:
     for dps in (DPS, 150, 400):
         nums = [numeric(v, dps, sample) for v in vals]
         if any(isinstance(v, mpmath.mpc) for v in nums):
-            raise ArithmeticError("a root of a symmetric problem evaluates to a complex number")
+            raise ExactError("a root of a symmetric problem evaluates to a complex number")
         idx = sorted(range(len(vals)), key=lambda i: -nums[i])
         gaps = [nums[idx[i]] - nums[idx[i + 1]] for i in range(len(idx) - 1)]
         if all(gp > mpmath.mpf(10) ** (-(dps * 2) // 3) for gp in gaps):
             return idx
-    raise ArithmeticError("cannot separate the roots numerically (repeated roots from distinct factors?)")
+    raise ExactError("cannot separate the roots numerically (repeated roots from distinct factors?)")
 
 
 def real_roots(poly, sample: Mapping | None = None) -> list[Root]:
@@ -536,7 +538,7 @@ def _eig_general(A: sympy.Matrix, B: sympy.Matrix | None, sample: Mapping | None
     sample = _sample_for(list(A) + (list(B) if B is not None else []), sample)
     p, dom = _pencil_poly(A, B)
     if p.degree() < n:
-        raise ArithmeticError("the pencil's second matrix is singular")
+        raise ExactError("the pencil's second matrix is singular")
     pairs: list[EigenPair] = []
     if not dom.is_EX:
         for root in real_roots(p, sample):
@@ -544,7 +546,7 @@ def _eig_general(A: sympy.Matrix, B: sympy.Matrix | None, sample: Mapping | None
             Mx = A - _X * (B if B is not None else sympy.eye(n))
             basis, norms = _null_in_field(K, Mx.tolist(), B.tolist() if B is not None else None)
             if len(basis) != root.multiplicity:
-                raise ArithmeticError("eigenspace dimension differs from the multiplicity (not symmetric?)")
+                raise ExactError("eigenspace dimension differs from the multiplicity (not symmetric?)")
             for v, s in zip(basis, norms, strict=True):
                 vals = [K.value(t, root.value) for t in v]
                 nrm = sympy.sqrt(K.value(s, root.value))
@@ -559,7 +561,7 @@ def _eig_general(A: sympy.Matrix, B: sympy.Matrix | None, sample: Mapping | None
         zero = lambda a: is_zero(a, sample)  # noqa: E731
         raw = _rref_null(Mx.tolist(), zero=zero, sub=lambda a, b: a - b, mul=lambda a, b: a * b, div=lambda a, b: a / b)
         if len(raw) != 1:
-            raise ArithmeticError("expression path: expected a simple eigenvalue")
+            raise ExactError("expression path: expected a simple eigenvalue")
         v = [sympy.Integer(1) if t == 1 else sympy.Integer(0) if t == 0 else -t[1] for t in raw[0]]
         Bm = B if B is not None else sympy.eye(n)
         vv = sympy.Matrix(v)
@@ -572,7 +574,7 @@ def _check_simple(vals, sample):
     nums = [numeric(v, DPS, sample) for v in vals]
     for i in range(len(nums) - 1):
         if abs(nums[i] - nums[i + 1]) < mpmath.mpf(10) ** -40:
-            raise ArithmeticError("expression path: repeated roots of an unfactorable polynomial")
+            raise ExactError("expression path: repeated roots of an unfactorable polynomial")
 
 
 def eigh(M, sample: Mapping | None = None) -> list[EigenPair]:

@@ -213,7 +213,7 @@ MAX_PARAMETERS = 32
 #: Names a parameter may not take: the file's keywords and joint types, the names the
 #: derivations use (joint values ``q1…``, ``phi1…``, λ, h, NumPy), and SymPy's constant names.
 #: Python keywords and builtins, and every name of a generated kernel module
-#: (:func:`screwsym.generate.module_names`, read from its template), are refused as well.
+#: (:func:`screwsym.codegen.names.module_names`, read from its template), are refused as well.
 RESERVED_NAMES = frozenset(
     {
         "name",
@@ -333,7 +333,7 @@ def check_parameter_name(where: str, k, joints=()) -> str:
         or k in joints
     ):
         raise InputError(f"{where}: {k!r} is reserved (a keyword, a joint or joint-value name, or a builtin name)")
-    from .generate import module_names
+    from .codegen.names import module_names
 
     if k in module_names():
         raise InputError(f"{where}: {k!r} is a name the generated kernel module uses (screwsym generate); rename it")

@@ -26,6 +26,7 @@ random seeds. The counts and times are printed at the end of the module.
 from __future__ import annotations
 
 import contextlib
+import copy
 import io as _io
 import json
 import math
@@ -340,6 +341,7 @@ def _paths(doc, prefix=()):
 @st.composite
 def damaged(draw, doc):
     """``doc`` with up to 3 structural damages: a value replaced by junk, a key dropped or misspelt."""
+    doc = copy.deepcopy(doc)
     for _ in range(draw(st.integers(0, 3))):
         paths = list(_paths(doc))
         if not paths:

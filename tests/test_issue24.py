@@ -12,6 +12,7 @@ import ast
 import contextlib
 import importlib.util
 import io as _io
+import json
 import sys
 
 import numpy as np
@@ -257,3 +258,47 @@ def test_parameter_names_near_internal_ones_give_the_same_jacobian(text, q, tmp_
             assert np.allclose(jac[name, value], np.vstack([ref.re, ref.du]), rtol=0, atol=1e-12)
     for (name, value), J in jac.items():
         assert np.abs(J - jac["L1", value]).max() <= 1e-14, name
+
+
+# ---------------------------------------------------------------------------- found by the fuzz suite
+
+
+@pytest.mark.parametrize("rtol", [0.0, 1.0, -1e-3, float("nan"), False, "1e-3", [1e-3]])
+def test_bad_rtol_is_a_project_error(rtol):
+    """The shared policy raises builtin TypeError/ValueError; analyze and the kernels raise their own."""
+    J = np.random.default_rng(2).standard_normal((6, 3))
+    with pytest.raises(ScrewsymError, match="rtol"):
+        analyze(J, rtol=rtol)
+    for kernel in (K.omega_basis_2dof, K.omega_basis_3dof, K.h_basis_3dof, K.omega_basis_ndof):
+        with pytest.raises(K.InputError, match="rtol"):
+            kernel(J if kernel is not K.omega_basis_2dof else J[:, :2], rtol=rtol, backend="numpy")
+
+
+def test_float_passive_values_with_exact_default_actuated_values_are_a_float_analysis():
+    """``singularities 3rps --passive ...`` (no --config): the default actuated values are exact
+    rationals, the passive ones floats; the analysis was exact (SymPy root separation of floats:
+    an ArithmeticError traceback, or minutes). It is a float one, the same as with --config."""
+    import time
+
+    from screwsym.mechanisms import get
+    from screwsym.singularities import classify
+
+    phi = [float(x) for x in get("3rps").solve_passive([1, 2 / 3, 3 / 4]).phi]
+    t0 = time.perf_counter()
+    argv = ["singularities", "3rps", "--passive", *map(repr, phi), "--json"]
+    rc, out, err = run(argv)
+    assert rc == 0, err
+    assert time.perf_counter() - t0 < 30
+    d = json.loads(out)
+    assert d["kind"] == "regular" and d["loss"]["rotational"] == 2
+    rc2, out2, _ = run(
+        ["singularities", "3rps", "--config", "1", repr(2 / 3), "0.75", "--passive", *map(repr, phi), "--json"]
+    )
+    assert rc2 == 0 and json.loads(out2)["loss"] == d["loss"]
+    assert classify("3rps", None, passive=list(phi)).kind == "regular"
+
+
+def test_exact_arithmetic_failures_are_project_errors():
+    from screwsym.errors import ExactError
+
+    assert issubclass(ExactError, ScrewsymError) and issubclass(ExactError, ArithmeticError)

@@ -45,7 +45,7 @@ def gain_twists(
         residual: r, if known better than ``|η(θ, φ)|`` (e.g. a located fold's).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
-    exact = any(is_sympy(x) for x in list(theta) + list(phi))
+    exact = all(is_sympy(x) for x in list(theta) + list(phi))  # a float among them: a float analysis
     if exact:
         sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in list(theta) + list(phi)], strict=True))
         _, Jeph = mech.constraint_jacobians()
