@@ -194,9 +194,10 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
         passive, fold = _solve_or_fold(mech, theta)
-    # exact only when every value is (a float among them, e.g. --passive with the default exact
-    # actuated values, makes the analysis a float one: exact root separation of floats fails or hangs)
-    exact = all(is_sympy(x) for x in list(theta) + list(passive))
+    # exact only without floats (a float among them, e.g. --passive with the default exact actuated
+    # values, makes the analysis a float one: exact root separation of floats fails or hangs)
+    vals = list(theta) + list(passive)
+    exact = any(is_sympy(x) for x in vals) and not any(isinstance(x, float | np.floating) for x in vals)
     passive = tuple(passive)
     if not exact and fold is None:
         fold = _near_fold(mech, theta, passive)

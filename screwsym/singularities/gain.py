@@ -45,7 +45,8 @@ def gain_twists(
         residual: r, if known better than ``|η(θ, φ)|`` (e.g. a located fold's).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
-    exact = all(is_sympy(x) for x in list(theta) + list(phi))  # a float among them: a float analysis
+    vals = list(theta) + list(phi)  # SymPy numbers and integers: exact; a float among them: a float analysis
+    exact = any(is_sympy(x) for x in vals) and not any(isinstance(x, float | np.floating) for x in vals)
     if exact:
         sub = dict(zip(mech.variables, [sympy.sympify(x, strict=True) for x in list(theta) + list(phi)], strict=True))
         _, Jeph = mech.constraint_jacobians()
