@@ -206,11 +206,17 @@ point = [0, "NAME", 0]
 """
 
 
+#: names the fuzzing campaign found (a Jacobian off by up to 1.03, or errors) and the other locals of
+#: the functions that evaluate expressions: now internal (prefixed with _), so they are free
+FORMER_COLLISIONS = ["ang", "res", "eta", "D", "gain", "bad", "par", "Q", "P", "i", "batch"]
+
+
 def test_module_names_come_from_the_template():
     names = module_names()
-    # the names the fuzzing campaign found (a Jacobian off by up to 1.03, or errors)
-    assert {"ang", "tol", "max_iter", "solve_passive", "jacobian", "res", "rows", "eta", "D", "step"} <= names
+    # keyword arguments and the module's own names stay refused
+    assert {"tol", "max_iter", "solve_passive", "phi0", "rtol", "jacobian", "np", "constraint_tol"} <= names
     assert not any(k.startswith("_") for k in names)
+    assert not names & set(FORMER_COLLISIONS)
 
 
 @pytest.mark.parametrize("name", sorted(k for k in module_names() if io.PARAMETER_NAME.fullmatch(k)))
@@ -233,26 +239,39 @@ def _load(path, modname):
 
 @pytest.mark.parametrize("text, q", [(R3, [0.3, -0.5, 0.8]), (FIVEBAR, [0.1, -0.1])])
 def test_parameter_names_near_internal_ones_give_the_same_jacobian(text, q, tmp_path):
-    """Names like the module's own (``ang2``, ``tol_``, ``Rows``) are accepted; the module binds
-    them only as ``X = par["X"]``, and the Jacobian is the neutral name's, bit for bit to 1e-14, and
-    the numeric library's."""
+    """The names that collided with the module's locals (``ang``, ``res``, ``D``, ...) and names like
+    its keywords (``tol_``) are accepted; the module binds them only as ``X = _par["X"]``, and the
+    Jacobian is the neutral name's (``L1``) to 1e-14, and the numeric library's."""
     jac = {}
-    for name in ("L1", "ang2", "tol_", "Rows", "max_iter2"):
+    for name in ["L1", "tol_", "max_iter2", *FORMER_COLLISIONS]:
         f = tmp_path / f"{name}.toml"
         f.write_text(text.replace("NAME", name))
         out = tmp_path / f"k_{name}.py"
         rc, _, err = run(["generate", str(f), "-o", str(out)])
         assert rc == 0, err
         tree = ast.parse(out.read_text())
-        for node in ast.walk(tree):
-            if isinstance(node, ast.arg):
-                assert node.arg != name
-            if isinstance(node, ast.FunctionDef | ast.ClassDef):
-                assert node.name != name
-            if isinstance(node, ast.Assign) and any(isinstance(t, ast.Name) and t.id == name for t in node.targets):
-                assert ast.unparse(node.value) == f"par['{name}']", ast.unparse(node)
+        binds = 0
+        for fn in tree.body:
+            if isinstance(fn, ast.FunctionDef | ast.ClassDef):
+                assert fn.name != name
+            if not isinstance(fn, ast.FunctionDef):
+                continue
+            mine = [
+                n
+                for n in ast.walk(fn)
+                if isinstance(n, ast.Assign) and any(isinstance(t, ast.Name) and t.id == name for t in n.targets)
+            ]
+            if any(ast.unparse(n.value) == f"_par['{name}']" for n in mine):
+                # where the parameter is a local: bound once, from the parameters, never an argument
+                binds += 1
+                assert len(mine) == 1, [ast.unparse(n) for n in mine]
+                assert name not in {a.arg for a in ast.walk(fn) if isinstance(a, ast.arg)}
+        assert binds >= 1
         mod = _load(out, f"issue24_{name}_{len(q)}")
         for value in (0.4, 1.1):
+            if len(q) == 2:  # the closed loop: its own passive solve too
+                phi = mod.solve_passive(np.array(q), **{name: value})
+                assert np.abs(phi - mod.solve_passive(np.array(q), **{name: value})).max() == 0
             jac[name, value] = mod.jacobian(np.array(q), **{name: value})
             ref = io.load_mechanism(f, parameters={name: value}).jacobian(q)
             assert np.allclose(jac[name, value], np.vstack([ref.re, ref.du]), rtol=0, atol=1e-12)

@@ -11,16 +11,27 @@ from .render import render
 __all__ = ["module_names"]
 
 
+#: a parameter name the template's rendering for :func:`module_names` uses, to find where
+#: parameters become local variables
+_SENTINEL = "Zparameter"
+
+
 @functools.cache
 def module_names() -> frozenset[str]:
-    """Every name a generated kernel module binds or uses, outside its CSE temporaries (which start
-    with ``_``, as a parameter name cannot): its imports, functions, classes, constants, locals,
-    arguments (``tol``, ``max_iter``, ``solve_passive``, ``ang``, ...).
+    """The names a generated kernel module's parameters must not take, read from its template.
 
-    Read from the template itself: ``mechanism.py.jinja`` rendered for a serial chain and for a
-    closed loop with empty expression blocks and no parameters, and parsed (:mod:`ast`). A
-    parameter of that name would shadow the module's own variable inside its functions (or
-    collide with a keyword argument), so :func:`screwsym.io.check_parameter_name` refuses them.
+    ``mechanism.py.jinja`` is rendered for a serial chain and for a closed loop (empty expression
+    blocks, one sentinel parameter) and parsed (:mod:`ast`). A parameter becomes a local variable
+    (``L1 = par["L1"]``) of the functions that evaluate expressions; the names are:
+
+    * every name used in those functions (a parameter of that name would shadow it: the
+      Jacobian off, or an ``UnboundLocalError``), but the CSE temporaries and other internal
+      names, which start with ``_`` as a parameter name cannot;
+    * every argument of a public function (``tol``, ``max_iter``, ``phi0``, ``rtol``: a
+      parameter of that name could not be passed as a keyword);
+    * the module's own top-level names (imports, functions, classes, constants).
+
+    :func:`screwsym.io.check_parameter_name` refuses them.
     """
     empty = PrintedBlock("", (), 0)
     names: set[str] = set()
@@ -33,8 +44,8 @@ def module_names() -> frozenset[str]:
             m_passive=m,
             joint_names=["q1", "q2"],
             passive_names=["phi1"] if m else [],
-            parameter_names=[],
-            defaults="{}",
+            parameter_names=[_SENTINEL],
+            defaults=f"{{{_SENTINEL!r}: 0.0}}",
             parameter_doc="none",
             loops=empty,
             n_loops=1,
@@ -47,13 +58,26 @@ def module_names() -> frozenset[str]:
             entries=empty,
         )
         tree = ast.parse(render("mechanism.py.jinja", **ctx))
-        for node in ast.walk(tree):
-            if isinstance(node, ast.Name):
-                names.add(node.id)
-            elif isinstance(node, ast.arg):
-                names.add(node.arg)
+        for node in tree.body:
+            if isinstance(node, ast.Import | ast.ImportFrom):
+                names.update((a.asname or a.name).split(".")[0] for a in node.names)
             elif isinstance(node, ast.FunctionDef | ast.ClassDef):
                 names.add(node.name)
-            elif isinstance(node, ast.alias):
-                names.add(node.asname or node.name.split(".")[0])
-    return frozenset(k for k in names if not k.startswith("_"))
+            elif isinstance(node, ast.Assign):
+                names.update(t.id for t in node.targets if isinstance(t, ast.Name))
+            if isinstance(node, ast.FunctionDef) and not node.name.startswith("_"):
+                a = node.args
+                names.update(x.arg for x in a.posonlyargs + a.args + a.kwonlyargs)
+                names.update(x.arg for x in (a.vararg, a.kwarg) if x is not None)
+            if isinstance(node, ast.FunctionDef) and any(
+                isinstance(t, ast.Name) and t.id == _SENTINEL
+                for sub in ast.walk(node)
+                if isinstance(sub, ast.Assign)
+                for t in sub.targets
+            ):
+                for sub in ast.walk(node):
+                    if isinstance(sub, ast.Name):
+                        names.add(sub.id)
+                    elif isinstance(sub, ast.arg):
+                        names.add(sub.arg)
+    return frozenset(k for k in names if not k.startswith("_") and k != _SENTINEL)
