@@ -921,12 +921,28 @@ def _svec(v):
     return np.array([_sym(x) for x in v], dtype=object)
 
 
-def _sunit(v):
+#: The most digits (numerator and denominator together) of an axis's squared length, when its
+#: length is irrational, in a symbolic derivation: every entry then carries that square root, and
+#: the exact charpoly of a 3-joint arm whose axes have full double-precision components
+#: (34-digit squared lengths) runs for minutes (1-decimal components: seconds).
+MAX_RADICAL_DIGITS = 12
+
+
+def _sunit(v, where="axis"):
     import sympy
 
     v = _svec(v)
     n2 = sympy.expand(sum(x * x for x in v))
-    return v if n2 == 1 else np.array([x / sympy.sqrt(n2) for x in v], dtype=object)
+    if n2 == 1:
+        return v
+    if n2.is_Rational and not sympy.sqrt(n2).is_Rational:
+        digits = len(str(abs(n2.p))) + len(str(n2.q))
+        if digits > MAX_RADICAL_DIGITS:
+            raise InputError(
+                f"{where}: its length is the square root of a {digits}-digit rational, too long for an exact "
+                f"derivation (at most {MAX_RADICAL_DIGITS} digits); give a unit axis or shorter components"
+            )
+    return np.array([x / sympy.sqrt(n2) for x in v], dtype=object)
 
 
 def _scross(a, b):
@@ -937,7 +953,7 @@ def _scross(a, b):
 
 
 def _sym_row(t: str, j: dict):
-    w = _sunit(j["axis"])
+    w = _sunit(j["axis"], "joint.axis")
     if t == "prismatic":
         return np.concatenate([np.zeros(3, dtype=object) * 0, w])
     p = _svec(j["point"])

@@ -157,7 +157,7 @@ def _no_nan_json(text: str):
     return json.loads(text, parse_constant=bad)
 
 
-def run_cli(argv: list[str], folder: Path, inputs=()) -> tuple[int, str, str]:
+def run_cli(argv: list[str], folder: Path, inputs=(), note=b"") -> tuple[int, str, str]:
     """``cli.main(argv)`` in ``folder`` with captured output; asserts the contract."""
     before = snapshot(folder)
     out, err = _io.StringIO(), _io.StringIO()
@@ -171,9 +171,9 @@ def run_cli(argv: list[str], folder: Path, inputs=()) -> tuple[int, str, str]:
             except SystemExit as exc:
                 rc = exc.code
             except CaseTimeout as exc:
-                raise AssertionError(f"{argv}: {exc}") from None
+                raise AssertionError(f"{argv}: {exc}; input {note!r}") from None
             except BaseException:  # noqa: BLE001 - a traceback is a violation, reported with its text
-                raise AssertionError(f"{argv}: traceback\n{traceback.format_exc()}") from None
+                raise AssertionError(f"{argv}: traceback; input {note!r}\n{traceback.format_exc()}") from None
     finally:
         os.chdir(cwd)
     _count("cli", time.perf_counter() - t0)
@@ -455,7 +455,12 @@ def mechanism_file(draw):
     elif how == "insert":
         i = draw(st.integers(0, len(data)))
         data = data[:i] + draw(st.binary(min_size=1, max_size=4)) + data[i:]
-    return name, data
+    return (
+        name,
+        data,
+        kind,
+        len(doc.get("joint", [])) if kind == "joints" and isinstance(doc.get("joint"), list) else 99,
+    )
 
 
 CONFIG_TEXT = st.one_of(
@@ -514,9 +519,10 @@ BUILTINS = ["2r", "rrr", "ur5", "3rps", "hybrid6"]
 @fuzz_settings("files")
 @given(f=mechanism_file(), data=st.data())
 def test_fuzz_mechanism_files(f, data):
-    name, blob = f
+    name, blob, kind, n = f
     cmd = data.draw(st.sampled_from(["analyze"] * 4 + ["singularities"] * 2 + ["derive", "generate", "report"]))
-    if cmd in ("derive", "generate") and not name.endswith((".toml", ".json")):
+    if cmd in ("derive", "generate") and (kind != "joints" or n > 3):
+        # exact derivations of bigger or other files take minutes (not bounded: see the README)
         cmd = "analyze"
     argv = [cmd, name]
     if cmd == "generate":
@@ -527,13 +533,13 @@ def test_fuzz_mechanism_files(f, data):
         argv += ["--latex", "d.tex"]
     if cmd in ("derive", "generate", "report"):
         # the symbolic derivation and the figures take seconds: keep them to small, parsable files
-        if len(blob) > 1500 or b"leg" in blob:
+        if len(blob) > 1500 or kind == "legs":
             argv[0] = cmd = "analyze"
             argv = argv[:2]
     argv += data.draw(options(cmd if cmd in ("analyze", "singularities") else "none"))
     with tempfile.TemporaryDirectory() as d:
         (Path(d) / name).write_bytes(blob)
-        run_cli(argv, Path(d), inputs=(name,))
+        run_cli(argv, Path(d), inputs=(name,), note=blob[:1500])
 
 
 @fuzz_settings("argv")

@@ -321,3 +321,28 @@ def test_exact_arithmetic_failures_are_project_errors():
     from screwsym.errors import ExactError
 
     assert issubclass(ExactError, ScrewsymError) and issubclass(ExactError, ArithmeticError)
+
+
+def test_derive_refuses_axes_with_long_irrational_lengths(tmp_path):
+    """Found by the fuzz: ``derive`` of a 3-joint arm whose axes have full double-precision components
+    ran for minutes (every entry carries the square root of a 34-digit rational). Refused at once;
+    short components (one decimal) still derive."""
+    import time
+
+    rng = np.random.default_rng(0)
+    doc = {"name": "x", "joint": []}
+    for _ in range(3):
+        doc["joint"].append(
+            {"type": "revolute", "axis": list(rng.uniform(-10, 10, 3)), "point": list(rng.uniform(-10, 10, 3))}
+        )
+    f = tmp_path / "d.json"
+    f.write_text(json.dumps(doc))
+    t0 = time.perf_counter()
+    assert_one_line_error(["derive", str(f)], "too long for an exact derivation")
+    assert time.perf_counter() - t0 < 10
+    doc["joint"] = doc["joint"][:2]
+    for j in doc["joint"]:
+        j["axis"] = [round(x, 1) for x in j["axis"]]
+    f.write_text(json.dumps(doc))
+    rc, out, err = run(["derive", str(f)])
+    assert rc == 0 and "p(lambda)" in out, err
