@@ -346,3 +346,33 @@ def test_derive_refuses_axes_with_long_irrational_lengths(tmp_path):
     f.write_text(json.dumps(doc))
     rc, out, err = run(["derive", str(f)])
     assert rc == 0 and "p(lambda)" in out, err
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["singularities", "hybrid6", "--config", "0.0", "0.0", "1e308", "-4261453602283126.5", "0.0", "0.0"],
+        ["analyze", "examples/five_bar.toml", "--config", "1e300", "1e300"],
+        ["singularities", "examples/five_bar.toml", "--config", "1e6", "1"],
+    ],
+)
+def test_far_actuated_values_are_refused_not_followed_for_ever(argv, monkeypatch):
+    """Found by the fuzz: a continuation from home in steps of 0.1 to 1e300 ran for ever
+    (legs' solve_passive, and the fold search along the path of a built-in loop)."""
+    import time
+    from pathlib import Path
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    t0 = time.perf_counter()
+    assert_one_line_error(argv, "continuation from home")
+    assert time.perf_counter() - t0 < 20
+
+
+def test_continuation_steps_bound():
+    from screwsym.mechanisms.base import MAX_CONTINUATION_STEPS, continuation_steps
+
+    assert continuation_steps("m", [0.25, 0.0], [0.0, 0.0]) == 3
+    assert list(continuation_steps("m", [[0.0, 0.0], [1.0, -2.0]], [0.0, 0.0])) == [1, 20]
+    assert continuation_steps("m", [MAX_CONTINUATION_STEPS * 0.1], [0.0]) == MAX_CONTINUATION_STEPS
+    with pytest.raises(InputError, match="continuation"):
+        continuation_steps("m", [[0.0], [1e300]], [0.0])

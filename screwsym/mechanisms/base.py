@@ -277,3 +277,31 @@ def reject_passive(name: str, passive) -> None:
     """A serial chain has no passive joints: ``passive`` must be ``None``."""
     if passive is not None:
         raise InputError(f"passive: {name} is a serial chain; it has no passive joints")
+
+
+#: The longest continuation from home, in steps of 0.1 of the actuated values (a path of 10,000
+#: radians or length units): actuated values further away (``--config 1e300``) would take
+#: forever, step by step, and are refused.
+MAX_CONTINUATION_STEPS = 100_000
+
+
+def continuation_steps(name: str, theta, start, step: float = 0.1):
+    """The number of continuation steps of at most ``step`` from ``start`` to each ``theta`` (int, or
+    an int array for a batch ``(N, n)``).
+
+    Raises:
+        InputError: more than :data:`MAX_CONTINUATION_STEPS` (names the farthest configuration).
+    """
+    from ..errors import InputError
+
+    theta = np.asarray(theta, dtype=float)
+    dist = np.abs(theta - np.asarray(start, dtype=float)).max(axis=-1, initial=0.0)
+    far = dist / step > MAX_CONTINUATION_STEPS
+    if np.any(far):
+        d = float(np.max(dist))
+        raise InputError(
+            f"{name}: actuated values {d:.3g} from home; the continuation from home follows at most "
+            f"{MAX_CONTINUATION_STEPS * step:g} (in steps of {step:g})"
+        )
+    steps = np.maximum(1, np.ceil(dist / step)).astype(int)
+    return int(steps) if steps.ndim == 0 else steps

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..dual import Dual
 from ..errors import ConvergenceError, InputError, SingularConfigurationError
-from .base import check_configuration, estimate_generic_ranks, loop_reference_scale
+from .base import check_configuration, continuation_steps, estimate_generic_ranks, loop_reference_scale
 from .closed_loop import BatchSolution, PassiveSolution, nan_blocks, stop_stalled
 
 __all__ = ["LegJoint", "LegMechanism", "spherical"]
@@ -408,7 +408,7 @@ class LegMechanism:
             phi = np.array(np.broadcast_to(np.asarray(phi0, dtype=float), (N, m)))
             return self._newton_batch(theta, phi, tol, max_iter, stall)
         start = self._home[:n]
-        steps = np.maximum(1, np.ceil(np.abs(theta - start).max(axis=-1, initial=0.0) / 0.1)).astype(int)
+        steps = continuation_steps(self.name, theta, start)
         phi = np.tile(self._home[n:], (N, 1))
         if self._home_null is not None:  # a singular home: each continuation leaves it as solve_passive does
             for i in np.flatnonzero(np.any(theta != start, axis=1)):
@@ -573,7 +573,7 @@ class LegMechanism:
         if phi0 is not None:
             return self._newton(theta, phi0, tol, max_iter)
         start = self._home[: self._n]
-        steps = max(1, math.ceil(float(np.abs(theta - start).max()) / 0.1))
+        steps = continuation_steps(self.name, theta, start)
         phi, its = self._home[self._n :], 0
         if self._home_null is not None and np.any(theta != start):
             phi = self._leave_singular_home(start + (theta - start) / steps)

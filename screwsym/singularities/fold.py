@@ -32,6 +32,7 @@ import numpy as np
 from .. import policy
 from ..dual import Dual
 from ..errors import ConvergenceError, SingularConfigurationError
+from ..mechanisms.base import continuation_steps
 
 __all__ = ["FoldPoint", "locate_fold", "nearest_fold", "fold_on_path", "home_start"]
 
@@ -233,6 +234,7 @@ def fold_on_path(mech, theta, *, min_step: float = 1e-7) -> tuple[FoldPoint | No
     length = float(np.linalg.norm(seg))
     if length == 0:
         return None, phi, 1.0
+    continuation_steps(getattr(mech, "name", "mechanism"), theta, th0)  # a bounded path (else: InputError)
     dt_max = min(1.0, 0.1 / float(np.abs(seg).max()))
     dt = dt_max
     t = 0.0
