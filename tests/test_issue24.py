@@ -376,3 +376,18 @@ def test_continuation_steps_bound():
     assert continuation_steps("m", [MAX_CONTINUATION_STEPS * 0.1], [0.0]) == MAX_CONTINUATION_STEPS
     with pytest.raises(InputError, match="continuation"):
         continuation_steps("m", [[0.0], [1e300]], [0.0])
+
+
+def test_generated_solve_passive_refuses_far_actuated_values(tmp_path):
+    """The generated module's continuation: 1e300 made its step count overflow to a negative int,
+    and solve_passive returned the home pose's passive values silently."""
+    f = tmp_path / "fb.toml"
+    f.write_text(FIVEBAR.replace("NAME", "L1"))
+    out = tmp_path / "fb_kernels.py"
+    rc, _, err = run(["generate", str(f), "-o", str(out)])
+    assert rc == 0, err
+    mod = _load(out, "issue24_fb_far")
+    with pytest.raises(K.InputError, match="continuation from home"):
+        mod.solve_passive(np.array([[0.1, -0.1], [1e300, 0.0]]))
+    phi = mod.solve_passive(np.array([0.1, -0.1]))
+    assert np.isfinite(phi).all()
