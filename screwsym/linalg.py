@@ -216,7 +216,15 @@ class MpmathBackend(FloatBackend):
         pad = max(rows, cols) - rows
         if pad:
             a = np.vstack([a, np.zeros((pad, cols), dtype=object)])
-        u, s, v = mpmath.svd_r(self._m(self.asarray(a)), full_matrices=True)
+        try:
+            u, s, v = mpmath.svd_r(self._m(self.asarray(a)), full_matrices=True)
+        except RuntimeError as exc:  # mpmath: "svd: no convergence" (strongly graded entries)
+            from .errors import SingularConfigurationError
+
+            raise SingularConfigurationError(
+                f"the SVD did not converge at {mpmath.mp.dps} digits ({exc}); rescale the Jacobian's entries "
+                "(their range is too wide) or raise --dps"
+            ) from None
         U = self._a(u)[:rows, :rows] if not pad else self._a(u)[:rows, :rows]
         return U, [s[i] for i in range(min(len(s), rows, cols))], self._a(v)
 

@@ -391,3 +391,18 @@ def test_generated_solve_passive_refuses_far_actuated_values(tmp_path):
         mod.solve_passive(np.array([[0.1, -0.1], [1e300, 0.0]]))
     phi = mod.solve_passive(np.array([0.1, -0.1]))
     assert np.isfinite(phi).all()
+
+
+def test_mpmath_svd_non_convergence_is_one_line(tmp_path):
+    """Found by the fuzz: mpmath's SVD does not converge on a Jacobian with entries 1.3e154 and 1
+    (a RuntimeError traceback); it is a SingularConfigurationError, one line."""
+    f = tmp_path / "s.toml"
+    f.write_text('[screws]\nframe = "space"\nS = [[0, 0, 1.3407807929942597e+154, 0, 0, 0], [0, 0, 0, 0, 0, 1]]\n')
+    assert_one_line_error(["analyze", str(f), "--mode", "mpmath"], "did not converge")
+
+
+def test_non_finite_loop_terms_are_one_line():
+    """Found by the fuzz: passive values far from closing the loops gave NaN terms, and the
+    reference scale's pinv raised numpy's LinAlgError."""
+    argv = ["example", "3rps", "--config", "1.0", "1.0", "1.4263408022833774e-296"]
+    assert_one_line_error(argv + ["--passive", "0.0", "1.0", "1.7892643402270446e-15"], "not finite")

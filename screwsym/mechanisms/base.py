@@ -204,6 +204,13 @@ def loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups=None) -> tuple[float, flo
     N = np.sum(W * W, axis=(-2, -1))[..., None, None] * np.eye(3) - np.einsum("...it,...jt->...ij", W, W)
     b = np.sum(np.cross(W, V, axis=-2), axis=-1)
     scale = np.trace(N, axis1=-2, axis2=-1)[..., None, None]
+    if not (np.isfinite(N).all() and np.isfinite(b).all()):
+        from ..errors import InputError
+
+        raise InputError(
+            "the loop's Jacobian terms are not finite here (|ω|² overflows or an entry is NaN): outside the "
+            "mechanism's range, or passive values that do not close the loops"
+        )
     with np.errstate(all="ignore"):
         c = np.einsum("...ij,...j->...i", np.linalg.pinv(N / np.where(scale > 0, scale, 1.0), rcond=1e-12), b)
         c = c / np.where(scale[..., 0] > 0, scale[..., 0], 1.0)
