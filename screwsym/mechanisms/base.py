@@ -205,8 +205,6 @@ def loop_reference_scale(Jwt, Jwp, Jvt, Jvp, X, groups=None) -> tuple[float, flo
     b = np.sum(np.cross(W, V, axis=-2), axis=-1)
     scale = np.trace(N, axis1=-2, axis2=-1)[..., None, None]
     if not (np.isfinite(N).all() and np.isfinite(b).all()):
-        from ..errors import InputError
-
         raise InputError(
             "the loop's Jacobian terms are not finite here (|ω|² overflows or an entry is NaN): outside the "
             "mechanism's range, or passive values that do not close the loops"
@@ -299,8 +297,6 @@ def continuation_steps(name: str, theta, start, step: float = 0.1):
     Raises:
         InputError: more than :data:`MAX_CONTINUATION_STEPS` (names the farthest configuration).
     """
-    from ..errors import InputError
-
     theta = np.asarray(theta, dtype=float)
     dist = np.abs(theta - np.asarray(start, dtype=float)).max(axis=-1, initial=0.0)
     far = dist / step > MAX_CONTINUATION_STEPS
