@@ -123,8 +123,9 @@ def resolve_rtol(rtol, n, eps=EPS):
         r = float(rtol)
     except (TypeError, ValueError):
         raise TypeError(f"rtol: expected a number in (0, 1) or None, got {type(rtol).__name__}") from None
-    if not (r == r and 0 < r < 1):
-        raise ValueError(f"rtol: expected a number in (0, 1) or None, got {rtol!r}")
+    if not (r == r and eps <= r < 1):
+        # below the round-off unit a rank decision counts round-off as rank (a 0/0 pitch)
+        raise ValueError(f"rtol: expected a number in [{float(eps):.3g}, 1) (the round-off unit) or None, got {rtol!r}")
     return r if eps == EPS else rtol
 
 

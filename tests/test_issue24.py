@@ -406,3 +406,14 @@ def test_non_finite_loop_terms_are_one_line():
     reference scale's pinv raised numpy's LinAlgError."""
     argv = ["example", "3rps", "--config", "1.0", "1.0", "1.4263408022833774e-296"]
     assert_one_line_error(argv + ["--passive", "0.0", "1.0", "1.7892643402270446e-15"], "not finite")
+
+
+def test_rtol_below_the_round_off_unit_is_refused():
+    """Found by the fuzz: omega_basis_2dof(rtol=5e-324) on a rank-1 Jacobian counted round-off as
+    rank and gave a NaN pitch (0/0); rtol must be at least the round-off unit."""
+    J = np.array([[1.0, 1], [1, 1], [1, 1], [0, 0], [0, 0], [0, 0]])
+    with pytest.raises(K.InputError, match="round-off"):
+        K.omega_basis_2dof(J, rtol=5e-324, backend="numpy")
+    with pytest.raises(ScrewsymError, match="rtol"):
+        analyze(J, rtol=1e-300)
+    assert not np.isnan(K.omega_basis_2dof(J, rtol=1e-15, backend="numpy").pitches).any()
