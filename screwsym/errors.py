@@ -32,6 +32,10 @@ class DualDivisionError(ScrewsymError, ZeroDivisionError):
     """Division by a dual number whose real part is zero (it has no inverse)."""
 
 
+class ExactError(ScrewsymError, ArithmeticError):
+    """Exact (SymPy) arithmetic cannot decide a sign, an order or a multiplicity on this input."""
+
+
 class SingularConfigurationError(ScrewsymError, ValueError):
     """A quantity does not exist at this configuration (e.g. J_eta_phi is singular)."""
 
@@ -104,3 +108,20 @@ def check_shape(name: str, arr, trailing: tuple[int | None, ...]) -> None:
 
 class LoopClosureError(InputError):
     """Given passive values do not close a closed loop's equations (within the policy's tolerance)."""
+
+
+def checked_rtol(rtol, n, eps=None):
+    """:func:`screwsym.policy.resolve_rtol` with the project's errors (the policy module is shared
+    with the generated kernels and raises builtin ones).
+
+    Raises:
+        KindError: not a number. InputError: outside (0, 1).
+    """
+    from . import policy
+
+    try:
+        return policy.resolve_rtol(rtol, n) if eps is None else policy.resolve_rtol(rtol, n, eps)
+    except TypeError as exc:
+        raise KindError(str(exc)) from None
+    except ValueError as exc:
+        raise InputError(str(exc)) from None

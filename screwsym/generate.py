@@ -24,9 +24,10 @@ from pathlib import Path
 
 from . import codegen
 from .codegen import Block, print_block, render
+from .codegen.names import module_names  # noqa: F401 (re-exported: the names io's whitelist refuses)
 from .lazy import sympy
 
-__all__ = ["kernel_module", "write_kernel_module"]
+__all__ = ["kernel_module", "module_names", "write_kernel_module"]
 
 
 def _r(name: str) -> sympy.Symbol:

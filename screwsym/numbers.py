@@ -18,8 +18,9 @@ DPS_RANGE = (15, 1000)
 """Working precision of mpmath mode, in decimal digits: fewer cannot tell a singular Jηφ from
 round-off; more takes minutes a configuration (and 10⁶ would run for hours)."""
 
-DIGITS_RANGE = (1, 17)
-"""Significant digits of table and report numbers (17 show every bit of a double)."""
+DIGITS_RANGE = (1, 50)
+"""Significant digits of table and report numbers (17 show every bit of a double; 50 every
+digit of an mpmath analysis at 50 digits)."""
 
 
 def _check_int(name: str, value, lo: int, hi: int, what: str) -> int:

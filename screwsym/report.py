@@ -266,7 +266,7 @@ def write_report(
     from .numbers import check_digits
     from .singularities import classify
 
-    check_digits("digits", digits)
+    digits = check_digits("digits", digits)
     out = Path(out)
     if out.suffix != ".tex":
         raise InputError(f"-o: the report is a .tex file, got {out.name!r}")

@@ -462,10 +462,10 @@ def test_a_closed_loop_fill_in_process_is_bounded():
     [
         (["analyze", "3rps", "--mode", "mpmath", "--dps", "1000000"], "--dps: expected a working precision"),
         (["analyze", "3rps", "--mode", "mpmath", "--dps", "14"], "in 15..1000"),
-        (["analyze", "ur5", "--digits", "0"], "--digits: expected significant digits in 1..17"),
-        (["example", "ur5", "--digits", "18"], "in 1..17"),
-        (["singularities", "ur5", "--digits", "100000"], "in 1..17"),
-        (["report", "ur5", "-o", "x.tex", "--digits", "-1"], "in 1..17"),
+        (["analyze", "ur5", "--digits", "0"], "--digits: expected significant digits in 1..50"),
+        (["example", "ur5", "--digits", "51"], "in 1..50"),
+        (["singularities", "ur5", "--digits", "100000"], "in 1..50"),
+        (["report", "ur5", "-o", "x.tex", "--digits", "-1"], "in 1..50"),
     ],
 )
 def test_dps_and_digits_have_ranges(tmp_path, args, match):

@@ -97,6 +97,10 @@ class SingularityReport:
         }
 
     def table(self, digits: int = 6) -> str:
+        from ..numbers import check_digits
+
+        digits = check_digits("digits", digits)
+
         def f(x):
             v = json_number(x)
             return "0" if abs(v) < 10.0 ** (-digits - 3) else f"{v:.{digits}g}"
@@ -187,13 +191,17 @@ def classify(mech, config=None, *, passive=None, rtol=None, expected=None) -> Si
     theta, passive = mech.check_configuration(theta, passive)  # numbers only, never text
     theta = tuple(theta)
     fold = None
+    given = passive is not None
     if passive is None:
         # the passive values are solved numerically: the analysis is then in floats
         theta = tuple(float(x) for x in theta)
         passive, fold = _solve_or_fold(mech, theta)
-    elif hasattr(mech, "check_closure"):
-        mech.check_closure(list(theta), list(passive))  # given values must close the loops, first
-    exact = any(is_sympy(x) for x in list(theta) + list(passive))
+    # exact only without floats (a float among them, e.g. --passive with the default exact actuated
+    # values, makes the analysis a float one: exact root separation of floats fails or hangs)
+    vals = list(theta) + list(passive)
+    exact = any(is_sympy(x) for x in vals) and not any(isinstance(x, float | np.floating) for x in vals)
+    if given and hasattr(mech, "check_closure"):
+        mech.check_closure(list(theta), list(passive), exact=exact)  # given values must close the loops, first
     passive = tuple(passive)
     if not exact and fold is None:
         fold = _near_fold(mech, theta, passive)

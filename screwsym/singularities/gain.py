@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import policy
 from ..dual import Dual
+from ..errors import checked_rtol
 from ..jacobians import ClosedLoopMechanism
 from ..kinds import backend as backend_for
 from ..lazy import is_sympy, sympy
@@ -48,7 +49,8 @@ def gain_twists(
             digits; floats within :data:`screwsym.policy.LOOP_CLOSURE_TOL`).
     """
     theta, phi = mech.check_configuration(theta, phi)  # numbers only: a string is a KindError, never parsed
-    exact = any(is_sympy(x) for x in list(theta) + list(phi))
+    vals = list(theta) + list(phi)  # SymPy numbers and integers: exact; a float among them: a float analysis
+    exact = any(is_sympy(x) for x in vals) and not any(isinstance(x, float | np.floating) for x in vals)
     if exact and not hasattr(mech, "constraint_jacobians"):
         # a loop of legs: its blocks in exact arithmetic (closure checked exactly there)
         _, A, _, Jwp, _, Jvp = mech.jacobian_blocks(theta, phi, kind="sympy")
@@ -91,7 +93,7 @@ def gain_twists(
     m = Jeph.shape[1]
     # the reference: the whole loop Jacobian too, so that a Jηφ that vanishes entirely is not rescaled
     ref = max(float(sv[0]), float(np.linalg.norm(np.hstack([Jeth, Jeph]), 2)))
-    tol = policy.gain_tolerance(ref, residual, policy.resolve_rtol(rtol, m))
+    tol = policy.gain_tolerance(ref, residual, checked_rtol(rtol, m))
     N = Vt[int(np.sum(sv > tol)) :].T
     tw = tuple(Dual(Jwp @ N[:, j], Jvp @ N[:, j]) for j in range(N.shape[1]))
     return GainSingularity(N.shape[1], N, tw)

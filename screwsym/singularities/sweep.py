@@ -1374,7 +1374,9 @@ def sweep(
             n,
         )
     except BaseException:
-        bar.close()  # its line ends before an error is printed
+        if hasattr(bar, "leave"):
+            bar.leave = False  # erased, not left as a line above the error's one line
+        bar.close()
         raise
 
 
