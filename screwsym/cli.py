@@ -325,20 +325,8 @@ def _main(argv) -> int:
             return _generate(args)
         return _analyze(args)
     except (ScrewsymError, *_kernel_errors()) as exc:
-        _clear_progress_bars()
         print(f"screwsym: error: {_one_line(exc)}", file=sys.stderr)
         return 2
-
-
-def _clear_progress_bars() -> None:
-    """Erase a sweep's progress bar that an error interrupted (else it is redrawn after the error line)."""
-    tq = sys.modules.get("tqdm.std")
-    for bar in list(getattr(getattr(tq, "tqdm", None), "_instances", ()) or ()):
-        try:
-            bar.leave = False
-            bar.close()
-        except Exception:  # noqa: BLE001 - a display that cannot be erased is left as it is
-            pass
 
 
 def _kernel_errors() -> tuple[type[BaseException], ...]:

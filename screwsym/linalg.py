@@ -89,7 +89,6 @@ class FloatBackend(_Clusters, policy.FloatOps):
     def to_float(self, x) -> float:
         return float(x)
 
-    # -- the policy's measurements (screwsym.policy) ---------------------------
     def solve(self, a, b):
         return np.linalg.solve(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
 

@@ -43,6 +43,8 @@ Reported values always follow from the twist ``Ĵθ = ω + ε v`` of the chosen 
 or a self-motion.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
 __all__ = [
@@ -425,7 +427,7 @@ class FloatOps:
         return np.ldexp(np.asarray(a, dtype=float), e)
 
 
-class Decision:
+class Decision(NamedTuple):
     """The decisions of one configuration (ω-basis order: screws, translations, self-motions).
 
     Attributes:
@@ -437,21 +439,15 @@ class Decision:
         (None in exact mode).
     """
 
-    __slots__ = (
-        "r",
-        "thetas",
-        "kinds",
-        "repeated",
-        "sigma",
-        "sigma_b",
-        "sigma_equilibrated",
-        "rank_tolerance",
-        "self_motion_tolerance",
-    )
-
-    def __init__(self, **kw):
-        for k in self.__slots__:
-            setattr(self, k, kw[k])
+    r: int
+    thetas: list
+    kinds: list
+    repeated: list
+    sigma: list
+    sigma_b: list
+    sigma_equilibrated: list | None
+    rank_tolerance: object
+    self_motion_tolerance: object
 
 
 def _norm(ops, v):

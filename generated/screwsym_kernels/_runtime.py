@@ -460,7 +460,11 @@ def h_rows(J, rtol, ref):
 
 
 def _unit_rates_rows(X, e):
-    """:func:`_unit_rates` for stacks: X (K, n, c) joint rates of the column-scaled J, e (K, n)."""
+    """The unit θ along ``D x``, ``D = diag(2**-e)``, for stacks (X (K, n, c): joint rates of the
+    column-scaled J; e (K, n)), with the sign convention. ``D x`` is first scaled by the power of
+    two that brings its largest component into [1/2, 1) (exact): neither 2**-e (it overflows for a
+    column whose largest entry is subnormal) nor ``D x`` (|D x|² underflows beside a translation
+    whose twist is tiny) leaves the float range."""
     k = np.frexp(X)[1] - e[:, :, None]
     nz = X != 0
     top = np.where(nz, k, np.iinfo(np.int64).min).max(axis=1)
@@ -471,9 +475,9 @@ def _unit_rates_rows(X, e):
 
 
 def _h_batch(Jw, Jv, r, rtol, ref):
-    """:func:`_h_screws` for a stack of rows (K, 3, n) without self-motions whose Jω has rank
-    ``r`` (the policy's): ``(pitch (K, n), theta (K, n, n), kinds (K, n))``, the same steps on
-    stacks, grouped by the number of coupled translations."""
+    """Ball's principal screws of a stack of rows (K, 3, n) without self-motions whose Jω has rank
+    ``r`` (the policy's): ``(pitch (K, n), theta (K, n, n), kinds (K, n))``: finite pitches
+    (decreasing), (−∞, +∞) pairs, then +∞, grouped by the number of coupled translations."""
     K, _, n = Jw.shape
     t = n - r
     e = policy.column_exponents_rows(np.concatenate([Jw, Jv], axis=1), ref, rtol)[2]
@@ -548,24 +552,11 @@ def _h_batch(Jw, Jv, r, rtol, ref):
 EPS_LSTSQ = float(np.finfo(np.float64).eps)
 
 
-def _unit_rates(x, e):
-    """The unit θ along ``D x``, ``D = diag(2**-e)`` (x: joint rates of the column-scaled J), with
-    the sign convention. ``D x`` is first scaled by the power of two that brings its largest
-    component into [1/2, 1) (exact, one ldexp): neither 2**-e (it overflows for a column whose
-    largest entry is subnormal) nor ``D x`` (|D x|² underflows to 0 when D x is tiny, e.g. the
-    screws beside a translation whose twist is tiny) leaves the float range."""
-    k = np.frexp(x)[1] - e
-    nz = x != 0
-    y = np.ldexp(x, -e - (k[nz].max() if nz.any() else 0))
-    return _sign(y / np.linalg.norm(y))
-
-
 def _h_one(Jw, Jv, rtol, ref):
+    """Ball's principal screws of one scaled configuration with self-motions: ``[(h, θ, kind)]``."""
     n = Jw.shape[1]
     r, thetas, kinds, _ = _decide(Jw, Jv, rtol, ref)
     selfm = [th for th, kd in zip(thetas, kinds, strict=True) if kd == KIND_SELF_MOTION]
-    if not selfm:
-        return _h_screws(Jw, Jv, r, rtol, ref)
     if len(selfm) == n:  # every joint a self-motion
         return [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
     # the self-motions (the policy's, decided on J itself) locked before the column scaling: the
@@ -574,74 +565,10 @@ def _h_one(Jw, Jv, rtol, ref):
     # screws of the column-scaled J would then be that joint's own)
     locked = policy.lock_columns(selfm)
     keep = [k for k in range(n) if k not in locked]
+    pitch, theta, kd = _h_batch(Jw[None][:, :, keep], Jv[None][:, :, keep], r, rtol, np.asarray(ref)[None])
     out = []
-    for h, th, kd in _h_screws(Jw[:, keep], Jv[:, keep], r, rtol, ref):
+    for c in range(len(keep)):
         y = np.zeros(n)
-        y[keep] = th  # (unit, and its largest entry keeps its sign: the sign convention holds)
-        out.append((h, y, kd))
+        y[keep] = theta[0, :, c]  # (unit, and its largest entry keeps its sign: the sign convention holds)
+        out.append((pitch[0, c], y, kd[0, c]))
     return out + [(np.inf, th, KIND_SELF_MOTION) for th in selfm]
-
-
-def _h_screws(Jw, Jv, r, rtol, ref):
-    """The screws and translations of one configuration without self-motions, whose Jω has rank
-    ``r`` (the policy's): finite (decreasing), (−∞, +∞) pairs, then +∞."""
-    n = Jw.shape[1]
-    t = n - r
-    # the policy's equilibration: the columns as the decisions see them
-    e = np.array(policy.column_exponents(policy.FloatOps, Jw, Jv, rtol, tuple(ref)))
-    # (exact: ldexp, as 2**-e overflows for a column whose largest entry is subnormal; θ = D θ̃
-    # is normalised by _unit_rates)
-    Jwt, Jvt = np.ldexp(Jw, -e), np.ldexp(Jv, -e)
-    _, s, vt = np.linalg.svd(Jwt, full_matrices=True)
-    sig = np.zeros(n)
-    sig[: len(s)] = s
-    V = vt.T
-    Qr, N = V[:, :r], V[:, r:]
-    if n - r > 1:
-        Bt = Jvt @ N
-        N = N @ _eigh_desc(Bt.T @ Bt)[1]
-    Nt = N[:, :t]
-    W = Jwt @ Qr
-    Bt = Jvt @ Nt
-    g0t = Jwt.T @ Jvt + Jvt.T @ Jwt
-    A = Qr.T @ g0t @ Qr
-    Bc = W.T @ Bt
-    gR = np.diag(sig[:r] ** 2)
-    k = 0
-    Z = np.eye(r)
-    Wc, Wu = np.zeros((t, 0)), np.eye(t)
-    if r and t:
-        sb = np.sqrt((Bt * Bt).sum(axis=0))
-        Ds, Db = np.diag(1.0 / sig[:r]), np.diag(1.0 / sb)
-        U, cs, Vt = np.linalg.svd(Ds @ Bc @ Db, full_matrices=True)
-        tol_c = policy.coupling_tolerance(sig[0] / sig[r - 1], sb.max() / sb.min(), rtol)
-        k = int((cs > tol_c).sum())
-        Z = Ds @ U[:, k:]
-        Wc, Wu = Db @ Vt[:k].T, Db @ Vt[k:].T
-    out = []
-    if Z.shape[1]:
-        M, G = Z.T @ A @ Z, Z.T @ gR @ Z
-        L = np.linalg.cholesky(G)
-        Li = np.linalg.inv(L)
-        C = Li @ M @ Li.T
-        mu, Y = _eigh_desc((C + C.T) / 2)
-        X1 = Z @ (Li.T @ Y)
-        for j in range(X1.shape[1]):
-            x1 = X1[:, j]
-            h = mu[j] / 2
-            th = Qr @ x1
-            if k:
-                rhs = (2 * h) * (gR @ x1) - A @ x1
-                th = th + Nt @ np.linalg.lstsq(Bc, rhs, rcond=None)[0]
-            out.append((h, _unit_rates(th, e), KIND_SCREW))
-    out.sort(key=lambda x: -x[0])
-
-    def unit(x):
-        return _unit_rates(x, e)
-
-    for j in range(Wc.shape[1]):
-        th = unit(Nt @ Wc[:, j])
-        out += [(-np.inf, th, KIND_TRANSLATION), (np.inf, th, KIND_TRANSLATION)]
-    for j in range(Wu.shape[1]):
-        out.append((np.inf, unit(Nt @ Wu[:, j]), KIND_TRANSLATION))
-    return out

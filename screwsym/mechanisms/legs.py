@@ -200,19 +200,11 @@ def _k_expand(M) -> np.ndarray:
     return np.vectorize(lambda e: e if e.is_Rational else sympy.expand(e), otypes=[object])(M)
 
 
-def _mp_svd(A):
-    """``(U, σ, V)`` of an object array of mpmath numbers (thin: ``A = U diag(σ) V``)."""
-    U, S, V = mpmath.svd_r(mpmath.matrix(A.tolist()), full_matrices=False)
-    return U, [S[i] for i in range(S.rows)], V
+def _mp():
+    """The library's mpmath linear algebra (SVD, SVD least squares) at the working precision."""
+    from ..linalg import backend_for
 
-
-def _mp_lstsq(A, B) -> np.ndarray:
-    """The least-squares solution of ``A X = B`` (object arrays of mpmath numbers) by the SVD
-    (mpmath's Householder QR divides by zero on a column whose leading entry is zero)."""
-    U, sv, V = _mp_svd(A)
-    k, r = len(sv), B.shape[1]
-    C = [[sum(U[i, a] * B[i, j] for i in range(U.rows)) / sv[a] for j in range(r)] for a in range(k)]
-    return np.array([[sum(V[a, i] * C[a][j] for a in range(k)) for j in range(r)] for i in range(V.cols)], dtype=object)
+    return backend_for("mpmath")
 
 
 def _k_rotation_angle(RD, kind: str):
@@ -760,7 +752,7 @@ class LegMechanism:
                 break
             if it == max_iter:
                 break
-            step = _mp_lstsq(Jeta[:, n:], np.array(eta, dtype=object)[:, None])[:, 0]
+            step = _mp().solve_lstsq(Jeta[:, n:], np.array(eta, dtype=object)[:, None])[:, 0]
             phi = [phi[k] - step[k] for k in range(self._m)]
         raise ConvergenceError(
             f"{self.name}: the mpmath passive solve did not converge from the float solution (residual "
@@ -978,10 +970,11 @@ class LegMechanism:
             "Jacobian does not exist there"
         )
         if kind == "mpmath":
-            _, sv, _ = _mp_svd(Jeta[:, n:])
+            be = _mp()
+            _, sv, _ = be.svd(Jeta[:, n:])
             if min(sv) <= mpmath.mpf(10) ** (10 - mpmath.mp.dps) * max(sv):
                 raise singular
-            return _mp_lstsq(Jeta[:, n:], Jeta[:, :n])
+            return be.solve_lstsq(Jeta[:, n:], Jeta[:, :n])
         J = sympy.Matrix(self._tidy(Jeta, kind).tolist())
         A, B = J[:, n:], J[:, :n]
         _, rows = A.T.rref()

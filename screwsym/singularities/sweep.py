@@ -1375,7 +1375,7 @@ def sweep(
         )
     except BaseException:
         if hasattr(bar, "leave"):
-            bar.leave = False  # erased, not left as a line above the error's one line
+            bar.leave = False  # erased: an error's message is then one line (the CLI's contract)
         bar.close()
         raise
 
