@@ -302,3 +302,69 @@ def rps3_gain_block() -> codegen.PrintedBlock:
     E = sympy.Matrix(3, 3, lambda i, j: _S(f"ep{i}{j}"))
     outs.append(("det", sympy.expand(E.det())))
     return print_block(Block("J_eta_theta of the 3-RPS and its determinant", tuple(outs), "g"))
+
+
+# --------------------------------------------------------------------------- blocks as functions
+
+_NOT_INPUTS = frozenset({"np", "abs", "min", "max"})
+
+
+def _natural(name: str) -> tuple:
+    """``w10`` after ``w2``: names compared by their letters, then their digits as numbers."""
+    import re
+
+    return tuple(int(t) if t.isdigit() else t for t in re.findall(r"\d+|\D+", name))
+
+
+def block_function(name: str, block: codegen.PrintedBlock) -> dict:
+    """A printed block as a function for the compiled kernels (``blocks_numba.py.jinja``): its
+    name, title, ops, scalar lines, inputs (the names it reads before assigning them, in natural
+    order) and outputs (the block's, in order)."""
+    import ast
+
+    assigned: set[str] = set()
+    inputs: set[str] = set()
+    for line in block.scalar_lines:
+        (stmt,) = ast.parse(line).body
+        for node in ast.walk(stmt.value):
+            if isinstance(node, ast.Name) and node.id not in assigned and node.id not in _NOT_INPUTS:
+                inputs.add(node.id)
+        assigned.update(t.id for t in stmt.targets)
+    return dict(
+        name=name,
+        title=block.title,
+        ops=block.ops,
+        lines=block.scalar_lines,
+        inputs=sorted(inputs, key=_natural),
+        outputs=block.outputs,
+        uses_numpy=any("np." in line for line in block.scalar_lines),
+    )
+
+
+def compiled_eigen_blocks() -> dict:
+    """The eigen-solver's printed steps (:func:`eigen_blocks`) as functions, for ``_blocks_eigen``."""
+    b = eigen_blocks()
+    names = ("shift", "cubic", "root", "newton", "diagonal", "adjugate", "completion", "projection")
+    names += ("jacobi2", "rotation2")
+    return dict(
+        derivation="derivations.symmetric_eigen",
+        description="The closed-form symmetric eigen-solver's printed steps as scalar functions, for numba.",
+        summary="The printed steps of the stable symmetric eigen-solver (``derivations/symmetric_eigen.py``)",
+        user="``screwsym_runtime.eigen_numba``",
+        functions=[block_function(n, b[n]) for n in names],
+        constants=[("NEWTON_STEPS", b["newton_steps"], "Newton steps after the start of step 2.")],
+    )
+
+
+def compiled_omega_blocks() -> dict:
+    """The dual metric and the principal twists of 2 and 3 joints as functions, for ``_blocks_omega``."""
+    fns = [block_function(f"metric{n}", metric_block(n)) for n in (2, 3)]
+    fns += [block_function(f"modes{n}", modes_block(n)) for n in (2, 3)]
+    return dict(
+        derivation="derivations.metric",
+        description="The dual metric and principal twists of 2- and 3-DOF Jacobians as scalar functions, for numba.",
+        summary="The dual metric g = Jw'Jw, g0 = Jw'Jv + Jv'Jw and the twists J theta (``derivations/metric.py``)",
+        user="``screwsym_runtime.omega_numba``",
+        functions=fns,
+        constants=[],
+    )

@@ -135,8 +135,9 @@ MODULES: tuple[Module, ...] = (
         shared=lambda: dict(compiled=True),
     ),
     # the numba twins: the same blocks printed as scalar code (ScalarPrinter), compiled lazily
-    Module("_compiled_eigen", "eigen_numba.py.jinja", shared=blocks.eigen_blocks, compiled=True),
-    Module("_compiled_omega", "omega_basis_numba.py.jinja", (_omega(2), _omega(3)), compiled=True),
+    # the printed blocks the compiled kernels' plain-Python algorithms (screwsym_runtime) call
+    Module("_blocks_eigen", "blocks_numba.py.jinja", shared=blocks.compiled_eigen_blocks, compiled=True),
+    Module("_blocks_omega", "blocks_numba.py.jinja", shared=blocks.compiled_omega_blocks, compiled=True),
     Module("_compiled_h", "h_basis_numba.py.jinja", (_h(2), _h(3)), compiled=True),
     Module("_compiled_ndof", "omega_ndof_numba.py.jinja", (_ndof(4), _ndof(5), _ndof(6)), compiled=True),
 )

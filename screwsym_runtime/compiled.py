@@ -64,6 +64,7 @@ __all__ = [
     "exponent_normal",
     "prange",
     "wide_vectors",
+    "inlined",
     "ROW_OK",
     "ROW_DEGENERATE",
     "ROW_NONFINITE",
@@ -140,6 +141,21 @@ jit = _compiler()
 ijit = _compiler(inline="always")
 #: The batch drivers: the same, with a ``prange`` loop over the rows on every core.
 pjit = _compiler(parallel=True)
+
+
+def inlined(f):
+    """Compile ``f``, a function called only from compiled code, for LLVM to inline into every
+    caller (numba's ``forceinline``: the ``alwaysinline`` attribute), with :data:`jit`'s arithmetic.
+
+    numba compiles it once per signature (type inference and lowering once, however many callers,
+    unlike ``inline="always"``, which repeats them at every call site), with no CPython or C
+    wrapper and no cache entry of its own (its callers' cached code holds it); LLVM then inlines
+    it into each caller's module, where a loop over lanes that calls it still vectorises (LLVM
+    inlines no numba callee of this size on its own, and a loop with a call does not vectorise).
+    """
+    return numba.njit(error_model="numpy", forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
+
+
 prange = numba.prange
 #: Rows per chunk of the parallel drivers, handed out to the threads as they come free (dynamic
 #: scheduling: a core slowed by other work takes fewer), instead of one equal share each.

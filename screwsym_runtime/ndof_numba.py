@@ -27,9 +27,10 @@ policy's by that margin.
 """
 
 import numpy as np
-from screwsym_kernels._compiled_eigen import BLOCK, _eigh2_scaled, eigh2, eigh3_flagged, eigh3_lanes
 
 from .compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, ijit, jit, pow2_normal, wide_vectors
+from .eigen_numba import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
+from .eigen_numba import eigh2_scaled as _eigh2_scaled
 from .policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, translation_lower_bound
 from .runtime import KIND_SCREW, KIND_TRANSLATION
 

@@ -578,9 +578,14 @@ def test_eigen_lanes_and_backends_bit_identical():
     """The compiled eigen-solver on SIMD lanes equals the scalar one bit for bit, and (no libm
     call in it: the cubic's root is a polynomial and Newton steps) the NumPy one too; the lanes
     flag exactly the matrices without a normal power-of-two scale."""
-    pytest.importorskip("numba")
-    from screwsym_kernels import _compiled_eigen as ce
+    numba = pytest.importorskip("numba")
     from screwsym_kernels import _eigen
+
+    from screwsym_runtime import eigen_numba as ce
+
+    @numba.njit
+    def eigh3_lanes(buf, m):  # (the lanes form is inlined into compiled callers only)
+        ce.eigh3_lanes(buf, m, 0, 6, 18)
 
     rng = np.random.default_rng(44)
     A = rng.standard_normal((250, 3, 3))
@@ -595,7 +600,7 @@ def test_eigen_lanes_and_backends_bit_identical():
         m = min(n, len(A) - start)
         buf = np.full(19 * n, np.nan)
         buf[: 6 * n].reshape(6, n)[:, :m] = up[:, start : start + m]
-        ce.eigh3_lanes(buf, m, 0, 6, 18)
+        eigh3_lanes(buf, m)
         for i in range(m):
             a = A[start + i]
             k = np.abs(a).max()

@@ -8,7 +8,7 @@ the stable eigen-solver of ``derivations/symmetric_eigen.py``) in scalar form, o
 configuration at a time in a ``prange`` loop (``_compiled``). The 3-DOF kernel works in
 blocks of ``BLOCK`` configurations: the rows' checks, scalings and metric in SIMD lanes (a
 row they refuse, or one with a column whose largest entry is subnormal, takes the scalar
-head), the block's first 3x3 eigen-solves (g) in lanes (``_compiled_eigen.eigh3_lanes``,
+head), the block's first 3x3 eigen-solves (g) in lanes (``screwsym_runtime.eigen_numba.eigh3_lanes``,
 bit-identical to ``eigh3``), the policy and the reduction, the second eigen-solves (C), the
 screws, axes and points, all in lanes, then a scalar loop that stores the results. Rows where
 Jω has not full column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in the NumPy
@@ -42,7 +42,7 @@ from screwsym_runtime.compiled import (
     run_rows,
     wide_vectors,
 )
-from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
+from screwsym_runtime.eigen_numba import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from screwsym_runtime.policy import CLOSED_FORM_RATIO, MARGIN, ROTATION_MIN, SCALE_MAX, SCALE_MIN, SIGN_TIE
 from screwsym_runtime.runtime import resolve_rtol
 

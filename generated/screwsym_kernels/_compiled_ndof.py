@@ -35,7 +35,7 @@ from screwsym_runtime.compiled import (
     run_rows,
     wide_vectors,
 )
-from ._compiled_eigen import BLOCK, eigh3_flagged, eigh3_lanes
+from screwsym_runtime.eigen_numba import BLOCK, eigh3_flagged, eigh3_lanes
 from screwsym_runtime.ndof_numba import EIG as _EIG
 from screwsym_runtime.ndof_numba import FLAG as _FLAG
 from screwsym_runtime.ndof_numba import RV as _RV

@@ -47,7 +47,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
             ``32 · max(n, 3) · eps``.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
             (a closed loop's terms of eq. 16), for the rank decisions.
-        backend: ``"numba"`` (the same closed form compiled, ``_compiled_omega``), ``"numpy"``
+        backend: ``"numba"`` (the same closed form compiled, ``screwsym_runtime.omega_numba``), ``"numpy"``
             (this module), or None: numba when it is importable. Same results and decisions.
         out: optional :class:`OmegaBasis` (e.g. an earlier result for a batch of the same
             shape) to write the result into and return; the compiled backend then allocates
@@ -69,7 +69,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
     if use_numba(backend):
         compiled = _KERNELS.get("omega_basis_2dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_omega import omega_basis_2dof as compiled
+            from screwsym_runtime.omega_numba import omega_basis_2dof as compiled
 
             _KERNELS["omega_basis_2dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
@@ -213,7 +213,7 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
             ``32 · max(n, 3) · eps``.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration
             (a closed loop's terms of eq. 16), for the rank decisions.
-        backend: ``"numba"`` (the same closed form compiled, ``_compiled_omega``), ``"numpy"``
+        backend: ``"numba"`` (the same closed form compiled, ``screwsym_runtime.omega_numba``), ``"numpy"``
             (this module), or None: numba when it is importable. Same results and decisions.
         out: optional :class:`OmegaBasis` (e.g. an earlier result for a batch of the same
             shape) to write the result into and return; the compiled backend then allocates
@@ -235,7 +235,7 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
     if use_numba(backend):
         compiled = _KERNELS.get("omega_basis_3dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_omega import omega_basis_3dof as compiled
+            from screwsym_runtime.omega_numba import omega_basis_3dof as compiled
 
             _KERNELS["omega_basis_3dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)

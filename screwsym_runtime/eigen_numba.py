@@ -1,66 +1,94 @@
-{% import "_macros.jinja" as m with context %}
-{{ m.header("derivations.symmetric_eigen", "Stable closed-form eigen-solvers for symmetric 2x2 and 3x3 matrices, scalar code compiled by numba.") }}
-"""Closed-form symmetric eigen-solvers on scalars, compiled by numba (``_compiled.jit``).
+"""Closed-form symmetric eigen-solvers on scalars, compiled by numba: the algorithm around the
+printed steps of ``derivations/symmetric_eigen.py`` (generated as the functions of
+``screwsym_kernels._blocks_eigen``).
 
-The same printed steps of ``derivations/symmetric_eigen.py`` as ``_eigen.py`` (one CSE per
-step, shared), in scalar form: the same operations in the same order, so a compiled kernel
-and its NumPy twin agree to the last bit (no libm call: the root of step 2 is a polynomial
-and Newton steps). (The division by the power of two ``k`` is a multiplication by ``1/k``
-where both are normal: the same exact result. Choices are selects, not branches.)
+The same steps as the NumPy solver ``_eigen.py`` (one CSE per step, shared), in scalar form: the
+same operations in the same order, so a compiled kernel and its NumPy twin agree to the last bit
+(no libm call: the root of step 2 is a polynomial and Newton steps). The division by the power
+of two ``k`` is a multiplication by ``1/k`` where both are normal: the same exact result.
+Choices are selects, not branches.
 
 :func:`eigh3_lanes` runs the same steps over a block of configurations laid out in lanes
-(``buf[field * BLOCK + i]``, structure of arrays): branch-free, so LLVM vectorises the loop
-(4 configurations per AVX2 instruction) and the block's eigen-solves overlap instead of
-waiting on each other's divisions and square roots. Its results are bit-identical to
-:func:`eigh3`'s; a lane whose matrix has no normal power-of-two scale (zero, subnormal or
-huge entries) is flagged for :func:`eigh3`.
-Imported only by the compiled kernels (never by ``import screwsym_kernels``).
+(``buf[field * BLOCK + i]``, :mod:`.lanes`): branch-free, so LLVM vectorises the loop and the
+block's eigen-solves overlap instead of waiting on each other's divisions and square roots. Its
+results are bit-identical to :func:`eigh3`'s; a lane whose matrix has no normal power-of-two
+scale (zero, subnormal or huge entries) is flagged for :func:`eigh3` (:func:`eigh3_flagged`).
+
+Every function is compiled once: :func:`eigh2` and :func:`eigh3` as callable kernels (``jit``,
+cached), the others (``inlined``) for LLVM to inline into their compiled callers (numba inlines
+nothing). Imported only by the compiled kernels.
 """
 
 import numpy as np
+from screwsym_kernels._blocks_eigen import (
+    NEWTON_STEPS,
+    adjugate,
+    completion,
+    cubic,
+    diagonal,
+    jacobi2,
+    newton,
+    projection,
+    root,
+    rotation2,
+    shift,
+)
 
-from screwsym_runtime.compiled import exponent_normal, frexp_exponent, ijit, jit, pow2, pow2_normal
+from .compiled import exponent_normal, frexp_exponent, inlined, jit, pow2, pow2_normal
+from .lanes import BLOCK, store12
 
-__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged"]
+__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged", "eigh2_scaled", "eigh3_scaled"]
 
-#: Configurations per block of the lane layout (``buf[field * BLOCK + i]``).
-BLOCK = 64
+
+@inlined
+def _power_of_two_scale(k):
+    """``(ek, 2**ek, 2**-ek, exact)`` for the largest magnitude ``k`` of a matrix: its exponent,
+    the power of two, its inverse and whether the inverse is a normal power (then multiplying by
+    it is the same as dividing by ``2**ek``)."""
+    ek = frexp_exponent(k)
+    exact = -1021 <= ek <= 1021
+    return ek, pow2(ek), pow2(-ek if exact else 0), exact
 
 
 @jit
 def eigh2(a, b, d):
     """Eigen-decomposition of ``[[a, b], [b, d]]``: ``(l0, l1, q00, q10, q01, q11)``, ``l0 ≥ l1``."""
     k = max(max(abs(a), abs(b)), abs(d))
-    ek = frexp_exponent(k)
-    k = pow2(ek)
-    if -1021 <= ek <= 1021:  # 1/k exact: multiply (the same result as the division)
-        ki = pow2(-ek)
+    _, k, ki, exact = _power_of_two_scale(k)
+    if exact:
         a, b, d = a * ki, b * ki, d * ki
     else:
         a, b, d = a / k, b / k, d / k
-    return _eigh2_scaled(a, b, d, k)
+    return eigh2_scaled(a, b, d, k)
 
 
-@ijit
+@inlined
 def _eigh2_unit(a, b, d):
     """:func:`eigh2` for a matrix whose largest entry is 0 or normal and within 2**±1021 (as the
     deflated block of a normalised 3x3 always is): the same scaling by the exponent bits, no branch."""
     k = max(max(abs(a), abs(b)), abs(d))
     ek = exponent_normal(k)
     ki = pow2_normal(-ek)
-    return _eigh2_scaled(a * ki, b * ki, d * ki, pow2_normal(ek))
+    return eigh2_scaled(a * ki, b * ki, d * ki, pow2_normal(ek))
 
 
-@ijit
-def _eigh2_scaled(a, b, d, k):
-{{ m.sblock(jacobi2, 4) }}
-{{ m.sblock(rotation2, 4) }}
+@inlined
+def eigh2_scaled(a, b, d, k):
+    """Step 5 (a Jacobi rotation) for the entries already divided by the power of two ``k``:
+    :func:`eigh2`'s results (eigenvalues times k)."""
+    t = jacobi2(a, b, d)
+    cs, sn, e1, e2 = rotation2(a, b, d, t)
     e1 = e1 * k
     e2 = e2 * k
     up = d >= a  # then e2 = d + t b is the larger eigenvalue
     nsn = -sn
-    return (e2 if up else e1), (e1 if up else e2), (sn if up else cs), (cs if up else nsn), (cs if up else sn), (
-        nsn if up else cs
+    return (
+        (e2 if up else e1),
+        (e1 if up else e2),
+        (sn if up else cs),
+        (cs if up else nsn),
+        (cs if up else sn),
+        (nsn if up else cs),
     )
 
 
@@ -72,17 +100,15 @@ def eigh3(a00, a01, a02, a11, a12, a22):
         ``(l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22)`` with ``l0 ≥ l1 ≥ l2``.
     """
     k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
-    ek = frexp_exponent(k)
-    k = pow2(ek)
-    if -1021 <= ek <= 1021:  # 1/k exact: multiply (the same result as the division)
-        ki = pow2(-ek)
+    _, k, ki, exact = _power_of_two_scale(k)
+    if exact:
         a00, a01, a02, a11, a12, a22 = a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki
     else:
         a00, a01, a02, a11, a12, a22 = a00 / k, a01 / k, a02 / k, a11 / k, a12 / k, a22 / k
-    return _eigh3_scaled(a00, a01, a02, a11, a12, a22, k)
+    return eigh3_scaled(a00, a01, a02, a11, a12, a22, k)
 
 
-@ijit
+@inlined
 def eigh3_lanes(buf, n, src, dst, flag):
     """:func:`eigh3` on lanes ``i < n`` of ``buf``: the matrix's upper entries in fields
     ``src .. src+5``, the 12 results into fields ``dst .. dst+11``, and 1.0 into field ``flag``
@@ -100,23 +126,12 @@ def eigh3_lanes(buf, n, src, dst, flag):
         ok = (ek >= -1021) & (ek <= 1021)
         eb = ek if ok else 0
         ki = pow2_normal(-eb)
-        r = _eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, pow2_normal(eb))
-        buf[dst * BLOCK + i] = r[0]
-        buf[(dst + 1) * BLOCK + i] = r[1]
-        buf[(dst + 2) * BLOCK + i] = r[2]
-        buf[(dst + 3) * BLOCK + i] = r[3]
-        buf[(dst + 4) * BLOCK + i] = r[4]
-        buf[(dst + 5) * BLOCK + i] = r[5]
-        buf[(dst + 6) * BLOCK + i] = r[6]
-        buf[(dst + 7) * BLOCK + i] = r[7]
-        buf[(dst + 8) * BLOCK + i] = r[8]
-        buf[(dst + 9) * BLOCK + i] = r[9]
-        buf[(dst + 10) * BLOCK + i] = r[10]
-        buf[(dst + 11) * BLOCK + i] = r[11]
+        r = eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, pow2_normal(eb))
+        store12(buf, dst * BLOCK + i, r)
         buf[flag * BLOCK + i] = 0.0 if ok else 1.0
 
 
-@ijit
+@inlined
 def eigh3_flagged(buf, n, src, dst, flag, status, k0, ok):
     """After :func:`eigh3_lanes`: the lanes it flagged whose row ``k0 + i`` still has status
     ``ok``, solved by :func:`eigh3` itself into the same fields (rare: a zero or subnormal g)."""
@@ -130,14 +145,13 @@ def eigh3_flagged(buf, n, src, dst, flag, status, k0, ok):
                 buf[(src + 4) * BLOCK + i],
                 buf[(src + 5) * BLOCK + i],
             )
-            for j in range(12):
-                buf[(dst + j) * BLOCK + i] = r[j]
+            store12(buf, dst * BLOCK + i, r)
 
 
-@ijit
-def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
+@inlined
+def eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
     """Steps 1-5 for the entries already divided by the power of two ``k`` (results times k)."""
-{{ m.sblock(shift, 4) }}
+    m, b00, b11, b22, p2 = shift(a00, a01, a02, a11, a12, a22)
     s = np.sqrt(p2 * (1.0 / 3.0))
     si = 1.0 / (s if s > 0 else 1.0)  # s = 0: A = mI, C = 0, any basis is an eigenbasis
     c00 = b00 * si
@@ -146,17 +160,16 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
     c01 = a01 * si
     c02 = a02 * si
     c12 = a12 * si
-{{ m.sblock(cubic, 4) }}
+    r = cubic(c00, c01, c02, c11, c12, c22)
     r = min(max(r, -1.0), 1.0)
     top = r >= 0  # the best separated root: the largest for r >= 0, else the smallest (-mu* of |r|)
     ra = abs(r)
-{{ m.sblock(root, 4) }}
-{% for _ in range(newton_steps) %}
-{{ m.sblock(newton, 4) }}
-{% endfor %}
+    mu = root(ra)
+    for _ in range(NEWTON_STEPS):
+        mu = newton(mu, ra)
     mu = mu if top else -mu
-{{ m.sblock(diagonal, 4) }}
-{{ m.sblock(adjugate, 4) }}
+    x00, x11, x22 = diagonal(c00, c11, c22, mu)
+    xa0, xa1, xa2, xb0, xb1, xb2, xc0, xc1, xc2, na, nb, nc = adjugate(c01, c02, c12, x00, x11, x22)
     nb_gt = nb > na
     nab = nb if nb_gt else na
     nc_gt = nc > nab
@@ -168,8 +181,8 @@ def _eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
     v0 = v0 * inv
     v1 = v1 * inv
     v2 = v2 * inv
-{{ m.sblock(completion, 4) }}
-{{ m.sblock(projection, 4) }}
+    u0, u1, u2, w0, w1, w2 = completion(v0, v1, v2)
+    d11, d12, d22 = projection(c00, c01, c02, c11, c12, c22, u0, u1, u2, w0, w1, w2)
     e_hi, e_lo, p00, p10, p01, p11 = _eigh2_unit(d11, d12, d22)
     # the deflated pair's eigenvectors in 3-space: h for e_hi, k for e_lo
     h0 = p00 * u0 + p10 * w0
