@@ -40,7 +40,7 @@ from .compiled import (
     wide_vectors,
 )
 from .eigen_numba import eigh2, eigh3_flagged, eigh3_lanes
-from .lanes import BLOCK, fields, load9, store6
+from .lanes import BLOCK, fields, load9, scale9, store6, store9
 from .policy import CLOSED_FORM_RATIO
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
 from .runtime import resolve_rtol
@@ -115,10 +115,8 @@ def _parallel_2dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated
 @inlined
 def _row_2dof(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
     """Row ``k``: checked, scaled, solved and stored; returns its status."""
-    nf, wbig, vbig = 0.0, 0.0, 0.0
-    for r in range(3):
-        for c in range(2):
-            nf, wbig, vbig = extremes(nf, wbig, vbig, J[k, r, c], J[k, r + 3, c])
+    nf, wbig, vbig = extremes(0.0, 0.0, 0.0, J[k, 0, 0], J[k, 1, 0], J[k, 2, 0], J[k, 3, 0], J[k, 4, 0], J[k, 5, 0])
+    nf, wbig, vbig = extremes(nf, wbig, vbig, J[k, 0, 1], J[k, 1, 1], J[k, 2, 1], J[k, 3, 1], J[k, 4, 1], J[k, 5, 1])
     big = max(wbig, vbig)
     e, s = row_scale(big)
     w00, w10, w20 = J[k, 0, 0] * s, J[k, 1, 0] * s, J[k, 2, 0] * s
@@ -271,16 +269,17 @@ def _head_lanes(buf, n):
     ``_ST`` (:func:`.rows_numba.row_status`, as the 2-DOF row), scaled by the power of two at its
     largest entry (in place) with its reference, and the metric; branch-free: vectorised."""
     for i in range(n):
-        nf, wbig, vbig = 0.0, 0.0, 0.0
-        for f in range(9):
-            nf, wbig, vbig = extremes(nf, wbig, vbig, buf[(_W + f) * BLOCK + i], buf[(_V + f) * BLOCK + i])
-        big = max(wbig, vbig)
-        e, s = row_scale(big)
-        for f in range(9):
-            buf[(_W + f) * BLOCK + i] = buf[(_W + f) * BLOCK + i] * s
-            buf[(_V + f) * BLOCK + i] = buf[(_V + f) * BLOCK + i] * s
         w00, w01, w02, w10, w11, w12, w20, w21, w22 = load9(buf, _W * BLOCK + i)
         v00, v01, v02, v10, v11, v12, v20, v21, v22 = load9(buf, _V * BLOCK + i)
+        nf, wbig, vbig = extremes(0.0, 0.0, 0.0, w00, w10, w20, v00, v10, v20)
+        nf, wbig, vbig = extremes(nf, wbig, vbig, w01, w11, w21, v01, v11, v21)
+        nf, wbig, vbig = extremes(nf, wbig, vbig, w02, w12, w22, v02, v12, v22)
+        big = max(wbig, vbig)
+        e, s = row_scale(big)
+        w00, w01, w02, w10, w11, w12, w20, w21, w22 = scale9(s, w00, w01, w02, w10, w11, w12, w20, w21, w22)
+        v00, v01, v02, v10, v11, v12, v20, v21, v22 = scale9(s, v00, v01, v02, v10, v11, v12, v20, v21, v22)
+        store9(buf, _W * BLOCK + i, w00, w01, w02, w10, w11, w12, w20, w21, w22)
+        store9(buf, _V * BLOCK + i, v00, v01, v02, v10, v11, v12, v20, v21, v22)
         zero = (
             zero_column(w00, w10, w20, v00, v10, v20)
             | zero_column(w01, w11, w21, v01, v11, v21)

@@ -26,11 +26,15 @@ _rotation_in_range = inlined(rotation_in_range)
 
 
 @inlined
-def extremes(nf, wbig, vbig, w, v):
-    """One entry ``w`` of Jω and ``v`` of Jv into the running ``(nf, wbig, vbig)``: the sum of
-    ``x * 0`` (nonzero, NaN, for an inf or a NaN; ±0 otherwise) and the largest magnitudes. Start
-    from ``(0.0, 0.0, 0.0)``; the order of the entries changes none of the tests made of them."""
-    return nf + (w * 0.0 + v * 0.0), max(wbig, abs(w)), max(vbig, abs(v))
+def extremes(nf, wbig, vbig, w0, w1, w2, v0, v1, v2):
+    """One column (``w``: its Jω entries, ``v``: its Jv entries) into the running ``(nf, wbig,
+    vbig)``: the sum of ``x * 0`` (nonzero, NaN, for an inf or a NaN; ±0 otherwise) and the largest
+    magnitudes of Jω and of Jv. Start from ``(0.0, 0.0, 0.0)``; the order of the columns changes
+    none of the tests made of them."""
+    nf = nf + ((w0 * 0.0 + w1 * 0.0) + (w2 * 0.0 + v0 * 0.0)) + (v1 * 0.0 + v2 * 0.0)
+    wbig = max(wbig, max(max(abs(w0), abs(w1)), abs(w2)))
+    vbig = max(vbig, max(max(abs(v0), abs(v1)), abs(v2)))
+    return nf, wbig, vbig
 
 
 @inlined
