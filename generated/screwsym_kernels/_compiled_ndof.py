@@ -8,7 +8,7 @@ cached on disk, no fastmath): each row checked and scaled, and its scaled rows a
 ``M = JωJωᵀ``, printed from ``derivations/n_dof.py``, put into the block's SIMD lanes
 (``_ndof_numba``'s layout); the block's eigen-solves of M by the compiled closed form of
 ``derivations/symmetric_eigen.py`` in lanes (``eigh3_lanes``, bit-identical to ``eigh3``);
-then ``_ndof_numba.finisher(n)``'s stages in lanes (θ, the null space, the translations,
+then ``ndof_numba.finish``'s stages in lanes, for a literal n (θ, the null space, the translations,
 the twists, with the gates of ``_ndof``) and one store loop. Rows it flags
 :data:`ROW_DEGENERATE` go through ``_runtime.omega_rows``, as in the NumPy kernels. Called by
 ``omega_ndof.py`` with ``backend="numba"`` (the default when numba is importable).
@@ -25,7 +25,7 @@ from screwsym_runtime.compiled import (
     batch_array,
     exponent_normal,
     finish_omega,
-    ijit,
+    inlined,
     jit,
     omega_buffers,
     pjit,
@@ -44,7 +44,7 @@ from screwsym_runtime.ndof_numba import ST as _ST
 from screwsym_runtime.ndof_numba import E as _E
 from screwsym_runtime.ndof_numba import M as _M
 from screwsym_runtime.ndof_numba import S as _S
-from screwsym_runtime.ndof_numba import finisher
+from screwsym_runtime.ndof_numba import finish, offsets
 from screwsym_runtime.policy import ROTATION_MIN, SCALE_MAX, SCALE_MIN
 from screwsym_runtime.runtime import resolve_rtol
 
@@ -71,18 +71,57 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 4, J, rtol, reference, ref, _numpy.omega_basis_4dof, jacobian)
 
 
-#: The finishing stages in lanes and the number of lane fields of a block.
-_finish_4, _NF_4 = finisher(4)
+#: The number of lane fields of a block.
+_NF_4 = offsets(4)[-1]
 
 
 @jit
 def _omega_basis_4dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """Every row of J, in blocks of ``BLOCK`` through the lanes; returns the largest status."""
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     N = J.shape[0]
     buf = np.empty(_NF_4 * BLOCK)
     for k0 in range(0, N, BLOCK):
-        _omega_basis_4dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
-        )
+        n = min(N, k0 + BLOCK) - k0
+        for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+            buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+            buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+            buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+            buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+            buf[(_S + 4) * BLOCK + i] = J[k0 + i, 1, 0]
+            buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 1]
+            buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 2]
+            buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 3]
+            buf[(_S + 8) * BLOCK + i] = J[k0 + i, 2, 0]
+            buf[(_S + 9) * BLOCK + i] = J[k0 + i, 2, 1]
+            buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 2]
+            buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 3]
+            buf[(_S + 12) * BLOCK + i] = J[k0 + i, 3, 0]
+            buf[(_S + 13) * BLOCK + i] = J[k0 + i, 3, 1]
+            buf[(_S + 14) * BLOCK + i] = J[k0 + i, 3, 2]
+            buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 3]
+            buf[(_S + 16) * BLOCK + i] = J[k0 + i, 4, 0]
+            buf[(_S + 17) * BLOCK + i] = J[k0 + i, 4, 1]
+            buf[(_S + 18) * BLOCK + i] = J[k0 + i, 4, 2]
+            buf[(_S + 19) * BLOCK + i] = J[k0 + i, 4, 3]
+            buf[(_S + 20) * BLOCK + i] = J[k0 + i, 5, 0]
+            buf[(_S + 21) * BLOCK + i] = J[k0 + i, 5, 1]
+            buf[(_S + 22) * BLOCK + i] = J[k0 + i, 5, 2]
+            buf[(_S + 23) * BLOCK + i] = J[k0 + i, 5, 3]
+        if ref.shape[0] > 1:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+                buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+        else:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[0, 0]
+                buf[_RV * BLOCK + i] = ref[0, 1]
+        _omega_basis_4dof_head(buf, n)
+        for i in range(n):
+            status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
+        eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+        eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
+        finish(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated, 4)
     worst = 0
     for k in range(N):
         worst = max(worst, status[k])
@@ -91,61 +130,28 @@ def _omega_basis_4dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds
 
 @pjit
 def _omega_basis_4dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """The serial driver on blocks of ``BLOCK`` rows (views), the blocks on every core."""
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        buf = np.empty(_NF_4 * BLOCK)
-        _omega_basis_4dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
+        k1 = min(N, k0 + BLOCK)
+        r = ref[k0:k1] if ref.shape[0] > 1 else ref
+        _omega_basis_4dof_serial(
+            J[k0:k1],
+            rtol,
+            r,
+            lam[k0:k1],
+            lam0[k0:k1],
+            pitch[k0:k1],
+            theta[k0:k1],
+            twist[k0:k1],
+            kinds[k0:k1],
+            repeated[k0:k1],
+            status[k0:k1],
         )
 
 
-@jit
-def _omega_basis_4dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
-    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
-    n = k1 - k0
-    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
-        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
-        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
-        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
-        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
-        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 1, 0]
-        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 1]
-        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 2]
-        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 3]
-        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 2, 0]
-        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 2, 1]
-        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 2]
-        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 3]
-        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 3, 0]
-        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 3, 1]
-        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 3, 2]
-        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 3]
-        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 4, 0]
-        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 4, 1]
-        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 4, 2]
-        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 4, 3]
-        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 5, 0]
-        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 5, 1]
-        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 5, 2]
-        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 5, 3]
-    if ref.shape[0] > 1:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
-            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
-    else:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[0, 0]
-            buf[_RV * BLOCK + i] = ref[0, 1]
-    _omega_basis_4dof_head(buf, n)
-    for i in range(n):
-        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
-    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
-    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    _finish_4(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
-
-
-@ijit
+@inlined
 def _omega_basis_4dof_head(buf, n):
     """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
     same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
@@ -298,18 +304,63 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 5, J, rtol, reference, ref, _numpy.omega_basis_5dof, jacobian)
 
 
-#: The finishing stages in lanes and the number of lane fields of a block.
-_finish_5, _NF_5 = finisher(5)
+#: The number of lane fields of a block.
+_NF_5 = offsets(5)[-1]
 
 
 @jit
 def _omega_basis_5dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """Every row of J, in blocks of ``BLOCK`` through the lanes; returns the largest status."""
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     N = J.shape[0]
     buf = np.empty(_NF_5 * BLOCK)
     for k0 in range(0, N, BLOCK):
-        _omega_basis_5dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
-        )
+        n = min(N, k0 + BLOCK) - k0
+        for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+            buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+            buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+            buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+            buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+            buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
+            buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 0]
+            buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 1]
+            buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 2]
+            buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 3]
+            buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 4]
+            buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 0]
+            buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 1]
+            buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 2]
+            buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 3]
+            buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 4]
+            buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 0]
+            buf[(_S + 16) * BLOCK + i] = J[k0 + i, 3, 1]
+            buf[(_S + 17) * BLOCK + i] = J[k0 + i, 3, 2]
+            buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 3]
+            buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 4]
+            buf[(_S + 20) * BLOCK + i] = J[k0 + i, 4, 0]
+            buf[(_S + 21) * BLOCK + i] = J[k0 + i, 4, 1]
+            buf[(_S + 22) * BLOCK + i] = J[k0 + i, 4, 2]
+            buf[(_S + 23) * BLOCK + i] = J[k0 + i, 4, 3]
+            buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 4]
+            buf[(_S + 25) * BLOCK + i] = J[k0 + i, 5, 0]
+            buf[(_S + 26) * BLOCK + i] = J[k0 + i, 5, 1]
+            buf[(_S + 27) * BLOCK + i] = J[k0 + i, 5, 2]
+            buf[(_S + 28) * BLOCK + i] = J[k0 + i, 5, 3]
+            buf[(_S + 29) * BLOCK + i] = J[k0 + i, 5, 4]
+        if ref.shape[0] > 1:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+                buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+        else:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[0, 0]
+                buf[_RV * BLOCK + i] = ref[0, 1]
+        _omega_basis_5dof_head(buf, n)
+        for i in range(n):
+            status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
+        eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+        eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
+        finish(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated, 5)
     worst = 0
     for k in range(N):
         worst = max(worst, status[k])
@@ -318,67 +369,28 @@ def _omega_basis_5dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds
 
 @pjit
 def _omega_basis_5dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """The serial driver on blocks of ``BLOCK`` rows (views), the blocks on every core."""
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        buf = np.empty(_NF_5 * BLOCK)
-        _omega_basis_5dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
+        k1 = min(N, k0 + BLOCK)
+        r = ref[k0:k1] if ref.shape[0] > 1 else ref
+        _omega_basis_5dof_serial(
+            J[k0:k1],
+            rtol,
+            r,
+            lam[k0:k1],
+            lam0[k0:k1],
+            pitch[k0:k1],
+            theta[k0:k1],
+            twist[k0:k1],
+            kinds[k0:k1],
+            repeated[k0:k1],
+            status[k0:k1],
         )
 
 
-@jit
-def _omega_basis_5dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
-    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
-    n = k1 - k0
-    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
-        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
-        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
-        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
-        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
-        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
-        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 1, 0]
-        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 1]
-        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 2]
-        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 3]
-        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 4]
-        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 2, 0]
-        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 2, 1]
-        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 2]
-        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 3]
-        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 4]
-        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 3, 0]
-        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 3, 1]
-        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 3, 2]
-        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 3]
-        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 4]
-        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 4, 0]
-        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 4, 1]
-        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 4, 2]
-        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 4, 3]
-        buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 4]
-        buf[(_S + 25) * BLOCK + i] = J[k0 + i, 5, 0]
-        buf[(_S + 26) * BLOCK + i] = J[k0 + i, 5, 1]
-        buf[(_S + 27) * BLOCK + i] = J[k0 + i, 5, 2]
-        buf[(_S + 28) * BLOCK + i] = J[k0 + i, 5, 3]
-        buf[(_S + 29) * BLOCK + i] = J[k0 + i, 5, 4]
-    if ref.shape[0] > 1:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
-            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
-    else:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[0, 0]
-            buf[_RV * BLOCK + i] = ref[0, 1]
-    _omega_basis_5dof_head(buf, n)
-    for i in range(n):
-        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
-    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
-    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    _finish_5(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
-
-
-@ijit
+@inlined
 def _omega_basis_5dof_head(buf, n):
     """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
     same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
@@ -556,18 +568,69 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
     return finish_omega(bufs, out, status, worst, batch, 6, J, rtol, reference, ref, _numpy.omega_basis_6dof, jacobian)
 
 
-#: The finishing stages in lanes and the number of lane fields of a block.
-_finish_6, _NF_6 = finisher(6)
+#: The number of lane fields of a block.
+_NF_6 = offsets(6)[-1]
 
 
 @jit
 def _omega_basis_6dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """Every row of J, in blocks of ``BLOCK`` through the lanes; returns the largest status."""
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     N = J.shape[0]
     buf = np.empty(_NF_6 * BLOCK)
     for k0 in range(0, N, BLOCK):
-        _omega_basis_6dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
-        )
+        n = min(N, k0 + BLOCK) - k0
+        for i in range(n):  # the rows into the lanes (their checks and scaling run there)
+            buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
+            buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
+            buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
+            buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
+            buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
+            buf[(_S + 5) * BLOCK + i] = J[k0 + i, 0, 5]
+            buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 0]
+            buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 1]
+            buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 2]
+            buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 3]
+            buf[(_S + 10) * BLOCK + i] = J[k0 + i, 1, 4]
+            buf[(_S + 11) * BLOCK + i] = J[k0 + i, 1, 5]
+            buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 0]
+            buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 1]
+            buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 2]
+            buf[(_S + 15) * BLOCK + i] = J[k0 + i, 2, 3]
+            buf[(_S + 16) * BLOCK + i] = J[k0 + i, 2, 4]
+            buf[(_S + 17) * BLOCK + i] = J[k0 + i, 2, 5]
+            buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 0]
+            buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 1]
+            buf[(_S + 20) * BLOCK + i] = J[k0 + i, 3, 2]
+            buf[(_S + 21) * BLOCK + i] = J[k0 + i, 3, 3]
+            buf[(_S + 22) * BLOCK + i] = J[k0 + i, 3, 4]
+            buf[(_S + 23) * BLOCK + i] = J[k0 + i, 3, 5]
+            buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 0]
+            buf[(_S + 25) * BLOCK + i] = J[k0 + i, 4, 1]
+            buf[(_S + 26) * BLOCK + i] = J[k0 + i, 4, 2]
+            buf[(_S + 27) * BLOCK + i] = J[k0 + i, 4, 3]
+            buf[(_S + 28) * BLOCK + i] = J[k0 + i, 4, 4]
+            buf[(_S + 29) * BLOCK + i] = J[k0 + i, 4, 5]
+            buf[(_S + 30) * BLOCK + i] = J[k0 + i, 5, 0]
+            buf[(_S + 31) * BLOCK + i] = J[k0 + i, 5, 1]
+            buf[(_S + 32) * BLOCK + i] = J[k0 + i, 5, 2]
+            buf[(_S + 33) * BLOCK + i] = J[k0 + i, 5, 3]
+            buf[(_S + 34) * BLOCK + i] = J[k0 + i, 5, 4]
+            buf[(_S + 35) * BLOCK + i] = J[k0 + i, 5, 5]
+        if ref.shape[0] > 1:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[k0 + i, 0]
+                buf[_RV * BLOCK + i] = ref[k0 + i, 1]
+        else:
+            for i in range(n):
+                buf[_RW * BLOCK + i] = ref[0, 0]
+                buf[_RV * BLOCK + i] = ref[0, 1]
+        _omega_basis_6dof_head(buf, n)
+        for i in range(n):
+            status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
+        eigh3_lanes(buf, n, _M, _EIG, _FLAG)
+        eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
+        finish(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated, 6)
     worst = 0
     for k in range(N):
         worst = max(worst, status[k])
@@ -576,73 +639,28 @@ def _omega_basis_6dof_serial(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds
 
 @pjit
 def _omega_basis_6dof_parallel(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
+    """The serial driver on blocks of ``BLOCK`` rows (views), the blocks on every core."""
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        buf = np.empty(_NF_6 * BLOCK)
-        _omega_basis_6dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf
+        k1 = min(N, k0 + BLOCK)
+        r = ref[k0:k1] if ref.shape[0] > 1 else ref
+        _omega_basis_6dof_serial(
+            J[k0:k1],
+            rtol,
+            r,
+            lam[k0:k1],
+            lam0[k0:k1],
+            pitch[k0:k1],
+            theta[k0:k1],
+            twist[k0:k1],
+            kinds[k0:k1],
+            repeated[k0:k1],
+            status[k0:k1],
         )
 
 
-@jit
-def _omega_basis_6dof_block(J, k0, k1, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status, buf):
-    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
-    n = k1 - k0
-    for i in range(n):  # the rows into the lanes (their checks and scaling run there)
-        buf[(_S + 0) * BLOCK + i] = J[k0 + i, 0, 0]
-        buf[(_S + 1) * BLOCK + i] = J[k0 + i, 0, 1]
-        buf[(_S + 2) * BLOCK + i] = J[k0 + i, 0, 2]
-        buf[(_S + 3) * BLOCK + i] = J[k0 + i, 0, 3]
-        buf[(_S + 4) * BLOCK + i] = J[k0 + i, 0, 4]
-        buf[(_S + 5) * BLOCK + i] = J[k0 + i, 0, 5]
-        buf[(_S + 6) * BLOCK + i] = J[k0 + i, 1, 0]
-        buf[(_S + 7) * BLOCK + i] = J[k0 + i, 1, 1]
-        buf[(_S + 8) * BLOCK + i] = J[k0 + i, 1, 2]
-        buf[(_S + 9) * BLOCK + i] = J[k0 + i, 1, 3]
-        buf[(_S + 10) * BLOCK + i] = J[k0 + i, 1, 4]
-        buf[(_S + 11) * BLOCK + i] = J[k0 + i, 1, 5]
-        buf[(_S + 12) * BLOCK + i] = J[k0 + i, 2, 0]
-        buf[(_S + 13) * BLOCK + i] = J[k0 + i, 2, 1]
-        buf[(_S + 14) * BLOCK + i] = J[k0 + i, 2, 2]
-        buf[(_S + 15) * BLOCK + i] = J[k0 + i, 2, 3]
-        buf[(_S + 16) * BLOCK + i] = J[k0 + i, 2, 4]
-        buf[(_S + 17) * BLOCK + i] = J[k0 + i, 2, 5]
-        buf[(_S + 18) * BLOCK + i] = J[k0 + i, 3, 0]
-        buf[(_S + 19) * BLOCK + i] = J[k0 + i, 3, 1]
-        buf[(_S + 20) * BLOCK + i] = J[k0 + i, 3, 2]
-        buf[(_S + 21) * BLOCK + i] = J[k0 + i, 3, 3]
-        buf[(_S + 22) * BLOCK + i] = J[k0 + i, 3, 4]
-        buf[(_S + 23) * BLOCK + i] = J[k0 + i, 3, 5]
-        buf[(_S + 24) * BLOCK + i] = J[k0 + i, 4, 0]
-        buf[(_S + 25) * BLOCK + i] = J[k0 + i, 4, 1]
-        buf[(_S + 26) * BLOCK + i] = J[k0 + i, 4, 2]
-        buf[(_S + 27) * BLOCK + i] = J[k0 + i, 4, 3]
-        buf[(_S + 28) * BLOCK + i] = J[k0 + i, 4, 4]
-        buf[(_S + 29) * BLOCK + i] = J[k0 + i, 4, 5]
-        buf[(_S + 30) * BLOCK + i] = J[k0 + i, 5, 0]
-        buf[(_S + 31) * BLOCK + i] = J[k0 + i, 5, 1]
-        buf[(_S + 32) * BLOCK + i] = J[k0 + i, 5, 2]
-        buf[(_S + 33) * BLOCK + i] = J[k0 + i, 5, 3]
-        buf[(_S + 34) * BLOCK + i] = J[k0 + i, 5, 4]
-        buf[(_S + 35) * BLOCK + i] = J[k0 + i, 5, 5]
-    if ref.shape[0] > 1:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[k0 + i, 0]
-            buf[_RV * BLOCK + i] = ref[k0 + i, 1]
-    else:
-        for i in range(n):
-            buf[_RW * BLOCK + i] = ref[0, 0]
-            buf[_RV * BLOCK + i] = ref[0, 1]
-    _omega_basis_6dof_head(buf, n)
-    for i in range(n):
-        status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
-    eigh3_lanes(buf, n, _M, _EIG, _FLAG)
-    eigh3_flagged(buf, n, _M, _EIG, _FLAG, status, k0, ROW_OK)
-    _finish_6(buf, n, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated)
-
-
-@ijit
+@inlined
 def _omega_basis_6dof_head(buf, n):
     """Each lane's configuration checked (the status code into field ``_ST``: the same tests in the
     same order as the scalar kernels' row prelude, as selects), scaled by the power of two at its
