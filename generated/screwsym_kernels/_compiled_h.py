@@ -31,7 +31,7 @@ from screwsym_runtime.compiled import (
     finish_h,
     frexp_exponent,
     h_buffers,
-    ijit,
+    inlined,
     jit,
     pjit,
     pow2,
@@ -358,6 +358,8 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
 @jit
 def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    """Every row of J, in blocks of ``BLOCK`` through the lanes; returns the largest status."""
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     N = J.shape[0]
     buf = np.empty(_NF * BLOCK)
     for k0 in range(0, N, BLOCK):
@@ -372,12 +374,24 @@ def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, fi
 
 @pjit
 def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    """The serial driver on blocks of ``BLOCK`` rows (views), the blocks on every core."""
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        buf = np.empty(_NF * BLOCK)
-        _h_basis_3dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf
+        k1 = min(N, k0 + BLOCK)
+        r = ref[k0:k1] if ref.shape[0] > 1 else ref
+        _h_basis_3dof_serial(
+            J[k0:k1],
+            rtol,
+            r,
+            pitch[k0:k1],
+            theta[k0:k1],
+            twist[k0:k1],
+            direction[k0:k1],
+            point[k0:k1],
+            finite[k0:k1],
+            kinds[k0:k1],
+            status[k0:k1],
         )
 
 
@@ -394,9 +408,8 @@ _WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC, _RW, _NF = 49, 67, 70,
 _W = _WV
 
 
-@jit
+@inlined
 def _h_basis_3dof_block(J, k0, k1, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf):
-    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     _h_basis_3dof_load(J, k0, n, ref, buf)
     _h_basis_3dof_head_lanes(buf, n)
@@ -428,7 +441,7 @@ def _h_basis_3dof_block(J, k0, k1, rtol, ref, pitch, theta, twist, direction, po
                     twist[k, r, c] = buf[(_TWIST + 3 * r + c) * BLOCK + i]
 
 
-@ijit
+@inlined
 def _h_basis_3dof_load(J, k0, n, ref, buf):
     """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of w, v, and their reference
     magnitude of Jω into field ``_RW``: a copy (the lanes head scales them in place)."""
@@ -461,7 +474,7 @@ def _h_basis_3dof_load(J, k0, n, ref, buf):
             buf[_RW * BLOCK + i] = r0
 
 
-@ijit
+@inlined
 def _h_basis_3dof_head_lanes(buf, n):
     """:func:`_h_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
     :func:`_h_basis_3dof_load` copied: the checks' verdict into field ``_OK`` (also refused
@@ -623,7 +636,7 @@ def _h_basis_3dof_head_lanes(buf, n):
         buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
 
 
-@ijit
+@inlined
 def _h_basis_3dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
@@ -799,7 +812,7 @@ def _h_basis_3dof_head(J, k, ref, buf, i):
     return ROW_OK
 
 
-@ijit
+@inlined
 def _h_basis_3dof_mid_lanes(buf, n, rtol):
     """The policy and the reduction on lanes ``i < n`` (branch-free: vectorised); the verdict into
     field ``_DEG`` (the rows it flags are degenerate), rs and C into their fields."""
@@ -955,7 +968,7 @@ def _h_basis_3dof_mid_lanes(buf, n, rtol):
         buf[(_CC + 5) * BLOCK + i] = cc22
 
 
-@ijit
+@inlined
 def _h_basis_3dof_screw_lanes(buf, n):
     """The screws on lanes ``i < n`` (branch-free: vectorised): joint rates back from the two
     eigen-solves, unit θ with the sign convention, twists, axes and points, into their fields."""
