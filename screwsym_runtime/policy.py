@@ -191,6 +191,19 @@ def near_gain_threshold(theta_scale):
     return NEAR_GAIN_RTOL * max(1.0, theta_scale)
 
 
+#: A sweep point's gain measure (det Jηφ over the product of its row norms, in [−1, 1]) at or
+#: below which the point counts as on a gain singularity and gets no DOF counts (rtol None).
+GAIN_MEASURE_MIN = 1e-12
+
+
+def off_gain_measure(gain_measure, rtol=None):
+    """Where a sweep's gain measure keeps a point off a gain singularity, so that Ĵ (eq. 16) and
+    its DOF counts exist: ``|measure| > rtol`` (:data:`GAIN_MEASURE_MIN` for None); elementwise
+    for arrays, False for NaN (a point not assembled)."""
+    tol = GAIN_MEASURE_MIN if rtol is None else rtol
+    return np.abs(gain_measure) > tol
+
+
 def _max(a, b):
     """Elementwise maximum of arrays, or of scalars of any kind (floats, mpmath)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):

@@ -21,13 +21,13 @@ def test_readme_kernel_example_runs():
     assert abs(namespace["rps"].pitches[0] + 0.117159) < 1e-5
 
 
-def test_readme_layout_names_only_files_that_exist():
-    """Every path the README's Layout block names exists (a folder ends with /; the names after a
+def test_layout_names_only_files_that_exist():
+    """Every path the Layout block (docs/development.md) names exists (a folder ends with /; the names after a
     folder on its lines are inside it), and every library module is named."""
     import re
 
     root = Path(__file__).resolve().parents[1]
-    text = (root / "README.md").read_text(encoding="utf-8")
+    text = (root / "docs" / "development.md").read_text(encoding="utf-8")
     block = text.split("## Layout")[1].split("```")[1]
     top = sub = None
     named = set()
@@ -55,6 +55,6 @@ def test_readme_layout_names_only_files_that_exist():
             for f in re.findall(r"\b([\w]+\.(?:py|md|json))\b", desc):
                 named.add(f"{sub}/{f}")
     missing = sorted(p for p in named if not (root / p).exists())
-    assert not missing, f"README Layout names missing files: {missing}"
+    assert not missing, f"the Layout names missing files: {missing}"
     modules = {f"screwsym/{p.name}" for p in (root / "screwsym").glob("*.py") if p.name != "__init__.py"}
     assert not sorted(modules - named), f"library modules the Layout does not name: {sorted(modules - named)}"

@@ -46,8 +46,9 @@ def _count_ops(exprs: Iterable[sympy.Expr]) -> int:
     return int(sum(sympy.count_ops(e) for e in exprs))
 
 
-def print_block(block: Block) -> PrintedBlock:
-    """CSE a block's outputs together (canonical order) and print each assignment."""
+def print_block(block: Block, scalar=None) -> PrintedBlock:
+    """CSE a block's outputs together (canonical order) and print each assignment, in the NumPy
+    forms and in the scalar forms of ``scalar`` (a printer; default :func:`~.printer.scalar_printer`)."""
     names = [n for n, _ in block.outputs]
     # outputs may use earlier outputs of the same block: substitute so that the CSE (which
     # hoists temporaries above all outputs) sees pure functions of the block's inputs
@@ -67,7 +68,7 @@ def print_block(block: Block) -> PrintedBlock:
     if guard_of:
         sub = {nz(x): nz(sym) for x, sym in guard_of.items()}
         exprs = [e.xreplace(sub) for e in exprs]
-    p, sp = printer(), scalar_printer()
+    p, sp = printer(), scalar if scalar is not None else scalar_printer()
     lines: list[str] = []
     scalar: list[str] = []
     ops = 0

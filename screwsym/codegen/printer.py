@@ -11,7 +11,7 @@ import functools
 import sympy
 from sympy.printing.numpy import NumPyPrinter
 
-__all__ = ["NumpyPrinter", "ScalarPrinter", "printer", "scalar_printer", "sgn", "nz"]
+__all__ = ["NumpyPrinter", "ScalarPrinter", "TabledPowerPrinter", "printer", "scalar_printer", "sgn", "nz"]
 
 
 class sgn(sympy.Function):  # noqa: N801 - a SymPy function name
@@ -161,3 +161,25 @@ class ScalarPrinter(NumpyPrinter):
 @functools.cache
 def scalar_printer() -> ScalarPrinter:
     return ScalarPrinter()
+
+
+class TabledPowerPrinter(ScalarPrinter):
+    """:class:`ScalarPrinter` whose general powers read their exponent from a runtime table ``P``:
+    ``math.pow(x, P[k])`` (libm's pow, which NumPy's scalar power calls), where a constant exponent
+    would let LLVM turn the power into products (other roundings). The table is
+    :attr:`exponents`, in first-use order; a fresh printer per function."""
+
+    printmethod = "_screwsym_tabledcode"
+
+    def __init__(self):
+        super().__init__()
+        self.exponents: list[float] = []
+
+    def _print_Pow(self, expr, rational=False):
+        b, e = expr.as_base_exp()
+        if e in (2, -1, -2) or abs(e) == sympy.Rational(1, 2) or not e.is_number:
+            return super()._print_Pow(expr, rational=rational)
+        x = float(e)
+        if x not in self.exponents:
+            self.exponents.append(x)
+        return f"math.pow({self._print(b)}, P[{self.exponents.index(x)}])"

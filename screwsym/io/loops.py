@@ -14,7 +14,8 @@ from .checks import LEG_JOINT_TYPES, _keys, _num, _numbers, _pose, _short, _stri
 
 
 def _legs(data, name, description):
-    from ..mechanisms.legs import LegMechanism, joint, spherical
+    from ..mechanisms.leg_joints import joint, spherical
+    from ..mechanisms.legs import LegMechanism
     from .typed_legs import is_typed, typed_legs, with_pose
 
     legs_data = data["leg"]

@@ -1,5 +1,7 @@
 """A compiled (numba) batched Newton solve of η(θ, φ) = 0, built per mechanism from its SymPy
-loop equations: the CSE'd η and Jηφ printed as scalar code, one compiled loop over the batch.
+loop equations: η and Jηφ printed as scalar code by the generator's CSE path and printers
+(:func:`screwsym.codegen.functions.scalar_source`, the same CSE as the NumPy evaluation's), one
+compiled loop over the batch.
 
 Used by :meth:`ClosedLoopMechanism.solve_passive_batch` when numba is installed; the same
 iteration as :meth:`ClosedLoopMechanism.solve_passive` (residual test, ``cond(Jηφ) > 1e14``,
@@ -21,9 +23,6 @@ import sys
 import tempfile
 from pathlib import Path
 
-import sympy
-from sympy.printing.pycode import PythonCodePrinter
-
 __all__ = ["available", "build"]
 
 
@@ -34,61 +33,6 @@ def available() -> bool:
     except ImportError:
         return False
     return True
-
-
-class _Printer(PythonCodePrinter):
-    """Python code whose floating-point operations are those of the lambdified NumPy code
-    evaluated on scalars: powers through ``math.pow`` (libm, as NumPy's scalar power), negative
-    integer exponents as floats and square roots as ``sqrt``, exactly as ``NumPyPrinter``."""
-
-    def __init__(self, settings=None):
-        super().__init__(settings)
-        self.exponents: list[float] = []
-
-    def _print_Pow(self, expr, rational=False):
-        if expr.exp.is_integer and expr.exp.is_negative:
-            expr = sympy.Pow(expr.base, expr.exp.evalf(), evaluate=False)
-        if (
-            expr.exp == sympy.S.Half
-            or (expr.is_commutative and -expr.exp is sympy.S.Half)
-            or expr.exp is sympy.S.NegativeOne
-        ):
-            return self._hprint_Pow(expr, rational=rational, sqrt="math.sqrt")
-        # the exponent from a runtime table P: LLVM would turn a constant one into products
-        # (other roundings than libm's pow, which NumPy's scalar power calls)
-        e = float(expr.exp) if expr.exp.is_number else None
-        if e is None:
-            return f"math.pow({self._print(expr.base)}, {self._print(expr.exp)})"
-        if e not in self.exponents:
-            self.exponents.append(e)
-        return f"math.pow({self._print(expr.base)}, P[{self.exponents.index(e)}])"
-
-
-def _source(variables, mats) -> tuple[str, list[float]]:
-    """Scalar code ``_ev(q, e, J, P)`` writing η into e (m,) and Jηφ into J (m, m), and the
-    exponents ``P`` it reads.
-
-    ``mats`` are the matrices the lambdified function evaluates, ``[η, Jηθ, Jηφ, Jω, Jv]``: the
-    common subexpressions are taken over all of them, as ``lambdify(..., cse=True)`` does, so
-    that every value is computed by the same operations in the same order.
-    """
-    from sympy.simplify.cse_main import cse
-
-    cses, reduced = cse(mats, list=False)
-    eta, Jeph = reduced[0], reduced[2]
-    m = eta.shape[0]
-    pr = _Printer({"fully_qualified_modules": True, "standard": "python3"})
-    names = {v: sympy.Symbol(f"_q{k}") for k, v in enumerate(variables)}
-    lines = ["def _ev(q, e, J, P):"]
-    lines += [f"    _q{k} = q[{k}]" for k in range(len(variables))]
-    for sym, ex in cses:
-        lines.append(f"    {sym} = {pr.doprint(ex.xreplace(names))}")
-    for i in range(m):
-        lines.append(f"    e[{i}] = {pr.doprint(sympy.sympify(eta[i, 0]).xreplace(names))}")
-    for i in range(m):
-        for j in range(m):
-            lines.append(f"    J[{i}, {j}] = {pr.doprint(sympy.sympify(Jeph[i, j]).xreplace(names))}")
-    return "\n".join(lines) + "\n", pr.exponents
 
 
 _NEWTON = """
@@ -214,7 +158,9 @@ def module_source(variables, mats) -> str:
     """The text of the module: ``_ev`` and ``newton`` for these loop equations."""
     import numba
 
-    ev, exponents = _source(variables, mats)
+    from ..codegen.functions import scalar_source
+
+    ev, exponents = scalar_source(variables, mats, {0: "e", 2: "J"})
     m = mats[0].shape[0]
     return (
         f"# screwsym: the compiled passive solve of one mechanism (numba {numba.__version__}); generated, do not edit\n"

@@ -211,8 +211,20 @@ class ClosedLoopMechanism:
             Jeth, Jeph = self.constraint_jacobians()
             Jw, Jv = self.twist_jacobians()
             exprs = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
-            modules = "mpmath" if kind == "mpmath" else "numpy"
-            self._cache[key] = sympy.lambdify(self.variables, exprs, modules=modules, cse=True)
+            if kind == "mpmath":
+                self._cache[key] = sympy.lambdify(self.variables, exprs, modules="mpmath", cse=True)
+            else:
+                f, shapes = self._numeric_batched()
+
+                def g(*values):
+                    flat = f(*values)
+                    out, a = [], 0
+                    for r, c in shapes:
+                        out.append(np.array(flat[a : a + r * c], dtype=float).reshape(r, c))
+                        a += r * c
+                    return out
+
+                self._cache[key] = g
         return self._cache[key]
 
     def _eval(self, theta, phi, kind: str, check: bool = True):
@@ -238,18 +250,22 @@ class ClosedLoopMechanism:
             )
         return out
 
+    def _loop_matrices(self) -> list:
+        """``[η, Jηθ, Jηφ, Jω, Jv]`` as SymPy matrices (what every numeric evaluation prints)."""
+        Jeth, Jeph = self.constraint_jacobians()
+        Jw, Jv = self.twist_jacobians()
+        return [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
+
     def _numeric_batched(self):
-        """The same lambdified expressions (same CSE) as one flat list of entries, which
-        broadcast over NumPy arrays (constant entries come back as scalars)."""
+        """The loop matrices' entries as one NumPy function printed by the generator (one CSE,
+        :func:`screwsym.codegen.functions.matrix_function`), flat, broadcasting over arrays
+        (constant entries come back as scalars), and the matrices' shapes."""
         key = ("num", "batched")
         if key not in self._cache:
-            Jeth, Jeph = self.constraint_jacobians()
-            Jw, Jv = self.twist_jacobians()
-            mats = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
-            flat = [e for M in mats for e in M]
-            shapes = [M.shape for M in mats]
-            f = sympy.lambdify(self.variables, flat, modules="numpy", cse=True)
-            self._cache[key] = (f, shapes)
+            from ..codegen.functions import matrix_function
+
+            f = matrix_function(self.variables, self._loop_matrices())
+            self._cache[key] = (f, list(f.shapes))
         return self._cache[key]
 
     def evaluate_batch(self, theta, phi) -> tuple[np.ndarray, ...]:
@@ -336,10 +352,7 @@ class ClosedLoopMechanism:
             require("fast", "backend='numba'")
         if backend == "numba" or (backend == "auto" and _newton_jit.available()):
             if "newton_jit" not in self._cache:
-                Jeth, Jeph = self.constraint_jacobians()
-                Jw, Jv = self.twist_jacobians()
-                mats = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
-                self._cache["newton_jit"] = _newton_jit.build(self.variables, mats)
+                self._cache["newton_jit"] = _newton_jit.build(self.variables, self._loop_matrices())
             phi, converged, iterations, residual, reason = self._cache["newton_jit"](
                 np.ascontiguousarray(theta), np.ascontiguousarray(phi), float(tol), int(max_iter), int(stall or 0)
             )

@@ -46,7 +46,8 @@ import numpy as np
 
 from ..errors import InputError
 from .ik import pose_matrix, pose_vector
-from .legs import LegJoint, LegMechanism, joint
+from .leg_joints import LegJoint, joint
+from .legs import LegMechanism
 
 __all__ = [
     "LEG_TYPES",

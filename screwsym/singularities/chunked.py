@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import policy
 from ..errors import InputError
 
 TARGET_POINTS = 1 << 14
@@ -431,11 +432,10 @@ def read_npz(path: Path) -> dict:
 
 def classify_grid(assembled, Jw, Jv, ref, gain, expected, rtol) -> dict:
     """:func:`classify_points` over a closed loop's grid: the points assembled, finite and off a
-    gain singularity (``|gain| > rtol``, default 1e-12) classified with their reference magnitudes;
+    gain singularity (:func:`screwsym.policy.off_gain_measure`) classified with their reference magnitudes;
     ``rotational``, ``translational``, ``self_motion`` −1 and the measures NaN elsewhere."""
     shape = assembled.shape
-    gain_tol = rtol if rtol is not None else 1e-12
-    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain) > gain_tol)
+    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & policy.off_gain_measure(gain, rtol)
     out = {k: np.full(shape, -1, dtype=int) for k in ("rotational", "translational", "self_motion")}
     out |= {k: np.full(shape, np.nan) for k in ("rotation_measure", "translation_measure")}
     if ok.any():
@@ -480,9 +480,8 @@ class SerialTask:
     """What every block of a serial sweep needs (pickled once per task: small)."""
 
     mech: object
-    base: np.ndarray
-    idx: tuple
-    values: tuple
+    grid: object
+    """The sweep's :class:`~screwsym.singularities.plan.Grid`."""
     expected: tuple
     rtol: float | None
     store: str | None = None
@@ -491,13 +490,8 @@ class SerialTask:
 def serial_block(task: SerialTask, block: tuple) -> dict:
     """Classify one block: its configurations, the batched Jacobian, the kernels. With a store
     the block is written there and only its size comes back; else its arrays (block shape)."""
-    sub = [task.values[k][block[k]] for k in range(len(block))]
-    shape = tuple(len(v) for v in sub)
-    Q = np.empty(shape + (len(task.base),))
-    Q[...] = task.base
-    for k, i in enumerate(task.idx):
-        Q[..., i] = sub[k].reshape((1,) * k + (-1,) + (1,) * (len(shape) - k - 1))
-    n = Q.shape[-1]
+    Q = task.grid.configurations(block)
+    shape, n = Q.shape[:-1], Q.shape[-1]
     if hasattr(task.mech, "jacobian_batch"):
         J = task.mech.jacobian_batch(Q.reshape(-1, n))
     else:  # a serial mechanism without the vectorised Jacobian: point by point

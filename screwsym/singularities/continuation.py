@@ -251,3 +251,72 @@ def _bisect_batched(mech, edges, state: _State, refine: int, idx, out: list, *, 
     with np.errstate(all="ignore"):
         g = np.where(rows > 0, np.linalg.det(Jeph) / np.where(rows > 0, rows, 1.0), 0.0)
     out.extend([qb[k, i] for i in idx] + [float(g[k])] for k in range(len(qb)))
+
+
+# --------------------------------------------------------------------------- the in-process sweep
+
+
+def closed_sweep(plan, bar):
+    """A closed loop's grid in this process (:func:`~screwsym.singularities.sweep` without a
+    scheduler): the fill from the grid point nearest the base, the sheet jumps, the bisection of
+    the branch's ends, then the whole grid classified at once; Ctrl-C keeps what is done."""
+    from .chunked import classify_grid, partial_path
+    from .result import SweepResult
+
+    mech, grid = plan.mech, plan.grid
+    shape, n = grid.shape, mech.n_inputs
+    Jw = np.full(shape + (3, n), np.nan)
+    Jv = np.full(shape + (3, n), np.nan)
+    ref = np.full(shape + (2,), np.nan)
+    gain_measure = np.full(shape, np.nan)
+    assembled = np.zeros(shape, dtype=bool)
+    boundary: list = []
+    interrupted = False
+    state = _State(shape, grid.config_at, Jw, Jv, ref, gain_measure, assembled, bar)
+    try:
+        if plan.batched:
+            _continue_batched(mech, grid.seed(), state, stall=plan.stall)
+        else:
+            _continue_pointwise(mech, grid.seed(), state)
+        _sheet_jumps(state)
+        if plan.refine:
+            failed = state.failed_edges[: plan.max_boundary]
+            edges = [e for e in failed if not (assembled[e[1]] and e[1] not in state.phis)]
+            bisect = _bisect_batched if plan.batched else _bisect_pointwise
+            bisect(mech, edges, state, plan.refine, grid.idx, boundary, stall=plan.stall)
+        bar.update(plan.total - bar.n)
+    except KeyboardInterrupt:
+        # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
+        interrupted = True
+    bar.close()
+    computed = None
+    if interrupted:  # the points the fill reached (solved or tried); the others are not computed
+        computed = assembled.copy()
+        if state.attempts:
+            computed[tuple(np.array(list(state.attempts)).T)] = True
+    counts = classify_grid(assembled, Jw, Jv, ref, gain_measure, plan.expected, plan.rtol)
+    res = SweepResult(
+        name=getattr(mech, "name", ""),
+        variables=grid.idx,
+        values=grid.values,
+        base=tuple(grid.base),
+        expected=plan.expected,
+        assembled=assembled,
+        rotational=counts["rotational"],
+        translational=counts["translational"],
+        self_motion=counts["self_motion"],
+        gain_measure=gain_measure,
+        rotation_measure=counts["rotation_measure"],
+        translation_measure=counts["translation_measure"],
+        boundary=np.array(boundary, dtype=float).reshape(-1, len(grid.idx) + 1),
+        extra={"labels": plan.labels, "interrupted": interrupted, "chunks": plan.chunks},
+        computed=computed,
+    )
+    if plan.out_path is not None:
+        # a partial map never replaces a complete one: it goes to the .partial name
+        dest = partial_path(plan.out_path) if interrupted else plan.out_path
+        res.save(dest)
+        if dest.suffix.lower() == ".zarr":
+            res = SweepResult.load(dest)
+        res.extra["path"] = str(dest)
+    return res

@@ -5,11 +5,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
+from .. import policy
 from .continuation import _bisect_batched, _bisect_pointwise, _fill_batched, _fill_pointwise, _queue_neighbours, _State
+from .plan import Grid, SweepPlan
 from .result import SweepResult
 
 
@@ -59,9 +62,7 @@ class _ClosedTask:
     """What every chunk of a closed-loop sweep needs (the stores by absolute path)."""
 
     mech: object
-    base: np.ndarray
-    idx: tuple
-    values: tuple
+    grid: Grid
     stall: int | None
     batched: bool
     expected: tuple
@@ -85,8 +86,7 @@ def _write_points(task: _ClosedTask, coords: tuple, Jw, Jv, ref, gain) -> None:
     k = len(gain)
     if not k:
         return
-    gain_tol = task.rtol if task.rtol is not None else 1e-12
-    ok = np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain) > gain_tol)
+    ok = np.isfinite(Jw).all(axis=(-2, -1)) & policy.off_gain_measure(gain, task.rtol)
     data = {"assembled": np.ones(k, dtype=bool), "gain_measure": np.asarray(gain, dtype=float)}
     if ok.any():
         for f, v in classify_points(Jw[ok], Jv[ok], ref[ok], task.expected, task.rtol).items():
@@ -110,21 +110,15 @@ def _closed_block(task: _ClosedTask, item) -> dict:
     block, key0, sources = item
     offset = tuple(b.start for b in block)
     shape = tuple(b.stop - b.start for b in block)
-    grid = tuple(len(v) for v in task.values)
+    grid = task.grid.shape
     d, n = len(shape), task.mech.n_inputs
     S = zarr.open_group(task.scratch, mode="r+")
     assembled0 = np.asarray(S["assembled"][block])
     attempts0 = np.asarray(S["attempts"][block])
 
-    def config_at(pos):
-        q = task.base.copy()
-        for k, i in enumerate(task.idx):
-            q[i] = task.values[k][pos[k] + offset[k]]
-        return q
-
     state = _State(
         shape,
-        config_at,
+        partial(task.grid.config_at, offset=offset),
         np.full(shape + (3, n), np.nan),
         np.full(shape + (3, n), np.nan),
         np.full(shape + (2,), np.nan),
@@ -284,25 +278,7 @@ def _stored_sheet_jumps(S, shape: tuple, chunk_shape: tuple, max_edges: int) -> 
     return edges[:max_edges]
 
 
-def _closed_chunked_sweep(
-    mech,
-    idx,
-    vals,
-    base,
-    exp,
-    rtol,
-    bar,
-    *,
-    seed,
-    use_batch,
-    stall,
-    refine,
-    max_boundary,
-    scheduler,
-    chunks,
-    out_path,
-    labels,
-) -> SweepResult:
+def closed_chunked_sweep(plan: SweepPlan, bar) -> SweepResult:
     """A closed loop's grid in chunks (see :func:`sweep`). The client holds the chunk-boundary
     lines' fill, the sources of the next round (new points next to an unassembled one) and the
     first ``max_boundary`` failed segments; every chunk's state and results are in stores."""
@@ -314,17 +290,10 @@ def _closed_chunked_sweep(
 
     from . import chunked as C
 
-    shape = tuple(len(v) for v in vals)
+    mech, grid, out_path, chunk_shape = plan.mech, plan.grid, plan.out_path, plan.chunks
+    shape = grid.shape
     d, m = len(shape), mech.n_passive
-    chunk_shape = C.normalize_chunks(chunks, shape)
-    attrs = {
-        "name": str(getattr(mech, "name", "")),
-        "variables": [int(i) for i in idx],
-        "labels": labels,
-        "base": [float(x) for x in base],
-        "expected": [int(x) for x in exp],
-        "chunks": list(chunk_shape),
-    }
+    attrs = plan.store_attrs()
     tmp = None
     if out_path is not None and out_path.suffix.lower() == ".zarr":
         store = C.staging_store(out_path)  # moved onto out_path (or its .partial name) when finished
@@ -332,34 +301,28 @@ def _closed_chunked_sweep(
         tmp = Path(tempfile.mkdtemp(prefix=".screwsym-sweep-", dir=out_path.parent if out_path is not None else None))
         store = (tmp / "map.zarr").resolve()
     try:
-        C.create_store(store, shape, chunk_shape, attrs, vals)
+        C.create_store(store, shape, chunk_shape, attrs, grid.values)
         S = zarr.open_group(str(store), mode="r+").create_group("fill")
         S.create_array("assembled", shape=shape, chunks=chunk_shape, dtype="bool", fill_value=False)
         S.create_array("attempts", shape=shape, chunks=chunk_shape, dtype="int16", fill_value=0)
         S.create_array("phi", shape=shape + (m,), chunks=chunk_shape + (m,), dtype="float64", fill_value=np.nan)
         S.create_array("order", shape=shape, chunks=chunk_shape, dtype="int64", fill_value=-1)
+        refine, max_boundary, stall = plan.refine, plan.max_boundary, plan.stall
         limit = max_boundary if refine else 0
         task = _ClosedTask(
-            mech, base, idx, vals, stall, use_batch, tuple(exp), rtol, str(store), str(store / "fill"), limit
+            mech, grid, stall, plan.batched, plan.expected, plan.rtol, str(store), str(store / "fill"), limit
         )
-
-        def config_at(pos):
-            q = base.copy()
-            for k, i in enumerate(idx):
-                q[i] = vals[k][pos[k]]
-            return q
-
         boundary: list = []
         interrupted = False
         try:
-            with C.connect(scheduler) as sched:
-                failed = _closed_chunked_fill(mech, seed, task, S, config_at, chunk_shape, sched, bar)
+            with C.connect(plan.scheduler) as sched:
+                failed = _closed_chunked_fill(mech, grid.seed(), task, S, chunk_shape, sched, bar)
             if refine and len(failed) < max_boundary:
                 failed += _stored_sheet_jumps(S, shape, chunk_shape, max_boundary - len(failed))
             if refine:
-                bisect = _bisect_batched if use_batch else _bisect_pointwise
-                where = SimpleNamespace(config_at=config_at)
-                bisect(mech, failed[:max_boundary], where, refine, idx, boundary, stall=stall)
+                bisect = _bisect_batched if plan.batched else _bisect_pointwise
+                where = SimpleNamespace(config_at=grid.config_at)
+                bisect(mech, failed[:max_boundary], where, refine, grid.idx, boundary, stall=stall)
             bar.update(math.prod(shape) - bar.n)
         except KeyboardInterrupt:
             interrupted = True  # Ctrl-C: keep what is classified so far
@@ -380,12 +343,12 @@ def _closed_chunked_sweep(
         arrays = {f: np.asarray(getattr(lazy, f)).astype(types.get(f, float)) for f in C.FIELDS}
         return SweepResult(
             name=lazy.name,
-            variables=idx,
-            values=vals,
-            base=tuple(base),
-            expected=tuple(exp),
+            variables=grid.idx,
+            values=grid.values,
+            base=tuple(grid.base),
+            expected=plan.expected,
             boundary=np.asarray(lazy.boundary),
-            extra={"labels": labels, "interrupted": interrupted, "chunks": chunk_shape},
+            extra={"labels": plan.labels, "interrupted": interrupted, "chunks": chunk_shape},
             computed=None if lazy.computed is None else np.asarray(lazy.computed).astype(bool),
             **arrays,
         )
@@ -407,7 +370,7 @@ def _store_to_npz(store: Path, path: Path, extra: dict) -> SweepResult:
     return res
 
 
-def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shape: tuple, sched, bar) -> list:
+def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, chunk_shape: tuple, sched, bar) -> list:
     """The fill in chunks. First, in-process, the chunk-boundary grid lines (the points with at
     least d − 1 coordinates on a chunk's first index) from the base point, into the stores; then
     every chunk continues from the assembled points on or next to it; rounds repeat while a
@@ -417,13 +380,13 @@ def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shap
 
     from .chunked import block_at, block_count, run_blocks
 
-    shape = tuple(len(v) for v in task.values)
+    shape = task.grid.shape
     d, n, m = len(shape), mech.n_inputs, mech.n_passive
     fill = _fill_batched if task.batched else _fill_pointwise
     nan = np.nan
     state = _State(
         shape,
-        config_at,
+        task.grid.config_at,
         _Sparse(np.full((3, n), nan)),
         _Sparse(np.full((3, n), nan)),
         _Sparse(np.full(2, nan)),
@@ -511,13 +474,12 @@ def _closed_chunked_fill(mech, seed, task: _ClosedTask, S, config_at, chunk_shap
     return failed
 
 
-def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, out_path, labels) -> SweepResult:
+def serial_sweep(plan: SweepPlan, bar) -> SweepResult:
     """A serial chain's grid, block by block (:func:`~screwsym.singularities.chunked.serial_block`)."""
     from . import chunked as C
 
-    shape = tuple(len(v) for v in vals)
-    chunk_shape = C.normalize_chunks(chunks, shape)
-    block_list = C.iter_blocks(shape, chunk_shape)  # made one at a time, as the blocks run
+    out_path = plan.out_path
+    block_list = C.iter_blocks(plan.grid.shape, plan.chunks)  # made one at a time, as the blocks run
     tmp = None
     if out_path is not None and out_path.suffix.lower() == ".npz":  # a temporary store next to it, then streamed
         import tempfile
@@ -530,9 +492,7 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
     else:
         store = None
     try:
-        return _serial_blocks(
-            mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels
-        )
+        return _serial_blocks(plan, bar, block_list, store)
     finally:
         if tmp is not None:
             import shutil
@@ -542,22 +502,15 @@ def _serial_sweep(mech, idx, vals, base, exp, rtol, bar, *, scheduler, chunks, o
             C.discard_store(store)  # not published: the sweep failed
 
 
-def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape, block_list, store, out_path, labels):
-    """:func:`_serial_sweep` into ``store`` (None: in memory)."""
+def _serial_blocks(plan: SweepPlan, bar, block_list, store):
+    """:func:`serial_sweep` into ``store`` (None: in memory)."""
     from . import chunked as C
 
-    shape = tuple(len(v) for v in vals)
-    attrs = {
-        "name": str(getattr(mech, "name", "")),
-        "variables": [int(i) for i in idx],
-        "labels": labels,
-        "base": [float(x) for x in base],
-        "expected": [int(x) for x in exp],
-        "chunks": list(chunk_shape),
-    }
+    grid, out_path, chunk_shape = plan.grid, plan.out_path, plan.chunks
+    shape = grid.shape
     arrays = None
     if store is not None:
-        C.create_store(store, shape, chunk_shape, attrs, vals)
+        C.create_store(store, shape, chunk_shape, plan.store_attrs(), grid.values)
     else:
         arrays = {
             "assembled": np.zeros(shape, dtype=bool),
@@ -575,16 +528,16 @@ def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape
                 arrays[k][r["block"]] = v
 
     # the workers open the store by its absolute path (they may run in another folder)
-    task = C.SerialTask(mech, base, idx, vals, tuple(exp), rtol, str(store.resolve()) if store is not None else None)
+    task = C.SerialTask(plan.mech, grid, plan.expected, plan.rtol, str(store.resolve()) if store is not None else None)
     interrupted = False
     try:
-        with C.connect(scheduler) as sched:
+        with C.connect(plan.scheduler) as sched:
             C.run_blocks(C.serial_block, task, block_list, sched, bar, sink)
     except KeyboardInterrupt:
         interrupted = True
     bar.close()
-    extra = {"labels": labels, "interrupted": interrupted, "chunks": chunk_shape}
-    d = len(idx)
+    extra = {"labels": plan.labels, "interrupted": interrupted, "chunks": chunk_shape}
+    d = len(grid.idx)
     if store is not None:
         C.finish_store(store, np.zeros((0, d + 1)), {"interrupted": interrupted})
         # a partial map never replaces a complete one: it goes to the .partial name
@@ -598,11 +551,11 @@ def _serial_blocks(mech, idx, vals, base, exp, rtol, bar, scheduler, chunk_shape
         return res
     computed = arrays.pop("computed")
     res = SweepResult(
-        name=getattr(mech, "name", ""),
-        variables=idx,
-        values=vals,
-        base=tuple(base),
-        expected=tuple(exp),
+        name=getattr(plan.mech, "name", ""),
+        variables=grid.idx,
+        values=grid.values,
+        base=tuple(grid.base),
+        expected=plan.expected,
         gain_measure=np.full(shape, np.nan),
         boundary=np.zeros((0, d + 1)),
         extra=extra,

@@ -5,16 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InputError
-from .continuation import (
-    _bisect_batched,
-    _bisect_pointwise,
-    _continue_batched,
-    _continue_pointwise,
-    _sheet_jumps,
-    _State,
-)
-from .orchestrate import _closed_chunked_sweep, _serial_sweep
+from .continuation import closed_sweep
+from .orchestrate import closed_chunked_sweep, serial_sweep
+from .plan import plan_sweep
 from .result import SweepResult
 
 
@@ -119,215 +112,31 @@ def sweep(
     """
     from tqdm.auto import tqdm
 
-    from ..mechanisms import get
-    from ..mechanisms.base import check_configuration
-    from .chunked import check_out, check_point_count, check_scheduler, normalize_chunks
-
-    if isinstance(mech, str):
-        mech = get(mech)
-    if isinstance(variables, dict):
-        items = list(variables.items())
-    else:
-        try:
-            items = [tuple(x) for x in variables]
-        except TypeError:
-            raise InputError("variables: expected {index: values} or (index, values) pairs") from None
-        if any(len(x) != 2 for x in items):
-            raise InputError("variables: expected {index: values} or (index, values) pairs")
-    if method not in ("auto", "batched", "pointwise"):
-        raise InputError(f"method: expected 'auto', 'batched' or 'pointwise', got {method!r}")
-    if stall is not None and (isinstance(stall, bool) or not isinstance(stall, int | np.integer) or stall < 1):
-        raise InputError(f"stall: expected a positive integer or None, got {stall!r}")
-    if scheduler is not None or out is not None:
-        from ..extras import require
-
-        require("dask", f"sweep({'scheduler' if scheduler is not None else 'out'}=...)")
-    scheduler = check_scheduler(scheduler)
-    out_path = check_out(out)
-    nvar = mech.n_inputs
-    if not 1 <= len(items) <= nvar:
-        raise InputError(f"variables: sweep between 1 and {nvar} variables, got {len(items)}")
-    for i, _ in items:
-        if isinstance(i, bool | np.bool_) or not isinstance(i, int | np.integer):
-            raise InputError(f"variables: expected integer indices, got {i!r}")
-    idx = tuple(int(i) for i, _ in items)
-    for i in idx:
-        if not 0 <= i < nvar:
-            raise InputError(f"variables: index {i} outside 0..{nvar - 1}")
-    if len(set(idx)) != len(idx):
-        raise InputError(f"variables: an index given twice in {list(idx)}")
-    vals = tuple(np.asarray(v, dtype=float).reshape(-1) for _, v in items)
-    for i, v in zip(idx, vals, strict=True):
-        if not v.size or not np.isfinite(v).all():
-            raise InputError(f"variables: the values of variable {i} must be finite, at least one")
-    serial = not mech.n_passive
-    if method == "batched" and not serial and not hasattr(mech, "solve_passive_batch"):
-        raise InputError(f"method: {getattr(mech, 'name', 'this mechanism')!r} has no batched solve; use 'pointwise'")
-    base = np.asarray(
-        [
-            float(x)
-            for x in check_configuration(
-                "base", base if base is not None else mech.default_configuration, nvar, owner=mech.name
-            )
-        ]
+    plan = plan_sweep(
+        mech,
+        variables,
+        base=base,
+        rtol=rtol,
+        progress=progress,
+        expected=expected,
+        refine=refine,
+        max_boundary=max_boundary,
+        method=method,
+        stall=stall,
+        scheduler=scheduler,
+        chunks=chunks,
+        out=out,
     )
-    shape = tuple(len(v) for v in vals)
-    chunk_shape = normalize_chunks(chunks, shape)
-    # refused before anything is allocated (Python ints: no overflow with many axes)
-    total = check_point_count(shape, stored=out_path is not None, closed_in_process=not serial and scheduler is None)
-    exp = expected if expected is not None else mech.generic_ranks()
-    show = progress if progress is not None else total > 2000
-    n = nvar
-    labels = [str((mech.variables if not serial else range(n))[i]) for i in idx]
-    bar = tqdm(total=total, disable=not show, desc=f"sweep {getattr(mech, 'name', '')}", unit="pt")
+    name = getattr(plan.mech, "name", "")
+    bar = tqdm(total=plan.total, disable=not plan.show_progress, desc=f"sweep {name}", unit="pt")
     try:
-        return _sweep_on(
-            mech,
-            idx,
-            vals,
-            base,
-            exp,
-            rtol,
-            bar,
-            serial,
-            stall,
-            refine,
-            max_boundary,
-            method,
-            scheduler,
-            chunk_shape,
-            out_path,
-            labels,
-            shape,
-            total,
-            n,
-        )
+        if plan.serial:
+            return serial_sweep(plan, bar)
+        if plan.scheduler is not None:
+            return closed_chunked_sweep(plan, bar)
+        return closed_sweep(plan, bar)
     except BaseException:
         if hasattr(bar, "leave"):
             bar.leave = False  # erased: an error's message is then one line (the CLI's contract)
         bar.close()
         raise
-
-
-def _sweep_on(
-    mech,
-    idx,
-    vals,
-    base,
-    exp,
-    rtol,
-    bar,
-    serial,
-    stall,
-    refine,
-    max_boundary,
-    method,
-    scheduler,
-    chunk_shape,
-    out_path,
-    labels,
-    shape,
-    total,
-    n,
-) -> SweepResult:
-    """The body of :func:`sweep` once its arguments are checked and its progress bar made."""
-    from .chunked import partial_path
-
-    if serial:
-        return _serial_sweep(
-            mech,
-            idx,
-            vals,
-            base,
-            exp,
-            rtol,
-            bar,
-            scheduler=scheduler,
-            chunks=chunk_shape,
-            out_path=out_path,
-            labels=labels,
-        )
-    use_batch = method == "batched" or (method == "auto" and hasattr(mech, "solve_passive_batch"))
-    seed = tuple(int(np.argmin(np.abs(vals[k] - base[i]))) for k, i in enumerate(idx))
-    if scheduler is not None:
-        return _closed_chunked_sweep(
-            mech,
-            idx,
-            vals,
-            base,
-            exp,
-            rtol,
-            bar,
-            seed=seed,
-            use_batch=use_batch,
-            stall=stall,
-            refine=refine,
-            max_boundary=max_boundary,
-            scheduler=scheduler,
-            chunks=chunk_shape,
-            out_path=out_path,
-            labels=labels,
-        )
-    Jw = np.full(shape + (3, n), np.nan)
-    Jv = np.full(shape + (3, n), np.nan)
-    ref = np.full(shape + (2,), np.nan)
-    gain_measure = np.full(shape, np.nan)
-    assembled = np.zeros(shape, dtype=bool)
-
-    def config_at(pos):
-        q = base.copy()
-        for k, i in enumerate(idx):
-            q[i] = vals[k][pos[k]]
-        return q
-
-    boundary: list = []
-    interrupted = False
-    state = _State(shape, config_at, Jw, Jv, ref, gain_measure, assembled, bar)
-    try:
-        if use_batch:
-            _continue_batched(mech, seed, state, stall=stall)
-        else:
-            _continue_pointwise(mech, seed, state)
-        _sheet_jumps(state)
-        if refine:
-            edges = [e for e in state.failed_edges[:max_boundary] if not (assembled[e[1]] and e[1] not in state.phis)]
-            bisect = _bisect_batched if use_batch else _bisect_pointwise
-            bisect(mech, edges, state, refine, idx, boundary, stall=stall)
-        bar.update(total - bar.n)
-    except KeyboardInterrupt:
-        # Ctrl-C: keep what is classified so far (the caller sees extra["interrupted"])
-        interrupted = True
-    bar.close()
-    computed = None
-    if interrupted:  # the points the fill reached (solved or tried); the others are not computed
-        computed = assembled.copy()
-        if state.attempts:
-            computed[tuple(np.array(list(state.attempts)).T)] = True
-    from .chunked import classify_grid
-
-    counts = classify_grid(assembled, Jw, Jv, ref, gain_measure, exp, rtol)
-    res = SweepResult(
-        name=getattr(mech, "name", ""),
-        variables=idx,
-        values=vals,
-        base=tuple(base),
-        expected=tuple(exp),
-        assembled=assembled,
-        rotational=counts["rotational"],
-        translational=counts["translational"],
-        self_motion=counts["self_motion"],
-        gain_measure=gain_measure,
-        rotation_measure=counts["rotation_measure"],
-        translation_measure=counts["translation_measure"],
-        boundary=np.array(boundary, dtype=float).reshape(-1, len(idx) + 1),
-        extra={"labels": labels, "interrupted": interrupted, "chunks": chunk_shape},
-        computed=computed,
-    )
-    if out_path is not None:
-        # a partial map never replaces a complete one: it goes to the .partial name
-        dest = partial_path(out_path) if interrupted else out_path
-        res.save(dest)
-        if dest.suffix.lower() == ".zarr":
-            res = SweepResult.load(dest)
-        res.extra["path"] = str(dest)
-    return res
