@@ -21,6 +21,7 @@ routines :func:`omega_rows` and :func:`h_rows` below, which implement the librar
 algorithm in NumPy.
 """
 
+import contextlib
 from typing import NamedTuple
 
 import numpy as np
@@ -287,10 +288,36 @@ def column_exponents(X):
 
 #: The ``backend`` values of the kernels: None picks numba when it is importable.
 BACKENDS = (None, "numpy", "numba")
-#: What ``backend=None`` means: None (numba when importable), or "numpy"/"numba" set by the
-#: caller for the whole package (e.g. a test run over both backends).
+#: What ``backend=None`` means: None (numba when importable), or "numpy"/"numba"; set it with
+#: :func:`set_backend` or :func:`use_backend`.
 DEFAULT_BACKEND = None
 _numba_found = None
+_BACKENDS = (None, "numpy", "numba")
+
+
+def set_backend(backend):
+    """Set what ``backend=None`` means for every kernel: ``None`` (numba when importable, the
+    default), ``"numpy"`` (nothing compiled: no first-call compilation) or ``"numba"``; returns
+    the previous setting.
+
+    Raises:
+        ValueError: another value.
+    """
+    global DEFAULT_BACKEND
+    if backend not in _BACKENDS:
+        raise ValueError(f"backend: expected None, 'numpy' or 'numba', got {backend!r}")
+    old, DEFAULT_BACKEND = DEFAULT_BACKEND, backend
+    return old
+
+
+@contextlib.contextmanager
+def use_backend(backend):
+    """:func:`set_backend` for a ``with`` block, the previous setting restored after it."""
+    old = set_backend(backend)
+    try:
+        yield
+    finally:
+        set_backend(old)
 
 
 def use_numba(backend):

@@ -18,14 +18,12 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "default"))
 @pytest.fixture(scope="module", params=["numpy", "numba"])
 def kernel_backend(request):
     """Run a module's tests once per kernel backend (what ``backend=None`` means meanwhile)."""
-    from screwsym_runtime import runtime as _runtime
+    import screwsym_kernels
 
     if request.param == "numba":
         pytest.importorskip("numba")
-    old = _runtime.DEFAULT_BACKEND
-    _runtime.DEFAULT_BACKEND = request.param
-    yield request.param
-    _runtime.DEFAULT_BACKEND = old
+    with screwsym_kernels.use_backend(request.param):
+        yield request.param
 
 
 @pytest.fixture(scope="session")

@@ -62,3 +62,26 @@ def test_h_basis_backends_agree_on_random_and_degenerate_rows(n):
     scale = np.abs(np.where(fin, b.pitches, 0)).max(axis=1, keepdims=True) + 1.0
     assert (np.abs(np.where(fin, a.pitches - b.pitches, 0)) <= 1e-11 * scale).all()
     assert np.array_equal(np.isinf(a.pitches), np.isinf(b.pitches))
+
+
+def test_the_backend_switch_sets_what_none_means_and_restores_it():
+    """``set_backend`` / ``use_backend``: the package-wide meaning of ``backend=None`` (the NumPy
+    kernel's result is then the one a ``backend="numpy"`` call gives, bit for bit), restored after
+    the block, and a wrong name refused."""
+    from screwsym_runtime import runtime
+
+    J = _rows(3, 7)[:50]
+    ref = K.omega_basis_3dof(J, backend="numpy")
+    before = runtime.DEFAULT_BACKEND
+    with K.use_backend("numpy"):
+        assert runtime.use_numba(None) is False
+        got = K.omega_basis_3dof(J)
+        with K.use_backend("numba"):
+            assert runtime.use_numba(None) is True
+        assert runtime.use_numba(None) is False
+    assert runtime.DEFAULT_BACKEND == before
+    for a, b in zip(got, ref, strict=True):
+        np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="backend"):
+        K.set_backend("fortran")
+    assert runtime.DEFAULT_BACKEND == before

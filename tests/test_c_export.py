@@ -59,12 +59,10 @@ def cli(*args, cwd):
 
 @pytest.fixture(scope="module")
 def kernels_numpy():
-    from screwsym_runtime import runtime as _runtime
+    import screwsym_kernels
 
-    old = _runtime.DEFAULT_BACKEND
-    _runtime.DEFAULT_BACKEND = "numpy"
-    yield
-    _runtime.DEFAULT_BACKEND = old
+    with screwsym_kernels.use_backend("numpy"):
+        yield
 
 
 def build(tmp: Path, text: str | None, file: Path | None = None):

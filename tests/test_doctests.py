@@ -44,12 +44,10 @@ def test_the_reference_documents_the_main_entry_points():
 
 @pytest.fixture(scope="module")
 def numpy_kernels():
-    from screwsym_runtime import runtime as _runtime
+    import screwsym_kernels
 
-    old = _runtime.DEFAULT_BACKEND
-    _runtime.DEFAULT_BACKEND = "numpy"
-    yield
-    _runtime.DEFAULT_BACKEND = old
+    with screwsym_kernels.use_backend("numpy"):
+        yield
 
 
 @pytest.mark.parametrize("name", sorted(FUNCTIONS))

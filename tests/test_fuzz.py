@@ -79,13 +79,11 @@ STATS: dict[str, list] = {}
 @pytest.fixture(scope="module", autouse=True)
 def _numpy_kernels_and_summary(request):
     """The kernels' default backend is NumPy for the run (no numba compilation); a summary at the end."""
-    from screwsym_runtime import runtime as _runtime
+    import screwsym_kernels
 
-    old = _runtime.DEFAULT_BACKEND
-    _runtime.DEFAULT_BACKEND = "numpy"
     t0 = time.perf_counter()
-    yield
-    _runtime.DEFAULT_BACKEND = old
+    with screwsym_kernels.use_backend("numpy"):
+        yield
     total = sum(c for c, _ in STATS.values())
     parts = ", ".join(f"{k} {c} ({t:.1f} s)" for k, (c, t) in STATS.items())
     line = f"fuzz ({'long' if LONG else 'fixed seed'}): {total} cases in {time.perf_counter() - t0:.1f} s: {parts}"

@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 EX = ROOT / "examples"
 # the command line with the numpy kernels (no numba compilation in these tests)
 CLI = (
-    "import sys, screwsym_runtime.runtime as r; r.DEFAULT_BACKEND = 'numpy'; "
+    "import sys, screwsym_kernels as k; k.set_backend('numpy'); "
     "from screwsym.cli import main; sys.exit(main(sys.argv[1:]))"
 )
 

@@ -19,6 +19,8 @@ from screwsym_runtime.runtime import (
     OmegaBasis,
     ShapeError,
     SingularConfigurationError,
+    set_backend,
+    use_backend,
 )
 from .omega_basis import omega_basis_2dof, omega_basis_3dof
 from .h_basis import h_basis_2dof, h_basis_3dof
@@ -35,6 +37,8 @@ __all__ = [
     "KIND_SCREW",
     "KIND_TRANSLATION",
     "KIND_SELF_MOTION",
+    "set_backend",
+    "use_backend",
     "omega_basis_2dof",
     "omega_basis_3dof",
     "h_basis_2dof",
