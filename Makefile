@@ -46,9 +46,10 @@ run: generate pdf
 	$(VENV)/bin/screwsym singularities ur5 --config 0.1 -1.2 0 -0.6 1.1 0.3
 	@echo "PDFs of the derivations and example reports: build/pdf/"
 
-# The test suite without the slow regeneration test (that is `make test-slow`, and `make check`).
+# The test suite without the slow regeneration test (that is `make test-slow`, and `make check`),
+# on every core (pytest-xdist; a file's tests stay together, in order, in one worker).
 test: setup
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n auto --dist loadfile
 
 test-slow: setup
 	$(PY) -m pytest -q -m slow

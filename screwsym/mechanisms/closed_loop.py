@@ -229,12 +229,14 @@ class ClosedLoopMechanism:
 
     def _eval(self, theta, phi, kind: str, check: bool = True):
         f = self._numeric(kind)
-        conv = (lambda x: mpmath.mpf(x)) if kind == "mpmath" else float
+        conv = (lambda x: mpmath.mpf(x)) if kind == "mpmath" else np.float64
         args = [conv(x) for x in list(theta) + list(phi)]
         try:
-            with np.errstate(all="ignore"):
+            # an overflow or a division by zero is an error here (a NaN, e.g. the root of a
+            # negative number beyond the mechanism's range, is reported by the callers)
+            with np.errstate(over="raise", divide="raise", invalid="ignore", under="ignore"):
                 eta, Jeth, Jeph, Jw, Jv = f(*args)
-        except (OverflowError, ZeroDivisionError, ValueError) as exc:  # math.cos(1e300) and the like
+        except (OverflowError, ZeroDivisionError, ValueError, FloatingPointError) as exc:
             raise InputError(
                 f"{self.name}: the loop functions cannot be evaluated at θ = {list(map(float, theta))}, "
                 f"φ = {list(map(float, phi))} ({exc.__class__.__name__}: {exc})"

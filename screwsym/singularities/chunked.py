@@ -7,6 +7,7 @@ without ``scheduler`` and ``out`` never imports them.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import re
@@ -275,11 +276,33 @@ def create_store(path: Path, shape: tuple, chunks: tuple, attrs: dict, values) -
 
 def write_block(path: str, block: tuple, data: dict) -> None:
     """Write one block's per-point fields into the store (a block is one Zarr chunk: no two
-    writers share a chunk)."""
+    writers share a chunk), the ``computed`` flag last. In the main thread a Ctrl-C during the
+    writes is held until they are done: a block is in the store whole or not at all."""
     import zarr
 
-    for name, a in data.items():
-        zarr.open_array(f"{path}/{name}", mode="r+")[block] = a
+    with _sigint_deferred():
+        for name, a in sorted(data.items(), key=lambda kv: kv[0] == COMPUTED[0]):
+            zarr.open_array(f"{path}/{name}", mode="r+")[block] = a
+
+
+@contextlib.contextmanager
+def _sigint_deferred():
+    """SIGINT held during the block (main thread only; elsewhere a no-op), then delivered to the
+    handler it would have reached (Python's: KeyboardInterrupt)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list = []
+    old = signal.signal(signal.SIGINT, lambda sig, frame: got.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+        if got and callable(old):
+            old(signal.SIGINT, got[0])
 
 
 def finish_store(path: Path, boundary: np.ndarray, extra: dict) -> None:
