@@ -34,7 +34,7 @@ policy's by that margin.
 import numpy as np
 from numba import literally
 
-from .compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, inlined, jit, pow2_normal, wide_vectors
+from .compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, inlined, pow2_normal, wide_vectors
 from .eigen_numba import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from .eigen_numba import eigh2_scaled as _eigh2_scaled
 from .policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, translation_lower_bound
@@ -332,30 +332,14 @@ def back(buf, nl, rtol, n):
         low = _translation_lower_bound(lam, trace, jv, sv0, sv2)
         ok = _translation_gate(sv2, sv0, low, jv, buf[_u(RW * BLOCK + i)], buf[_u(RV * BLOCK + i)], n, rtol)
         buf[_u(DEG * BLOCK + i)] = buf[_u(DEG * BLOCK + i)] if ok else 1.0
-    for c in range(3):
-        _screw_column(buf, nl, c, n)
-    for c in range(3, n):
-        _translation_column(buf, nl, c, n)
-
-
-@inlined
-def _screw_column(buf, nl, c, n):
-    """Column ``c`` (a screw) on every lane: the sign convention, the twist Ĵθ and the values."""
-    literally(n)
-    wide_vectors()
-    _column(buf, nl, c, True, n)
-
-
-@inlined
-def _translation_column(buf, nl, c, n):
-    """Column ``c`` (a translation, infinite pitch) on every lane: as :func:`_screw_column`."""
-    literally(n)
-    wide_vectors()
-    _column(buf, nl, c, False, n)
+    for c in range(n):  # the screws (c < 3: finite pitch), then the translations
+        _column(buf, nl, c, c < 3, n)
 
 
 @inlined
 def _column(buf, nl, c, screw, n):
+    """Column ``c`` on every lane (a screw, or a translation of infinite pitch): the sign
+    convention, the twist Ĵθ and the values."""
     literally(n)
     T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
     for i in range(nl):
@@ -402,7 +386,7 @@ def _column(buf, nl, c, screw, n):
         buf[_u((TW + 5 * n + c) * BLOCK + i)] = p2 * s1
 
 
-@jit
+@inlined
 def finish(buf, nl, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated, n):
     literally(n)
     m = n - 3
