@@ -20,6 +20,7 @@ from . import (
     one_two_dof,
     presentation,
     printed,
+    readable,
     reciprocity,
     rps3,
     singularities,
@@ -55,10 +56,29 @@ def display_lines(d: dict) -> list[str]:
     elif isinstance(expr, sympy.MatrixBase):
         expr = sympy.ImmutableMatrix(expr).xreplace(_VARPHI)
     if d["style"] is not None:
-        return [f"{d['lhs']} &= {L(expr, **d['style'])}"]
+        return _raw_lines(d["lhs"], expr, d["style"], d["width"] if d.get("breaks") else None)
     if d["var"] is not None:
         return polynomial_lines(d["lhs"], expr, d["var"], width=d["width"])
     return equation_lines(d["lhs"], expr, width=d["width"])
+
+
+def _raw_lines(lhs: str, expr, style: dict, width: int | None) -> list[str]:
+    """``lhs = expr`` printed in the order the expression was built; with a ``width``, a sum longer
+    than that many characters of LaTeX is broken between its terms (in that order)."""
+    one = L(expr, **style)
+    if width is None or len(one) <= width or not isinstance(expr, sympy.Add):
+        return [f"{lhs} &= {one}"]
+    lines, cur = [], ""
+    for k, t in enumerate(expr.args):
+        s = L(t, **style)
+        piece = s if k == 0 or s.startswith("-") else "+ " + s
+        if cur and len(cur) + len(piece) > width:
+            lines.append(cur)
+            cur = piece
+        else:
+            cur = (cur + " " + piece).strip()
+    lines.append(cur)
+    return [f"{lhs} &= {lines[0]}"] + [rf"&\quad {ln}" for ln in lines[1:]]
 
 
 def eq(
@@ -71,6 +91,7 @@ def eq(
     var=None,
     paper: str = "",
     style: dict | None = None,
+    breaks: bool = False,
 ) -> dict:
     """One numbered display of a derived expression; ``paper`` names the paper's equation (``"(9)"``).
 
@@ -82,7 +103,7 @@ def eq(
         rhs = sympy.Matrix(rhs)
     if not isinstance(rhs, sympy.Basic | sympy.MatrixBase):
         raise TypeError(f"{label}: a display must be a SymPy expression, got {type(rhs).__name__}")
-    d = {"lhs": lhs, "expr": rhs, "var": var, "width": width, "style": style}
+    d = {"lhs": lhs, "expr": rhs, "var": var, "width": width, "style": style, "breaks": breaks}
     d |= {"lines": display_lines(d), "label": label, "note": note, "text_before": before, "paper": paper}
     return d
 
@@ -103,17 +124,19 @@ def _matrix(M) -> sympy.Matrix:
 def doc_one_two_dof() -> dict:
     o = one_two_dof.one_dof()
     t = one_two_dof.two_dof()
+    f = readable.two_dof_forms()
 
     um = unit_screw_metric(2)
     dr = one_two_dof.dual_root()
-    l1, l2 = t.eigenvalues
     return {
         "title": "Principal twists of one- and two-degree-of-freedom motions",
         "source": "derivations/one_two_dof.py",
         "summary": (
             "The dual metric of unit screws, its dual characteristic polynomial, roots, eigenvectors "
             "and pitches, derived with screwsym's dual algebra; $c$ and $s$ are the cosine and sine of the angle "
-            "$\\varphi_{12}$ and $d$ the distance $d_{12}$ between the axes (along their common normal)."
+            "$\\varphi_{12}$ and $d$ the distance $d_{12}$ between the axes (along their common normal). The input "
+            "screws' pitches are $h_1$ and $h_2$; the pitches of the principal twists are starred, $h^*_1$ and "
+            "$h^*_2$, as in the paper."
         ),
         "sections": [
             {
@@ -125,7 +148,7 @@ def doc_one_two_dof() -> dict:
                         sympy.Symbol(r"\hat\lambda") - 1 - sympy.Symbol(r"\varepsilon") * (-o.charpoly_dual),
                         "eq:1dof-p",
                     ),
-                    eq(r"h", o.pitch, "eq:1dof-h"),
+                    eq(r"h^*", o.pitch, "eq:1dof-h"),
                 ],
             },
             {
@@ -138,10 +161,11 @@ def doc_one_two_dof() -> dict:
             },
             {
                 "title": "The dual characteristic polynomial",
-                "text": "Real part $p$ and dual part $p_0$ of the characteristic polynomial of $\\hat g$:",
+                "text": "Real part $p$ and dual part $p_0$ of the characteristic polynomial of $\\hat g$, collected "
+                "(checked equal to the expanded ones):",
                 "equations": [
-                    eq(r"p(\lambda)", t.charpoly_real, "eq:2dof-p", var=t.lam),
-                    eq(r"p_0(\lambda)", t.charpoly_dual, "eq:2dof-p0", var=t.lam),
+                    eq(r"p(\lambda)", f.p, "eq:2dof-p", style=_RAW),
+                    eq(r"p_0(\lambda)", f.p0, "eq:2dof-p0", style=_RAW),
                 ],
             },
             {
@@ -151,24 +175,34 @@ def doc_one_two_dof() -> dict:
                 "follows from eq. (3):",
                 "equations": [
                     eq(r"\lambda_0", _pretty_dual_root(dr.dual_part), "eq:2dof-lam0"),
-                    eq("h", _pretty_dual_root(dr.pitch), "eq:2dof-h"),
-                    eq(r"\hat\lambda_1", l1[0] + sympy.Symbol(r"\varepsilon") * l1[1], "eq:2dof-l1"),
-                    eq(r"\hat\lambda_2", l2[0] + sympy.Symbol(r"\varepsilon") * l2[1], "eq:2dof-l2"),
+                    eq("h^*", _pretty_dual_root(dr.pitch), "eq:2dof-h"),
+                    eq(r"\hat\lambda_1", f.dual_roots[0], "eq:2dof-l1", style=_RAW),
+                    eq(r"\hat\lambda_2", f.dual_roots[1], "eq:2dof-l2", style=_RAW),
+                    eq(
+                        r"\hat\lambda_1",
+                        f.eq7[0],
+                        "eq:2dof-eq7-1",
+                        style=_RAW,
+                        before="In the half angle of $\\varphi$ (with $c$ and $s$ its cosine and sine), as the paper "
+                        "writes them (checked):",
+                    ),
+                    eq(r"\hat\lambda_2", f.eq7[1], "eq:2dof-eq7-2", style=_RAW, paper="(7)"),
                     eq(r"\theta_1", _matrix(list(t.eigenvectors[0])), "eq:2dof-v1"),
                     eq(r"\theta_2", _matrix(list(t.eigenvectors[1])), "eq:2dof-v2"),
-                    eq(r"h_1", t.pitches[0], "eq:2dof-h1"),
-                    eq(r"h_2", t.pitches[1], "eq:2dof-h2"),
+                    eq(r"h^*_1", f.pitches[0], "eq:2dof-h1", style=_RAW),
+                    eq(r"h^*_2", f.pitches[1], "eq:2dof-h2", style=_RAW),
                     eq(
-                        r"h_1",
-                        t.half_angle[0],
+                        r"h^*_1",
+                        f.half_angle[0],
                         "eq:2dof-half1",
-                        paper="(8)",
-                        before="In the half angle of $\\varphi$ (with $c$ and $s$ its cosine and sine):",
+                        style=_RAW,
+                        before="In the half angle of $\\varphi$:",
                     ),
                     eq(
-                        r"h_2",
-                        t.half_angle[1],
+                        r"h^*_2",
+                        f.half_angle[1],
                         "eq:2dof-half2",
+                        style=_RAW,
                         paper="(8)",
                         note="The derivation checks the identity with the pitches above"
                         + _holds(t.matches_paper, "2-DOF half-angle identity (eqs. 7-8)", " (it holds)."),
@@ -183,6 +217,7 @@ def doc_one_two_dof() -> dict:
 def doc_three_dof() -> dict:
     t = three_dof.three_dof()
     fm = presentation.three_dof_forms()
+    rb = readable.three_dof_readable()
     pr = printed.printed_three_dof()
 
     um = unit_screw_metric(3)
@@ -192,16 +227,16 @@ def doc_three_dof() -> dict:
     qn = [r"q_{2}", r"q_{1}", r"q_{0}"]
     nn = [r"N_{2}", r"N_{1}", r"N_{0}"]
     S_, H_ = presentation.S, presentation.H
-    dp = sympy.diff(fm.p, lam)
-    h_form = _poly_in(lam, nn, fm.N) / (lam * dp)
+    h_form = rb.pitch
     check(
-        sympy.simplify(h_form.subs(dict(zip([sympy.Symbol(x) for x in nn], fm.N, strict=True))).subs(names) - t.pitch)
-        == 0,
+        sympy.simplify(h_form.doit().subs(dict(zip(rb.n_symbols, fm.N, strict=True))).subs(names) - t.pitch) == 0,
         "h = N/(λp') in the named coefficients",
     )
 
     defect = sympy.factor(pr.a0_h_defect).subs(fm.H_def, H_).subs(fm.S_def, S_)
     kappa = (S_ / 3) ** sympy.Rational(3, 2)
+    norm = sympy.sqrt(sympy.factor(pr.pair_norm_squared).subs(fm.S_def, S_))
+    check(sympy.simplify(norm - kappa) == 0, "the printed pair's norm is κ")
     cos_over = pr.cos_phi / kappa
     check(sympy.simplify(cos_over - fm.cos_psi) == 0, "the printed cos φ over κ is cos ψ")
     sin_named = pr.sin_phi.subs(fm.S_def, S_)
@@ -237,12 +272,13 @@ def doc_three_dof() -> dict:
                     before="and, as printed, its squared norm is not 1:",
                 ),
                 eq(
-                    r"\kappa",
-                    kappa,
+                    r"\sqrt{\cos^2\varphi^{\mathrm{print}} + \sin^2\varphi^{\mathrm{print}}}",
+                    rb.kappa_symbol,
                     "eq:3dof-kappa",
                     before="Read literally (the angle from the printed cosine alone) the roots are "
                     + ("right" if pr.literal_roots_ok else "wrong")
-                    + " at random cosines. Read as the direction of the pair, both members carry the common factor",
+                    + " at random cosines. Read as the direction of the pair, both members carry the common factor "
+                    "$\\kappa$ of eq. $\\ref{eq:3dof-kappa-def}$, the pair's norm (checked):",
                 ),
                 eq(r"\cos\varphi^{\mathrm{print}}/\kappa", cos_over, "eq:3dof-print-cos-k"),
                 eq(
@@ -272,10 +308,25 @@ def doc_three_dof() -> dict:
             ],
         },
         {
-            "text": "Eqs. (11)-(12), the scale. The denominator of eq. (11) is that of eq. $\\ref{eq:3dof-h}$, whose "
-            "numerator $N$ is half of $p_0$, with a change of sign. The printed $a_2$ and $a_1$:",
+            "text": "Eqs. (11)-(12), the scale. Eq. (11) is read here with its leading minus sign, its coefficients "
+            "$a_k$ those of eq. (12):",
             "equations": [
-                eq(r"a_2^{\mathrm{print}}", a2p, "eq:3dof-print-a2", paper="(12)"),
+                eq(
+                    r"h^{(11)}(\lambda)",
+                    rb.eq11,
+                    "eq:3dof-eq11",
+                    style=_RAW,
+                    paper="(11)",
+                    note="Its denominator is that of eq. $\\ref{eq:3dof-h}$ (checked), whose numerator $N$ is half of "
+                    "$p_0$, with a change of sign.",
+                ),
+                eq(
+                    r"a_2^{\mathrm{print}}",
+                    a2p,
+                    "eq:3dof-print-a2",
+                    paper="(12)",
+                    before="The printed $a_2$ and $a_1$:",
+                ),
                 eq(r"a_1^{\mathrm{print}}", a1p, "eq:3dof-print-a1", paper="(12)"),
                 eq(
                     r"a_2^{\mathrm{print}} - q_2",
@@ -292,10 +343,19 @@ def doc_three_dof() -> dict:
                     + " half of $q_1$ up to the distance terms it lacks altogether:",
                 ),
                 eq(
-                    r"\frac{-p_0(\lambda)}{\lambda p'(\lambda)}\Big/ h(\lambda)",
-                    ratio,
+                    r"h^{(11)}(\lambda)\big|_{a_k = q_k}",
+                    2 * sympy.Function("h")(lam),
                     "eq:3dof-2h",
-                    before="With every coefficient at the scale of $p_0$, eq. (11) gives twice the pitch identically:",
+                    before="With every coefficient at the scale of $p_0$, eq. (11) gives twice the pitch of "
+                    "eq. $\\ref{eq:3dof-h}$ identically"
+                    + _holds(rb.eq11_p0_scale_is_2h and ratio == 2, "eq. (11) at p0's scale is 2h", " (checked):"),
+                ),
+                eq(
+                    r"h^{(11)}(\lambda)\big|_{a_k = q_k / 2}",
+                    sympy.Function("h")(lam),
+                    "eq:3dof-1h",
+                    before="and at half that scale, the pitch itself"
+                    + _holds(rb.eq11_half_scale_is_h, "eq. (11) at half p0's scale is h", " (checked):"),
                 ),
             ],
             "after": f"As printed (eqs. 11-12) the pitch is off by {pr.printed_pitch_error:.3g} at a random "
@@ -322,10 +382,7 @@ def doc_three_dof() -> dict:
             ],
         },
     ]
-    roots = [
-        eq(rf"\lambda_{{{k}}}", r, f"eq:3dof-root{k}", paper="(10)" if k == 2 else "", style=_RAW)
-        for k, r in enumerate(fm.roots)
-    ]
+    roots = [eq(r"\lambda_{k+1}", rb.root, "eq:3dof-roots", paper="(10)", style=_RAW)]
     return {
         "title": "Principal twists of three-degree-of-freedom motions",
         "source": "derivations/three_dof.py",
@@ -362,17 +419,20 @@ def doc_three_dof() -> dict:
             {
                 "title": "Cardan's trigonometric roots",
                 "text": "Viete's substitution turns the depressed cubic (eq. $\\ref{eq:3dof-depressed}$) into a "
-                "cosine of the angle $\\psi$ (checked):",
+                "cosine of the angle $\\psi$ (checked), with",
                 "equations": [
-                    eq(r"\mu", fm.viete_mu, "eq:3dof-viete-mu"),
-                    eq(r"p(1 + \mu)", fm.viete_cubic, "eq:3dof-viete"),
+                    eq(r"\kappa", rb.kappa, "eq:3dof-kappa-def", style=_RAW),
+                    eq(r"\mu", rb.viete_mu, "eq:3dof-viete-mu", style=_RAW),
+                    eq(r"p(1 + \mu)", rb.viete_cubic, "eq:3dof-viete", style=_RAW),
                     eq(
                         r"\psi",
-                        sympy.acos(fm.cos_psi),
+                        rb.psi,
                         "eq:3dof-psi",
                         paper="(10)",
                         style={"inv_trig_style": "full"},
-                        note="So the three real roots, one for each $k$ of 0, 1 and 2, are in one form:",
+                        note="So the three real roots, one for each $k$ of 0, 1 and 2, are in one form, the radical "
+                        "that of eq. $\\ref{eq:3dof-viete-mu}$ (decreasing in $k$; they are named "
+                        "$\\lambda_1$, $\\lambda_2$, $\\lambda_3$, the subscript 0 is kept for the dual part):",
                     ),
                 ]
                 + roots
@@ -380,16 +440,29 @@ def doc_three_dof() -> dict:
             },
             {
                 "title": "Dual parts and pitches",
-                "text": "The dual part of a simple root, from the first-order expansion in $\\varepsilon$ (derived "
-                "for any polynomial), and the pitch from eq. (3):",
+                "text": "The dual root of a simple root $\\lambda$ of $p$ (any of eq. $\\ref{eq:3dof-roots}$) has the "
+                "dual part $\\lambda_0$:",
                 "equations": [
-                    eq(r"\lambda_0", _pretty_dual_root(dr.dual_part), "eq:3dof-lam0"),
+                    eq(
+                        r"\hat\lambda",
+                        sympy.Symbol("lambda") + sympy.Symbol(r"\varepsilon") * sympy.Symbol("lambda_0"),
+                        "eq:3dof-dual-root",
+                        style=_RAW,
+                    ),
+                    eq(
+                        r"\lambda_0",
+                        _pretty_dual_root(dr.dual_part),
+                        "eq:3dof-lam0",
+                        before="from the first-order expansion in $\\varepsilon$ (derived for any polynomial), and the "
+                        "pitch from eq. (3):",
+                    ),
                     eq("h", _pretty_dual_root(dr.pitch_in_p), "eq:3dof-h-p"),
                     eq(
                         r"h(\lambda)",
                         h_form,
                         "eq:3dof-h",
                         paper="(11)",
+                        style=_RAW,
                         before="With $N$ minus half of $p_0$, in its coefficients:",
                     ),
                 ]
@@ -489,6 +562,7 @@ def doc_h_basis() -> dict:
     p = h_basis.two_dof_pencil()
     p3 = h_basis.three_dof_pencil()
     rd = h_basis.rank_deficient()
+    pf = readable.pencil_forms()
     return {
         "title": "The h-basis: Ball's principal screws",
         "source": "derivations/h_basis.py",
@@ -497,9 +571,17 @@ def doc_h_basis() -> dict:
         "sections": [
             {
                 "title": "Two degrees of freedom",
-                "text": "",
+                "text": "With $m_{12}$ the off-diagonal entry of $g_0$,",
                 "equations": [
-                    eq(r"\det(g_0 - 2h\,g)", p.pencil, "eq:h-pencil", var=p.h),
+                    eq("m_{12}", pf.two_m, "eq:h-m12"),
+                    eq(
+                        r"\det(g_0 - 2h\,g)",
+                        pf.two_factored,
+                        "eq:h-pencil",
+                        style=_RAW,
+                        note="(checked equal to the expanded determinant), collected in $h$:",
+                    ),
+                    eq(r"\det(g_0 - 2h\,g)", pf.two_collected, "eq:h-pencil-h", style=_RAW, breaks=True),
                     eq(r"h_a", p.named_roots[1], "eq:h-roots-a", before="Its roots, in Ball's $p_0$ and $m$:"),
                     eq(
                         r"h_b",
@@ -514,8 +596,14 @@ def doc_h_basis() -> dict:
             },
             {
                 "title": "Three degrees of freedom",
-                "text": "For three unit screws:",
+                "text": "For three unit screws, with $m_{ij}$ the off-diagonal entries of $g_0$ as in two degrees of "
+                "freedom (eq. $\\ref{eq:h-m12}$):",
                 "equations": [
+                    eq(
+                        "m_{ij}",
+                        pf.m_ij,
+                        "eq:h3-m",
+                    ),
                     eq(r"\det(g_0 - 2h\,g)", _poly_in(p3.h, ["c_3", "c_2", "c_1", "c_0"], p3.coefficients), "eq:h3"),
                     eq(
                         r"c_3 + 8\det g",
@@ -528,9 +616,17 @@ def doc_h_basis() -> dict:
                         ),
                     ),
                 ]
+                + [eq("c_3", presentation.pencil_forms().coefficients[0], "eq:h3-c3")]
                 + [
-                    eq(rf"c_{3 - k}", c, f"eq:h3-c{3 - k}")
-                    for k, c in enumerate(presentation.pencil_forms().coefficients)
+                    eq(
+                        rf"c_{2 - k}",
+                        c,
+                        f"eq:h3-c{2 - k}",
+                        style=_RAW,
+                        breaks=True,
+                        note="(each checked equal to the expanded coefficient)." if k == 2 else "",
+                    )
+                    for k, c in enumerate(pf.three[1:])
                 ],
             },
             {
@@ -566,8 +662,14 @@ def doc_h_basis() -> dict:
                         note="If $b$ is not zero there is one finite pitch and a pair of infinite ones of "
                         "opposite signs:",
                     ),
-                    eq("h", rd.pitch, "eq:h-rank2"),
-                    eq(r"\theta", _matrix(list(rd.theta)), "eq:h-rank2-theta", width=70),
+                    eq("h", pf.pitch, "eq:h-rank2", style=_RAW),
+                    eq(
+                        r"\theta",
+                        pf.theta,
+                        "eq:h-rank2-theta",
+                        before="Its eigenvector, $t$ in the pitch $h$ above (checked equal to the one solved for):",
+                    ),
+                    eq("t", pf.t, "eq:h-rank2-t", style=_RAW),
                 ],
             },
         ],
