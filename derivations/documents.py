@@ -17,6 +17,7 @@ from . import (
     check,
     h_basis,
     n_dof,
+    n_dof_general,
     one_two_dof,
     presentation,
     printed,
@@ -482,6 +483,8 @@ def doc_three_dof() -> dict:
 def doc_n_dof() -> dict:
     nd = n_dof.n_dof()
     ex = presentation.n_dof_example()
+    gen = n_dof_general.n_dof_general()
+    dr = one_two_dof.dual_root()
     a1, a2, a3, a4 = ex.coefficients
 
     def dual(x):
@@ -505,9 +508,77 @@ def doc_n_dof() -> dict:
                 if nd.a3_is_det_for_n3
                 else "."
             )
-            + " The displays below are one of those checks, computed."
+            + " The general form comes first, derived on generic symbols; the example after it is one of those "
+            "checks, computed."
         ),
         "sections": [
+            {
+                "title": "The general form",
+                "text": "For any $n$, with $\\hat a_0$ one and $\\hat a_k$ the sum of the principal minors of order $k$ "
+                "of $\\hat g$ (checked on a generic symmetric dual matrix of order 4, twenty symbols):",
+                "equations": [
+                    eq(r"\det(\hat\lambda I - \hat g)", gen.charpoly, "eq:ndof-charpoly", style=_RAW),
+                    eq(
+                        r"\hat a_k",
+                        gen.coefficient,
+                        "eq:ndof-ak",
+                        style=_RAW,
+                        before="Each coefficient is a dual number: with the square of $\\varepsilon$ zero, a minor of "
+                        "$\\hat g$ is the minor of $g$ plus $\\varepsilon$ times its derivative along $g_0$,",
+                    ),
+                    eq(r"a_{0,k}", gen.a0k, "eq:ndof-a0k", style=_RAW),
+                    eq(
+                        r"p(\lambda)",
+                        gen.real,
+                        "eq:ndof-p",
+                        style=_RAW,
+                        before="so the real and dual parts of the characteristic polynomial are",
+                    ),
+                    eq(
+                        r"p_0(\lambda)",
+                        gen.dual,
+                        "eq:ndof-p0",
+                        style=_RAW,
+                        note="(the coefficients from the minors and their derivatives checked against the determinant "
+                        "of the characteristic matrix, its derivative along $g_0$, and the dual Faddeev-LeVerrier "
+                        "recursion).",
+                    ),
+                    eq(
+                        r"\det(\hat\lambda I - \hat g)",
+                        gen.factored,
+                        "eq:ndof-factor-general",
+                        style=_RAW,
+                        paper="(13)",
+                        before="The dual Jacobian has three rows, so by Cauchy-Binet the coefficients vanish beyond the "
+                        "third (checked for a generic dual Jacobian with four columns through its dual null vector, its "
+                        "signed minors of order 3):",
+                    ),
+                    eq(
+                        r"\lambda_0",
+                        _pretty_dual_root(dr.dual_part),
+                        "eq:ndof-lam0",
+                        before="A simple root $\\lambda$ of $p$ has the dual part and the pitch (eq. 3)",
+                    ),
+                    eq("h", _pretty_dual_root(dr.pitch_in_p), "eq:ndof-h"),
+                    eq(
+                        r"p_0(\lambda)",
+                        gen.p0_diagonal,
+                        "eq:ndof-p0-diag",
+                        style=_RAW,
+                        before="In the eigenbasis of $g$, its eigenvalues $\\lambda_i$ on the diagonal,",
+                    ),
+                    eq(r"\lambda_{0,i}", gen.lam0_diagonal, "eq:ndof-lam0-diag", style=_RAW),
+                    eq(
+                        "h_i",
+                        gen.pitch_diagonal,
+                        "eq:ndof-h-diag",
+                        style=_RAW,
+                        note="at each simple root $\\lambda_i$ (checked with generic symbols for "
+                        + ", ".join(map(str, gen.checked_diagonal_n[:-1]))
+                        + f" and {gen.checked_diagonal_n[-1]} joints).",
+                    ),
+                ],
+            },
             {
                 "title": "The factorisation on a checked example",
                 "text": "A rational dual Jacobian with four columns (seeded, from the derivation's check):",
