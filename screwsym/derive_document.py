@@ -291,25 +291,37 @@ def _prose(text: str) -> str:
 def _evaluated(d: Derivation) -> dict | None:
     """The results at the file's parameters and configuration, next to the formulas: the roots
     of p from the closed forms above, and the analysis of the numeric mechanism (eigenvalues,
-    pitches, principal screws: pitch, direction, point). None when there is no numeric mechanism
-    (a bare Jacobian or a closed loop) or no configuration."""
+    pitches, principal screws: pitch, direction, point). A closed loop's passive joints are solved
+    at the configuration first (on the assembly branch of home), and its roots are divided by
+    ``det(Jηφ)²`` there (:attr:`Derivation.scale`). None when there is no numeric mechanism (a bare
+    Jacobian) or no configuration, or the configuration does not assemble."""
     from .errors import ScrewsymError
     from .principal import analyze
 
     mech = getattr(d.source, "numeric", None)
     config = getattr(d.source, "default_configuration", None)
-    if mech is None or config is None or d.loop is not None:
+    if mech is None or config is None:
         return None
     vals = {sympy.Symbol(k, real=True): sympy.Float(v, 30) for k, v in d.defaults.items()}
     vals.update({sympy.Symbol(k): sympy.Float(v, 30) for k, v in d.defaults.items()})
     vals.update({q: sympy.Float(c, 30) for q, c in zip(d.variables, config, strict=False)})
+    theta = tuple(float(c) for c in config)
+    phi = ()
     try:
-        res = analyze(mech.jacobian(tuple(float(c) for c in config)))
-        formula = [complex(d.evaluate(r, vals)) for r in d.roots]
+        if d.loop is not None:
+            phi = tuple(float(x) for x in mech.solve_passive(theta).phi)
+            vals.update({f: sympy.Float(x, 30) for f, x in zip(d.passive, phi, strict=True)})
+            J = mech.jacobian(theta, phi)
+        else:
+            J = mech.jacobian(theta)
+        res = analyze(J)
+        scale = complex(d.evaluate(d.scale, vals)).real if d.loop is not None else 1.0
+        formula = [complex(d.evaluate(r, vals)) / scale for r in d.roots]
     except (ScrewsymError, TypeError, ValueError, ZeroDivisionError):
         return None
     at = [rf"{_L(sympy.Symbol(k))} &= {_n(v)}" for k, v in d.defaults.items()]
     at += [rf"{_L(q)} &= {_n(c)}" for q, c in zip(d.variables, config, strict=False)]
+    at += [rf"{_L(f)} &= {_n(x)}" for f, x in zip(d.passive, phi, strict=False)]
     roots = [rf"\lambda_{{{k + 1}}} &= {_n(f.real)}" for k, f in enumerate(formula)]
     modes = [
         rf"\lambda_{{{k + 1}}} &= {_n(m.eigenvalue[0])}, & h_{{{k + 1}}} &= {_n(m.pitch)}"
@@ -334,9 +346,19 @@ def _evaluated(d: Derivation) -> dict | None:
                 at,
                 "eq:at-values",
                 "The results at the file's parameters and its configuration (joint angles in radians, as in the "
-                "formulas):",
+                "formulas)"
+                + (", the passive joints solved to close the loops:" if d.loop is not None else ":"),
             ),
-            eq(roots, "eq:at-roots", "The roots of $p$ above, evaluated:"),
+            eq(
+                roots,
+                "eq:at-roots",
+                "The roots of $p$ above, evaluated"
+                + (
+                    " and divided by the square of $\\det J_{\\eta\\varphi}$ there (the eigenvalues of $g$):"
+                    if d.loop is not None
+                    else ":"
+                ),
+            ),
             eq(
                 modes,
                 "eq:at-omega",
