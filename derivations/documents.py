@@ -514,7 +514,8 @@ def doc_n_dof() -> dict:
         "sections": [
             {
                 "title": "The general form",
-                "text": "For any $n$, with $\\hat a_0$ one and $\\hat a_k$ the sum of the principal minors of order $k$ "
+                "text": "For any $n$, with $\\hat a_0$ one and $\\hat a_k$ the sum of the principal minors "
+                "of order $k$ "
                 "of $\\hat g$ (checked on a generic symmetric dual matrix of order 4, twenty symbols):",
                 "equations": [
                     eq(r"\det(\hat\lambda I - \hat g)", gen.charpoly, "eq:ndof-charpoly", style=_RAW),
@@ -549,9 +550,9 @@ def doc_n_dof() -> dict:
                         "eq:ndof-factor-general",
                         style=_RAW,
                         paper="(13)",
-                        before="The dual Jacobian has three rows, so by Cauchy-Binet the coefficients vanish beyond the "
-                        "third (checked for a generic dual Jacobian with four columns through its dual null vector, its "
-                        "signed minors of order 3):",
+                        before="The dual Jacobian has three rows, so by Cauchy-Binet the coefficients vanish beyond "
+                        "the third (checked for a generic dual Jacobian with four columns through its dual null "
+                        "vector, its signed minors of order 3):",
                     ),
                     eq(
                         r"\lambda_0",
@@ -616,7 +617,7 @@ def doc_n_dof() -> dict:
                         note="equal to $\\hat a_3$ (checked).",
                     ),
                 ],
-            }
+            },
         ],
         "notes": [
             {

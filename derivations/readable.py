@@ -232,6 +232,7 @@ def _tidy_sum(e):
     """A sum with its terms by increasing degree, the sign chosen so that the first is positive."""
     if not e.is_Add:
         return 1, e
+
     def degree(t):
         return sum(sympy.degree_list(t, *t.free_symbols)) if t.free_symbols else 0
 
@@ -284,14 +285,14 @@ def pencil_forms() -> PencilForms:
     pairs = ((1, 2), (1, 3), (2, 3))
     ms = tuple(sympy.Symbol(f"m_{i}{j}", real=True) for i, j in pairs)
     m_def = {
-        mm: um3.cos[p] * (hs[p[0] - 1] + hs[p[1] - 1]) - um3.dist[p] * um3.sin[p] for mm, p in zip(ms, pairs, strict=True)
+        mm: um3.cos[p] * (hs[p[0] - 1] + hs[p[1] - 1]) - um3.dist[p] * um3.sin[p]
+        for mm, p in zip(ms, pairs, strict=True)
     }
     G0 = sympy.Matrix(3, 3, lambda i, j: 2 * hs[i] if i == j else ms[pairs.index((min(i, j) + 1, max(i, j) + 1))])
     for (i, j), mm in zip(pairs, ms, strict=True):
         check(sympy.expand(um3.g0[i - 1, j - 1] - m_def[mm]) == 0, "m_ij are g0's off-diagonal entries")
     P = sympy.Poly(sympy.expand((G0 - 2 * h * um3.g).det()), h)
     p3 = three_dof_pencil()
-    cs = tuple(um3.cos[p] for p in pairs)
     three = []
     for k, old in zip((3, 2, 1, 0), p3.coefficients, strict=True):
         coeff = P.coeff_monomial(h**k)

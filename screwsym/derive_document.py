@@ -346,8 +346,7 @@ def _evaluated(d: Derivation) -> dict | None:
                 at,
                 "eq:at-values",
                 "The results at the file's parameters and its configuration (joint angles in radians, as in the "
-                "formulas)"
-                + (", the passive joints solved to close the loops:" if d.loop is not None else ":"),
+                "formulas)" + (", the passive joints solved to close the loops:" if d.loop is not None else ":"),
             ),
             eq(
                 roots,
