@@ -281,14 +281,14 @@ def doc_three_dof() -> dict:
                     + " at random cosines. Read as the direction of the pair, both members carry the common factor "
                     "$\\kappa$ of eq. $\\ref{eq:3dof-kappa-def}$, the pair's norm (checked):",
                 ),
-                eq(r"\cos\varphi^{\mathrm{print}}/\kappa", cos_over, "eq:3dof-print-cos-k"),
+                eq(r"\cos\varphi^{\mathrm{print}}/\kappa", sympy.cos(presentation.PSI), "eq:3dof-print-cos-k"),
                 eq(
                     r"\sin\varphi^{\mathrm{print}}/\kappa",
-                    sin_over,
+                    sympy.sin(presentation.PSI),
                     "eq:3dof-print-sin-k",
-                    note="These are "
-                    + ("exactly" if pr.pair_is_scaled_psi else "not")
-                    + " the cosine and sine of Cardan's $\\psi$ (eq. $\\ref{eq:3dof-psi}$, checked), and with this "
+                    note="with Cardan's $\\psi$ of eq. $\\ref{eq:3dof-psi}$ "
+                    + _holds(pr.pair_is_scaled_psi, "the printed pair over κ is (cos ψ, sin ψ)", "(checked)")
+                    + ", and with this "
                     "angle the roots are " + ("exact" if pr.pair_roots_ok else "wrong") + ". This second reading is "
                     "the one tested and used; the missing normalisation may be an OCR loss rather than a misprint.",
                 ),
