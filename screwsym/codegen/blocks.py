@@ -13,7 +13,7 @@ import sympy
 
 from .printer import nz, printer, scalar_printer
 
-__all__ = ["Block", "PrintedBlock", "print_block", "matrix_symbols", "symbols"]
+__all__ = ["Block", "CseStage", "PrintedBlock", "cse_stages", "print_block", "matrix_symbols", "symbols"]
 
 
 @dataclass(frozen=True)
@@ -46,9 +46,20 @@ def _count_ops(exprs: Iterable[sympy.Expr]) -> int:
     return int(sum(sympy.count_ops(e) for e in exprs))
 
 
-def print_block(block: Block, scalar=None) -> PrintedBlock:
-    """CSE a block's outputs together (canonical order) and print each assignment, in the NumPy
-    forms and in the scalar forms of ``scalar`` (a printer; default :func:`~.printer.scalar_printer`)."""
+@dataclass(frozen=True)
+class CseStage:
+    """One stage of a block's CSE: the temporaries ``(symbol, expression)`` and the outputs
+    ``(name, reduced expression)`` they feed, in order."""
+
+    temporaries: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
+    outputs: tuple[tuple[str, sympy.Expr], ...]
+
+
+def cse_stages(block: Block) -> tuple[CseStage, ...]:
+    """The one CSE of every printed block (kernels, derive/generate modules, run-time functions,
+    the C export): the outputs CSE'd together in canonical order; outputs that use earlier outputs
+    of the block see them substituted; a guarded denominator ``nz(x)`` gets its ``x`` named once,
+    in a first stage."""
     names = [n for n, _ in block.outputs]
     # outputs may use earlier outputs of the same block: substitute so that the CSE (which
     # hoists temporaries above all outputs) sees pure functions of the block's inputs
@@ -68,24 +79,33 @@ def print_block(block: Block, scalar=None) -> PrintedBlock:
     if guard_of:
         sub = {nz(x): nz(sym) for x, sym in guard_of.items()}
         exprs = [e.xreplace(sub) for e in exprs]
-    p, sp = printer(), scalar if scalar is not None else scalar_printer()
-    lines: list[str] = []
-    scalar: list[str] = []
-    ops = 0
-    stages = []
+    todo = []
     if guard_of:
-        stages.append(([str(s) for s in guard_of.values()], list(guard_of), f"_{block.prefix}g"))
-    stages.append((names, exprs, f"_{block.prefix}"))
-    for out_names, out_exprs, prefix in stages:
+        todo.append(([str(s) for s in guard_of.values()], list(guard_of), f"_{block.prefix}g"))
+    todo.append((names, exprs, f"_{block.prefix}"))
+    stages = []
+    for out_names, out_exprs, prefix in todo:
         repl, reduced = sympy.cse(
             out_exprs, symbols=sympy.numbered_symbols(prefix), order="canonical", optimizations=None
         )
-        lines += [f"{s} = {p.doprint(e)}" for s, e in repl]
-        lines += [f"{n} = {p.doprint(e)}" for n, e in zip(out_names, reduced, strict=True)]
-        scalar += [f"{s} = {sp.doprint(e)}" for s, e in repl]
-        scalar += [f"{n} = {sp.doprint(e)}" for n, e in zip(out_names, reduced, strict=True)]
-        ops += _count_ops([e for _, e in repl] + list(reduced))
-    return PrintedBlock(block.title, tuple(lines), ops, tuple(names), tuple(scalar))
+        stages.append(CseStage(tuple(repl), tuple(zip(out_names, reduced, strict=True))))
+    return tuple(stages)
+
+
+def print_block(block: Block, scalar=None) -> PrintedBlock:
+    """A block's :func:`cse_stages` printed, each assignment in the NumPy forms and in the scalar
+    forms of ``scalar`` (a printer; default :func:`~.printer.scalar_printer`)."""
+    p, sp = printer(), scalar if scalar is not None else scalar_printer()
+    lines: list[str] = []
+    scalar_lines: list[str] = []
+    ops = 0
+    for st in cse_stages(block):
+        pairs = [(str(s), e) for s, e in st.temporaries] + list(st.outputs)
+        lines += [f"{n} = {p.doprint(e)}" for n, e in pairs]
+        scalar_lines += [f"{n} = {sp.doprint(e)}" for n, e in pairs]
+        ops += _count_ops([e for _, e in pairs])
+    names = tuple(n for n, _ in block.outputs)
+    return PrintedBlock(block.title, tuple(lines), ops, names, tuple(scalar_lines))
 
 
 # --------------------------------------------------------------------------- templates

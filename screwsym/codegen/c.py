@@ -62,21 +62,25 @@ def _printer():
 
 
 def _jacobian_lines(mech, n: int):
-    """The Jacobian's block (the Python module's: ``_J{i}{j}`` outputs, prefix ``_j``), CSE'd as
-    :func:`screwsym.codegen.print_block` does, printed as C statements in C local names."""
+    """The Jacobian's block (the Python module's: ``_J{i}{j}`` outputs, prefix ``j``), CSE'd by
+    :func:`screwsym.codegen.cse_stages` as every printed block is, printed as C statements in C
+    local names."""
+    from .blocks import Block, cse_stages
+
     J = mech.jacobian
     outs = [(f"_J{i}{j}", J.re[i, j]) for i in range(3) for j in range(n)]
     outs += [(f"_J{i + 3}{j}", J.du[i, j]) for i in range(3) for j in range(n)]
-    exprs = [sympy.sympify(e) for _, e in outs]
-    repl, reduced = sympy.cse(exprs, symbols=sympy.numbered_symbols("_j"), order="canonical", optimizations=None)
+    stages = cse_stages(Block("the Jacobian", tuple(outs), "j"))
     rename = {s: sympy.Symbol(f"q_{k}", real=True) for k, s in enumerate(mech.actuated)}
     rename |= {s: sympy.Symbol(f"p_{k}", real=True) for k, s in enumerate(mech.parameters)}
-    rename |= {s: sympy.Symbol(f"t_{str(s)[2:]}", real=True) for s, _ in repl}
     p = _printer()
-    lines = [f"const double {rename[s]} = {p.doprint(e.xreplace(rename))};" for s, e in repl]
-    for (name, _), e in zip(outs, reduced, strict=True):
-        r, j = int(name[2]), int(name[3:])
-        lines.append(f"J[{r * n + j}] = {p.doprint(sympy.sympify(e).xreplace(rename))};")
+    lines = []
+    for st in stages:
+        rename |= {s: sympy.Symbol(f"t_{str(s).lstrip('_')}", real=True) for s, _ in st.temporaries}
+        lines += [f"const double {rename[s]} = {p.doprint(e.xreplace(rename))};" for s, e in st.temporaries]
+        for name, e in st.outputs:
+            r, j = int(name[2]), int(name[3:])
+            lines.append(f"J[{r * n + j}] = {p.doprint(sympy.sympify(e).xreplace(rename))};")
     return lines
 
 
