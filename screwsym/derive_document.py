@@ -171,7 +171,7 @@ def _latex_document(d: Derivation, source: str) -> str:
         a1, P, psi = c.symbols
         roots.append(
             _eq(
-                r"\lambda_k",
+                r"\lambda_{k+1}",
                 c.general,
                 "eq:cardan",
                 before="Cardan's trigonometric roots, one formula for the three values of $k$ (0, 1 and 2), decreasing "

@@ -94,7 +94,9 @@ def test_cardan_only_for_an_irreducible_cubic_in_one_trig_form():
         psi = next(iter(cosines[0].args[0].atoms(sympy.acos)))
         assert sympy.expand(cosines[0].args[0] - (psi - 2 * sympy.pi * kk) / 3) == 0
     doc = latex_document(d)
-    assert doc.count(r"\lambda_k") == 1 and r"\lambda_{1} &=" not in doc.split("eq:cardan")[0][-600:]
+    # one display for the three roots, numbered from 1 (λ0 is the dual part of a root)
+    assert doc.count(r"\lambda_{k+1} &=") == 1 and r"\lambda_{1} &=" not in doc.split("eq:cardan")[0][-600:]
+    assert r"\lambda_k" not in doc and r"\lambda_{0}" not in doc.split("eq:cardan")[0]
 
 
 def test_multi_letter_names_in_mathrm_and_results_at_the_file_values(rrp):
