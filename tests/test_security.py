@@ -319,8 +319,15 @@ def test_sigint_during_a_sweep_never_replaces_a_complete_npz(tmp_path):
     # a sweep of about a minute into the same file, interrupted once its first chunks are written
     args = ["singularities", "ur5", "--sweep", "1", "-1", "1", "200", "--sweep", "2", "-1", "1", "200"]
     args += ["--sweep", "3", "-1", "1", "50", "--out", str(out)]
+    # Ctrl-C's default disposition in the child, as in a terminal: a test run started in the
+    # background of a non-interactive shell inherits SIGINT ignored (Python then keeps it ignored)
     p = subprocess.Popen(
-        [sys.executable, "-c", CLI, *args], cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [sys.executable, "-c", CLI, *args],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         t0 = time.monotonic()
