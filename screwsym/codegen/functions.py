@@ -41,7 +41,6 @@ class MatrixFunction:
 
     function: object
     shapes: tuple[tuple[int, int], ...]
-    source: str
 
     def __call__(self, *values):
         return self.function(*values)
@@ -57,7 +56,7 @@ def matrix_function(variables, mats) -> MatrixFunction:
     src = f"def _f({args}):\n" + "\n".join(body) + f"\n    return ({outs},)\n"
     namespace: dict = {"np": np}
     exec(compile(src, "<screwsym loop functions>", "exec"), namespace)  # noqa: S102 - printed by the generator
-    return MatrixFunction(namespace["_f"], tuple(shapes), src)
+    return MatrixFunction(namespace["_f"], tuple(shapes))
 
 
 def scalar_source(variables, mats, which: dict[int, str]) -> tuple[str, list[float]]:

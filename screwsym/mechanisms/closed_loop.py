@@ -24,7 +24,7 @@ from .newton import BatchSolution, PassiveSolution, nan_blocks, solve_batch
 
 __all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
 
-# below this many points a batch is evaluated point by point (the scalar lambdified function):
+# below this many points a batch is evaluated point by point (the printed function on floats):
 # one vectorised evaluation has a fixed cost of ~100 NumPy calls, about eight scalar ones
 _SCALAR_BATCH = 6
 
@@ -290,10 +290,8 @@ class ClosedLoopMechanism:
         out = np.empty((N, sum(sizes)))
         X = np.concatenate([theta, phi], axis=1)
         if N <= _SCALAR_BATCH:
-            g = self._numeric("float")
             for k in range(N):
-                vals = g(*[float(x) for x in X[k]])
-                out[k] = np.concatenate([np.asarray(v, dtype=float).reshape(-1) for v in vals])
+                out[k] = f(*[float(x) for x in X[k]])
         else:
             with np.errstate(all="ignore"):
                 vals = f(*X.T)

@@ -10,7 +10,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import policy
 from .continuation import _bisect_batched, _bisect_pointwise, _fill_batched, _fill_pointwise, _queue_neighbours, _State
 from .plan import Grid, SweepPlan
 from .result import SweepResult
@@ -81,19 +80,13 @@ def _write_points(task: _ClosedTask, coords: tuple, Jw, Jv, ref, gain) -> None:
     every point's arithmetic is its own)."""
     import zarr
 
-    from .chunked import FIELDS, classify_points
+    from .chunked import classify_grid
 
     k = len(gain)
     if not k:
         return
-    ok = np.isfinite(Jw).all(axis=(-2, -1)) & policy.off_gain_measure(gain, task.rtol)
     data = {"assembled": np.ones(k, dtype=bool), "gain_measure": np.asarray(gain, dtype=float)}
-    if ok.any():
-        for f, v in classify_points(Jw[ok], Jv[ok], ref[ok], task.expected, task.rtol).items():
-            dtype, fill = FIELDS[f]
-            a = np.full(k, fill, dtype=dtype)
-            a[ok] = v
-            data[f] = a
+    data |= classify_grid(data["assembled"], Jw, Jv, ref, gain, task.expected, task.rtol)
     for f, a in data.items():
         zarr.open_array(f"{task.store}/{f}", mode="r+").vindex[coords] = a
 
