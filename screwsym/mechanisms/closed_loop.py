@@ -208,11 +208,8 @@ class ClosedLoopMechanism:
     def _numeric(self, kind: str):
         key = ("num", kind)
         if key not in self._cache:
-            Jeth, Jeph = self.constraint_jacobians()
-            Jw, Jv = self.twist_jacobians()
-            exprs = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
             if kind == "mpmath":
-                self._cache[key] = sympy.lambdify(self.variables, exprs, modules="mpmath", cse=True)
+                self._cache[key] = sympy.lambdify(self.variables, self._loop_matrices(), modules="mpmath", cse=True)
             else:
                 f, shapes = self._numeric_batched()
 
