@@ -368,3 +368,15 @@ def compiled_omega_blocks() -> dict:
         functions=fns,
         constants=[],
     )
+
+
+def compiled_ndof_blocks() -> dict:
+    """``M = JωJωᵀ`` of 4, 5 and 6 joints (:func:`residual_matrix_block`) as functions, for ``_blocks_ndof``."""
+    return dict(
+        derivation="derivations.n_dof",
+        description="M = Jw Jw' of 4-, 5- and 6-DOF Jacobians (the residual cubic's matrix) as scalar functions.",
+        summary="The residual cubic's matrix M = Jw Jw' (``derivations/n_dof.py``)",
+        user="``screwsym_runtime.omega_ndof_numba``",
+        functions=[block_function(f"residual{n}", residual_matrix_block(n, gmax=False)) for n in (4, 5, 6)],
+        constants=[],
+    )

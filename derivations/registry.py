@@ -109,7 +109,7 @@ def _ndof(n: int) -> Kernel:
     return Kernel(
         f"omega_basis_{n}dof",
         (n_dof.residual_cubic_matrix, symmetric_eigen.deviatoric_cubic),
-        lambda: dict(block=blocks.residual_matrix_block(n), scalar_block=blocks.residual_matrix_block(n, gmax=False)),
+        lambda: dict(block=blocks.residual_matrix_block(n)),
         n,
     )
 
@@ -138,8 +138,8 @@ MODULES: tuple[Module, ...] = (
     # the printed blocks the compiled kernels' plain-Python algorithms (screwsym_runtime) call
     Module("_blocks_eigen", "blocks_numba.py.jinja", shared=blocks.compiled_eigen_blocks, compiled=True),
     Module("_blocks_omega", "blocks_numba.py.jinja", shared=blocks.compiled_omega_blocks, compiled=True),
+    Module("_blocks_ndof", "blocks_numba.py.jinja", shared=blocks.compiled_ndof_blocks, compiled=True),
     Module("_compiled_h", "h_basis_numba.py.jinja", (_h(2), _h(3)), compiled=True),
-    Module("_compiled_ndof", "omega_ndof_numba.py.jinja", (_ndof(4), _ndof(5), _ndof(6)), compiled=True),
 )
 
 

@@ -1,13 +1,12 @@
-"""The compiled half of the n-DOF ω-basis route (n = 4, 5, 6): what ``ndof._closed_form`` does
-for a batch, for a block of configurations in SIMD lanes, in numba.
+"""The compiled stages of the n-DOF ω-basis route (n = 4, 5, 6) after the eigen-solve of M: what
+``ndof._closed_form`` does for a batch, for a block of configurations in SIMD lanes, in numba.
 
-Hand-written (``screwsym_runtime``); only the generated ``_compiled_ndof`` imports it. The
-generated block puts the configurations of a block into its lanes, checks and scales them and
-prints ``M = JωJωᵀ`` (``derivations.n_dof``) there, and solves M by the
-compiled closed-form eigen-solver in lanes; then :func:`finish` takes
-``θ = Jωᵀu/√μ``, the null space of Jω (Householder reflections completing θ1..θ3), the
-translations' basis (the eigenvectors of ``NᵀJvᵀJvN`` by the same closed forms as ``_ndof``),
-the sign convention and the twists, on every lane of the block at once.
+Hand-written; the driver that runs them is :mod:`.omega_ndof_numba` (the rows into the lanes,
+their checks and scaling, ``M = JωJωᵀ`` from the printed block, M's eigen-solve, these stages,
+the stores). :func:`theta3` takes ``θ = Jωᵀu/√μ``, :func:`householder` the null space of Jω
+(Householder reflections completing θ1..θ3), :func:`translations` and :func:`back` the
+translations' basis (the eigenvectors of ``NᵀJvᵀJvN`` by the same closed forms as ``ndof``),
+:func:`column` the sign convention, the twists and the values, on every lane of the block at once.
 
 The lanes are a structure of arrays: field ``f`` of configuration ``i`` at
 ``buf[f * BLOCK + i]`` (the layout below). Each stage is one loop over the lanes with no
@@ -16,40 +15,56 @@ compiled): LLVM vectorises it, 4 configurations per AVX2 instruction. The operat
 their order are those of the scalar form this replaced, so the results are the same to the
 last bit; the compiled kernel's decisions did not move.
 
-Every stage takes the number of joints ``n`` as its last argument, a literal (``numba.literally``:
-numba compiles one specialisation per n, in which n and the field offsets of :func:`offsets` are
-constants and the loops over them unroll): no closures, each stage compiled once per n and cached
-with its callers' code.
+Every stage takes the joints ``joints = (0, 1, .., n - 1)`` as its last argument: a tuple,
+whose length numba knows when it compiles (it rewrites ``len(joints)`` as a constant), so each
+n compiles its own specialisation in which n and the field offsets of :func:`offsets` are
+constants, the loops over them unroll and the branches on n are pruned; no closures.
 
-The gates are ``_ndof``'s, on the same quantities and with the policy's ``MARGIN``:
+The gates are ``ndof``'s, on the same quantities and with the policy's ``MARGIN``:
 distinct eigenvalues of M, ``σ3 = |Jωθ3| > 2·rtol·max(σ1, ref_ω)`` and ``σ3/σ1 >``
 ``CLOSED_FORM_RATIO``, no self-motion by ``policy.translation_gate`` (compiled from the
 policy's own function, tested on each translation's ``|Jvθ|``).
 A lane that fails one gets the verdict 1.0 in field :data:`DEG` (its other fields are then
-meaningless, never an error) and its row is :data:`ROW_DEGENERATE`: it takes
+meaningless, never an error) and its row is ``ROW_DEGENERATE``: it takes
 ``runtime.omega_rows``, as in the NumPy kernel; the decisions of the rows that pass are the
 policy's by that margin.
 """
 
 import numpy as np
-from numba import literally
 
-from .compiled import ROW_DEGENERATE, ROW_OK, exponent_normal, inlined, pow2_normal, wide_vectors
-from .eigen_numba import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
+from .compiled import exponent_normal, inlined, pow2_normal, wide_vectors
 from .eigen_numba import eigh2_scaled as _eigh2_scaled
+from .lanes import BLOCK, fields
 from .policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, translation_lower_bound
-from .runtime import KIND_SCREW, KIND_TRANSLATION
 
-__all__ = ["M", "E", "RW", "RV", "EIG", "FLAG", "ST", "S", "offsets", "finish"]
+__all__ = [
+    "M", "E", "RW", "RV", "EIG", "FLAG", "SV0", "SV2", "DEG", "SQ", "BB", "Y", "FLAGY", "JV", "ST", "S",
+    "offsets", "lane_offsets", "theta3", "householder", "translations", "back", "column",
+]  # fmt: skip
 
-#: The lane fields every n shares. Written by the generated block and head: M (6 upper entries), the
+#: The lane fields every n shares. Written by the driver's head: M (6 upper entries), the
 #: scale exponent, the references of Jω and Jv, the row's status code, the rows (``S + r·n + j``,
 #: 6·n; scaled in place); by ``eigh3_lanes``: M's eigen-solve (12) and its flag. Then σ1, σ3, the
 #: verdict (1.0: the row is degenerate), √μ (3), BᵀB (6 upper entries; n = 5, 6), its eigen-solve
 #: (12; n = 5: the 2x2's six) and its flag, ‖Jv‖_F (for the translation gate). The n-dependent
 #: fields follow S.
-M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ = 0, 6, 7, 8, 9, 21, 22, 23, 24, 25
-BB, Y, FLAGY, JV, ST, S = 28, 34, 46, 47, 48, 49
+M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ, BB, Y, FLAGY, JV, ST, S = fields(
+    ("m", 6),
+    ("e", 1),
+    ("rw", 1),
+    ("rv", 1),
+    ("eig", 12),
+    ("flag", 1),
+    ("sv0", 1),
+    ("sv2", 1),
+    ("deg", 1),
+    ("sq", 3),
+    ("bb", 6),
+    ("y", 12),
+    ("flagy", 1),
+    ("jv", 1),
+    ("st", 1),
+)
 
 #: The policy's translation gate and its lower bound of σ_min(Jv N), compiled (inlined into the lane loop).
 _translation_gate = inlined(translation_gate)
@@ -73,8 +88,8 @@ def offsets(n):
     return T, A, NB, B, TW, LAM, LAM0, PITCH, PITCH + n
 
 
-#: :func:`offsets` in compiled code (for a literal n: the offsets are constants there).
-_offsets = inlined(offsets)
+#: :func:`offsets` in compiled code (for a constant n: the offsets are constants there).
+lane_offsets = inlined(offsets)
 
 
 @inlined
@@ -86,10 +101,10 @@ def _u(at):
 
 
 @inlined
-def theta3(buf, nl, rtol, n):
+def theta3(buf, nl, rtol, joints):
     """Gates 1–2, θ1..θ3, σ1 and σ3 on every lane."""
-    literally(n)
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
+    n = len(joints)
+    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
     wide_vectors()
     for i in range(nl):
         mu0 = buf[_u(EIG * BLOCK + i)]
@@ -136,15 +151,15 @@ def theta3(buf, nl, rtol, n):
 
 
 @inlined
-def householder(buf, nl, n):
+def householder(buf, nl, joints):
     """The null space N of Jω on every lane: Householder reflections H0 H1 H2 of θ1..θ3, N = H0 H1 H2 [0; I].
 
     (Each reflection written out for its j: inside a lane loop every inner loop must have a
     length known when compiled, and a helper called there would pass ``buf`` with reference
     counting, which stops the vectoriser.)"""
-    literally(n)
+    n = len(joints)
     m = n - 3
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
+    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
     wide_vectors()
     for i in range(nl):
         for r in range(n):
@@ -237,11 +252,11 @@ def householder(buf, nl, n):
 
 
 @inlined
-def translations(buf, nl, n):
+def translations(buf, nl, joints):
     """B = Jv N on every lane; for n − 3 = 3 the entries of BᵀB, for 2 BᵀB's eigen-solve, for 1 θ4 = N."""
-    literally(n)
+    n = len(joints)
     m = n - 3
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
+    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
     wide_vectors()
     for i in range(nl):
         for t in range(m):
@@ -250,11 +265,11 @@ def translations(buf, nl, n):
                 for j in range(n):
                     x += buf[_u((S + (3 + r) * n + j) * BLOCK + i)] * buf[_u((NB + t * n + j) * BLOCK + i)]
                 buf[_u((B + 3 * t + r) * BLOCK + i)] = x
-    if m == 1:
+    if n == 4:  # (branches on n, not on m = n - 3: numba prunes those for the constant n)
         for i in range(nl):
             for r in range(n):
                 buf[_u((T + r * n + 3) * BLOCK + i)] = buf[_u((NB + r) * BLOCK + i)]
-    elif m >= 2:
+    else:
         for i in range(nl):
             b00 = buf[_u(B * BLOCK + i)]
             b10 = buf[_u((B + 1) * BLOCK + i)]
@@ -265,7 +280,7 @@ def translations(buf, nl, n):
             a00 = b00 * b00 + b10 * b10 + b20 * b20
             a01 = b00 * b01 + b10 * b11 + b20 * b21
             a11 = b01 * b01 + b11 * b11 + b21 * b21
-            if m == 2:
+            if n == 5:
                 # eigh2's steps for a largest entry 0 or normal within 2**±1021 (else flagged)
                 k = max(max(abs(a00), abs(a01)), abs(a11))
                 ek = exponent_normal(k)
@@ -292,14 +307,14 @@ def translations(buf, nl, n):
 
 
 @inlined
-def back(buf, nl, rtol, n):
+def back(buf, nl, rtol, joints):
     """The rest on every lane after :func:`translations` and BᵀB's eigen-solve: the translations θ = N y,
     the sign convention, gate 3, the values and the twists (unscaled by ``2**e``)."""
-    literally(n)
+    n = len(joints)
     m = n - 3
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
+    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
     wide_vectors()
-    if m >= 2:
+    if n >= 5:
         for i in range(nl):
             for c in range(m):
                 # y: BᵀB's eigenvectors, column c at Y + 2 + 2c (2x2) or Y + 3 + 3c (3x3)
@@ -324,7 +339,7 @@ def back(buf, nl, rtol, n):
             b = buf[_u((B + q) * BLOCK + i)]
             trace += b * b
         lam = trace
-        if m >= 2:
+        if n >= 5:
             for q in range(m):
                 y = buf[_u((Y + q) * BLOCK + i)]
                 lam = y if y < lam else lam
@@ -332,16 +347,14 @@ def back(buf, nl, rtol, n):
         low = _translation_lower_bound(lam, trace, jv, sv0, sv2)
         ok = _translation_gate(sv2, sv0, low, jv, buf[_u(RW * BLOCK + i)], buf[_u(RV * BLOCK + i)], n, rtol)
         buf[_u(DEG * BLOCK + i)] = buf[_u(DEG * BLOCK + i)] if ok else 1.0
-    for c in range(n):  # the screws (c < 3: finite pitch), then the translations
-        _column(buf, nl, c, c < 3, n)
 
 
 @inlined
-def _column(buf, nl, c, screw, n):
+def column(buf, nl, c, joints):
     """Column ``c`` on every lane (a screw, or a translation of infinite pitch): the sign
     convention, the twist Ĵθ and the values."""
-    literally(n)
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
+    n = len(joints)
+    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
     for i in range(nl):
         # sign convention (policy.sign_index): the first entry within SIGN_TIE of the largest
         # magnitude of each θ is positive
@@ -369,10 +382,7 @@ def _column(buf, nl, c, screw, n):
             p2 += buf[_u((S + 5 * n + j) * BLOCK + i)] * t
         ww = o0 * o0 + o1 * o1 + o2 * o2
         dual = 2.0 * (o0 * p0 + o1 * p1 + o2 * p2)
-        if screw:
-            buf[_u((PITCH + c) * BLOCK + i)] = dual / (2.0 * ww)
-        else:
-            buf[_u((PITCH + c) * BLOCK + i)] = np.inf
+        buf[_u((PITCH + c) * BLOCK + i)] = dual / (2.0 * ww) if c < 3 else np.inf
         e = np.int64(buf[_u(E * BLOCK + i)])
         s1 = pow2_normal(e)  # |e| <= 500 in the accepted range: normal powers
         s2 = pow2_normal(2 * e)
@@ -384,44 +394,3 @@ def _column(buf, nl, c, screw, n):
         buf[_u((TW + 3 * n + c) * BLOCK + i)] = p0 * s1
         buf[_u((TW + 4 * n + c) * BLOCK + i)] = p1 * s1
         buf[_u((TW + 5 * n + c) * BLOCK + i)] = p2 * s1
-
-
-@inlined
-def finish(buf, nl, k0, rtol, status, lam, lam0, pitch, theta, twist, kinds, repeated, n):
-    literally(n)
-    m = n - 3
-    T, A, NB, B, TW, LAM, LAM0, PITCH, _ = _offsets(n)
-    wide_vectors()
-    theta3(buf, nl, rtol, n)  # gates 1-2, θ1..θ3, σ1 and σ3
-    householder(buf, nl, n)  # the null space N
-    translations(buf, nl, n)  # B = Jv N, BᵀB (its eigen-solve for n = 5)
-    for i in range(nl):  # the rows gates 1-2 stopped: no fallback eigen-solve on their lanes
-        if status[k0 + i] == ROW_OK and buf[_u(DEG * BLOCK + i)] != 0.0:
-            status[k0 + i] = ROW_DEGENERATE
-    if m == 3:
-        eigh3_lanes(buf, nl, BB, Y, FLAGY)
-        eigh3_flagged(buf, nl, BB, Y, FLAGY, status, k0, ROW_OK)
-    elif m == 2:
-        for i in range(nl):
-            if status[k0 + i] == ROW_OK and buf[_u(FLAGY * BLOCK + i)] != 0.0:
-                y = eigh2(buf[_u(BB * BLOCK + i)], buf[_u((BB + 1) * BLOCK + i)], buf[_u((BB + 3) * BLOCK + i)])
-                for q in range(6):
-                    buf[_u((Y + q) * BLOCK + i)] = y[q]
-    back(buf, nl, rtol, n)
-    for i in range(nl):
-        k = k0 + i
-        if status[k] == ROW_OK:
-            if buf[_u(DEG * BLOCK + i)] != 0.0:
-                status[k] = ROW_DEGENERATE
-            else:
-                for c in range(n):
-                    lam[k, c] = buf[_u((LAM + c) * BLOCK + i)]
-                    lam0[k, c] = buf[_u((LAM0 + c) * BLOCK + i)]
-                    pitch[k, c] = buf[_u((PITCH + c) * BLOCK + i)]
-                    kinds[k, c] = KIND_SCREW if c < 3 else KIND_TRANSLATION
-                    repeated[k, c] = c >= 3 and m > 1
-                    for r in range(n):
-                        theta[k, r, c] = buf[_u((T + r * n + c) * BLOCK + i)]
-                for r in range(6):
-                    for c in range(n):
-                        twist[k, r, c] = buf[_u((TW + r * n + c) * BLOCK + i)]

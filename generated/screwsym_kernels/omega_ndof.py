@@ -24,7 +24,7 @@ __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_ba
 #: The compiled kernels by name, once imported (an import statement per call costs about 1 µs).
 _KERNELS = {}
 
-#: whether the compiled twins (``_compiled_ndof``) are generated
+#: whether the compiled twins (``screwsym_runtime.omega_ndof_numba``) are used
 _COMPILED = True
 
 
@@ -59,7 +59,7 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
     if use_numba(backend) and _COMPILED:
         compiled = _KERNELS.get("omega_basis_4dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_ndof import omega_basis_4dof as compiled
+            from screwsym_runtime.omega_ndof_numba import omega_basis_4dof as compiled
 
             _KERNELS["omega_basis_4dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
@@ -118,7 +118,7 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
     if use_numba(backend) and _COMPILED:
         compiled = _KERNELS.get("omega_basis_5dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_ndof import omega_basis_5dof as compiled
+            from screwsym_runtime.omega_ndof_numba import omega_basis_5dof as compiled
 
             _KERNELS["omega_basis_5dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
@@ -186,7 +186,7 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
     if use_numba(backend) and _COMPILED:
         compiled = _KERNELS.get("omega_basis_6dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_ndof import omega_basis_6dof as compiled
+            from screwsym_runtime.omega_ndof_numba import omega_basis_6dof as compiled
 
             _KERNELS["omega_basis_6dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
