@@ -92,12 +92,11 @@ def offsets(n):
 lane_offsets = inlined(offsets)
 
 
-@inlined
-def _u(at):
-    """The index ``at = f * BLOCK + i`` of field ``f`` of lane ``i``, unsigned (no negative-index
-    wrap-around to test: the lane loops vectorise whatever the field's offset; computed by the
-    caller, so that this compiles once and not once per constant field)."""
-    return np.uint64(at)
+#: ``_u(at)``: the index ``at = f * BLOCK + i`` of field ``f`` of lane ``i``, unsigned (no
+#: negative-index wrap-around to test: the lane loops vectorise whatever the field's offset). A
+#: cast, not a compiled helper: a call costs numba a typed and lowered call (with its error
+#: check) at every use, 130 of them here.
+_u = np.uint64
 
 
 @inlined
