@@ -8,9 +8,10 @@ NumPy (and, in its compiled modules, numba) and never the library. Its modules:
 * :mod:`.ndof`: the n-DOF ω-basis route (NumPy), on the derived eigen-solvers;
 * :mod:`.compiled`: the numba settings, the keyed on-disk cache and the Python side of a
   compiled call (imported only with ``backend="numba"``);
-* :mod:`.ndof_numba`: the compiled n-DOF finishing stages (lanes).
+* :mod:`.omega_ndof_numba`, :mod:`.ndof_numba`: the compiled n-DOF ω-basis (drivers, head; the
+  stages after M's eigen-solve), in lanes.
 
-The modules that run the derived closed forms (:mod:`.ndof`, :mod:`.ndof_numba`) take them from
-``screwsym_kernels`` (``_eigen``, ``_compiled_eigen``), imported where they are used, never when
+The modules that run the derived closed forms (:mod:`.ndof`, :mod:`.omega_ndof_numba`) take them from
+``screwsym_kernels`` (``_eigen``, ``_blocks_*``), imported where they are used, never when
 this package is imported. See ``docs/kernels.md``.
 """

@@ -11,7 +11,7 @@ holds with the policy's margin :data:`MARGIN` (``σ3 > 2·rtol·max(σ1, ref_ω)
 ``> 2·rtol·μ1``, no self-motion by :func:`policy.translation_gate`, and ``σ3/σ1 >``
 ``CLOSED_FORM_RATIO``), far beyond the closed form's round-off, so its decisions (rank 3,
 distinct eigenvalues, translations) are the policy's on LAPACK's singular values too. Every
-other row takes the policy's per-row route. The compiled twin (``_ndof_numba``) applies the
+other row takes the policy's per-row route. The compiled twin (``omega_ndof_numba``) applies the
 same gates to the same quantities: both backends route the same rows the same way.
 """
 

@@ -39,7 +39,7 @@ from .policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, trans
 
 __all__ = [
     "M", "E", "RW", "RV", "EIG", "FLAG", "SV0", "SV2", "DEG", "SQ", "BB", "Y", "FLAGY", "JV", "ST", "S",
-    "offsets", "lane_offsets", "theta3", "householder", "translations", "back", "column",
+    "offsets", "lane_offsets", "entries", "theta3", "householder", "translations", "back", "column",
 ]  # fmt: skip
 
 #: The lane fields every n shares. Written by the driver's head: M (6 upper entries), the
@@ -100,6 +100,34 @@ _u = np.uint64
 
 
 @inlined
+def _three(buf, at, stride):
+    """Three fields of a lane ``stride`` fields apart from index ``at`` (e.g. column j of Jω:
+    ``at = (S + j) * BLOCK + i``, stride n). A helper per many loads: numba types and lowers each
+    operation of the source, so fewer operations written out compile faster (LLVM inlines it)."""
+    return buf[_u(at)], buf[_u(at + stride * BLOCK)], buf[_u(at + 2 * stride * BLOCK)]
+
+
+@inlined
+def entries(buf, at, n):
+    """Column j of a lane's rows, ``at = (S + j) * BLOCK + i``: its Jω entries, then its Jv entries."""
+    w0, w1, w2 = _three(buf, at, n)
+    v0, v1, v2 = _three(buf, at + 3 * n * BLOCK, n)
+    return w0, w1, w2, v0, v1, v2
+
+
+@inlined
+def _put6(buf, at, stride, x0, x1, x2, x3, x4, x5):
+    """Six values into fields of a lane ``stride`` fields apart from index ``at``."""
+    b = stride * BLOCK
+    buf[_u(at)] = x0
+    buf[_u(at + b)] = x1
+    buf[_u(at + 2 * b)] = x2
+    buf[_u(at + 3 * b)] = x3
+    buf[_u(at + 4 * b)] = x4
+    buf[_u(at + 5 * b)] = x5
+
+
+@inlined
 def theta3(buf, nl, rtol, joints):
     """Gates 1–2, θ1..θ3, σ1 and σ3 on every lane."""
     n = len(joints)
@@ -119,26 +147,21 @@ def theta3(buf, nl, rtol, joints):
     for c in range(3):
         for i in range(nl):
             sq = buf[_u((SQ + c) * BLOCK + i)]
-            u0 = buf[_u((EIG + 3 + 3 * c) * BLOCK + i)]
-            u1 = buf[_u((EIG + 4 + 3 * c) * BLOCK + i)]
-            u2 = buf[_u((EIG + 5 + 3 * c) * BLOCK + i)]
+            u0, u1, u2 = _three(buf, (EIG + 3 + 3 * c) * BLOCK + i, 1)
             for j in range(n):
-                x = (
-                    buf[_u((S + j) * BLOCK + i)] * u0
-                    + buf[_u((S + n + j) * BLOCK + i)] * u1
-                    + buf[_u((S + 2 * n + j) * BLOCK + i)] * u2
-                )
-                buf[_u((T + j * n + c) * BLOCK + i)] = x / sq
+                w0, w1, w2 = _three(buf, (S + j) * BLOCK + i, n)
+                buf[_u((T + j * n + c) * BLOCK + i)] = (w0 * u0 + w1 * u1 + w2 * u2) / sq
     # σ = |Jωθ| of θ1 and θ3
     for c in range(0, 3, 2):
         for i in range(nl):
-            ss = 0.0
-            for r in range(3):
-                x = 0.0
-                for j in range(n):
-                    x += buf[_u((S + r * n + j) * BLOCK + i)] * buf[_u((T + j * n + c) * BLOCK + i)]
-                ss += x * x
-            buf[_u((SV0 + c // 2) * BLOCK + i)] = np.sqrt(ss)
+            x0 = x1 = x2 = 0.0
+            for j in range(n):
+                t = buf[_u((T + j * n + c) * BLOCK + i)]
+                w0, w1, w2 = _three(buf, (S + j) * BLOCK + i, n)
+                x0 += w0 * t
+                x1 += w1 * t
+                x2 += w2 * t
+            buf[_u((SV0 + c // 2) * BLOCK + i)] = np.sqrt(((0.0 + x0 * x0) + x1 * x1) + x2 * x2)
     for i in range(nl):
         # gate 2: rank 3 (with the margin), resolved by the closed form
         sv0 = buf[_u(SV0 * BLOCK + i)]
@@ -154,100 +177,102 @@ def householder(buf, nl, joints):
     """The null space N of Jω on every lane: Householder reflections H0 H1 H2 of θ1..θ3, N = H0 H1 H2 [0; I].
 
     (Each reflection written out for its j: inside a lane loop every inner loop must have a
-    length known when compiled, and a helper called there would pass ``buf`` with reference
-    counting, which stops the vectoriser.)"""
+    length known when compiled. Indices from the lane's start of A, ``a``, and the stride of a
+    row of A, ``rs``: fewer operations for numba to compile than each field's full index.)"""
     n = len(joints)
     m = n - 3
     T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
+    rs = 3 * BLOCK
     wide_vectors()
     for i in range(nl):
+        a = A * BLOCK + i  # A[r, c] at a + r * rs + c * BLOCK
+        t0 = T * BLOCK + i
         for r in range(n):
             for c in range(3):
-                buf[_u((A + 3 * r + c) * BLOCK + i)] = buf[_u((T + r * n + c) * BLOCK + i)]
+                buf[_u(a + r * rs + c * BLOCK)] = buf[_u(t0 + (r * n + c) * BLOCK)]
         # H0: A[:, 0] becomes the reflector v_0 (scaled by sqrt(2/vᵀv): H = I - v vᵀ), applied to A[:, 1:]
         nrm = 0.0
         for r in range(n):
-            x = buf[_u((A + 3 * r) * BLOCK + i)]
+            x = buf[_u(a + r * rs)]
             nrm += x * x
-        x = buf[_u(A * BLOCK + i)]
-        buf[_u(A * BLOCK + i)] = x - -np.copysign(np.sqrt(nrm), x)
+        x = buf[_u(a)]
+        buf[_u(a)] = x - -np.copysign(np.sqrt(nrm), x)
         vv = 0.0
         for r in range(n):
-            x = buf[_u((A + 3 * r) * BLOCK + i)]
+            x = buf[_u(a + r * rs)]
             vv += x * x
         for c in range(1, 3):
             d = 0.0
             for r in range(n):
-                d += buf[_u((A + 3 * r) * BLOCK + i)] * buf[_u((A + 3 * r + c) * BLOCK + i)]
+                d += buf[_u(a + r * rs)] * buf[_u(a + r * rs + c * BLOCK)]
             f = 2.0 * d / vv
             for r in range(n):
-                buf[_u((A + 3 * r + c) * BLOCK + i)] = (
-                    buf[_u((A + 3 * r + c) * BLOCK + i)] - f * buf[_u((A + 3 * r) * BLOCK + i)]
-                )
+                q = a + r * rs + c * BLOCK
+                buf[_u(q)] = buf[_u(q)] - f * buf[_u(a + r * rs)]
         rr = np.sqrt(abs(2.0 / vv))  # (abs: no change; LLVM then knows the root's argument >= 0: no libm call)
         for r in range(n):
-            buf[_u((A + 3 * r) * BLOCK + i)] = buf[_u((A + 3 * r) * BLOCK + i)] * rr
+            buf[_u(a + r * rs)] = buf[_u(a + r * rs)] * rr
         # H1 on rows 1.. of A[:, 1:]
+        a1 = a + BLOCK
         nrm = 0.0
         for r in range(1, n):
-            x = buf[_u((A + 3 * r + 1) * BLOCK + i)]
+            x = buf[_u(a1 + r * rs)]
             nrm += x * x
-        x = buf[_u((A + 4) * BLOCK + i)]
-        buf[_u((A + 4) * BLOCK + i)] = x - -np.copysign(np.sqrt(nrm), x)
+        x = buf[_u(a1 + rs)]
+        buf[_u(a1 + rs)] = x - -np.copysign(np.sqrt(nrm), x)
         vv = 0.0
         for r in range(1, n):
-            x = buf[_u((A + 3 * r + 1) * BLOCK + i)]
+            x = buf[_u(a1 + r * rs)]
             vv += x * x
         d = 0.0
         for r in range(1, n):
-            d += buf[_u((A + 3 * r + 1) * BLOCK + i)] * buf[_u((A + 3 * r + 2) * BLOCK + i)]
+            d += buf[_u(a1 + r * rs)] * buf[_u(a1 + r * rs + BLOCK)]
         f = 2.0 * d / vv
         for r in range(1, n):
-            buf[_u((A + 3 * r + 2) * BLOCK + i)] = (
-                buf[_u((A + 3 * r + 2) * BLOCK + i)] - f * buf[_u((A + 3 * r + 1) * BLOCK + i)]
-            )
+            q = a1 + r * rs + BLOCK
+            buf[_u(q)] = buf[_u(q)] - f * buf[_u(a1 + r * rs)]
         rr = np.sqrt(abs(2.0 / vv))
         for r in range(1, n):
-            buf[_u((A + 3 * r + 1) * BLOCK + i)] = buf[_u((A + 3 * r + 1) * BLOCK + i)] * rr
+            buf[_u(a1 + r * rs)] = buf[_u(a1 + r * rs)] * rr
         # H2 on rows 2.. of A[:, 2]
+        a2 = a + 2 * BLOCK
         nrm = 0.0
         for r in range(2, n):
-            x = buf[_u((A + 3 * r + 2) * BLOCK + i)]
+            x = buf[_u(a2 + r * rs)]
             nrm += x * x
-        x = buf[_u((A + 8) * BLOCK + i)]
-        buf[_u((A + 8) * BLOCK + i)] = x - -np.copysign(np.sqrt(nrm), x)
+        x = buf[_u(a2 + 2 * rs)]
+        buf[_u(a2 + 2 * rs)] = x - -np.copysign(np.sqrt(nrm), x)
         vv = 0.0
         for r in range(2, n):
-            x = buf[_u((A + 3 * r + 2) * BLOCK + i)]
+            x = buf[_u(a2 + r * rs)]
             vv += x * x
         rr = np.sqrt(abs(2.0 / vv))
         for r in range(2, n):
-            buf[_u((A + 3 * r + 2) * BLOCK + i)] = buf[_u((A + 3 * r + 2) * BLOCK + i)] * rr
+            buf[_u(a2 + r * rs)] = buf[_u(a2 + r * rs)] * rr
     for t in range(m):
         for i in range(nl):
+            a = A * BLOCK + i
+            nb = (NB + t * n) * BLOCK + i  # N[t][r] at nb + r * BLOCK
             for r in range(n):
-                buf[_u((NB + t * n + r) * BLOCK + i)] = 1.0 if r == 3 + t else 0.0
+                buf[_u(nb + r * BLOCK)] = 1.0 if r == 3 + t else 0.0
             d = 0.0  # H2
             for r in range(2, n):
-                d += buf[_u((A + 3 * r + 2) * BLOCK + i)] * buf[_u((NB + t * n + r) * BLOCK + i)]
+                d += buf[_u(a + r * rs + 2 * BLOCK)] * buf[_u(nb + r * BLOCK)]
             for r in range(2, n):
-                buf[_u((NB + t * n + r) * BLOCK + i)] = (
-                    buf[_u((NB + t * n + r) * BLOCK + i)] - d * buf[_u((A + 3 * r + 2) * BLOCK + i)]
-                )
+                q = nb + r * BLOCK
+                buf[_u(q)] = buf[_u(q)] - d * buf[_u(a + r * rs + 2 * BLOCK)]
             d = 0.0  # H1
             for r in range(1, n):
-                d += buf[_u((A + 3 * r + 1) * BLOCK + i)] * buf[_u((NB + t * n + r) * BLOCK + i)]
+                d += buf[_u(a + r * rs + BLOCK)] * buf[_u(nb + r * BLOCK)]
             for r in range(1, n):
-                buf[_u((NB + t * n + r) * BLOCK + i)] = (
-                    buf[_u((NB + t * n + r) * BLOCK + i)] - d * buf[_u((A + 3 * r + 1) * BLOCK + i)]
-                )
+                q = nb + r * BLOCK
+                buf[_u(q)] = buf[_u(q)] - d * buf[_u(a + r * rs + BLOCK)]
             d = 0.0  # H0
             for r in range(n):
-                d += buf[_u((A + 3 * r) * BLOCK + i)] * buf[_u((NB + t * n + r) * BLOCK + i)]
+                d += buf[_u(a + r * rs)] * buf[_u(nb + r * BLOCK)]
             for r in range(n):
-                buf[_u((NB + t * n + r) * BLOCK + i)] = (
-                    buf[_u((NB + t * n + r) * BLOCK + i)] - d * buf[_u((A + 3 * r) * BLOCK + i)]
-                )
+                q = nb + r * BLOCK
+                buf[_u(q)] = buf[_u(q)] - d * buf[_u(a + r * rs)]
 
 
 @inlined
@@ -259,11 +284,17 @@ def translations(buf, nl, joints):
     wide_vectors()
     for i in range(nl):
         for t in range(m):
-            for r in range(3):
-                x = 0.0
-                for j in range(n):
-                    x += buf[_u((S + (3 + r) * n + j) * BLOCK + i)] * buf[_u((NB + t * n + j) * BLOCK + i)]
-                buf[_u((B + 3 * t + r) * BLOCK + i)] = x
+            x0 = x1 = x2 = 0.0
+            for j in range(n):
+                nb = buf[_u((NB + t * n + j) * BLOCK + i)]
+                v0, v1, v2 = _three(buf, (S + 3 * n + j) * BLOCK + i, n)  # column j of Jv
+                x0 += v0 * nb
+                x1 += v1 * nb
+                x2 += v2 * nb
+            at = (B + 3 * t) * BLOCK + i
+            buf[_u(at)] = x0
+            buf[_u(at + BLOCK)] = x1
+            buf[_u(at + 2 * BLOCK)] = x2
     if n == 4:  # (branches on n, not on m = n - 3: numba prunes those for the constant n)
         for i in range(nl):
             for r in range(n):
@@ -325,10 +356,9 @@ def back(buf, nl, rtol, joints):
                     buf[_u((T + r * n + 3 + c) * BLOCK + i)] = x
     for i in range(nl):
         jv = 0.0
-        for r in range(3, 6):
-            for j in range(n):
-                s = buf[_u((S + r * n + j) * BLOCK + i)]
-                jv += s * s
+        for q in range(3 * n):  # Jv: the fields S + 3n .. S + 6n - 1, row by row
+            s = buf[_u((S + 3 * n + q) * BLOCK + i)]
+            jv += s * s
         jv = np.sqrt(jv)
         buf[_u(JV * BLOCK + i)] = jv
         # gate 3: certainly no self-motion (the policy's gate, on a lower bound of σ_min(Jv N)
@@ -354,31 +384,34 @@ def column(buf, nl, c, joints):
     convention, the twist Ĵθ and the values."""
     n = len(joints)
     T, A, NB, B, TW, LAM, LAM0, PITCH, _ = lane_offsets(n)
+    rs = n * BLOCK
     for i in range(nl):
+        tc = (T + c) * BLOCK + i  # θ[r, c] at tc + r * rs
         # sign convention (policy.sign_index): the first entry within SIGN_TIE of the largest
         # magnitude of each θ is positive
-        a = abs(buf[_u((T + c) * BLOCK + i)])
+        a = abs(buf[_u(tc)])
         for r in range(1, n):
-            t = abs(buf[_u((T + r * n + c) * BLOCK + i)])
+            t = abs(buf[_u(tc + r * rs)])
             a = t if t > a else a
         limit = a - a * SIGN_TIE
-        p = buf[_u((T + (n - 1) * n + c) * BLOCK + i)]
+        p = buf[_u(tc + (n - 1) * rs)]
         for r in range(n - 2, -1, -1):
-            t = buf[_u((T + r * n + c) * BLOCK + i)]
+            t = buf[_u(tc + r * rs)]
             p = t if abs(t) >= limit else p
         neg = p < 0
         # the values, from the twists Ĵθ
         o0 = o1 = o2 = p0 = p1 = p2 = 0.0
         for j in range(n):
-            t = buf[_u((T + j * n + c) * BLOCK + i)]
+            t = buf[_u(tc + j * rs)]
             t = -t if neg else t
-            buf[_u((T + j * n + c) * BLOCK + i)] = t
-            o0 += buf[_u((S + j) * BLOCK + i)] * t
-            o1 += buf[_u((S + n + j) * BLOCK + i)] * t
-            o2 += buf[_u((S + 2 * n + j) * BLOCK + i)] * t
-            p0 += buf[_u((S + 3 * n + j) * BLOCK + i)] * t
-            p1 += buf[_u((S + 4 * n + j) * BLOCK + i)] * t
-            p2 += buf[_u((S + 5 * n + j) * BLOCK + i)] * t
+            buf[_u(tc + j * rs)] = t
+            w0, w1, w2, v0, v1, v2 = entries(buf, (S + j) * BLOCK + i, n)
+            o0 += w0 * t
+            o1 += w1 * t
+            o2 += w2 * t
+            p0 += v0 * t
+            p1 += v1 * t
+            p2 += v2 * t
         ww = o0 * o0 + o1 * o1 + o2 * o2
         dual = 2.0 * (o0 * p0 + o1 * p1 + o2 * p2)
         buf[_u((PITCH + c) * BLOCK + i)] = dual / (2.0 * ww) if c < 3 else np.inf
@@ -387,9 +420,4 @@ def column(buf, nl, c, joints):
         s2 = pow2_normal(2 * e)
         buf[_u((LAM + c) * BLOCK + i)] = ww * s2
         buf[_u((LAM0 + c) * BLOCK + i)] = dual * s2
-        buf[_u((TW + c) * BLOCK + i)] = o0 * s1
-        buf[_u((TW + n + c) * BLOCK + i)] = o1 * s1
-        buf[_u((TW + 2 * n + c) * BLOCK + i)] = o2 * s1
-        buf[_u((TW + 3 * n + c) * BLOCK + i)] = p0 * s1
-        buf[_u((TW + 4 * n + c) * BLOCK + i)] = p1 * s1
-        buf[_u((TW + 5 * n + c) * BLOCK + i)] = p2 * s1
+        _put6(buf, (TW + c) * BLOCK + i, n, o0 * s1, o1 * s1, o2 * s1, p0 * s1, p1 * s1, p2 * s1)

@@ -55,6 +55,7 @@ from .ndof_numba import (
     Y,
     back,
     column,
+    entries,
     householder,
     lane_offsets,
     theta3,
@@ -194,7 +195,7 @@ def _head(buf, nl, joints):
         nf, wbig, vbig = 0.0, 0.0, 0.0
         for c in range(n):
             at = (S + c) * BLOCK + i
-            nf, wbig, vbig = extremes(nf, wbig, vbig, *_entries(buf, at, n))
+            nf, wbig, vbig = extremes(nf, wbig, vbig, *entries(buf, at, n))
         big = max(wbig, vbig)
         e, s = row_scale(big)
         zero = False
@@ -202,26 +203,13 @@ def _head(buf, nl, joints):
             at = (S + c) * BLOCK + i
             for r in range(6):
                 buf[at + r * n * BLOCK] = buf[at + r * n * BLOCK] * s
-            zero = zero | zero_column(*_entries(buf, at, n))
+            zero = zero | zero_column(*entries(buf, at, n))
         buf[ST * BLOCK + i] = row_status(nf, big, wbig, zero)
         buf[E * BLOCK + i] = e
         buf[RW * BLOCK + i] = buf[RW * BLOCK + i] * s
         buf[RV * BLOCK + i] = buf[RV * BLOCK + i] * s
         m00, m01, m02, m11, m12, m22 = _residual(buf, S * BLOCK + i, joints)
         store6(buf, M * BLOCK + i, m00, m01, m02, m11, m12, m22)
-
-
-@inlined
-def _entries(buf, at, n):
-    """Column ``c`` of a lane's rows, ``at = (S + c) * BLOCK + i``: its Jω and its Jv entries."""
-    return (
-        buf[at],
-        buf[at + n * BLOCK],
-        buf[at + 2 * n * BLOCK],
-        buf[at + 3 * n * BLOCK],
-        buf[at + 4 * n * BLOCK],
-        buf[at + 5 * n * BLOCK],
-    )
 
 
 @inlined

@@ -90,6 +90,24 @@ def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
     assert np.array_equal(a.kinds, b.kinds)
 
 
+def test_each_n_dof_kernel_takes_the_lock_at_its_first_call(monkeypatch):
+    """The n-DOF kernels share one driver dispatcher (compiled once per n): each n's first call
+    takes the lock, as a dispatcher of its own would."""
+    K = pytest.importorskip("screwsym_kernels")
+    entered = []
+
+    @contextlib.contextmanager
+    def recording(path):
+        entered.append(path)
+        yield
+
+    monkeypatch.setattr(C, "cache_lock", recording)
+    monkeypatch.setattr(C, "_CALLED", set())
+    for n in (4, 4, 5, 6, 5):
+        K.omega_basis_ndof(np.random.default_rng(n).standard_normal((3, 6, n)), backend="numba")
+    assert entered == [C._lock_path()] * 3
+
+
 _CHILD = """
 import json, sys
 import numpy as np
@@ -146,6 +164,11 @@ for n in json.loads(sys.argv[1]):
         float(np.abs(a.eigenvalues - b.eigenvalues).max() / np.abs(b.eigenvalues).max()),
         float(np.abs(a.joint_rates - b.joint_rates).max()),
     ]
+# the serial drivers came from the disk cache: loaded, none compiled here
+from screwsym_runtime import omega_ndof_numba, omega_numba
+drivers = (omega_numba._serial_2dof, omega_numba._serial_3dof, omega_ndof_numba._serial)
+out["cache"] = [sum(sum(d.stats.cache_hits.values()) for d in drivers),
+                sum(sum(d.stats.cache_misses.values()) for d in drivers)]
 print(json.dumps(out))
 """
 
@@ -154,7 +177,7 @@ print(json.dumps(out))
 def test_each_kernel_in_a_fresh_process_from_the_warm_cache_in_any_order(order):
     """Each n-DOF kernel (n = 2…6) called in a new process that loads numba's warm cache, in
     several orders: the same kinds as the NumPy backend, values to a few ε (the cache once gave
-    eigenvalues of 1e247)."""
+    eigenvalues of 1e247), and every serial driver loaded from the cache (none compiled)."""
     for n in order:  # warm the cache in this process first (a no-op when the suite already has)
         import screwsym_kernels as K
 
@@ -169,3 +192,4 @@ def test_each_kernel_in_a_fresh_process_from_the_warm_cache_in_any_order(order):
         same_kinds, dlam, dtheta = got[str(n)]
         assert same_kinds, n
         assert dlam < 1e-13 and dtheta < 1e-9, (n, dlam, dtheta)
+    assert got["cache"] == [len(order), 0]  # one driver per n loaded from the cache, none compiled
