@@ -168,6 +168,15 @@ def test_three_dof_one_radical_ordered_denominator_and_eq11_read_with_its_minus(
         assert abs(complex(sympy.N((new - old).subs(vals), 30))) < 1e-25
 
 
+def _det(M):
+    """det M expanded, by SymPy's DomainMatrix over the polynomial ring of its entries (fraction-free
+    elimination, no cancel on expressions)."""
+    from sympy.polys.matrices import DomainMatrix
+
+    D = DomainMatrix.from_Matrix(M)
+    return D.domain.to_sympy(D.det())
+
+
 def test_n_dof_general_form_against_a_direct_computation_for_n4():
     """The general statements of the n_dof document on a generic symmetric 4 × 4 ĝ: the
     characteristic polynomial by SymPy's DomainMatrix (not the derivation's minors, Jacobi's
@@ -191,7 +200,7 @@ def test_n_dof_general_form_against_a_direct_computation_for_n4():
     coeffs = [sympy.Poly(dom.to_sympy(c), eps) for c in cp]
     for k in range(n + 1):  # (−1)^k âk, âk = Σ principal k-minors of g + ε d/dt(…)
         minors = (
-            sum((g + eps * g0).extract(list(I), list(I)).det() for I in itertools.combinations(range(n), k))
+            sum(_det((g + eps * g0).extract(list(I), list(I))) for I in itertools.combinations(range(n), k))
             if k
             else sympy.Integer(1)
         )
@@ -201,7 +210,7 @@ def test_n_dof_general_form_against_a_direct_computation_for_n4():
     # the dual part's coefficients are the derivatives of the real ones along g0
     t = sympy.Symbol("t")
     for k in range(1, n + 1):
-        real_k = sum(g.extract(list(I), list(I)).det() for I in itertools.combinations(range(n), k))
+        real_k = sum(_det(g.extract(list(I), list(I))) for I in itertools.combinations(range(n), k))
         moved = real_k.subs({x: x + t * y for x, y in zip(g, g0, strict=True)}, simultaneous=True)
         assert sympy.expand(sympy.diff(moved, t).subs(t, 0) - (-1) ** k * coeffs[k].coeff_monomial(eps)) == 0
     # the library's polynomial (derivation) equals the direct one

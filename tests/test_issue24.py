@@ -244,13 +244,20 @@ def _load(path, modname):
     return mod
 
 
-@pytest.mark.parametrize("text, q", [(R3, [0.3, -0.5, 0.8]), (FIVEBAR, [0.1, -0.1])])
-def test_parameter_names_near_internal_ones_give_the_same_jacobian(text, q, tmp_path):
+#: the former collisions among the closed-loop functions' locals (solve_passive, the loop terms):
+#: the five-bar's module is checked with these (each closed-loop generate costs about a second)
+CLOSED_LOOP_COLLISIONS = ["ang", "res", "eta", "D", "par", "Q", "P"]
+
+
+@pytest.mark.parametrize(
+    "text, q, names", [(R3, [0.3, -0.5, 0.8], FORMER_COLLISIONS), (FIVEBAR, [0.1, -0.1], CLOSED_LOOP_COLLISIONS)]
+)
+def test_parameter_names_near_internal_ones_give_the_same_jacobian(text, q, names, tmp_path):
     """The names that collided with the module's locals (``ang``, ``res``, ``D``, ...) and names like
     its keywords (``tol_``) are accepted; the module binds them only as ``X = _par["X"]``, and the
     Jacobian is the neutral name's (``L1``) to 1e-14, and the numeric library's."""
     jac = {}
-    for name in ["L1", "tol_", "max_iter2", *FORMER_COLLISIONS]:
+    for name in ["L1", "tol_", "max_iter2", *names]:
         f = tmp_path / f"{name}.toml"
         f.write_text(text.replace("NAME", name))
         out = tmp_path / f"k_{name}.py"

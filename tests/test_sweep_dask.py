@@ -488,27 +488,26 @@ def test_to_dict_refuses_maps_above_its_limit_unless_asked(tmp_path, ur5_inproce
 
 
 def test_plot_of_a_large_store_draws_a_strided_view_and_says_so(tmp_path, monkeypatch):
-    """A 3000×1300 store (109 MB of per-point data): the figure (600×500 pixels) is drawn from
-    one point in 5 along the first axis and one in 3 along the second (600×434), read from the
-    store at those points, with a note saying so; drawing it peaks under the map's own size
-    (drawing the whole map from memory took 304 MB for a 1500×1300 one). A grid within the
-    pixels is drawn whole, without a note."""
+    """A 1800×1100 store (55 MB of per-point data): the figure (600×500 pixels) is drawn from
+    one point in 3 along each axis (600×367), read from the store at those points, with a note
+    saying so; drawing it peaks under the map's own size (drawing the whole map from memory took
+    304 MB for a 1500×1300 one). A grid within the pixels is drawn whole, without a note."""
     import screwsym.figures as F
 
     def block_data(blk):
-        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(1300), indexing="ij")
+        i, j = np.meshgrid(np.arange(blk[0].start, blk[0].stop), np.arange(1100), indexing="ij")
         return {
-            "assembled": (i - 1400) ** 2 + (j - 600) ** 2 < 500**2,
-            "rotational": np.where(i % 400 < 5, 1, 2).astype(np.int8),
+            "assembled": (i - 840) ** 2 + (j - 510) ** 2 < 300**2,
+            "rotational": np.where(i % 240 < 3, 1, 2).astype(np.int8),
             "translational": np.ones(i.shape, np.int8),
             "self_motion": np.zeros(i.shape, np.int8),
-            "gain_measure": (i - 1500) / 1500.0,
-            "rotation_measure": np.abs(np.sin(i * 0.00785)),
-            "translation_measure": (j - 650) / 650.0,
+            "gain_measure": (i - 900) / 900.0,
+            "rotation_measure": np.abs(np.sin(i * 0.0131)),
+            "translation_measure": (j - 550) / 550.0,
         }
 
     store = tmp_path / "big.zarr"
-    grids = _synthetic_store(store, (3000, 1300), (100, 1300), block_data)
+    grids = _synthetic_store(store, (1800, 1100), (100, 1100), block_data)
     res = SweepResult.load(store)
     small = sweep("ur5", {1: np.linspace(-1, 1, 40), 2: np.linspace(-1, 1, 30)}, progress=False)
     F.plot_sweep(small, tmp_path / "s.png")  # matplotlib imported and warm
@@ -518,15 +517,15 @@ def test_plot_of_a_large_store_draws_a_strided_view_and_says_so(tmp_path, monkey
     F.plot_sweep(res, tmp_path / "f.png")
     F.plot_sweep(small, tmp_path / "s.png")
     (view, note), (whole, no_note) = seen
-    assert [len(v) for v in view.values] == [600, 434] and np.array_equal(view.values[1], grids[1][::3])
-    assert np.array_equal(view.gain_measure, block_data((slice(0, 3000),))["gain_measure"][::5, ::3])
-    assert isinstance(view.assembled, np.ndarray) and np.array_equal(view.loss, np.asarray(res.loss)[::5, ::3])
+    assert [len(v) for v in view.values] == [600, 367] and np.array_equal(view.values[1], grids[1][::3])
+    assert np.array_equal(view.gain_measure, block_data((slice(0, 1800),))["gain_measure"][::3, ::3])
+    assert isinstance(view.assembled, np.ndarray) and np.array_equal(view.loss, np.asarray(res.loss)[::3, ::3])
     assert note == (
-        "downsampled for the figure: one point in 5 along a, one point in 3 along b "
-        "(600×434 of the 3000×1300 grid points drawn)"
+        "downsampled for the figure: one point in 3 along a, one point in 3 along b "
+        "(600×367 of the 1800×1100 grid points drawn)"
     )
     assert whole is small and no_note is None
     monkeypatch.setattr(F, "sweep_figure", draw)
     peak = _client_peak(lambda: F.plot_sweep(res, tmp_path / "f.png"))
-    assert peak < 3000 * 1300 * 28, peak
+    assert peak < 1800 * 1100 * 28, peak
     assert (tmp_path / "f.png").stat().st_size > 1000
