@@ -214,19 +214,21 @@ def test_the_compiled_solve_lives_in_the_cache_folder_and_only_our_text_is_impor
 
     import sympy
 
+    from screwsym.codegen.functions import loop_code
+
     monkeypatch.setenv("SCREWSYM_CACHE_DIR", str(tmp_path))
     mech = get("3rps")
     Jeth, Jeph = mech.constraint_jacobians()
     Jw, Jv = mech.twist_jacobians()
     mats = [sympy.Matrix(mech.constraints), Jeth, Jeph, Jw, Jv]
-    src = _newton_jit.module_source(mech.variables, mats)
-    assert src == _newton_jit.module_source(mech.variables, mats)
+    src = _newton_jit.module_source(loop_code(mech.variables, mats))
+    assert src == _newton_jit.module_source(loop_code(mech.variables, mats))
     files = []
     for name in [k for k in sys.modules if k.startswith("screwsym_newton_")]:
         monkeypatch.delitem(sys.modules, name)
     tampered = None
     for _ in range(2):
-        _newton_jit.build(mech.variables, mats)
+        _newton_jit.build(loop_code(mech.variables, mats))
         files = sorted(tmp_path.glob("newton/screwsym_newton_*.py"))
         assert len(files) == 1 and files[0].read_text() == src
         if tampered is None:

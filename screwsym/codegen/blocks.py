@@ -55,6 +55,24 @@ class CseStage:
     outputs: tuple[tuple[str, sympy.Expr], ...]
 
 
+def _symbols_and_guards(e) -> tuple[set, set]:
+    """The symbols of ``e`` and its ``nz(...)`` subexpressions (as ``e.atoms(Symbol)`` and
+    ``e.atoms(nz)``), in one walk that visits each distinct node object once: the expressions a
+    block's CSE is for share their subtrees, which a tree traversal would visit again and again."""
+    syms, found, seen, stack = set(), set(), set(), [e]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, sympy.Symbol):
+            syms.add(node)
+        elif isinstance(node, nz):
+            found.add(node)
+        stack.extend(node.args)
+    return syms, found
+
+
 def cse_stages(block: Block) -> tuple[CseStage, ...]:
     """The one CSE of every printed block (kernels, derive/generate modules, run-time functions,
     the C export): the outputs CSE'd together in canonical order; outputs that use earlier outputs
@@ -64,16 +82,22 @@ def cse_stages(block: Block) -> tuple[CseStage, ...]:
     # outputs may use earlier outputs of the same block: substitute so that the CSE (which
     # hoists temporaries above all outputs) sees pure functions of the block's inputs
     exprs: list[sympy.Expr] = []
+    guards: list[set] = []
     known: dict[sympy.Symbol, sympy.Expr] = {}
     for n, e in block.outputs:
-        e = sympy.sympify(e).xreplace(known) if known else sympy.sympify(e)
+        e = sympy.sympify(e)
+        syms, found = _symbols_and_guards(e)
+        if not syms.isdisjoint(known):
+            e = e.xreplace(known)
+            syms, found = _symbols_and_guards(e)
         exprs.append(e)
+        guards.append(found)
         known[sympy.Symbol(n, real=True)] = e
     # a guarded denominator nz(x) is printed with x twice: name each distinct x once and
     # compute those names first
     guard_of: dict[sympy.Expr, sympy.Symbol] = {}
-    for e in exprs:
-        for g in sorted(e.atoms(nz), key=sympy.default_sort_key):
+    for found in guards:
+        for g in sorted(found, key=sympy.default_sort_key):
             if not g.args[0].is_Symbol and g.args[0] not in guard_of:
                 guard_of[g.args[0]] = sympy.Symbol(f"_{block.prefix}den{len(guard_of)}", real=True)
     if guard_of:

@@ -16,22 +16,62 @@ from dataclasses import dataclass
 import numpy as np
 import sympy
 
-from .blocks import Block, print_block
+from .blocks import Block, PrintedBlock, print_block
 from .printer import TabledPowerPrinter
 
-__all__ = ["MatrixFunction", "matrix_function", "scalar_source"]
+__all__ = ["LoopCode", "MatrixFunction", "loop_code", "matrix_function", "scalar_source"]
+
+
+def _renamed(e, names: dict, memo: dict):
+    """``e.xreplace(names)`` (``names``: symbols to symbols), each distinct node object rebuilt
+    once however often the expressions share it (``memo``: id -> (node, result), kept across
+    the entries of a block)."""
+    hit = memo.get(id(e))
+    if hit is not None:
+        return hit[1]
+    if e in names:
+        out = names[e]
+    elif not e.args:
+        out = e
+    else:
+        args = tuple(_renamed(a, names, memo) for a in e.args)
+        out = e if all(a is b for a, b in zip(args, e.args, strict=True)) else e.func(*args)
+    memo[id(e)] = (e, out)
+    return out
 
 
 def _block(variables, mats, prefix: str = "c") -> tuple[Block, list[tuple[int, int]]]:
     names = {v: sympy.Symbol(f"_q{k}", real=True) for k, v in enumerate(variables)}
-    outputs, shapes, k = [], [], 0
+    outputs, shapes, k, memo = [], [], 0, {}
     for M in mats:
         M = sympy.Matrix(M)
         shapes.append(M.shape)
         for e in M:
-            outputs.append((f"_o{k}", sympy.sympify(e).xreplace(names)))
+            outputs.append((f"_o{k}", _renamed(sympy.sympify(e), names, memo)))
             k += 1
     return Block("the loop functions", tuple(outputs), prefix), shapes
+
+
+@dataclass(frozen=True)
+class LoopCode:
+    """The matrices' one CSE, printed once in both forms: ``printed`` (NumPy lines and the scalar
+    lines of a :class:`~.printer.TabledPowerPrinter`), the matrices' ``shapes``, the number of
+    variables and the exponent table the scalar lines read."""
+
+    printed: PrintedBlock
+    shapes: tuple[tuple[int, int], ...]
+    n_variables: int
+    exponents: tuple[float, ...]
+
+
+def loop_code(variables, mats) -> LoopCode:
+    """The CSE of the entries of ``mats`` in ``variables`` (all of them together), printed as
+    NumPy and as numba scalar code: what :func:`matrix_function` and :func:`scalar_source` print
+    from (a closed loop makes it once and uses it for both)."""
+    block, shapes = _block(variables, mats)
+    pr = TabledPowerPrinter()
+    printed = print_block(block, scalar=pr)
+    return LoopCode(printed, tuple(shapes), len(variables), tuple(pr.exponents))
 
 
 @dataclass(frozen=True)
@@ -46,37 +86,33 @@ class MatrixFunction:
         return self.function(*values)
 
 
-def matrix_function(variables, mats) -> MatrixFunction:
-    """The NumPy function of the entries of ``mats`` in ``variables`` (one CSE over all of them)."""
-    block, shapes = _block(variables, mats)
-    printed = print_block(block)
-    args = ", ".join(f"_q{k}" for k in range(len(variables)))
+def matrix_function(code: LoopCode) -> MatrixFunction:
+    """The NumPy function of the matrices' entries (:func:`loop_code`)."""
+    printed = code.printed
+    args = ", ".join(f"_q{k}" for k in range(code.n_variables))
     body = [f"    {line}" for line in printed.lines]
     outs = ", ".join(printed.outputs)
     src = f"def _f({args}):\n" + "\n".join(body) + f"\n    return ({outs},)\n"
     namespace: dict = {"np": np}
     exec(compile(src, "<screwsym loop functions>", "exec"), namespace)  # noqa: S102 - printed by the generator
-    return MatrixFunction(namespace["_f"], tuple(shapes))
+    return MatrixFunction(namespace["_f"], code.shapes)
 
 
-def scalar_source(variables, mats, which: dict[int, str]) -> tuple[str, list[float]]:
+def scalar_source(code: LoopCode, which: dict[int, str]) -> tuple[str, list[float]]:
     """Numba scalar code ``_ev(q, <arrays>, P)`` that writes the entries of the matrices
     ``which`` names (``{index in mats: array name}``, e.g. ``{0: "e", 2: "J"}``) into those
-    arrays (a column matrix into a vector), from ``q`` (the values of ``variables``), and the
+    arrays (a column matrix into a vector), from ``q`` (the values of the variables), and the
     exponent table ``P`` it reads (:class:`~.printer.TabledPowerPrinter`)."""
-    block, shapes = _block(variables, mats)
-    pr = TabledPowerPrinter()
-    printed = print_block(block, scalar=pr)
     arrays = ", ".join(which[i] for i in sorted(which))
     lines = [f"def _ev(q, {arrays}, P):"]
-    lines += [f"    _q{k} = q[{k}]" for k in range(len(variables))]
-    lines += [f"    {line}" for line in printed.scalar_lines]
+    lines += [f"    _q{k} = q[{k}]" for k in range(code.n_variables)]
+    lines += [f"    {line}" for line in code.printed.scalar_lines]
     k = 0
-    for i, (r, c) in enumerate(shapes):
+    for i, (r, c) in enumerate(code.shapes):
         for a in range(r):
             for b in range(c):
                 if i in which:
                     index = f"{a}" if c == 1 else f"{a}, {b}"
                     lines.append(f"    {which[i]}[{index}] = _o{k}")
                 k += 1
-    return "\n".join(lines) + "\n", pr.exponents
+    return "\n".join(lines) + "\n", list(code.exponents)

@@ -154,14 +154,15 @@ def _cache_dir() -> Path:
         return Path(tempfile.mkdtemp(prefix="screwsym-newton-"))
 
 
-def module_source(variables, mats) -> str:
-    """The text of the module: ``_ev`` and ``newton`` for these loop equations."""
+def module_source(code) -> str:
+    """The text of the module: ``_ev`` and ``newton`` for the loop equations printed in ``code``
+    (:func:`screwsym.codegen.functions.loop_code` of ``[η, Jηθ, Jηφ, Jω, Jv]``)."""
     import numba
 
     from ..codegen.functions import scalar_source
 
-    ev, exponents = scalar_source(variables, mats, {0: "e", 2: "J"})
-    m = mats[0].shape[0]
+    ev, exponents = scalar_source(code, {0: "e", 2: "J"})
+    m = code.shapes[0][0]
     return (
         f"# screwsym: the compiled passive solve of one mechanism (numba {numba.__version__}); generated, do not edit\n"
         "import math\n\nimport numba\nimport numpy as np\n\n"
@@ -170,11 +171,11 @@ def module_source(variables, mats) -> str:
     )
 
 
-def build(variables, mats):
+def build(code):
     """The compiled ``newton(theta, phi, tol, max_iter, stall) -> (phi, converged, iterations,
-    residual, reason)`` for the loop equations ``mats = [η, Jηθ, Jηφ, Jω, Jv]`` (``stall`` ≤ 0:
-    off)."""
-    src = module_source(variables, mats)
+    residual, reason)`` for the loop equations printed in ``code`` (:func:`module_source`;
+    ``stall`` ≤ 0: off)."""
+    src = module_source(code)
     key = hashlib.sha256(src.encode()).hexdigest()[:20]
     name = f"screwsym_newton_{key}"
     if name in sys.modules:

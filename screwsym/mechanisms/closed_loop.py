@@ -263,9 +263,18 @@ class ClosedLoopMechanism:
         if key not in self._cache:
             from ..codegen.functions import matrix_function
 
-            f = matrix_function(self.variables, self._loop_matrices())
+            f = matrix_function(self._loop_code())
             self._cache[key] = (f, list(f.shapes))
         return self._cache[key]
+
+    def _loop_code(self):
+        """The loop matrices' one CSE, printed for NumPy and for the compiled Newton solve
+        (:func:`screwsym.codegen.functions.loop_code`): made once a mechanism, used by both."""
+        if "loop_code" not in self._cache:
+            from ..codegen.functions import loop_code
+
+            self._cache["loop_code"] = loop_code(self.variables, self._loop_matrices())
+        return self._cache["loop_code"]
 
     def evaluate_batch(self, theta, phi) -> tuple[np.ndarray, ...]:
         """``(η, Jηθ, Jηφ, Jω, Jv)`` at N configurations at once.
@@ -349,7 +358,7 @@ class ClosedLoopMechanism:
             require("fast", "backend='numba'")
         if backend == "numba" or (backend == "auto" and _newton_jit.available()):
             if "newton_jit" not in self._cache:
-                self._cache["newton_jit"] = _newton_jit.build(self.variables, self._loop_matrices())
+                self._cache["newton_jit"] = _newton_jit.build(self._loop_code())
             phi, converged, iterations, residual, reason = self._cache["newton_jit"](
                 np.ascontiguousarray(theta), np.ascontiguousarray(phi), float(tol), int(max_iter), int(stall or 0)
             )
