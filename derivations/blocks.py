@@ -368,3 +368,21 @@ def compiled_omega_blocks() -> dict:
         functions=fns,
         constants=[],
     )
+
+
+def compiled_h_blocks() -> dict:
+    """The h-basis reduction, joint rates and axes of 2 and 3 joints as functions, for ``_blocks_h``
+    (the metric is ``_blocks_omega``'s)."""
+    fns = []
+    for n in (2, 3):
+        red, back = reduction_blocks(n)
+        fns += [block_function(f"reduction{n}", red), block_function(f"back{n}", back)]
+    fns += [block_function(f"axes{n}", axes_block(n)) for n in (2, 3)]
+    return dict(
+        derivation="derivations.h_basis",
+        description="The h-basis reduction, joint rates and axes of 2- and 3-DOF Jacobians as functions, for numba.",
+        summary="The reduction T = T1 T2 T3 of the h-basis and the screws' axes (``derivations/h_basis.py``)",
+        user="``screwsym_runtime.h_numba``",
+        functions=fns,
+        constants=[],
+    )

@@ -138,7 +138,7 @@ MODULES: tuple[Module, ...] = (
     # the printed blocks the compiled kernels' plain-Python algorithms (screwsym_runtime) call
     Module("_blocks_eigen", "blocks_numba.py.jinja", shared=blocks.compiled_eigen_blocks, compiled=True),
     Module("_blocks_omega", "blocks_numba.py.jinja", shared=blocks.compiled_omega_blocks, compiled=True),
-    Module("_compiled_h", "h_basis_numba.py.jinja", (_h(2), _h(3)), compiled=True),
+    Module("_blocks_h", "blocks_numba.py.jinja", shared=blocks.compiled_h_blocks, compiled=True),
     Module("_compiled_ndof", "omega_ndof_numba.py.jinja", (_ndof(4), _ndof(5), _ndof(6)), compiled=True),
 )
 

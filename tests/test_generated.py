@@ -116,8 +116,8 @@ def test_the_numba_cache_folder_is_keyed_by_every_compiled_source(tmp_path, monk
     sources = C._compiled_sources()
     names = {Path(p).name for p in sources}
     assert {"compiled.py", "ndof_numba.py", "policy.py", "runtime.py"} <= names
-    assert {"eigen_numba.py", "omega_numba.py", "rows_numba.py", "lanes.py"} <= names
-    assert {"_blocks_eigen.py", "_blocks_omega.py", "_compiled_ndof.py", "_compiled_h.py"} <= names
+    assert {"eigen_numba.py", "omega_numba.py", "h_numba.py", "rows_numba.py", "lanes.py"} <= names
+    assert {"_blocks_eigen.py", "_blocks_omega.py", "_blocks_h.py", "_compiled_ndof.py"} <= names
     monkeypatch.setattr(numba.config, "CACHE_DIR", str(tmp_path))
     assert C.cache_folder() == str(tmp_path / C.cache_key())
     # the key follows a change of any one source (here a copy of the runtime with one byte more)

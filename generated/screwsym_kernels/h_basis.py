@@ -46,7 +46,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
         jacobian: ``(..., 6, 2)`` float array, leading axes batched.
         rtol: relative tolerance of the decisions (``screwsym_runtime.policy``); default the round-off level.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
-        backend: ``"numba"`` (the same closed form compiled, ``_compiled_h``), ``"numpy"``
+        backend: ``"numba"`` (the same closed form compiled, ``screwsym_runtime.h_numba``), ``"numpy"``
             (this module), or None: numba when it is importable. Same results and decisions.
         out: optional :class:`HBasis` (e.g. an earlier result for a batch of the same shape)
             to write the result into and return.
@@ -70,7 +70,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
     if use_numba(backend):
         compiled = _KERNELS.get("h_basis_2dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_h import h_basis_2dof as compiled
+            from screwsym_runtime.h_numba import h_basis_2dof as compiled
 
             _KERNELS["h_basis_2dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
@@ -298,7 +298,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
         jacobian: ``(..., 6, 3)`` float array, leading axes batched.
         rtol: relative tolerance of the decisions (``screwsym_runtime.policy``); default the round-off level.
         reference: optional ``(..., 2)`` reference magnitudes of Jω and Jv per configuration.
-        backend: ``"numba"`` (the same closed form compiled, ``_compiled_h``), ``"numpy"``
+        backend: ``"numba"`` (the same closed form compiled, ``screwsym_runtime.h_numba``), ``"numpy"``
             (this module), or None: numba when it is importable. Same results and decisions.
         out: optional :class:`HBasis` (e.g. an earlier result for a batch of the same shape)
             to write the result into and return.
@@ -322,7 +322,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, backend=None, out=None)
     if use_numba(backend):
         compiled = _KERNELS.get("h_basis_3dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
-            from ._compiled_h import h_basis_3dof as compiled
+            from screwsym_runtime.h_numba import h_basis_3dof as compiled
 
             _KERNELS["h_basis_3dof"] = compiled
         return compiled(jacobian, rtol=rtol, reference=reference, out=out)
