@@ -15,11 +15,11 @@ the sign convention, twists, axes and points.
 The 2-DOF kernel runs one configuration at a time (:func:`_row_2dof`). The 3-DOF kernel works in
 blocks of ``BLOCK`` configurations in SIMD lanes (:mod:`.lanes`, branch-free stages that LLVM
 vectorises): a copy of the rows into the lanes, the checks, scalings and metric
-(:func:`_head_lanes`; a row they refuse, or one with a column whose largest entry is subnormal,
-takes the scalar :func:`_head_3dof`), the first eigen-solves (``eigh3_lanes``, bit-identical to
-``eigh3``), the policy and the reduction (:func:`_mid_lanes`), the second eigen-solves, the
-screws (:func:`_screw_lanes`), and a scalar loop that stores the results. The two eigen-solves
-of a block are one call site (:func:`_eigen_lanes`: compiled and optimised once). Rows where
+(:func:`_head_lanes`: every row, a column whose largest entry is subnormal too), the first
+eigen-solves (``eigh3_lanes``, bit-identical to ``eigh3``; a lane it flags solved by ``eigh3``),
+the policy and the reduction (:func:`_mid_lanes`), the second eigen-solves (the same call site:
+the solver is compiled and optimised once), the screws (:func:`_screw_lanes`), and a scalar loop
+that stores the results. Rows where
 the closed form does not apply get :data:`ROW_DEGENERATE` and go through ``runtime.h_rows``
 (``compiled.finish_h``), as in the NumPy kernels: the decisions are the policy's. The operations
 and their order are those of the NumPy kernels' scalar form: the results agree to the last bit.
@@ -65,6 +65,8 @@ __all__ = ["h_basis_2dof", "h_basis_3dof", "NORMAL_MIN"]
 
 #: The smallest normal float64 (a column maximum below it is subnormal: no normal scale).
 NORMAL_MIN = 2.2250738585072014e-308
+#: 2**54: a subnormal times it is normal (exact).
+TWO54 = 2.0**54
 
 
 def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -244,8 +246,8 @@ def _row_2dof(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, ki
 #: flag, rs = 1/σ (3), the policy's verdict (1.0: degenerate), the row (Jω, Jv: 9 each, row-major;
 #: as loaded, then column-scaled once the head has passed it), the column scales D / max D (3),
 #: the results: pitches (3), θ (9), twists (18), directions (9), points (9), all row-major; the
-#: head's verdict (1.0: the row passed), the smallest column exponent ecmin, the reference
-#: magnitude of Jω (row-scaled once the head has passed the row).
+#: row's status from the checks, the smallest column exponent ecmin, the reference magnitude of
+#: Jω (row-scaled by the head).
 _LANE_FIELDS = (
     ("gr", 6),
     ("gd", 6),
@@ -265,11 +267,11 @@ _LANE_FIELDS = (
     ("twist", 18),
     ("dir", 9),
     ("point", 9),
-    ("ok", 1),
+    ("st", 1),
     ("ec", 1),
     ("rw", 1),
 )
-(_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC,
+(_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _ST, _EC,
  _RW, _NF) = fields(*_LANE_FIELDS)  # fmt: skip
 
 
@@ -283,16 +285,19 @@ def _serial_3dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, ki
         n = min(N, k0 + BLOCK) - k0
         _load_3dof(J, k0, n, ref, buf)
         _head_lanes(buf, n)
-        for i in range(n):  # a row the lanes' checks refuse: the scalar head says why (or passes it)
-            status[k0 + i] = ROW_OK if buf[_OK * BLOCK + i] != 0.0 else _head_3dof(J, k0 + i, ref, buf, i)
-        eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
-        eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
-        _mid_lanes(buf, n, rtol)
         for i in range(n):
-            if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
-                status[k0 + i] = ROW_DEGENERATE
-        eigh3_lanes(buf, n, _CC, _EIGC, _FLAGC)
-        eigh3_flagged(buf, n, _CC, _EIGC, _FLAGC, status, k0, ROW_OK)
+            status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
+        # the eigen-solves of g, then (after the policy's gates and the reduction) of C: one call
+        # site, so that the solver is compiled and optimised once
+        for solve in range(2):
+            if solve == 1:
+                _mid_lanes(buf, n, rtol)
+                for i in range(n):
+                    if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
+                        status[k0 + i] = ROW_DEGENERATE
+            src, dst, flag = (_GR, _EIG, _FLAG) if solve == 0 else (_CC, _EIGC, _FLAGC)
+            eigh3_lanes(buf, n, src, dst, flag)
+            eigh3_flagged(buf, n, src, dst, flag, status, k0, ROW_OK)
         _screw_lanes(buf, n)
         _store_3dof(buf, n, k0, pitch, theta, twist, direction, point, finite, kinds, status)
     worst = 0
@@ -335,33 +340,28 @@ def _load_3dof(J, k0, n, ref, buf):
 
 
 @inlined
-def _store_head(buf, i, e, ecmin, rw, dc0, dc1, dc2, w, v):
-    """What the head gives lane ``i`` (the scalar head and the lanes alike): the metric of the
-    column-scaled row (``w``, ``v``: its Jω and Jv, row-major 9-tuples), the exponents, the
-    reference and the column scales."""
-    w00, w01, w02, w10, w11, w12, w20, w21, w22 = w
-    v00, v01, v02, v10, v11, v12, v20, v21, v22 = v
-    gr00, gr01, gr02, gr11, gr12, gr22, gd00, gd01, gd02, gd11, gd12, gd22 = metric3(
-        v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22
-    )
-    store6(buf, _GR * BLOCK + i, gr00, gr01, gr02, gr11, gr12, gr22)
-    store6(buf, _GD * BLOCK + i, gd00, gd01, gd02, gd11, gd12, gd22)
-    buf[_E * BLOCK + i] = e
-    store9(buf, _W * BLOCK + i, w00, w01, w02, w10, w11, w12, w20, w21, w22)
-    store9(buf, _V * BLOCK + i, v00, v01, v02, v10, v11, v12, v20, v21, v22)
-    buf[_DC * BLOCK + i] = dc0
-    buf[(_DC + 1) * BLOCK + i] = dc1
-    buf[(_DC + 2) * BLOCK + i] = dc2
-    buf[_EC * BLOCK + i] = ecmin
-    buf[_RW * BLOCK + i] = rw
+def _column_exponent(cm):
+    """``math.frexp(cm)[1]`` for a column's largest magnitude ``0 < cm < 1``, subnormal too, with no
+    branch (a subnormal ``cm`` scaled by ``2**54`` first: exact)."""
+    sub = cm < NORMAL_MIN
+    return exponent_normal(cm * (TWO54 if sub else 1.0)) - (54 if sub else 0)
+
+
+@inlined
+def _pow2_up(e):
+    """``2**e`` for ``0 <= e <= 1075`` as two normal powers, whose product with an entry of a column
+    is exact (the entry times ``2**e`` is at most 1): the branch-free ``ldexp`` of the column scaling."""
+    e1 = min(e, 1023)
+    return pow2_normal(e1), pow2_normal(e - e1)
 
 
 @inlined
 def _head_lanes(buf, n):
-    """Each lane's row (as :func:`_load_3dof` copied it) checked (:func:`.rows_numba.row_status`,
-    as the 2-DOF row; also refused here: a column whose largest entry is subnormal), the verdict
-    into field ``_OK``; where it passes, the row and column scalings and the metric as
-    :func:`_head_3dof` gives them (branch-free: vectorised)."""
+    """Each lane's row (as :func:`_load_3dof` copied it) checked, its status code into field
+    ``_ST`` (:func:`.rows_numba.row_status`, as the 2-DOF row), scaled by the power of two at its
+    largest entry, its columns by the powers of two at theirs (exact, as the 2-DOF row's ``ldexp``:
+    subnormal columns too), the column scales, exponents, reference and metric into their fields;
+    branch-free: vectorised."""
     for i in range(n):
         w00, w01, w02, w10, w11, w12, w20, w21, w22 = load9(buf, _W * BLOCK + i)
         v00, v01, v02, v10, v11, v12, v20, v21, v22 = load9(buf, _V * BLOCK + i)
@@ -377,58 +377,34 @@ def _head_lanes(buf, n):
             | zero_column(w01, w11, w21, v01, v11, v21)
             | zero_column(w02, w12, w22, v02, v12, v22)
         )
-        ok = row_status(nf, big, wbig, zero) == ROW_OK
-        rw = buf[_RW * BLOCK + i] * s
-        cm0 = _column_max(w00, w10, w20, v00, v10, v20)
-        cm1 = _column_max(w01, w11, w21, v01, v11, v21)
-        cm2 = _column_max(w02, w12, w22, v02, v12, v22)
-        ok = ok & (cm0 >= NORMAL_MIN) & (cm1 >= NORMAL_MIN) & (cm2 >= NORMAL_MIN)
-        ec0, ec1, ec2 = exponent_normal(cm0), exponent_normal(cm1), exponent_normal(cm2)
+        buf[_ST * BLOCK + i] = row_status(nf, big, wbig, zero)
+        buf[_RW * BLOCK + i] = buf[_RW * BLOCK + i] * s
+        buf[_E * BLOCK + i] = e
+        ec0 = _column_exponent(_column_max(w00, w10, w20, v00, v10, v20))
+        ec1 = _column_exponent(_column_max(w01, w11, w21, v01, v11, v21))
+        ec2 = _column_exponent(_column_max(w02, w12, w22, v02, v12, v22))
         ecmin = min(ec0, ec1, ec2)
-        # D / max D (ecmin - ec >= -1022 where ok); the columns times 2**-ec (normal powers)
-        dc0, dc1, dc2 = pow2_normal(ecmin - ec0), pow2_normal(ecmin - ec1), pow2_normal(ecmin - ec2)
-        s0, s1, s2 = pow2_normal(-ec0), pow2_normal(-ec1), pow2_normal(-ec2)
-        w = (w00 * s0, w01 * s1, w02 * s2, w10 * s0, w11 * s1, w12 * s2, w20 * s0, w21 * s1, w22 * s2)
-        v = (v00 * s0, v01 * s1, v02 * s2, v10 * s0, v11 * s1, v12 * s2, v20 * s0, v21 * s1, v22 * s2)
-        _store_head(buf, i, e, ecmin, rw, dc0, dc1, dc2, w, v)
-        buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
-
-
-@inlined
-def _head_3dof(J, k, ref, buf, i):
-    """Row ``k`` of J checked, its status returned; where it passes, its row and column scalings
-    (``ldexp``: any column, subnormal largest entries too) and metric into lane ``i``."""
-    nf, wbig, vbig = extremes(0.0, 0.0, 0.0, J[k, 0, 0], J[k, 1, 0], J[k, 2, 0], J[k, 3, 0], J[k, 4, 0], J[k, 5, 0])
-    nf, wbig, vbig = extremes(nf, wbig, vbig, J[k, 0, 1], J[k, 1, 1], J[k, 2, 1], J[k, 3, 1], J[k, 4, 1], J[k, 5, 1])
-    nf, wbig, vbig = extremes(nf, wbig, vbig, J[k, 0, 2], J[k, 1, 2], J[k, 2, 2], J[k, 3, 2], J[k, 4, 2], J[k, 5, 2])
-    big = max(wbig, vbig)
-    e, s = row_scale(big)
-    w00, w10, w20 = J[k, 0, 0] * s, J[k, 1, 0] * s, J[k, 2, 0] * s
-    w01, w11, w21 = J[k, 0, 1] * s, J[k, 1, 1] * s, J[k, 2, 1] * s
-    w02, w12, w22 = J[k, 0, 2] * s, J[k, 1, 2] * s, J[k, 2, 2] * s
-    v00, v10, v20 = J[k, 3, 0] * s, J[k, 4, 0] * s, J[k, 5, 0] * s
-    v01, v11, v21 = J[k, 3, 1] * s, J[k, 4, 1] * s, J[k, 5, 1] * s
-    v02, v12, v22 = J[k, 3, 2] * s, J[k, 4, 2] * s, J[k, 5, 2] * s
-    zero = (
-        zero_column(w00, w10, w20, v00, v10, v20)
-        | zero_column(w01, w11, w21, v01, v11, v21)
-        | zero_column(w02, w12, w22, v02, v12, v22)
-    )
-    code = row_status(nf, big, wbig, zero)
-    if code != ROW_OK:
-        return code
-    rw = (ref[k, 0] if ref.shape[0] > 1 else ref[0, 0]) * s
-    ec0 = frexp_exponent(_column_max(w00, w10, w20, v00, v10, v20))
-    ec1 = frexp_exponent(_column_max(w01, w11, w21, v01, v11, v21))
-    ec2 = frexp_exponent(_column_max(w02, w12, w22, v02, v12, v22))
-    ecmin = min(ec0, ec1, ec2)
-    w00, w10, w20, v00, v10, v20 = _ldexp6(ec0, w00, w10, w20, v00, v10, v20)
-    w01, w11, w21, v01, v11, v21 = _ldexp6(ec1, w01, w11, w21, v01, v11, v21)
-    w02, w12, w22, v02, v12, v22 = _ldexp6(ec2, w02, w12, w22, v02, v12, v22)
-    w = (w00, w01, w02, w10, w11, w12, w20, w21, w22)
-    v = (v00, v01, v02, v10, v11, v12, v20, v21, v22)
-    _store_head(buf, i, e, ecmin, rw, pow2(ecmin - ec0), pow2(ecmin - ec1), pow2(ecmin - ec2), w, v)
-    return ROW_OK
+        buf[_EC * BLOCK + i] = ecmin
+        # D / max D (at most 1, finite: pow2_wide is ldexp's 2**e, subnormal too)
+        buf[_DC * BLOCK + i] = pow2_wide(ecmin - ec0)
+        buf[(_DC + 1) * BLOCK + i] = pow2_wide(ecmin - ec1)
+        buf[(_DC + 2) * BLOCK + i] = pow2_wide(ecmin - ec2)
+        a0, b0 = _pow2_up(-ec0)
+        a1, b1 = _pow2_up(-ec1)
+        a2, b2 = _pow2_up(-ec2)
+        w00, w01, w02 = w00 * a0 * b0, w01 * a1 * b1, w02 * a2 * b2
+        w10, w11, w12 = w10 * a0 * b0, w11 * a1 * b1, w12 * a2 * b2
+        w20, w21, w22 = w20 * a0 * b0, w21 * a1 * b1, w22 * a2 * b2
+        v00, v01, v02 = v00 * a0 * b0, v01 * a1 * b1, v02 * a2 * b2
+        v10, v11, v12 = v10 * a0 * b0, v11 * a1 * b1, v12 * a2 * b2
+        v20, v21, v22 = v20 * a0 * b0, v21 * a1 * b1, v22 * a2 * b2
+        store9(buf, _W * BLOCK + i, w00, w01, w02, w10, w11, w12, w20, w21, w22)
+        store9(buf, _V * BLOCK + i, v00, v01, v02, v10, v11, v12, v20, v21, v22)
+        gr00, gr01, gr02, gr11, gr12, gr22, gd00, gd01, gd02, gd11, gd12, gd22 = metric3(
+            v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22
+        )
+        store6(buf, _GR * BLOCK + i, gr00, gr01, gr02, gr11, gr12, gr22)
+        store6(buf, _GD * BLOCK + i, gd00, gd01, gd02, gd11, gd12, gd22)
 
 
 @inlined
