@@ -164,6 +164,18 @@ def reduction_blocks(n: int) -> tuple[codegen.PrintedBlock, codegen.PrintedBlock
     return b1, b2
 
 
+def _axis_outputs(md, a, p, c: str):
+    """The twist ``p (J D a)`` of one column ``a`` of coefficients, and the axis direction and point
+    of ``J D a``, named with the suffix ``c``: ``(twist outputs, axis outputs)``."""
+    w = md.jacobian_re * a
+    v = md.jacobian_du * a
+    twist = [(f"om{i}{c}", p * w[i]) for i in range(3)] + [(f"vel{i}{c}", p * v[i]) for i in range(3)]
+    w2 = codegen.nz(w.dot(w))
+    pt = w.cross(v) / w2
+    axis = [(f"dir{i}{c}", w[i] / sympy.sqrt(w2)) for i in range(3)] + [(f"pt{i}{c}", pt[i]) for i in range(3)]
+    return twist, axis
+
+
 @functools.cache
 def axes_block(n: int) -> codegen.PrintedBlock:
     """Twists Jθ of the principal screws, their axis directions and points (finite pitch).
@@ -176,25 +188,27 @@ def axes_block(n: int) -> codegen.PrintedBlock:
     those computed from Jθ.
     """
     md = metric.metric_from_jacobian(n)
-    outs = []
-    for c in range(n):
-        th = sympy.Matrix([_S(f"a{i}{c}") for i in range(n)])
-        p = _S(f"p{c}")
-        w = md.jacobian_re * th
-        v = md.jacobian_du * th
-        outs += [(f"om{i}_{c}", p * w[i]) for i in range(3)] + [(f"vel{i}_{c}", p * v[i]) for i in range(3)]
-    for c in range(n):
-        th = sympy.Matrix([_S(f"a{i}{c}") for i in range(n)])
-        w = md.jacobian_re * th
-        v = md.jacobian_du * th
-        w2 = codegen.nz(w.dot(w))
-        outs += [(f"dir{i}_{c}", w[i] / sympy.sqrt(w2)) for i in range(3)]
-        pt = w.cross(v) / w2
-        outs += [(f"pt{i}_{c}", pt[i]) for i in range(3)]
+    cols = [_axis_outputs(md, sympy.Matrix([_S(f"a{i}{c}") for i in range(n)]), _S(f"p{c}"), f"_{c}") for c in range(n)]
+    outs = [o for twist, _ in cols for o in twist] + [o for _, axis in cols for o in axis]
     return print_block(
         Block(
             "principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a",
             tuple(outs),
+            prefix="x",
+        )
+    )
+
+
+@functools.cache
+def axis_block(n: int) -> codegen.PrintedBlock:
+    """:func:`axes_block` for one column (coefficients ``a{r}``, power ``p``): the compiled kernels
+    call it once per principal screw (the same operations as that column's in :func:`axes_block`)."""
+    md = metric.metric_from_jacobian(n)
+    twist, axis = _axis_outputs(md, sympy.Matrix([_S(f"a{i}") for i in range(n)]), _S("p"), "")
+    return print_block(
+        Block(
+            "a principal twist J theta = p (J D a), its axis direction w/|w| and point w x v/|w|^2 of J D a",
+            tuple(twist + axis),
             prefix="x",
         )
     )
@@ -377,7 +391,7 @@ def compiled_h_blocks() -> dict:
     for n in (2, 3):
         red, back = reduction_blocks(n)
         fns += [block_function(f"reduction{n}", red), block_function(f"back{n}", back)]
-    fns += [block_function(f"axes{n}", axes_block(n)) for n in (2, 3)]
+    fns += [block_function("axes2", axes_block(2)), block_function("axis3", axis_block(3))]
     return dict(
         derivation="derivations.h_basis",
         description="The h-basis reduction, joint rates and axes of 2- and 3-DOF Jacobians as functions, for numba.",

@@ -33,7 +33,7 @@ import math
 
 import numpy as np
 from screwsym_kernels import h_basis as _numpy
-from screwsym_kernels._blocks_h import axes2, axes3, back2, back3, reduction2, reduction3
+from screwsym_kernels._blocks_h import axes2, axis3, back2, back3, reduction2, reduction3
 from screwsym_kernels._blocks_omega import metric2, metric3
 
 from .compiled import (
@@ -56,7 +56,7 @@ from .compiled import (
     wide_vectors,
 )
 from .eigen_numba import eigh2, eigh3_flagged, eigh3_lanes
-from .lanes import BLOCK, fields, load9, scale9, store6, store9
+from .lanes import BLOCK, fields, load9, store6, store9
 from .policy import CLOSED_FORM_RATIO, MARGIN
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
 from .runtime import resolve_rtol
@@ -106,10 +106,9 @@ def _gates(sv_min, sv_max, rw, ecmin, rtol):
     above ``CLOSED_FORM_RATIO``, and the rank decision on J itself (with the reference ``rw`` of
     Jω) by the margin: ``Jω = W·diag(2**ec)`` has ``σ_min ≥ σ_min(W)·2**ecmin`` and ``σ_max ≤
     σ_max(W)`` (the largest column's exponent is 0)."""
-    ok = (sv_min > rtol * (sv_max if (sv_max >= 0.0 or sv_max != sv_max) else 0.0)) & (
-        sv_min > CLOSED_FORM_RATIO * sv_max
-    )
-    return ok & (sv_min * pow2_wide(ecmin) > MARGIN * (rtol * (sv_max if (sv_max >= rw or sv_max != sv_max) else rw)))
+    nan = sv_max != sv_max
+    ok = (sv_min > rtol * (sv_max if (sv_max >= 0.0) | nan else 0.0)) & (sv_min > CLOSED_FORM_RATIO * sv_max)
+    return ok & (sv_min * pow2_wide(ecmin) > MARGIN * (rtol * (sv_max if (sv_max >= rw) | nan else rw)))
 
 
 @inlined
@@ -135,12 +134,11 @@ def _ldexp6(ec, w0, w1, w2, v0, v1, v2):
 @inlined
 def _sigma(w0, w1, w2, q0, q1, q2):
     """``|Jω q|`` of a column ``q`` of g's eigenvectors, from the rows ``w0, w1, w2`` of Jω (each a
-    3-tuple)."""
-    return np.sqrt(
-        (w0[0] * q0 + w0[1] * q1 + w0[2] * q2) ** 2
-        + (w1[0] * q0 + w1[1] * q1 + w1[2] * q2) ** 2
-        + (w2[0] * q0 + w2[1] * q1 + w2[2] * q2) ** 2
-    )
+    3-tuple): the root of the sum of the squared entries (``x * x``, as ``x ** 2`` computes it)."""
+    x0 = w0[0] * q0 + w0[1] * q1 + w0[2] * q2
+    x1 = w1[0] * q0 + w1[1] * q1 + w1[2] * q2
+    x2 = w2[0] * q0 + w2[1] * q1 + w2[2] * q2
+    return np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
 
 
 # --------------------------------------------------------------------------- 2 joints: row by row
@@ -196,8 +194,10 @@ def _row_2dof(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, ki
     w01, w11, w21, v01, v11, v21 = _ldexp6(ec1, w01, w11, w21, v01, v11, v21)
     gr00, gr01, gr11, gd00, gd01, gd11 = metric2(v00, v01, v10, v11, v20, v21, w00, w01, w10, w11, w20, w21)
     _, _, q00, q10, q01, q11 = eigh2(gr00, gr01, gr11)
-    sv0 = np.sqrt((w00 * q00 + w01 * q10) ** 2 + (w10 * q00 + w11 * q10) ** 2 + (w20 * q00 + w21 * q10) ** 2)
-    sv1 = np.sqrt((w00 * q01 + w01 * q11) ** 2 + (w10 * q01 + w11 * q11) ** 2 + (w20 * q01 + w21 * q11) ** 2)
+    x0, x1, x2 = w00 * q00 + w01 * q10, w10 * q00 + w11 * q10, w20 * q00 + w21 * q10
+    sv0 = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)  # (x * x, as x ** 2 computes it)
+    x0, x1, x2 = w00 * q01 + w01 * q11, w10 * q01 + w11 * q11, w20 * q01 + w21 * q11
+    sv1 = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
     if not _gates(sv1, sv0, rw, ecmin, rtol):
         return ROW_DEGENERATE
     rs0, rs1 = 1.0 / sv0, 1.0 / sv1  # 1/√λ with λ = |Jωq|² (accurate when small)
@@ -340,28 +340,37 @@ def _load_3dof(J, k0, n, ref, buf):
 
 
 @inlined
-def _column_exponent(cm):
-    """``math.frexp(cm)[1]`` for a column's largest magnitude ``0 < cm < 1``, subnormal too, with no
-    branch (a subnormal ``cm`` scaled by ``2**54`` first: exact)."""
+def _column_3dof(s, w0, w1, w2, v0, v1, v2):
+    """A column of the dual Jacobian (its Jω entries ``w``, Jv ``v``) times the row's scale ``s``:
+    whether it is all zero, the exponent ``ec`` of its largest magnitude (``math.frexp``'s, a
+    subnormal one too: scaled by ``2**54`` first) and the column times ``s`` and ``2**-ec``, as two
+    normal powers (exact: the scaled entries are at most 1), with no branch."""
+    w0, w1, w2, v0, v1, v2 = w0 * s, w1 * s, w2 * s, v0 * s, v1 * s, v2 * s
+    cm = _column_max(w0, w1, w2, v0, v1, v2)
     sub = cm < NORMAL_MIN
-    return exponent_normal(cm * (TWO54 if sub else 1.0)) - (54 if sub else 0)
-
-
-@inlined
-def _pow2_up(e):
-    """``2**e`` for ``0 <= e <= 1075`` as two normal powers, whose product with an entry of a column
-    is exact (the entry times ``2**e`` is at most 1): the branch-free ``ldexp`` of the column scaling."""
-    e1 = min(e, 1023)
-    return pow2_normal(e1), pow2_normal(e - e1)
+    ec = exponent_normal(cm * (TWO54 if sub else 1.0)) - (54 if sub else 0)
+    e1 = min(-ec, 1023)
+    a = pow2_normal(e1)
+    b = pow2_normal(-ec - e1)
+    return (
+        zero_column(w0, w1, w2, v0, v1, v2),
+        ec,
+        w0 * a * b,
+        w1 * a * b,
+        w2 * a * b,
+        v0 * a * b,
+        v1 * a * b,
+        v2 * a * b,
+    )
 
 
 @inlined
 def _head_lanes(buf, n):
     """Each lane's row (as :func:`_load_3dof` copied it) checked, its status code into field
     ``_ST`` (:func:`.rows_numba.row_status`, as the 2-DOF row), scaled by the power of two at its
-    largest entry, its columns by the powers of two at theirs (exact, as the 2-DOF row's ``ldexp``:
-    subnormal columns too), the column scales, exponents, reference and metric into their fields;
-    branch-free: vectorised."""
+    largest entry, its columns by the powers of two at theirs (:func:`_column_3dof`, exact, as the
+    2-DOF row's ``ldexp``: subnormal columns too); the scaled row, the column scales, exponents,
+    reference and metric into their fields; branch-free: vectorised."""
     for i in range(n):
         w00, w01, w02, w10, w11, w12, w20, w21, w22 = load9(buf, _W * BLOCK + i)
         v00, v01, v02, v10, v11, v12, v20, v21, v22 = load9(buf, _V * BLOCK + i)
@@ -370,34 +379,18 @@ def _head_lanes(buf, n):
         nf, wbig, vbig = extremes(nf, wbig, vbig, w02, w12, w22, v02, v12, v22)
         big = max(wbig, vbig)
         e, s = row_scale(big)
-        w00, w01, w02, w10, w11, w12, w20, w21, w22 = scale9(s, w00, w01, w02, w10, w11, w12, w20, w21, w22)
-        v00, v01, v02, v10, v11, v12, v20, v21, v22 = scale9(s, v00, v01, v02, v10, v11, v12, v20, v21, v22)
-        zero = (
-            zero_column(w00, w10, w20, v00, v10, v20)
-            | zero_column(w01, w11, w21, v01, v11, v21)
-            | zero_column(w02, w12, w22, v02, v12, v22)
-        )
-        buf[_ST * BLOCK + i] = row_status(nf, big, wbig, zero)
+        z0, ec0, w00, w10, w20, v00, v10, v20 = _column_3dof(s, w00, w10, w20, v00, v10, v20)
+        z1, ec1, w01, w11, w21, v01, v11, v21 = _column_3dof(s, w01, w11, w21, v01, v11, v21)
+        z2, ec2, w02, w12, w22, v02, v12, v22 = _column_3dof(s, w02, w12, w22, v02, v12, v22)
+        buf[_ST * BLOCK + i] = row_status(nf, big, wbig, z0 | z1 | z2)
         buf[_RW * BLOCK + i] = buf[_RW * BLOCK + i] * s
         buf[_E * BLOCK + i] = e
-        ec0 = _column_exponent(_column_max(w00, w10, w20, v00, v10, v20))
-        ec1 = _column_exponent(_column_max(w01, w11, w21, v01, v11, v21))
-        ec2 = _column_exponent(_column_max(w02, w12, w22, v02, v12, v22))
-        ecmin = min(ec0, ec1, ec2)
-        buf[_EC * BLOCK + i] = ecmin
+        ecmin = min(min(ec0, ec1), ec2)
         # D / max D (at most 1, finite: pow2_wide is ldexp's 2**e, subnormal too)
+        buf[_EC * BLOCK + i] = ecmin
         buf[_DC * BLOCK + i] = pow2_wide(ecmin - ec0)
         buf[(_DC + 1) * BLOCK + i] = pow2_wide(ecmin - ec1)
         buf[(_DC + 2) * BLOCK + i] = pow2_wide(ecmin - ec2)
-        a0, b0 = _pow2_up(-ec0)
-        a1, b1 = _pow2_up(-ec1)
-        a2, b2 = _pow2_up(-ec2)
-        w00, w01, w02 = w00 * a0 * b0, w01 * a1 * b1, w02 * a2 * b2
-        w10, w11, w12 = w10 * a0 * b0, w11 * a1 * b1, w12 * a2 * b2
-        w20, w21, w22 = w20 * a0 * b0, w21 * a1 * b1, w22 * a2 * b2
-        v00, v01, v02 = v00 * a0 * b0, v01 * a1 * b1, v02 * a2 * b2
-        v10, v11, v12 = v10 * a0 * b0, v11 * a1 * b1, v12 * a2 * b2
-        v20, v21, v22 = v20 * a0 * b0, v21 * a1 * b1, v22 * a2 * b2
         store9(buf, _W * BLOCK + i, w00, w01, w02, w10, w11, w12, w20, w21, w22)
         store9(buf, _V * BLOCK + i, v00, v01, v02, v10, v11, v12, v20, v21, v22)
         gr00, gr01, gr02, gr11, gr12, gr22, gd00, gd01, gd02, gd11, gd12, gd22 = metric3(
@@ -437,30 +430,47 @@ def _mid_lanes(buf, n, rtol):
 
 
 @inlined
-def _unit_column(u0, u1, u2, t0, t1, t2, ecmin):
-    """A principal screw's unit θ (``u = D θ̃``, ``t = θ̃``) with the sign convention, and what its
-    axes need: ``a = θ̃ sm`` and ``p = 2**(ecmin + se)`` with ``sg = sm 2**se`` (``Jθ = p (JD a)``,
-    normal where Jθ is subnormal)."""
+def _store3(buf, at, x0, x1, x2):
+    """Three values into the fields ``at``, ``at + 3`` and ``at + 6`` of a lane (a column of a 3x3
+    field block, row-major) from index ``at``."""
+    buf[at] = x0
+    buf[at + 3 * BLOCK] = x1
+    buf[at + 6 * BLOCK] = x2
+
+
+@inlined
+def _screw_column(buf, at, th0, th1, th2, dc0, dc1, dc2, ecmin, s1, w, v):
+    """Principal screw c of lane i (``at = c * BLOCK + i``) from its joint rates ``θ̃`` (``th``) of
+    the column-scaled J (``w``, ``v``: Jω and Jv, row-major 9-tuples): the unit θ = D θ̃ with the
+    sign convention, its twist (times ``s1``, undoing the row's scale), axis direction and point,
+    into their fields. The axis is that of ``JD a`` with ``a = θ̃ sm``, ``sg = sm 2**se`` (as in
+    ``h_basis.py``: ``Jθ = p (JD a)``, ``p = 2**(ecmin + se)``, normal where Jθ is subnormal)."""
+    u0, u1, u2 = th0 * dc0, th1 * dc1, th2 * dc2
     sg = sign3(u0, u1, u2) * (1.0 / np.sqrt(u0 * u0 + u1 * u1 + u2 * u2))
     se = exponent_normal(sg)
     sm = sg * pow2_normal(-se)
-    return u0 * sg, u1 * sg, u2 * sg, t0 * sm, t1 * sm, t2 * sm, pow2_wide(ecmin + se)
+    _store3(buf, _THETA * BLOCK + at, u0 * sg, u1 * sg, u2 * sg)
+    w00, w01, w02, w10, w11, w12, w20, w21, w22 = w
+    v00, v01, v02, v10, v11, v12, v20, v21, v22 = v
+    om0, om1, om2, vel0, vel1, vel2, dir0, dir1, dir2, pt0, pt1, pt2 = axis3(
+        th0 * sm, th1 * sm, th2 * sm, pow2_wide(ecmin + se),
+        v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22,
+    )  # fmt: skip
+    _store3(buf, _TWIST * BLOCK + at, om0 * s1, om1 * s1, om2 * s1)
+    _store3(buf, (_TWIST + 9) * BLOCK + at, vel0 * s1, vel1 * s1, vel2 * s1)
+    _store3(buf, _DIR * BLOCK + at, dir0, dir1, dir2)
+    _store3(buf, _POINT * BLOCK + at, pt0, pt1, pt2)
 
 
 @inlined
 def _screw_lanes(buf, n):
-    """The screws on lanes ``i < n`` (branch-free: vectorised): joint rates back from the two
-    eigen-solves, unit θ with the sign convention, twists, axes and points, into their fields."""
+    """The screws on lanes ``i < n`` (branch-free: vectorised): the pitches and joint rates back
+    from the two eigen-solves, then each screw (:func:`_screw_column`) into their fields."""
     for i in range(n):
-        e = np.int64(buf[_E * BLOCK + i])
-        ecmin = np.int64(buf[_EC * BLOCK + i])
-        w00, w01, w02, w10, w11, w12, w20, w21, w22 = load9(buf, _W * BLOCK + i)
-        v00, v01, v02, v10, v11, v12, v20, v21, v22 = load9(buf, _V * BLOCK + i)
+        w = load9(buf, _W * BLOCK + i)
+        v = load9(buf, _V * BLOCK + i)
         q00, q10, q20, q01, q11, q21, q02, q12, q22 = load9(buf, (_EIG + 3) * BLOCK + i)  # column-major
         y00, y10, y20, y01, y11, y21, y02, y12, y22 = load9(buf, (_EIGC + 3) * BLOCK + i)
-        dc0 = buf[_DC * BLOCK + i]
-        dc1 = buf[(_DC + 1) * BLOCK + i]
-        dc2 = buf[(_DC + 2) * BLOCK + i]
         th00, th10, th20, th01, th11, th21, th02, th12, th22 = back3(
             q00, q01, q02, q10, q11, q12, q20, q21, q22,
             buf[_RS * BLOCK + i], buf[(_RS + 1) * BLOCK + i], buf[(_RS + 2) * BLOCK + i],
@@ -468,29 +478,14 @@ def _screw_lanes(buf, n):
         )  # fmt: skip
         for c in range(3):
             buf[(_PITCH + c) * BLOCK + i] = 0.5 * buf[(_EIGC + c) * BLOCK + i]
-        # back to the joint rates of J: θ = D θ̃
-        t00, t10, t20, a00, a10, a20, p0 = _unit_column(th00 * dc0, th10 * dc1, th20 * dc2, th00, th10, th20, ecmin)
-        t01, t11, t21, a01, a11, a21, p1 = _unit_column(th01 * dc0, th11 * dc1, th21 * dc2, th01, th11, th21, ecmin)
-        t02, t12, t22, a02, a12, a22, p2 = _unit_column(th02 * dc0, th12 * dc1, th22 * dc2, th02, th12, th22, ecmin)
-        store9(buf, _THETA * BLOCK + i, t00, t01, t02, t10, t11, t12, t20, t21, t22)
-        (
-            om0_0, om1_0, om2_0, vel0_0, vel1_0, vel2_0,
-            om0_1, om1_1, om2_1, vel0_1, vel1_1, vel2_1,
-            om0_2, om1_2, om2_2, vel0_2, vel1_2, vel2_2,
-            dir0_0, dir1_0, dir2_0, pt0_0, pt1_0, pt2_0,
-            dir0_1, dir1_1, dir2_1, pt0_1, pt1_1, pt2_1,
-            dir0_2, dir1_2, dir2_2, pt0_2, pt1_2, pt2_2,
-        ) = axes3(
-            a00, a01, a02, a10, a11, a12, a20, a21, a22, p0, p1, p2,
-            v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22,
-        )  # fmt: skip
-        s1 = pow2_normal(e)  # 2**e (|e| <= 500 in the accepted range: a normal power)
-        store9(buf, _TWIST * BLOCK + i, om0_0 * s1, om0_1 * s1, om0_2 * s1, om1_0 * s1, om1_1 * s1, om1_2 * s1,
-               om2_0 * s1, om2_1 * s1, om2_2 * s1)  # fmt: skip
-        store9(buf, (_TWIST + 9) * BLOCK + i, vel0_0 * s1, vel0_1 * s1, vel0_2 * s1, vel1_0 * s1, vel1_1 * s1,
-               vel1_2 * s1, vel2_0 * s1, vel2_1 * s1, vel2_2 * s1)  # fmt: skip
-        store9(buf, _DIR * BLOCK + i, dir0_0, dir0_1, dir0_2, dir1_0, dir1_1, dir1_2, dir2_0, dir2_1, dir2_2)
-        store9(buf, _POINT * BLOCK + i, pt0_0, pt0_1, pt0_2, pt1_0, pt1_1, pt1_2, pt2_0, pt2_1, pt2_2)
+        dc0 = buf[_DC * BLOCK + i]
+        dc1 = buf[(_DC + 1) * BLOCK + i]
+        dc2 = buf[(_DC + 2) * BLOCK + i]
+        ecmin = np.int64(buf[_EC * BLOCK + i])
+        s1 = pow2_normal(np.int64(buf[_E * BLOCK + i]))  # 2**e (|e| <= 500 in the accepted range)
+        _screw_column(buf, i, th00, th10, th20, dc0, dc1, dc2, ecmin, s1, w, v)
+        _screw_column(buf, BLOCK + i, th01, th11, th21, dc0, dc1, dc2, ecmin, s1, w, v)
+        _screw_column(buf, 2 * BLOCK + i, th02, th12, th22, dc0, dc1, dc2, ecmin, s1, w, v)
 
 
 @inlined

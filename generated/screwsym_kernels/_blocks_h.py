@@ -14,7 +14,7 @@ import numpy as np
 
 from screwsym_runtime.compiled import inlined
 
-__all__ = ["reduction2", "back2", "reduction3", "back3", "axes2", "axes3"]
+__all__ = ["reduction2", "back2", "reduction3", "back3", "axes2", "axis3"]
 
 
 @inlined
@@ -249,152 +249,32 @@ def axes2(a00, a01, a10, a11, p0, p1, v00, v01, v10, v11, v20, v21, w00, w01, w1
 
 
 @inlined
-def axes3(
-    a00,
-    a01,
-    a02,
-    a10,
-    a11,
-    a12,
-    a20,
-    a21,
-    a22,
-    p0,
-    p1,
-    p2,
-    v00,
-    v01,
-    v02,
-    v10,
-    v11,
-    v12,
-    v20,
-    v21,
-    v22,
-    w00,
-    w01,
-    w02,
-    w10,
-    w11,
-    w12,
-    w20,
-    w21,
-    w22,
-):
-    """principal twists J theta = p (J D a), axis directions w/|w| and points w x v/|w|^2 of J D a (ops: 228)."""
+def axis3(a0, a1, a2, p, v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22):
+    """a principal twist J theta = p (J D a), its axis direction w/|w| and point w x v/|w|^2 of J D a (ops: 76)."""
     _xden0 = (
-        ((a00 * w00 + a10 * w01 + a20 * w02) * (a00 * w00 + a10 * w01 + a20 * w02))
-        + ((a00 * w10 + a10 * w11 + a20 * w12) * (a00 * w10 + a10 * w11 + a20 * w12))
-        + ((a00 * w20 + a10 * w21 + a20 * w22) * (a00 * w20 + a10 * w21 + a20 * w22))
+        ((a0 * w00 + a1 * w01 + a2 * w02) * (a0 * w00 + a1 * w01 + a2 * w02))
+        + ((a0 * w10 + a1 * w11 + a2 * w12) * (a0 * w10 + a1 * w11 + a2 * w12))
+        + ((a0 * w20 + a1 * w21 + a2 * w22) * (a0 * w20 + a1 * w21 + a2 * w22))
     )
-    _xden1 = (
-        ((a01 * w00 + a11 * w01 + a21 * w02) * (a01 * w00 + a11 * w01 + a21 * w02))
-        + ((a01 * w10 + a11 * w11 + a21 * w12) * (a01 * w10 + a11 * w11 + a21 * w12))
-        + ((a01 * w20 + a11 * w21 + a21 * w22) * (a01 * w20 + a11 * w21 + a21 * w22))
-    )
-    _xden2 = (
-        ((a02 * w00 + a12 * w01 + a22 * w02) * (a02 * w00 + a12 * w01 + a22 * w02))
-        + ((a02 * w10 + a12 * w11 + a22 * w12) * (a02 * w10 + a12 * w11 + a22 * w12))
-        + ((a02 * w20 + a12 * w21 + a22 * w22) * (a02 * w20 + a12 * w21 + a22 * w22))
-    )
-    _x0 = a00 * w00 + a10 * w01 + a20 * w02
-    _x1 = a00 * w10 + a10 * w11 + a20 * w12
-    _x2 = a00 * w20 + a10 * w21 + a20 * w22
-    _x3 = a00 * v00 + a10 * v01 + a20 * v02
-    _x4 = a00 * v10 + a10 * v11 + a20 * v12
-    _x5 = a00 * v20 + a10 * v21 + a20 * v22
-    _x6 = a01 * w00 + a11 * w01 + a21 * w02
-    _x7 = a01 * w10 + a11 * w11 + a21 * w12
-    _x8 = a01 * w20 + a11 * w21 + a21 * w22
-    _x9 = a01 * v00 + a11 * v01 + a21 * v02
-    _x10 = a01 * v10 + a11 * v11 + a21 * v12
-    _x11 = a01 * v20 + a11 * v21 + a21 * v22
-    _x12 = a02 * w00 + a12 * w01 + a22 * w02
-    _x13 = a02 * w10 + a12 * w11 + a22 * w12
-    _x14 = a02 * w20 + a12 * w21 + a22 * w22
-    _x15 = a02 * v00 + a12 * v01 + a22 * v02
-    _x16 = a02 * v10 + a12 * v11 + a22 * v12
-    _x17 = a02 * v20 + a12 * v21 + a22 * v22
-    _x18 = 1.0 if _xden0 == 0 else _xden0
-    _x19 = 1 / np.sqrt(_x18)
-    _x20 = 1 / _x18
-    _x21 = 1.0 if _xden1 == 0 else _xden1
-    _x22 = 1 / np.sqrt(_x21)
-    _x23 = 1 / _x21
-    _x24 = 1.0 if _xden2 == 0 else _xden2
-    _x25 = 1 / np.sqrt(_x24)
-    _x26 = 1 / _x24
-    om0_0 = _x0 * p0
-    om1_0 = _x1 * p0
-    om2_0 = _x2 * p0
-    vel0_0 = _x3 * p0
-    vel1_0 = _x4 * p0
-    vel2_0 = _x5 * p0
-    om0_1 = _x6 * p1
-    om1_1 = _x7 * p1
-    om2_1 = _x8 * p1
-    vel0_1 = _x9 * p1
-    vel1_1 = _x10 * p1
-    vel2_1 = _x11 * p1
-    om0_2 = _x12 * p2
-    om1_2 = _x13 * p2
-    om2_2 = _x14 * p2
-    vel0_2 = _x15 * p2
-    vel1_2 = _x16 * p2
-    vel2_2 = _x17 * p2
-    dir0_0 = _x0 * _x19
-    dir1_0 = _x1 * _x19
-    dir2_0 = _x19 * _x2
-    pt0_0 = _x20 * (_x1 * _x5 - _x2 * _x4)
-    pt1_0 = _x20 * (-_x0 * _x5 + _x2 * _x3)
-    pt2_0 = _x20 * (_x0 * _x4 - _x1 * _x3)
-    dir0_1 = _x22 * _x6
-    dir1_1 = _x22 * _x7
-    dir2_1 = _x22 * _x8
-    pt0_1 = _x23 * (-_x10 * _x8 + _x11 * _x7)
-    pt1_1 = _x23 * (-_x11 * _x6 + _x8 * _x9)
-    pt2_1 = _x23 * (_x10 * _x6 - _x7 * _x9)
-    dir0_2 = _x12 * _x25
-    dir1_2 = _x13 * _x25
-    dir2_2 = _x14 * _x25
-    pt0_2 = _x26 * (_x13 * _x17 - _x14 * _x16)
-    pt1_2 = _x26 * (-_x12 * _x17 + _x14 * _x15)
-    pt2_2 = _x26 * (_x12 * _x16 - _x13 * _x15)
-    return (
-        om0_0,
-        om1_0,
-        om2_0,
-        vel0_0,
-        vel1_0,
-        vel2_0,
-        om0_1,
-        om1_1,
-        om2_1,
-        vel0_1,
-        vel1_1,
-        vel2_1,
-        om0_2,
-        om1_2,
-        om2_2,
-        vel0_2,
-        vel1_2,
-        vel2_2,
-        dir0_0,
-        dir1_0,
-        dir2_0,
-        pt0_0,
-        pt1_0,
-        pt2_0,
-        dir0_1,
-        dir1_1,
-        dir2_1,
-        pt0_1,
-        pt1_1,
-        pt2_1,
-        dir0_2,
-        dir1_2,
-        dir2_2,
-        pt0_2,
-        pt1_2,
-        pt2_2,
-    )
+    _x0 = a0 * w00 + a1 * w01 + a2 * w02
+    _x1 = a0 * w10 + a1 * w11 + a2 * w12
+    _x2 = a0 * w20 + a1 * w21 + a2 * w22
+    _x3 = a0 * v00 + a1 * v01 + a2 * v02
+    _x4 = a0 * v10 + a1 * v11 + a2 * v12
+    _x5 = a0 * v20 + a1 * v21 + a2 * v22
+    _x6 = 1.0 if _xden0 == 0 else _xden0
+    _x7 = 1 / np.sqrt(_x6)
+    _x8 = 1 / _x6
+    om0 = _x0 * p
+    om1 = _x1 * p
+    om2 = _x2 * p
+    vel0 = _x3 * p
+    vel1 = _x4 * p
+    vel2 = _x5 * p
+    dir0 = _x0 * _x7
+    dir1 = _x1 * _x7
+    dir2 = _x2 * _x7
+    pt0 = _x8 * (_x1 * _x5 - _x2 * _x4)
+    pt1 = _x8 * (-_x0 * _x5 + _x2 * _x3)
+    pt2 = _x8 * (_x0 * _x4 - _x1 * _x3)
+    return om0, om1, om2, vel0, vel1, vel2, dir0, dir1, dir2, pt0, pt1, pt2
