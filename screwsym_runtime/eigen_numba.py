@@ -34,10 +34,13 @@ from screwsym_kernels._blocks_eigen import (
     shift,
 )
 
-from .compiled import exponent_normal, frexp_exponent, inlined, jit, pow2, pow2_normal
+from .compiled import exponent_normal, frexp_exponent, inlined, jit, pow2, pow2_normal, pow2_wide
 from .lanes import BLOCK, store12
 
-__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged", "eigh2_scaled", "eigh3_scaled"]
+__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged", "eigh3_lanes_all", "eigh2_scaled", "eigh3_scaled"]
+
+#: The smallest normal float64, and 2**54 (a subnormal times it is normal: exact).
+_NORMAL_MIN, _TWO54 = 2.2250738585072014e-308, 2.0**54
 
 
 @inlined
@@ -146,6 +149,41 @@ def eigh3_flagged(buf, n, src, dst, flag, status, k0, ok):
                 buf[(src + 5) * BLOCK + i],
             )
             store12(buf, dst * BLOCK + i, r)
+
+
+@inlined
+def _scale_any(k):
+    """:func:`eigh3`'s scaling for the largest magnitude ``k`` of a matrix, any ``k >= 0`` (subnormal,
+    inf, NaN too), with no branch: ``(m1, m2, kk)``, the entries to be scaled as ``a * m1 * m2``
+    and ``kk`` eigh3's power ``2**ek``. Exact where eigh3 is: its ``a * 2**-ek`` is ``a * m1 * 1``,
+    its ``a / 2**ek`` the same correctly rounded value as ``a * 2**-ek`` (one multiplication by a
+    representable power, or two scaling up exactly, below 2**-1021; ``a * 0`` where ``2**ek`` is
+    inf)."""
+    sub = k < _NORMAL_MIN
+    ek = exponent_normal(k * (_TWO54 if sub else 1.0)) - (54 if sub else 0)  # math.frexp's exponent
+    ek = 0 if k == 0 else ek
+    e1 = min(-ek, 1023)
+    m1 = pow2_wide(e1) if ek < 1024 else 0.0
+    e2 = min(max(ek, -1022), 1023)
+    return m1, pow2_normal(-ek - e1), pow2_normal(e2) * pow2_normal(min(max(ek - e2, -1022), 1023))
+
+
+@inlined
+def eigh3_lanes_all(buf, n, src, dst):
+    """:func:`eigh3` on every lane ``i < n`` of ``buf`` (its matrix's upper entries in fields
+    ``src .. src+5``, the 12 results into fields ``dst .. dst+11``), bit-identical to it whatever
+    the scale of the matrix (:func:`_scale_any`): no lane left to :func:`eigh3_flagged`."""
+    for i in range(n):
+        a00 = buf[src * BLOCK + i]
+        a01 = buf[(src + 1) * BLOCK + i]
+        a02 = buf[(src + 2) * BLOCK + i]
+        a11 = buf[(src + 3) * BLOCK + i]
+        a12 = buf[(src + 4) * BLOCK + i]
+        a22 = buf[(src + 5) * BLOCK + i]
+        k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
+        m1, m2, kk = _scale_any(k)
+        r = eigh3_scaled(a00 * m1 * m2, a01 * m1 * m2, a02 * m1 * m2, a11 * m1 * m2, a12 * m1 * m2, a22 * m1 * m2, kk)
+        store12(buf, dst * BLOCK + i, r)
 
 
 @inlined

@@ -16,7 +16,7 @@ The 2-DOF kernel runs one configuration at a time (:func:`_row_2dof`). The 3-DOF
 blocks of ``BLOCK`` configurations in SIMD lanes (:mod:`.lanes`, branch-free stages that LLVM
 vectorises): a copy of the rows into the lanes, the checks, scalings and metric
 (:func:`_head_lanes`: every row, a column whose largest entry is subnormal too), the first
-eigen-solves (``eigh3_lanes``, bit-identical to ``eigh3``; a lane it flags solved by ``eigh3``),
+eigen-solves (``eigh3_lanes_all``: bit-identical to ``eigh3``, every lane),
 the policy and the reduction (:func:`_mid_lanes`), the second eigen-solves (the same call site:
 the solver is compiled and optimised once), the screws (:func:`_screw_lanes`), and a scalar loop
 that stores the results. Rows where
@@ -55,7 +55,7 @@ from .compiled import (
     run_rows,
     wide_vectors,
 )
-from .eigen_numba import eigh2, eigh3_flagged, eigh3_lanes
+from .eigen_numba import eigh2, eigh3_lanes_all
 from .lanes import BLOCK, fields, load9, store6, store9
 from .policy import CLOSED_FORM_RATIO, MARGIN
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
@@ -242,21 +242,18 @@ def _row_2dof(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, ki
 # --------------------------------------------------------------------------- 3 joints: lanes
 
 #: The lane fields of a block (one table): g (6 upper entries) and g0 (6), the row's scale
-#: exponent, the first eigen-solve (12) and its flag, C (6), the second eigen-solve (12) and its
-#: flag, rs = 1/σ (3), the policy's verdict (1.0: degenerate), the row (Jω, Jv: 9 each, row-major;
-#: as loaded, then column-scaled once the head has passed it), the column scales D / max D (3),
-#: the results: pitches (3), θ (9), twists (18), directions (9), points (9), all row-major; the
-#: row's status from the checks, the smallest column exponent ecmin, the reference magnitude of
-#: Jω (row-scaled by the head).
+#: exponent, the first eigen-solve (12), C (6), the second eigen-solve (12), rs = 1/σ (3), the
+#: policy's verdict (1.0: degenerate), the row (Jω, Jv: 9 each, row-major; as loaded, then
+#: scaled by the head), the column scales D / max D (3), the results: pitches (3), θ (9), twists
+#: (18), directions (9), points (9), all row-major; the row's status from the checks, the
+#: smallest column exponent ecmin, the reference magnitude of Jω (row-scaled by the head).
 _LANE_FIELDS = (
     ("gr", 6),
     ("gd", 6),
     ("e", 1),
     ("eig", 12),
-    ("flag", 1),
     ("cc", 6),
     ("eigc", 12),
-    ("flagc", 1),
     ("rs", 3),
     ("deg", 1),
     ("w", 9),
@@ -271,7 +268,7 @@ _LANE_FIELDS = (
     ("ec", 1),
     ("rw", 1),
 )
-(_GR, _GD, _E, _EIG, _FLAG, _CC, _EIGC, _FLAGC, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _ST, _EC,
+(_GR, _GD, _E, _EIG, _CC, _EIGC, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _ST, _EC,
  _RW, _NF) = fields(*_LANE_FIELDS)  # fmt: skip
 
 
@@ -295,9 +292,8 @@ def _serial_3dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, ki
                 for i in range(n):
                     if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
                         status[k0 + i] = ROW_DEGENERATE
-            src, dst, flag = (_GR, _EIG, _FLAG) if solve == 0 else (_CC, _EIGC, _FLAGC)
-            eigh3_lanes(buf, n, src, dst, flag)
-            eigh3_flagged(buf, n, src, dst, flag, status, k0, ROW_OK)
+            src, dst = (_GR, _EIG) if solve == 0 else (_CC, _EIGC)
+            eigh3_lanes_all(buf, n, src, dst)
         _screw_lanes(buf, n)
         _store_3dof(buf, n, k0, pitch, theta, twist, direction, point, finite, kinds, status)
     worst = 0
