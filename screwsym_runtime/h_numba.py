@@ -241,19 +241,20 @@ def _row_2dof(J, k, rtol, ref, pitch, theta, twist, direction, point, finite, ki
 
 # --------------------------------------------------------------------------- 3 joints: lanes
 
-#: The lane fields of a block (one table): g (6 upper entries) and g0 (6), the row's scale
-#: exponent, the first eigen-solve (12), C (6), the second eigen-solve (12), rs = 1/σ (3), the
-#: policy's verdict (1.0: degenerate), the row (Jω, Jv: 9 each, row-major; as loaded, then
-#: scaled by the head), the column scales D / max D (3), the results: pitches (3), θ (9), twists
-#: (18), directions (9), points (9), all row-major; the row's status from the checks, the
-#: smallest column exponent ecmin, the reference magnitude of Jω (row-scaled by the head).
+#: The lane fields of a block (one table): the matrix an eigen-solve takes (6 upper entries: g,
+#: then C) and its results (12), g's eigenvectors (9, column-major, kept for the screws), g0 (6),
+#: the row's scale exponent, rs = 1/σ (3), the policy's verdict (1.0: degenerate), the row (Jω,
+#: Jv: 9 each, row-major; as loaded, then scaled by the head), the column scales D / max D (3),
+#: the results: pitches (3), θ (9), twists (18), directions (9), points (9), all row-major; the
+#: row's status from the checks, the smallest column exponent ecmin, the reference magnitude of Jω
+#: (row-scaled by the head). (Both eigen-solves in the same fields: one call site, constant
+#: offsets, so that the solver is compiled once and its lanes' loop vectorises.)
 _LANE_FIELDS = (
-    ("gr", 6),
+    ("a", 6),
+    ("eig", 12),
+    ("q", 9),
     ("gd", 6),
     ("e", 1),
-    ("eig", 12),
-    ("cc", 6),
-    ("eigc", 12),
     ("rs", 3),
     ("deg", 1),
     ("w", 9),
@@ -268,7 +269,7 @@ _LANE_FIELDS = (
     ("ec", 1),
     ("rw", 1),
 )
-(_GR, _GD, _E, _EIG, _CC, _EIGC, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _ST, _EC,
+(_A, _EIG, _Q, _GD, _E, _RS, _DEG, _W, _V, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _ST, _EC,
  _RW, _NF) = fields(*_LANE_FIELDS)  # fmt: skip
 
 
@@ -292,8 +293,7 @@ def _serial_3dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, ki
                 for i in range(n):
                     if status[k0 + i] == ROW_OK and buf[_DEG * BLOCK + i] != 0.0:
                         status[k0 + i] = ROW_DEGENERATE
-            src, dst = (_GR, _EIG) if solve == 0 else (_CC, _EIGC)
-            eigh3_lanes_all(buf, n, src, dst)
+            eigh3_lanes_all(buf, n, _A, _EIG)
         _screw_lanes(buf, n)
         _store_3dof(buf, n, k0, pitch, theta, twist, direction, point, finite, kinds, status)
     worst = 0
@@ -392,7 +392,7 @@ def _head_lanes(buf, n):
         gr00, gr01, gr02, gr11, gr12, gr22, gd00, gd01, gd02, gd11, gd12, gd22 = metric3(
             v00, v01, v02, v10, v11, v12, v20, v21, v22, w00, w01, w02, w10, w11, w12, w20, w21, w22
         )
-        store6(buf, _GR * BLOCK + i, gr00, gr01, gr02, gr11, gr12, gr22)
+        store6(buf, _A * BLOCK + i, gr00, gr01, gr02, gr11, gr12, gr22)
         store6(buf, _GD * BLOCK + i, gd00, gd01, gd02, gd11, gd12, gd22)
 
 
@@ -403,6 +403,7 @@ def _mid_lanes(buf, n, rtol):
     for i in range(n):
         w00, w01, w02, w10, w11, w12, w20, w21, w22 = load9(buf, _W * BLOCK + i)
         q00, q10, q20, q01, q11, q21, q02, q12, q22 = load9(buf, (_EIG + 3) * BLOCK + i)  # column-major
+        store9(buf, _Q * BLOCK + i, q00, q10, q20, q01, q11, q21, q02, q12, q22)
         gd00 = buf[_GD * BLOCK + i]
         gd01 = buf[(_GD + 1) * BLOCK + i]
         gd02 = buf[(_GD + 2) * BLOCK + i]
@@ -422,7 +423,7 @@ def _mid_lanes(buf, n, rtol):
         buf[_RS * BLOCK + i] = rs0
         buf[(_RS + 1) * BLOCK + i] = rs1
         buf[(_RS + 2) * BLOCK + i] = rs2
-        store6(buf, _CC * BLOCK + i, cc00, cc01, cc02, cc11, cc12, cc22)
+        store6(buf, _A * BLOCK + i, cc00, cc01, cc02, cc11, cc12, cc22)
 
 
 @inlined
@@ -465,15 +466,15 @@ def _screw_lanes(buf, n):
     for i in range(n):
         w = load9(buf, _W * BLOCK + i)
         v = load9(buf, _V * BLOCK + i)
-        q00, q10, q20, q01, q11, q21, q02, q12, q22 = load9(buf, (_EIG + 3) * BLOCK + i)  # column-major
-        y00, y10, y20, y01, y11, y21, y02, y12, y22 = load9(buf, (_EIGC + 3) * BLOCK + i)
+        q00, q10, q20, q01, q11, q21, q02, q12, q22 = load9(buf, _Q * BLOCK + i)  # column-major
+        y00, y10, y20, y01, y11, y21, y02, y12, y22 = load9(buf, (_EIG + 3) * BLOCK + i)
         th00, th10, th20, th01, th11, th21, th02, th12, th22 = back3(
             q00, q01, q02, q10, q11, q12, q20, q21, q22,
             buf[_RS * BLOCK + i], buf[(_RS + 1) * BLOCK + i], buf[(_RS + 2) * BLOCK + i],
             y00, y01, y02, y10, y11, y12, y20, y21, y22,
         )  # fmt: skip
         for c in range(3):
-            buf[(_PITCH + c) * BLOCK + i] = 0.5 * buf[(_EIGC + c) * BLOCK + i]
+            buf[(_PITCH + c) * BLOCK + i] = 0.5 * buf[(_EIG + c) * BLOCK + i]
         dc0 = buf[_DC * BLOCK + i]
         dc1 = buf[(_DC + 1) * BLOCK + i]
         dc2 = buf[(_DC + 2) * BLOCK + i]
