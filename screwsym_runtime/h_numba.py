@@ -15,14 +15,15 @@ the sign convention, twists, axes and points.
 The 2-DOF kernel runs one configuration at a time (:func:`_row_2dof`). The 3-DOF kernel works in
 blocks of ``BLOCK`` configurations in SIMD lanes (:mod:`.lanes`, branch-free stages that LLVM
 vectorises): a copy of the rows into the lanes, the checks, scalings and metric
-(:func:`_head_lanes`: every row, a column whose largest entry is subnormal too), the first
-eigen-solves (``eigh3_lanes_all``: bit-identical to ``eigh3``, every lane),
-the policy and the reduction (:func:`_mid_lanes`), the second eigen-solves (the same call site:
-the solver is compiled and optimised once), the screws (:func:`_screw_lanes`), and a scalar loop
-that stores the results. Rows where
-the closed form does not apply get :data:`ROW_DEGENERATE` and go through ``runtime.h_rows``
-(``compiled.finish_h``), as in the NumPy kernels: the decisions are the policy's. The operations
-and their order are those of the NumPy kernels' scalar form: the results agree to the last bit.
+(:func:`_head_lanes`: every row, a column whose largest entry is subnormal too), the eigen-solve
+of g (``eigh3_lanes_all``: bit-identical to ``eigh3`` on every lane), the policy's gates and the
+reduction (:func:`_mid_lanes`), the eigen-solve of C (the same call site on the same fields: the
+solver is compiled once and its loop vectorises), the screws one column at a time
+(:func:`_screw_lanes`, :func:`_screw_column`), and a scalar loop that stores the results. Rows
+where the closed form does not apply get :data:`ROW_DEGENERATE` and go through
+``runtime.h_rows`` (``compiled.finish_h``), as in the NumPy kernels: the decisions are the
+policy's. The operations and their order are those of the NumPy kernels' scalar form (and of
+the templated kernels these replace): the results agree to the last bit.
 
 Every function is compiled once by numba: the drivers (``jit``, cached), the stages and helpers
 (``inlined``) for LLVM to inline into the drivers. Called by ``h_basis.py`` with
