@@ -195,6 +195,11 @@ def _max(a, b):
     """Elementwise maximum of arrays, or of scalars of any kind (floats, mpmath)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.maximum(a, b)
+    return _max_scalar(a, b)
+
+
+def _max_scalar(a, b):
+    """:func:`_max` of two scalars (also the form compiled code uses: ``screwsym_runtime.h_singular``)."""
     return a if a >= b else b
 
 
@@ -207,6 +212,11 @@ def _where(cond, a, b):
     """``a`` where ``cond`` else ``b``: elementwise for arrays, plain for scalars (floats, mpmath)."""
     if isinstance(cond, np.ndarray) or isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.where(cond, a, b)
+    return _where_scalar(cond, a, b)
+
+
+def _where_scalar(cond, a, b):
+    """:func:`_where` of scalars (also the form compiled code uses: ``screwsym_runtime.h_singular``)."""
     return a if cond else b
 
 
@@ -310,10 +320,17 @@ SIGN_TIE = 2.0**-26
 
 def sign_index(magnitudes):
     """The entry that the sign convention makes positive: the first whose magnitude is within
-    :data:`SIGN_TIE` of the largest (``magnitudes``: a sequence of floats or mpmath numbers)."""
-    top = max(magnitudes)
+    :data:`SIGN_TIE` of the largest (``magnitudes``: a sequence of floats or mpmath numbers, or a
+    float array in compiled code: plain loops, so numba compiles this very function)."""
+    top = magnitudes[0]
+    for a in magnitudes:
+        if a > top:
+            top = a
     limit = top - top * SIGN_TIE
-    return next(i for i, a in enumerate(magnitudes) if a >= limit)
+    for i in range(len(magnitudes)):
+        if magnitudes[i] >= limit:
+            return i
+    return 0  # no entry compares (NaN)
 
 
 def canonical_sign(v):
