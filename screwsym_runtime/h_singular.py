@@ -33,7 +33,7 @@ import numpy as np
 from numba.extending import overload
 
 from . import policy
-from .compiled import frexp_exponent, ijit, jit, pjit, pow2, prange, run_rows
+from .compiled import frexp_exponent, ijit, jit, pjit, pow2, pow2_normal, prange, run_rows
 from .runtime import EPS_LSTSQ, KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["finish_rows", "BLOCK"]
@@ -60,12 +60,12 @@ _SWEEPS = 30
 
 
 @jit
-def _svd(A, m, n, V, s):
+def _svd(W, A, m, n, V, vs, s):
     """One-sided Jacobi (Hestenes) on the ``m × n`` block of ``A``: ``A ← A V`` with orthogonal
     columns of decreasing norms ``s`` (n of them), ``V`` (n × n) orthogonal. False: no convergence."""
     for i in range(n):
         for j in range(n):
-            V[i, j] = 1.0 if i == j else 0.0
+            W[V + i, j] = 1.0 if i == j else 0.0
     converged = False
     for _ in range(_SWEEPS):
         converged = True
@@ -75,8 +75,8 @@ def _svd(A, m, n, V, s):
                 be = 0.0
                 ga = 0.0
                 for i in range(m):
-                    x = A[i, p]
-                    y = A[i, q]
+                    x = W[A + i, p]
+                    y = W[A + i, q]
                     al += x * x
                     be += y * y
                     ga += x * y
@@ -88,53 +88,53 @@ def _svd(A, m, n, V, s):
                 c = 1.0 / math.sqrt(1.0 + t * t)
                 sn = c * t
                 for i in range(m):
-                    x = A[i, p]
-                    y = A[i, q]
-                    A[i, p] = c * x - sn * y
-                    A[i, q] = sn * x + c * y
+                    x = W[A + i, p]
+                    y = W[A + i, q]
+                    W[A + i, p] = c * x - sn * y
+                    W[A + i, q] = sn * x + c * y
                 for i in range(n):
-                    x = V[i, p]
-                    y = V[i, q]
-                    V[i, p] = c * x - sn * y
-                    V[i, q] = sn * x + c * y
+                    x = W[V + i, p]
+                    y = W[V + i, q]
+                    W[V + i, p] = c * x - sn * y
+                    W[V + i, q] = sn * x + c * y
         if converged:
             break
     for j in range(n):
         x = 0.0
         for i in range(m):
-            x += A[i, j] * A[i, j]
-        s[j] = math.sqrt(x)
+            x += W[A + i, j] * W[A + i, j]
+        vs[s, j] = math.sqrt(x)
     for j in range(n - 1):  # decreasing (selection sort: columns of A and V with their norms)
         b = j
         for i in range(j + 1, n):
-            if s[i] > s[b]:
+            if vs[s, i] > vs[s, b]:
                 b = i
         if b != j:
-            s[j], s[b] = s[b], s[j]
+            vs[s, j], vs[s, b] = vs[s, b], vs[s, j]
             for i in range(m):
-                A[i, j], A[i, b] = A[i, b], A[i, j]
+                W[A + i, j], W[A + i, b] = W[A + i, b], W[A + i, j]
             for i in range(n):
-                V[i, j], V[i, b] = V[i, b], V[i, j]
+                W[V + i, j], W[V + i, b] = W[V + i, b], W[V + i, j]
     return converged
 
 
 @jit
-def _eigh(S, n, Q, w):
+def _eigh(W, S, n, Q, vs, w):
     """Cyclic Jacobi on the symmetric ``n × n`` block of ``S`` (overwritten): eigenvalues ``w``
     decreasing and unit eigenvectors, the columns of ``Q``. False: no convergence."""
     for i in range(n):
         for j in range(n):
-            Q[i, j] = 1.0 if i == j else 0.0
+            W[Q + i, j] = 1.0 if i == j else 0.0
     converged = False
     for _ in range(_SWEEPS):
         converged = True
         for p in range(n - 1):
             for q in range(p + 1, n):
-                apq = S[p, q]
-                if apq == 0.0 or abs(apq) <= _EPS * math.sqrt(abs(S[p, p])) * math.sqrt(abs(S[q, q])):
+                apq = W[S + p, q]
+                if apq == 0.0 or abs(apq) <= _EPS * math.sqrt(abs(W[S + p, p])) * math.sqrt(abs(W[S + q, q])):
                     continue
                 converged = False
-                tau = (S[q, q] - S[p, p]) / (2.0 * apq)
+                tau = (W[S + q, q] - W[S + p, p]) / (2.0 * apq)
                 if abs(tau) > 1e150:
                     t = 0.5 / tau
                 else:
@@ -142,95 +142,104 @@ def _eigh(S, n, Q, w):
                 c = 1.0 / math.sqrt(1.0 + t * t)
                 sn = c * t
                 for k in range(n):
-                    x = S[k, p]
-                    y = S[k, q]
-                    S[k, p] = c * x - sn * y
-                    S[k, q] = sn * x + c * y
+                    x = W[S + k, p]
+                    y = W[S + k, q]
+                    W[S + k, p] = c * x - sn * y
+                    W[S + k, q] = sn * x + c * y
                 for k in range(n):
-                    x = S[p, k]
-                    y = S[q, k]
-                    S[p, k] = c * x - sn * y
-                    S[q, k] = sn * x + c * y
-                S[p, q] = 0.0
-                S[q, p] = 0.0
+                    x = W[S + p, k]
+                    y = W[S + q, k]
+                    W[S + p, k] = c * x - sn * y
+                    W[S + q, k] = sn * x + c * y
+                W[S + p, q] = 0.0
+                W[S + q, p] = 0.0
                 for k in range(n):
-                    x = Q[k, p]
-                    y = Q[k, q]
-                    Q[k, p] = c * x - sn * y
-                    Q[k, q] = sn * x + c * y
+                    x = W[Q + k, p]
+                    y = W[Q + k, q]
+                    W[Q + k, p] = c * x - sn * y
+                    W[Q + k, q] = sn * x + c * y
         if converged:
             break
     for j in range(n):
-        w[j] = S[j, j]
+        vs[w, j] = W[S + j, j]
     for j in range(n - 1):
         b = j
         for i in range(j + 1, n):
-            if w[i] > w[b]:
+            if vs[w, i] > vs[w, b]:
                 b = i
         if b != j:
-            w[j], w[b] = w[b], w[j]
+            vs[w, j], vs[w, b] = vs[w, b], vs[w, j]
             for i in range(n):
-                Q[i, j], Q[i, b] = Q[i, b], Q[i, j]
+                W[Q + i, j], W[Q + i, b] = W[Q + i, b], W[Q + i, j]
     return converged
 
 
 @jit
-def _column_exponents(A, n, rw, rv, rtol, e, wn, vn):
+def _column_exponents(W, A, n, rw, rv, rtol, e, vs, wn, vn):
     """:func:`policy.column_exponents_rows` for one row ``A`` (6 × n) with references ``rw, rv``:
     the column exponents into ``e`` (its steps in order; the rule is
     :func:`policy.equilibration_scales`)."""
     for j in range(n):
-        x = A[0, j] * A[0, j]
-        x += A[1, j] * A[1, j]
-        x += A[2, j] * A[2, j]
-        y = A[3, j] * A[3, j]
-        y += A[4, j] * A[4, j]
-        y += A[5, j] * A[5, j]
-        wn[j] = math.sqrt(x)
-        vn[j] = math.sqrt(y)
-    big_w = wn[0]
-    big_v = vn[0]
+        x = W[A + 0, j] * W[A + 0, j]
+        x += W[A + 1, j] * W[A + 1, j]
+        x += W[A + 2, j] * W[A + 2, j]
+        y = W[A + 3, j] * W[A + 3, j]
+        y += W[A + 4, j] * W[A + 4, j]
+        y += W[A + 5, j] * W[A + 5, j]
+        vs[wn, j] = math.sqrt(x)
+        vs[vn, j] = math.sqrt(y)
+    big_w = vs[wn, 0]
+    big_v = vs[vn, 0]
     for j in range(1, n):
-        big_w = max(big_w, wn[j])
-        big_v = max(big_v, vn[j])
+        big_w = max(big_w, vs[wn, j])
+        big_v = max(big_v, vs[vn, j])
     big_w = max(big_w, rw)
     big_v = max(big_v, rv)
-    a = math.frexp(big_w)[1] if big_w > 0 else 0
-    b = math.frexp(big_v)[1] if big_v > 0 else 0
-    largest = max(math.ldexp(rw, -a), math.ldexp(rv, -b))
+    a = frexp_exponent(big_w) if big_w > 0 else 0
+    b = frexp_exponent(big_v) if big_v > 0 else 0
+    largest = max(_ldexp(rw, -a), _ldexp(rv, -b))
     for j in range(n):
-        wn[j] = max(math.ldexp(wn[j], -a), math.ldexp(vn[j], -b))  # the column's size
+        vs[wn, j] = max(_ldexp(vs[wn, j], -a), _ldexp(vs[vn, j], -b))  # the column's size
     for j in range(n):
-        largest = max(largest, wn[j])
+        largest = max(largest, vs[wn, j])
     for j in range(n):
-        e[j] = math.frexp(_equilibration_scales(wn[j], largest, rtol))[1]
+        e[j] = frexp_exponent(_equilibration_scales(vs[wn, j], largest, rtol))
 
 
 @jit
-def _unit_rate(X, c, n, e, out, oc, mag):
+def _unit_rate(W, X, c, n, e, out, oc, vs, mag):
     """Column ``c`` of ``X`` (joint rates of the column-scaled J) as the unit θ along ``D x``
     (``D = diag(2**-e)``, as ``runtime._unit_rates_rows``) with the sign convention, into column
     ``oc`` of ``out``."""
     top = 0
     found = False
     for j in range(n):
-        if X[j, c] != 0.0:
-            k = math.frexp(X[j, c])[1] - e[j]
+        if W[X + j, c] != 0.0:
+            k = frexp_exponent(W[X + j, c]) - e[j]
             if not found or k > top:
                 top = k
             found = True
     for j in range(n):
-        mag[j] = math.ldexp(X[j, c], -e[j] - top)
+        vs[mag, j] = _ldexp(W[X + j, c], -e[j] - top)
     x = 0.0
     for j in range(n):
-        x += mag[j] * mag[j]
+        x += vs[mag, j] * vs[mag, j]
     nrm = math.sqrt(x)
     for j in range(n):
-        out[j, oc] = mag[j] / nrm
-        mag[j] = abs(out[j, oc])
-    if out[_sign_index(mag[:n]), oc] < 0:
+        W[out + j, oc] = vs[mag, j] / nrm
+        vs[mag, j] = abs(W[out + j, oc])
+    if W[out + _sign_index(vs[mag, :n]), oc] < 0:
         for j in range(n):
-            out[j, oc] = -out[j, oc]
+            W[out + j, oc] = -W[out + j, oc]
+
+
+@ijit
+def _ldexp(x, k):
+    """``math.ldexp(x, k)`` (the same correctly rounded value: a product by an exact power of two),
+    without the libm call where 2**k is a normal float."""
+    if -1022 <= k <= 1023:
+        return x * pow2_normal(k)
+    return math.ldexp(x, k)
 
 
 @ijit
@@ -239,57 +248,43 @@ def _decided(x, tol):
     return x > MARGIN * tol or x * MARGIN <= tol
 
 
-
 @jit
-def _matmul(A, B, m, l, n, C, a0, b0):
-    """``C[:m, :n] = A[:m, a0:a0+l] @ B[b0:b0+l, :n]`` (blocks of the work arrays)."""
+def _matmul(W, A, B, m, l, n, C, a0, b0):
+    """``W[C + :m, :n] = W[A + :m, a0:a0+l] @ W[B + b0:b0+l, :n]`` (blocks of the work arrays)."""
     for i in range(m):
         for j in range(n):
             x = 0.0
             for k in range(l):
-                x += A[i, a0 + k] * B[b0 + k, j]
-            C[i, j] = x
+                x += W[A + i, a0 + k] * W[B + b0 + k, j]
+            W[C + i, j] = x
 
 
-#: Work arrays of one row (6 × 6 each): their indices in the block's work stack.
-_X, _V, _V2, _AT, _P, _Q, _R, _S, _T, _Y, _Z, _G, _LI, _X1, _TH, _F, _BP, _V4, _VEC = range(19)
-_NW = 19
-#: Work vectors (length 6): their indices in the block's vector stack.
+#: The work matrices of one row (6 × 6 each), as row offsets into one work array ``W`` (no views:
+#: each is ``W[off + i, j]``): the row itself, then the intermediate matrices of the steps.
+_A, _X, _V, _V2, _AT, _P, _Q, _R, _S, _T, _Y, _Z, _G, _LI, _X1, _THQ, _F, _BP, _V4, _VEC = range(0, 120, 6)
+_NW = 120
+#: The work vectors (length 6), as rows of one array ``vs``.
 _SV, _SV2, _SV3, _SV4, _W, _WN, _VN, _MAG, _H, _SB = range(10)
 _NV = 10
 
 
 @jit
-def _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
+def _row(W, vs, n, rw, rv, rtol, e, order, hs):
     """Ball's principal screws of one row-scaled configuration ``A`` (6 × n) with references
     ``rw, rv`` (scaled alike), by the NumPy route's steps: the pitches into ``hs`` and the unit θ
     into the columns of ``TH``. False: the row is left to the NumPy route."""
-    X, V, V2, At, P, Q, R, S, T, Y = ws[_X], ws[_V], ws[_V2], ws[_AT], ws[_P], ws[_Q], ws[_R], ws[_S], ws[_T], ws[_Y]
-    Z, G, Li, X1, Th, F, Bp, V4 = ws[_Z], ws[_G], ws[_LI], ws[_X1], ws[_TH], ws[_F], ws[_BP], ws[_V4]
-    s, s2, s3, s4, w, wn, vn, mag, h, sb = (
-        vs[_SV],
-        vs[_SV2],
-        vs[_SV3],
-        vs[_SV4],
-        vs[_W],
-        vs[_WN],
-        vs[_VN],
-        vs[_MAG],
-        vs[_H],
-        vs[_SB],
-    )
     # --- the decisions (runtime._decide_batch): the rank of Jω by the margin
     for i in range(3):
         for j in range(n):
-            X[i, j] = A[i, j]
-    if not _svd(X, 3, n, V, s):
+            W[_X + i, j] = W[_A + i, j]
+    if not _svd(W, _X, 3, n, _V, vs, _SV):
         return False
-    tol = _rank_tolerance(s[0], rtol, rw)
+    tol = _rank_tolerance(vs[_SV, 0], rtol, rw)
     r = 0
     for i in range(n):
-        if not _decided(s[i], tol):
+        if not _decided(vs[_SV, i], tol):
             return False
-        if s[i] > tol:
+        if vs[_SV, i] > tol:
             r += 1
     t = n - r
     if r == 0 or t == 0 or t > 3:
@@ -300,8 +295,8 @@ def _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
         for c in range(t):
             x = 0.0
             for j in range(n):
-                x += A[3 + i, j] * V[j, r + c]
-            P[i, c] = x
+                x += W[_A + 3 + i, j] * W[_V + j, r + c]
+            W[_P + i, c] = x
             trace += x * x
     lam_min = trace
     if t > 1:
@@ -309,101 +304,101 @@ def _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
             for b in range(t):
                 x = 0.0
                 for i in range(3):
-                    x += P[i, a] * P[i, b]
-                S[a, b] = x
-        if not _eigh(S, t, Q, w):
+                    x += W[_P + i, a] * W[_P + i, b]
+                W[_S + a, b] = x
+        if not _eigh(W, _S, t, _Q, vs, _W):
             return False
-        lam_min = w[t - 1]
+        lam_min = vs[_W, t - 1]
     jv = 0.0
     for i in range(3, 6):
         for j in range(n):
-            jv += A[i, j] * A[i, j]
+            jv += W[_A + i, j] * W[_A + i, j]
     jv = math.sqrt(jv)
-    low = _translation_lower_bound(lam_min, trace, jv, s[0], s[r - 1])
-    if not _translation_gate(s[r - 1], s[0], low, jv, rw, rv, n, rtol):
+    low = _translation_lower_bound(lam_min, trace, jv, vs[_SV, 0], vs[_SV, r - 1])
+    if not _translation_gate(vs[_SV, r - 1], vs[_SV, 0], low, jv, rw, rv, n, rtol):
         return False
     # --- runtime._h_batch: the columns scaled by the policy's equilibration, the SVD of Jωt
-    _column_exponents(A, n, rw, rv, rtol, e, wn, vn)
+    _column_exponents(W, _A, n, rw, rv, rtol, e, vs, _WN, _VN)
     for i in range(6):
         for j in range(n):
-            At[i, j] = A[i, j] * pow2(-e[j])
+            W[_AT + i, j] = _ldexp(W[_A + i, j], -e[j])
     for i in range(3):
         for j in range(n):
-            X[i, j] = At[i, j]
-    if not _svd(X, 3, n, V2, s2):
+            W[_X + i, j] = W[_AT + i, j]
+    if not _svd(W, _X, 3, n, _V2, vs, _SV2):
         return False
-    if t > 1:  # Nt = V2[:, r:] turned to the eigenvectors of BtᵀBt, decreasing
+    if t > 1:  # Nt = W[_V2 + :, r:] turned to the eigenvectors of BtᵀBt, decreasing
         for i in range(3):
             for c in range(t):
                 x = 0.0
                 for j in range(n):
-                    x += At[3 + i, j] * V2[j, r + c]
-                P[i, c] = x
+                    x += W[_AT + 3 + i, j] * W[_V2 + j, r + c]
+                W[_P + i, c] = x
         for a in range(t):
             for b in range(t):
                 x = 0.0
                 for i in range(3):
-                    x += P[i, a] * P[i, b]
-                S[a, b] = x
-        if not _eigh(S, t, Q, w):
+                    x += W[_P + i, a] * W[_P + i, b]
+                W[_S + a, b] = x
+        if not _eigh(W, _S, t, _Q, vs, _W):
             return False
-        _matmul(V2, Q, n, t, t, R, r, 0)
+        _matmul(W, _V2, _Q, n, t, t, _R, r, 0)
         for j in range(n):
             for c in range(t):
-                V2[j, r + c] = R[j, c]
-    # W = Jωt Qr (X[:, :r]), Bt = Jvt Nt (P[:, r:]), A = Qrᵀ g0t Qr (S), Bc = Wᵀ Bt (R)
+                W[_V2 + j, r + c] = W[_R + j, c]
+    # W = Jωt Qr (W[_X + :, :r]), Bt = Jvt Nt (W[_P + :, r:]), A = Qrᵀ g0t Qr (S), Bc = Wᵀ Bt (R)
     for i in range(3):
         for c in range(n):
             x = 0.0
             y = 0.0
             for j in range(n):
-                x += At[i, j] * V2[j, c]
-                y += At[3 + i, j] * V2[j, c]
-            X[i, c] = x
-            P[i, c] = y
+                x += W[_AT + i, j] * W[_V2 + j, c]
+                y += W[_AT + 3 + i, j] * W[_V2 + j, c]
+            W[_X + i, c] = x
+            W[_P + i, c] = y
     for a in range(n):
         for b in range(n):
             x = 0.0
             for i in range(3):
-                x += At[i, a] * At[3 + i, b]
-            T[a, b] = x
+                x += W[_AT + i, a] * W[_AT + 3 + i, b]
+            W[_T + a, b] = x
     for a in range(n):
         for b in range(n):
-            Y[a, b] = T[a, b] + T[b, a]  # g0t
+            W[_Y + a, b] = W[_T + a, b] + W[_T + b, a]  # g0t
     for a in range(r):
         for b in range(n):
             x = 0.0
             for j in range(n):
-                x += V2[j, a] * Y[j, b]
-            T[a, b] = x
-    _matmul(T, V2, r, n, r, S, 0, 0)
+                x += W[_V2 + j, a] * W[_Y + j, b]
+            W[_T + a, b] = x
+    _matmul(W, _T, _V2, r, n, r, _S, 0, 0)
     for a in range(r):
         for c in range(t):
             x = 0.0
             for i in range(3):
-                x += X[i, a] * P[i, r + c]
-            R[a, c] = x
+                x += W[_X + i, a] * W[_P + i, r + c]
+            W[_R + a, c] = x
     # the coupling: principal cosines (singular values of Ds Bc Db), the policy's tolerance
     sb_max = 0.0
     sb_min = math.inf
     for c in range(t):
         x = 0.0
         for i in range(3):
-            x += P[i, r + c] * P[i, r + c]
-        sb[c] = math.sqrt(x)
-        sb_max = max(sb_max, sb[c])
-        sb_min = min(sb_min, sb[c])
+            x += W[_P + i, r + c] * W[_P + i, r + c]
+        vs[_SB, c] = math.sqrt(x)
+        sb_max = max(sb_max, vs[_SB, c])
+        sb_min = min(sb_min, vs[_SB, c])
     for a in range(r):
         for c in range(t):
-            Y[a, c] = (1.0 / s2[a]) * R[a, c] * (1.0 / sb[c])
-    if not _svd(Y, r, t, Q, s3):
+            W[_Y + a, c] = (1.0 / vs[_SV2, a]) * W[_R + a, c] * (1.0 / vs[_SB, c])
+    if not _svd(W, _Y, r, t, _Q, vs, _SV3):
         return False
-    tol_c = _coupling_tolerance(s2[0] / s2[r - 1], sb_max / sb_min, rtol)
+    tol_c = _coupling_tolerance(vs[_SV2, 0] / vs[_SV2, r - 1], sb_max / sb_min, rtol)
     k = 0
     for c in range(min(r, t)):
-        if not _decided(s3[c], tol_c):
+        if not _decided(vs[_SV3, c], tol_c):
             return False
-        if s3[c] > tol_c:
+        if vs[_SV3, c] > tol_c:
             k += 1
     if k > 1 or t - k > 1:
         return False
@@ -413,14 +408,14 @@ def _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
         for j in range(n):
             x = 0.0
             for d in range(t):
-                x += V2[j, r + d] * ((1.0 / sb[d]) * Q[d, c])
-            F[j, c] = x
+                x += W[_V2 + j, r + d] * ((1.0 / vs[_SB, d]) * W[_Q + d, c])
+            W[_F + j, c] = x
     col = q
     for c in range(t):
-        _unit_rate(F, c, n, e, TH, col, mag)
+        _unit_rate(W, _F, c, n, e, _VEC, col, vs, _MAG)
         if c < k:
             for j in range(n):
-                TH[j, col + 1] = TH[j, col]
+                W[_VEC + j, col + 1] = W[_VEC + j, col]
             hs[col] = -math.inf
             hs[col + 1] = math.inf
             col += 2
@@ -433,120 +428,123 @@ def _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
     if k == 0:
         for a in range(r):
             for b in range(r):
-                Z[a, b] = 1.0 / s2[a] if a == b else 0.0
+                W[_Z + a, b] = 1.0 / vs[_SV2, a] if a == b else 0.0
     else:
         for a in range(r):
-            mag[a] = Y[a, 0] / s3[0]
-        mag[0] += 1.0 if mag[0] >= 0 else -1.0
+            vs[_MAG, a] = W[_Y + a, 0] / vs[_SV3, 0]
+        vs[_MAG, 0] += 1.0 if vs[_MAG, 0] >= 0 else -1.0
         vv = 0.0
         for a in range(r):
-            vv += mag[a] * mag[a]
+            vv += vs[_MAG, a] * vs[_MAG, a]
         for a in range(r):
             for b in range(1, r):
-                Z[a, b - 1] = (1.0 / s2[a]) * ((1.0 if a == b else 0.0) - 2.0 * mag[a] * mag[b] / vv)
+                W[_Z + a, b - 1] = (1.0 / vs[_SV2, a]) * (
+                    (1.0 if a == b else 0.0) - 2.0 * vs[_MAG, a] * vs[_MAG, b] / vv
+                )
     # the compressed pencil: M = Zᵀ A Z, G = Zᵀ diag(λ) Z = L Lᵀ, C = L⁻¹ M L⁻ᵀ
-    _matmul(S, Z, r, r, q, T, 0, 0)  # A Z
+    _matmul(W, _S, _Z, r, r, q, _T, 0, 0)  # A Z
     for a in range(q):
         for b in range(q):
             x = 0.0
             y = 0.0
             for i in range(r):
-                x += Z[i, a] * T[i, b]
-                y += Z[i, a] * ((s2[i] * s2[i]) * Z[i, b])
-            Y[a, b] = x  # M
-            G[a, b] = y
+                x += W[_Z + i, a] * W[_T + i, b]
+                y += W[_Z + i, a] * ((vs[_SV2, i] * vs[_SV2, i]) * W[_Z + i, b])
+            W[_Y + a, b] = x  # M
+            W[_G + a, b] = y
     for a in range(q):  # Cholesky (lower), in place
         for b in range(a + 1):
-            x = G[a, b]
+            x = W[_G + a, b]
             for j in range(b):
-                x -= G[a, j] * G[b, j]
+                x -= W[_G + a, j] * W[_G + b, j]
             if a == b:
                 if not x > 0.0:
                     return False
-                G[a, a] = math.sqrt(x)
+                W[_G + a, a] = math.sqrt(x)
             else:
-                G[a, b] = x / G[b, b]
+                W[_G + a, b] = x / W[_G + b, b]
     for a in range(q):  # Li = L⁻¹ (lower)
         for b in range(q):
-            Li[a, b] = 0.0
-        Li[a, a] = 1.0 / G[a, a]
+            W[_LI + a, b] = 0.0
+        W[_LI + a, a] = 1.0 / W[_G + a, a]
         for b in range(a):
             x = 0.0
             for j in range(b, a):
-                x += G[a, j] * Li[j, b]
-            Li[a, b] = -x / G[a, a]
-    _matmul(Li, Y, q, q, q, T, 0, 0)  # Li M
+                x += W[_G + a, j] * W[_LI + j, b]
+            W[_LI + a, b] = -x / W[_G + a, a]
+    _matmul(W, _LI, _Y, q, q, q, _T, 0, 0)  # Li M
     for a in range(q):
         for b in range(q):
             x = 0.0
             for j in range(q):
-                x += T[a, j] * Li[b, j]
-            G[a, b] = x  # C
+                x += W[_T + a, j] * W[_LI + b, j]
+            W[_G + a, b] = x  # C
     for a in range(q):
         for b in range(a + 1):
-            x = (G[a, b] + G[b, a]) / 2
-            G[a, b] = x
-            G[b, a] = x
-    if not _eigh(G, q, Y, w):
+            x = (W[_G + a, b] + W[_G + b, a]) / 2
+            W[_G + a, b] = x
+            W[_G + b, a] = x
+    if not _eigh(W, _G, q, _Y, vs, _W):
         return False
     # X1 = Z Liᵀ Y, h = μ/2, θ = Qr X1 (+ Nt Bc⁺ rhs with a coupled translation)
     for a in range(q):
         for c in range(q):
             x = 0.0
             for j in range(q):
-                x += Li[j, a] * Y[j, c]
-            T[a, c] = x
-    _matmul(Z, T, r, q, q, X1, 0, 0)
+                x += W[_LI + j, a] * W[_Y + j, c]
+            W[_T + a, c] = x
+    _matmul(W, _Z, _T, r, q, q, _X1, 0, 0)
     for c in range(q):
-        h[c] = w[c] / 2
-    _matmul(V2, X1, n, r, q, Th, 0, 0)
+        vs[_H, c] = vs[_W, c] / 2
+    _matmul(W, _V2, _X1, n, r, q, _THQ, 0, 0)
     if k:
         # Bc⁺ as numpy.linalg.pinv(Bc, rcond=EPS_LSTSQ·max(r, t)): its cut-off by the margin
         for a in range(r):
             for c in range(t):
-                Bp[a, c] = R[a, c]
-        if not _svd(Bp, r, t, V4, s4):
+                W[_BP + a, c] = W[_R + a, c]
+        if not _svd(W, _BP, r, t, _V4, vs, _SV4):
             return False
-        cut = EPS_LSTSQ * max(r, t) * s4[0]
+        cut = EPS_LSTSQ * max(r, t) * vs[_SV4, 0]
         for d in range(min(r, t)):
-            if not _decided(s4[d], cut):
+            if not _decided(vs[_SV4, d], cut):
                 return False
-        _matmul(S, X1, r, r, q, T, 0, 0)  # A X1
+        _matmul(W, _S, _X1, r, r, q, _T, 0, 0)  # A X1
         for c in range(q):
             for a in range(r):
-                mag[a] = (2 * h[c]) * ((s2[a] * s2[a]) * X1[a, c]) - T[a, c]  # rhs
+                vs[_MAG, a] = (2 * vs[_H, c]) * ((vs[_SV2, a] * vs[_SV2, a]) * W[_X1 + a, c]) - W[_T + a, c]  # rhs
             for d in range(t):
-                wn[d] = 0.0
+                vs[_WN, d] = 0.0
             for d in range(min(r, t)):
-                if s4[d] > cut:
+                if vs[_SV4, d] > cut:
                     x = 0.0
                     for a in range(r):
-                        x += Bp[a, d] * mag[a]
-                    x = x / (s4[d] * s4[d])
+                        x += W[_BP + a, d] * vs[_MAG, a]
+                    x = x / (vs[_SV4, d] * vs[_SV4, d])
                     for b in range(t):
-                        wn[b] += V4[b, d] * x
+                        vs[_WN, b] += W[_V4 + b, d] * x
             for j in range(n):
                 x = 0.0
                 for d in range(t):
-                    x += V2[j, r + d] * wn[d]
-                Th[j, c] += x
+                    x += W[_V2 + j, r + d] * vs[_WN, d]
+                W[_THQ + j, c] += x
     for c in range(q):  # decreasing pitches (a stable order)
         order[c] = c
     for c in range(1, q):
         j = c
-        while j > 0 and h[order[j]] > h[order[j - 1]]:
+        while j > 0 and vs[_H, order[j]] > vs[_H, order[j - 1]]:
             order[j], order[j - 1] = order[j - 1], order[j]
             j -= 1
     for c in range(q):
-        hs[c] = h[order[c]]
-        _unit_rate(Th, order[c], n, e, TH, c, mag)
+        hs[c] = vs[_H, order[c]]
+        _unit_rate(W, _THQ, order[c], n, e, _VEC, c, vs, _MAG)
     return True
 
 
 @jit
-def _write(J, k, n, A, e0, hs, TH, pitch, theta, twist, direction, point, finite, kinds, w, v):
-    """Row ``k``'s results from the pitches and unit θ (``runtime.h_rows``'s last steps): twists
-    Ĵθ (unscaled by 2**e0), axes and points from the twists scaled by a power of two (exact)."""
+def _write(W, k, n, e0, hs, pitch, theta, twist, direction, point, finite, kinds, w, v):
+    """Row ``k``'s results from the pitches ``hs`` and the unit θ (``W[_VEC:]``), as
+    ``runtime.h_rows``'s last steps: the twists Ĵθ (of the unscaled row: times 2**e0), the axes and
+    points from the twists scaled by a power of two (exact)."""
     for c in range(n):
         wmax = 0.0
         vmax = 0.0
@@ -554,28 +552,28 @@ def _write(J, k, n, A, e0, hs, TH, pitch, theta, twist, direction, point, finite
             x = 0.0
             y = 0.0
             for j in range(n):
-                x += A[i, j] * TH[j, c]
-                y += A[3 + i, j] * TH[j, c]
+                x += W[_A + i, j] * W[_VEC + j, c]
+                y += W[_A + 3 + i, j] * W[_VEC + j, c]
             w[i] = x
             v[i] = y
             wmax = max(wmax, abs(x))
             vmax = max(vmax, abs(y))
         for i in range(3):
-            twist[k, i, c] = math.ldexp(w[i], e0)
-            twist[k, 3 + i, c] = math.ldexp(v[i], e0)
+            twist[k, i, c] = _ldexp(w[i], e0)
+            twist[k, 3 + i, c] = _ldexp(v[i], e0)
         for j in range(n):
-            theta[k, j, c] = TH[j, c]
+            theta[k, j, c] = W[_VEC + j, c]
         hc = hs[c]
         pitch[k, c] = hc
         fin = math.isfinite(hc)
         finite[k, c] = fin
         kinds[k, c] = KIND_SCREW if fin else KIND_TRANSLATION
         if fin:
-            ew = math.frexp(wmax)[1]
+            ew = frexp_exponent(wmax)
             ww = 0.0
             for i in range(3):
-                w[i] = math.ldexp(w[i], -ew)
-                v[i] = math.ldexp(v[i], -ew)
+                w[i] = _ldexp(w[i], -ew)
+                v[i] = _ldexp(v[i], -ew)
                 ww += w[i] * w[i]
             nw = math.sqrt(ww)
             for i in range(3):
@@ -584,10 +582,10 @@ def _write(J, k, n, A, e0, hs, TH, pitch, theta, twist, direction, point, finite
             point[k, 1, c] = (w[2] * v[0] - w[0] * v[2]) / ww
             point[k, 2, c] = (w[0] * v[1] - w[1] * v[0]) / ww
         else:
-            ev = math.frexp(vmax)[1]
+            ev = frexp_exponent(vmax)
             vv = 0.0
             for i in range(3):
-                v[i] = math.ldexp(v[i], -ev)
+                v[i] = _ldexp(v[i], -ev)
                 vv += v[i] * v[i]
             nv = math.sqrt(vv)
             for i in range(3):
@@ -600,15 +598,13 @@ def _block(J, idx, m0, m1, rtol, ref, pitch, theta, twist, direction, point, fin
     """Rows ``idx[m0:m1]`` of the batch ``J`` (N, 6, n, unscaled): each scaled by the power of two
     at its largest entry (as ``runtime.jacobian_batch``), its screws written, or ``left[m] = 1``."""
     n = J.shape[2]
-    ws = np.zeros((_NW, 6, 6))
+    W = np.zeros((_NW, 6))
     vs = np.zeros((_NV, 6))
     e = np.zeros(6, np.int64)
     order = np.zeros(6, np.int64)
-    A = np.empty((6, n))
     hs = np.empty(6)
     w = np.empty(3)
     v = np.empty(3)
-    TH = ws[_VEC]
     one_ref = ref.shape[0] == 1
     for m in range(m0, m1):
         k = idx[m]
@@ -620,12 +616,12 @@ def _block(J, idx, m0, m1, rtol, ref, pitch, theta, twist, direction, point, fin
         sc = pow2(-e0)
         for i in range(6):
             for j in range(n):
-                A[i, j] = J[k, i, j] * sc
+                W[_A + i, j] = J[k, i, j] * sc
         kr = 0 if one_ref else k
-        rw = math.ldexp(ref[kr, 0], -e0)
-        rv = math.ldexp(ref[kr, 1], -e0)
-        if _row(A, n, rw, rv, rtol, ws, vs, e, order, hs, TH):
-            _write(J, k, n, A, e0, hs, TH, pitch, theta, twist, direction, point, finite, kinds, w, v)
+        rw = ref[kr, 0] * sc
+        rv = ref[kr, 1] * sc
+        if _row(W, vs, n, rw, rv, rtol, e, order, hs):
+            _write(W, k, n, e0, hs, pitch, theta, twist, direction, point, finite, kinds, w, v)
             left[m] = 0
         else:
             left[m] = 1
@@ -646,7 +642,22 @@ def _parallel(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, 
     M = idx.shape[0]
     nb = (M + BLOCK - 1) // BLOCK
     for b in prange(nb):
-        _block(J, idx, b * BLOCK, min(M, (b + 1) * BLOCK), rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left)
+        _block(
+            J,
+            idx,
+            b * BLOCK,
+            min(M, (b + 1) * BLOCK),
+            rtol,
+            ref,
+            pitch,
+            theta,
+            twist,
+            direction,
+            point,
+            finite,
+            kinds,
+            left,
+        )
 
 
 #: The joint counts this route takes (the compiled h-basis kernels' sizes).
