@@ -396,9 +396,14 @@ def finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, nu
 
 
 def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
-    """Errors, the degenerate rows through ``runtime.h_rows`` (the NumPy kernels' route), the result."""
+    """Errors, the degenerate rows (those :mod:`.h_singular` decides compiled, the others through
+    ``runtime.h_rows``, the NumPy kernels' route), the result."""
     if worst != ROW_OK:
         i = _check_status(status, worst, numpy_kernel, jacobian, rtol, reference)
+        if i.size:
+            from .h_singular import finish_rows  # (imports this module)
+
+            i = finish_rows(J, i, rtol, ref, bufs)
         if i.size:
             pitch, theta, twist, direction, point, finite, kinds = bufs
             Js, e, refs = _degenerate(J, i, n, reference, ref)
