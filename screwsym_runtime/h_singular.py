@@ -28,15 +28,27 @@ choice), a Jacobi sweep that did not converge.
 """
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
+import numba
 import numpy as np
 from numba.extending import overload
 
 from . import policy
-from .compiled import frexp_exponent, ijit, jit, pjit, pow2, pow2_normal, prange, run_rows
+from .compiled import (
+    PARALLEL_CHUNK,
+    PARALLEL_MIN,
+    _compiler,
+    first_call,
+    frexp_exponent,
+    ijit,
+    jit,
+    pow2,
+    pow2_normal,
+)
 from .runtime import EPS_LSTSQ, KIND_SCREW, KIND_TRANSLATION
 
-__all__ = ["finish_rows", "BLOCK"]
+__all__ = ["finish_rows", "compiled_rows", "SIZES", "MIN_ROWS"]
 
 # The policy's scalar helpers as compiled code sees them (its rule functions dispatch on arrays):
 # the scalar branch, which is the policy's own function.
@@ -54,8 +66,9 @@ _sign_index = ijit(policy.sign_index)
 
 MARGIN = policy.MARGIN
 _EPS = policy.EPS
-#: Rows per block of the parallel driver (each block allocates its work arrays once).
-BLOCK = 256
+#: The driver: as :data:`compiled.jit`, and without the GIL (threads run it side by side; no
+#: ``prange``: a parallel driver would double the compile time).
+_nogil = _compiler(nogil=True)
 #: Jacobi sweeps at most (quadratic convergence: 4–6 for these sizes); a row that needs more is left.
 _SWEEPS = 30
 
@@ -757,53 +770,49 @@ def _block(J, idx, m0, m1, rtol, ref, pitch, theta, twist, direction, point, fin
         left[m] = code
 
 
-@jit
+@_nogil
 def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left):
-    M = idx.shape[0]
-    _block(J, idx, 0, M, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left)
-    worst = 0
-    for m in range(3):
-        if m < M:
-            worst = max(worst, left[m])
-    return worst
-
-
-@pjit
-def _parallel(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left):
-    M = idx.shape[0]
-    nb = (M + BLOCK - 1) // BLOCK
-    for b in prange(nb):
-        _block(
-            J,
-            idx,
-            b * BLOCK,
-            min(M, (b + 1) * BLOCK),
-            rtol,
-            ref,
-            pitch,
-            theta,
-            twist,
-            direction,
-            point,
-            finite,
-            kinds,
-            left,
-        )
+    """Every row of ``idx`` (one thread; numba releases the GIL, so threads run it side by side)."""
+    _block(J, idx, 0, idx.shape[0], rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left)
 
 
 #: The joint counts this route takes (the compiled h-basis kernels' sizes).
 SIZES = (2, 3)
+#: Fewer degenerate rows than this go to the NumPy route at once: their NumPy cost (about 10 µs a
+#: row) is below the compiled route's first call in a process (its cache load, or its compile).
+MIN_ROWS = 512
+
+
+def compiled_rows(J, i, rtol, ref, bufs):
+    """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
+    (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
+    ``compiled.h_buffers``) where this route decides them. Returns the step per row that left it to
+    the NumPy route (0: decided here). Batches of ``PARALLEL_MIN`` rows or more run in chunks of
+    ``PARALLEL_CHUNK`` on ``numba.get_num_threads()`` threads, handed out as threads come free."""
+    idx = np.ascontiguousarray(i, dtype=np.int64)
+    left = np.zeros(idx.size, np.int8)
+    M = idx.size
+    threads = numba.get_num_threads()
+    if M < PARALLEL_MIN or threads == 1:
+        first_call(_serial, J, idx, float(rtol), ref, *bufs, left)
+        return left
+    first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1])  # compiled or loaded, under the lock
+
+    def chunk(a):
+        b = min(M, a + PARALLEL_CHUNK)
+        _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b])
+
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(chunk, range(0, M, PARALLEL_CHUNK)))
+    return left
 
 
 def finish_rows(J, i, rtol, ref, bufs):
-    """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; references ``ref`` (N, 2) or (1, 2))
-    that the compiled closed forms flagged (:data:`compiled.ROW_DEGENERATE`): their screws into
-    ``bufs`` (the ``(N, ...)`` result arrays of ``compiled.h_buffers``) where this route decides
-    them; returns the indices of the rows left to the NumPy route (``runtime.h_rows``)."""
-    n = J.shape[2]
-    if n not in SIZES or i.size == 0:
+    """``compiled.finish_h``'s hook: the rows ``i`` that the compiled closed forms flagged
+    (:data:`compiled.ROW_DEGENERATE`) through :func:`compiled_rows` (n in :data:`SIZES`, at least
+    :data:`MIN_ROWS` of them); returns the indices of the rows left to the NumPy route
+    (``runtime.h_rows``)."""
+    if J.shape[2] not in SIZES or i.size < MIN_ROWS:
         return i
-    idx = np.ascontiguousarray(i, dtype=np.int64)
-    left = np.zeros(idx.size, np.int8)
-    run_rows(_parallel, _serial, idx.size, J, idx, float(rtol), ref, *bufs, left, rows_per_item=BLOCK)
-    return idx[left != 0]
+    left = compiled_rows(J, i, rtol, ref, bufs)
+    return i[left != 0]

@@ -31,8 +31,8 @@ def _route(J, reference=None):
     N, _, n = J.shape
     bufs, _ = compiled.h_buffers(None, (N,), N, n)
     ref = compiled.reference_array(reference, (N,), N)
-    left = h_singular.finish_rows(J, np.arange(N), runtime.resolve_rtol(None, n), ref, bufs)
-    return runtime.HBasis(*bufs), left
+    codes = h_singular.compiled_rows(J, np.arange(N), runtime.resolve_rtol(None, n), ref, bufs)
+    return runtime.HBasis(*bufs), np.flatnonzero(codes)
 
 
 def _rotation(rng):
@@ -201,8 +201,8 @@ def test_the_papers_3rps_configuration():
     assert res.pitches[0, 0] == pytest.approx(-0.17648, abs=5e-6)
     assert list(res.pitches[0, 1:]) == [-math.inf, math.inf]
     assert np.abs(res.directions[0, :, 1:]) == pytest.approx(np.array([[0, 0], [0, 0], [1, 1]]), abs=1e-12)
-    lib = K.h_basis_3dof(J, backend="numba")
-    assert lib.pitches[0] == res.pitches[0, 0] and list(lib.kinds) == list(res.kinds[0])
+    lib = K.h_basis_3dof(J, backend="numba")  # one row: the NumPy route (below MIN_ROWS)
+    assert lib.pitches[0] == pytest.approx(res.pitches[0, 0], abs=1e-14) and list(lib.kinds) == list(res.kinds[0])
 
 
 def test_invariance_under_rigid_motions_and_joint_bases():
@@ -254,11 +254,21 @@ def _families(rng, N, n):
 
 
 @pytest.mark.parametrize("n", [2, 3])
-def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n):
+def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n, monkeypatch):
     rng = np.random.default_rng(20 + n)
     J, fam = _families(rng, 20_000, n)
     f = K.h_basis_2dof if n == 2 else K.h_basis_3dof
+    seen = []
+    inner = h_singular.compiled_rows
+
+    def spy(*args):
+        codes = inner(*args)
+        seen.append(int((codes == 0).sum()))
+        return codes
+
+    monkeypatch.setattr(h_singular, "compiled_rows", spy)
     a, b = f(J, backend="numba"), f(J, backend="numpy")
+    assert seen and seen[0] > len(J) // 2  # the kernel's degenerate rows went through the hook
     assert np.array_equal(a.kinds, b.kinds)
     assert np.array_equal(a.finite, b.finite)
     assert np.array_equal(np.isposinf(a.pitches), np.isposinf(b.pitches))
