@@ -395,24 +395,49 @@ def accuracy(backend):
             print(f"{name:>10}  {n:>2}  {wk:8.2f}  {ws:16.2f}")
 
 
+_COLD_SINGULAR = """
+import sys, time, numpy as np
+t = time.perf_counter()
+from screwsym_runtime import compiled, h_singular, runtime
+J = np.random.default_rng(0).standard_normal((64, 6, 3))
+J[:, :3, 2] = 0.0
+bufs, _ = compiled.h_buffers(None, (64,), 64, 3)
+t1 = time.perf_counter()
+h_singular.compiled_rows(J, np.arange(64), runtime.resolve_rtol(None, 3), np.zeros((1, 2)), bufs)
+print(time.perf_counter() - t1)
+"""
+
+
 def singular_g(N=50_000, repeat=3):
     """The h-basis on rows whose g is singular (a pure-translation column, as every 3-RPS
-    configuration has) against generic rows, both backends: the degenerate rows take the
-    policy's batched route (``_runtime.h_rows``), not a per-row one."""
+    configuration has) against generic rows, both backends, in the same run: the numba backend's
+    degenerate rows take the compiled route (``screwsym_runtime.h_singular``), the NumPy
+    backend's the policy's batched NumPy route (``runtime.h_rows``). Then the compiled route's
+    cold first call (a new process, an empty cache: its compile alone)."""
     rng = np.random.default_rng(7)
     J = rng.standard_normal((N, 6, 3))
     S = J.copy()
     S[:, :3, 2] = 0.0  # a pure translation: g singular, an infinite pitch pair
-    print(f"\nh-basis 3-DOF on singular-g rows (a pure-translation column) vs generic rows, N = {N:,}")
+    print(f"\nh-basis 3-DOF on singular-g rows (a pure-translation column) vs generic rows, N = {N:,} ({_load()})")
     for backend in ("numba", "numpy"):
-        K.h_basis_3dof(J[:64], backend=backend), K.h_basis_3dof(S[:64], backend=backend)
         run = functools.partial(K.h_basis_3dof, backend=backend)
-        tg = min(_timed(run, J) for _ in range(repeat))
-        ts = min(_timed(run, S) for _ in range(repeat))
+        run(J[:8192]), run(S[:8192])
+        tg, ts = [], []
+        for _ in range(repeat):  # interleaved rounds: a load change hits both alike
+            tg.append(_timed(run, J))
+            ts.append(_timed(run, S))
+        tg, ts = min(tg), min(ts)
         print(
             f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row   "
-            f"ratio {ts / tg:6.1f}"
+            f"ratio {ts / tg:6.1f}" + ("   (target <= 2)" if backend == "numba" else "")
         )
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
+        cmd = [sys.executable, "-c", _COLD_SINGULAR]
+        cold = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
+        warm = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
+    print(f"  compiled route's first call in a new process: {cold:.1f} s cold (empty cache), {warm:.2f} s from the cache")
+    print(f"  ({_load()} at the end)")
 
 
 def main(argv=None):
