@@ -41,6 +41,7 @@ from .compiled import (
     _compiler,
     first_call,
     frexp_exponent,
+    ijit,
     jit,
     pow2,
     pow2_normal,
@@ -55,13 +56,13 @@ overload(policy._max)(lambda a, b: policy._max_scalar)
 overload(policy._where)(lambda cond, a, b: policy._where_scalar)
 
 #: The policy's rules, compiled (inlined where they are called).
-_rank_tolerance = jit(policy.rank_tolerance)
-_equilibration_scales = jit(policy.equilibration_scales)
-_coupling_tolerance = jit(policy.coupling_tolerance)
-_self_motion_threshold = jit(policy.self_motion_threshold)
-_translation_gate = jit(policy.translation_gate)
-_translation_lower_bound = jit(policy.translation_lower_bound)
-_sign_index = jit(policy.sign_index)
+_rank_tolerance = ijit(policy.rank_tolerance)
+_equilibration_scales = ijit(policy.equilibration_scales)
+_coupling_tolerance = ijit(policy.coupling_tolerance)
+_self_motion_threshold = ijit(policy.self_motion_threshold)
+_translation_gate = ijit(policy.translation_gate)
+_translation_lower_bound = ijit(policy.translation_lower_bound)
+_sign_index = ijit(policy.sign_index)
 
 MARGIN = policy.MARGIN
 _EPS = policy.EPS
@@ -211,7 +212,7 @@ def _eigh(W, S, n, Q, vs, w):
     return converged
 
 
-@jit
+@ijit
 def _column_exponents(W, A, n, rw, rv, rtol, e, vs, wn, vn):
     """:func:`policy.column_exponents_rows` for one row ``A`` (6 × n) with references ``rw, rv``:
     the column exponents into ``e`` (its steps in order; the rule is
@@ -249,7 +250,7 @@ def _column_exponents(W, A, n, rw, rv, rtol, e, vs, wn, vn):
     return a, b
 
 
-@jit
+@ijit
 def _unit_rate(W, X, c, n, e, out, oc, vs, mag):
     """Column ``c`` of ``X`` (joint rates of the column-scaled J) as the unit θ along ``D x``
     (``D = diag(2**-e)``, as ``runtime._unit_rates_rows``) with the sign convention, into column
@@ -281,7 +282,7 @@ def _unit_rate(W, X, c, n, e, out, oc, vs, mag):
                 W[out + j, oc] = -W[out + j, oc]
 
 
-@jit
+@ijit
 def _ldexp(x, k):
     """``math.ldexp(x, k)`` (the same correctly rounded value: a product by an exact power of two),
     without the libm call where 2**k is a normal float."""
@@ -290,13 +291,13 @@ def _ldexp(x, k):
     return math.ldexp(x, k)
 
 
-@jit
+@ijit
 def _decided(x, tol):
     """Whether ``x`` is on one side of ``tol`` by the policy's margin."""
     return x > MARGIN * tol or x * MARGIN <= tol
 
 
-@jit
+@ijit
 def _matmul(W, A, B, m, l, n, C, a0, b0):
     """``W[C + :m, :n] = W[A + :m, a0:a0+l] @ W[B + b0:b0+l, :n]`` (blocks of the work arrays)."""
     for i in range(3):
@@ -319,51 +320,58 @@ _SV, _SV2, _SV3, _SV4, _W, _WN, _VN, _MAG, _H, _SB = range(10)
 _NV = 10
 
 
-@jit
+@ijit
 def _decisions(W, vs, n, rw, rv, rtol, e):
     """The decisions of ``runtime._decide_batch`` on the row ``W[_A:]``: the rank r of Jω by the
     margin, and no self-motion, certainly (the policy's gate, else its own count by the margin);
     the column exponents into ``e``. Returns ``(code, r)``: code 0, or the step that left the row."""
     # --- the decisions (runtime._decide_batch): the rank of Jω by the margin
     for i in range(3):
-        for j in range(n):
-            W[_X + i, j] = W[_A + i, j]
+        for j in range(3):
+            if j < n:
+                W[_X + i, j] = W[_A + i, j]
     if not _svd(W, _X, 3, n, _V, vs, _SV):
         return 1, 0
     tol = _rank_tolerance(vs[_SV, 0], rtol, rw)
     r = 0
-    for i in range(n):
-        if not _decided(vs[_SV, i], tol):
-            return 2, 0
-        if vs[_SV, i] > tol:
-            r += 1
+    for i in range(3):
+        if i < n:
+            if not _decided(vs[_SV, i], tol):
+                return 2, 0
+            if vs[_SV, i] > tol:
+                r += 1
     t = n - r
     if r == 0 or t == 0 or t > 3:
         return 3, 0
     # no self-motion, certainly: the policy's gate on a lower bound of σ_min(Jv N), N = null(Jω)
     trace = 0.0
     for i in range(3):
-        for c in range(t):
-            x = 0.0
-            for j in range(n):
-                x += W[_A + 3 + i, j] * W[_V + j, r + c]
-            W[_P + i, c] = x
-            trace += x * x
+        for c in range(3):
+            if c < t:
+                x = 0.0
+                for j in range(3):
+                    if j < n:
+                        x += W[_A + 3 + i, j] * W[_V + j, r + c]
+                W[_P + i, c] = x
+                trace += x * x
     lam_min = trace
     if t > 1:
-        for a in range(t):
-            for b in range(t):
-                x = 0.0
-                for i in range(3):
-                    x += W[_P + i, a] * W[_P + i, b]
-                W[_S + a, b] = x
+        for a in range(3):
+            if a < t:
+                for b in range(3):
+                    if b < t:
+                        x = 0.0
+                        for i in range(3):
+                            x += W[_P + i, a] * W[_P + i, b]
+                        W[_S + a, b] = x
         if not _eigh(W, _S, t, _Q, vs, _W):
             return 4, 0
         lam_min = vs[_W, t - 1]
     jv = 0.0
     for i in range(3, 6):
-        for j in range(n):
-            jv += W[_A + i, j] * W[_A + i, j]
+        for j in range(3):
+            if j < n:
+                jv += W[_A + i, j] * W[_A + i, j]
     jv = math.sqrt(jv)
     low = _translation_lower_bound(lam_min, trace, jv, vs[_SV, 0], vs[_SV, r - 1])
     ea, eb = _column_exponents(W, _A, n, rw, rv, rtol, e, vs, _WN, _VN)
@@ -371,8 +379,9 @@ def _decisions(W, vs, n, rw, rv, rtol, e):
         # the gate does not clear it (e.g. columns of very different sizes): the policy's count
         # itself, on the singular values of the equilibrated J̃ = P J D, by the margin
         for i in range(6):
-            for j in range(n):
-                W[_X + i, j] = _ldexp(W[_A + i, j], -(ea if i < 3 else eb) - e[j])
+            for j in range(3):
+                if j < n:
+                    W[_X + i, j] = _ldexp(W[_A + i, j], -(ea if i < 3 else eb) - e[j])
         if not _svd(W, _X, 6, n, _V, vs, _SV3):
             return 5, 0
         thr = _self_motion_threshold(vs[_SV3, 0], rtol)
@@ -381,253 +390,322 @@ def _decisions(W, vs, n, rw, rv, rtol, e):
     return 0, r
 
 
-@jit
+@ijit
 def _scaled_svd(W, vs, n, r, t, e):
     """``runtime._h_batch``'s column-scaled Jωt = Jω D, its SVD, and Nt turned to BtᵀBt's
     eigenvectors. Returns 0, or the step that left the row."""
     # --- runtime._h_batch: the columns scaled by the policy's equilibration, the SVD of Jωt
     for i in range(6):
-        for j in range(n):
-            W[_AT + i, j] = _ldexp(W[_A + i, j], -e[j])
+        for j in range(3):
+            if j < n:
+                W[_AT + i, j] = _ldexp(W[_A + i, j], -e[j])
     for i in range(3):
-        for j in range(n):
-            W[_X + i, j] = W[_AT + i, j]
+        for j in range(3):
+            if j < n:
+                W[_X + i, j] = W[_AT + i, j]
     if not _svd(W, _X, 3, n, _V2, vs, _SV2):
         return 7
     if t > 1:  # Nt = W[_V2 + :, r:] turned to the eigenvectors of BtᵀBt, decreasing
         for i in range(3):
-            for c in range(t):
-                x = 0.0
-                for j in range(n):
-                    x += W[_AT + 3 + i, j] * W[_V2 + j, r + c]
-                W[_P + i, c] = x
-        for a in range(t):
-            for b in range(t):
-                x = 0.0
-                for i in range(3):
-                    x += W[_P + i, a] * W[_P + i, b]
-                W[_S + a, b] = x
+            for c in range(3):
+                if c < t:
+                    x = 0.0
+                    for j in range(3):
+                        if j < n:
+                            x += W[_AT + 3 + i, j] * W[_V2 + j, r + c]
+                    W[_P + i, c] = x
+        for a in range(3):
+            if a < t:
+                for b in range(3):
+                    if b < t:
+                        x = 0.0
+                        for i in range(3):
+                            x += W[_P + i, a] * W[_P + i, b]
+                        W[_S + a, b] = x
         if not _eigh(W, _S, t, _Q, vs, _W):
             return 8
         _matmul(W, _V2, _Q, n, t, t, _R, r, 0)
-        for j in range(n):
-            for c in range(t):
-                W[_V2 + j, r + c] = W[_R + j, c]
+        for j in range(3):
+            if j < n:
+                for c in range(3):
+                    if c < t:
+                        W[_V2 + j, r + c] = W[_R + j, c]
     return 0
 
 
-@jit
+@ijit
 def _products(W, vs, n, r, t):
     """``W = Jωt Qr``, ``Bt = Jvt Nt``, ``A = Qrᵀ g0t Qr`` and ``Bc = Wᵀ Bt`` (``_h_batch``'s)."""
     # W = Jωt Qr (W[_X + :, :r]), Bt = Jvt Nt (W[_P + :, r:]), A = Qrᵀ g0t Qr (S), Bc = Wᵀ Bt (R)
     for i in range(3):
-        for c in range(n):
-            x = 0.0
-            y = 0.0
-            for j in range(n):
-                x += W[_AT + i, j] * W[_V2 + j, c]
-                y += W[_AT + 3 + i, j] * W[_V2 + j, c]
-            W[_X + i, c] = x
-            W[_P + i, c] = y
-    for a in range(n):
-        for b in range(n):
-            x = 0.0
-            for i in range(3):
-                x += W[_AT + i, a] * W[_AT + 3 + i, b]
-            W[_T + a, b] = x
-    for a in range(n):
-        for b in range(n):
-            W[_Y + a, b] = W[_T + a, b] + W[_T + b, a]  # g0t
-    for a in range(r):
-        for b in range(n):
-            x = 0.0
-            for j in range(n):
-                x += W[_V2 + j, a] * W[_Y + j, b]
-            W[_T + a, b] = x
+        for c in range(3):
+            if c < n:
+                x = 0.0
+                y = 0.0
+                for j in range(3):
+                    if j < n:
+                        x += W[_AT + i, j] * W[_V2 + j, c]
+                        y += W[_AT + 3 + i, j] * W[_V2 + j, c]
+                W[_X + i, c] = x
+                W[_P + i, c] = y
+    for a in range(3):
+        if a < n:
+            for b in range(3):
+                if b < n:
+                    x = 0.0
+                    for i in range(3):
+                        x += W[_AT + i, a] * W[_AT + 3 + i, b]
+                    W[_T + a, b] = x
+    for a in range(3):
+        if a < n:
+            for b in range(3):
+                if b < n:
+                    W[_Y + a, b] = W[_T + a, b] + W[_T + b, a]  # g0t
+    for a in range(3):
+        if a < r:
+            for b in range(3):
+                if b < n:
+                    x = 0.0
+                    for j in range(3):
+                        if j < n:
+                            x += W[_V2 + j, a] * W[_Y + j, b]
+                    W[_T + a, b] = x
     _matmul(W, _T, _V2, r, n, r, _S, 0, 0)
-    for a in range(r):
-        for c in range(t):
-            x = 0.0
-            for i in range(3):
-                x += W[_X + i, a] * W[_P + i, r + c]
-            W[_R + a, c] = x
+    for a in range(3):
+        if a < r:
+            for c in range(3):
+                if c < t:
+                    x = 0.0
+                    for i in range(3):
+                        x += W[_X + i, a] * W[_P + i, r + c]
+                    W[_R + a, c] = x
 
 
-@jit
+@ijit
 def _coupling(W, vs, n, r, t, rtol, e, hs):
     """The coupled translations (principal cosines against the policy's tolerance, by the margin)
     and the translations' pitches and unit θ (columns ``r − k`` on). Returns ``(code, k)``."""
     # the coupling: principal cosines (singular values of Ds Bc Db), the policy's tolerance
     sb_max = 0.0
     sb_min = math.inf
-    for c in range(t):
-        x = 0.0
-        for i in range(3):
-            x += W[_P + i, r + c] * W[_P + i, r + c]
-        vs[_SB, c] = math.sqrt(x)
-        sb_max = max(sb_max, vs[_SB, c])
-        sb_min = min(sb_min, vs[_SB, c])
-    for a in range(r):
-        for c in range(t):
-            W[_Y + a, c] = (1.0 / vs[_SV2, a]) * W[_R + a, c] * (1.0 / vs[_SB, c])
+    for c in range(3):
+        if c < t:
+            x = 0.0
+            for i in range(3):
+                x += W[_P + i, r + c] * W[_P + i, r + c]
+            vs[_SB, c] = math.sqrt(x)
+            sb_max = max(sb_max, vs[_SB, c])
+            sb_min = min(sb_min, vs[_SB, c])
+    for a in range(3):
+        if a < r:
+            for c in range(3):
+                if c < t:
+                    W[_Y + a, c] = (1.0 / vs[_SV2, a]) * W[_R + a, c] * (1.0 / vs[_SB, c])
     if not _svd(W, _Y, r, t, _Q, vs, _SV3):
         return 9, 0
     tol_c = _coupling_tolerance(vs[_SV2, 0] / vs[_SV2, r - 1], sb_max / sb_min, rtol)
     k = 0
-    for c in range(min(r, t)):
-        if not _decided(vs[_SV3, c], tol_c):
-            return 10, 0
-        if vs[_SV3, c] > tol_c:
-            k += 1
+    for c in range(3):
+        if c < min(r, t):
+            if not _decided(vs[_SV3, c], tol_c):
+                return 10, 0
+            if vs[_SV3, c] > tol_c:
+                k += 1
     if k > 1 or t - k > 1:
         return 11, 0
     q = r - k
     # the translations: Nt Db v_c (v_c the right singular vectors): a (−∞, +∞) pair when coupled
-    for c in range(t):
-        for j in range(n):
-            x = 0.0
-            for d in range(t):
-                x += W[_V2 + j, r + d] * ((1.0 / vs[_SB, d]) * W[_Q + d, c])
-            W[_F + j, c] = x
+    for c in range(3):
+        if c < t:
+            for j in range(3):
+                if j < n:
+                    x = 0.0
+                    for d in range(3):
+                        if d < t:
+                            x += W[_V2 + j, r + d] * ((1.0 / vs[_SB, d]) * W[_Q + d, c])
+                    W[_F + j, c] = x
     col = q
-    for c in range(t):
-        _unit_rate(W, _F, c, n, e, _VEC, col, vs, _MAG)
-        if c < k:
-            for j in range(n):
-                W[_VEC + j, col + 1] = W[_VEC + j, col]
-            hs[col] = -math.inf
-            hs[col + 1] = math.inf
-            col += 2
-        else:
-            hs[col] = math.inf
-            col += 1
+    for c in range(3):
+        if c < t:
+            _unit_rate(W, _F, c, n, e, _VEC, col, vs, _MAG)
+            if c < k:
+                for j in range(3):
+                    if j < n:
+                        W[_VEC + j, col + 1] = W[_VEC + j, col]
+                hs[col] = -math.inf
+                hs[col + 1] = math.inf
+                col += 2
+            else:
+                hs[col] = math.inf
+                col += 1
     return 0, k
 
 
-@jit
+@ijit
 def _pencil(W, vs, r, k, q):
     """The compressed pencil on ``Z = Ds U[:, k:]``: its Cholesky factor's inverse ``Li`` and the
     eigen-solve of ``C = Li M Liᵀ``. Returns 0, or the step that left the row."""
     # Z = Ds U[:, k:]: U[:, 0] = (Ds Bc Db v1) / cs1, its complement by a reflection (k = 1)
     if k == 0:
-        for a in range(r):
-            for b in range(r):
-                W[_Z + a, b] = 1.0 / vs[_SV2, a] if a == b else 0.0
+        for a in range(3):
+            if a < r:
+                for b in range(3):
+                    if b < r:
+                        W[_Z + a, b] = 1.0 / vs[_SV2, a] if a == b else 0.0
     else:
-        for a in range(r):
-            vs[_MAG, a] = W[_Y + a, 0] / vs[_SV3, 0]
+        for a in range(3):
+            if a < r:
+                vs[_MAG, a] = W[_Y + a, 0] / vs[_SV3, 0]
         vs[_MAG, 0] += 1.0 if vs[_MAG, 0] >= 0 else -1.0
         vv = 0.0
-        for a in range(r):
-            vv += vs[_MAG, a] * vs[_MAG, a]
-        for a in range(r):
-            for b in range(1, r):
-                W[_Z + a, b - 1] = (1.0 / vs[_SV2, a]) * (
-                    (1.0 if a == b else 0.0) - 2.0 * vs[_MAG, a] * vs[_MAG, b] / vv
-                )
+        for a in range(3):
+            if a < r:
+                vv += vs[_MAG, a] * vs[_MAG, a]
+        for a in range(3):
+            if a < r:
+                for b in range(3):
+                    if 1 <= b < r:
+                        W[_Z + a, b - 1] = (1.0 / vs[_SV2, a]) * (
+                            (1.0 if a == b else 0.0) - 2.0 * vs[_MAG, a] * vs[_MAG, b] / vv
+                        )
     # the compressed pencil: M = Zᵀ A Z, G = Zᵀ diag(λ) Z = L Lᵀ, C = L⁻¹ M L⁻ᵀ
     _matmul(W, _S, _Z, r, r, q, _T, 0, 0)  # A Z
-    for a in range(q):
-        for b in range(q):
-            x = 0.0
-            y = 0.0
-            for i in range(r):
-                x += W[_Z + i, a] * W[_T + i, b]
-                y += W[_Z + i, a] * ((vs[_SV2, i] * vs[_SV2, i]) * W[_Z + i, b])
-            W[_Y + a, b] = x  # M
-            W[_G + a, b] = y
-    for a in range(q):  # Cholesky (lower), in place
-        for b in range(a + 1):
-            x = W[_G + a, b]
-            for j in range(b):
-                x -= W[_G + a, j] * W[_G + b, j]
-            if a == b:
-                if not x > 0.0:
-                    return 12
-                W[_G + a, a] = math.sqrt(x)
-            else:
-                W[_G + a, b] = x / W[_G + b, b]
-    for a in range(q):  # Li = L⁻¹ (lower)
-        for b in range(q):
-            W[_LI + a, b] = 0.0
-        W[_LI + a, a] = 1.0 / W[_G + a, a]
-        for b in range(a):
-            x = 0.0
-            for j in range(b, a):
-                x += W[_G + a, j] * W[_LI + j, b]
-            W[_LI + a, b] = -x / W[_G + a, a]
+    for a in range(3):
+        if a < q:
+            for b in range(3):
+                if b < q:
+                    x = 0.0
+                    y = 0.0
+                    for i in range(3):
+                        if i < r:
+                            x += W[_Z + i, a] * W[_T + i, b]
+                            y += W[_Z + i, a] * ((vs[_SV2, i] * vs[_SV2, i]) * W[_Z + i, b])
+                    W[_Y + a, b] = x  # M
+                    W[_G + a, b] = y
+    for a in range(3):  # Cholesky (lower), in place
+        if a < q:
+            for b in range(3):
+                if b < a + 1:
+                    x = W[_G + a, b]
+                    for j in range(3):
+                        if j < b:
+                            x -= W[_G + a, j] * W[_G + b, j]
+                    if a == b:
+                        if not x > 0.0:
+                            return 12
+                        W[_G + a, a] = math.sqrt(x)
+                    else:
+                        W[_G + a, b] = x / W[_G + b, b]
+    for a in range(3):  # Li = L⁻¹ (lower)
+        if a < q:
+            for b in range(3):
+                if b < q:
+                    W[_LI + a, b] = 0.0
+            W[_LI + a, a] = 1.0 / W[_G + a, a]
+            for b in range(3):
+                if b < a:
+                    x = 0.0
+                    for j in range(3):
+                        if b <= j < a:
+                            x += W[_G + a, j] * W[_LI + j, b]
+                    W[_LI + a, b] = -x / W[_G + a, a]
     _matmul(W, _LI, _Y, q, q, q, _T, 0, 0)  # Li M
-    for a in range(q):
-        for b in range(q):
-            x = 0.0
-            for j in range(q):
-                x += W[_T + a, j] * W[_LI + b, j]
-            W[_G + a, b] = x  # C
-    for a in range(q):
-        for b in range(a + 1):
-            x = (W[_G + a, b] + W[_G + b, a]) / 2
-            W[_G + a, b] = x
-            W[_G + b, a] = x
+    for a in range(3):
+        if a < q:
+            for b in range(3):
+                if b < q:
+                    x = 0.0
+                    for j in range(3):
+                        if j < q:
+                            x += W[_T + a, j] * W[_LI + b, j]
+                    W[_G + a, b] = x  # C
+    for a in range(3):
+        if a < q:
+            for b in range(3):
+                if b < a + 1:
+                    x = (W[_G + a, b] + W[_G + b, a]) / 2
+                    W[_G + a, b] = x
+                    W[_G + b, a] = x
     if not _eigh(W, _G, q, _Y, vs, _W):
         return 13
     return 0
 
 
-@jit
+@ijit
 def _screws(W, vs, n, r, t, k, q, e, order, hs):
     """The finite screws' θ (``X1 = Z Liᵀ Y``, ``Qr X1``, and ``Nt Bc⁺ rhs`` with a coupled
     translation), pitches decreasing, unit rates. Returns 0, or the step that left the row."""
     # X1 = Z Liᵀ Y, h = μ/2, θ = Qr X1 (+ Nt Bc⁺ rhs with a coupled translation)
-    for a in range(q):
-        for c in range(q):
-            x = 0.0
-            for j in range(q):
-                x += W[_LI + j, a] * W[_Y + j, c]
-            W[_T + a, c] = x
+    for a in range(3):
+        if a < q:
+            for c in range(3):
+                if c < q:
+                    x = 0.0
+                    for j in range(3):
+                        if j < q:
+                            x += W[_LI + j, a] * W[_Y + j, c]
+                    W[_T + a, c] = x
     _matmul(W, _Z, _T, r, q, q, _X1, 0, 0)
-    for c in range(q):
-        vs[_H, c] = vs[_W, c] / 2
+    for c in range(3):
+        if c < q:
+            vs[_H, c] = vs[_W, c] / 2
     _matmul(W, _V2, _X1, n, r, q, _THQ, 0, 0)
     if k:
         # Bc⁺ as numpy.linalg.pinv(Bc, rcond=EPS_LSTSQ·max(r, t)): its cut-off by the margin
-        for a in range(r):
-            for c in range(t):
-                W[_BP + a, c] = W[_R + a, c]
+        for a in range(3):
+            if a < r:
+                for c in range(3):
+                    if c < t:
+                        W[_BP + a, c] = W[_R + a, c]
         if not _svd(W, _BP, r, t, _V4, vs, _SV4):
             return 14
         cut = EPS_LSTSQ * max(r, t) * vs[_SV4, 0]
-        for d in range(min(r, t)):
-            if not _decided(vs[_SV4, d], cut):
-                return 15
+        for d in range(3):
+            if d < min(r, t):
+                if not _decided(vs[_SV4, d], cut):
+                    return 15
         _matmul(W, _S, _X1, r, r, q, _T, 0, 0)  # A X1
-        for c in range(q):
-            for a in range(r):
-                vs[_MAG, a] = (2 * vs[_H, c]) * ((vs[_SV2, a] * vs[_SV2, a]) * W[_X1 + a, c]) - W[_T + a, c]  # rhs
-            for d in range(t):
-                vs[_WN, d] = 0.0
-            for d in range(min(r, t)):
-                if vs[_SV4, d] > cut:
-                    x = 0.0
-                    for a in range(r):
-                        x += W[_BP + a, d] * vs[_MAG, a]
-                    x = x / (vs[_SV4, d] * vs[_SV4, d])
-                    for b in range(t):
-                        vs[_WN, b] += W[_V4 + b, d] * x
-            for j in range(n):
-                x = 0.0
-                for d in range(t):
-                    x += W[_V2 + j, r + d] * vs[_WN, d]
-                W[_THQ + j, c] += x
-    for c in range(q):  # decreasing pitches (a stable order)
-        order[c] = c
-    for c in range(1, q):
-        j = c
-        while j > 0 and vs[_H, order[j]] > vs[_H, order[j - 1]]:
-            order[j], order[j - 1] = order[j - 1], order[j]
-            j -= 1
-    for c in range(q):
-        hs[c] = vs[_H, order[c]]
-        _unit_rate(W, _THQ, order[c], n, e, _VEC, c, vs, _MAG)
+        for c in range(3):
+            if c < q:
+                for a in range(3):
+                    if a < r:
+                        vs[_MAG, a] = (2 * vs[_H, c]) * ((vs[_SV2, a] * vs[_SV2, a]) * W[_X1 + a, c]) - W[
+                            _T + a, c
+                        ]  # rhs
+                for d in range(3):
+                    if d < t:
+                        vs[_WN, d] = 0.0
+                for d in range(3):
+                    if d < min(r, t):
+                        if vs[_SV4, d] > cut:
+                            x = 0.0
+                            for a in range(3):
+                                if a < r:
+                                    x += W[_BP + a, d] * vs[_MAG, a]
+                            x = x / (vs[_SV4, d] * vs[_SV4, d])
+                            for b in range(3):
+                                if b < t:
+                                    vs[_WN, b] += W[_V4 + b, d] * x
+                for j in range(3):
+                    if j < n:
+                        x = 0.0
+                        for d in range(3):
+                            if d < t:
+                                x += W[_V2 + j, r + d] * vs[_WN, d]
+                        W[_THQ + j, c] += x
+    for c in range(3):  # decreasing pitches (a stable order)
+        if c < q:
+            order[c] = c
+    for c in range(3):
+        if 1 <= c < q:
+            j = c
+            while j > 0 and vs[_H, order[j]] > vs[_H, order[j - 1]]:
+                order[j], order[j - 1] = order[j - 1], order[j]
+                j -= 1
+    for c in range(3):
+        if c < q:
+            hs[c] = vs[_H, order[c]]
+            _unit_rate(W, _THQ, order[c], n, e, _VEC, c, vs, _MAG)
     return 0
 
 
@@ -657,57 +735,60 @@ def _row(W, vs, n, rw, rv, rtol, e, order, hs):
     return _screws(W, vs, n, r, t, k, q, e, order, hs)
 
 
-@jit
+@ijit
 def _write(W, k, n, e0, hs, pitch, theta, twist, direction, point, finite, kinds, w, v):
     """Row ``k``'s results from the pitches ``hs`` and the unit θ (``W[_VEC:]``), as
     ``runtime.h_rows``'s last steps: the twists Ĵθ (of the unscaled row: times 2**e0), the axes and
     points from the twists scaled by a power of two (exact)."""
-    for c in range(n):
-        wmax = 0.0
-        vmax = 0.0
-        for i in range(3):
-            x = 0.0
-            y = 0.0
-            for j in range(n):
-                x += W[_A + i, j] * W[_VEC + j, c]
-                y += W[_A + 3 + i, j] * W[_VEC + j, c]
-            w[i] = x
-            v[i] = y
-            wmax = max(wmax, abs(x))
-            vmax = max(vmax, abs(y))
-        for i in range(3):
-            twist[k, i, c] = _ldexp(w[i], e0)
-            twist[k, 3 + i, c] = _ldexp(v[i], e0)
-        for j in range(n):
-            theta[k, j, c] = W[_VEC + j, c]
-        hc = hs[c]
-        pitch[k, c] = hc
-        fin = math.isfinite(hc)
-        finite[k, c] = fin
-        kinds[k, c] = KIND_SCREW if fin else KIND_TRANSLATION
-        if fin:
-            ew = frexp_exponent(wmax)
-            ww = 0.0
+    for c in range(3):
+        if c < n:
+            wmax = 0.0
+            vmax = 0.0
             for i in range(3):
-                w[i] = _ldexp(w[i], -ew)
-                v[i] = _ldexp(v[i], -ew)
-                ww += w[i] * w[i]
-            nw = math.sqrt(ww)
+                x = 0.0
+                y = 0.0
+                for j in range(3):
+                    if j < n:
+                        x += W[_A + i, j] * W[_VEC + j, c]
+                        y += W[_A + 3 + i, j] * W[_VEC + j, c]
+                w[i] = x
+                v[i] = y
+                wmax = max(wmax, abs(x))
+                vmax = max(vmax, abs(y))
             for i in range(3):
-                direction[k, i, c] = w[i] / nw
-            point[k, 0, c] = (w[1] * v[2] - w[2] * v[1]) / ww
-            point[k, 1, c] = (w[2] * v[0] - w[0] * v[2]) / ww
-            point[k, 2, c] = (w[0] * v[1] - w[1] * v[0]) / ww
-        else:
-            ev = frexp_exponent(vmax)
-            vv = 0.0
-            for i in range(3):
-                v[i] = _ldexp(v[i], -ev)
-                vv += v[i] * v[i]
-            nv = math.sqrt(vv)
-            for i in range(3):
-                direction[k, i, c] = v[i] / nv
-                point[k, i, c] = math.nan
+                twist[k, i, c] = _ldexp(w[i], e0)
+                twist[k, 3 + i, c] = _ldexp(v[i], e0)
+            for j in range(3):
+                if j < n:
+                    theta[k, j, c] = W[_VEC + j, c]
+            hc = hs[c]
+            pitch[k, c] = hc
+            fin = math.isfinite(hc)
+            finite[k, c] = fin
+            kinds[k, c] = KIND_SCREW if fin else KIND_TRANSLATION
+            if fin:
+                ew = frexp_exponent(wmax)
+                ww = 0.0
+                for i in range(3):
+                    w[i] = _ldexp(w[i], -ew)
+                    v[i] = _ldexp(v[i], -ew)
+                    ww += w[i] * w[i]
+                nw = math.sqrt(ww)
+                for i in range(3):
+                    direction[k, i, c] = w[i] / nw
+                point[k, 0, c] = (w[1] * v[2] - w[2] * v[1]) / ww
+                point[k, 1, c] = (w[2] * v[0] - w[0] * v[2]) / ww
+                point[k, 2, c] = (w[0] * v[1] - w[1] * v[0]) / ww
+            else:
+                ev = frexp_exponent(vmax)
+                vv = 0.0
+                for i in range(3):
+                    v[i] = _ldexp(v[i], -ev)
+                    vv += v[i] * v[i]
+                nv = math.sqrt(vv)
+                for i in range(3):
+                    direction[k, i, c] = v[i] / nv
+                    point[k, i, c] = math.nan
 
 
 @jit
@@ -727,13 +808,15 @@ def _block(J, idx, m0, m1, rtol, ref, pitch, theta, twist, direction, point, fin
         k = idx[m]
         big = 0.0
         for i in range(6):
-            for j in range(n):
-                big = max(big, abs(J[k, i, j]))
+            for j in range(3):
+                if j < n:
+                    big = max(big, abs(J[k, i, j]))
         e0 = frexp_exponent(big)
         sc = pow2(-e0)
         for i in range(6):
-            for j in range(n):
-                W[_A + i, j] = J[k, i, j] * sc
+            for j in range(3):
+                if j < n:
+                    W[_A + i, j] = J[k, i, j] * sc
         kr = 0 if one_ref else k
         rw = ref[kr, 0] * sc
         rv = ref[kr, 1] * sc
