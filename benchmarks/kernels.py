@@ -436,7 +436,7 @@ def singular_g(N=50_000, repeat=3):
         cmd = [sys.executable, "-c", _COLD_SINGULAR]
         cold = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
         warm = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
-    print(f"  compiled route's first call in a new process: {cold:.1f} s cold (empty cache), {warm:.2f} s from the cache")
+    print(f"  compiled route's first call in a new process: {cold:.1f} s cold (empty cache), {warm:.2f} s cached")
     print(f"  ({_load()} at the end)")
 
 
