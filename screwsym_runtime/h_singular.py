@@ -1,6 +1,6 @@
 """Ball's principal screws of rows whose g is singular, compiled (numba): the h-basis rows the
 compiled closed forms flag because Jω is rank-deficient (a pure-translation column, as in every
-3-RPS configuration), batched on every core.
+3-RPS configuration), batched on ``numba.get_num_threads()`` threads.
 
 The algorithm is the NumPy route's (``runtime.h_rows``: ``_decide_batch`` for the decisions, then
 ``_h_batch``), step by step, with small dense linear algebra written out: one-sided Jacobi
@@ -13,18 +13,26 @@ on the quantities the NumPy route computes:
 * the rank r of Jω from its singular values (by :data:`policy.MARGIN` on each side of the
   tolerance);
 * no self-motion, certainly: :func:`policy.translation_gate` on a lower bound of σ_min(Jv N)
-  (the gate the compiled 4–6-DOF kernels use; a row it does not clear may have a self-motion);
+  (the gate the compiled 4–6-DOF kernels use), else the policy's own count: the least singular
+  value of the equilibrated J̃ above :func:`policy.self_motion_threshold` by the margin;
 * the column equilibration of :func:`policy.column_exponents_rows`;
 * the coupled translations by principal cosines against :func:`policy.coupling_tolerance` (by
   the margin), the compressed pencil for the finite pitches, the (−∞, +∞) pairs and the +∞
   translations, the pseudo-inverse's cut-off of ``numpy.linalg.pinv`` (by the margin), unit
   rates with the sign convention.
 
+The compiled h-basis kernels (n = 2, 3) hand it their degenerate rows (``compiled.finish_h``;
+at least :data:`MIN_ROWS` of them, else the NumPy route takes them at once). The small matrices
+(n ≤ 3, so every dimension is at most 3 but the 6 rows of J) live in one work array at fixed row
+offsets; loops run over a constant 3 with a guard, which LLVM unrolls. The steps and the small
+helpers are inlined into the row (numba IR inlining); the Jacobi solvers and the row are called
+(inlining them too runs 1.3x faster but compiles 7x longer).
+
 A row this route cannot decide with certainty is left to the NumPy route (``runtime.h_rows``),
-which then writes all of it: a decision within the margin of its threshold, a self-motion (or a
-row the gate does not clear), Jω of rank 0 or n, more than three null directions, two or more
-coupled translations or two or more uncoupled ones (NumPy's basis among them is LAPACK's
-choice), a Jacobi sweep that did not converge.
+which then writes all of it: a decision within the margin of its threshold, a self-motion, Jω of
+rank 0 or n, more than three null directions, two or more coupled translations or two or more
+uncoupled ones (NumPy's basis among them is LAPACK's choice), a Jacobi sweep that did not
+converge.
 """
 
 import math
