@@ -7,6 +7,7 @@ without ``scheduler`` and ``out`` never imports them.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import re
@@ -15,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import policy
 from ..errors import InputError
 
 TARGET_POINTS = 1 << 14
@@ -274,11 +276,33 @@ def create_store(path: Path, shape: tuple, chunks: tuple, attrs: dict, values) -
 
 def write_block(path: str, block: tuple, data: dict) -> None:
     """Write one block's per-point fields into the store (a block is one Zarr chunk: no two
-    writers share a chunk)."""
+    writers share a chunk), the ``computed`` flag last. In the main thread a Ctrl-C during the
+    writes is held until they are done: a block is in the store whole or not at all."""
     import zarr
 
-    for name, a in data.items():
-        zarr.open_array(f"{path}/{name}", mode="r+")[block] = a
+    with _sigint_deferred():
+        for name, a in sorted(data.items(), key=lambda kv: kv[0] == COMPUTED[0]):
+            zarr.open_array(f"{path}/{name}", mode="r+")[block] = a
+
+
+@contextlib.contextmanager
+def _sigint_deferred():
+    """SIGINT held during the block (main thread only; elsewhere a no-op), then delivered to the
+    handler it would have reached (Python's: KeyboardInterrupt)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list = []
+    old = signal.signal(signal.SIGINT, lambda sig, frame: got.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, old)
+        if got and callable(old):
+            old(signal.SIGINT, got[0])
 
 
 def finish_store(path: Path, boundary: np.ndarray, extra: dict) -> None:
@@ -431,11 +455,10 @@ def read_npz(path: Path) -> dict:
 
 def classify_grid(assembled, Jw, Jv, ref, gain, expected, rtol) -> dict:
     """:func:`classify_points` over a closed loop's grid: the points assembled, finite and off a
-    gain singularity (``|gain| > rtol``, default 1e-12) classified with their reference magnitudes;
+    gain singularity (:func:`screwsym.policy.off_gain_measure`) classified with their reference magnitudes;
     ``rotational``, ``translational``, ``self_motion`` −1 and the measures NaN elsewhere."""
     shape = assembled.shape
-    gain_tol = rtol if rtol is not None else 1e-12
-    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & (np.abs(gain) > gain_tol)
+    ok = assembled & np.isfinite(Jw).all(axis=(-2, -1)) & policy.off_gain_measure(gain, rtol)
     out = {k: np.full(shape, -1, dtype=int) for k in ("rotational", "translational", "self_motion")}
     out |= {k: np.full(shape, np.nan) for k in ("rotation_measure", "translation_measure")}
     if ok.any():
@@ -480,9 +503,8 @@ class SerialTask:
     """What every block of a serial sweep needs (pickled once per task: small)."""
 
     mech: object
-    base: np.ndarray
-    idx: tuple
-    values: tuple
+    grid: object
+    """The sweep's :class:`~screwsym.singularities.plan.Grid`."""
     expected: tuple
     rtol: float | None
     store: str | None = None
@@ -491,13 +513,8 @@ class SerialTask:
 def serial_block(task: SerialTask, block: tuple) -> dict:
     """Classify one block: its configurations, the batched Jacobian, the kernels. With a store
     the block is written there and only its size comes back; else its arrays (block shape)."""
-    sub = [task.values[k][block[k]] for k in range(len(block))]
-    shape = tuple(len(v) for v in sub)
-    Q = np.empty(shape + (len(task.base),))
-    Q[...] = task.base
-    for k, i in enumerate(task.idx):
-        Q[..., i] = sub[k].reshape((1,) * k + (-1,) + (1,) * (len(shape) - k - 1))
-    n = Q.shape[-1]
+    Q = task.grid.configurations(block)
+    shape, n = Q.shape[:-1], Q.shape[-1]
     if hasattr(task.mech, "jacobian_batch"):
         J = task.mech.jacobian_batch(Q.reshape(-1, n))
     else:  # a serial mechanism without the vectorised Jacobian: point by point
