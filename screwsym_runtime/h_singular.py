@@ -26,7 +26,7 @@ at least :data:`MIN_ROWS` of them, else the NumPy route takes them at once). The
 (n ≤ 3, so every dimension is at most 3 but the 6 rows of J) live in one work array at fixed row
 offsets; loops run over a constant 3 with a guard, which LLVM unrolls. The steps and the small
 helpers are inlined into the row (numba IR inlining); the Jacobi solvers and the row are called
-(inlining them too runs 1.3x faster but compiles 7x longer).
+(inlining them too ran about 1.2x faster but compiled about 7x longer; docs/performance.md).
 
 A row this route cannot decide with certainty is left to the NumPy route (``runtime.h_rows``),
 which then writes all of it: a decision within the margin of its threshold, a self-motion, Jω of
