@@ -851,8 +851,9 @@ def compiled_rows(J, i, rtol, ref, bufs):
     """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
     (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
     ``compiled.h_buffers``) where this route decides them. Returns the step per row that left it to
-    the NumPy route (0: decided here). Batches of ``PARALLEL_MIN`` rows or more run in chunks of
-    ``PARALLEL_CHUNK`` on ``numba.get_num_threads()`` threads, handed out as threads come free."""
+    the NumPy route (0: decided here). Batches of ``PARALLEL_MIN`` rows or more run on
+    ``numba.get_num_threads()`` threads, in chunks (about eight a thread, at most
+    ``PARALLEL_CHUNK`` rows) handed out as threads come free."""
     idx = np.ascontiguousarray(i, dtype=np.int64)
     left = np.zeros(idx.size, np.int8)
     M = idx.size
@@ -862,12 +863,14 @@ def compiled_rows(J, i, rtol, ref, bufs):
         return left
     first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1])  # compiled or loaded, under the lock
 
+    size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
+
     def chunk(a):
-        b = min(M, a + PARALLEL_CHUNK)
+        b = min(M, a + size)
         _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b])
 
     with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(chunk, range(0, M, PARALLEL_CHUNK)))
+        list(pool.map(chunk, range(0, M, size)))
     return left
 
 
