@@ -8,7 +8,7 @@ the stable eigen-solver of ``derivations/symmetric_eigen.py``) in scalar form, o
 configuration at a time in a ``prange`` loop (``_compiled``). The 3-DOF kernel works in
 blocks of ``BLOCK`` configurations: the rows' checks, scalings and metric in SIMD lanes (a
 row they refuse, or one with a column whose largest entry is subnormal, takes the scalar
-head), the block's first 3x3 eigen-solves (g) in lanes (``_compiled_eigen.eigh3_lanes``,
+head), the block's first 3x3 eigen-solves (g) in lanes (``screwsym_runtime.eigen_numba.eigh3_lanes``,
 bit-identical to ``eigh3``), the policy and the reduction, the second eigen-solves (C), the
 screws, axes and points, all in lanes, then a scalar loop that stores the results. Rows where
 Jω has not full column rank get :data:`ROW_DEGENERATE` and go through ``_runtime.h_rows``, as in the NumPy
@@ -31,7 +31,7 @@ from screwsym_runtime.compiled import (
     finish_h,
     frexp_exponent,
     h_buffers,
-    ijit,
+    inlined,
     jit,
     pjit,
     pow2,
@@ -42,7 +42,7 @@ from screwsym_runtime.compiled import (
     run_rows,
     wide_vectors,
 )
-from ._compiled_eigen import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
+from screwsym_runtime.eigen_numba import BLOCK, eigh2, eigh3_flagged, eigh3_lanes
 from screwsym_runtime.policy import CLOSED_FORM_RATIO, MARGIN, ROTATION_MIN, SCALE_MAX, SCALE_MIN, SIGN_TIE
 from screwsym_runtime.runtime import resolve_rtol
 
@@ -358,6 +358,8 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
 @jit
 def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    """Every row of J, in blocks of ``BLOCK`` through the lanes; returns the largest status."""
+    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     N = J.shape[0]
     buf = np.empty(_NF * BLOCK)
     for k0 in range(0, N, BLOCK):
@@ -372,12 +374,24 @@ def _h_basis_3dof_serial(J, rtol, ref, pitch, theta, twist, direction, point, fi
 
 @pjit
 def _h_basis_3dof_parallel(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
+    """The serial driver on blocks of ``BLOCK`` rows (views), the blocks on every core."""
     N = J.shape[0]
     for b in prange((N + BLOCK - 1) // BLOCK):
         k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        buf = np.empty(_NF * BLOCK)
-        _h_basis_3dof_block(
-            J, k0, min(N, k0 + BLOCK), rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf
+        k1 = min(N, k0 + BLOCK)
+        r = ref[k0:k1] if ref.shape[0] > 1 else ref
+        _h_basis_3dof_serial(
+            J[k0:k1],
+            rtol,
+            r,
+            pitch[k0:k1],
+            theta[k0:k1],
+            twist[k0:k1],
+            direction[k0:k1],
+            point[k0:k1],
+            finite[k0:k1],
+            kinds[k0:k1],
+            status[k0:k1],
         )
 
 
@@ -394,9 +408,8 @@ _WV, _DC, _PITCH, _THETA, _TWIST, _DIR, _POINT, _OK, _EC, _RW, _NF = 49, 67, 70,
 _W = _WV
 
 
-@jit
+@inlined
 def _h_basis_3dof_block(J, k0, k1, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status, buf):
-    wide_vectors()  # the lanes' loops in vectors as wide as the CPU's
     n = k1 - k0
     _h_basis_3dof_load(J, k0, n, ref, buf)
     _h_basis_3dof_head_lanes(buf, n)
@@ -428,7 +441,7 @@ def _h_basis_3dof_block(J, k0, k1, rtol, ref, pitch, theta, twist, direction, po
                     twist[k, r, c] = buf[(_TWIST + 3 * r + c) * BLOCK + i]
 
 
-@ijit
+@inlined
 def _h_basis_3dof_load(J, k0, n, ref, buf):
     """Rows ``k0 .. k0 + n`` of J, as they are, into the lanes of w, v, and their reference
     magnitude of Jω into field ``_RW``: a copy (the lanes head scales them in place)."""
@@ -461,7 +474,7 @@ def _h_basis_3dof_load(J, k0, n, ref, buf):
             buf[_RW * BLOCK + i] = r0
 
 
-@ijit
+@inlined
 def _h_basis_3dof_head_lanes(buf, n):
     """:func:`_h_basis_3dof_head` on lanes ``i < n`` (branch-free: vectorised), from the rows
     :func:`_h_basis_3dof_load` copied: the checks' verdict into field ``_OK`` (also refused
@@ -623,7 +636,7 @@ def _h_basis_3dof_head_lanes(buf, n):
         buf[_OK * BLOCK + i] = 1.0 if ok else 0.0
 
 
-@ijit
+@inlined
 def _h_basis_3dof_head(J, k, ref, buf, i):
     x00 = J[k, 0, 0]
     x01 = J[k, 0, 1]
@@ -799,7 +812,7 @@ def _h_basis_3dof_head(J, k, ref, buf, i):
     return ROW_OK
 
 
-@ijit
+@inlined
 def _h_basis_3dof_mid_lanes(buf, n, rtol):
     """The policy and the reduction on lanes ``i < n`` (branch-free: vectorised); the verdict into
     field ``_DEG`` (the rows it flags are degenerate), rs and C into their fields."""
@@ -955,7 +968,7 @@ def _h_basis_3dof_mid_lanes(buf, n, rtol):
         buf[(_CC + 5) * BLOCK + i] = cc22
 
 
-@ijit
+@inlined
 def _h_basis_3dof_screw_lanes(buf, n):
     """The screws on lanes ``i < n`` (branch-free: vectorised): joint rates back from the two
     eigen-solves, unit θ with the sign convention, twists, axes and points, into their fields."""

@@ -24,7 +24,7 @@ from .newton import BatchSolution, PassiveSolution, nan_blocks, solve_batch
 
 __all__ = ["BatchSolution", "ClosedLoopMechanism", "PassiveSolution", "twist_from_point_velocities"]
 
-# below this many points a batch is evaluated point by point (the scalar lambdified function):
+# below this many points a batch is evaluated point by point (the printed function on floats):
 # one vectorised evaluation has a fixed cost of ~100 NumPy calls, about eight scalar ones
 _SCALAR_BATCH = 6
 
@@ -208,11 +208,8 @@ class ClosedLoopMechanism:
     def _numeric(self, kind: str):
         key = ("num", kind)
         if key not in self._cache:
-            Jeth, Jeph = self.constraint_jacobians()
-            Jw, Jv = self.twist_jacobians()
-            exprs = [sympy.Matrix(self.constraints), Jeth, Jeph, Jw, Jv]
             if kind == "mpmath":
-                self._cache[key] = sympy.lambdify(self.variables, exprs, modules="mpmath", cse=True)
+                self._cache[key] = sympy.lambdify(self.variables, self._loop_matrices(), modules="mpmath", cse=True)
             else:
                 f, shapes = self._numeric_batched()
 
@@ -290,10 +287,8 @@ class ClosedLoopMechanism:
         out = np.empty((N, sum(sizes)))
         X = np.concatenate([theta, phi], axis=1)
         if N <= _SCALAR_BATCH:
-            g = self._numeric("float")
             for k in range(N):
-                vals = g(*[float(x) for x in X[k]])
-                out[k] = np.concatenate([np.asarray(v, dtype=float).reshape(-1) for v in vals])
+                out[k] = f(*[float(x) for x in X[k]])
         else:
             with np.errstate(all="ignore"):
                 vals = f(*X.T)
