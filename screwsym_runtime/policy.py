@@ -212,7 +212,7 @@ def _max(a, b):
 
 
 def _max_scalar(a, b):
-    """:func:`_max` of two scalars (also the form compiled code uses: ``screwsym_runtime.h_singular``)."""
+    """:func:`_max` of two scalars (also the form compiled code uses: ``screwsym_runtime.h_singular_row``)."""
     return a if a >= b else b
 
 
@@ -229,7 +229,7 @@ def _where(cond, a, b):
 
 
 def _where_scalar(cond, a, b):
-    """:func:`_where` of scalars (also the form compiled code uses: ``screwsym_runtime.h_singular``)."""
+    """:func:`_where` of scalars (also the form compiled code uses: ``screwsym_runtime.h_singular_row``)."""
     return a if cond else b
 
 
@@ -333,17 +333,10 @@ SIGN_TIE = 2.0**-26
 
 def sign_index(magnitudes):
     """The entry that the sign convention makes positive: the first whose magnitude is within
-    :data:`SIGN_TIE` of the largest (``magnitudes``: a sequence of floats or mpmath numbers, or a
-    float array in compiled code: plain loops, so numba compiles this very function)."""
-    top = magnitudes[0]
-    for a in magnitudes:
-        if a > top:
-            top = a
+    :data:`SIGN_TIE` of the largest (``magnitudes``: a sequence of floats or mpmath numbers)."""
+    top = max(magnitudes)
     limit = top - top * SIGN_TIE
-    for i in range(len(magnitudes)):
-        if magnitudes[i] >= limit:
-            return i
-    return 0  # no entry compares (NaN)
+    return next(i for i, a in enumerate(magnitudes) if a >= limit)
 
 
 def canonical_sign(v):
