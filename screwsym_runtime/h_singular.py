@@ -36,8 +36,8 @@ from concurrent.futures import ThreadPoolExecutor
 import numba
 import numpy as np
 
-from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, frexp_exponent, inlined, pow2
-from .h_singular_row import decisions, ldexp, screws
+from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, inlined, pow2
+from .h_singular_row import decisions, exponent as _exponent, ldexp, screws
 from .runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["finish_rows", "compiled_rows", "SIZES", "MIN_ROWS"]
@@ -80,7 +80,7 @@ def _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, k
         finite[k, c] = fin
         kinds[k, c] = KIND_SCREW if fin else KIND_TRANSLATION
         if fin:
-            ew = -frexp_exponent(max(max(abs(w0), abs(w1)), abs(w2)))
+            ew = -_exponent(max(max(abs(w0), abs(w1)), abs(w2)))
             w0, w1, w2 = ldexp(w0, ew), ldexp(w1, ew), ldexp(w2, ew)
             v0, v1, v2 = ldexp(v0, ew), ldexp(v1, ew), ldexp(v2, ew)
             ww = w0 * w0 + w1 * w1 + w2 * w2
@@ -92,7 +92,7 @@ def _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, k
             point[k, 1, c] = (w2 * v0 - w0 * v2) / ww
             point[k, 2, c] = (w0 * v1 - w1 * v0) / ww
         else:
-            ev = -frexp_exponent(max(max(abs(v0), abs(v1)), abs(v2)))
+            ev = -_exponent(max(max(abs(v0), abs(v1)), abs(v2)))
             v0, v1, v2 = ldexp(v0, ev), ldexp(v1, ev), ldexp(v2, ev)
             nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
             direction[k, 0, c] = v0 / nv
@@ -104,23 +104,14 @@ def _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, k
 
 
 @_nogil
-def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left):
+def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left, work, vec, e):
     """Rows ``idx`` of the batch ``J`` (N, 6, n, unscaled), one thread (numba releases the GIL, so
     threads run it side by side): each scaled by the power of two at its largest entry (as
-    ``runtime.jacobian_batch``), its screws written, or ``left[m]`` the step that left it."""
+    ``runtime.jacobian_batch``), its screws written, or ``left[m]`` the step that left it.
+    ``work`` (9, 6, 3), ``vec`` (2, 3) and ``e`` (3,): the thread's work arrays (:func:`_work`)."""
     n = J.shape[2]
-    A = np.zeros((6, 3))
-    AT = np.zeros((6, 3))
-    X = np.zeros((6, 3))
-    V = np.zeros((3, 3))
-    P = np.zeros((3, 3))
-    R = np.zeros((3, 3))
-    S = np.zeros((3, 3))
-    F = np.zeros((3, 3))
-    TH = np.zeros((3, 3))
-    s = np.zeros(3)
-    hs = np.zeros(3)
-    e = np.zeros(3, np.int64)
+    A, AT, X, V, P, R, S, F, TH = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7], work[8]
+    s, hs = vec[0], vec[1]
     one_ref = ref.shape[0] == 1
     for m in range(idx.shape[0]):
         k = idx[m]
@@ -128,7 +119,7 @@ def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, ki
         for i in range(6):
             for j in range(n):
                 big = max(big, abs(J[k, i, j]))
-        e0 = frexp_exponent(big)
+        e0 = _exponent(big)
         sc = pow2(-e0)
         for i in range(6):
             for j in range(n):
@@ -142,6 +133,11 @@ def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, ki
         if code == 0:
             _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, kinds)
         left[m] = code
+
+
+def _work():
+    """One thread's work arrays for :func:`_serial` (allocated here: no allocation compiled)."""
+    return np.zeros((9, 6, 3)), np.zeros((2, 3)), np.zeros(3, np.int64)
 
 
 #: The joint counts this route takes (the compiled h-basis kernels' sizes).
@@ -163,15 +159,15 @@ def compiled_rows(J, i, rtol, ref, bufs):
     M = idx.size
     threads = numba.get_num_threads()
     if M < PARALLEL_MIN or threads == 1:
-        first_call(_serial, J, idx, float(rtol), ref, *bufs, left)
+        first_call(_serial, J, idx, float(rtol), ref, *bufs, left, *_work())
         return left
-    first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1])  # compiled or loaded, under the lock
+    first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1], *_work())  # compiled or loaded, under the lock
 
     size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
 
     def chunk(a):
         b = min(M, a + size)
-        _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b])
+        _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b], *_work())
 
     with ThreadPoolExecutor(threads) as pool:
         list(pool.map(chunk, range(0, M, size)))

@@ -19,15 +19,16 @@ A return code above 0 names the step that left the row.
 
 import math
 
+import numpy as np
 from numba.extending import overload
 
 from . import policy
-from .compiled import frexp_exponent, inlined, jit, pow2_normal
+from .compiled import frexp_exponent, inlined, pow2_normal
 from .eigen_numba import eigh2
 from .jacobi_numba import svd
 from .rows_numba import sign2, sign3
 
-__all__ = ["decisions", "screws", "ldexp"]
+__all__ = ["decisions", "screws", "ldexp", "exponent"]
 
 # The policy's scalar helpers as compiled code sees them (its rule functions dispatch on arrays):
 # the scalar branch, which is the policy's own function.
@@ -42,6 +43,8 @@ _translation_gate = inlined(policy.translation_gate)
 _translation_lower_bound = inlined(policy.translation_lower_bound)
 
 MARGIN = policy.MARGIN
+#: ``compiled.frexp_exponent``, typed once (numba inlines its IR at every call site).
+exponent = inlined(frexp_exponent.py_func)
 
 
 @inlined
@@ -64,30 +67,32 @@ def _column_exponents(A, n, rw, rv, rtol, e):
     """:func:`policy.column_exponents_rows` for one row ``A`` (6 × n) with references ``rw, rv``,
     its steps in order (the rule is :func:`policy.equilibration_scales`): the column exponents into
     ``e``; returns the row-block exponents ``a, b``."""
-    wn0 = math.sqrt(A[0, 0] * A[0, 0] + A[1, 0] * A[1, 0] + A[2, 0] * A[2, 0])
-    vn0 = math.sqrt(A[3, 0] * A[3, 0] + A[4, 0] * A[4, 0] + A[5, 0] * A[5, 0])
-    wn1 = math.sqrt(A[0, 1] * A[0, 1] + A[1, 1] * A[1, 1] + A[2, 1] * A[2, 1])
-    vn1 = math.sqrt(A[3, 1] * A[3, 1] + A[4, 1] * A[4, 1] + A[5, 1] * A[5, 1])
-    wn2 = 0.0
-    vn2 = 0.0
-    if n == 3:
-        wn2 = math.sqrt(A[0, 2] * A[0, 2] + A[1, 2] * A[1, 2] + A[2, 2] * A[2, 2])
-        vn2 = math.sqrt(A[3, 2] * A[3, 2] + A[4, 2] * A[4, 2] + A[5, 2] * A[5, 2])
+    wn0 = vn0 = wn1 = vn1 = wn2 = vn2 = 0.0
+    for i in range(3):
+        wn0 += A[i, 0] * A[i, 0]
+        vn0 += A[3 + i, 0] * A[3 + i, 0]
+        wn1 += A[i, 1] * A[i, 1]
+        vn1 += A[3 + i, 1] * A[3 + i, 1]
+        if n == 3:
+            wn2 += A[i, 2] * A[i, 2]
+            vn2 += A[3 + i, 2] * A[3 + i, 2]
+    wn0, vn0, wn1, vn1 = math.sqrt(wn0), math.sqrt(vn0), math.sqrt(wn1), math.sqrt(vn1)
+    wn2, vn2 = math.sqrt(wn2), math.sqrt(vn2)
     big_w = max(max(max(wn0, wn1), wn2), rw)
     big_v = max(max(max(vn0, vn1), vn2), rv)
-    a = frexp_exponent(big_w) if big_w > 0 else 0
-    b = frexp_exponent(big_v) if big_v > 0 else 0
+    a = exponent(big_w) if big_w > 0 else 0
+    b = exponent(big_v) if big_v > 0 else 0
     c0 = max(ldexp(wn0, -a), ldexp(vn0, -b))
     c1 = max(ldexp(wn1, -a), ldexp(vn1, -b))
     c2 = max(ldexp(wn2, -a), ldexp(vn2, -b))
     largest = max(max(max(ldexp(rw, -a), ldexp(rv, -b)), max(c0, c1)), c2)
-    e[0] = frexp_exponent(_equilibration_scales(c0, largest, rtol))
-    e[1] = frexp_exponent(_equilibration_scales(c1, largest, rtol))
-    e[2] = frexp_exponent(_equilibration_scales(c2, largest, rtol)) if n == 3 else 0
+    e[0] = exponent(_equilibration_scales(c0, largest, rtol))
+    e[1] = exponent(_equilibration_scales(c1, largest, rtol))
+    e[2] = exponent(_equilibration_scales(c2, largest, rtol)) if n == 3 else 0
     return a, b
 
 
-@jit
+@inlined
 def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     """The decisions of ``runtime._decide_batch`` on the row ``A`` (6 × n): the rank r of Jω by
     the margin, and no self-motion, certainly (the policy's gate on a lower bound of σ_min(Jv N),
@@ -96,7 +101,7 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     for i in range(3):
         for j in range(n):
             X[i, j] = A[i, j]
-    if not svd(X, 3, n, V, s):
+    if not svd(X, np.int64(3), n, V, s):
         return 1, 0
     tol = _rank_tolerance(s[0], rtol, rw)
     r = 0
@@ -137,7 +142,7 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     for i in range(6):
         for j in range(n):
             X[i, j] = ldexp(A[i, j], -(ea if i < 3 else eb) - e[j])
-    if not svd(X, 6, n, V, s):
+    if not svd(X, np.int64(6), n, V, s):
         return 4, 0
     if not s[n - 1] > MARGIN * _self_motion_threshold(s[0], rtol):
         return 5, 0
@@ -153,7 +158,7 @@ def _unit_rate(F, c, n, e, out, oc):
     found = False
     for j in range(n):
         if F[j, c] != 0.0:
-            k = frexp_exponent(F[j, c]) - e[j]
+            k = exponent(F[j, c]) - e[j]
             if not found or k > top:
                 top = k
             found = True
@@ -171,7 +176,7 @@ def _unit_rate(F, c, n, e, out, oc):
         out[2, oc] = y2 * sg
 
 
-@jit
+@inlined
 def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
     """``runtime._h_batch`` on the row ``A`` (6 × n, rank r of Jω, no self-motion; ``e`` its
     column exponents; ``AT`` receives the column-scaled row): the pitches into ``hs[:n]`` (finite ones decreasing, then a (−∞, +∞) pair
@@ -185,7 +190,7 @@ def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
             AT[i, j] = x
             if i < 3:
                 X[i, j] = x
-    if not svd(X, 3, n, V, s):
+    if not svd(X, np.int64(3), n, V, s):
         return 6
     if t == 2:  # Nt = V[:, r:] turned to the eigenvectors of BtᵀBt, decreasing (r = 1)
         for i in range(3):
