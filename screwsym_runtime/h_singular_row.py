@@ -43,6 +43,8 @@ _translation_gate = inlined(policy.translation_gate)
 _translation_lower_bound = inlined(policy.translation_lower_bound)
 
 MARGIN = policy.MARGIN
+import numba
+_called = numba.njit(error_model='numpy', no_cpython_wrapper=True, no_cfunc_wrapper=True)
 #: ``compiled.frexp_exponent``, typed once (numba inlines its IR at every call site).
 exponent = inlined(frexp_exponent.py_func)
 
@@ -92,7 +94,7 @@ def _column_exponents(A, n, rw, rv, rtol, e):
     return a, b
 
 
-@inlined
+@_called
 def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     """The decisions of ``runtime._decide_batch`` on the row ``A`` (6 × n): the rank r of Jω by
     the margin, and no self-motion, certainly (the policy's gate on a lower bound of σ_min(Jv N),
@@ -176,7 +178,7 @@ def _unit_rate(F, c, n, e, out, oc):
         out[2, oc] = y2 * sg
 
 
-@inlined
+@_called
 def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
     """``runtime._h_batch`` on the row ``A`` (6 × n, rank r of Jω, no self-motion; ``e`` its
     column exponents; ``AT`` receives the column-scaled row): the pitches into ``hs[:n]`` (finite ones decreasing, then a (−∞, +∞) pair

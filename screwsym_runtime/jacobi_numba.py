@@ -42,7 +42,7 @@ def svd(A, m, n, V, s):
                     al += x * x
                     be += y * y
                     ga += x * y
-                if ga == 0.0 or abs(ga) <= EPS * math.sqrt(al) * math.sqrt(be):
+                if ga == 0.0 or abs(ga) <= EPS * math.sqrt(al * be):
                     continue
                 converged = False
                 z = (be - al) / (2.0 * ga)
