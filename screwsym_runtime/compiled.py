@@ -65,6 +65,7 @@ __all__ = [
     "prange",
     "wide_vectors",
     "inlined",
+    "called",
     "ROW_OK",
     "ROW_DEGENERATE",
     "ROW_NONFINITE",
@@ -154,6 +155,14 @@ def inlined(f):
     inlines no numba callee of this size on its own, and a loop with a call does not vectorise).
     """
     return numba.njit(error_model="numpy", forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
+
+
+def called(f):
+    """Compile ``f``, a function called only from compiled code, to be called (not inlined), with
+    :data:`jit`'s arithmetic: typed and lowered once, no CPython or C wrapper, no cache entry of its
+    own (its callers' cached code holds it). For a large step called from one driver: LLVM then
+    optimises the step and the driver apart (inlined, the larger function costs more to optimise)."""
+    return numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
 
 
 prange = numba.prange

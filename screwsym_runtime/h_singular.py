@@ -37,7 +37,8 @@ import numba
 import numpy as np
 
 from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, inlined, pow2
-from .h_singular_row import decisions, exponent as _exponent, ldexp, screws
+from .h_singular_row import decisions, ldexp, screws
+from .h_singular_row import exponent as _exponent
 from .runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["finish_rows", "compiled_rows", "SIZES", "MIN_ROWS"]
@@ -53,54 +54,44 @@ def _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, k
     ``runtime.h_rows``'s last steps: the twists Ĵθ (of the unscaled row: times 2**e0), the axes and
     points from the twists scaled by a power of two (exact)."""
     for c in range(n):
-        w0 = 0.0
-        w1 = 0.0
-        w2 = 0.0
-        v0 = 0.0
-        v1 = 0.0
-        v2 = 0.0
         for j in range(n):
-            x = TH[j, c]
-            theta[k, j, c] = x
-            w0 += A[0, j] * x
-            w1 += A[1, j] * x
-            w2 += A[2, j] * x
-            v0 += A[3, j] * x
-            v1 += A[4, j] * x
-            v2 += A[5, j] * x
-        twist[k, 0, c] = ldexp(w0, e0)
-        twist[k, 1, c] = ldexp(w1, e0)
-        twist[k, 2, c] = ldexp(w2, e0)
-        twist[k, 3, c] = ldexp(v0, e0)
-        twist[k, 4, c] = ldexp(v1, e0)
-        twist[k, 5, c] = ldexp(v2, e0)
+            theta[k, j, c] = TH[j, c]
+        big_w = 0.0
+        big_v = 0.0
+        for i in range(6):
+            x = 0.0
+            for j in range(n):
+                x += A[i, j] * TH[j, c]
+            twist[k, i, c] = x  # (scaled below)
+            if i < 3:
+                big_w = max(big_w, abs(x))
+            else:
+                big_v = max(big_v, abs(x))
         h = hs[c]
         pitch[k, c] = h
         fin = math.isfinite(h)
         finite[k, c] = fin
         kinds[k, c] = KIND_SCREW if fin else KIND_TRANSLATION
+        ex = -_exponent(big_w if fin else big_v)  # the axis from the twist times 2**ex
+        ww = 0.0
+        for i in range(3):
+            y = ldexp(twist[k, i if fin else 3 + i, c], ex)
+            direction[k, i, c] = y
+            ww += y * y
+        nw = math.sqrt(ww)
+        for i in range(3):
+            direction[k, i, c] /= nw
         if fin:
-            ew = -_exponent(max(max(abs(w0), abs(w1)), abs(w2)))
-            w0, w1, w2 = ldexp(w0, ew), ldexp(w1, ew), ldexp(w2, ew)
-            v0, v1, v2 = ldexp(v0, ew), ldexp(v1, ew), ldexp(v2, ew)
-            ww = w0 * w0 + w1 * w1 + w2 * w2
-            nw = math.sqrt(ww)
-            direction[k, 0, c] = w0 / nw
-            direction[k, 1, c] = w1 / nw
-            direction[k, 2, c] = w2 / nw
+            w0, w1, w2 = ldexp(twist[k, 0, c], ex), ldexp(twist[k, 1, c], ex), ldexp(twist[k, 2, c], ex)
+            v0, v1, v2 = ldexp(twist[k, 3, c], ex), ldexp(twist[k, 4, c], ex), ldexp(twist[k, 5, c], ex)
             point[k, 0, c] = (w1 * v2 - w2 * v1) / ww
             point[k, 1, c] = (w2 * v0 - w0 * v2) / ww
             point[k, 2, c] = (w0 * v1 - w1 * v0) / ww
         else:
-            ev = -_exponent(max(max(abs(v0), abs(v1)), abs(v2)))
-            v0, v1, v2 = ldexp(v0, ev), ldexp(v1, ev), ldexp(v2, ev)
-            nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
-            direction[k, 0, c] = v0 / nv
-            direction[k, 1, c] = v1 / nv
-            direction[k, 2, c] = v2 / nv
-            point[k, 0, c] = math.nan
-            point[k, 1, c] = math.nan
-            point[k, 2, c] = math.nan
+            for i in range(3):
+                point[k, i, c] = math.nan
+        for i in range(6):
+            twist[k, i, c] = ldexp(twist[k, i, c], e0)
 
 
 @_nogil
@@ -127,7 +118,7 @@ def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, ki
         kr = 0 if one_ref else k
         rw = ref[kr, 0] * sc
         rv = ref[kr, 1] * sc
-        code, r = decisions(A, n, rw, rv, rtol, X, V, s, P, e)
+        code, r = decisions(A, n, rw, rv, rtol, X, V, s, P, e, AT, R, hs)
         if code == 0:
             code = screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs)
         if code == 0:

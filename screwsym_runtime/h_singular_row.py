@@ -6,15 +6,17 @@ taken only where it holds by :data:`policy.MARGIN` (else the row is left to the 
 For n ≤ 3 with a rank r of Jω and t = n − r translations both at least 1, min(r, t) = 1: the
 coupling matrix ``Ds Bc Db`` and ``Bc`` are vectors (one singular value, their norm; ``Bc⁺ =
 Bcᵀ/‖Bc‖²``, above ``numpy.linalg.pinv``'s cut-off whenever Bc ≠ 0), and the compressed pencil
-and ``BtᵀBt`` are at most 2 × 2. So the only iterative step is the SVD (:func:`.jacobi_numba.svd`,
-one-sided Jacobi: the rank and self-motion decisions need the small singular values to a
-relative accuracy), and the 2 × 2 symmetric eigen-solves are the closed form of
-:func:`.eigen_numba.eigh2` (one Jacobi rotation: eigenvalues within a few eps of ‖M‖, which is
-all the policy's gate allows for, :data:`policy.EIGEN_ERROR`; the pencil's eigenvalues are the
-pitches, as accurate as LAPACK's ``eigh``).
+is at most 2 × 2. So the linear algebra is one Jacobi rotation (:mod:`.jacobi_numba`): the SVDs
+(one-sided Jacobi: the rank and self-motion decisions need the small singular values to a
+relative accuracy, far below what the eigenvalues of a Gram matrix resolve), BtᵀBt's
+eigenvectors as Bt's right singular vectors (its least eigenvalue σ_min(Bt)², more accurate than
+the closed form the policy's gate allows for, :data:`policy.EIGEN_ERROR`), and the pencil's 2 × 2
+eigen-solve (one rotation: the pitches as accurate as LAPACK's ``eigh``).
 
-Each function is compiled once (``compiled.jit``, cached; the small helpers ``compiled.inlined``).
-A return code above 0 names the step that left the row.
+:func:`decisions` and :func:`screws` are compiled once each and called (``compiled.called``: no
+wrappers, no LLVM inlining: a call costs less here than the larger inlined driver, and LLVM
+optimises less); the small helpers are ``compiled.inlined``. A return code above 0 names the
+step that left the row.
 """
 
 import math
@@ -23,9 +25,8 @@ import numpy as np
 from numba.extending import overload
 
 from . import policy
-from .compiled import frexp_exponent, inlined, pow2_normal
-from .eigen_numba import eigh2
-from .jacobi_numba import svd
+from .compiled import called, frexp_exponent, inlined, pow2_normal
+from .jacobi_numba import eigh2, svd
 from .rows_numba import sign2, sign3
 
 __all__ = ["decisions", "screws", "ldexp", "exponent"]
@@ -43,8 +44,6 @@ _translation_gate = inlined(policy.translation_gate)
 _translation_lower_bound = inlined(policy.translation_lower_bound)
 
 MARGIN = policy.MARGIN
-import numba
-_called = numba.njit(error_model='numpy', no_cpython_wrapper=True, no_cfunc_wrapper=True)
 #: ``compiled.frexp_exponent``, typed once (numba inlines its IR at every call site).
 exponent = inlined(frexp_exponent.py_func)
 
@@ -94,11 +93,12 @@ def _column_exponents(A, n, rw, rv, rtol, e):
     return a, b
 
 
-@_called
-def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
+@called
+def decisions(A, n, rw, rv, rtol, X, V, s, P, e, W6, Q, w):
     """The decisions of ``runtime._decide_batch`` on the row ``A`` (6 × n): the rank r of Jω by
     the margin, and no self-motion, certainly (the policy's gate on a lower bound of σ_min(Jv N),
     else its own count on the equilibrated J̃, by the margin); the column exponents into ``e``.
+    ``X, V, s`` receive Jω's SVD (kept for :func:`screws`); ``W6``, ``Q``, ``w``: work arrays.
     Returns ``(code, r)``: code 0, or the step that left the row."""
     for i in range(3):
         for j in range(n):
@@ -115,7 +115,7 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     t = n - r
     if r == 0 or t == 0:
         return 3, 0
-    # P = Jv N (N = null(Jω) = V[:, r:]), the least eigenvalue of PᵀP (t ≤ 2: eigh2)
+    # P = Jv N (N = null(Jω) = V[:, r:]), the least eigenvalue of PᵀP (t = 2: σ_min(P)², the SVD)
     trace = 0.0
     for i in range(3):
         for c in range(t):
@@ -126,10 +126,9 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
             trace += x * x
     lam_min = trace
     if t == 2:
-        p00 = P[0, 0] * P[0, 0] + P[1, 0] * P[1, 0] + P[2, 0] * P[2, 0]
-        p01 = P[0, 0] * P[0, 1] + P[1, 0] * P[1, 1] + P[2, 0] * P[2, 1]
-        p11 = P[0, 1] * P[0, 1] + P[1, 1] * P[1, 1] + P[2, 1] * P[2, 1]
-        lam_min = eigh2(p00, p01, p11)[1]
+        if not svd(P, np.int64(3), np.int64(2), Q, w):
+            return 4, 0
+        lam_min = w[1] * w[1]
     jv = 0.0
     for i in range(3, 6):
         for j in range(n):
@@ -143,11 +142,11 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
     # on the singular values of the equilibrated J̃ = P J D, by the margin
     for i in range(6):
         for j in range(n):
-            X[i, j] = ldexp(A[i, j], -(ea if i < 3 else eb) - e[j])
-    if not svd(X, np.int64(6), n, V, s):
-        return 4, 0
-    if not s[n - 1] > MARGIN * _self_motion_threshold(s[0], rtol):
+            W6[i, j] = ldexp(A[i, j], -(ea if i < 3 else eb) - e[j])
+    if not svd(W6, np.int64(6), n, Q, w):
         return 5, 0
+    if not w[n - 1] > MARGIN * _self_motion_threshold(w[0], rtol):
+        return 6, 0
     return 0, r
 
 
@@ -155,7 +154,7 @@ def decisions(A, n, rw, rv, rtol, X, V, s, P, e):
 def _unit_rate(F, c, n, e, out, oc):
     """Column ``c`` of ``F`` (joint rates of the column-scaled J) as the unit θ along ``D x``
     (``D = diag(2**-e)``, as ``runtime._unit_rates_rows``) with the sign convention, into column
-    ``oc`` of ``out``."""
+    ``oc`` of ``out``: ``D x`` scaled by the power of two at its largest entry first (exact)."""
     top = 0
     found = False
     for j in range(n):
@@ -164,49 +163,59 @@ def _unit_rate(F, c, n, e, out, oc):
             if not found or k > top:
                 top = k
             found = True
-    y0 = ldexp(F[0, c], -e[0] - top)
-    y1 = ldexp(F[1, c], -e[1] - top)
-    y2 = ldexp(F[2, c], -e[2] - top) if n == 3 else 0.0
-    nrm = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-    y0 /= nrm
-    y1 /= nrm
-    y2 /= nrm
-    sg = sign3(y0, y1, y2) if n == 3 else sign2(y0, y1)
-    out[0, oc] = y0 * sg
-    out[1, oc] = y1 * sg
-    if n == 3:
-        out[2, oc] = y2 * sg
+    x = 0.0
+    for j in range(n):
+        out[j, oc] = ldexp(F[j, c], -e[j] - top)
+        x += out[j, oc] * out[j, oc]
+    nrm = math.sqrt(x)
+    for j in range(n):
+        out[j, oc] /= nrm
+    sg = sign3(out[0, oc], out[1, oc], out[2, oc]) if n == 3 else sign2(out[0, oc], out[1, oc])
+    for j in range(n):
+        out[j, oc] *= sg
 
 
-@_called
+@called
 def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
     """``runtime._h_batch`` on the row ``A`` (6 × n, rank r of Jω, no self-motion; ``e`` its
-    column exponents; ``AT`` receives the column-scaled row): the pitches into ``hs[:n]`` (finite ones decreasing, then a (−∞, +∞) pair
-    for a coupled translation, then +∞ for an uncoupled one) and the unit θ into the columns of
-    ``TH``. Returns 0, or the step that left the row."""
+    column exponents; ``X, V, s`` Jω's SVD from :func:`decisions`; ``AT`` receives the column-scaled
+    row): the pitches into ``hs[:n]`` (finite
+    ones decreasing, then a (−∞, +∞) pair for a coupled translation, then +∞ for an uncoupled one)
+    and the unit θ into the columns of ``TH``. Returns 0, or the step that left the row."""
     t = n - r
-    # the columns scaled by the policy's equilibration (X = Jωt, then the SVD's Jωt V)
-    for i in range(6):
+    # the columns scaled by the policy's equilibration: Jωt = Jω D, Jvt = Jv D (AT)
+    uniform = True  # whether D is one power of two on Jω's nonzero columns
+    ec = 0
+    found = False
+    for j in range(n):
+        for i in range(6):
+            AT[i, j] = ldexp(A[i, j], -e[j])
+        if A[0, j] != 0.0 or A[1, j] != 0.0 or A[2, j] != 0.0:
+            uniform = uniform and (not found or e[j] == ec)
+            ec = e[j]
+            found = True
+    if uniform:  # then Jωt = Jω 2**-ec exactly, and so is its SVD (Jacobi commutes with it): Jω's, scaled
         for j in range(n):
-            x = ldexp(A[i, j], -e[j])
-            AT[i, j] = x
-            if i < 3:
-                X[i, j] = x
-    if not svd(X, np.int64(3), n, V, s):
-        return 6
-    if t == 2:  # Nt = V[:, r:] turned to the eigenvectors of BtᵀBt, decreasing (r = 1)
+            s[j] = ldexp(s[j], -ec)
+            for i in range(3):
+                X[i, j] = ldexp(X[i, j], -ec)
+    else:  # the SVD of Jωt (X = Jωt V)
+        for i in range(3):
+            for j in range(n):
+                X[i, j] = AT[i, j]
+        if not svd(X, np.int64(3), n, V, s):
+            return 7
+    if t == 2:  # Nt = V[:, r:] turned to the eigenvectors of BtᵀBt, decreasing (r = 1): Bt's right singular vectors
         for i in range(3):
             for c in range(2):
                 P[i, c] = AT[3 + i, 0] * V[0, 1 + c] + AT[3 + i, 1] * V[1, 1 + c] + AT[3 + i, 2] * V[2, 1 + c]
-        p00 = P[0, 0] * P[0, 0] + P[1, 0] * P[1, 0] + P[2, 0] * P[2, 0]
-        p01 = P[0, 0] * P[0, 1] + P[1, 0] * P[1, 1] + P[2, 0] * P[2, 1]
-        p11 = P[0, 1] * P[0, 1] + P[1, 1] * P[1, 1] + P[2, 1] * P[2, 1]
-        _, _, q00, q10, q01, q11 = eigh2(p00, p01, p11)
+        if not svd(P, np.int64(3), np.int64(2), S, hs):
+            return 8
         for j in range(3):
             x = V[j, 1]
             y = V[j, 2]
-            V[j, 1] = x * q00 + y * q10
-            V[j, 2] = x * q01 + y * q11
+            V[j, 1] = x * S[0, 0] + y * S[1, 0]
+            V[j, 2] = x * S[0, 1] + y * S[1, 1]
     # Bt = Jvt Nt (P), g0t = Jωtᵀ Jvt + Jvtᵀ Jωt, Ar = Qrᵀ g0t Qr (S), Bc = Wᵀ Bt (R, W = Jωt Qr:
     # the SVD's columns X[:, :r])
     for i in range(3):
@@ -252,10 +261,10 @@ def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
     cs = math.sqrt(cs)
     tol_c = _coupling_tolerance(s[0] / s[r - 1], sb_max / sb_min, rtol)
     if not _decided(cs, tol_c):
-        return 7
+        return 9
     k = 1 if cs > tol_c else 0
     if t - k > 1:
-        return 8  # two uncoupled translations (NumPy's basis between them is LAPACK's choice)
+        return 10  # two uncoupled translations (NumPy's basis between them is LAPACK's choice)
     q = r - k
     # the translations Nt Db v (v: the right singular vectors of Y, t × t), after the screws
     y0 = F[0, 0] / cs if t == 2 else 1.0  # (t = 2, r = 1: v₀ = Yᵀ/cs, v₁ ⊥ v₀; t = 1: v₀ = 1)
@@ -322,7 +331,7 @@ def _pencil(X, V, s, R, S, F, TH, hs, n, r, t, k, q, cs, bc, e):
     l10 = g01 / l00
     d = g11 - l10 * l10
     if not (g00 > 0.0 and (q == 1 or d > 0.0)):
-        return 9
+        return 11
     l11 = math.sqrt(d) if q == 2 else 1.0
     i00 = 1.0 / l00  # Li = L⁻¹ (lower)
     i11 = 1.0 / l11

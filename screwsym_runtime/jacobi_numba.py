@@ -1,5 +1,8 @@
-"""The one SVD of the compiled singular-g route (:mod:`.h_singular`): one-sided Jacobi (Hestenes)
-on a small block, compiled once (numba) and called for every matrix the route decomposes.
+"""The Jacobi rotation of the compiled singular-g route (:mod:`.h_singular`), one routine for its
+SVDs and its symmetric 2 × 2 eigen-solves: :func:`svd`, one-sided Jacobi (Hestenes) on a small
+block, compiled once (numba) and called for every matrix the route decomposes, and
+:func:`eigh2`, the same rotation applied once to a symmetric 2 × 2 matrix (which it diagonalises:
+eigenvalues within a few eps of its norm, eigenvectors as LAPACK's ``eigh`` has them, up to sign).
 
 One-sided Jacobi rotates pairs of columns until each pair is orthogonal to the round-off level
 (``|aᵀb| ≤ eps·|a||b|``), so each singular value comes out with a small *relative* error, the
@@ -10,14 +13,37 @@ eigenvalues of AᵀA resolve). Imported only by the compiled kernels.
 
 import math
 
-from .compiled import jit
+from .compiled import inlined, jit
 from .policy import EPS
 
-__all__ = ["svd", "SWEEPS"]
+__all__ = ["svd", "eigh2", "rotation", "SWEEPS"]
 
 #: Sweeps at most (convergence is quadratic: 3–6 sweeps for these sizes); a matrix that needs more
 #: is reported as not converged (its row is left to the NumPy route).
 SWEEPS = 30
+
+
+@inlined
+def rotation(al, be, ga):
+    """``(c, s, t)`` of the Jacobi rotation that diagonalises the Gram matrix ``[[al, ga], [ga, be]]``
+    (``ga != 0``) of two columns ``x, y``: they become ``c x − s y`` and ``s x + c y``, of norms²
+    ``al − t ga`` and ``be + t ga`` (the smaller of the two rotations: |t| ≤ 1)."""
+    z = (be - al) / (2.0 * ga)
+    t = 0.5 / z if abs(z) > 1e150 else math.copysign(1.0, z) / (abs(z) + math.sqrt(1.0 + z * z))
+    c = 1.0 / math.sqrt(1.0 + t * t)
+    return c, c * t, t
+
+
+@inlined
+def eigh2(a, b, d):
+    """Eigen-decomposition of the symmetric ``[[a, b], [b, d]]`` by one Jacobi rotation:
+    ``(l0, l1, q00, q10, q01, q11)``, ``l0 ≥ l1``, the unit eigenvector of l0 ``(q00, q10)``."""
+    c, sn, t = (1.0, 0.0, 0.0) if b == 0.0 else rotation(a, d, b)
+    l0 = a - t * b
+    l1 = d + t * b
+    if l0 >= l1:
+        return l0, l1, c, -sn, sn, c
+    return l1, l0, sn, c, c, -sn
 
 
 @jit
@@ -45,10 +71,7 @@ def svd(A, m, n, V, s):
                 if ga == 0.0 or abs(ga) <= EPS * math.sqrt(al * be):
                     continue
                 converged = False
-                z = (be - al) / (2.0 * ga)
-                t = 0.5 / z if abs(z) > 1e150 else math.copysign(1.0, z) / (abs(z) + math.sqrt(1.0 + z * z))
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                sn = c * t
+                c, sn, _ = rotation(al, be, ga)
                 for i in range(m):
                     x = A[i, p]
                     y = A[i, q]
