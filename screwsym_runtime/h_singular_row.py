@@ -216,37 +216,26 @@ def screws(A, n, r, rtol, e, AT, X, V, s, P, R, S, F, TH, hs):
             y = V[j, 2]
             V[j, 1] = x * S[0, 0] + y * S[1, 0]
             V[j, 2] = x * S[0, 1] + y * S[1, 1]
-    # Bt = Jvt Nt (P), g0t = Jωtᵀ Jvt + Jvtᵀ Jωt, Ar = Qrᵀ g0t Qr (S), Bc = Wᵀ Bt (R, W = Jωt Qr:
-    # the SVD's columns X[:, :r])
+    # Jvt V (P: Bv = Jvt Qr, then Bt = Jvt Nt), Ar = Qrᵀ g0t Qr = Wᵀ Bv + Bvᵀ W (S; g0t = Jωtᵀ Jvt + Jvtᵀ
+    # Jωt, W = Jωt Qr: the SVD's columns X[:, :r]), Bc = Wᵀ Bt (R)
     for i in range(3):
-        for c in range(t):
+        for c in range(n):
             x = 0.0
             for j in range(n):
-                x += AT[3 + i, j] * V[j, r + c]
+                x += AT[3 + i, j] * V[j, c]
             P[i, c] = x
-    for a in range(n):  # Jωtᵀ Jvt into F
-        for b in range(n):
-            F[a, b] = AT[0, a] * AT[3, b] + AT[1, a] * AT[4, b] + AT[2, a] * AT[5, b]
-    for a in range(r):  # (Qrᵀ g0t) into TH
-        for b in range(n):
-            x = 0.0
-            for j in range(n):
-                x += V[j, a] * (F[j, b] + F[b, j])
-            TH[a, b] = x
     for a in range(r):
         for b in range(r):
-            x = 0.0
-            for j in range(n):
-                x += TH[a, j] * V[j, b]
-            S[a, b] = x
-    for a in range(r):
+            S[a, b] = (X[0, a] * P[0, b] + X[1, a] * P[1, b] + X[2, a] * P[2, b]) + (
+                P[0, a] * X[0, b] + P[1, a] * X[1, b] + P[2, a] * X[2, b]
+            )
         for c in range(t):
-            R[a, c] = X[0, a] * P[0, c] + X[1, a] * P[1, c] + X[2, a] * P[2, c]
+            R[a, c] = X[0, a] * P[0, r + c] + X[1, a] * P[1, r + c] + X[2, a] * P[2, r + c]
     # the coupling: the one principal cosine (the norm of Ds Bc Db), the policy's tolerance
     sb_max = 0.0
     sb_min = math.inf
     for c in range(t):
-        x = math.sqrt(P[0, c] * P[0, c] + P[1, c] * P[1, c] + P[2, c] * P[2, c])
+        x = math.sqrt(P[0, r + c] * P[0, r + c] + P[1, r + c] * P[1, r + c] + P[2, r + c] * P[2, r + c])
         F[2, c] = x  # sb
         sb_max = max(sb_max, x)
         sb_min = min(sb_min, x)
