@@ -17,10 +17,11 @@ compiled and taken only where it holds by :data:`policy.MARGIN`:
   the compressed pencil for the finite pitches, the (−∞, +∞) pair and the +∞ translation, unit
   rates with the sign convention (``rows_numba.sign2``/``sign3``).
 
-The SVDs are one-sided Jacobi (:mod:`.jacobi_numba`, one routine), the 2 × 2 symmetric
-eigen-solves the closed form :func:`.eigen_numba.eigh2`. Every function is compiled once, for one
-signature, and cached on disk with the other kernels (``compiled.jit``); the small helpers are
-``compiled.inlined``.
+The linear algebra is one Jacobi rotation (:mod:`.jacobi_numba`): one-sided Jacobi SVDs and a
+2 × 2 symmetric eigen-solve. Every function is compiled once, for one signature: the driver
+cached on disk with the other kernels (``compiled.jit``, without the GIL), the two steps
+``compiled.called``, the small helpers ``compiled.inlined``; its cold first call compiles in
+about 2× the ω 3-DOF kernel's time (docs/performance.md).
 
 The compiled h-basis kernels (n = 2, 3) hand it their degenerate rows (``compiled.finish_h``; at
 least :data:`MIN_ROWS` of them, else the NumPy route takes them at once). A row this route

@@ -11,7 +11,9 @@ is at most 2 × 2. So the linear algebra is one Jacobi rotation (:mod:`.jacobi_n
 relative accuracy, far below what the eigenvalues of a Gram matrix resolve), BtᵀBt's
 eigenvectors as Bt's right singular vectors (its least eigenvalue σ_min(Bt)², more accurate than
 the closed form the policy's gate allows for, :data:`policy.EIGEN_ERROR`), and the pencil's 2 × 2
-eigen-solve (one rotation: the pitches as accurate as LAPACK's ``eigh``).
+eigen-solve (one rotation: the pitches as accurate as LAPACK's ``eigh``). The SVD of the
+column-scaled Jωt = Jω D is Jω's own, scaled, when D is one power of two on Jω's nonzero columns
+(Jacobi commutes with an exact scaling: the same result as recomputing it); else it is computed.
 
 :func:`decisions` and :func:`screws` are compiled once each and called (``compiled.called``: no
 wrappers, no LLVM inlining: a call costs less here than the larger inlined driver, and LLVM
