@@ -402,9 +402,9 @@ from screwsym_runtime import compiled, h_singular, runtime
 J = np.random.default_rng(0).standard_normal((64, 6, 3))
 J[:, :3, 2] = 0.0
 bufs, _ = compiled.h_buffers(None, (64,), 64, 3)
-t1 = time.perf_counter()
+t1, c1 = time.perf_counter(), time.process_time()
 h_singular.compiled_rows(J, np.arange(64), runtime.resolve_rtol(None, 3), np.zeros((1, 2)), bufs)
-print(time.perf_counter() - t1)
+print(time.perf_counter() - t1, time.process_time() - c1)
 """
 
 
@@ -434,9 +434,14 @@ def singular_g(N=50_000, repeat=3):
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
         cmd = [sys.executable, "-c", _COLD_SINGULAR]
-        cold = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
-        warm = float(subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()[-1])
-    print(f"  compiled route's first call in a new process: {cold:.1f} s cold (empty cache), {warm:.2f} s cached")
+        cold, cold_cpu = map(
+            float, subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split()
+        )
+        warm, _ = map(float, subprocess.run(cmd, env=env, capture_output=True, text=True, check=True).stdout.split())
+    print(
+        f"  compiled route's first call in a new process: {cold:.1f} s cold (empty cache; {cold_cpu:.1f} CPU s), "
+        f"{warm:.2f} s cached"
+    )
     print(f"  ({_load()} at the end)")
 
 
