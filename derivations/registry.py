@@ -139,7 +139,7 @@ MODULES: tuple[Module, ...] = (
     Module("_blocks_eigen", "blocks_numba.py.jinja", shared=blocks.compiled_eigen_blocks, compiled=True),
     Module("_blocks_omega", "blocks_numba.py.jinja", shared=blocks.compiled_omega_blocks, compiled=True),
     Module("_blocks_ndof", "blocks_numba.py.jinja", shared=blocks.compiled_ndof_blocks, compiled=True),
-    Module("_compiled_h", "h_basis_numba.py.jinja", (_h(2), _h(3)), compiled=True),
+    Module("_blocks_h", "blocks_numba.py.jinja", shared=blocks.compiled_h_blocks, compiled=True),
 )
 
 

@@ -65,6 +65,7 @@ __all__ = [
     "prange",
     "wide_vectors",
     "inlined",
+    "called",
     "ROW_OK",
     "ROW_DEGENERATE",
     "ROW_NONFINITE",
@@ -154,6 +155,14 @@ def inlined(f):
     inlines no numba callee of this size on its own, and a loop with a call does not vectorise).
     """
     return numba.njit(error_model="numpy", forceinline=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
+
+
+def called(f):
+    """Compile ``f``, a function called only from compiled code, to be called (not inlined), with
+    :data:`jit`'s arithmetic: typed and lowered once, no CPython or C wrapper, no cache entry of its
+    own (its callers' cached code holds it). For a large step called from one driver: LLVM then
+    optimises the step and the driver apart (inlined, the larger function costs more to optimise)."""
+    return numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
 
 
 prange = numba.prange
@@ -412,9 +421,14 @@ def finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, nu
 
 
 def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian):
-    """Errors, the degenerate rows through ``runtime.h_rows`` (the NumPy kernels' route), the result."""
+    """Errors, the degenerate rows (those :mod:`.h_singular` decides compiled, the others through
+    ``runtime.h_rows``, the NumPy kernels' route), the result."""
     if worst != ROW_OK:
         i = _check_status(status, worst, numpy_kernel, jacobian, rtol, reference)
+        if i.size:
+            from .h_singular import finish_rows  # (imports this module)
+
+            i = finish_rows(J, i, rtol, ref, bufs)
         if i.size:
             pitch, theta, twist, direction, point, finite, kinds = bufs
             Js, e, refs = _degenerate(J, i, n, reference, ref)

@@ -208,6 +208,11 @@ def _max(a, b):
     """Elementwise maximum of arrays, or of scalars of any kind (floats, mpmath)."""
     if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.maximum(a, b)
+    return _max_scalar(a, b)
+
+
+def _max_scalar(a, b):
+    """:func:`_max` of two scalars (also the form compiled code uses: ``screwsym_runtime.h_singular_row``)."""
     return a if a >= b else b
 
 
@@ -220,6 +225,11 @@ def _where(cond, a, b):
     """``a`` where ``cond`` else ``b``: elementwise for arrays, plain for scalars (floats, mpmath)."""
     if isinstance(cond, np.ndarray) or isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
         return np.where(cond, a, b)
+    return _where_scalar(cond, a, b)
+
+
+def _where_scalar(cond, a, b):
+    """:func:`_where` of scalars (also the form compiled code uses: ``screwsym_runtime.h_singular_row``)."""
     return a if cond else b
 
 
