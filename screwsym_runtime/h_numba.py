@@ -474,8 +474,10 @@ def _screw_lanes(buf, n):
             buf[_RS * BLOCK + i], buf[(_RS + 1) * BLOCK + i], buf[(_RS + 2) * BLOCK + i],
             y00, y01, y02, y10, y11, y12, y20, y21, y22,
         )  # fmt: skip
-        for c in range(3):
-            buf[(_PITCH + c) * BLOCK + i] = 0.5 * buf[(_EIG + c) * BLOCK + i]
+        # (written out: a `for c in range(3)` loop here keeps LLVM from vectorising the lanes' loop)
+        buf[_PITCH * BLOCK + i] = 0.5 * buf[_EIG * BLOCK + i]
+        buf[(_PITCH + 1) * BLOCK + i] = 0.5 * buf[(_EIG + 1) * BLOCK + i]
+        buf[(_PITCH + 2) * BLOCK + i] = 0.5 * buf[(_EIG + 2) * BLOCK + i]
         dc0 = buf[_DC * BLOCK + i]
         dc1 = buf[(_DC + 1) * BLOCK + i]
         dc2 = buf[(_DC + 2) * BLOCK + i]
