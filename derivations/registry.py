@@ -132,7 +132,6 @@ MODULES: tuple[Module, ...] = (
         "omega_ndof.py.jinja",
         (_ndof(4), _ndof(5), _ndof(6)),
         exports=("omega_basis_ndof",),
-        shared=lambda: dict(compiled=True),
     ),
     # the numba twins: the same blocks printed as scalar code (ScalarPrinter), compiled lazily
     # the printed blocks the compiled kernels' plain-Python algorithms (screwsym_runtime) call

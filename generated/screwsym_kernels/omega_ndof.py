@@ -24,9 +24,6 @@ __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof", "omega_ba
 #: The compiled kernels by name, once imported (an import statement per call costs about 1 µs).
 _KERNELS = {}
 
-#: whether the compiled twins (``screwsym_runtime.omega_ndof_numba``) are used
-_COMPILED = True
-
 
 def omega_basis_ndof(jacobian, *, rtol=None, reference=None, backend=None, out=None):
     """The ω-basis of ``(..., 6, n)`` Jacobians for any n ≥ 2 (dispatches on n).
@@ -56,7 +53,7 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
             ``backend``.
     """
-    if use_numba(backend) and _COMPILED:
+    if use_numba(backend):
         compiled = _KERNELS.get("omega_basis_4dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
             from screwsym_runtime.omega_ndof_numba import omega_basis_4dof as compiled
@@ -115,7 +112,7 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
             ``backend``.
     """
-    if use_numba(backend) and _COMPILED:
+    if use_numba(backend):
         compiled = _KERNELS.get("omega_basis_5dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
             from screwsym_runtime.omega_ndof_numba import omega_basis_5dof as compiled
@@ -183,7 +180,7 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, backend=None, out=N
         ShapeError, InputError: bad shape or values, an all-zero column. ValueError: ``rtol``,
             ``backend``.
     """
-    if use_numba(backend) and _COMPILED:
+    if use_numba(backend):
         compiled = _KERNELS.get("omega_basis_6dof")
         if compiled is None:  # imported on first use (numba and the compiled modules load then)
             from screwsym_runtime.omega_ndof_numba import omega_basis_6dof as compiled
