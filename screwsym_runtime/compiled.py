@@ -35,6 +35,7 @@ from llvmlite import ir
 from numba.core import types
 from numba.core.extending import intrinsic
 
+from . import threads as _threads
 from .runtime import (
     HBasis,
     InputError,
@@ -52,8 +53,8 @@ __all__ = [
     "cache_key",
     "cache_folder",
     "ijit",
-    "pjit",
     "PARALLEL_CHUNK",
+    "PARALLEL_CHUNK_MIN",
     "run_rows",
     "first_call",
     "cache_lock",
@@ -62,7 +63,6 @@ __all__ = [
     "pow2_normal",
     "pow2_wide",
     "exponent_normal",
-    "prange",
     "wide_vectors",
     "inlined",
     "called",
@@ -136,12 +136,12 @@ def _compiler(**options):
 
 
 #: The JIT settings of every compiled function: cached on disk (in :func:`cache_folder`), IEEE
-#: arithmetic (no fastmath), NumPy's error model (x/0 is inf, as in the NumPy kernels).
-jit = _compiler()
+#: arithmetic (no fastmath), NumPy's error model (x/0 is inf, as in the NumPy kernels), and the
+#: GIL released while it runs (the batch drivers run on several threads at once: :func:`run_rows`;
+#: only the call from Python changes, not the compiled code).
+jit = _compiler(nogil=True)
 #: The small helpers: the same, inlined into their callers (numba IR inlining: no call per use).
 ijit = _compiler(inline="always")
-#: The batch drivers: the same, with a ``prange`` loop over the rows on every core.
-pjit = _compiler(parallel=True)
 
 
 def inlined(f):
@@ -165,10 +165,12 @@ def called(f):
     return numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)(f)
 
 
-prange = numba.prange
-#: Rows per chunk of the parallel drivers, handed out to the threads as they come free (dynamic
-#: scheduling: a core slowed by other work takes fewer), instead of one equal share each.
+#: The most rows in a chunk of a batch on several threads (:func:`run_rows`); the chunks are
+#: handed out to the threads as they come free (dynamic scheduling: a core slowed by other work
+#: takes fewer), instead of one equal share each.
 PARALLEL_CHUNK = 8192
+#: The fewest rows in a chunk (below, the Python call per chunk starts to count).
+PARALLEL_CHUNK_MIN = 1024
 
 
 @intrinsic
@@ -312,19 +314,43 @@ def first_call(dispatcher, *args):
     return out
 
 
-def run_rows(parallel, serial, N, *args, rows_per_item=1):
-    """Run a compiled batch driver: ``parallel`` (a ``prange`` loop, in chunks of
-    :data:`PARALLEL_CHUNK` rows) for ``N >= PARALLEL_MIN`` rows, else ``serial`` (which returns
-    the largest row status itself). Returns the largest row status (:data:`ROW_OK` for none).
-    Each driver's first call in a process runs under the cache lock (:func:`first_call`)."""
-    if N < PARALLEL_MIN:
-        return first_call(serial, *args)
-    old = numba.set_parallel_chunksize(max(1, PARALLEL_CHUNK // rows_per_item))
-    try:
-        first_call(parallel, *args)
-    finally:
-        numba.set_parallel_chunksize(old)
-    return int(args[-1].max())
+def run_rows(serial, N, *args, rows_per_item=1, cut=None, scratch=None):
+    """``serial(*args)`` on a batch of ``N`` rows, on :func:`.threads.thread_count` threads from
+    ``N >= PARALLEL_MIN`` rows: the driver (compiled without the GIL) on chunks of the rows, views
+    of every per-row argument, handed out to this thread and the pool's as they come free
+    (:func:`.threads.run_chunks`). Returns the largest value the driver returned (its largest row
+    status; None for a driver that returns nothing).
+
+    The per-row arguments are those at the indices ``cut``; by default every array with ``N``
+    rows (the Jacobians, the results, the statuses, a reference with one row per configuration;
+    not ``rtol`` nor a one-row reference). The views of C-contiguous arrays are C-contiguous: the
+    driver's one compiled signature. ``scratch``: a function returning more arguments, fresh for
+    each chunk (work arrays of a thread), appended after ``args``. Chunks: about eight a thread,
+    from :data:`PARALLEL_CHUNK_MIN` to :data:`PARALLEL_CHUNK` rows, a multiple of
+    ``rows_per_item`` (the driver's block). The driver's first call in a process runs under the
+    cache lock (:func:`first_call`): on the first chunk, before the others fan out."""
+    extra = scratch if scratch is not None else tuple
+    threads = _threads.thread_count()
+    if N < PARALLEL_MIN or threads == 1:
+        return first_call(serial, *args, *extra())
+    if cut is None:
+        cut = [i for i, a in enumerate(args) if isinstance(a, np.ndarray) and a.shape[:1] == (N,)]
+    size = min(PARALLEL_CHUNK, max(PARALLEL_CHUNK_MIN, N // (8 * threads)))
+    size = -(-size // rows_per_item) * rows_per_item
+    starts = range(0, N, size)
+
+    def chunk_args(j):
+        a = list(args)
+        for i in cut:
+            a[i] = args[i][starts[j] : starts[j] + size]
+        return (*a, *extra())
+
+    first = []
+    if id(serial) not in _CALLED:  # compiled or loaded, under the lock, before the threads start
+        first.append(first_call(serial, *chunk_args(0)))
+    rest = _threads.run_chunks(lambda j: serial(*chunk_args(j + len(first))), len(starts) - len(first), threads)
+    values = [v for v in first + rest if v is not None]
+    return max(values) if values else None
 
 
 def batch_array(name, x, n):

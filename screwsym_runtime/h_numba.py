@@ -47,11 +47,9 @@ from .compiled import (
     h_buffers,
     inlined,
     jit,
-    pjit,
     pow2,
     pow2_normal,
     pow2_wide,
-    prange,
     reference_array,
     run_rows,
     wide_vectors,
@@ -77,7 +75,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ``out``: an :class:`HBasis` of C-contiguous arrays shaped for this batch (e.g. an earlier
     result) to write into and return, for repeated calls without allocation.
     """
-    return _run(jacobian, rtol, reference, out, 2, _parallel_2dof, _serial_2dof, _numpy.h_basis_2dof)
+    return _run(jacobian, rtol, reference, out, 2, _serial_2dof, _numpy.h_basis_2dof)
 
 
 def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -86,17 +84,17 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`h_basis_2dof`.
     """
-    return _run(jacobian, rtol, reference, out, 3, _parallel_3dof, _serial_3dof, _numpy.h_basis_3dof)
+    return _run(jacobian, rtol, reference, out, 3, _serial_3dof, _numpy.h_basis_3dof)
 
 
-def _run(jacobian, rtol, reference, out, n, parallel, serial, numpy_kernel):
+def _run(jacobian, rtol, reference, out, n, serial, numpy_kernel):
     J, batch = batch_array("jacobian", jacobian, n)
     rtol = resolve_rtol(rtol, n)
     N = J.shape[0]
     ref = reference_array(reference, batch, N)
     bufs, out = h_buffers(out, batch, N, n)
     status = np.empty(N, np.int8)
-    worst = run_rows(parallel, serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
+    worst = run_rows(serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
     return finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
 
 
@@ -154,20 +152,6 @@ def _serial_2dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, ki
         status[k] = st
         worst = max(worst, st)
     return worst
-
-
-@pjit
-def _parallel_2dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
-    """:func:`_serial_2dof` on blocks of ``BLOCK`` rows (views), the blocks on every core."""
-    N = J.shape[0]
-    for b in prange((N + BLOCK - 1) // BLOCK):
-        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        k1 = min(N, k0 + BLOCK)
-        r = ref[k0:k1] if ref.shape[0] > 1 else ref
-        _serial_2dof(
-            J[k0:k1], rtol, r, pitch[k0:k1], theta[k0:k1], twist[k0:k1], direction[k0:k1], point[k0:k1],
-            finite[k0:k1], kinds[k0:k1], status[k0:k1],
-        )  # fmt: skip
 
 
 @inlined
@@ -301,20 +285,6 @@ def _serial_3dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, ki
     for k in range(N):
         worst = max(worst, status[k])
     return worst
-
-
-@pjit
-def _parallel_3dof(J, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, status):
-    """:func:`_serial_3dof` on blocks of ``BLOCK`` rows (views), the blocks on every core."""
-    N = J.shape[0]
-    for b in prange((N + BLOCK - 1) // BLOCK):
-        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        k1 = min(N, k0 + BLOCK)
-        r = ref[k0:k1] if ref.shape[0] > 1 else ref
-        _serial_3dof(
-            J[k0:k1], rtol, r, pitch[k0:k1], theta[k0:k1], twist[k0:k1], direction[k0:k1], point[k0:k1],
-            finite[k0:k1], kinds[k0:k1], status[k0:k1],
-        )  # fmt: skip
 
 
 @inlined

@@ -1,6 +1,6 @@
 """Ball's principal screws of rows whose g is singular, compiled (numba): the h-basis rows the
 compiled closed forms flag because Jω is rank-deficient (a pure-translation column, as in every
-3-RPS configuration), batched on ``numba.get_num_threads()`` threads.
+3-RPS configuration), a large batch in chunks on several threads (``compiled.run_rows``).
 
 The algorithm is the NumPy route's (``runtime.h_rows``: ``_decide_batch`` for the decisions, then
 ``_h_batch``), step by step (:mod:`.h_singular_row`), each decision the policy's rule function
@@ -19,7 +19,7 @@ compiled and taken only where it holds by :data:`policy.MARGIN`:
 
 The linear algebra is one Jacobi rotation (:mod:`.jacobi_numba`): one-sided Jacobi SVDs and a
 2 × 2 symmetric eigen-solve. Every function is compiled once, for one signature: the driver
-cached on disk with the other kernels (``compiled.jit``, without the GIL), the two steps
+cached on disk with the other kernels (``compiled.jit``), the two steps
 ``compiled.called``, the small helpers ``compiled.inlined``; its cold first call compiles in
 about 2× the ω 3-DOF kernel's time (docs/performance.md).
 
@@ -32,21 +32,15 @@ converge.
 """
 
 import math
-from concurrent.futures import ThreadPoolExecutor
 
-import numba
 import numpy as np
 
-from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, inlined, pow2
+from .compiled import inlined, jit, pow2, run_rows
 from .h_singular_row import decisions, ldexp, screws
 from .h_singular_row import exponent as _exponent
 from .runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["finish_rows", "compiled_rows", "SIZES", "MIN_ROWS"]
-
-#: The driver: as :data:`compiled.jit`, and without the GIL (threads run it side by side; no
-#: ``prange``: a parallel driver would double the compile time).
-_nogil = _compiler(nogil=True)
 
 
 @inlined
@@ -95,7 +89,7 @@ def _write(A, TH, hs, k, n, e0, pitch, theta, twist, direction, point, finite, k
             twist[k, i, c] = ldexp(twist[k, i, c], e0)
 
 
-@_nogil
+@jit
 def _serial(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left, work, vec, e):
     """Rows ``idx`` of the batch ``J`` (N, 6, n, unscaled), one thread (numba releases the GIL, so
     threads run it side by side): each scaled by the power of two at its largest entry (as
@@ -143,26 +137,12 @@ def compiled_rows(J, i, rtol, ref, bufs):
     """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
     (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
     ``compiled.h_buffers``) where this route decides them. Returns the step per row that left it to
-    the NumPy route (0: decided here). Batches of ``PARALLEL_MIN`` rows or more run on
-    ``numba.get_num_threads()`` threads, in chunks (about eight a thread, at most
-    ``PARALLEL_CHUNK`` rows) handed out as threads come free."""
+    the NumPy route (0: decided here). A large batch runs in chunks on several threads
+    (``compiled.run_rows``: the indices and ``left`` cut, each chunk its own work arrays)."""
     idx = np.ascontiguousarray(i, dtype=np.int64)
     left = np.zeros(idx.size, np.int8)
-    M = idx.size
-    threads = numba.get_num_threads()
-    if M < PARALLEL_MIN or threads == 1:
-        first_call(_serial, J, idx, float(rtol), ref, *bufs, left, *_work())
-        return left
-    first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1], *_work())  # compiled or loaded, under the lock
-
-    size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
-
-    def chunk(a):
-        b = min(M, a + size)
-        _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b], *_work())
-
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(chunk, range(0, M, size)))
+    args = (J, idx, float(rtol), ref, *bufs, left)
+    run_rows(_serial, idx.size, *args, cut=(1, len(args) - 1), scratch=_work)
     return left
 
 

@@ -2,9 +2,9 @@
 ``screwsym_kernels.omega_ndof`` (``ndof._closed_form``) for a block of configurations in SIMD lanes.
 
 Called by ``screwsym_kernels.omega_ndof`` with ``backend="numba"`` (the default when numba is
-importable); imported on first use. In blocks of ``BLOCK`` configurations (a ``prange`` loop
-over the blocks for large batches): the rows into the lanes (:mod:`.ndof_numba`'s layout), each
-row checked and scaled by the power of two at its largest entry (:mod:`.rows_numba`: one check
+importable); imported on first use. In blocks of ``BLOCK`` configurations (a large batch in
+chunks on several threads: ``compiled.run_rows``): the rows into the lanes (:mod:`.ndof_numba`'s
+layout), each row checked and scaled by the power of two at its largest entry (:mod:`.rows_numba`: one check
 for every compiled kernel), ``M = JωJωᵀ`` from the printed block of ``derivations/n_dof.py``
 (``screwsym_kernels._blocks_ndof``), M's eigen-solve by the compiled closed form in lanes
 (:func:`.eigen_numba.eigh3_lanes`), then :mod:`.ndof_numba`'s stages (θ, the null space, the
@@ -32,8 +32,6 @@ from .compiled import (
     inlined,
     jit,
     omega_buffers,
-    pjit,
-    prange,
     reference_array,
     run_rows,
     wide_vectors,
@@ -99,8 +97,7 @@ def _run(jacobian, rtol, reference, out, n, numpy_kernel):
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, n)
     status = np.empty(N, np.int8)
-    parallel, serial = _DRIVERS[n]
-    worst = run_rows(parallel, serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
+    worst = run_rows(_DRIVERS[n], N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
     return finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
 
 
@@ -144,26 +141,9 @@ def _serial(joints, J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeate
     return worst
 
 
-@pjit
-def _parallel(joints, J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
-    """:func:`_serial` on blocks of ``BLOCK`` rows (views), the blocks on every core."""
-    N = J.shape[0]
-    for b in prange((N + BLOCK - 1) // BLOCK):
-        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        k1 = min(N, k0 + BLOCK)
-        r = ref[k0:k1] if ref.shape[0] > 1 else ref
-        _serial(
-            joints, J[k0:k1], rtol, r, lam[k0:k1], lam0[k0:k1], pitch[k0:k1], theta[k0:k1], twist[k0:k1],
-            kinds[k0:k1], repeated[k0:k1], status[k0:k1],
-        )  # fmt: skip
-
-
-#: The drivers of each n: the parallel and the serial one with the joints ``(0, .., n - 1)``
-#: bound (distinct objects per n, so that each n's first call takes the cache lock:
-#: ``compiled.first_call``).
-_DRIVERS = {
-    n: (functools.partial(_parallel, tuple(range(n))), functools.partial(_serial, tuple(range(n)))) for n in (4, 5, 6)
-}
+#: The driver of each n: :func:`_serial` with the joints ``(0, .., n - 1)`` bound (distinct
+#: objects per n, so that each n's first call takes the cache lock: ``compiled.first_call``).
+_DRIVERS = {n: functools.partial(_serial, tuple(range(n))) for n in (4, 5, 6)}
 
 
 @inlined

@@ -4,9 +4,9 @@ kernels ``screwsym_kernels.omega_basis`` (``derivations/metric.py``, ``symmetric
 (``screwsym_kernels._blocks_omega``: the metric, the twists; the eigen-solvers of
 :mod:`.eigen_numba`).
 
-The 2-DOF kernel runs one configuration at a time in a ``prange`` loop over the batch. The
-3-DOF kernel works in blocks of ``BLOCK`` configurations in SIMD lanes (:mod:`.lanes`,
-branch-free stages that LLVM vectorises): a copy of the block's rows into the lanes, the rows'
+The 2-DOF kernel runs one configuration at a time (a large batch in chunks on several threads:
+``compiled.run_rows``). The 3-DOF kernel works in blocks of ``BLOCK`` configurations in SIMD
+lanes (:mod:`.lanes`, branch-free stages that LLVM vectorises): a copy of the block's rows into the lanes, the rows'
 checks, power-of-two scaling and metric (:func:`_head_lanes`, the checks of :mod:`.rows_numba`
 that the 2-DOF row uses too), the 3x3 eigen-solves (``eigh3_lanes``, bit-identical to
 ``eigh3``), the signs, twists, values and the policy's verdict (:func:`_tail_lanes`), and a
@@ -32,9 +32,7 @@ from .compiled import (
     inlined,
     jit,
     omega_buffers,
-    pjit,
     pow2_normal,
-    prange,
     reference_array,
     run_rows,
     wide_vectors,
@@ -54,7 +52,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ``out``: an :class:`OmegaBasis` of C-contiguous arrays shaped for this batch (e.g. an
     earlier result) to write into and return, for repeated calls without allocation.
     """
-    return _run(jacobian, rtol, reference, out, 2, _parallel_2dof, _serial_2dof, BLOCK, _numpy.omega_basis_2dof)
+    return _run(jacobian, rtol, reference, out, 2, _serial_2dof, BLOCK, _numpy.omega_basis_2dof)
 
 
 def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -62,17 +60,17 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`omega_basis_2dof`.
     """
-    return _run(jacobian, rtol, reference, out, 3, _parallel_3dof, _serial_3dof, BLOCK, _numpy.omega_basis_3dof)
+    return _run(jacobian, rtol, reference, out, 3, _serial_3dof, BLOCK, _numpy.omega_basis_3dof)
 
 
-def _run(jacobian, rtol, reference, out, n, parallel, serial, rows_per_item, numpy_kernel):
+def _run(jacobian, rtol, reference, out, n, serial, rows_per_item, numpy_kernel):
     J, batch = batch_array("jacobian", jacobian, n)
     rtol = resolve_rtol(rtol, n)
     N = J.shape[0]
     ref = reference_array(reference, batch, N)
     bufs, out = omega_buffers(out, batch, N, n)
     status = np.empty(N, np.int8)
-    worst = run_rows(parallel, serial, N, J, rtol, ref, *bufs, status, rows_per_item=rows_per_item)
+    worst = run_rows(serial, N, J, rtol, ref, *bufs, status, rows_per_item=rows_per_item)
     return finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
 
 
@@ -96,20 +94,6 @@ def _serial_2dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, 
         status[k] = st
         worst = max(worst, st)
     return worst
-
-
-@pjit
-def _parallel_2dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
-    """:func:`_serial_2dof` on blocks of ``BLOCK`` rows (views), the blocks on every core."""
-    N = J.shape[0]
-    for b in prange((N + BLOCK - 1) // BLOCK):
-        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        k1 = min(N, k0 + BLOCK)
-        r = ref[k0:k1] if ref.shape[0] > 1 else ref
-        _serial_2dof(
-            J[k0:k1], rtol, r, lam[k0:k1], lam0[k0:k1], pitch[k0:k1], theta[k0:k1], twist[k0:k1],
-            kinds[k0:k1], repeated[k0:k1], status[k0:k1],
-        )  # fmt: skip
 
 
 @inlined
@@ -205,20 +189,6 @@ def _serial_3dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, 
     for k in range(N):
         worst = max(worst, status[k])
     return worst
-
-
-@pjit
-def _parallel_3dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, status):
-    """:func:`_serial_3dof` on blocks of ``BLOCK`` rows (views), the blocks on every core."""
-    N = J.shape[0]
-    for b in prange((N + BLOCK - 1) // BLOCK):
-        k0 = np.int64(b) * BLOCK  # (a prange index may be unsigned: keep the row indices signed)
-        k1 = min(N, k0 + BLOCK)
-        r = ref[k0:k1] if ref.shape[0] > 1 else ref
-        _serial_3dof(
-            J[k0:k1], rtol, r, lam[k0:k1], lam0[k0:k1], pitch[k0:k1], theta[k0:k1], twist[k0:k1],
-            kinds[k0:k1], repeated[k0:k1], status[k0:k1],
-        )  # fmt: skip
 
 
 @inlined
