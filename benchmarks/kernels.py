@@ -7,8 +7,8 @@ repeated calls (its memory is what its previous call just freed); the first come
 the route's last call, and on a virtual machine whose balloon driver reports free memory to
 the host (this one: about 2 s after it is freed) its fresh pages must first come back from the
 host, which can cost more than the computation. The targets are on the steady state; both are
-printed. Ratios are baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use every core (numba
-``prange``); the LAPACK routes are NumPy's batched ``eigh``/``cholesky``, which run on one.
+printed. Ratios are baseline ÷ kernel (above 1: the kernel is faster). The compiled kernels use every core (numba's
+thread count, ``compiled.run_rows``); the LAPACK routes are NumPy's batched ``eigh``/``cholesky``, which run on one.
 Then the measured accuracy of each kernel and backend against mpmath (50 digits) over the
 seeded families, in multiples of ε. Not a test: nothing here fails.
 
@@ -197,8 +197,8 @@ COMPILED_KERNELS = (
 
 def cold_first_call(cache_dir, name="omega_basis_3dof", n=3):
     """Seconds of a new process's first compiled call of ``name`` (import, numba import, JIT or
-    cache load of the serial driver, on 8 rows), and of its first large call after that (the
-    parallel driver's JIT or cache load, on ``PARALLEL_MIN`` rows)."""
+    cache load of the serial driver, on 8 rows), and of its first large call after that (on
+    ``PARALLEL_MIN`` rows, on several threads: before the thread pool, a parallel driver's JIT)."""
     from screwsym_runtime.compiled import PARALLEL_MIN
 
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
@@ -212,7 +212,7 @@ def cold_first_calls():
     """The first calls of every compiled kernel, each in a fresh process on an empty cache (a
     temporary ``NUMBA_CACHE_DIR``), then again from the cache it wrote."""
     print(f"first compiled calls, each kernel in a new process ({_load()} at the start)")
-    print(f"  {'kernel':<18} {'cold (empty cache)':>19} {'+ parallel driver':>18} {'from the cache':>15}")
+    print(f"  {'kernel':<18} {'cold (empty cache)':>19} {'+ threaded batch':>18} {'from the cache':>15}")
     for name, n in COMPILED_KERNELS:
         with tempfile.TemporaryDirectory() as tmp:
             cold, cold_par = cold_first_call(tmp, name, n)

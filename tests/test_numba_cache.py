@@ -86,8 +86,13 @@ def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
     assert entered == [C._lock_path()]  # the serial driver, once
     big = np.random.default_rng(2).standard_normal((C.PARALLEL_MIN, 6, 2))
     K.omega_basis_2dof(big, backend="numba")
-    assert len(entered) == 2  # the parallel driver: its own first call
+    assert len(entered) == 1  # a large batch: the same driver on threads, no first call of its own
     assert np.array_equal(a.kinds, b.kinds)
+    # a large batch first: its first chunk under the lock, then the threads
+    monkeypatch.setattr(C, "_CALLED", set())
+    monkeypatch.setattr(C._threads, "thread_count", lambda: 2)
+    K.omega_basis_2dof(big, backend="numba")
+    assert len(entered) == 2
 
 
 def test_each_n_dof_kernel_takes_the_lock_at_its_first_call(monkeypatch):
