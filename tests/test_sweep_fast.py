@@ -236,3 +236,38 @@ def test_the_compiled_solve_lives_in_the_cache_folder_and_only_our_text_is_impor
             tampered.write_text("raise SystemExit('imported a tampered file')\n")
             for name in [k for k in sys.modules if k.startswith("screwsym_newton_")]:
                 monkeypatch.delitem(sys.modules, name)
+
+
+@pytest.mark.skipif(not _newton_jit.available(), reason="numba is not installed")
+def test_the_compiled_solve_runs_the_plain_python_iteration(monkeypatch):
+    # The generated module's iteration is newton_loop's source: run that module as Python, with
+    # the loop equations from the mechanism's own per-point evaluation (not the printed scalar
+    # code), and compare with the compiled solve on the same rows.
+    import inspect
+
+    from screwsym.codegen.functions import loop_code
+    from screwsym.mechanisms import newton_loop
+
+    mech = get("3rps")
+    src = _newton_jit.module_source(loop_code(mech.variables, mech._loop_matrices()))
+    assert "@numba.njit(cache=True)\n" + inspect.getsource(newton_loop.newton) in src
+    rng = np.random.default_rng(3)
+    theta = np.asarray(mech.default_actuated, float) + rng.uniform(-0.05, 0.05, (6, mech.n_actuated))
+    theta[5] = [5.0, 0.1, 0.1]  # no assembly: the legs cannot reach
+    phi0 = np.broadcast_to(np.asarray(mech.default_passive_guess, float), (6, mech.n_passive)).copy()
+
+    def ev(q, e, J, P):
+        eta, _, Jeph = mech.loop_equations(q[: mech.n_actuated], q[mech.n_actuated :])
+        e[:] = eta
+        J[:, :] = Jeph
+
+    monkeypatch.setattr(newton_loop, "_ev", ev)
+    monkeypatch.setattr(newton_loop, "M", mech.n_passive)
+    phi, converged, iterations, residual, reason = newton_loop.newton(theta, phi0, 1e-12, 60, 0, None)
+    got = mech.solve_passive_batch(theta, phi0, tol=1e-12, max_iter=60, backend="numba")
+    assert converged[:5].all() and not converged[5]
+    assert np.array_equal(got.converged, converged) and np.array_equal(got.reason, reason)
+    assert np.abs(got.iterations - iterations).max() <= 1
+    assert np.allclose(got.phi[:5], phi[:5], rtol=0, atol=1e-10)
+    for k in range(5):  # and both close the loops: the mechanism's own residual
+        assert max(mech.loop_closure(theta[k], phi[k])) < 1e-10

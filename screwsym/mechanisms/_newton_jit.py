@@ -7,7 +7,8 @@ Used by :meth:`ClosedLoopMechanism.solve_passive_batch` when numba is installed;
 iteration as :meth:`ClosedLoopMechanism.solve_passive` (residual test, ``cond(Jηφ) > 1e14``,
 steps damped to 0.5 rad, the step limit), point by point.
 
-The code is written once per set of loop equations into a module file in the cache folder
+The iteration is plain Python in :mod:`.newton_loop`; the module written here is the printed
+equations and that source, once per set of loop equations, into a file in the cache folder
 (``$SCREWSYM_CACHE_DIR``, else ``$XDG_CACHE_HOME/screwsym`` or ``~/.cache/screwsym``; a
 temporary folder when that is not writable), named by the hash of its text, and compiled with
 ``numba.njit(cache=True)``: the compilation (~10 s, most of it numba's ``linalg``) is paid once
@@ -18,10 +19,13 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import inspect
 import os
 import sys
 import tempfile
 from pathlib import Path
+
+from . import newton_loop
 
 __all__ = ["available", "build"]
 
@@ -35,109 +39,14 @@ def available() -> bool:
     return True
 
 
-_NEWTON = """
-
-@numba.njit(cache=True)
-def _surely_regular(J, A):
-    # cond2(J) = s1 / sm <= |J|_F^m / |det J| (sm = |det| / (s1 ... s_(m-1)) >= |det| / s1^(m-1));
-    # det by Gaussian elimination with partial pivoting in the scratch A. True only when that
-    # bound is below 1e12, far from the singularity test's 1e14 even with the rounding of det;
-    # otherwise (or on a zero pivot, an overflow) the SVD decides, as in the per-point solve.
-    m = J.shape[0]
-    fro = 0.0
-    for i in range(m):
-        for j in range(m):
-            A[i, j] = J[i, j]
-            fro += J[i, j] * J[i, j]
-    det = 1.0
-    for c in range(m):
-        p = c
-        big = abs(A[c, c])
-        for r in range(c + 1, m):
-            if abs(A[r, c]) > big:
-                big = abs(A[r, c])
-                p = r
-        if big == 0.0:
-            return False
-        if p != c:
-            for j in range(m):
-                t = A[c, j]
-                A[c, j] = A[p, j]
-                A[p, j] = t
-        det *= A[c, c]
-        for r in range(c + 1, m):
-            f = A[r, c] / A[c, c]
-            for j in range(c, m):
-                A[r, j] -= f * A[c, j]
-    bound = math.sqrt(fro) ** m
-    return math.isfinite(bound) and bound <= 1e12 * abs(det)
-
-
-@numba.njit(cache=True)
-def newton(theta, phi0, tol, max_iter, stall, P):
-    # P is an argument, not the global: numba would fold a global's exponents into products
-    N, n = theta.shape
-    m = M
-    phi = phi0.copy()
-    converged = np.zeros(N, dtype=np.bool_)
-    iterations = np.zeros(N, dtype=np.int64)
-    residual = np.full(N, np.inf)
-    reason = np.ones(N, dtype=np.int8)
-    q = np.empty(n + m)
-    e = np.empty(m)
-    J = np.empty((m, m))
-    A = np.empty((m, m))
-    for k in range(N):
-        for j in range(n):
-            q[j] = theta[k, j]
-        for j in range(m):
-            q[n + j] = phi[k, j]
-        best = np.inf
-        since = 0
-        for it in range(1, max_iter + 1):
-            _ev(q, e, J, P)
-            res = math.sqrt((e * e).sum())
-            residual[k] = res
-            iterations[k] = it - 1
-            if res <= tol:
-                converged[k] = True
-                reason[k] = 0
-                break
-            if not (np.isfinite(e).all() and np.isfinite(J).all()):
-                reason[k] = 3
-                break
-            if not _surely_regular(J, A):
-                s = np.linalg.svd(J)[1]
-                if s[m - 1] == 0.0 or s[0] / s[m - 1] > 1e14:
-                    reason[k] = 2
-                    break
-            if stall > 0:
-                if res < best:
-                    best = res
-                    since = 0
-                else:
-                    since += 1
-                    if since >= stall:
-                        reason[k] = 4
-                        break
-            step = np.linalg.solve(J, e)
-            big = np.abs(step).max()
-            if big > 0.5:
-                step = step * (0.5 / big)
-            for j in range(m):
-                q[n + j] -= step[j]
-            iterations[k] = it
-            if not np.isfinite(q[n:]).all():
-                reason[k] = 3
-                break
-        for j in range(m):
-            phi[k, j] = q[n + j]
-    return phi, converged, iterations, residual, reason
-
-
-def solve(theta, phi0, tol, max_iter, stall):
-    return newton(theta, phi0, tol, max_iter, stall, P)
-"""
+def _algorithm() -> str:
+    """The iteration's source (:mod:`.newton_loop`), each compiled function under
+    ``numba.njit(cache=True)``: the plain Python the generated module is made of."""
+    parts = []
+    for name, compiled in newton_loop.FUNCTIONS:
+        src = inspect.getsource(getattr(newton_loop, name))
+        parts.append(("@numba.njit(cache=True)\n" if compiled else "") + src)
+    return "\n\n" + "\n\n".join(parts)
 
 
 def _cache_dir() -> Path:
@@ -167,7 +76,7 @@ def module_source(code) -> str:
         f"# screwsym: the compiled passive solve of one mechanism (numba {numba.__version__}); generated, do not edit\n"
         "import math\n\nimport numba\nimport numpy as np\n\n"
         f"M = {m}\nP = np.array({[float(x) for x in exponents] + [0.0]!r})\n\n\n"
-        "@numba.njit(cache=True)\n" + ev + _NEWTON
+        "@numba.njit(cache=True)\n" + ev + _algorithm()
     )
 
 
