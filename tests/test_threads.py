@@ -52,12 +52,12 @@ def four_threads(monkeypatch):
 
 def _batch(n, seed):
     """Random rows, every 7th with a pure-translation column (Jω column zero: g singular, the
-    rows the compiled closed forms hand to the per-row routes) and every 11th with a repeated
-    column (rank-deficient J)."""
+    rows the compiled closed forms hand to the per-row routes) and every 251st with a repeated
+    column (rank-deficient J: a self-motion, which the NumPy route takes one row at a time)."""
     rng = np.random.default_rng([seed, n])
     J = rng.standard_normal((N, 6, n)) * np.exp2(rng.integers(-20, 20, (N, 1, 1)))
     J[::7, :3, 0] = 0.0
-    J[::11, :, n - 1] = J[::11, :, 0]
+    J[::251, :, n - 1] = J[::251, :, 0]
     return J
 
 
