@@ -1,6 +1,6 @@
 """What the numba-compiled kernels share: the JIT settings, the on-disk cache, and the Python side
-of a compiled call (input shape, result buffers, the per-row route for the rows the compiled
-closed form flags, the errors).
+of a compiled call (input shape, result buffers, a large batch in chunks on several threads:
+:func:`run_rows`, the per-row route for the rows the compiled closed form flags, the errors).
 
 Hand-written (part of ``screwsym_runtime``, imported by the generated ``_compiled_*`` modules of
 ``screwsym_kernels``), and only when the numba backend is used (``backend=None`` picks numba
