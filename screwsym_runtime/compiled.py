@@ -329,9 +329,13 @@ def run_rows(serial, N, *args, rows_per_item=1, cut=None, scratch=None):
     from :data:`PARALLEL_CHUNK_MIN` to :data:`PARALLEL_CHUNK` rows, a multiple of
     ``rows_per_item`` (the driver's block). The driver's first call in a process runs under the
     cache lock (:func:`first_call`): on the first chunk, before the others fan out."""
+    if N < PARALLEL_MIN and scratch is None:  # (the small batches' path: nothing more per call)
+        return first_call(serial, *args)
     extra = scratch if scratch is not None else tuple
+    if N < PARALLEL_MIN:
+        return first_call(serial, *args, *extra())
     threads = _threads.thread_count()
-    if N < PARALLEL_MIN or threads == 1:
+    if threads == 1:
         return first_call(serial, *args, *extra())
     if cut is None:
         cut = [i for i, a in enumerate(args) if isinstance(a, np.ndarray) and a.shape[:1] == (N,)]

@@ -20,6 +20,7 @@ import threading
 from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
+from numba.np.ufunc import parallel as _parallel
 
 __all__ = ["thread_count", "run_chunks"]
 
@@ -33,9 +34,7 @@ def thread_count():
     threading layer where it is not running (nothing else here uses it; launching it costs about
     0.1 s): before it runs, ``set_num_threads`` has not been called and the count is the configured
     ``NUMBA_NUM_THREADS``."""
-    from numba.np.ufunc import parallel
-
-    if getattr(parallel, "_is_initialized", True):
+    if getattr(_parallel, "_is_initialized", True):
         return numba.get_num_threads()
     return numba.config.NUMBA_NUM_THREADS
 

@@ -231,6 +231,7 @@ def test_the_thread_count_follows_numba(monkeypatch):
     import numba
     from numba.np.ufunc import parallel
 
+    assert threads._parallel is parallel
     monkeypatch.setattr(parallel, "_is_initialized", False)
     monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 3)
     assert threads.thread_count() == 3
