@@ -38,6 +38,7 @@ import numba
 import numpy as np
 
 from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, inlined, pow2
+from .h_singular_lanes import lanes as _lanes
 from .h_singular_row import decisions, ldexp, screws
 from .h_singular_row import exponent as _exponent
 from .runtime import KIND_SCREW, KIND_TRANSLATION
@@ -139,6 +140,24 @@ SIZES = (2, 3)
 MIN_ROWS = 512
 
 
+def _call(f, *args):
+    return f(*args)
+
+
+def _rows(J, idx, rtol, ref, bufs, left, call=_call):
+    """The rows ``idx``: 3-DOF ones through the lanes (:mod:`.h_singular_lanes`) first, the rows
+    they leave (and every 2-DOF row) through :func:`_serial`; ``left`` as :func:`compiled_rows`."""
+    if J.shape[2] == 3:
+        call(_lanes, J, idx, rtol, ref, *bufs, left)
+        rest = np.flatnonzero(left)
+        if rest.size:
+            sub = np.zeros(rest.size, np.int8)
+            call(_serial, J, idx[rest], rtol, ref, *bufs, sub, *_work())
+            left[rest] = sub
+        return
+    call(_serial, J, idx, rtol, ref, *bufs, left, *_work())
+
+
 def compiled_rows(J, i, rtol, ref, bufs):
     """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
     (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
@@ -151,15 +170,15 @@ def compiled_rows(J, i, rtol, ref, bufs):
     M = idx.size
     threads = numba.get_num_threads()
     if M < PARALLEL_MIN or threads == 1:
-        first_call(_serial, J, idx, float(rtol), ref, *bufs, left, *_work())
+        _rows(J, idx, float(rtol), ref, bufs, left, first_call)
         return left
-    first_call(_serial, J, idx[:1], float(rtol), ref, *bufs, left[:1], *_work())  # compiled or loaded, under the lock
+    _rows(J, idx[:1], float(rtol), ref, bufs, left[:1], first_call)  # compiled or loaded, under the lock
 
     size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
 
     def chunk(a):
         b = min(M, a + size)
-        _serial(J, idx[a:b], float(rtol), ref, *bufs, left[a:b], *_work())
+        _rows(J, idx[a:b], float(rtol), ref, bufs, left[a:b])
 
     with ThreadPoolExecutor(threads) as pool:
         list(pool.map(chunk, range(0, M, size)))
