@@ -418,18 +418,22 @@ def singular_g(N=50_000, repeat=3):
     J = rng.standard_normal((N, 6, 3))
     S = J.copy()
     S[:, :3, 2] = 0.0  # a pure translation: g singular, an infinite pitch pair
+    # the same rows in random joint bases (J·A): Jω's null vector along no column
+    M = np.einsum("kij,kjl->kil", S, rng.standard_normal((N, 3, 3)))
     print(f"\nh-basis 3-DOF on singular-g rows (a pure-translation column) vs generic rows, N = {N:,} ({_load()})")
     for backend in ("numba", "numpy"):
         run = functools.partial(K.h_basis_3dof, backend=backend)
-        run(J[:8192]), run(S[:8192])
-        tg, ts = [], []
+        run(J[:8192]), run(S[:8192]), run(M[:8192])
+        tg, ts, tm = [], [], []
         for _ in range(repeat):  # interleaved rounds: a load change hits both alike
             tg.append(_timed(run, J))
             ts.append(_timed(run, S))
-        tg, ts = min(tg), min(ts)
+            tm.append(_timed(run, M))
+        tg, ts, tm = min(tg), min(ts), min(tm)
         print(
-            f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row   "
-            f"ratio {ts / tg:6.1f}" + ("   (target <= 2)" if backend == "numba" else "")
+            f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row "
+            f"(ratio {ts / tg:4.1f}), mixed by J·A {tm / N * 1e9:9.1f} ns/row (ratio {tm / tg:4.1f})"
+            + ("   (target <= 2)" if backend == "numba" else "")
         )
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NUMBA_CACHE_DIR=tmp)
