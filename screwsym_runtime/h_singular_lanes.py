@@ -60,6 +60,9 @@ _LANE_FIELDS = (
     ("v", 9),
     ("sv", 3),
     ("cv", 1),
+    ("al", 1),
+    ("be", 1),
+    ("ga", 1),
     ("ok", 1),
     ("null", 3),
     ("e", 3),
@@ -69,7 +72,7 @@ _LANE_FIELDS = (
     ("dir", 9),
     ("point", 9),
 )
-(_A, _E0, _RW, _RV, _X, _V, _SV, _CV, _OK, _N, _E, _PITCH, _THETA, _TWIST, _DIR, _POINT, _NF) = fields(
+(_A, _E0, _RW, _RV, _X, _V, _SV, _CV, _AL, _BE, _GA, _OK, _N, _E, _PITCH, _THETA, _TWIST, _DIR, _POINT, _NF) = fields(
     *_LANE_FIELDS
 )  # fmt: skip
 
@@ -102,48 +105,55 @@ def _ldexp(x, k):
 
 
 @inlined
-def _pair(p0, p1, p2, q0, q1, q2, a0, a1, a2, b0, b1, b2):
-    """One Jacobi step of :func:`.jacobi_numba.svd` on the columns ``p, q`` (and ``a, b`` of V):
-    the rotated columns, and whether the step was skipped (the pair orthogonal)."""
-    al = 0.0 + p0 * p0 + p1 * p1 + p2 * p2
-    be = 0.0 + q0 * q0 + q1 * q1 + q2 * q2
-    ga = 0.0 + p0 * q0 + p1 * q1 + p2 * q2
-    skip = ga == 0.0 or abs(ga) <= EPS * math.sqrt(al * be)
-    c, sn, _ = rotation(al, be, ga if ga != 0.0 else 1.0)
-    return (
-        p0 if skip else c * p0 - sn * q0,
-        p1 if skip else c * p1 - sn * q1,
-        p2 if skip else c * p2 - sn * q2,
-        q0 if skip else sn * p0 + c * q0,
-        q1 if skip else sn * p1 + c * q1,
-        q2 if skip else sn * p2 + c * q2,
-        a0 if skip else c * a0 - sn * b0,
-        a1 if skip else c * a1 - sn * b1,
-        a2 if skip else c * a2 - sn * b2,
-        b0 if skip else sn * a0 + c * b0,
-        b1 if skip else sn * a1 + c * b1,
-        b2 if skip else sn * a2 + c * b2,
-        skip,
-    )
+def _test(buf, nb, p, q):
+    """The Gram entries of X's columns ``p, q`` in every lane (into fields), whether
+    :func:`.jacobi_numba.svd` skips the pair (the columns orthogonal: the lane's sweep flag cleared
+    otherwise); returns the number of lanes that rotate."""
+    rotate = 0  # (an integer sum: a float one would keep LLVM from vectorising the loop)
+    for i in range(nb):
+        p0 = buf[(_X + p) * BLOCK + i]
+        p1 = buf[(_X + 3 + p) * BLOCK + i]
+        p2 = buf[(_X + 6 + p) * BLOCK + i]
+        q0 = buf[(_X + q) * BLOCK + i]
+        q1 = buf[(_X + 3 + q) * BLOCK + i]
+        q2 = buf[(_X + 6 + q) * BLOCK + i]
+        al = 0.0 + p0 * p0 + p1 * p1 + p2 * p2
+        be = 0.0 + q0 * q0 + q1 * q1 + q2 * q2
+        ga = 0.0 + p0 * q0 + p1 * q1 + p2 * q2
+        skip = (ga == 0.0) | (abs(ga) <= EPS * math.sqrt(al * be))  # (both sides: no branch)
+        buf[_AL * BLOCK + i] = al
+        buf[_BE * BLOCK + i] = be
+        buf[_GA * BLOCK + i] = 0.0 if skip else ga
+        buf[_CV * BLOCK + i] = buf[_CV * BLOCK + i] if skip else 0.0
+        rotate += 0 if skip else 1
+    return rotate
 
 
 @inlined
-def _sweep(buf, i):
-    """One sweep of pairs (0, 1), (0, 2), (1, 2) on lane ``i``'s X and V; its convergence flag."""
-    x00, x01, x02, x10, x11, x12, x20, x21, x22 = load9(buf, _X * BLOCK + i)
-    v00, v01, v02, v10, v11, v12, v20, v21, v22 = load9(buf, _V * BLOCK + i)
-    x00, x10, x20, x01, x11, x21, v00, v10, v20, v01, v11, v21, k01 = _pair(
-        x00, x10, x20, x01, x11, x21, v00, v10, v20, v01, v11, v21
-    )
-    x00, x10, x20, x02, x12, x22, v00, v10, v20, v02, v12, v22, k02 = _pair(
-        x00, x10, x20, x02, x12, x22, v00, v10, v20, v02, v12, v22
-    )
-    x01, x11, x21, x02, x12, x22, v01, v11, v21, v02, v12, v22, k12 = _pair(
-        x01, x11, x21, x02, x12, x22, v01, v11, v21, v02, v12, v22
-    )
-    store9(buf, _X * BLOCK + i, x00, x01, x02, x10, x11, x12, x20, x21, x22)
-    store9(buf, _V * BLOCK + i, v00, v01, v02, v10, v11, v12, v20, v21, v22)
-    buf[_CV * BLOCK + i] = 1.0 if (k01 and k02 and k12) else 0.0
+def _rotate(buf, nb, p, q):
+    """The Jacobi rotation of X's (and V's) columns ``p, q`` in every lane whose pair is not
+    skipped (:func:`_test`: ``ga`` 0 where skipped, the lane left as it is)."""
+    for i in range(nb):
+        al = buf[_AL * BLOCK + i]
+        be = buf[_BE * BLOCK + i]
+        ga = buf[_GA * BLOCK + i]
+        skip = ga == 0.0
+        c, sn, _ = rotation(al, be, 1.0 if skip else ga)
+        _turn(buf, (_X + p) * BLOCK + i, (_X + q) * BLOCK + i, c, sn, skip)
+        _turn(buf, (_X + 3 + p) * BLOCK + i, (_X + 3 + q) * BLOCK + i, c, sn, skip)
+        _turn(buf, (_X + 6 + p) * BLOCK + i, (_X + 6 + q) * BLOCK + i, c, sn, skip)
+        _turn(buf, (_V + p) * BLOCK + i, (_V + q) * BLOCK + i, c, sn, skip)
+        _turn(buf, (_V + 3 + p) * BLOCK + i, (_V + 3 + q) * BLOCK + i, c, sn, skip)
+        _turn(buf, (_V + 6 + p) * BLOCK + i, (_V + 6 + q) * BLOCK + i, c, sn, skip)
+
+
+@inlined
+def _turn(buf, at_x, at_y, c, sn, skip):
+    """The entries ``x, y`` at ``at_x, at_y`` rotated (``c x − s y``, ``s x + c y``), unless ``skip``."""
+    x = buf[at_x]
+    y = buf[at_y]
+    buf[at_x] = x if skip else c * x - sn * y
+    buf[at_y] = y if skip else sn * x + c * y
 
 
 @inlined
@@ -198,13 +208,19 @@ def _svd(buf, nb):
     change), at most ``SWEEPS``."""
     for i in range(nb):
         store9(buf, _V * BLOCK + i, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    for _ in range(SWEEPS):
+    for _ in range(SWEEPS):  # pairs (0, 1), (0, 2), (1, 2); each rotated only if a lane needs it
         for i in range(nb):
-            _sweep(buf, i)
-        done = 0.0
-        for i in range(nb):
-            done += buf[_CV * BLOCK + i]
-        if done == nb:
+            buf[_CV * BLOCK + i] = 1.0
+        n01 = _test(buf, nb, 0, 1)
+        if n01 > 0:
+            _rotate(buf, nb, 0, 1)
+        n02 = _test(buf, nb, 0, 2)
+        if n02 > 0:
+            _rotate(buf, nb, 0, 2)
+        n12 = _test(buf, nb, 1, 2)
+        if n12 > 0:
+            _rotate(buf, nb, 1, 2)
+        if n01 + n02 + n12 == 0:
             break
     for i in range(nb):
         _sort(buf, i)

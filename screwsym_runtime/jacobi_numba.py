@@ -29,7 +29,8 @@ def rotation(al, be, ga):
     (``ga != 0``) of two columns ``x, y``: they become ``c x − s y`` and ``s x + c y``, of norms²
     ``al − t ga`` and ``be + t ga`` (the smaller of the two rotations: |t| ≤ 1)."""
     z = (be - al) / (2.0 * ga)
-    t = 0.5 / z if abs(z) > 1e150 else math.copysign(1.0, z) / (abs(z) + math.sqrt(1.0 + z * z))
+    big = abs(z) > 1e150  # t = 0.5 / z, else copysign(1, z) / (|z| + √(1 + z²)): one division
+    t = (0.5 if big else math.copysign(1.0, z)) / (z if big else abs(z) + math.sqrt(1.0 + z * z))
     c = 1.0 / math.sqrt(1.0 + t * t)
     return c, c * t, t
 
