@@ -401,6 +401,7 @@ t = time.perf_counter()
 from screwsym_runtime import compiled, h_singular, runtime
 J = np.random.default_rng(0).standard_normal((64, 6, 3))
 J[:, :3, 2] = 0.0
+J[0, 3:, 2] = np.cross(J[0, :3, 0], J[0, :3, 1])  # an uncoupled translation: the scalar route's row
 bufs, _ = compiled.h_buffers(None, (64,), 64, 3)
 t1, c1 = time.perf_counter(), time.process_time()
 h_singular.compiled_rows(J, np.arange(64), runtime.resolve_rtol(None, 3), np.zeros((1, 2)), bufs)
