@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from .compiled import _bits, _compiler, inlined, pow2_normal
+from .compiled import _bits, _compiler, called, inlined, pow2_normal
 from .h_singular_row import (
     _coupling_tolerance,
     _decided,
@@ -201,7 +201,7 @@ def _sort(buf, i):
         buf[_OK * BLOCK + i] = 0.0
 
 
-@inlined
+@called
 def _svd(buf, nb):
     """:func:`.jacobi_numba.svd` of every lane's X (3 × 3), V from the identity: sweeps over the
     block until each lane has converged (a converged lane's further sweeps skip every pair: no
@@ -460,9 +460,31 @@ def _screws(buf, i, rtol):
     q2 += v22 * x
     c0, c1, c2, ok2 = _rate(q0, q1, q2, e0, e1, e2)
     ok3 = _column(buf, i, 0, a, b, c0, c1, c2, h, ee)
-    ok4 = _column(buf, i, 1, a, b, th0, th1, th2, -math.inf, ee)
-    ok5 = _column(buf, i, 2, a, b, th0, th1, th2, math.inf, ee)
-    buf[_OK * BLOCK + i] = 1.0 if (ok and ok1 and ok2 and ok3 and ok4 and ok5) else 0.0
+    ok4 = _column(buf, i, 1, a, b, th0, th1, th2, -math.inf, ee)  # (column 2: its copy, +∞)
+    buf[_OK * BLOCK + i] = 1.0 if (ok and ok1 and ok2 and ok3 and ok4) else 0.0
+
+
+@called
+def _decide_lanes(buf, nb, rtol):
+    """:func:`_decide` on every lane."""
+    for i in range(nb):
+        _decide(buf, i, rtol)
+
+
+@called
+def _screws_lanes(buf, nb, rtol):
+    """:func:`_screws` on every lane, column 2 (the +∞ translation) column 1's copy."""
+    for i in range(nb):
+        _screws(buf, i, rtol)
+    for f in (_THETA, _DIR, _POINT):
+        for r in range(3):
+            for i in range(nb):
+                buf[(f + 3 * r + 2) * BLOCK + i] = buf[(f + 3 * r + 1) * BLOCK + i]
+    for r in range(6):
+        for i in range(nb):
+            buf[(_TWIST + 3 * r + 2) * BLOCK + i] = buf[(_TWIST + 3 * r + 1) * BLOCK + i]
+    for i in range(nb):
+        buf[(_PITCH + 2) * BLOCK + i] = math.inf
 
 
 @_nogil
@@ -475,11 +497,9 @@ def lanes(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kind
         nb = min(M, m0 + BLOCK) - m0
         _load(J, idx, m0, nb, ref, buf)
         _svd(buf, nb)  # Jω
-        for i in range(nb):
-            _decide(buf, i, rtol)
+        _decide_lanes(buf, nb, rtol)
         _svd(buf, nb)  # Jωt
-        for i in range(nb):
-            _screws(buf, i, rtol)
+        _screws_lanes(buf, nb, rtol)
         for i in range(nb):
             m = m0 + i
             if buf[_OK * BLOCK + i] == 0.0:
