@@ -96,18 +96,25 @@ def _translation_rows(rng, N, n):
     return J
 
 
-@pytest.mark.parametrize("n", [2, 3])
-def test_finite_pitches_axes_and_pairs_against_mpmath(n):
-    rng = np.random.default_rng(10 + n)
-    J = _translation_rows(rng, 40, n)
+@pytest.mark.parametrize("n, mixed", [(2, False), (3, False), (3, True)])
+def test_finite_pitches_axes_and_pairs_against_mpmath(n, mixed):
+    """Mixed: the rows in random joint bases (J → J·A, A Gaussian), so that Jω's null vector
+    A⁻¹e_n lies along no column (the Jacobi SVDs rotate every pair): the same screws (the oracle's
+    on the unmixed row), the translation still the unmixed row's last column, θ along A⁻¹e_n."""
+    rng = np.random.default_rng(10 + n + 7 * mixed)
+    T = _translation_rows(rng, 40, n)
+    A = rng.standard_normal((len(T), n, n)) if mixed else np.broadcast_to(np.eye(n), (len(T), n, n))
+    J = T @ A
     res, left = _route(J)
     assert left.size == 0
     worst = 0.0
     for k in range(len(J)):
-        ref = _oracle(J[k])
+        # (mixed: the oracle on the unmixed row, the screws depending on the columns' span only; J·A
+        # in doubles is that span within eps·cond(A), and has no exactly singular g)
+        ref = _oracle(T[k])
         assert len(ref) == n - 2  # one coupled translation: a (−∞, +∞) pair, n − 2 finite pitches
         cond, _ = _condition(J[k])
-        tol = 64 * EPS * (1 + cond)
+        tol = 64 * EPS * (1 + cond) * (np.linalg.cond(A[k]) if mixed else 1)
         for c, (h, d, pt) in enumerate(ref):
             assert res.finite[k, c] and res.kinds[k, c] == K.KIND_SCREW
             err = abs(res.pitches[k, c] - h) / tol
@@ -118,12 +125,16 @@ def test_finite_pitches_axes_and_pairs_against_mpmath(n):
         # the pair: the translation column's own direction, the same θ for −∞ and +∞
         assert list(res.pitches[k, n - 2 :]) == [-math.inf, math.inf]
         assert (res.kinds[k, n - 2 :] == K.KIND_TRANSLATION).all() and not res.finite[k, n - 2 :].any()
-        t = J[k, 3:, -1] / np.linalg.norm(J[k, 3:, -1])
+        t = T[k, 3:, -1] / np.linalg.norm(T[k, 3:, -1])
+        th = np.linalg.solve(A[k], np.eye(n)[-1])
+        th /= np.linalg.norm(th)
+        # (mixed: the direction and θ through A's solve, within eps times its condition)
+        bound = 1e-14 * (np.linalg.cond(A[k]) if mixed else 1)
         for c in (n - 2, n - 1):
-            assert min(np.abs(res.directions[k, :, c] - t).max(), np.abs(res.directions[k, :, c] + t).max()) <= 1e-14
+            assert min(np.abs(res.directions[k, :, c] - t).max(), np.abs(res.directions[k, :, c] + t).max()) <= bound
             assert np.isnan(res.points[k, :, c]).all()
         assert np.array_equal(res.joint_rates[k, :, n - 2], res.joint_rates[k, :, n - 1])
-        assert np.abs(res.joint_rates[k, :, n - 1]) == pytest.approx(np.eye(n)[-1], abs=1e-15)
+        assert np.abs(res.joint_rates[k, :, n - 1]) == pytest.approx(np.abs(th), abs=max(1e-15, bound))
     assert n == 2 or worst > 0  # the bound is exercised, not vacuous
 
 
@@ -233,9 +244,10 @@ def _families(rng, N, n):
     """Rank-deficient rows, a family per slice: a translation column; a translation orthogonal to
     the rotations (uncoupled, n = 3); two translation columns (n = 3); a self-motion (dependent
     columns); dependent Jω columns with a free Jv (the 3-RPS's kind); columns scaled by powers of
-    two and rows by 2**±300; a translation column at the rank tolerance."""
+    two and rows by 2**±300; a translation column at the rank tolerance; a translation column mixed
+    by a random joint basis (J → J·A)."""
     J = rng.standard_normal((N, 6, n))
-    f = np.arange(N) % 7
+    f = np.arange(N) % 8
     J[:, :3, -1] = 0.0
     if n == 3:
         u = f == 1
@@ -250,13 +262,18 @@ def _families(rng, N, n):
     J[c] *= 2.0 ** rng.integers(-300, 300, (c.sum(), 1, 1))
     t = f == 6
     J[t, :3, -1] = rng.standard_normal((t.sum(), 3)) * 10.0 ** rng.uniform(-17, -11, (t.sum(), 1))
-    return J, f
+    w = f == 7
+    A = rng.standard_normal((w.sum(), n, n))
+    J[w] = J[w] @ A
+    mix = np.ones(N)  # the condition of the mixing (the values' error grows with it)
+    mix[w] = np.linalg.cond(A)
+    return J, f, mix
 
 
 @pytest.mark.parametrize("n", [2, 3])
 def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n, monkeypatch):
     rng = np.random.default_rng(20 + n)
-    J, fam = _families(rng, 20_000, n)
+    J, fam, mix = _families(rng, 20_000, n)
     f = K.h_basis_2dof if n == 2 else K.h_basis_3dof
     seen = []
     inner = h_singular.compiled_rows
@@ -280,7 +297,7 @@ def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n, monke
     selfm = (b.kinds == K.KIND_SELF_MOTION).any(axis=1)
     assert not took[selfm].any()  # self-motions: the NumPy route's (columns 2**60 apart included)
     assert selfm[fam == 3].all()
-    for k in (0, 4, 5):
+    for k in (0, 4, 5, 7):
         assert took[(fam == k) & ~selfm].mean() > 0.9, k
     if n == 3:
         assert took[fam == 1].mean() > 0.9
@@ -288,7 +305,7 @@ def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n, monke
     # values: pitches within the pencil's condition, directions and θ within it too
     fin = b.finite
     cond = np.array([_condition(J[k])[0] for k in range(len(J))])
-    tol = 256 * EPS * (1 + cond)[:, None] * (1 + np.abs(np.where(fin, b.pitches, 0)))
+    tol = 256 * EPS * (1 + cond * mix)[:, None] * (1 + np.abs(np.where(fin, b.pitches, 0)))
     with np.errstate(invalid="ignore"):
         assert (np.abs(np.where(fin, a.pitches - b.pitches, 0)) <= tol).all()
     sel = took[:, None] & fin
@@ -297,3 +314,29 @@ def test_decisions_and_values_as_the_numpy_route_on_rank_deficient_rows(n, monke
     inf = took[:, None] & ~fin & (a.kinds == K.KIND_TRANSLATION)
     assert (dd[inf] <= 1e-9).all()
     assert np.allclose(J @ a.joint_rates, a.twists, rtol=0, atol=1e-12 * np.abs(J).max())
+
+
+def test_the_lanes_decide_as_the_scalar_route_bit_for_bit():
+    """The lanes (``h_singular_lanes``: 3-DOF, rank 2, a coupled translation) run the scalar
+    route's steps in its order of operations: on every row both decide, the same bits; the rows
+    the lanes leave are the scalar route's other branches (or a power of two out of range)."""
+    from screwsym_runtime import h_singular_lanes
+
+    rng = np.random.default_rng(30)
+    J, fam, _ = _families(rng, 8_000, 3)
+    J = np.ascontiguousarray(J)
+    N = len(J)
+    rtol = runtime.resolve_rtol(None, 3)
+    ref = compiled.reference_array(None, (N,), N)
+    idx = np.arange(N)
+    a, _ = compiled.h_buffers(None, (N,), N, 3)
+    b, _ = compiled.h_buffers(None, (N,), N, 3)
+    la, lb = np.zeros(N, np.int8), np.zeros(N, np.int8)
+    h_singular._serial(J, idx, rtol, ref, *a, la, *h_singular._work())
+    h_singular_lanes.lanes(J, idx, rtol, ref, *b, lb)
+    both = (la == 0) & (lb == 0)
+    assert not (lb == 0)[la != 0].any()  # nothing decided by the lanes alone
+    assert both[fam == 0].mean() > 0.9 and both[fam == 7].mean() > 0.9 and both[fam == 4].mean() > 0.5
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x[both].view(np.uint8), y[both].view(np.uint8))
+    assert not both[fam == 1].any()  # an uncoupled translation: the scalar route's pencil of two
