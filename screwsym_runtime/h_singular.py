@@ -23,6 +23,12 @@ cached on disk with the other kernels (``compiled.jit``, without the GIL), the t
 ``compiled.called``, the small helpers ``compiled.inlined``; its cold first call compiles in
 about 2× the ω 3-DOF kernel's time (docs/performance.md).
 
+3-DOF rows of the common case (rank 2, one coupled translation: every 3-RPS configuration) run
+first in lanes over blocks of rows (:mod:`.h_singular_lanes`, the same steps vectorised across
+rows, bit for bit the scalar driver's results); the rows they leave go through the scalar driver
+:func:`_serial` (from :func:`finish_rows`: only if at least :data:`MIN_ROWS` of them, else to the
+NumPy route, so that a batch the lanes decide never compiles the scalar driver).
+
 The compiled h-basis kernels (n = 2, 3) hand it their degenerate rows (``compiled.finish_h``; at
 least :data:`MIN_ROWS` of them, else the NumPy route takes them at once). A row this route
 cannot decide with certainty is left to the NumPy route (``runtime.h_rows``), which then writes
@@ -38,6 +44,7 @@ import numba
 import numpy as np
 
 from .compiled import PARALLEL_CHUNK, PARALLEL_MIN, _compiler, first_call, inlined, pow2
+from .h_singular_lanes import LEFT as LANES_LEFT
 from .h_singular_lanes import lanes as _lanes
 from .h_singular_row import decisions, ldexp, screws
 from .h_singular_row import exponent as _exponent
@@ -138,50 +145,52 @@ SIZES = (2, 3)
 #: Fewer degenerate rows than this go to the NumPy route at once: their NumPy cost (about 10 µs a
 #: row) is below the compiled route's first call in a process (its cache load, or its compile).
 MIN_ROWS = 512
+#: The code of a row the lanes left and the scalar driver did not run (:func:`compiled_rows`).
+LEFT_BY_LANES = LANES_LEFT
 
 
 def _call(f, *args):
     return f(*args)
 
 
-def _rows(J, idx, rtol, ref, bufs, left, call=_call):
-    """The rows ``idx``: 3-DOF ones through the lanes (:mod:`.h_singular_lanes`) first, the rows
-    they leave (and every 2-DOF row) through :func:`_serial`; ``left`` as :func:`compiled_rows`."""
-    if J.shape[2] == 3:
-        call(_lanes, J, idx, rtol, ref, *bufs, left)
-        rest = np.flatnonzero(left)
-        if rest.size:
-            sub = np.zeros(rest.size, np.int8)
-            call(_serial, J, idx[rest], rtol, ref, *bufs, sub, *_work())
-            left[rest] = sub
+def _chunks(run, M):
+    """``run(a, b, call)`` on the rows ``a:b`` of ``[0, M)``: at once below ``PARALLEL_MIN`` rows or on
+    one thread, else on ``numba.get_num_threads()`` threads in chunks (about eight a thread, at most
+    ``PARALLEL_CHUNK`` rows) handed out as threads come free, after a first call of one row under
+    the cache lock (``compiled.first_call``: the drivers compiled or loaded)."""
+    threads = numba.get_num_threads()
+    if M < PARALLEL_MIN or threads == 1:
+        run(0, M, first_call)
         return
-    call(_serial, J, idx, rtol, ref, *bufs, left, *_work())
+    run(0, 1, first_call)
+    size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
+    with ThreadPoolExecutor(threads) as pool:
+        list(pool.map(lambda a: run(a, min(M, a + size), _call), range(0, M, size)))
 
 
-def compiled_rows(J, i, rtol, ref, bufs):
+def compiled_rows(J, i, rtol, ref, bufs, scalar_min=0):
     """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
     (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
     ``compiled.h_buffers``) where this route decides them. Returns the step per row that left it to
-    the NumPy route (0: decided here). Batches of ``PARALLEL_MIN`` rows or more run on
-    ``numba.get_num_threads()`` threads, in chunks (about eight a thread, at most
-    ``PARALLEL_CHUNK`` rows) handed out as threads come free."""
+    the NumPy route (0: decided here). 3-DOF rows go through the lanes (:mod:`.h_singular_lanes`)
+    first; the rows they leave (and 2-DOF rows) through the scalar driver :func:`_serial`, if at
+    least ``scalar_min`` of them (else they are left, code :data:`LEFT_BY_LANES`: the scalar
+    driver's first call in a process, its cache load or compile, costs more than the NumPy route
+    on a few rows). Large batches run on threads (:func:`_chunks`)."""
     idx = np.ascontiguousarray(i, dtype=np.int64)
     left = np.zeros(idx.size, np.int8)
-    M = idx.size
-    threads = numba.get_num_threads()
-    if M < PARALLEL_MIN or threads == 1:
-        _rows(J, idx, float(rtol), ref, bufs, left, first_call)
-        return left
-    _rows(J, idx[:1], float(rtol), ref, bufs, left[:1], first_call)  # compiled or loaded, under the lock
-
-    size = min(PARALLEL_CHUNK, max(1024, M // (8 * threads)))  # about 8 chunks a thread
-
-    def chunk(a):
-        b = min(M, a + size)
-        _rows(J, idx[a:b], float(rtol), ref, bufs, left[a:b])
-
-    with ThreadPoolExecutor(threads) as pool:
-        list(pool.map(chunk, range(0, M, size)))
+    rtol = float(rtol)
+    rest = None
+    sub_idx, sub = idx, left
+    if J.shape[2] == 3:
+        _chunks(lambda a, b, call: call(_lanes, J, idx[a:b], rtol, ref, *bufs, left[a:b]), idx.size)
+        rest = np.flatnonzero(left)
+        if rest.size < max(1, scalar_min):
+            return left
+        sub_idx, sub = idx[rest], np.zeros(rest.size, np.int8)
+    _chunks(lambda a, b, call: call(_serial, J, sub_idx[a:b], rtol, ref, *bufs, sub[a:b], *_work()), sub_idx.size)
+    if rest is not None:
+        left[rest] = sub
     return left
 
 
@@ -192,5 +201,5 @@ def finish_rows(J, i, rtol, ref, bufs):
     (``runtime.h_rows``)."""
     if J.shape[2] not in SIZES or i.size < MIN_ROWS:
         return i
-    left = compiled_rows(J, i, rtol, ref, bufs)
+    left = compiled_rows(J, i, rtol, ref, bufs, MIN_ROWS)
     return i[left != 0]

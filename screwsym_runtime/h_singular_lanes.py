@@ -43,7 +43,10 @@ from .policy import EPS
 from .rows_numba import sign3
 from .runtime import KIND_SCREW, KIND_TRANSLATION
 
-__all__ = ["lanes"]
+__all__ = ["lanes", "LEFT"]
+
+#: ``left``'s code of a row the lanes leave (above the scalar route's step codes).
+LEFT = 12
 
 _nogil = _compiler(nogil=True)
 
@@ -490,7 +493,7 @@ def _screws_lanes(buf, nb, rtol):
 @_nogil
 def lanes(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kinds, left):
     """Rows ``idx`` of the batch ``J`` (N, 6, 3, unscaled) in blocks of ``BLOCK`` lanes: the screws
-    of those decided here written, ``left[m] = 1`` for the others (to the scalar route)."""
+    of those decided here written, ``left[m] =`` :data:`LEFT` for the others (to the scalar route)."""
     M = idx.shape[0]
     buf = np.empty(_NF * BLOCK)
     for m0 in range(0, M, BLOCK):
@@ -503,7 +506,7 @@ def lanes(J, idx, rtol, ref, pitch, theta, twist, direction, point, finite, kind
         for i in range(nb):
             m = m0 + i
             if buf[_OK * BLOCK + i] == 0.0:
-                left[m] = 1
+                left[m] = LEFT
                 continue
             left[m] = 0
             k = idx[m]
