@@ -401,6 +401,7 @@ t = time.perf_counter()
 from screwsym_runtime import compiled, h_singular, runtime
 J = np.random.default_rng(0).standard_normal((64, 6, 3))
 J[:, :3, 2] = 0.0
+J[0, 3:, 2] = np.cross(J[0, :3, 0], J[0, :3, 1])  # an uncoupled translation: the scalar route's row
 bufs, _ = compiled.h_buffers(None, (64,), 64, 3)
 t1, c1 = time.perf_counter(), time.process_time()
 h_singular.compiled_rows(J, np.arange(64), runtime.resolve_rtol(None, 3), np.zeros((1, 2)), bufs)
@@ -418,18 +419,22 @@ def singular_g(N=50_000, repeat=3):
     J = rng.standard_normal((N, 6, 3))
     S = J.copy()
     S[:, :3, 2] = 0.0  # a pure translation: g singular, an infinite pitch pair
+    # the same rows in random joint bases (J·A): Jω's null vector along no column
+    M = np.einsum("kij,kjl->kil", S, rng.standard_normal((N, 3, 3)))
     print(f"\nh-basis 3-DOF on singular-g rows (a pure-translation column) vs generic rows, N = {N:,} ({_load()})")
     for backend in ("numba", "numpy"):
         run = functools.partial(K.h_basis_3dof, backend=backend)
-        run(J[:8192]), run(S[:8192])
-        tg, ts = [], []
+        run(J[:8192]), run(S[:8192]), run(M[:8192])
+        tg, ts, tm = [], [], []
         for _ in range(repeat):  # interleaved rounds: a load change hits both alike
             tg.append(_timed(run, J))
             ts.append(_timed(run, S))
-        tg, ts = min(tg), min(ts)
+            tm.append(_timed(run, M))
+        tg, ts, tm = min(tg), min(ts), min(tm)
         print(
-            f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row   "
-            f"ratio {ts / tg:6.1f}" + ("   (target <= 2)" if backend == "numba" else "")
+            f"  {backend:<6} generic {tg / N * 1e9:9.1f} ns/row   singular g {ts / N * 1e9:9.1f} ns/row "
+            f"(ratio {ts / tg:4.1f}), mixed by J·A {tm / N * 1e9:9.1f} ns/row (ratio {tm / tg:4.1f})"
+            + ("   (target <= 2)" if backend == "numba" else "")
         )
     with tempfile.TemporaryDirectory() as tmp:
         env = dict(os.environ, NUMBA_CACHE_DIR=tmp)

@@ -23,6 +23,12 @@ cached on disk with the other kernels (``compiled.jit``), the two steps
 ``compiled.called``, the small helpers ``compiled.inlined``; its cold first call compiles in
 about 2× the ω 3-DOF kernel's time (docs/performance.md).
 
+3-DOF rows of the common case (rank 2, one coupled translation: every 3-RPS configuration) run
+first in lanes over blocks of rows (:mod:`.h_singular_lanes`, the same steps vectorised across
+rows, bit for bit the scalar driver's results); the rows they leave go through the scalar driver
+:func:`_serial` (from :func:`finish_rows`: only if at least :data:`MIN_ROWS` of them, else to the
+NumPy route, so that a batch the lanes decide never compiles the scalar driver).
+
 The compiled h-basis kernels (n = 2, 3) hand it their degenerate rows (``compiled.finish_h``; at
 least :data:`MIN_ROWS` of them, else the NumPy route takes them at once). A row this route
 cannot decide with certainty is left to the NumPy route (``runtime.h_rows``), which then writes
@@ -36,6 +42,8 @@ import math
 import numpy as np
 
 from .compiled import inlined, jit, pow2, run_rows
+from .h_singular_lanes import LEFT as LANES_LEFT
+from .h_singular_lanes import lanes as _lanes
 from .h_singular_row import decisions, ldexp, screws
 from .h_singular_row import exponent as _exponent
 from .runtime import KIND_SCREW, KIND_TRANSLATION
@@ -131,18 +139,36 @@ SIZES = (2, 3)
 #: Fewer degenerate rows than this go to the NumPy route at once: their NumPy cost (about 10 µs a
 #: row) is below the compiled route's first call in a process (its cache load, or its compile).
 MIN_ROWS = 512
+#: The code of a row the lanes left and the scalar driver did not run (:func:`compiled_rows`).
+LEFT_BY_LANES = LANES_LEFT
 
 
-def compiled_rows(J, i, rtol, ref, bufs):
+def compiled_rows(J, i, rtol, ref, bufs, scalar_min=0):
     """The rows ``i`` of the batch ``J`` (N, 6, n, unscaled; n in :data:`SIZES`; references ``ref``
     (N, 2) or (1, 2)): their screws into ``bufs`` (the ``(N, ...)`` result arrays of
     ``compiled.h_buffers``) where this route decides them. Returns the step per row that left it to
-    the NumPy route (0: decided here). A large batch runs in chunks on several threads
-    (``compiled.run_rows``: the indices and ``left`` cut, each chunk its own work arrays)."""
+    the NumPy route (0: decided here). 3-DOF rows go through the lanes (:mod:`.h_singular_lanes`)
+    first; the rows they leave (and 2-DOF rows) through the scalar driver :func:`_serial`, if at
+    least ``scalar_min`` of them (else they are left, code :data:`LEFT_BY_LANES`: the scalar
+    driver's first call in a process, its cache load or compile, costs more than the NumPy route
+    on a few rows). A large batch runs in chunks on several threads (``compiled.run_rows``: the
+    indices and ``left`` cut; the scalar driver's chunks each with their own work arrays)."""
     idx = np.ascontiguousarray(i, dtype=np.int64)
     left = np.zeros(idx.size, np.int8)
-    args = (J, idx, float(rtol), ref, *bufs, left)
-    run_rows(_serial, idx.size, *args, cut=(1, len(args) - 1), scratch=_work)
+    rtol = float(rtol)
+    rest = None
+    sub_idx, sub = idx, left
+    if J.shape[2] == 3:
+        args = (J, idx, rtol, ref, *bufs, left)
+        run_rows(_lanes, idx.size, *args, cut=(1, len(args) - 1))
+        rest = np.flatnonzero(left)
+        if rest.size < max(1, scalar_min):
+            return left
+        sub_idx, sub = idx[rest], np.zeros(rest.size, np.int8)
+    args = (J, sub_idx, rtol, ref, *bufs, sub)
+    run_rows(_serial, sub_idx.size, *args, cut=(1, len(args) - 1), scratch=_work)
+    if rest is not None:
+        left[rest] = sub
     return left
 
 
@@ -153,5 +179,5 @@ def finish_rows(J, i, rtol, ref, bufs):
     (``runtime.h_rows``)."""
     if J.shape[2] not in SIZES or i.size < MIN_ROWS:
         return i
-    left = compiled_rows(J, i, rtol, ref, bufs)
+    left = compiled_rows(J, i, rtol, ref, bufs, MIN_ROWS)
     return i[left != 0]
