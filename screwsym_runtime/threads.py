@@ -20,7 +20,6 @@ import threading
 from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
-from numba.np.ufunc import parallel as _parallel
 
 __all__ = ["thread_count", "run_chunks"]
 
@@ -30,13 +29,9 @@ _pool_lock = threading.Lock()
 
 def thread_count():
     """The threads a batch may use: numba's (``numba.get_num_threads()``: ``NUMBA_NUM_THREADS``,
-    or what ``numba.set_num_threads`` set in this thread), read without launching numba's
-    threading layer where it is not running (nothing else here uses it; launching it costs about
-    0.1 s): before it runs, ``set_num_threads`` has not been called and the count is the configured
-    ``NUMBA_NUM_THREADS``."""
-    if getattr(_parallel, "_is_initialized", True):
-        return numba.get_num_threads()
-    return numba.config.NUMBA_NUM_THREADS
+    or what ``numba.set_num_threads`` set in this thread). Its first call in a process launches
+    numba's threading layer (about 0.1 s, once; only for a batch of ``PARALLEL_MIN`` rows or more)."""
+    return numba.get_num_threads()
 
 
 def _helpers():

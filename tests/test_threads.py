@@ -225,17 +225,10 @@ def test_run_rows_cuts_the_per_row_arguments(four_threads, monkeypatch):
 
 
 def test_the_thread_count_follows_numba(monkeypatch):
-    """``thread_count``: ``numba.get_num_threads()`` once numba's threading layer runs (what
-    ``numba.set_num_threads`` set in this thread), else ``NUMBA_NUM_THREADS`` without launching it;
-    one thread: the batch is one call."""
+    """``thread_count``: ``numba.get_num_threads()`` (what ``numba.set_num_threads`` set in this
+    thread); one thread: the batch is one call."""
     import numba
-    from numba.np.ufunc import parallel
 
-    assert threads._parallel is parallel
-    monkeypatch.setattr(parallel, "_is_initialized", False)
-    monkeypatch.setattr(numba.config, "NUMBA_NUM_THREADS", 3)
-    assert threads.thread_count() == 3
-    monkeypatch.undo()
     old = numba.get_num_threads()  # (launches the layer)
     try:
         numba.set_num_threads(1)
