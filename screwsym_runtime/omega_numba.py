@@ -8,8 +8,8 @@ The 2-DOF kernel runs one configuration at a time in a ``prange`` loop over the 
 3-DOF kernel works in blocks of ``BLOCK`` configurations in SIMD lanes (:mod:`.lanes`,
 branch-free stages that LLVM vectorises): a copy of the block's rows into the lanes, the rows'
 checks, power-of-two scaling and metric (:func:`_head_lanes`, the checks of :mod:`.rows_numba`
-that the 2-DOF row uses too), the 3x3 eigen-solves (``eigh3_lanes``, bit-identical to
-``eigh3``), the signs, twists, values and the policy's verdict (:func:`_tail_lanes`), and a
+that the 2-DOF row uses too), the 3x3 eigen-solves (``eigh3_lanes_all``, bit-identical to
+``eigh3`` on every lane), the signs, twists, values and the policy's verdict (:func:`_tail_lanes`), and a
 scalar loop that stores the results. Rows the closed form cannot take get
 :data:`ROW_DEGENERATE` and go through ``runtime.omega_rows``, as in the NumPy kernels: the
 decisions are the policy's. The operations and their order are those of the NumPy kernels'
@@ -39,7 +39,7 @@ from .compiled import (
     run_rows,
     wide_vectors,
 )
-from .eigen_numba import eigh2, eigh3_flagged, eigh3_lanes
+from .eigen_numba import eigh2, eigh3_lanes_all
 from .lanes import BLOCK, fields, load9, scale9, store6, store9
 from .policy import CLOSED_FORM_RATIO
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
@@ -163,16 +163,15 @@ def _row_2dof(J, k, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated):
 # --------------------------------------------------------------------------- 3 joints: lanes
 
 #: The lane fields of a block (one table): g (6 upper entries) and g0 (6), the scale exponent, the
-#: reference magnitude of Jω, eigh3's 12 results and its flag, the row (Jω, Jv: 9 each, row-major,
+#: reference magnitude of Jω, eigh3's 12 results, the row (Jω, Jv: 9 each, row-major,
 #: scaled in place), the policy's verdict (1.0: degenerate), then the results: λ (3), λ0 (3), the
 #: pitches (3), θ (9, row-major), the twists (18, row-major); the row's status from the checks.
-_GR, _GD, _E, _RW, _EIG, _FLAG, _W, _V, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _ST, _NF = fields(
+_GR, _GD, _E, _RW, _EIG, _W, _V, _DEG, _LAM, _LAM0, _PITCH, _THETA, _TWIST, _ST, _NF = fields(
     ("gr", 6),
     ("gd", 6),
     ("e", 1),
     ("rw", 1),
     ("eig", 12),
-    ("flag", 1),
     ("w", 9),
     ("v", 9),
     ("deg", 1),
@@ -197,8 +196,7 @@ def _serial_3dof(J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeated, 
         _head_lanes(buf, n)
         for i in range(n):
             status[k0 + i] = np.int64(buf[_ST * BLOCK + i])
-        eigh3_lanes(buf, n, _GR, _EIG, _FLAG)
-        eigh3_flagged(buf, n, _GR, _EIG, _FLAG, status, k0, ROW_OK)
+        eigh3_lanes_all(buf, n, _GR, _EIG)
         _tail_lanes(buf, n, rtol)
         _store_3dof(buf, n, k0, lam, lam0, pitch, theta, twist, kinds, repeated, status)
     worst = 0
