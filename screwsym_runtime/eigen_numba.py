@@ -8,11 +8,11 @@ same operations in the same order, so a compiled kernel and its NumPy twin agree
 of two ``k`` is a multiplication by ``1/k`` where both are normal: the same exact result.
 Choices are selects, not branches.
 
-:func:`eigh3_lanes` runs the same steps over a block of configurations laid out in lanes
+:func:`eigh3_lanes_all` runs the same steps over a block of configurations laid out in lanes
 (``buf[field * BLOCK + i]``, :mod:`.lanes`): branch-free, so LLVM vectorises the loop and the
 block's eigen-solves overlap instead of waiting on each other's divisions and square roots. Its
-results are bit-identical to :func:`eigh3`'s; a lane whose matrix has no normal power-of-two
-scale (zero, subnormal or huge entries) is flagged for :func:`eigh3` (:func:`eigh3_flagged`).
+results are bit-identical to :func:`eigh3`'s on every lane, whatever the scale of the matrix (zero,
+subnormal or huge entries too: :func:`_scale_any`).
 
 Every function is compiled once: :func:`eigh2` and :func:`eigh3` as callable kernels (``jit``,
 cached), the others (``inlined``) for LLVM to inline into their compiled callers (numba inlines
@@ -37,7 +37,7 @@ from screwsym_kernels._blocks_eigen import (
 from .compiled import exponent_normal, frexp_exponent, inlined, jit, pow2, pow2_normal, pow2_wide
 from .lanes import BLOCK, store12
 
-__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes", "eigh3_flagged", "eigh3_lanes_all", "eigh2_scaled", "eigh3_scaled"]
+__all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes_all", "eigh2_scaled", "eigh3_scaled"]
 
 #: The smallest normal float64, and 2**54 (a subnormal times it is normal: exact).
 _NORMAL_MIN, _TWO54 = 2.2250738585072014e-308, 2.0**54
@@ -112,46 +112,6 @@ def eigh3(a00, a01, a02, a11, a12, a22):
 
 
 @inlined
-def eigh3_lanes(buf, n, src, dst, flag):
-    """:func:`eigh3` on lanes ``i < n`` of ``buf``: the matrix's upper entries in fields
-    ``src .. src+5``, the 12 results into fields ``dst .. dst+11``, and 1.0 into field ``flag``
-    where the lane needs :func:`eigh3` itself (its largest entry is 0 or not normal within
-    2**±1021; its results here are then meaningless), else 0.0."""
-    for i in range(n):
-        a00 = buf[src * BLOCK + i]
-        a01 = buf[(src + 1) * BLOCK + i]
-        a02 = buf[(src + 2) * BLOCK + i]
-        a11 = buf[(src + 3) * BLOCK + i]
-        a12 = buf[(src + 4) * BLOCK + i]
-        a22 = buf[(src + 5) * BLOCK + i]
-        k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
-        ek = exponent_normal(k)
-        ok = (ek >= -1021) & (ek <= 1021)
-        eb = ek if ok else 0
-        ki = pow2_normal(-eb)
-        r = eigh3_scaled(a00 * ki, a01 * ki, a02 * ki, a11 * ki, a12 * ki, a22 * ki, pow2_normal(eb))
-        store12(buf, dst * BLOCK + i, r)
-        buf[flag * BLOCK + i] = 0.0 if ok else 1.0
-
-
-@inlined
-def eigh3_flagged(buf, n, src, dst, flag, status, k0, ok):
-    """After :func:`eigh3_lanes`: the lanes it flagged whose row ``k0 + i`` still has status
-    ``ok``, solved by :func:`eigh3` itself into the same fields (rare: a zero or subnormal g)."""
-    for i in range(n):
-        if status[k0 + i] == ok and buf[flag * BLOCK + i] != 0.0:
-            r = eigh3(
-                buf[src * BLOCK + i],
-                buf[(src + 1) * BLOCK + i],
-                buf[(src + 2) * BLOCK + i],
-                buf[(src + 3) * BLOCK + i],
-                buf[(src + 4) * BLOCK + i],
-                buf[(src + 5) * BLOCK + i],
-            )
-            store12(buf, dst * BLOCK + i, r)
-
-
-@inlined
 def _scale_any(k):
     """:func:`eigh3`'s scaling for the largest magnitude ``k`` of a matrix, any ``k >= 0`` (subnormal,
     inf, NaN too), with no branch: ``(m1, m2, kk)``, the entries to be scaled as ``a * m1 * m2``
@@ -172,7 +132,7 @@ def _scale_any(k):
 def eigh3_lanes_all(buf, n, src, dst):
     """:func:`eigh3` on every lane ``i < n`` of ``buf`` (its matrix's upper entries in fields
     ``src .. src+5``, the 12 results into fields ``dst .. dst+11``), bit-identical to it whatever
-    the scale of the matrix (:func:`_scale_any`): no lane left to :func:`eigh3_flagged`."""
+    the scale of the matrix (:func:`_scale_any`)."""
     for i in range(n):
         a00 = buf[src * BLOCK + i]
         a01 = buf[(src + 1) * BLOCK + i]

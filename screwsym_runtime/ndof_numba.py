@@ -38,33 +38,33 @@ from .lanes import BLOCK, fields
 from .policy import CLOSED_FORM_RATIO, MARGIN, SIGN_TIE, translation_gate, translation_lower_bound
 
 __all__ = [
-    "M", "E", "RW", "RV", "EIG", "FLAG", "SV0", "SV2", "DEG", "SQ", "BB", "Y", "FLAGY", "JV", "ST", "S",
+    "M", "E", "RW", "RV", "EIG", "SV0", "SV2", "DEG", "SQ", "BB", "Y", "FLAGY", "JV", "ST", "S",
     "offsets", "lane_offsets", "entries", "theta3", "householder", "translations", "back", "column",
 ]  # fmt: skip
 
 #: The lane fields every n shares. Written by the driver's head: M (6 upper entries), the
 #: scale exponent, the references of Jω and Jv, the row's status code, the rows (``S + r·n + j``,
-#: 6·n; scaled in place); by ``eigh3_lanes``: M's eigen-solve (12) and its flag. Then σ1, σ3, the
-#: verdict (1.0: the row is degenerate), √μ (3), BᵀB (6 upper entries; n = 5, 6), its eigen-solve
-#: (12; n = 5: the 2x2's six) and its flag, ‖Jv‖_F (for the translation gate). The n-dependent
-#: fields follow S.
-M, E, RW, RV, EIG, FLAG, SV0, SV2, DEG, SQ, BB, Y, FLAGY, JV, ST, S = fields(
+#: 6·n; scaled in place); by ``eigh3_lanes_all``: M's eigen-solve (12). Then σ1, σ3, the verdict
+#: (1.0: the row is degenerate), √μ (3), the 2x2 solve's flag (n = 5), ‖Jv‖_F (for the translation
+#: gate). The n-dependent fields follow S.
+M, E, RW, RV, EIG, SV0, SV2, DEG, SQ, FLAGY, JV, ST, S = fields(
     ("m", 6),
     ("e", 1),
     ("rw", 1),
     ("rv", 1),
     ("eig", 12),
-    ("flag", 1),
     ("sv0", 1),
     ("sv2", 1),
     ("deg", 1),
     ("sq", 3),
-    ("bb", 6),
-    ("y", 12),
     ("flagy", 1),
     ("jv", 1),
     ("st", 1),
 )
+#: BᵀB (6 upper entries; n = 5, 6) and its eigen-solve (12; n = 5: the 2x2's six), written after
+#: :func:`theta3` has read M's eigen-solve: in M's and its eigen-solve's fields, so that both 3x3
+#: solves (n = 6) are one call of the solver on the same (constant) fields, compiled once.
+BB, Y = M, EIG
 
 #: The policy's translation gate and its lower bound of σ_min(Jv N), compiled (inlined into the lane loop).
 _translation_gate = inlined(translation_gate)

@@ -7,7 +7,7 @@ over the blocks for large batches): the rows into the lanes (:mod:`.ndof_numba`'
 row checked and scaled by the power of two at its largest entry (:mod:`.rows_numba`: one check
 for every compiled kernel), ``M = JωJωᵀ`` from the printed block of ``derivations/n_dof.py``
 (``screwsym_kernels._blocks_ndof``), M's eigen-solve by the compiled closed form in lanes
-(:func:`.eigen_numba.eigh3_lanes`), then :mod:`.ndof_numba`'s stages (θ, the null space, the
+(:func:`.eigen_numba.eigh3_lanes_all`), then :mod:`.ndof_numba`'s stages (θ, the null space, the
 translations, the twists, with the gates of ``ndof``) and one store loop. Rows it flags
 ``ROW_DEGENERATE`` go through ``runtime.omega_rows``, as in the NumPy kernels.
 
@@ -38,13 +38,12 @@ from .compiled import (
     run_rows,
     wide_vectors,
 )
-from .eigen_numba import eigh2, eigh3_flagged, eigh3_lanes
+from .eigen_numba import eigh2, eigh3_lanes_all
 from .lanes import BLOCK, store6
 from .ndof_numba import (
     BB,
     DEG,
     EIG,
-    FLAG,
     FLAGY,
     RV,
     RW,
@@ -117,17 +116,18 @@ def _serial(joints, J, rtol, ref, lam, lam0, pitch, theta, twist, kinds, repeate
         _head(buf, nl, joints)
         for i in range(nl):
             status[k0 + i] = np.int64(buf[ST * BLOCK + i])
-        eigh3_lanes(buf, nl, M, EIG, FLAG)
-        eigh3_flagged(buf, nl, M, EIG, FLAG, status, k0, ROW_OK)
-        theta3(buf, nl, rtol, joints)  # gates 1-2, θ1..θ3, σ1 and σ3
-        householder(buf, nl, joints)  # the null space N
-        translations(buf, nl, joints)  # B = Jv N, BᵀB (its eigen-solve for n = 5)
-        for i in range(nl):  # the rows gates 1-2 stopped: no fallback eigen-solve on their lanes
-            if status[k0 + i] == ROW_OK and buf[DEG * BLOCK + i] != 0.0:
-                status[k0 + i] = ROW_DEGENERATE
-        if n == 6:  # BᵀB's eigen-solve (branches on n: pruned for the constant n)
-            eigh3_lanes(buf, nl, BB, Y, FLAGY)
-            eigh3_flagged(buf, nl, BB, Y, FLAGY, status, k0, ROW_OK)
+        # M's eigen-solve, then (n = 6) BᵀB's in the same fields (BB is M, Y is EIG): one call
+        # site, so that the solver is compiled and optimised once
+        for solve in range(2):
+            if solve == 1:
+                theta3(buf, nl, rtol, joints)  # gates 1-2, θ1..θ3, σ1 and σ3
+                householder(buf, nl, joints)  # the null space N
+                translations(buf, nl, joints)  # B = Jv N, BᵀB (its eigen-solve for n = 5)
+                for i in range(nl):  # the rows gates 1-2 stopped: no fallback eigen-solve on their lanes
+                    if status[k0 + i] == ROW_OK and buf[DEG * BLOCK + i] != 0.0:
+                        status[k0 + i] = ROW_DEGENERATE
+            if solve == 0 or n == 6:
+                eigh3_lanes_all(buf, nl, M, EIG)
         if n == 5:  # the lanes the 2x2 solve in ``translations`` flagged
             for i in range(nl):
                 if status[k0 + i] == ROW_OK and buf[FLAGY * BLOCK + i] != 0.0:

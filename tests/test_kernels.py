@@ -576,8 +576,8 @@ def test_backends_agree(n):
 
 def test_eigen_lanes_and_backends_bit_identical():
     """The compiled eigen-solver on SIMD lanes equals the scalar one bit for bit, and (no libm
-    call in it: the cubic's root is a polynomial and Newton steps) the NumPy one too; the lanes
-    flag exactly the matrices without a normal power-of-two scale."""
+    call in it: the cubic's root is a polynomial and Newton steps) the NumPy one too, on random,
+    repeated-root and badly scaled matrices (zero, subnormal, at the ends of the exact range)."""
     numba = pytest.importorskip("numba")
     from screwsym_kernels import _eigen
 
@@ -585,7 +585,7 @@ def test_eigen_lanes_and_backends_bit_identical():
 
     @numba.njit
     def eigh3_lanes(buf, m):  # (the lanes form is inlined into compiled callers only)
-        ce.eigh3_lanes(buf, m, 0, 6, 18)
+        ce.eigh3_lanes_all(buf, m, 0, 6)
 
     rng = np.random.default_rng(44)
     A = rng.standard_normal((250, 3, 3))
@@ -598,18 +598,13 @@ def test_eigen_lanes_and_backends_bit_identical():
     n = ce.BLOCK
     for start in range(0, len(A), n):
         m = min(n, len(A) - start)
-        buf = np.full(19 * n, np.nan)
+        buf = np.full(18 * n, np.nan)
         buf[: 6 * n].reshape(6, n)[:, :m] = up[:, start : start + m]
         eigh3_lanes(buf, m)
         for i in range(m):
-            a = A[start + i]
-            k = np.abs(a).max()
-            normal = k > 0 and 2.0**-1022 <= k < 2.0**1021  # exponent within ±1021
-            assert (buf[18 * n + i] == 0.0) == normal, (start + i, k)
-            if normal:
-                lanes = buf[6 * n + i : 18 * n : n]
-                scalar = np.array(ce.eigh3(*up[:, start + i]))
-                assert np.array_equal(lanes, scalar), start + i
+            lanes = buf[6 * n + i : 18 * n : n]
+            scalar = np.array(ce.eigh3(*up[:, start + i]))
+            assert np.array_equal(lanes, scalar, equal_nan=True), start + i
     scalar = np.array([ce.eigh3(*u) for u in up.T]).T
     vector = np.array(_eigen.eigh3(*up))
     assert np.array_equal(scalar, vector, equal_nan=True)
