@@ -214,7 +214,7 @@ def _float(typingctx, b):
     return types.float64(types.int64), codegen
 
 
-@ijit
+@inlined
 def frexp_exponent(x):
     """``math.frexp(x)[1]`` for a finite x (0 for 0) from the exponent bits (libm's frexp is a call)."""
     b = (_bits(x) >> 52) & 0x7FF
@@ -223,7 +223,7 @@ def frexp_exponent(x):
     return b - 1022
 
 
-@ijit
+@inlined
 def pow2(e):
     """``2.0**e`` exactly (``math.ldexp(1.0, e)``), by the exponent bits where 2**e is a normal float."""
     if -1022 <= e <= 1023:
@@ -231,14 +231,14 @@ def pow2(e):
     return math.ldexp(1.0, e)
 
 
-@ijit
+@inlined
 def pow2_normal(e):
     """``2.0**e`` for ``-1022 <= e <= 1023`` (a normal power), from the exponent bits with no
     branch: the form SIMD lanes use (:func:`pow2` covers every e)."""
     return _float((np.int64(e) + 1023) << 52)
 
 
-@ijit
+@inlined
 def pow2_wide(e):
     """``2.0**e`` for ``-2044 <= e <= 1023`` with no branch (the SIMD lanes' form of :func:`pow2`
     where 2**e may be subnormal): the product of two normal powers, exact down to 2**-1074 and
@@ -247,7 +247,7 @@ def pow2_wide(e):
     return pow2_normal(e1) * pow2_normal(min(max(e - e1, -1022), 0))
 
 
-@ijit
+@inlined
 def exponent_normal(x):
     """``math.frexp(x)[1]`` for a normal ``x >= 0`` (-1022 for 0 and subnormals), from the
     exponent bits with no branch (:func:`frexp_exponent` covers every x)."""
