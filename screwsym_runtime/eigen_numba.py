@@ -35,7 +35,7 @@ from screwsym_kernels._blocks_eigen import (
 )
 
 from .compiled import exponent_normal, frexp_exponent, inlined, jit, pow2, pow2_normal, pow2_wide
-from .lanes import BLOCK, store12
+from .lanes import BLOCK, store6
 
 __all__ = ["BLOCK", "eigh2", "eigh3", "eigh3_lanes_all", "eigh2_scaled", "eigh3_scaled"]
 
@@ -63,16 +63,6 @@ def eigh2(a, b, d):
     else:
         a, b, d = a / k, b / k, d / k
     return eigh2_scaled(a, b, d, k)
-
-
-@inlined
-def _eigh2_unit(a, b, d):
-    """:func:`eigh2` for a matrix whose largest entry is 0 or normal and within 2**±1021 (as the
-    deflated block of a normalised 3x3 always is): the same scaling by the exponent bits, no branch."""
-    k = max(max(abs(a), abs(b)), abs(d))
-    ek = exponent_normal(k)
-    ki = pow2_normal(-ek)
-    return eigh2_scaled(a * ki, b * ki, d * ki, pow2_normal(ek))
 
 
 @inlined
@@ -142,8 +132,11 @@ def eigh3_lanes_all(buf, n, src, dst):
         a22 = buf[(src + 5) * BLOCK + i]
         k = max(max(max(abs(a00), abs(a11)), max(abs(a22), abs(a01))), max(abs(a02), abs(a12)))
         m1, m2, kk = _scale_any(k)
-        r = eigh3_scaled(a00 * m1 * m2, a01 * m1 * m2, a02 * m1 * m2, a11 * m1 * m2, a12 * m1 * m2, a22 * m1 * m2, kk)
-        store12(buf, dst * BLOCK + i, r)
+        l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = eigh3_scaled(
+            a00 * m1 * m2, a01 * m1 * m2, a02 * m1 * m2, a11 * m1 * m2, a12 * m1 * m2, a22 * m1 * m2, kk
+        )
+        store6(buf, dst * BLOCK + i, l0, l1, l2, q00, q10, q20)
+        store6(buf, (dst + 6) * BLOCK + i, q01, q11, q21, q02, q12, q22)
 
 
 @inlined
@@ -181,7 +174,11 @@ def eigh3_scaled(a00, a01, a02, a11, a12, a22, k):
     v2 = v2 * inv
     u0, u1, u2, w0, w1, w2 = completion(v0, v1, v2)
     d11, d12, d22 = projection(c00, c01, c02, c11, c12, c22, u0, u1, u2, w0, w1, w2)
-    e_hi, e_lo, p00, p10, p01, p11 = _eigh2_unit(d11, d12, d22)
+    # the deflated 2x2 block, by eigh2's steps: its largest entry is 0 or normal and within
+    # 2**±1021 (as that of a normalised 3x3 always is), scaled by its exponent bits with no branch
+    ek = exponent_normal(max(max(abs(d11), abs(d12)), abs(d22)))
+    ki = pow2_normal(-ek)
+    e_hi, e_lo, p00, p10, p01, p11 = eigh2_scaled(d11 * ki, d12 * ki, d22 * ki, pow2_normal(ek))
     # the deflated pair's eigenvectors in 3-space: h for e_hi, k for e_lo
     h0 = p00 * u0 + p10 * w0
     h1 = p00 * u1 + p10 * w1

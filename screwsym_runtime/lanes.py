@@ -4,14 +4,14 @@ lanes reads and writes consecutive memory and LLVM vectorises it).
 
 A kernel's fields are named in one table of ``(name, size)`` pairs; :func:`fields` turns it into
 the offsets (module-level integers, constants to numba) and the total. :func:`load9`,
-:func:`store6`, :func:`store9` and :func:`store12` move consecutive fields of one lane: they take the index
+:func:`store6` and :func:`store9` move consecutive fields of one lane: they take the index
 ``at = field * BLOCK + lane`` of the first (a computed integer, so that numba compiles each
 once, not once per constant field).
 """
 
 from .compiled import inlined
 
-__all__ = ["BLOCK", "fields", "load9", "scale9", "store6", "store9", "store12"]
+__all__ = ["BLOCK", "fields", "load9", "scale9", "store6", "store9"]
 
 #: Configurations per block of the lane layout.
 BLOCK = 64
@@ -61,14 +61,6 @@ def store6(buf, at, x0, x1, x2, x3, x4, x5):
     buf[at + 3 * BLOCK] = x3
     buf[at + 4 * BLOCK] = x4
     buf[at + 5 * BLOCK] = x5
-
-
-@inlined
-def store12(buf, at, r):
-    """The twelve values of the tuple ``r`` (an eigen-solve's) into consecutive fields from ``at``."""
-    l0, l1, l2, q00, q10, q20, q01, q11, q21, q02, q12, q22 = r
-    store6(buf, at, l0, l1, l2, q00, q10, q20)
-    store6(buf, at + 6 * BLOCK, q01, q11, q21, q02, q12, q22)
 
 
 @inlined
