@@ -52,7 +52,6 @@ __all__ = [
     "cache_base",
     "cache_key",
     "cache_folder",
-    "ijit",
     "PARALLEL_CHUNK",
     "PARALLEL_CHUNK_MIN",
     "run_rows",
@@ -140,8 +139,6 @@ def _compiler(**options):
 #: GIL released while it runs (the batch drivers run on several threads at once: :func:`run_rows`;
 #: only the call from Python changes, not the compiled code).
 jit = _compiler(nogil=True)
-#: The small helpers: the same, inlined into their callers (numba IR inlining: no call per use).
-ijit = _compiler(inline="always")
 
 
 def inlined(f):
