@@ -45,6 +45,7 @@ from .runtime import (
     h_rows,
     jacobian_batch,
     omega_rows,
+    resolve_rtol,
 )
 
 __all__ = [
@@ -77,6 +78,7 @@ __all__ = [
     "h_buffers",
     "finish_omega",
     "finish_h",
+    "run_kernel",
 ]
 
 _HERE = os.path.dirname(os.path.abspath(__file__))
@@ -471,3 +473,20 @@ def finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_
         return out
     trailing = ((n,), (n, n), (6, n), (3, n), (3, n), (n,), (n,))
     return HBasis(*(a.reshape(batch + t) for a, t in zip(bufs, trailing, strict=True)))
+
+
+def run_kernel(basis, jacobian, rtol, reference, out, n, serial, rows_per_item, numpy_kernel):
+    """A compiled kernel's call from Python, for ``basis`` ``"omega"`` or ``"h"``: the batch and
+    its references checked (:func:`batch_array`, :func:`reference_array`), the result buffers
+    (``out``'s or new), the driver ``serial`` on every row (:func:`run_rows`, in chunks of a
+    multiple of ``rows_per_item``), then the errors, the degenerate rows and the result
+    (:func:`finish_omega` / :func:`finish_h`; ``numpy_kernel`` raises an input error as itself)."""
+    J, batch = batch_array("jacobian", jacobian, n)
+    rtol = resolve_rtol(rtol, n)
+    N = J.shape[0]
+    ref = reference_array(reference, batch, N)
+    buffers, finish = (omega_buffers, finish_omega) if basis == "omega" else (h_buffers, finish_h)
+    bufs, out = buffers(out, batch, N, n)
+    status = np.empty(N, np.int8)
+    worst = run_rows(serial, N, J, rtol, ref, *bufs, status, rows_per_item=rows_per_item)
+    return finish(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)

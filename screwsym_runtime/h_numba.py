@@ -40,25 +40,20 @@ from screwsym_kernels._blocks_omega import metric2, metric3
 from .compiled import (
     ROW_DEGENERATE,
     ROW_OK,
-    batch_array,
     exponent_normal,
-    finish_h,
     frexp_exponent,
-    h_buffers,
     inlined,
     jit,
     pow2,
     pow2_normal,
     pow2_wide,
-    reference_array,
-    run_rows,
+    run_kernel,
     wide_vectors,
 )
 from .eigen_numba import eigh2, eigh3_lanes_all
 from .lanes import BLOCK, fields, load9, store6, store9
 from .policy import CLOSED_FORM_RATIO, MARGIN
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
-from .runtime import resolve_rtol
 
 __all__ = ["h_basis_2dof", "h_basis_3dof", "NORMAL_MIN"]
 
@@ -75,7 +70,7 @@ def h_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ``out``: an :class:`HBasis` of C-contiguous arrays shaped for this batch (e.g. an earlier
     result) to write into and return, for repeated calls without allocation.
     """
-    return _run(jacobian, rtol, reference, out, 2, _serial_2dof, _numpy.h_basis_2dof)
+    return run_kernel("h", jacobian, rtol, reference, out, 2, _serial_2dof, BLOCK, _numpy.h_basis_2dof)
 
 
 def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -84,18 +79,7 @@ def h_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`h_basis_2dof`.
     """
-    return _run(jacobian, rtol, reference, out, 3, _serial_3dof, _numpy.h_basis_3dof)
-
-
-def _run(jacobian, rtol, reference, out, n, serial, numpy_kernel):
-    J, batch = batch_array("jacobian", jacobian, n)
-    rtol = resolve_rtol(rtol, n)
-    N = J.shape[0]
-    ref = reference_array(reference, batch, N)
-    bufs, out = h_buffers(out, batch, N, n)
-    status = np.empty(N, np.int8)
-    worst = run_rows(serial, N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
-    return finish_h(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
+    return run_kernel("h", jacobian, rtol, reference, out, 3, _serial_3dof, BLOCK, _numpy.h_basis_3dof)
 
 
 @inlined

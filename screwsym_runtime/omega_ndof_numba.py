@@ -27,13 +27,9 @@ from screwsym_kernels._blocks_ndof import residual4, residual5, residual6
 from .compiled import (
     ROW_DEGENERATE,
     ROW_OK,
-    batch_array,
-    finish_omega,
     inlined,
     jit,
-    omega_buffers,
-    reference_array,
-    run_rows,
+    run_kernel,
     wide_vectors,
 )
 from .eigen_numba import eigh2, eigh3_lanes_all
@@ -59,7 +55,7 @@ from .ndof_numba import (
     translations,
 )
 from .rows_numba import extremes, row_scale, row_status, zero_column
-from .runtime import KIND_SCREW, KIND_TRANSLATION, resolve_rtol
+from .runtime import KIND_SCREW, KIND_TRANSLATION
 
 __all__ = ["omega_basis_4dof", "omega_basis_5dof", "omega_basis_6dof"]
 
@@ -70,7 +66,7 @@ def omega_basis_4dof(jacobian, *, rtol=None, reference=None, out=None):
     ``out``: an :class:`OmegaBasis` of C-contiguous arrays shaped for this batch (e.g. an
     earlier result) to write into and return, for repeated calls without allocation.
     """
-    return _run(jacobian, rtol, reference, out, 4, _numpy.omega_basis_4dof)
+    return run_kernel("omega", jacobian, rtol, reference, out, 4, _DRIVERS[4], BLOCK, _numpy.omega_basis_4dof)
 
 
 def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -78,7 +74,7 @@ def omega_basis_5dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`omega_basis_4dof`.
     """
-    return _run(jacobian, rtol, reference, out, 5, _numpy.omega_basis_5dof)
+    return run_kernel("omega", jacobian, rtol, reference, out, 5, _DRIVERS[5], BLOCK, _numpy.omega_basis_5dof)
 
 
 def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -86,18 +82,7 @@ def omega_basis_6dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`omega_basis_4dof`.
     """
-    return _run(jacobian, rtol, reference, out, 6, _numpy.omega_basis_6dof)
-
-
-def _run(jacobian, rtol, reference, out, n, numpy_kernel):
-    J, batch = batch_array("jacobian", jacobian, n)
-    rtol = resolve_rtol(rtol, n)
-    N = J.shape[0]
-    ref = reference_array(reference, batch, N)
-    bufs, out = omega_buffers(out, batch, N, n)
-    status = np.empty(N, np.int8)
-    worst = run_rows(_DRIVERS[n], N, J, rtol, ref, *bufs, status, rows_per_item=BLOCK)
-    return finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
+    return run_kernel("omega", jacobian, rtol, reference, out, 6, _DRIVERS[6], BLOCK, _numpy.omega_basis_6dof)
 
 
 @jit

@@ -27,21 +27,16 @@ from screwsym_kernels._blocks_omega import metric2, metric3, modes2, modes3
 from .compiled import (
     ROW_DEGENERATE,
     ROW_OK,
-    batch_array,
-    finish_omega,
     inlined,
     jit,
-    omega_buffers,
     pow2_normal,
-    reference_array,
-    run_rows,
+    run_kernel,
     wide_vectors,
 )
 from .eigen_numba import eigh2, eigh3_lanes_all
 from .lanes import BLOCK, fields, load9, scale9, store6, store9
 from .policy import CLOSED_FORM_RATIO
 from .rows_numba import extremes, row_scale, row_status, sign2, sign3, zero_column
-from .runtime import resolve_rtol
 
 __all__ = ["omega_basis_2dof", "omega_basis_3dof"]
 
@@ -52,7 +47,7 @@ def omega_basis_2dof(jacobian, *, rtol=None, reference=None, out=None):
     ``out``: an :class:`OmegaBasis` of C-contiguous arrays shaped for this batch (e.g. an
     earlier result) to write into and return, for repeated calls without allocation.
     """
-    return _run(jacobian, rtol, reference, out, 2, _serial_2dof, BLOCK, _numpy.omega_basis_2dof)
+    return run_kernel("omega", jacobian, rtol, reference, out, 2, _serial_2dof, BLOCK, _numpy.omega_basis_2dof)
 
 
 def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
@@ -60,18 +55,7 @@ def omega_basis_3dof(jacobian, *, rtol=None, reference=None, out=None):
 
     ``out``: as :func:`omega_basis_2dof`.
     """
-    return _run(jacobian, rtol, reference, out, 3, _serial_3dof, BLOCK, _numpy.omega_basis_3dof)
-
-
-def _run(jacobian, rtol, reference, out, n, serial, rows_per_item, numpy_kernel):
-    J, batch = batch_array("jacobian", jacobian, n)
-    rtol = resolve_rtol(rtol, n)
-    N = J.shape[0]
-    ref = reference_array(reference, batch, N)
-    bufs, out = omega_buffers(out, batch, N, n)
-    status = np.empty(N, np.int8)
-    worst = run_rows(serial, N, J, rtol, ref, *bufs, status, rows_per_item=rows_per_item)
-    return finish_omega(bufs, out, status, worst, batch, n, J, rtol, reference, ref, numpy_kernel, jacobian)
+    return run_kernel("omega", jacobian, rtol, reference, out, 3, _serial_3dof, BLOCK, _numpy.omega_basis_3dof)
 
 
 @inlined

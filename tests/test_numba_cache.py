@@ -69,8 +69,9 @@ def test_first_call_holds_the_lock_in_the_cache_folder_once_per_function(tmp_pat
         pass
 
 
-def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
-    K = pytest.importorskip("screwsym_kernels")
+def _record_locks(monkeypatch):
+    """A list of the paths of the cache locks taken from now on (the lock replaced by a recorder),
+    every dispatcher counted as not yet called in this process."""
     entered = []
 
     @contextlib.contextmanager
@@ -80,6 +81,12 @@ def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
 
     monkeypatch.setattr(C, "cache_lock", recording)
     monkeypatch.setattr(C, "_CALLED", set())
+    return entered
+
+
+def test_the_kernels_take_the_lock_at_each_drivers_first_call(monkeypatch):
+    K = pytest.importorskip("screwsym_kernels")
+    entered = _record_locks(monkeypatch)
     J = np.random.default_rng(1).standard_normal((7, 6, 2))
     a = K.omega_basis_2dof(J, backend="numba")
     b = K.omega_basis_2dof(J, backend="numba")
@@ -99,15 +106,7 @@ def test_each_n_dof_kernel_takes_the_lock_at_its_first_call(monkeypatch):
     """The n-DOF kernels share one driver dispatcher (compiled once per n): each n's first call
     takes the lock, as a dispatcher of its own would."""
     K = pytest.importorskip("screwsym_kernels")
-    entered = []
-
-    @contextlib.contextmanager
-    def recording(path):
-        entered.append(path)
-        yield
-
-    monkeypatch.setattr(C, "cache_lock", recording)
-    monkeypatch.setattr(C, "_CALLED", set())
+    entered = _record_locks(monkeypatch)
     for n in (4, 4, 5, 6, 5):
         K.omega_basis_ndof(np.random.default_rng(n).standard_normal((3, 6, n)), backend="numba")
     assert entered == [C._lock_path()] * 3
